@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.16)
+project(fusion VERSION 0.1.0 LANGUAGES CXX)
+
+# Layout and layering: ../DESIGN.md (copied to docs/DESIGN.md). Dependencies point downwards only:
+# components -> runtime -> (Fast DDS, yaml-cpp); components -> core maths -> Eigen.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(FUSION_BUILD_TESTS "Build the tests" ON)
+option(FUSION_BUILD_EXAMPLES "Build the examples" ON)
+option(FUSION_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ON)
+option(FUSION_NATIVE_ARCH "Compile for this machine's CPU (-march=native); off for portable builds" OFF)
+
+include(GNUInstallDirs)
+include(cmake/FusionTargets.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(core)
+
+if(FUSION_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(FUSION_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FUSION_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and package config: find_package(fusion) from an install prefix ----
+include(CMakePackageConfigHelpers)
+set(FUSION_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/fusion)
+install(EXPORT fusionTargets NAMESPACE fusion:: DESTINATION ${FUSION_CMAKE_DIR})
+configure_package_config_file(cmake/fusionConfig.cmake.in ${CMAKE_BINARY_DIR}/fusionConfig.cmake
+                              INSTALL_DESTINATION ${FUSION_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/fusionConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/fusionConfig.cmake ${CMAKE_BINARY_DIR}/fusionConfigVersion.cmake
+        DESTINATION ${FUSION_CMAKE_DIR})

@@ -1,0 +1,31 @@
+# Helpers shared by every project target.
+
+# Warnings are errors in project code (never in generated or third-party code).
+function(fusion_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor
+                                           -Wold-style-cast -Wpedantic)
+  if(FUSION_NATIVE_ARCH)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+endfunction()
+
+# fusion_library(NAME <short> SOURCES ... DEPS ...)
+# Creates target fusion_<short>, alias fusion::<short>, exported as fusion::<short>, with headers
+# under <dir>/include installed to include/.
+function(fusion_library)
+  cmake_parse_arguments(FL "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  set(target fusion_${FL_NAME})
+  add_library(${target} ${FL_SOURCES})
+  add_library(fusion::${FL_NAME} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${FL_NAME} OUTPUT_NAME fusion_${FL_NAME}
+                                             POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_link_libraries(${target} PUBLIC ${FL_PUBLIC_DEPS} PRIVATE ${FL_PRIVATE_DEPS})
+  fusion_warnings(${target})
+  install(TARGETS ${target} EXPORT fusionTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()

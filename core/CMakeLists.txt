@@ -1,0 +1,2 @@
+add_subdirectory(estimation)
+add_subdirectory(nav)

@@ -16,7 +16,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(FUSION_BUILD_TESTS "Build the tests" ON)
 option(FUSION_BUILD_EXAMPLES "Build the examples" ON)
 option(FUSION_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ON)
-option(FUSION_NATIVE_ARCH "Compile for this machine's CPU (-march=native); off for portable builds" OFF)
+# Target CPU for the maths. Fixed-size Eigen code needs AVX2/FMA to meet the benchmark targets
+# (the 16-state covariance predict is 1.8 us with SSE2 only, 0.64 us with -march=native here).
+# It is a PUBLIC compile option of the core libraries, so every target and every installed
+# consumer that links them is compiled for the same vector width: Eigen's alignment of
+# fixed-size objects must agree across translation units. Set it empty for a portable build
+# (e.g. a distribution package), or to a named level such as x86-64-v3 for a fleet of machines.
+set(FUSION_MARCH "native" CACHE STRING "Value of -march for all project code (empty: compiler default)")
 
 include(GNUInstallDirs)
 include(cmake/FusionTargets.cmake)

@@ -4,8 +4,13 @@
 function(fusion_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor
                                            -Wold-style-cast -Wpedantic)
-  if(FUSION_NATIVE_ARCH)
-    target_compile_options(${target} PRIVATE -march=native)
+  # GCC 12 reports -W(maybe-)uninitialized inside its own AVX-512 intrinsic headers (the
+  # deliberate `__m512d __Y = __Y;` of _mm512_undefined_pd) whenever Eigen vectorizes with
+  # AVX-512: GCC bug 105593, fixed in GCC 13. Only those diagnostics, only there; a portable
+  # build (-DFUSION_MARCH=) keeps them.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13
+     AND FUSION_MARCH)
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
   endif()
 endfunction()
 
@@ -23,6 +28,9 @@ function(fusion_library)
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_features(${target} PUBLIC cxx_std_17)
   target_link_libraries(${target} PUBLIC ${FL_PUBLIC_DEPS} PRIVATE ${FL_PRIVATE_DEPS})
+  if(FUSION_MARCH)
+    target_compile_options(${target} PUBLIC -march=${FUSION_MARCH})
+  endif()
   fusion_warnings(${target})
   install(TARGETS ${target} EXPORT fusionTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

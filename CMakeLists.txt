@@ -29,7 +29,10 @@ include(cmake/FusionTargets.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+add_subdirectory(idl)
 add_subdirectory(core)
+add_subdirectory(components)
+add_subdirectory(apps)
 
 if(FUSION_BUILD_EXAMPLES)
   add_subdirectory(examples)

@@ -1,2 +1,3 @@
 add_subdirectory(estimation)
 add_subdirectory(nav)
+add_subdirectory(runtime)

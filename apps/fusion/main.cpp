@@ -1,0 +1,350 @@
+// fusion — run and inspect fusion vehicles. `fusion --help`, `fusion COMMAND --help`.
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/participant.hpp"
+#include "fusion/runtime/schema.hpp"
+#include "fusion/runtime/supervisor.hpp"
+#include "fusion/runtime/wire_types.hpp"
+
+namespace rt = fusion::runtime;
+
+namespace {
+
+const char* kUsage = R"(usage: fusion COMMAND [ARGS]
+
+commands:
+  launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S]
+                        run a launch file: every node as its own process, or one node here
+  check FILE [--set KEY=VALUE]...
+                        validate a launch file and print the effective configuration
+  components [TYPE]     the component types, or one type's parameters and topics
+  topics [--domain D] [--duration S]
+                        the topics seen on a DDS domain, with types and endpoint counts
+  echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
+                        print the samples published on a topic
+
+Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
+or the command failed at run time, 2 bad usage or an invalid launch file.
+)";
+
+const std::map<std::string, std::string> kHelp = {
+    {"launch", R"(usage: fusion launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S]
+
+Validates FILE, then runs it.
+  without --node   starts every node of the file as its own process on this machine and
+                   supervises them: SIGINT/SIGTERM stop all cleanly; a node that dies is
+                   reported, restarted if the file marks it `respawn: true`, otherwise the
+                   others are stopped and the exit code is 1.
+  --node NAME      runs that one node in this process (how a vehicle is spread over hosts).
+  --set K=V        overrides a value of the file (YAML value), e.g.
+                   --set components.imu.parameters.rate_hz=200 --set domain=5
+  --duration S     stop by itself after S seconds (default: run until a signal).
+The DDS domain is the file's `domain`, unless FUSION_DOMAIN_ID is set.
+)"},
+    {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
+
+Validates FILE against the registered component schemas and prints the effective
+configuration: nodes, components, every parameter (* = set in the file), every topic with its
+resolved name, type and QoS. All problems are reported at once, as FILE:LINE:COL: KEY: RULE.
+Exit code 0 when valid, 2 otherwise.
+)"},
+    {"components", R"(usage: fusion components [TYPE]
+
+Without TYPE: every registered component type with its summary. With TYPE: its parameters
+(type, default, bounds, unit, description) and topics (role, direction, type, default topic,
+QoS role).
+)"},
+    {"topics", R"(usage: fusion topics [--domain D] [--duration S]
+
+Listens to DDS discovery on domain D (default: FUSION_DOMAIN_ID or 0) for S seconds
+(default 2) over the loopback transport and prints every topic with its type and its writer
+and reader counts.
+)"},
+    {"echo", R"(usage: fusion echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
+
+Waits up to --wait seconds (default 5) for a writer on TOPIC (e.g. demo/imu), learns its type
+from discovery, and prints each sample on one line until N samples (default: no limit), S
+seconds (default: no limit) or SIGINT. Works for every wire type of fusion.
+)"},
+};
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+  std::vector<std::string> sets;
+  bool help = false;
+};
+
+Args parse(int argc, char** argv, int first, const std::set<std::string>& with_value) {
+  Args a;
+  for (int i = first; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--help" || s == "-h") {
+      a.help = true;
+    } else if (s == "--set") {
+      if (i + 1 >= argc) throw std::invalid_argument("--set needs KEY=VALUE");
+      a.sets.push_back(argv[++i]);
+    } else if (s.rfind("--", 0) == 0) {
+      const std::string key = s.substr(2);
+      if (!with_value.count(key)) throw std::invalid_argument("unknown option " + s);
+      if (i + 1 >= argc) throw std::invalid_argument(s + " needs a value");
+      a.options[key] = argv[++i];
+    } else {
+      a.positional.push_back(s);
+    }
+  }
+  return a;
+}
+
+double number(const Args& a, const std::string& key, double def) {
+  auto it = a.options.find(key);
+  if (it == a.options.end()) return def;
+  char* end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  if (*end != '\0' || !(v >= 0))
+    throw std::invalid_argument("--" + key + " must be a non-negative number (got " + it->second +
+                                ")");
+  return v;
+}
+
+int defaultDomain(const Args& a) {
+  if (a.options.count("domain")) return static_cast<int>(number(a, "domain", 0));
+  if (const char* env = std::getenv("FUSION_DOMAIN_ID")) return std::atoi(env);
+  return 0;
+}
+
+std::string selfExecutable() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot find this program's path in /proc/self/exe");
+  buf[n] = '\0';
+  return buf;
+}
+
+// Waits for SIGINT/SIGTERM (blocked beforehand) up to `seconds`; true if a signal came.
+bool waitSignal(double seconds) {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  timespec ts{static_cast<time_t>(seconds),
+              static_cast<long>((seconds - static_cast<long>(seconds)) * 1e9)};
+  return sigtimedwait(&set, nullptr, &ts) > 0;
+}
+
+int cmdLaunch(const Args& a) {
+  if (a.positional.size() != 1) throw std::invalid_argument("launch needs exactly one FILE");
+  rt::blockTerminationSignals();
+  const rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[0], a.sets);
+  const double duration = number(a, "duration", 0);
+  if (a.options.count("node")) return rt::runNode(cfg, a.options.at("node"), duration);
+  rt::LaunchOptions opt;
+  opt.file = a.positional[0];
+  opt.sets = a.sets;
+  opt.duration_s = duration;
+  opt.executable = selfExecutable();
+  return rt::supervise(cfg, opt);
+}
+
+int cmdCheck(const Args& a) {
+  if (a.positional.size() != 1) throw std::invalid_argument("check needs exactly one FILE");
+  const rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[0], a.sets);
+  std::cout << cfg.describe() << "OK: " << cfg.components.size() << " component(s) in "
+            << cfg.nodes.size() << " node(s)\n";
+  return 0;
+}
+
+int cmdComponents(const Args& a) {
+  const auto& reg = rt::ComponentRegistry::instance();
+  if (a.positional.empty()) {
+    for (const auto& t : reg.types())
+      std::printf("%-24s %s\n", t.c_str(), reg.find(t)->summary.c_str());
+    return 0;
+  }
+  const rt::ComponentSpec* s = reg.find(a.positional[0]);
+  if (!s) {
+    std::string known;
+    for (const auto& t : reg.types())
+      known += " " + t;
+    throw std::invalid_argument("unknown component type '" + a.positional[0] + "' (known:" + known +
+                                ")");
+  }
+  std::printf("%s — %s\n\nparameters:\n", s->type.c_str(), s->summary.c_str());
+  for (const auto& p : s->params) {
+    std::ostringstream range;
+    range.precision(12);
+    if (p.min || p.max) {
+      range << '[';
+      if (p.min)
+        range << *p.min;
+      else
+        range << "-inf";
+      range << ", ";
+      if (p.max)
+        range << *p.max;
+      else
+        range << "inf";
+      range << ']';
+    }
+    if (!p.choices.empty()) {
+      range << '{';
+      for (std::size_t i = 0; i < p.choices.size(); ++i)
+        range << (i ? "," : "") << p.choices[i];
+      range << '}';
+    }
+    if (p.list_size >= 0) range << " size " << p.list_size;
+    std::printf("  %-24s %-14s default %-18s %-22s %-8s %s\n", p.name.c_str(), rt::toString(p.type),
+                p.required ? "(required)" : rt::formatParamValue(p.default_value).c_str(),
+                range.str().c_str(), p.unit.c_str(), p.description.c_str());
+  }
+  std::printf("\ntopics:\n");
+  for (const auto& t : s->topics)
+    std::printf("  %-12s %-9s %-28s <vehicle>/%-20s qos %-8s %s\n", t.role.c_str(),
+                t.direction == rt::Direction::kPublish ? "publish" : "subscribe",
+                t.type_name.c_str(), t.default_topic.c_str(), rt::toString(t.qos),
+                t.description.c_str());
+  std::printf("  %-12s %-9s %-28s <vehicle>/%-20s qos %-8s %s\n", "heartbeat", "publish",
+              rt::WireTraits<fusion::msg::Heartbeat>::name, "{instance}/heartbeat", "health",
+              "liveness, health status and counters (every heartbeat_period_s)");
+  return 0;
+}
+
+struct TopicInfo {
+  std::set<std::string> types;
+  int writers = 0, readers = 0;
+};
+
+int cmdTopics(const Args& a) {
+  rt::blockTerminationSignals();
+  const double duration = number(a, "duration", 2.0);
+  std::mutex m;
+  std::map<std::string, TopicInfo> topics;
+  {
+    rt::Participant p(defaultDomain(a), rt::TransportConfig{}, "fusion-topics");
+    p.onDiscovery([&](const rt::DiscoveredEndpoint& e) {
+      std::lock_guard<std::mutex> lock(m);
+      auto& t = topics[e.topic];
+      t.types.insert(e.type_name);
+      (e.is_writer ? t.writers : t.readers) += e.alive ? 1 : -1;
+    });
+    waitSignal(duration);
+  }
+  std::printf("%-40s %-28s %7s %7s\n", "topic", "type", "writers", "readers");
+  for (const auto& [name, t] : topics) {
+    std::string types;
+    for (const auto& ty : t.types)
+      types += (types.empty() ? "" : ",") + ty;
+    std::printf("%-40s %-28s %7d %7d\n", name.c_str(), types.c_str(), t.writers, t.readers);
+  }
+  if (topics.empty())
+    std::printf("(no topics seen on domain %d in %.1f s)\n", defaultDomain(a), duration);
+  return 0;
+}
+
+int cmdEcho(const Args& a) {
+  if (a.positional.size() != 1) throw std::invalid_argument("echo needs exactly one TOPIC");
+  rt::blockTerminationSignals();
+  const std::string topic = a.positional[0];
+  const double wait = number(a, "wait", 5.0), duration = number(a, "duration", 0);
+  const long count = static_cast<long>(number(a, "count", 0));
+  rt::Participant p(defaultDomain(a), rt::TransportConfig{}, "fusion-echo");
+  std::mutex m;
+  std::string type;
+  p.onDiscovery([&](const rt::DiscoveredEndpoint& e) {
+    std::lock_guard<std::mutex> lock(m);
+    if (e.is_writer && e.alive && e.topic == topic && type.empty()) type = e.type_name;
+  });
+  const auto has_type = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return !type.empty();
+  };
+  if (!rt::waitFor(has_type, std::chrono::milliseconds(static_cast<long>(wait * 1000)))) {
+    std::fprintf(stderr, "fusion echo: no writer on topic '%s' on domain %d within %.1f s\n",
+                 topic.c_str(), p.domain(), wait);
+    return 1;
+  }
+  if (!rt::isWireType(type)) {
+    std::fprintf(stderr, "fusion echo: topic '%s' has type %s, which is not a fusion wire type\n",
+                 topic.c_str(), type.c_str());
+    return 1;
+  }
+  rt::QosSettings qos;  // best effort + volatile matches every writer
+  qos.reliable = false;
+  qos.history_depth = 100;
+  std::atomic<long> printed{0};
+  auto reader = p.createReader(topic, type, qos, [&](rt::SampleHandle s) {
+    if (count > 0 && printed >= count) return;
+    const std::string line = rt::formatSample(type, s.get());
+    std::lock_guard<std::mutex> lock(m);
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+    ++printed;
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    if (waitSignal(0.05)) break;
+    if (count > 0 && printed >= count) break;
+    if (duration > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= duration)
+      break;
+  }
+  reader.reset();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+      std::string(argv[1]) == "help") {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string cmd = argv[1];
+  const std::map<std::string, std::set<std::string>> options = {
+      {"launch", {"node", "duration"}},
+      {"check", {}},
+      {"components", {}},
+      {"topics", {"domain", "duration"}},
+      {"echo", {"domain", "count", "duration", "wait"}}};
+  auto it = options.find(cmd);
+  if (it == options.end()) {
+    std::fprintf(stderr, "fusion: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
+    return 2;
+  }
+  try {
+    const Args a = parse(argc, argv, 2, it->second);
+    if (a.help) {
+      std::fputs(kHelp.at(cmd).c_str(), stdout);
+      return 0;
+    }
+    if (!a.sets.empty() && cmd != "launch" && cmd != "check")
+      throw std::invalid_argument("--set only applies to launch and check");
+    if (cmd == "launch") return cmdLaunch(a);
+    if (cmd == "check") return cmdCheck(a);
+    if (cmd == "components") return cmdComponents(a);
+    if (cmd == "topics") return cmdTopics(a);
+    return cmdEcho(a);
+  } catch (const rt::LaunchError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "fusion %s: %s\n\n%s", cmd.c_str(), e.what(), kHelp.at(cmd).c_str());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fusion %s: %s\n", cmd.c_str(), e.what());
+    return 1;
+  }
+}

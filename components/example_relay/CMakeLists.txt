@@ -1,0 +1,1 @@
+fusion_component(example_relay relay.cpp)

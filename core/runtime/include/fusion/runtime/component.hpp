@@ -1,0 +1,115 @@
+#pragma once
+// The base of every component: configure -> start -> stop, with parameters, typed publishers
+// and subscriptions, timers, the runtime clock, health, and a logger tagged with its name.
+//
+// Every callback of a component (samples, topic events, timers) runs on the component's strand:
+// never two at once, so component code needs no locks. A callback may publish; a sample that
+// comes back to the same component is queued, not delivered re-entrantly.
+//
+// How to write one (see components/example_ticker for the documented example):
+//   class Relay : public fusion::runtime::Component {
+//    public:
+//     static fusion::runtime::ComponentSpec describe();  // params and topics
+//     void configure() override {                        // read params, make pubs/subs/timers
+//       out_ = advertise<fusion::msg::Imu>("out");
+//       subscribe<fusion::msg::Imu>("in", [this](const fusion::msg::Imu& m) { ... });
+//     }
+//   };
+//   FUSION_REGISTER_COMPONENT("relay", Relay)
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "fusion/runtime/clock.hpp"
+#include "fusion/runtime/log.hpp"
+#include "fusion/runtime/participant.hpp"
+#include "fusion/runtime/schema.hpp"
+#include "fusion/runtime/timer.hpp"
+#include "fusion/runtime/wire_types.hpp"
+
+namespace fusion::runtime {
+
+enum class HealthStatus : uint8_t { kOk = 0, kDegraded = 1, kFailed = 2 };
+
+class ComponentHost;  // the runtime side of a component (node.cpp)
+
+/// A typed writer bound to one topic role of a component.
+template <class T>
+class Publisher {
+ public:
+  Publisher() = default;
+  /// Sets the header's seq (per publisher, from 0) and source (the component's instance name),
+  /// then writes. The sample time header.stamp_ns is the caller's: sample time, not now.
+  bool publish(T& sample) {
+    sample.header().seq(seq_++);
+    sample.header().source(*source_);
+    return writer_->write(&sample);
+  }
+  int matched() const { return writer_ ? writer_->matchedReaders() : 0; }
+  const std::string& topic() const { return writer_->topic(); }
+  explicit operator bool() const { return writer_ != nullptr; }
+
+ private:
+  friend class Component;
+  Publisher(std::shared_ptr<TopicWriter> w, const std::string* source)
+      : writer_(std::move(w)), source_(source) {}
+  std::shared_ptr<TopicWriter> writer_;
+  const std::string* source_ = nullptr;
+  uint64_t seq_ = 0;
+};
+
+class Component {
+ public:
+  virtual ~Component();
+  /// Reads parameters, creates publishers, subscriptions and timers. Throw to refuse to start
+  /// (the node reports the component, the exception and stops).
+  virtual void configure() = 0;
+  /// Called once every component of the node is configured.
+  virtual void start() {}
+  /// Called before the component's topics are torn down; no callback runs after it.
+  virtual void stop() {}
+  /// A topic endpoint event (matched, deadline missed, liveliness lost...). The default counts
+  /// it in the heartbeat and logs deadline and liveliness problems as warnings.
+  virtual void onTopicEvent(const std::string& role, const TopicEvent& event);
+
+  const std::string& name() const;
+  const std::string& vehicle() const;
+
+ protected:
+  const Params& params() const;
+  const Clock& clock() const;
+  const Logger& log() const;
+
+  template <class T>
+  Publisher<T> advertise(const std::string& role) {
+    return Publisher<T>(makeWriter(role, WireTraits<T>::name), &name());
+  }
+
+  /// callback(const T&) runs on the component's strand.
+  template <class T, class F>
+  void subscribe(const std::string& role, F&& callback) {
+    makeReader(role, WireTraits<T>::name,
+               [cb = std::forward<F>(callback)](const void* p) { cb(*static_cast<const T*>(p)); });
+  }
+
+  /// A periodic callback on the component's strand, every period_s of runtime clock.
+  TimerService::Id every(double period_s, std::function<void()> callback);
+  void cancelTimer(TimerService::Id id);
+
+  /// Health reported in the component's heartbeat.
+  void setHealth(HealthStatus status, std::string message = {});
+  /// A named counter reported in the heartbeat (created at 0).
+  int64_t& counter(const std::string& name);
+
+ private:
+  friend class ComponentHost;
+  std::shared_ptr<TopicWriter> makeWriter(const std::string& role, const char* type_name);
+  void makeReader(const std::string& role, const char* type_name,
+                  std::function<void(const void*)> callback);
+  ComponentHost* host_ = nullptr;
+};
+
+}  // namespace fusion::runtime

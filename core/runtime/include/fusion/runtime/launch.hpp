@@ -1,0 +1,118 @@
+#pragma once
+// Launch files: a vehicle, its transport, its components (type, parameters, topic remaps) and
+// the nodes (processes) they run in. Loading validates everything against the registered
+// component schemas before anything starts and reports every problem at once, each as
+//   FILE:LINE:COLUMN: KEY.PATH: RULE (got VALUE)
+// Format (all keys but `vehicle`, `components` and `nodes` optional):
+//
+//   vehicle: demo                  # topic prefix, [a-z][a-z0-9_]*
+//   domain: 0                      # DDS domain 0..232 (FUSION_DOMAIN_ID overrides it)
+//   log_level: info                # debug | info | warn | error
+//   transport:                     # default: shared memory + UDP on 127.0.0.1 only
+//     shared_memory: true
+//     interfaces: [127.0.0.1]      # UDPv4 interface whitelist
+//     initial_peers: [127.0.0.1]   # unicast discovery peers
+//     discovery_server: ""         # "ip:port" of a Fast DDS discovery server
+//   qos:                           # per-topic overrides of the role defaults (qos.hpp)
+//     imu: {reliability: best_effort, durability: volatile, history_depth: 10,
+//           deadline_ms: 20, liveliness_lease_ms: 500}
+//   components:
+//     ticker:                      # instance name, [a-z][a-z0-9_]*
+//       type: example_ticker       # a registered type (`fusion components`)
+//       parameters: {rate_hz: 100} # checked against the type's schema
+//       topics: {out: imu}         # role -> topic; relative to the vehicle, or /absolute
+//       heartbeat_period_s: 1.0    # 0 disables the heartbeat
+//   nodes:
+//     sensors:                     # one OS process; may run on its own host
+//       components: [ticker]
+//       respawn: false             # restart when it dies (up to max_respawns times)
+//       max_respawns: 3
+//       transport: {...}           # per-node override, e.g. this host's interface
+//
+// `--set key.path=value` (any number) overrides or adds a value before validation; the value is
+// YAML (`--set components.ticker.parameters.rate_hz=50`, `--set nodes.a.respawn=true`).
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fusion/runtime/participant.hpp"
+#include "fusion/runtime/qos.hpp"
+#include "fusion/runtime/schema.hpp"
+
+namespace fusion::runtime {
+
+struct ConfigIssue {
+  std::string file;  // the launch file, or "--set" for an override
+  int line = 0;      // 1-based; 0 when unknown
+  int column = 0;
+  std::string path;   // key path, e.g. components.ticker.parameters.rate_hz
+  std::string rule;   // what is required
+  std::string value;  // what was found ("" when absent)
+  std::string str() const;
+};
+
+class LaunchError : public std::runtime_error {
+ public:
+  explicit LaunchError(std::vector<ConfigIssue> issues);
+  const std::vector<ConfigIssue>& issues() const { return issues_; }
+
+ private:
+  std::vector<ConfigIssue> issues_;
+};
+
+struct TopicBinding {
+  std::string role;
+  std::string topic;  // resolved, e.g. "demo/imu"
+  std::string type_name;
+  Direction direction = Direction::kPublish;
+  QosSettings qos;
+  bool remapped = false;
+};
+
+struct ComponentConfig {
+  std::string name, type;
+  Params params;
+  std::map<std::string, bool> param_is_default;
+  std::vector<TopicBinding> topics;
+  double heartbeat_period_s = 1.0;
+  std::string heartbeat_topic;  // "<vehicle>/<name>/heartbeat"
+  const TopicBinding* topic(const std::string& role) const;
+};
+
+struct NodeConfig {
+  std::string name;
+  std::vector<std::string> components;
+  bool respawn = false;
+  int max_respawns = 3;
+  TransportConfig transport;
+};
+
+struct LaunchConfig {
+  std::string file;
+  std::string vehicle;
+  int domain = 0;
+  std::string log_level = "info";
+  TransportConfig transport;
+  std::map<std::string, ComponentConfig> components;
+  std::vector<NodeConfig> nodes;
+  std::vector<std::string> overrides;  // the --set arguments applied
+  std::string effective_yaml;          // the file after overrides, as YAML
+
+  const NodeConfig* node(const std::string& name) const;
+  /// Human-readable effective configuration (what `fusion check` prints).
+  std::string describe() const;
+};
+
+/// Loads and validates; throws LaunchError with every problem found.
+LaunchConfig loadLaunchFile(const std::string& path, const std::vector<std::string>& sets = {});
+/// The same from text (tests); `name` stands in for the file name in messages.
+LaunchConfig loadLaunchString(const std::string& yaml, const std::string& name,
+                              const std::vector<std::string>& sets = {});
+
+/// "imu" -> "<vehicle>/imu"; "/x/imu" -> "x/imu"; "{instance}" -> the instance name.
+std::string resolveTopic(const std::string& name, const std::string& vehicle,
+                         const std::string& instance);
+
+}  // namespace fusion::runtime

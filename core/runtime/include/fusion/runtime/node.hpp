@@ -1,0 +1,56 @@
+#pragma once
+// A node: one process's share of a launch file. It owns the process's participant, a timer
+// service, and the node's components, and runs their life cycle:
+//   start(): create every component, configure() each (a failure names the component and
+//            stops everything), then release their strands and start() each;
+//   stop():  cancel timers, close strands (no callback runs after), stop() each, then delete
+//            readers, writers, components and finally the participant.
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fusion/runtime/clock.hpp"
+#include "fusion/runtime/component.hpp"
+#include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/participant.hpp"
+#include "fusion/runtime/timer.hpp"
+
+namespace fusion::runtime {
+
+struct NodeOptions {
+  const Clock* clock = nullptr;  // default: the wall clock
+};
+
+class Node {
+ public:
+  Node(LaunchConfig config, std::string node_name, NodeOptions options = {});
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  /// Throws std::runtime_error naming the component that failed, after stopping the others.
+  void start();
+  void stop();
+
+  const std::string& name() const { return name_; }
+  const LaunchConfig& config() const { return config_; }
+  const Clock& clock() const { return *clock_; }
+  TimerService& timers() { return *timers_; }
+  Participant& participant() { return *participant_; }
+  /// The running component of that instance name, or nullptr.
+  Component* component(const std::string& instance);
+
+ private:
+  LaunchConfig config_;
+  std::string name_;
+  WallClock wall_clock_;
+  const Clock* clock_;
+  std::unique_ptr<Participant> participant_;
+  std::unique_ptr<TimerService> timers_;
+  std::vector<std::unique_ptr<ComponentHost>> hosts_;
+  bool started_ = false;
+};
+
+}  // namespace fusion::runtime

@@ -1,0 +1,101 @@
+#pragma once
+// One DDS participant per process, shared by its components, and the typed-erased writers and
+// readers the components' publishers and subscriptions sit on. The only header of the runtime
+// whose implementation touches Fast DDS; it exposes none of Fast DDS's types.
+//
+// Network safety: the default transport is shared memory plus UDPv4 restricted to 127.0.0.1,
+// with 127.0.0.1 as the only initial peer and no multicast at all, so nothing leaves loopback
+// unless a launch file names other interfaces, peers or a discovery server.
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fusion/runtime/qos.hpp"
+
+namespace fusion::runtime {
+
+struct TransportConfig {
+  bool shared_memory = true;
+  std::vector<std::string> interfaces = {"127.0.0.1"};     // UDPv4 interface whitelist
+  std::vector<std::string> initial_peers = {"127.0.0.1"};  // unicast discovery peers
+  std::string discovery_server;      // "ip:port": use that Fast DDS discovery server (CLIENT mode)
+  int max_initial_peers_range = 32;  // participants reached per peer address
+};
+
+/// Thrown when a DDS entity cannot be created; says which entity and why.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Something that happened to a topic endpoint, reported to its component.
+struct TopicEvent {
+  enum class Kind { kMatched, kUnmatched, kDeadlineMissed, kLivelinessLost, kLivelinessRegained };
+  Kind kind;
+  int32_t total = 0;  // running total of this kind (matched: current count)
+};
+const char* toString(TopicEvent::Kind k);
+
+class TopicWriter {
+ public:
+  virtual ~TopicWriter() = default;
+  /// Publishes a sample of the writer's type; false when DDS refused it.
+  virtual bool write(const void* sample) = 0;
+  virtual int matchedReaders() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+class TopicReader {
+ public:
+  virtual ~TopicReader() = default;
+  virtual int matchedWriters() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+/// A sample handed to a reader callback: type-erased, owned, safe to keep.
+using SampleHandle = std::shared_ptr<const void>;
+
+struct DiscoveredEndpoint {
+  std::string topic, type_name;
+  bool is_writer = true;
+  bool alive = true;  // false when the endpoint went away
+};
+
+class Participant {
+ public:
+  /// Creates the process's participant. Throws DdsError naming the problem (bad address,
+  /// domain out of range, Fast DDS refusal).
+  Participant(int domain_id, const TransportConfig& transport, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  int domain() const;
+
+  std::unique_ptr<TopicWriter> createWriter(const std::string& topic, const std::string& type_name,
+                                            const QosSettings& qos,
+                                            std::function<void(const TopicEvent&)> on_event = {});
+  /// on_sample runs on a Fast DDS thread; components wrap it in their strand.
+  std::unique_ptr<TopicReader> createReader(const std::string& topic, const std::string& type_name,
+                                            const QosSettings& qos,
+                                            std::function<void(SampleHandle)> on_sample,
+                                            std::function<void(const TopicEvent&)> on_event = {});
+
+  /// Reports every remote (and local) writer and reader discovered from now on.
+  void onDiscovery(std::function<void(const DiscoveredEndpoint&)> callback);
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// Blocks until pred() is true or the timeout passes; returns pred().
+bool waitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeout);
+
+}  // namespace fusion::runtime

@@ -1,0 +1,119 @@
+#pragma once
+// What a component type declares about itself: its parameters (type, default, bounds, unit,
+// one-line description) and its topics (role, direction, wire type, default name, QoS role).
+// The launch-file loader validates every instance against this before anything starts, and
+// `fusion components` prints it.
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace fusion::runtime {
+
+enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList };
+const char* toString(ParamType t);
+
+using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<double>>;
+std::string formatParamValue(const ParamValue& v);
+
+struct ParamSpec {
+  std::string name;
+  ParamType type = ParamType::kDouble;
+  ParamValue default_value;
+  bool required = false;             // no default: the launch file must set it
+  std::optional<double> min, max;    // numeric bounds (inclusive); for lists, on every element
+  std::string unit;                  // "Hz", "s", "m", "rad", "" for none
+  std::string description;           // one line
+  std::vector<std::string> choices;  // allowed values of a string parameter (empty: any)
+  int list_size = -1;                // required length of a list parameter (-1: any)
+
+  static ParamSpec Bool(std::string name, bool def);
+  static ParamSpec Int(std::string name, int64_t def);
+  static ParamSpec Double(std::string name, double def);
+  static ParamSpec String(std::string name, std::string def);
+  static ParamSpec DoubleList(std::string name, std::vector<double> def);
+  ParamSpec& range(std::optional<double> lo, std::optional<double> hi);
+  ParamSpec& withUnit(std::string u);
+  ParamSpec& doc(std::string d);
+  ParamSpec& oneOf(std::vector<std::string> c);
+  ParamSpec& size(int n);
+  ParamSpec& mandatory();
+};
+
+/// Validated parameter values of one component instance.
+class Params {
+ public:
+  Params() = default;
+  explicit Params(std::map<std::string, ParamValue> values) : values_(std::move(values)) {}
+  bool getBool(const std::string& name) const;
+  int64_t getInt(const std::string& name) const;
+  double getDouble(const std::string& name) const;  // an int parameter converts
+  const std::string& getString(const std::string& name) const;
+  const std::vector<double>& getDoubleList(const std::string& name) const;
+  const std::map<std::string, ParamValue>& all() const { return values_; }
+
+ private:
+  const ParamValue& at(const std::string& name) const;
+  std::map<std::string, ParamValue> values_;
+};
+
+/// How a topic is delivered; each role has a default QoS (qos.hpp), overridable per topic.
+enum class QosRole { kSensor, kEstimate, kCommand, kHealth };
+const char* toString(QosRole r);
+
+enum class Direction { kPublish, kSubscribe };
+
+struct TopicSpec {
+  std::string role;  // the name the component code uses ("out", "imu", ...)
+  Direction direction = Direction::kPublish;
+  std::string type_name;      // wire type, e.g. "fusion::msg::Imu"
+  std::string default_topic;  // relative to the vehicle; "{instance}" expands to the instance
+  QosRole qos = QosRole::kSensor;
+  std::string description;
+};
+
+class Component;
+
+struct ComponentSpec {
+  std::string type;     // registered type name
+  std::string summary;  // one line
+  std::vector<ParamSpec> params;
+  std::vector<TopicSpec> topics;
+  std::function<std::unique_ptr<Component>()> factory;
+
+  const ParamSpec* findParam(const std::string& name) const;
+  const TopicSpec* findTopic(const std::string& role) const;
+};
+
+/// Every registered component type of this program.
+class ComponentRegistry {
+ public:
+  static ComponentRegistry& instance();
+  /// Registers a type; a duplicate name is a programming error (std::logic_error).
+  bool add(ComponentSpec spec);
+  const ComponentSpec* find(const std::string& type) const;
+  std::vector<std::string> types() const;
+
+ private:
+  std::map<std::string, ComponentSpec> specs_;
+};
+
+/// Registers a component class under a type name. Class must provide
+///   static fusion::runtime::ComponentSpec describe();   (summary, params, topics)
+/// and be default-constructible.
+#define FUSION_REGISTER_COMPONENT(type_name, Class)                                         \
+  namespace {                                                                               \
+  const bool fusion_component_registered_##Class = [] {                                     \
+    ::fusion::runtime::ComponentSpec spec = Class::describe();                              \
+    spec.type = type_name;                                                                  \
+    spec.factory = [] { return std::unique_ptr<::fusion::runtime::Component>(new Class); }; \
+    return ::fusion::runtime::ComponentRegistry::instance().add(std::move(spec));           \
+  }();                                                                                      \
+  }
+
+}  // namespace fusion::runtime

@@ -1,0 +1,43 @@
+#pragma once
+// Running launch files as processes (`fusion launch`).
+//
+// runNode(): this process runs one node until SIGINT/SIGTERM or the duration ends, then stops
+// it cleanly (participants deleted, so no shared-memory files are left behind).
+//
+// supervise(): starts every node of the file as its own process (this program re-executed with
+// `launch FILE --node NAME` and the same --set overrides) and watches them:
+// - SIGINT/SIGTERM, or the duration ending: SIGTERM to every node, SIGKILL after a grace
+//   period; exit 0.
+// - a node that exits 0 by itself is done; when all are done, exit 0.
+// - a node that dies (non-zero exit or a signal) is reported with its cause; a node marked
+//   `respawn` is started again (up to max_respawns); otherwise the others are stopped and the
+//   exit code is 1. Shared-memory segments a killed node left are removed with
+//   `fastdds shm clean` when that tool is installed.
+// - children get PR_SET_PDEATHSIG, so they do not outlive a supervisor that is killed.
+
+#include <string>
+#include <vector>
+
+#include "fusion/runtime/launch.hpp"
+
+namespace fusion::runtime {
+
+struct LaunchOptions {
+  std::string file;               // the launch file, as given
+  std::vector<std::string> sets;  // --set overrides, passed on to every node
+  double duration_s = 0;          // 0: until a signal
+  double grace_s = 5;             // SIGTERM -> SIGKILL
+  std::string executable;         // the program to re-execute for each node
+};
+
+/// Exit code: 0 after a clean stop, 2 when the node failed to start.
+int runNode(const LaunchConfig& config, const std::string& node, double duration_s);
+
+/// Exit code: 0 when every node stopped cleanly or finished, 1 when one died unexpectedly.
+int supervise(const LaunchConfig& config, const LaunchOptions& options);
+
+/// Blocks SIGINT and SIGTERM in the calling thread (and the threads it creates later), so they
+/// can be awaited with sigtimedwait. Call first thing in main, before any DDS thread exists.
+void blockTerminationSignals();
+
+}  // namespace fusion::runtime

@@ -1,0 +1,772 @@
+#include "fusion/runtime/launch.hpp"
+
+#include <arpa/inet.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+
+namespace fusion::runtime {
+
+std::string ConfigIssue::str() const {
+  std::ostringstream os;
+  os << file;
+  if (line > 0) os << ':' << line << ':' << column;
+  os << ": " << (path.empty() ? "(document)" : path) << ": " << rule;
+  if (!value.empty()) os << " (got " << value << ")";
+  return os.str();
+}
+
+static std::string joinIssues(const std::vector<ConfigIssue>& issues) {
+  std::ostringstream os;
+  os << issues.size() << (issues.size() == 1 ? " problem" : " problems")
+     << " in the launch configuration:";
+  for (const auto& i : issues)
+    os << "\n  " << i.str();
+  return os.str();
+}
+
+LaunchError::LaunchError(std::vector<ConfigIssue> issues)
+    : std::runtime_error(joinIssues(issues)), issues_(std::move(issues)) {}
+
+const TopicBinding* ComponentConfig::topic(const std::string& role) const {
+  for (const auto& t : topics)
+    if (t.role == role) return &t;
+  return nullptr;
+}
+
+const NodeConfig* LaunchConfig::node(const std::string& name) const {
+  for (const auto& n : nodes)
+    if (n.name == name) return &n;
+  return nullptr;
+}
+
+std::string resolveTopic(const std::string& name, const std::string& vehicle,
+                         const std::string& instance) {
+  std::string n = name;
+  for (auto pos = n.find("{instance}"); pos != std::string::npos; pos = n.find("{instance}"))
+    n.replace(pos, 10, instance);
+  if (!n.empty() && n[0] == '/') return n.substr(1);
+  return vehicle + "/" + n;
+}
+
+namespace {
+
+const std::regex kIdentifier("[a-z][a-z0-9_]*");
+const std::regex kTopicName("/?[A-Za-z0-9_{}]+(/[A-Za-z0-9_{}]+)*");
+
+std::string show(const YAML::Node& n) {
+  if (!n.IsDefined()) return "";
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Scalar:
+      return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "";
+  }
+}
+
+std::string joinKeys(const std::vector<std::string>& keys) {
+  std::string s;
+  for (const auto& k : keys)
+    s += (s.empty() ? "" : ", ") + k;
+  return s;
+}
+
+struct Ctx {
+  std::string file;
+  std::vector<std::string> overridden;  // key paths set with --set
+  std::vector<ConfigIssue> issues;
+
+  void add(const YAML::Node& n, const std::string& path, const std::string& rule,
+           const std::string& value) {
+    ConfigIssue i;
+    i.path = path;
+    i.rule = rule;
+    i.value = value;
+    for (const auto& o : overridden)
+      if (path == o || path.rfind(o + ".", 0) == 0) {
+        i.file = "--set " + o;
+        issues.push_back(i);
+        return;
+      }
+    i.file = file;
+    if (n.IsDefined() && n.Mark().pos >= 0) {
+      i.line = n.Mark().line + 1;
+      i.column = n.Mark().column + 1;
+    }
+    issues.push_back(i);
+  }
+
+  // A mapping whose keys must all be known. Returns false (reported) when not a mapping.
+  bool map(const YAML::Node& n, const std::string& path, const std::vector<std::string>& allowed) {
+    if (!n.IsMap()) {
+      add(n, path, "must be a mapping", show(n));
+      return false;
+    }
+    for (const auto& kv : n) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+        add(kv.first, path.empty() ? key : path + "." + key,
+            "unknown key (allowed: " + joinKeys(allowed) + ")", "");
+    }
+    return true;
+  }
+
+  // A mapping with free keys (instance names, topic names, roles).
+  bool anyMap(const YAML::Node& n, const std::string& path) {
+    if (n.IsMap()) return true;
+    add(n, path, "must be a mapping", show(n));
+    return false;
+  }
+
+  std::optional<std::string> string(const YAML::Node& n, const std::string& path) {
+    if (!n.IsScalar()) {
+      add(n, path, "must be a string", show(n));
+      return std::nullopt;
+    }
+    return n.Scalar();
+  }
+  std::optional<bool> boolean(const YAML::Node& n, const std::string& path) {
+    bool b = false;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, b)) {
+      add(n, path, "must be true or false", show(n));
+      return std::nullopt;
+    }
+    return b;
+  }
+  std::optional<int64_t> integer(const YAML::Node& n, const std::string& path) {
+    long long v = 0;
+    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) {
+      add(n, path, "must be an integer", show(n));
+      return std::nullopt;
+    }
+    return static_cast<int64_t>(v);
+  }
+  std::optional<double> number(const YAML::Node& n, const std::string& path) {
+    double v = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) {
+      add(n, path, "must be a number", show(n));
+      return std::nullopt;
+    }
+    if (!std::isfinite(v)) {
+      add(n, path, "must be a finite number", show(n));
+      return std::nullopt;
+    }
+    return v;
+  }
+  bool inRange(const YAML::Node& n, const std::string& path, double v, std::optional<double> lo,
+               std::optional<double> hi, const std::string& unit) {
+    std::ostringstream rule;
+    rule.precision(12);
+    const std::string u = unit.empty() ? "" : " " + unit;
+    if (lo && v < *lo) {
+      rule << "must be >= " << *lo << u;
+      if (hi) rule << " and <= " << *hi << u;
+      add(n, path, rule.str(), show(n));
+      return false;
+    }
+    if (hi && v > *hi) {
+      rule << "must be <= " << *hi << u;
+      if (lo) rule << " and >= " << *lo << u;
+      add(n, path, rule.str(), show(n));
+      return false;
+    }
+    return true;
+  }
+  std::optional<std::vector<std::string>> strings(const YAML::Node& n, const std::string& path) {
+    if (!n.IsSequence()) {
+      add(n, path, "must be a list of strings", show(n));
+      return std::nullopt;
+    }
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      auto s = string(n[i], path + "[" + std::to_string(i) + "]");
+      if (s) out.push_back(*s);
+    }
+    return out;
+  }
+};
+
+bool isIPv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
+}
+
+void parseTransport(Ctx& c, const YAML::Node& n, const std::string& path, TransportConfig& t) {
+  if (!c.map(n, path, {"shared_memory", "interfaces", "initial_peers", "discovery_server"})) return;
+  if (n["shared_memory"])
+    if (auto b = c.boolean(n["shared_memory"], path + ".shared_memory")) t.shared_memory = *b;
+  for (const char* key : {"interfaces", "initial_peers"}) {
+    if (!n[key]) continue;
+    auto list = c.strings(n[key], path + "." + key);
+    if (!list) continue;
+    for (std::size_t i = 0; i < list->size(); ++i)
+      if (!isIPv4((*list)[i]))
+        c.add(n[key][i], path + "." + key + "[" + std::to_string(i) + "]",
+              "must be an IPv4 address", show(n[key][i]));
+    if (std::string(key) == "interfaces") {
+      if (list->empty())
+        c.add(n[key], path + ".interfaces", "must name at least one address", "[]");
+      t.interfaces = *list;
+    } else {
+      t.initial_peers = *list;
+    }
+  }
+  if (n["discovery_server"]) {
+    if (auto s = c.string(n["discovery_server"], path + ".discovery_server")) {
+      const auto colon = s->rfind(':');
+      bool ok = s->empty();
+      if (!ok && colon != std::string::npos && isIPv4(s->substr(0, colon))) {
+        try {
+          const int port = std::stoi(s->substr(colon + 1));
+          ok = port > 0 && port <= 65535;
+        } catch (const std::exception&) {
+        }
+      }
+      if (!ok)
+        c.add(n["discovery_server"], path + ".discovery_server", "must be ip:port",
+              show(n["discovery_server"]));
+      else
+        t.discovery_server = *s;
+    }
+  }
+}
+
+struct QosOverride {
+  YAML::Node node;
+  std::string path;
+  std::optional<bool> reliable, transient_local;
+  std::optional<int> depth;
+  std::optional<int64_t> deadline_ns, lease_ns;
+  bool used = false;
+  void apply(QosSettings& q) const {
+    if (reliable) q.reliable = *reliable;
+    if (transient_local) q.transient_local = *transient_local;
+    if (depth) q.history_depth = *depth;
+    if (deadline_ns) q.deadline_ns = *deadline_ns;
+    if (lease_ns) q.liveliness_lease_ns = *lease_ns;
+  }
+};
+
+QosOverride parseQos(Ctx& c, const YAML::Node& n, const std::string& path) {
+  QosOverride q;
+  q.node = n;
+  q.path = path;
+  if (!c.map(n, path,
+             {"reliability", "durability", "history_depth", "deadline_ms", "liveliness_lease_ms"}))
+    return q;
+  if (n["reliability"])
+    if (auto s = c.string(n["reliability"], path + ".reliability")) {
+      if (*s == "reliable" || *s == "best_effort")
+        q.reliable = *s == "reliable";
+      else
+        c.add(n["reliability"], path + ".reliability", "must be reliable or best_effort",
+              show(n["reliability"]));
+    }
+  if (n["durability"])
+    if (auto s = c.string(n["durability"], path + ".durability")) {
+      if (*s == "volatile" || *s == "transient_local")
+        q.transient_local = *s == "transient_local";
+      else
+        c.add(n["durability"], path + ".durability", "must be volatile or transient_local",
+              show(n["durability"]));
+    }
+  if (n["history_depth"])
+    if (auto v = c.integer(n["history_depth"], path + ".history_depth"))
+      if (c.inRange(n["history_depth"], path + ".history_depth", static_cast<double>(*v), 1, 100000,
+                    ""))
+        q.depth = static_cast<int>(*v);
+  for (const char* key : {"deadline_ms", "liveliness_lease_ms"}) {
+    if (!n[key]) continue;
+    if (auto v = c.number(n[key], path + "." + key))
+      if (c.inRange(n[key], path + "." + key, *v, 0.0, 3.6e6, "ms")) {
+        const auto ns = static_cast<int64_t>(std::llround(*v * 1e6));
+        (std::string(key) == "deadline_ms" ? q.deadline_ns : q.lease_ns) = ns;
+      }
+  }
+  return q;
+}
+
+std::optional<ParamValue> parseParam(Ctx& c, const YAML::Node& n, const std::string& path,
+                                     const ParamSpec& spec) {
+  switch (spec.type) {
+    case ParamType::kBool:
+      if (auto b = c.boolean(n, path)) return ParamValue(*b);
+      return std::nullopt;
+    case ParamType::kInt: {
+      auto v = c.integer(n, path);
+      if (!v || !c.inRange(n, path, static_cast<double>(*v), spec.min, spec.max, spec.unit))
+        return std::nullopt;
+      return ParamValue(*v);
+    }
+    case ParamType::kDouble: {
+      auto v = c.number(n, path);
+      if (!v || !c.inRange(n, path, *v, spec.min, spec.max, spec.unit)) return std::nullopt;
+      return ParamValue(*v);
+    }
+    case ParamType::kString: {
+      auto s = c.string(n, path);
+      if (!s) return std::nullopt;
+      if (!spec.choices.empty() &&
+          std::find(spec.choices.begin(), spec.choices.end(), *s) == spec.choices.end()) {
+        c.add(n, path, "must be one of: " + joinKeys(spec.choices), show(n));
+        return std::nullopt;
+      }
+      return ParamValue(*s);
+    }
+    case ParamType::kDoubleList: {
+      if (!n.IsSequence()) {
+        c.add(n, path, "must be a list of numbers", show(n));
+        return std::nullopt;
+      }
+      if (spec.list_size >= 0 && static_cast<int>(n.size()) != spec.list_size) {
+        c.add(n, path, "must have " + std::to_string(spec.list_size) + " elements",
+              std::to_string(n.size()) + " elements");
+        return std::nullopt;
+      }
+      std::vector<double> out;
+      bool ok = true;
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        const std::string p = path + "[" + std::to_string(i) + "]";
+        auto v = c.number(n[i], p);
+        if (!v || !c.inRange(n[i], p, *v, spec.min, spec.max, spec.unit)) {
+          ok = false;
+          continue;
+        }
+        out.push_back(*v);
+      }
+      if (!ok) return std::nullopt;
+      return ParamValue(out);
+    }
+  }
+  return std::nullopt;
+}
+
+void applyOverride(Ctx& c, YAML::Node& root, const std::string& arg) {
+  const auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    c.issues.push_back({"--set", 0, 0, arg, "must be key.path=value", arg});
+    return;
+  }
+  const std::string path = arg.substr(0, eq), value = arg.substr(eq + 1);
+  std::vector<std::string> keys;
+  std::stringstream ss(path);
+  for (std::string k; std::getline(ss, k, '.');) {
+    if (k.empty()) {
+      c.issues.push_back({"--set", 0, 0, path, "key path has an empty part", arg});
+      return;
+    }
+    keys.push_back(k);
+  }
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    c.issues.push_back(
+        {"--set", 0, 0, path, std::string("value is not valid YAML: ") + e.msg, value});
+    return;
+  }
+  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  YAML::Node cur;
+  cur.reset(root);
+  for (std::size_t i = 0; i + 1 < keys.size(); ++i) {
+    YAML::Node next = cur[keys[i]];
+    if (!next.IsDefined() || next.IsNull()) {
+      cur[keys[i]] = YAML::Node(YAML::NodeType::Map);
+      next = cur[keys[i]];
+    } else if (!next.IsMap()) {
+      c.issues.push_back({"--set", 0, 0, path,
+                          "'" + keys[i] + "' is not a mapping, cannot set a key below it", arg});
+      return;
+    }
+    YAML::Node tmp;
+    tmp.reset(next);
+    cur.reset(tmp);
+  }
+  cur[keys.back()] = parsed;
+  c.overridden.push_back(path);
+}
+
+const std::vector<std::string> kRootKeys = {"vehicle", "domain",     "log_level", "transport",
+                                            "qos",     "components", "nodes"};
+
+LaunchConfig load(const std::string& text, const std::string& name,
+                  const std::vector<std::string>& sets, bool is_file) {
+  Ctx c;
+  c.file = name;
+  LaunchConfig cfg;
+  cfg.file = name;
+  cfg.overrides = sets;
+  YAML::Node root;
+  try {
+    root = is_file ? YAML::LoadFile(text) : YAML::Load(text);
+  } catch (const YAML::BadFile&) {
+    throw LaunchError({{name, 0, 0, "", "cannot read the file", ""}});
+  } catch (const YAML::ParserException& e) {
+    throw LaunchError(
+        {{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg, ""}});
+  }
+  for (const auto& s : sets)
+    applyOverride(c, root, s);
+  if (!c.map(root, "", kRootKeys)) throw LaunchError(c.issues);
+
+  // vehicle
+  if (!root["vehicle"]) {
+    c.add(root, "vehicle", "required key missing", "");
+  } else if (auto v = c.string(root["vehicle"], "vehicle")) {
+    if (!std::regex_match(*v, kIdentifier))
+      c.add(root["vehicle"], "vehicle", "must match [a-z][a-z0-9_]*", show(root["vehicle"]));
+    cfg.vehicle = *v;
+  }
+  if (root["domain"])
+    if (auto d = c.integer(root["domain"], "domain"))
+      if (c.inRange(root["domain"], "domain", static_cast<double>(*d), 0, 232, ""))
+        cfg.domain = static_cast<int>(*d);
+  if (root["log_level"])
+    if (auto s = c.string(root["log_level"], "log_level")) {
+      if (*s == "debug" || *s == "info" || *s == "warn" || *s == "error")
+        cfg.log_level = *s;
+      else
+        c.add(root["log_level"], "log_level", "must be one of: debug, info, warn, error",
+              show(root["log_level"]));
+    }
+  if (root["transport"]) parseTransport(c, root["transport"], "transport", cfg.transport);
+
+  std::map<std::string, QosOverride> qos_overrides;  // by resolved topic
+  if (root["qos"] && c.anyMap(root["qos"], "qos")) {
+    for (const auto& kv : root["qos"]) {
+      const std::string topic = kv.first.Scalar();
+      const std::string path = "qos." + topic;
+      if (!std::regex_match(topic, kTopicName)) {
+        c.add(kv.first, path, "must be a topic name", "'" + topic + "'");
+        continue;
+      }
+      qos_overrides[resolveTopic(topic, cfg.vehicle, "")] = parseQos(c, kv.second, path);
+    }
+  }
+
+  // components
+  const auto& registry = ComponentRegistry::instance();
+  if (!root["components"]) {
+    c.add(root, "components", "required key missing", "");
+  } else if (c.anyMap(root["components"], "components")) {
+    if (root["components"].size() == 0)
+      c.add(root["components"], "components", "must list at least one component", "");
+    for (const auto& kv : root["components"]) {
+      const std::string inst = kv.first.Scalar();
+      const std::string path = "components." + inst;
+      const YAML::Node n = kv.second;
+      if (!std::regex_match(inst, kIdentifier))
+        c.add(kv.first, path, "instance name must match [a-z][a-z0-9_]*", "'" + inst + "'");
+      if (!c.map(n, path, {"type", "parameters", "topics", "heartbeat_period_s"})) continue;
+      ComponentConfig cc;
+      cc.name = inst;
+      if (!n["type"]) {
+        c.add(n, path + ".type", "required key missing", "");
+        continue;
+      }
+      auto type = c.string(n["type"], path + ".type");
+      if (!type) continue;
+      const ComponentSpec* spec = registry.find(*type);
+      if (!spec) {
+        c.add(n["type"], path + ".type",
+              "unknown component type (known: " + joinKeys(registry.types()) + ")",
+              show(n["type"]));
+        continue;
+      }
+      cc.type = *type;
+      // parameters
+      std::map<std::string, ParamValue> values;
+      for (const auto& p : spec->params) {
+        if (!p.required) values[p.name] = p.default_value;
+        cc.param_is_default[p.name] = true;
+      }
+      if (n["parameters"]) {
+        const YAML::Node ps = n["parameters"];
+        if (!ps.IsMap() && !ps.IsNull()) {
+          c.add(ps, path + ".parameters", "must be a mapping", show(ps));
+        } else if (ps.IsMap()) {
+          for (const auto& pkv : ps) {
+            const std::string pname = pkv.first.Scalar();
+            const std::string ppath = path + ".parameters." + pname;
+            const ParamSpec* p = spec->findParam(pname);
+            if (!p) {
+              std::vector<std::string> names;
+              for (const auto& q : spec->params)
+                names.push_back(q.name);
+              c.add(pkv.first, ppath,
+                    "unknown parameter of " + cc.type + " (known: " + joinKeys(names) + ")", "");
+              continue;
+            }
+            if (auto v = parseParam(c, pkv.second, ppath, *p)) {
+              values[pname] = *v;
+              cc.param_is_default[pname] = false;
+            }
+          }
+        }
+      }
+      for (const auto& p : spec->params)
+        if (p.required && !values.count(p.name) &&
+            !(n["parameters"] && n["parameters"].IsMap() && n["parameters"][p.name]))
+          c.add(n, path + ".parameters." + p.name,
+                "required parameter missing (" + p.description + ")", "");
+      cc.params = Params(values);
+      // topics
+      std::map<std::string, std::string> remap;
+      std::map<std::string, YAML::Node> remap_nodes;
+      if (n["topics"] && c.anyMap(n["topics"], path + ".topics")) {
+        for (const auto& tkv : n["topics"]) {
+          const std::string role = tkv.first.Scalar();
+          const std::string tpath = path + ".topics." + role;
+          if (!spec->findTopic(role)) {
+            std::vector<std::string> roles;
+            for (const auto& t : spec->topics)
+              roles.push_back(t.role);
+            c.add(tkv.first, tpath,
+                  "unknown topic role of " + cc.type + " (known: " + joinKeys(roles) + ")", "");
+            continue;
+          }
+          auto t = c.string(tkv.second, tpath);
+          if (!t) continue;
+          if (!std::regex_match(*t, kTopicName)) {
+            c.add(tkv.second, tpath, "must be a topic name (letters, digits, _ and /)",
+                  show(tkv.second));
+            continue;
+          }
+          remap[role] = *t;
+          remap_nodes[role] = tkv.second;
+        }
+      }
+      for (const auto& ts : spec->topics) {
+        TopicBinding b;
+        b.role = ts.role;
+        b.type_name = ts.type_name;
+        b.direction = ts.direction;
+        b.remapped = remap.count(ts.role) > 0;
+        b.topic = resolveTopic(b.remapped ? remap[ts.role] : ts.default_topic, cfg.vehicle, inst);
+        b.qos = defaultQos(ts.qos);
+        cc.topics.push_back(b);
+      }
+      if (n["heartbeat_period_s"])
+        if (auto v = c.number(n["heartbeat_period_s"], path + ".heartbeat_period_s"))
+          if (c.inRange(n["heartbeat_period_s"], path + ".heartbeat_period_s", *v, 0.0, 3600.0,
+                        "s"))
+            cc.heartbeat_period_s = *v;
+      cc.heartbeat_topic = resolveTopic("{instance}/heartbeat", cfg.vehicle, inst);
+      cfg.components[inst] = std::move(cc);
+    }
+  }
+
+  // nodes
+  std::map<std::string, std::vector<std::string>> placed;  // component -> nodes
+  if (!root["nodes"]) {
+    c.add(root, "nodes", "required key missing", "");
+  } else if (c.anyMap(root["nodes"], "nodes")) {
+    if (root["nodes"].size() == 0) c.add(root["nodes"], "nodes", "must list at least one node", "");
+    for (const auto& kv : root["nodes"]) {
+      const std::string nname = kv.first.Scalar();
+      const std::string path = "nodes." + nname;
+      if (!std::regex_match(nname, kIdentifier))
+        c.add(kv.first, path, "node name must match [a-z][a-z0-9_]*", "'" + nname + "'");
+      const YAML::Node n = kv.second;
+      if (!c.map(n, path, {"components", "respawn", "max_respawns", "transport"})) continue;
+      NodeConfig nc;
+      nc.name = nname;
+      nc.transport = cfg.transport;
+      if (!n["components"]) {
+        c.add(n, path + ".components", "required key missing", "");
+      } else if (auto list = c.strings(n["components"], path + ".components")) {
+        if (list->empty())
+          c.add(n["components"], path + ".components", "must name at least one component", "[]");
+        for (std::size_t i = 0; i < list->size(); ++i) {
+          const std::string& comp = (*list)[i];
+          const std::string ipath = path + ".components[" + std::to_string(i) + "]";
+          if (!root["components"] || !root["components"].IsMap() || !root["components"][comp]) {
+            c.add(n["components"][i], ipath, "names no component of this file", "'" + comp + "'");
+            continue;
+          }
+          if (std::find(nc.components.begin(), nc.components.end(), comp) != nc.components.end()) {
+            c.add(n["components"][i], ipath, "lists the component twice", "'" + comp + "'");
+            continue;
+          }
+          nc.components.push_back(comp);
+          placed[comp].push_back(nname);
+        }
+      }
+      if (n["respawn"])
+        if (auto b = c.boolean(n["respawn"], path + ".respawn")) nc.respawn = *b;
+      if (n["max_respawns"])
+        if (auto v = c.integer(n["max_respawns"], path + ".max_respawns"))
+          if (c.inRange(n["max_respawns"], path + ".max_respawns", static_cast<double>(*v), 0, 1000,
+                        ""))
+            nc.max_respawns = static_cast<int>(*v);
+      if (n["transport"]) parseTransport(c, n["transport"], path + ".transport", nc.transport);
+      cfg.nodes.push_back(std::move(nc));
+    }
+  }
+  if (root["components"] && root["components"].IsMap() && root["nodes"] && root["nodes"].IsMap()) {
+    for (const auto& kv : root["components"]) {
+      const std::string inst = kv.first.Scalar();
+      const auto it = placed.find(inst);
+      if (it == placed.end())
+        c.add(kv.first, "components." + inst,
+              "is in no node (list it under nodes.<name>.components)", "");
+      else if (it->second.size() > 1)
+        c.add(kv.first, "components." + inst,
+              "is in more than one node (" + joinKeys(it->second) + "); a component runs once", "");
+    }
+  }
+
+  // Topics across components: one type per topic, QoS overrides applied and compatible.
+  struct End {
+    std::string who;
+    const TopicBinding* b;
+  };
+  std::map<std::string, std::vector<End>> by_topic;
+  for (auto& [inst, cc] : cfg.components)
+    for (auto& b : cc.topics) {
+      auto q = qos_overrides.find(b.topic);
+      if (q != qos_overrides.end()) {
+        q->second.apply(b.qos);
+        q->second.used = true;
+      }
+      by_topic[b.topic].push_back({inst + "." + b.role, &b});
+    }
+  for (const auto& [topic, ends] : by_topic) {
+    const End* pub = nullptr;
+    for (const auto& e : ends)
+      if (e.b->direction == Direction::kPublish) {
+        if (pub && pub->b->type_name != e.b->type_name)
+          c.add(root["components"][e.who.substr(0, e.who.find('.'))], "components." + e.who,
+                "topic '" + topic + "' is already published as " + pub->b->type_name + " by " +
+                    pub->who + "; one topic carries one type",
+                e.b->type_name);
+        if (!pub) pub = &e;
+      }
+    if (!pub) continue;
+    for (const auto& e : ends) {
+      if (e.b->direction != Direction::kSubscribe) continue;
+      const std::string inst = e.who.substr(0, e.who.find('.'));
+      const YAML::Node where = root["components"][inst]["topics"][e.b->role]
+                                   ? root["components"][inst]["topics"][e.b->role]
+                                   : root["components"][inst];
+      if (e.b->type_name != pub->b->type_name) {
+        c.add(where, "components." + inst + ".topics." + e.b->role,
+              "subscribes to '" + topic + "' as " + e.b->type_name + ", but " + pub->who +
+                  " publishes it as " + pub->b->type_name,
+              e.b->type_name);
+        continue;
+      }
+      const QosSettings& w = pub->b->qos;
+      const QosSettings& r = e.b->qos;
+      std::string why;
+      if (r.reliable && !w.reliable)
+        why = "the reader asks for reliable, the writer is best_effort";
+      if (r.transient_local && !w.transient_local)
+        why = "the reader asks for transient_local, the writer is volatile";
+      if (r.deadline_ns > 0 && w.deadline_ns > r.deadline_ns)
+        why = "the writer's deadline is longer than the reader's";
+      if (!why.empty())
+        c.add(where, "components." + inst + ".topics." + e.b->role,
+              "QoS incompatible with " + pub->who + " on '" + topic + "': " + why +
+                  " (they would never match)",
+              "");
+    }
+  }
+  for (const auto& [topic, q] : qos_overrides)
+    if (!q.used)
+      c.add(q.node, q.path, "no component of this file publishes or subscribes this topic",
+            "'" + topic + "'");
+
+  // The test harness gives every test process its own domain.
+  if (const char* env = std::getenv("FUSION_DOMAIN_ID")) {
+    char* end = nullptr;
+    const long d = std::strtol(env, &end, 10);
+    if (*end != '\0' || d < 0 || d > 232)
+      c.issues.push_back({"FUSION_DOMAIN_ID", 0, 0, "domain", "must be an integer in 0..232", env});
+    else
+      cfg.domain = static_cast<int>(d);
+  }
+
+  if (!c.issues.empty()) throw LaunchError(c.issues);
+  YAML::Emitter out;
+  out << root;
+  cfg.effective_yaml = out.c_str();
+  return cfg;
+}
+
+}  // namespace
+
+LaunchConfig loadLaunchFile(const std::string& path, const std::vector<std::string>& sets) {
+  return load(path, path, sets, true);
+}
+
+LaunchConfig loadLaunchString(const std::string& yaml, const std::string& name,
+                              const std::vector<std::string>& sets) {
+  return load(yaml, name, sets, false);
+}
+
+std::string LaunchConfig::describe() const {
+  std::ostringstream os;
+  auto transportLine = [](const TransportConfig& t) {
+    std::ostringstream s;
+    s << (t.shared_memory ? "shm + " : "") << "udp[";
+    for (std::size_t i = 0; i < t.interfaces.size(); ++i)
+      s << (i ? "," : "") << t.interfaces[i];
+    s << "] peers[";
+    for (std::size_t i = 0; i < t.initial_peers.size(); ++i)
+      s << (i ? "," : "") << t.initial_peers[i];
+    s << "]";
+    if (!t.discovery_server.empty()) s << " server " << t.discovery_server;
+    return s.str();
+  };
+  os << "launch file " << file << "\n";
+  for (const auto& o : overrides)
+    os << "  --set " << o << "\n";
+  os << "vehicle " << vehicle << ", domain " << domain << ", log level " << log_level << "\n";
+  os << "transport " << transportLine(transport) << "\n";
+  for (const auto& n : nodes) {
+    os << "node " << n.name
+       << (n.respawn ? " (respawn, max " + std::to_string(n.max_respawns) + ")" : "");
+    if (!(n.transport.interfaces == transport.interfaces &&
+          n.transport.initial_peers == transport.initial_peers &&
+          n.transport.shared_memory == transport.shared_memory &&
+          n.transport.discovery_server == transport.discovery_server))
+      os << " transport " << transportLine(n.transport);
+    os << "\n";
+    for (const auto& name : n.components) {
+      const ComponentConfig& cc = components.at(name);
+      os << "  component " << cc.name << " : " << cc.type << "\n";
+      for (const auto& [k, v] : cc.params.all())
+        os << "    " << (cc.param_is_default.at(k) ? "  " : "* ") << k << " = "
+           << formatParamValue(v) << "\n";
+      for (const auto& t : cc.topics) {
+        os << "    " << (t.direction == Direction::kPublish ? "pub " : "sub ") << t.role << " -> "
+           << t.topic << " [" << t.type_name << ", "
+           << (t.qos.reliable ? "reliable" : "best_effort") << ", "
+           << (t.qos.transient_local ? "transient_local" : "volatile") << ", depth "
+           << t.qos.history_depth;
+        if (t.qos.deadline_ns) os << ", deadline " << t.qos.deadline_ns / 1e6 << " ms";
+        if (t.qos.liveliness_lease_ns) os << ", lease " << t.qos.liveliness_lease_ns / 1e6 << " ms";
+        os << "]\n";
+      }
+      if (cc.heartbeat_period_s > 0)
+        os << "    pub heartbeat -> " << cc.heartbeat_topic << " every " << cc.heartbeat_period_s
+           << " s\n";
+    }
+  }
+  os << "(* = set in the launch file; others are defaults)\n";
+  return os.str();
+}
+
+}  // namespace fusion::runtime

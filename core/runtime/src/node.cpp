@@ -1,0 +1,292 @@
+#include "fusion/runtime/node.hpp"
+
+#include <stdexcept>
+
+namespace fusion::runtime {
+
+// The runtime side of one component instance.
+class ComponentHost {
+ public:
+  ComponentHost(const ComponentConfig& config, const std::string& vehicle, const std::string& node,
+                Participant& participant, TimerService& timers, const Clock& clock)
+      : config_(config),
+        vehicle_(vehicle),
+        participant_(participant),
+        timers_(timers),
+        clock_(clock),
+        log_(node + "/" + config.name),
+        strand_([this](const char* what) { onCallbackError(what); }, /*held=*/true) {}
+
+  ~ComponentHost() { teardown(); }
+
+  void create() {
+    const ComponentSpec* spec = ComponentRegistry::instance().find(config_.type);
+    if (!spec) throw std::runtime_error("component type '" + config_.type + "' is not registered");
+    component_ = spec->factory();
+    component_->host_ = this;
+  }
+
+  void configure() {
+    component_->configure();
+    if (config_.heartbeat_period_s > 0) {
+      heartbeat_ = participant_.createWriter(
+          config_.heartbeat_topic, WireTraits<msg::Heartbeat>::name, defaultQos(QosRole::kHealth));
+      timer_ids_.push_back(timers_.every(static_cast<int64_t>(config_.heartbeat_period_s * 1e9),
+                                         strand_, [this] { publishHeartbeat(); }));
+    }
+  }
+
+  void start() {
+    strand_.release();
+    component_->start();
+  }
+
+  void stop() {
+    for (auto id : timer_ids_)
+      timers_.cancel(id);
+    timer_ids_.clear();
+    strand_.close();
+    if (component_ && !stopped_) {
+      stopped_ = true;
+      try {
+        component_->stop();
+      } catch (const std::exception& e) {
+        log_.error("stop() threw: ", e.what());
+      }
+    }
+  }
+
+  void teardown() {
+    stop();
+    readers_.clear();
+    writers_.clear();
+    heartbeat_.reset();
+    component_.reset();
+  }
+
+  std::shared_ptr<TopicWriter> writer(const std::string& role, const char* type_name) {
+    const TopicBinding& b = binding(role, type_name, Direction::kPublish);
+    auto w = std::shared_ptr<TopicWriter>(participant_.createWriter(
+        b.topic, b.type_name, b.qos, [this, role](const TopicEvent& e) { postEvent(role, e); }));
+    writers_.push_back(w);
+    return w;
+  }
+
+  void reader(const std::string& role, const char* type_name,
+              std::function<void(const void*)> callback) {
+    const TopicBinding& b = binding(role, type_name, Direction::kSubscribe);
+    auto cb = std::make_shared<std::function<void(const void*)>>(std::move(callback));
+    readers_.push_back(participant_.createReader(
+        b.topic, b.type_name, b.qos,
+        [this, cb](SampleHandle s) { strand_.post([cb, s] { (*cb)(s.get()); }); },
+        [this, role](const TopicEvent& e) { postEvent(role, e); }));
+  }
+
+  TimerService::Id every(double period_s, std::function<void()> cb) {
+    if (!(period_s > 0)) throw std::invalid_argument(config_.name + ": timer period must be > 0 s");
+    const auto id = timers_.every(static_cast<int64_t>(period_s * 1e9), strand_, std::move(cb));
+    timer_ids_.push_back(id);
+    return id;
+  }
+  void cancel(TimerService::Id id) { timers_.cancel(id); }
+
+  const ComponentConfig& config() const { return config_; }
+  const std::string& vehicle() const { return vehicle_; }
+  const Clock& clock() const { return clock_; }
+  const Logger& log() const { return log_; }
+  Component* component() { return component_.get(); }
+  int64_t& counter(const std::string& name) { return counters_[name]; }
+  void setHealth(HealthStatus s, std::string m) {
+    status_ = s;
+    message_ = std::move(m);
+  }
+
+ private:
+  const TopicBinding& binding(const std::string& role, const char* type_name, Direction dir) {
+    const TopicBinding* b = config_.topic(role);
+    if (!b)
+      throw std::logic_error(config_.name + " (" + config_.type + "): topic role '" + role +
+                             "' is not declared in its describe()");
+    if (b->type_name != type_name || b->direction != dir)
+      throw std::logic_error(config_.name + ": role '" + role + "' is declared as " +
+                             (b->direction == Direction::kPublish ? "published " : "subscribed ") +
+                             b->type_name + ", but the code uses it as " +
+                             (dir == Direction::kPublish ? "published " : "subscribed ") +
+                             type_name);
+    return *b;
+  }
+
+  void postEvent(const std::string& role, const TopicEvent& e) {
+    strand_.post([this, role, e] { component_->onTopicEvent(role, e); });
+  }
+
+  void onCallbackError(const char* what) {
+    ++counters_["callback_exceptions"];
+    status_ = HealthStatus::kDegraded;
+    message_ = std::string("callback threw: ") + what;
+    log_.error("callback threw: ", what);
+  }
+
+  void publishHeartbeat() {
+    msg::Heartbeat hb;
+    hb.header().stamp_ns(clock_.now_ns());
+    hb.header().seq(heartbeat_seq_++);
+    hb.header().source(config_.name);
+    hb.instance(config_.name);
+    hb.component_type(config_.type);
+    hb.status(static_cast<uint8_t>(status_));
+    hb.message(message_);
+    for (const auto& [k, v] : counters_) {
+      hb.counter_names().push_back(k);
+      hb.counter_values().push_back(v);
+    }
+    heartbeat_->write(&hb);
+  }
+
+  const ComponentConfig& config_;
+  std::string vehicle_;
+  Participant& participant_;
+  TimerService& timers_;
+  const Clock& clock_;
+  Logger log_;
+  Strand strand_;
+  std::unique_ptr<Component> component_;
+  std::vector<std::shared_ptr<TopicWriter>> writers_;
+  std::vector<std::unique_ptr<TopicReader>> readers_;
+  std::unique_ptr<TopicWriter> heartbeat_;
+  std::vector<TimerService::Id> timer_ids_;
+  std::map<std::string, int64_t> counters_;
+  HealthStatus status_ = HealthStatus::kOk;
+  std::string message_;
+  uint64_t heartbeat_seq_ = 0;
+  bool stopped_ = false;
+};
+
+// ---- Component: forwards to its host ----
+
+Component::~Component() = default;
+
+void Component::onTopicEvent(const std::string& role, const TopicEvent& e) {
+  switch (e.kind) {
+    case TopicEvent::Kind::kMatched:
+    case TopicEvent::Kind::kUnmatched:
+      log().debug(role, ": ", toString(e.kind), " (now ", e.total, ")");
+      break;
+    case TopicEvent::Kind::kDeadlineMissed:
+      ++counter(role + "_deadline_missed");
+      log().warn(role, ": deadline missed (total ", e.total, ")");
+      break;
+    case TopicEvent::Kind::kLivelinessLost:
+      ++counter(role + "_liveliness_lost");
+      log().warn(role, ": writer liveliness lost (", e.total, " not alive)");
+      break;
+    case TopicEvent::Kind::kLivelinessRegained:
+      log().info(role, ": writer alive again");
+      break;
+  }
+}
+
+const std::string& Component::name() const {
+  return host_->config().name;
+}
+const std::string& Component::vehicle() const {
+  return host_->vehicle();
+}
+const Params& Component::params() const {
+  return host_->config().params;
+}
+const Clock& Component::clock() const {
+  return host_->clock();
+}
+const Logger& Component::log() const {
+  return host_->log();
+}
+TimerService::Id Component::every(double period_s, std::function<void()> cb) {
+  return host_->every(period_s, std::move(cb));
+}
+void Component::cancelTimer(TimerService::Id id) {
+  host_->cancel(id);
+}
+void Component::setHealth(HealthStatus s, std::string m) {
+  host_->setHealth(s, std::move(m));
+}
+int64_t& Component::counter(const std::string& n) {
+  return host_->counter(n);
+}
+std::shared_ptr<TopicWriter> Component::makeWriter(const std::string& role, const char* type) {
+  return host_->writer(role, type);
+}
+void Component::makeReader(const std::string& role, const char* type,
+                           std::function<void(const void*)> cb) {
+  host_->reader(role, type, std::move(cb));
+}
+
+// ---- Node ----
+
+Node::Node(LaunchConfig config, std::string node_name, NodeOptions options)
+    : config_(std::move(config)),
+      name_(std::move(node_name)),
+      clock_(options.clock ? options.clock : &wall_clock_) {
+  if (!config_.node(name_)) {
+    std::string known;
+    for (const auto& n : config_.nodes)
+      known += (known.empty() ? "" : ", ") + n.name;
+    throw std::runtime_error("launch file " + config_.file + " has no node '" + name_ +
+                             "' (nodes: " + known + ")");
+  }
+}
+
+Node::~Node() {
+  stop();
+}
+
+void Node::start() {
+  if (started_) return;
+  const NodeConfig& nc = *config_.node(name_);
+  setLogLevel(parseLogLevel(config_.log_level));
+  participant_ =
+      std::make_unique<Participant>(config_.domain, nc.transport, config_.vehicle + "/" + name_);
+  timers_ = std::make_unique<TimerService>(*clock_);
+  started_ = true;
+  for (const auto& instance : nc.components) {
+    hosts_.push_back(std::make_unique<ComponentHost>(
+        config_.components.at(instance), config_.vehicle, name_, *participant_, *timers_, *clock_));
+    ComponentHost& h = *hosts_.back();
+    try {
+      h.create();
+      h.configure();
+    } catch (const std::exception& e) {
+      const std::string what =
+          "component '" + instance + "' (" + h.config().type + ") failed to configure: " + e.what();
+      stop();
+      throw std::runtime_error(what);
+    }
+  }
+  for (auto& h : hosts_) {
+    try {
+      h->start();
+    } catch (const std::exception& e) {
+      const std::string what = "component '" + h->config().name + "' failed to start: " + e.what();
+      stop();
+      throw std::runtime_error(what);
+    }
+  }
+}
+
+void Node::stop() {
+  if (!started_) return;
+  started_ = false;
+  for (auto& h : hosts_)
+    h->stop();
+  hosts_.clear();  // readers, writers and components go before the participant
+  timers_.reset();
+  participant_.reset();
+}
+
+Component* Node::component(const std::string& instance) {
+  for (auto& h : hosts_)
+    if (h->config().name == instance) return h->component();
+  return nullptr;
+}
+
+}  // namespace fusion::runtime

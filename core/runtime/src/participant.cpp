@@ -1,0 +1,386 @@
+// The one place that speaks Fast DDS (with wire_types.cpp for the type support).
+#include "fusion/runtime/participant.hpp"
+
+#include <arpa/inet.h>
+
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "wire_support.hpp"
+
+namespace fusion::runtime {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastdds::rtps;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+const char* toString(TopicEvent::Kind k) {
+  switch (k) {
+    case TopicEvent::Kind::kMatched:
+      return "matched";
+    case TopicEvent::Kind::kUnmatched:
+      return "unmatched";
+    case TopicEvent::Kind::kDeadlineMissed:
+      return "deadline missed";
+    case TopicEvent::Kind::kLivelinessLost:
+      return "liveliness lost";
+    case TopicEvent::Kind::kLivelinessRegained:
+      return "liveliness regained";
+  }
+  return "?";
+}
+
+QosSettings defaultQos(QosRole role) {
+  QosSettings q;
+  switch (role) {
+    case QosRole::kSensor:
+      q.history_depth = 100;
+      break;
+    case QosRole::kEstimate:
+      q.history_depth = 10;
+      break;
+    case QosRole::kCommand:
+      q.transient_local = true;
+      q.history_depth = 10;
+      break;
+    case QosRole::kHealth:
+      q.transient_local = true;
+      q.history_depth = 1;
+      break;
+  }
+  return q;
+}
+
+bool waitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() >= end) return pred();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+namespace {
+
+bool isIPv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
+}
+
+Duration_t toDuration(int64_t ns) {
+  if (ns <= 0) return eprosima::fastrtps::c_TimeInfinite;
+  return Duration_t(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
+}
+
+template <typename Q>
+void applyCommon(Q& q, const QosSettings& s) {
+  q.reliability().kind =
+      s.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind =
+      s.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = s.history_depth;
+  q.deadline().period = toDuration(s.deadline_ns);
+  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = toDuration(s.liveliness_lease_ns);
+  if (s.liveliness_lease_ns > 0)
+    q.liveliness().announcement_period = toDuration(s.liveliness_lease_ns / 3);
+}
+
+}  // namespace
+
+struct Participant::Impl : public fdds::DomainParticipantListener {
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;
+  std::map<std::string, fdds::Topic*> topics;
+  std::map<std::string, fdds::TypeSupport> types;
+  std::function<void(const DiscoveredEndpoint&)> discovery;
+  std::mutex discovery_mutex;
+
+  fdds::Topic* topic(const std::string& name, const std::string& type_name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = topics.find(name);
+    if (it != topics.end()) {
+      if (it->second->get_type_name() != type_name)
+        throw DdsError("topic '" + name + "' is already used in this process with type " +
+                       it->second->get_type_name() + ", not " + type_name);
+      return it->second;
+    }
+    if (!types.count(type_name)) {
+      fdds::TypeSupport ts(makeTypeSupport(type_name));
+      if (ts.register_type(participant) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        throw DdsError("cannot register type " + type_name);
+      types.emplace(type_name, ts);
+    }
+    fdds::Topic* t = participant->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw DdsError("cannot create topic '" + name + "' of type " + type_name);
+    topics[name] = t;
+    return t;
+  }
+
+  void on_publisher_discovery(fdds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    report(info.info.topicName().to_string(), info.info.typeName().to_string(), true,
+           info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  }
+  void on_subscriber_discovery(fdds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    report(info.info.topicName().to_string(), info.info.typeName().to_string(), false,
+           info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER);
+  }
+  void report(const std::string& topic, const std::string& type, bool writer, bool alive) {
+    std::lock_guard<std::mutex> lock(discovery_mutex);
+    if (discovery) discovery({topic, type, writer, alive});
+  }
+};
+
+namespace {
+
+class WriterImpl final : public TopicWriter, public fdds::DataWriterListener {
+ public:
+  WriterImpl(std::shared_ptr<Participant::Impl> p, std::string topic,
+             std::function<void(const TopicEvent&)> on_event)
+      : p_(std::move(p)), topic_(std::move(topic)), on_event_(std::move(on_event)) {}
+  ~WriterImpl() override {
+    if (writer_) {
+      writer_->set_listener(nullptr);
+      p_->publisher->delete_datawriter(writer_);
+    }
+  }
+  bool write(const void* sample) override { return writer_->write(const_cast<void*>(sample)); }
+  int matchedReaders() const override { return matched_.load(); }
+  const std::string& topic() const override { return topic_; }
+
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_ = s.current_count;
+    emit(s.current_count_change > 0 ? TopicEvent::Kind::kMatched : TopicEvent::Kind::kUnmatched,
+         s.current_count);
+  }
+  void on_offered_deadline_missed(fdds::DataWriter*,
+                                  const fdds::OfferedDeadlineMissedStatus& s) override {
+    emit(TopicEvent::Kind::kDeadlineMissed, s.total_count);
+  }
+  void on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessLostStatus& s) override {
+    emit(TopicEvent::Kind::kLivelinessLost, s.total_count);
+  }
+  void emit(TopicEvent::Kind k, int32_t total) {
+    if (on_event_) on_event_({k, total});
+  }
+
+  fdds::DataWriter* writer_ = nullptr;
+
+ private:
+  std::shared_ptr<Participant::Impl> p_;
+  std::string topic_;
+  std::function<void(const TopicEvent&)> on_event_;
+  std::atomic<int> matched_{0};
+};
+
+class ReaderImpl final : public TopicReader, public fdds::DataReaderListener {
+ public:
+  ReaderImpl(std::shared_ptr<Participant::Impl> p, std::string topic, std::string type,
+             std::function<void(SampleHandle)> on_sample,
+             std::function<void(const TopicEvent&)> on_event)
+      : p_(std::move(p)),
+        topic_(std::move(topic)),
+        type_(std::move(type)),
+        on_sample_(std::move(on_sample)),
+        on_event_(std::move(on_event)) {}
+  ~ReaderImpl() override {
+    if (reader_) {
+      reader_->set_listener(nullptr);
+      p_->subscriber->delete_datareader(reader_);
+    }
+  }
+  int matchedWriters() const override { return matched_.load(); }
+  const std::string& topic() const override { return topic_; }
+
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    for (;;) {
+      std::shared_ptr<void> data = makeSample(type_);
+      if (reader->take_next_sample(data.get(), &info) !=
+          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        break;
+      if (info.valid_data && on_sample_) on_sample_(std::move(data));
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    matched_ = s.current_count;
+    emit(s.current_count_change > 0 ? TopicEvent::Kind::kMatched : TopicEvent::Kind::kUnmatched,
+         s.current_count);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus& s) override {
+    emit(TopicEvent::Kind::kDeadlineMissed, s.total_count);
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    if (s.not_alive_count_change > 0) emit(TopicEvent::Kind::kLivelinessLost, s.not_alive_count);
+    if (s.alive_count_change > 0) emit(TopicEvent::Kind::kLivelinessRegained, s.alive_count);
+  }
+  void emit(TopicEvent::Kind k, int32_t total) {
+    if (on_event_) on_event_({k, total});
+  }
+
+  fdds::DataReader* reader_ = nullptr;
+
+ private:
+  std::shared_ptr<Participant::Impl> p_;
+  std::string topic_, type_;
+  std::function<void(SampleHandle)> on_sample_;
+  std::function<void(const TopicEvent&)> on_event_;
+  std::atomic<int> matched_{0};
+};
+
+}  // namespace
+
+Participant::Participant(int domain_id, const TransportConfig& transport, const std::string& name)
+    : impl_(std::make_shared<Impl>()) {
+  if (domain_id < 0 || domain_id > 232)
+    throw DdsError("domain id must be in 0..232 (ports are 7400 + 250 * domain + ...), got " +
+                   std::to_string(domain_id));
+  for (const auto& a : transport.interfaces)
+    if (!isIPv4(a)) throw DdsError("transport interface '" + a + "' is not an IPv4 address");
+  for (const auto& a : transport.initial_peers)
+    if (!isIPv4(a)) throw DdsError("initial peer '" + a + "' is not an IPv4 address");
+  if (transport.interfaces.empty())
+    throw DdsError("transport needs at least one UDP interface (e.g. 127.0.0.1)");
+
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  qos.name(name);
+  qos.transport().use_builtin_transports = false;
+  if (transport.shared_memory)
+    qos.transport().user_transports.push_back(
+        std::make_shared<frtps::SharedMemTransportDescriptor>());
+  auto udp = std::make_shared<frtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList = transport.interfaces;
+  udp->maxInitialPeersRange = static_cast<uint32_t>(transport.max_initial_peers_range);
+  qos.transport().user_transports.push_back(udp);
+
+  auto& builtin = qos.wire_protocol().builtin;
+  // No multicast anywhere: discovery goes to the named unicast peers (or the server).
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  for (const auto& peer : transport.initial_peers) {
+    Locator_t loc;
+    IPLocator::setIPv4(loc, peer);
+    builtin.initialPeersList.push_back(loc);
+  }
+  for (const auto& iface : transport.interfaces) {
+    Locator_t loc;
+    IPLocator::setIPv4(loc, iface);
+    loc.port = 0;  // Fast DDS picks the well-known unicast metatraffic port
+    builtin.metatrafficUnicastLocatorList.push_back(loc);
+    Locator_t user;
+    IPLocator::setIPv4(user, iface);
+    qos.wire_protocol().default_unicast_locator_list.push_back(user);
+  }
+  if (!transport.discovery_server.empty()) {
+    const auto colon = transport.discovery_server.rfind(':');
+    const std::string ip = transport.discovery_server.substr(0, colon);
+    int port = 0;
+    try {
+      port =
+          colon == std::string::npos ? 0 : std::stoi(transport.discovery_server.substr(colon + 1));
+    } catch (const std::exception&) {
+    }
+    if (!isIPv4(ip) || port <= 0 || port > 65535)
+      throw DdsError("discovery_server must be ip:port, got '" + transport.discovery_server + "'");
+    builtin.discovery_config.discoveryProtocol =
+        eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    frtps::RemoteServerAttributes server;
+    server.ReadguidPrefix(frtps::DEFAULT_ROS2_SERVER_GUIDPREFIX);
+    Locator_t loc;
+    IPLocator::setIPv4(loc, ip);
+    loc.port = static_cast<uint32_t>(port);
+    server.metatrafficUnicastLocatorList.push_back(loc);
+    builtin.discovery_config.m_DiscoveryServers.push_back(server);
+    builtin.initialPeersList.clear();
+  }
+
+  fdds::StatusMask mask = fdds::StatusMask::none();  // discovery callbacks only
+  impl_->participant = fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(domain_id), qos, impl_.get(), mask);
+  if (!impl_->participant)
+    throw DdsError("Fast DDS refused to create the participant '" + name + "' on domain " +
+                   std::to_string(domain_id) + " (check the transport addresses)");
+  impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!impl_->publisher || !impl_->subscriber) {
+    impl_->participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+    throw DdsError("cannot create the publisher/subscriber of participant '" + name + "'");
+  }
+}
+
+Participant::~Participant() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
+    impl_->discovery = nullptr;
+  }
+  impl_->participant->set_listener(nullptr);
+  impl_->participant->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+}
+
+int Participant::domain() const {
+  return static_cast<int>(impl_->participant->get_domain_id());
+}
+
+std::unique_ptr<TopicWriter> Participant::createWriter(
+    const std::string& topic, const std::string& type_name, const QosSettings& qos,
+    std::function<void(const TopicEvent&)> on_event) {
+  fdds::Topic* t = impl_->topic(topic, type_name);
+  auto w = std::make_unique<WriterImpl>(impl_, topic, std::move(on_event));
+  fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+  applyCommon(wq, qos);
+  wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  w->writer_ = impl_->publisher->create_datawriter(t, wq, w.get(), fdds::StatusMask::all());
+  if (!w->writer_) throw DdsError("cannot create a writer on topic '" + topic + "'");
+  return w;
+}
+
+std::unique_ptr<TopicReader> Participant::createReader(
+    const std::string& topic, const std::string& type_name, const QosSettings& qos,
+    std::function<void(SampleHandle)> on_sample, std::function<void(const TopicEvent&)> on_event) {
+  fdds::Topic* t = impl_->topic(topic, type_name);
+  auto r = std::make_unique<ReaderImpl>(impl_, topic, type_name, std::move(on_sample),
+                                        std::move(on_event));
+  fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+  applyCommon(rq, qos);
+  r->reader_ = impl_->subscriber->create_datareader(t, rq, r.get(), fdds::StatusMask::all());
+  if (!r->reader_) throw DdsError("cannot create a reader on topic '" + topic + "'");
+  return r;
+}
+
+void Participant::onDiscovery(std::function<void(const DiscoveredEndpoint&)> callback) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
+    impl_->discovery = std::move(callback);
+  }
+  impl_->participant->set_listener(impl_.get(), fdds::StatusMask::none());
+}
+
+}  // namespace fusion::runtime

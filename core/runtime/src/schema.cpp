@@ -1,0 +1,187 @@
+#include "fusion/runtime/schema.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace fusion::runtime {
+
+const char* toString(ParamType t) {
+  switch (t) {
+    case ParamType::kBool:
+      return "bool";
+    case ParamType::kInt:
+      return "int";
+    case ParamType::kDouble:
+      return "double";
+    case ParamType::kString:
+      return "string";
+    case ParamType::kDoubleList:
+      return "list of double";
+  }
+  return "?";
+}
+
+const char* toString(QosRole r) {
+  switch (r) {
+    case QosRole::kSensor:
+      return "sensor";
+    case QosRole::kEstimate:
+      return "estimate";
+    case QosRole::kCommand:
+      return "command";
+    case QosRole::kHealth:
+      return "health";
+  }
+  return "?";
+}
+
+std::string formatParamValue(const ParamValue& v) {
+  std::ostringstream os;
+  os.precision(12);
+  if (auto b = std::get_if<bool>(&v)) {
+    os << (*b ? "true" : "false");
+  } else if (auto i = std::get_if<int64_t>(&v)) {
+    os << *i;
+  } else if (auto d = std::get_if<double>(&v)) {
+    os << *d;
+  } else if (auto s = std::get_if<std::string>(&v)) {
+    os << '"' << *s << '"';
+  } else if (auto l = std::get_if<std::vector<double>>(&v)) {
+    os << '[';
+    for (std::size_t k = 0; k < l->size(); ++k)
+      os << (k ? ", " : "") << (*l)[k];
+    os << ']';
+  }
+  return os.str();
+}
+
+ParamSpec ParamSpec::Bool(std::string name, bool def) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::kBool;
+  p.default_value = def;
+  return p;
+}
+ParamSpec ParamSpec::Int(std::string name, int64_t def) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::kInt;
+  p.default_value = def;
+  return p;
+}
+ParamSpec ParamSpec::Double(std::string name, double def) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::kDouble;
+  p.default_value = def;
+  return p;
+}
+ParamSpec ParamSpec::String(std::string name, std::string def) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::kString;
+  p.default_value = std::move(def);
+  return p;
+}
+ParamSpec ParamSpec::DoubleList(std::string name, std::vector<double> def) {
+  ParamSpec p;
+  p.name = std::move(name);
+  p.type = ParamType::kDoubleList;
+  p.default_value = std::move(def);
+  return p;
+}
+ParamSpec& ParamSpec::range(std::optional<double> lo, std::optional<double> hi) {
+  min = lo;
+  max = hi;
+  return *this;
+}
+ParamSpec& ParamSpec::withUnit(std::string u) {
+  unit = std::move(u);
+  return *this;
+}
+ParamSpec& ParamSpec::doc(std::string d) {
+  description = std::move(d);
+  return *this;
+}
+ParamSpec& ParamSpec::oneOf(std::vector<std::string> c) {
+  choices = std::move(c);
+  return *this;
+}
+ParamSpec& ParamSpec::size(int n) {
+  list_size = n;
+  return *this;
+}
+ParamSpec& ParamSpec::mandatory() {
+  required = true;
+  return *this;
+}
+
+const ParamValue& Params::at(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end())
+    throw std::logic_error("parameter '" + name + "' is not declared in the component's schema");
+  return it->second;
+}
+
+template <typename T>
+static const T& typed(const ParamValue& v, const std::string& name, const char* want) {
+  if (auto p = std::get_if<T>(&v)) return *p;
+  throw std::logic_error("parameter '" + name + "' is not of type " + want);
+}
+
+bool Params::getBool(const std::string& n) const {
+  return typed<bool>(at(n), n, "bool");
+}
+int64_t Params::getInt(const std::string& n) const {
+  return typed<int64_t>(at(n), n, "int");
+}
+double Params::getDouble(const std::string& n) const {
+  const ParamValue& v = at(n);
+  if (auto i = std::get_if<int64_t>(&v)) return static_cast<double>(*i);
+  return typed<double>(v, n, "double");
+}
+const std::string& Params::getString(const std::string& n) const {
+  return typed<std::string>(at(n), n, "string");
+}
+const std::vector<double>& Params::getDoubleList(const std::string& n) const {
+  return typed<std::vector<double>>(at(n), n, "list of double");
+}
+
+const ParamSpec* ComponentSpec::findParam(const std::string& name) const {
+  for (const auto& p : params)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+const TopicSpec* ComponentSpec::findTopic(const std::string& role) const {
+  for (const auto& t : topics)
+    if (t.role == role) return &t;
+  return nullptr;
+}
+
+ComponentRegistry& ComponentRegistry::instance() {
+  static ComponentRegistry registry;
+  return registry;
+}
+
+bool ComponentRegistry::add(ComponentSpec spec) {
+  if (specs_.count(spec.type))
+    throw std::logic_error("component type '" + spec.type + "' registered twice");
+  const std::string key = spec.type;
+  specs_.emplace(key, std::move(spec));
+  return true;
+}
+
+const ComponentSpec* ComponentRegistry::find(const std::string& type) const {
+  auto it = specs_.find(type);
+  return it == specs_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> ComponentRegistry::types() const {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : specs_)
+    out.push_back(k);
+  return out;
+}
+
+}  // namespace fusion::runtime

@@ -1,0 +1,57 @@
+#include "fusion/runtime/strand.hpp"
+
+#include <exception>
+
+namespace fusion::runtime {
+
+bool Strand::post(Task task) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (closed_) return false;
+  queue_.push_back(std::move(task));
+  if (running_) return true;  // the running thread will drain it
+  running_ = true;
+  drain(lock);
+  return true;
+}
+
+void Strand::drain(std::unique_lock<std::mutex>& lock) {
+  while (!queue_.empty() && !closed_) {
+    Task t = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    const char* what = nullptr;
+    std::string message;
+    try {
+      t();
+    } catch (const std::exception& e) {
+      message = e.what();
+      what = message.c_str();
+    } catch (...) {
+      what = "unknown exception";
+    }
+    if (what && on_error_) on_error_(what);
+    lock.lock();
+    if (what) ++failures_;
+  }
+  running_ = false;
+  idle_.notify_all();
+}
+
+void Strand::release() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  drain(lock);
+}
+
+void Strand::close() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  closed_ = true;
+  queue_.clear();
+  idle_.wait(lock, [this] { return !running_; });
+}
+
+long Strand::failures() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return failures_;
+}
+
+}  // namespace fusion::runtime

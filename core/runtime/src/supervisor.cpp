@@ -1,0 +1,209 @@
+#include "fusion/runtime/supervisor.hpp"
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+
+#include "fusion/runtime/log.hpp"
+#include "fusion/runtime/node.hpp"
+
+namespace fusion::runtime {
+namespace {
+
+using Steady = std::chrono::steady_clock;
+
+sigset_t terminationSet(bool with_child) {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  if (with_child) sigaddset(&set, SIGCHLD);
+  return set;
+}
+
+double elapsed(Steady::time_point since) {
+  return std::chrono::duration<double>(Steady::now() - since).count();
+}
+
+std::string describeStatus(int status) {
+  if (WIFEXITED(status)) return "exit code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status))
+    return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+           strsignal(WTERMSIG(status)) + ")";
+  return "status " + std::to_string(status);
+}
+
+struct Child {
+  const NodeConfig* node = nullptr;
+  pid_t pid = -1;
+  int respawns = 0;
+  bool running = false;
+};
+
+pid_t spawn(const LaunchOptions& opt, const std::string& node) {
+  std::vector<std::string> args = {opt.executable, "launch", opt.file, "--node", node};
+  for (const auto& s : opt.sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);  // the supervisor died before prctl
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    std::vector<char*> argv;
+    for (auto& a : args)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(opt.executable.c_str(), argv.data());
+    std::fprintf(stderr, "cannot execute %s: %s\n", opt.executable.c_str(), std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+void cleanSharedMemory(const Logger& log) {
+  if (std::system("command -v fastdds >/dev/null 2>&1") != 0) {
+    log.warn(
+        "a node was killed; install fastdds-tools so `fastdds shm clean` can remove the "
+        "shared-memory segments it left in /dev/shm");
+    return;
+  }
+  const int rc = std::system("fastdds shm clean >/dev/null 2>&1");
+  if (rc == 0)
+    log.info("removed the shared-memory segments left by the killed node (fastdds shm clean)");
+  else
+    log.warn("`fastdds shm clean` failed (", rc, ")");
+}
+
+}  // namespace
+
+void blockTerminationSignals() {
+  sigset_t set = terminationSet(false);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+int runNode(const LaunchConfig& config, const std::string& node_name, double duration_s) {
+  blockTerminationSignals();
+  const Logger log(config.vehicle + "/" + node_name);
+  Node node(config, node_name);
+  try {
+    node.start();
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    return 2;
+  }
+  log.info("running ", config.node(node_name)->components.size(), " component(s) on domain ",
+           config.domain, duration_s > 0 ? " for " + std::to_string(duration_s) + " s" : "");
+  const sigset_t set = terminationSet(false);
+  const auto t0 = Steady::now();
+  for (;;) {
+    double wait = 0.2;
+    if (duration_s > 0) {
+      const double left = duration_s - elapsed(t0);
+      if (left <= 0) break;
+      wait = std::min(wait, left);
+    }
+    timespec ts{static_cast<time_t>(wait),
+                static_cast<long>((wait - static_cast<long>(wait)) * 1e9)};
+    const int sig = sigtimedwait(&set, nullptr, &ts);
+    if (sig > 0) {
+      log.info("received ", strsignal(sig), ", stopping");
+      break;
+    }
+  }
+  node.stop();
+  log.info("stopped cleanly");
+  return 0;
+}
+
+int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
+  const Logger log(config.vehicle + "/launch");
+  sigset_t set = terminationSet(true);
+  sigprocmask(SIG_BLOCK, &set, nullptr);
+  std::map<pid_t, Child*> by_pid;
+  std::vector<Child> children(config.nodes.size());
+  for (std::size_t i = 0; i < config.nodes.size(); ++i) {
+    children[i].node = &config.nodes[i];
+    children[i].pid = spawn(opt, config.nodes[i].name);
+    children[i].running = true;
+    by_pid[children[i].pid] = &children[i];
+    log.info("started node ", config.nodes[i].name, " (pid ", children[i].pid, ")");
+  }
+  const auto t0 = Steady::now();
+  bool stopping = false, failed = false, killed = false;
+  Steady::time_point stop_started;
+  auto beginStop = [&](const std::string& why) {
+    if (stopping) return;
+    stopping = true;
+    stop_started = Steady::now();
+    log.info("stopping all nodes: ", why);
+    for (auto& c : children)
+      if (c.running) kill(c.pid, SIGTERM);
+  };
+  for (;;) {
+    timespec ts{0, 100000000};
+    const int sig = sigtimedwait(&set, nullptr, &ts);
+    if (sig == SIGINT || sig == SIGTERM) beginStop(std::string("received ") + strsignal(sig));
+    int status = 0;
+    pid_t pid;
+    while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+      auto it = by_pid.find(pid);
+      if (it == by_pid.end()) continue;
+      Child& c = *it->second;
+      by_pid.erase(it);
+      c.running = false;
+      if (stopping) {
+        if (WIFSIGNALED(status)) killed = true;
+        log.info("node ", c.node->name, " ended (", describeStatus(status), ")");
+        continue;
+      }
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+        log.info("node ", c.node->name, " finished");
+        continue;
+      }
+      log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
+      if (WIFSIGNALED(status)) cleanSharedMemory(log);
+      if (c.node->respawn && c.respawns < c.node->max_respawns) {
+        ++c.respawns;
+        c.pid = spawn(opt, c.node->name);
+        c.running = true;
+        by_pid[c.pid] = &c;
+        log.warn("respawned node ", c.node->name, " (pid ", c.pid, ", respawn ", c.respawns, " of ",
+                 c.node->max_respawns, ")");
+      } else {
+        failed = true;
+        beginStop("node " + c.node->name + " died");
+      }
+    }
+    if (!stopping && opt.duration_s > 0 && elapsed(t0) >= opt.duration_s)
+      beginStop("duration of " + std::to_string(opt.duration_s) + " s reached");
+    bool any = false;
+    for (auto& c : children)
+      any = any || c.running;
+    if (!any) break;
+    if (stopping && elapsed(stop_started) > opt.grace_s) {
+      for (auto& c : children)
+        if (c.running) {
+          log.warn("node ", c.node->name, " did not stop within ", opt.grace_s, " s: SIGKILL");
+          kill(c.pid, SIGKILL);
+        }
+      stop_started = Steady::now() + std::chrono::hours(1);  // once
+    }
+  }
+  if (killed) cleanSharedMemory(log);
+  log.info(failed ? "done, a node failed" : "done");
+  return failed ? 1 : 0;
+}
+
+}  // namespace fusion::runtime

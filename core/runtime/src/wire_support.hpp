@@ -1,0 +1,14 @@
+#pragma once
+// Internal: Fast DDS type support for the wire types, by name.
+#include <fastdds/dds/topic/TopicDataType.hpp>
+#include <memory>
+#include <string>
+
+namespace fusion::runtime {
+
+/// A new type support object for the named wire type; throws DdsError for an unknown name.
+eprosima::fastdds::dds::TopicDataType* makeTypeSupport(const std::string& type_name);
+/// A default-constructed sample of the named type, deleted by the type's own deleter.
+std::shared_ptr<void> makeSample(const std::string& type_name);
+
+}  // namespace fusion::runtime

@@ -1,0 +1,180 @@
+#include <cmath>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "fusion/runtime/participant.hpp"
+#include "fusion/runtime/wire_types.hpp"
+#include "fusion_msgsPubSubTypes.h"
+#include "wire_support.hpp"
+
+namespace fusion::runtime {
+namespace {
+
+using fdds_type = eprosima::fastdds::dds::TopicDataType;
+
+struct Entry {
+  std::function<fdds_type*()> make;
+  std::function<std::shared_ptr<void>()> sample;
+  std::function<std::string(const void*)> print;
+};
+
+std::ostream& operator<<(std::ostream& os, const msg::Vector3& v) {
+  return os << '(' << v.x() << ", " << v.y() << ", " << v.z() << ')';
+}
+
+std::string head(const msg::Header& h) {
+  std::ostringstream os;
+  os << "t=" << h.stamp_ns() << " seq=" << h.seq() << " src=" << h.source();
+  if (!h.frame_id().empty()) os << " frame=" << h.frame_id();
+  return os.str();
+}
+
+template <std::size_t N>
+std::string diag(const std::array<double, N>& m) {
+  std::ostringstream os;
+  os << '[' << m[0] << ", " << m[4] << ", " << m[8] << ']';
+  return os.str();
+}
+
+std::string print(const msg::Imu& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << head(m.header()) << " gyro_radps=" << m.angular_rate_radps()
+     << " accel_mps2=" << m.specific_force_mps2()
+     << " var_gyro=" << diag(m.angular_rate_covariance())
+     << " var_accel=" << diag(m.specific_force_covariance());
+  if (!std::isnan(m.temperature_c())) os << " temp_c=" << m.temperature_c();
+  return os.str();
+}
+std::string print(const msg::MagneticField& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << head(m.header()) << " field_uT=" << m.field_uT() << " var=" << diag(m.covariance());
+  return os.str();
+}
+std::string print(const msg::GnssFix& m) {
+  std::ostringstream os;
+  os.precision(12);
+  os << head(m.header()) << " lat=" << m.lat_deg() << " lon=" << m.lon_deg()
+     << " alt_m=" << m.alt_m() << " vel_ned=" << m.velocity_ned_mps()
+     << " var_pos=" << diag(m.position_covariance_ned()) << " fix=" << int(m.fix_type())
+     << " sats=" << int(m.num_sats());
+  return os.str();
+}
+std::string print(const msg::RawSensorSample& m) {
+  std::ostringstream os;
+  os << head(m.header()) << " dl=[";
+  for (std::size_t i = 0; i < m.digital_levels().size(); ++i)
+    os << (i ? ", " : "") << m.digital_levels()[i];
+  os << ']';
+  if (!std::isnan(m.temperature_c())) os << " temp_c=" << m.temperature_c();
+  return os.str();
+}
+std::string print(const msg::NavState& m) {
+  std::ostringstream os;
+  os.precision(12);
+  os << head(m.header()) << " est=" << m.estimator_id() << " resets=" << m.reset_counter()
+     << " lat=" << m.lat_deg() << " lon=" << m.lon_deg() << " alt_m=" << m.alt_m()
+     << " vel_ned=" << m.velocity_ned_mps() << " q_nb=(" << m.q_nb().w() << ", " << m.q_nb().x()
+     << ", " << m.q_nb().y() << ", " << m.q_nb().z() << ") dim=" << m.state_dim();
+  const auto n = m.state_dim();
+  if (m.covariance().size() == static_cast<std::size_t>(n) * n && n >= 3)
+    os << " std_pos_m=(" << std::sqrt(m.covariance()[0]) << ", " << std::sqrt(m.covariance()[n + 1])
+       << ", " << std::sqrt(m.covariance()[2 * n + 2]) << ')';
+  return os.str();
+}
+std::string print(const msg::Heading& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << head(m.header()) << " heading_rad=" << m.heading_rad()
+     << " std_rad=" << std::sqrt(m.heading_variance_rad2()) << " roll_rad=" << m.roll_rad()
+     << " pitch_rad=" << m.pitch_rad();
+  return os.str();
+}
+std::string print(const msg::FilterHealth& m) {
+  std::ostringstream os;
+  os << head(m.header()) << " instance=" << m.instance() << " status=" << int(m.status())
+     << " nis=" << m.nis() << " dof=" << m.nis_dof() << " accepted=" << m.accepted()
+     << " rejected=" << m.rejected() << " isolated=" << m.isolated();
+  if (!m.detail().empty()) os << " detail=\"" << m.detail() << '"';
+  return os.str();
+}
+std::string print(const msg::FusionCommand& m) {
+  std::ostringstream os;
+  os << head(m.header()) << " target=" << m.target() << " mode=" << int(m.mode())
+     << " beta=" << m.beta() << " resets=" << m.reset_counter() << " dim=" << m.state_dim();
+  return os.str();
+}
+std::string print(const msg::Heartbeat& m) {
+  std::ostringstream os;
+  os << head(m.header()) << " instance=" << m.instance() << " type=" << m.component_type()
+     << " status=" << int(m.status());
+  if (!m.message().empty()) os << " message=\"" << m.message() << '"';
+  for (std::size_t i = 0; i < m.counter_names().size() && i < m.counter_values().size(); ++i)
+    os << ' ' << m.counter_names()[i] << '=' << m.counter_values()[i];
+  return os.str();
+}
+
+template <class T, class PubSub>
+Entry entry() {
+  return Entry{
+      [] { return new PubSub(); },
+      [] { return std::shared_ptr<void>(new T(), [](void* p) { delete static_cast<T*>(p); }); },
+      [](const void* p) { return print(*static_cast<const T*>(p)); }};
+}
+
+const std::map<std::string, Entry>& table() {
+  static const std::map<std::string, Entry> t = {
+      {WireTraits<msg::Imu>::name, entry<msg::Imu, msg::ImuPubSubType>()},
+      {WireTraits<msg::MagneticField>::name,
+       entry<msg::MagneticField, msg::MagneticFieldPubSubType>()},
+      {WireTraits<msg::GnssFix>::name, entry<msg::GnssFix, msg::GnssFixPubSubType>()},
+      {WireTraits<msg::RawSensorSample>::name,
+       entry<msg::RawSensorSample, msg::RawSensorSamplePubSubType>()},
+      {WireTraits<msg::NavState>::name, entry<msg::NavState, msg::NavStatePubSubType>()},
+      {WireTraits<msg::Heading>::name, entry<msg::Heading, msg::HeadingPubSubType>()},
+      {WireTraits<msg::FilterHealth>::name,
+       entry<msg::FilterHealth, msg::FilterHealthPubSubType>()},
+      {WireTraits<msg::FusionCommand>::name,
+       entry<msg::FusionCommand, msg::FusionCommandPubSubType>()},
+      {WireTraits<msg::Heartbeat>::name, entry<msg::Heartbeat, msg::HeartbeatPubSubType>()},
+  };
+  return t;
+}
+
+const Entry& find(const std::string& name) {
+  auto it = table().find(name);
+  if (it == table().end()) throw DdsError("unknown wire type '" + name + "'");
+  return it->second;
+}
+
+}  // namespace
+
+const std::vector<std::string>& wireTypeNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& [k, v] : table())
+      n.push_back(k);
+    return n;
+  }();
+  return names;
+}
+
+bool isWireType(const std::string& name) {
+  return table().count(name) > 0;
+}
+
+std::string formatSample(const std::string& type_name, const void* data) {
+  return find(type_name).print(data);
+}
+
+eprosima::fastdds::dds::TopicDataType* makeTypeSupport(const std::string& type_name) {
+  return find(type_name).make();
+}
+
+std::shared_ptr<void> makeSample(const std::string& type_name) {
+  return find(type_name).sample();
+}
+
+}  // namespace fusion::runtime

@@ -8,3 +8,6 @@ add_test(NAME install_find_package
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
 set_tests_properties(install_find_package PROPERTIES LABELS install TIMEOUT 300)
+add_subdirectory(component)
+add_subdirectory(integration)
+add_subdirectory(system)

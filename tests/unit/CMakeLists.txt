@@ -13,3 +13,13 @@ foreach(t test_estimate_fusion test_least_squares test_kalman test_kf_robot_gold
           test_compass)
   fusion_unit_test(${t})
 endforeach()
+
+# Runtime unit tests (no DDS traffic): strand, timers, schema, launch-file validation.
+get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
+foreach(t test_runtime_core test_launch_validation)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE fusion::runtime ${fusion_components} GTest::gtest_main)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  fusion_warnings(${t})
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 120)
+endforeach()

@@ -1,4 +1,5 @@
 #include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/wire_types.hpp"
 
 #include <arpa/inet.h>
 #include <yaml-cpp/yaml.h>
@@ -633,6 +634,14 @@ LaunchConfig load(const std::string& text, const std::string& name,
     const TopicBinding* b;
   };
   std::map<std::string, std::vector<End>> by_topic;
+  std::vector<TopicBinding> heartbeats;  // published by the runtime for every component
+  heartbeats.reserve(cfg.components.size());
+  for (auto& [inst, cc] : cfg.components)
+    if (cc.heartbeat_period_s > 0) {
+      heartbeats.push_back({"heartbeat", cc.heartbeat_topic, WireTraits<msg::Heartbeat>::name,
+                            Direction::kPublish, defaultQos(QosRole::kHealth), false});
+      by_topic[cc.heartbeat_topic].push_back({inst + ".heartbeat", &heartbeats.back()});
+    }
   for (auto& [inst, cc] : cfg.components)
     for (auto& b : cc.topics) {
       auto q = qos_overrides.find(b.topic);
@@ -642,12 +651,18 @@ LaunchConfig load(const std::string& text, const std::string& name,
       }
       by_topic[b.topic].push_back({inst + "." + b.role, &b});
     }
+  // Where to point at for an endpoint: its remap entry when it has one, else the component.
+  auto endpointNode = [&](const std::string& inst, const std::string& role) {
+    const YAML::Node comp = root["components"][inst];
+    return comp["topics"] && comp["topics"][role] ? comp["topics"][role] : comp;
+  };
   for (const auto& [topic, ends] : by_topic) {
     const End* pub = nullptr;
     for (const auto& e : ends)
       if (e.b->direction == Direction::kPublish) {
+        const std::string inst = e.who.substr(0, e.who.find('.'));
         if (pub && pub->b->type_name != e.b->type_name)
-          c.add(root["components"][e.who.substr(0, e.who.find('.'))], "components." + e.who,
+          c.add(endpointNode(inst, e.b->role), "components." + inst + ".topics." + e.b->role,
                 "topic '" + topic + "' is already published as " + pub->b->type_name + " by " +
                     pub->who + "; one topic carries one type",
                 e.b->type_name);
@@ -657,9 +672,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
     for (const auto& e : ends) {
       if (e.b->direction != Direction::kSubscribe) continue;
       const std::string inst = e.who.substr(0, e.who.find('.'));
-      const YAML::Node where = root["components"][inst]["topics"][e.b->role]
-                                   ? root["components"][inst]["topics"][e.b->role]
-                                   : root["components"][inst];
+      const YAML::Node where = endpointNode(inst, e.b->role);
       if (e.b->type_name != pub->b->type_name) {
         c.add(where, "components." + inst + ".topics." + e.b->role,
               "subscribes to '" + topic + "' as " + e.b->type_name + ", but " + pub->who +

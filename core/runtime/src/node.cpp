@@ -1,5 +1,6 @@
 #include "fusion/runtime/node.hpp"
 
+#include <cstdlib>
 #include <stdexcept>
 
 namespace fusion::runtime {
@@ -58,6 +59,7 @@ class ComponentHost {
 
   void teardown() {
     stop();
+    matched_.clear();
     readers_.clear();
     writers_.clear();
     heartbeat_.reset();
@@ -69,6 +71,7 @@ class ComponentHost {
     auto w = std::shared_ptr<TopicWriter>(participant_.createWriter(
         b.topic, b.type_name, b.qos, [this, role](const TopicEvent& e) { postEvent(role, e); }));
     writers_.push_back(w);
+    matched_[role] = [w] { return w->matchedReaders(); };
     return w;
   }
 
@@ -80,6 +83,8 @@ class ComponentHost {
         b.topic, b.type_name, b.qos,
         [this, cb](SampleHandle s) { strand_.post([cb, s] { (*cb)(s.get()); }); },
         [this, role](const TopicEvent& e) { postEvent(role, e); }));
+    TopicReader* r = readers_.back().get();
+    matched_[role] = [r] { return r->matchedWriters(); };
   }
 
   TimerService::Id every(double period_s, std::function<void()> cb) {
@@ -90,6 +95,10 @@ class ComponentHost {
   }
   void cancel(TimerService::Id id) { timers_.cancel(id); }
 
+  int matched(const std::string& role) const {
+    auto it = matched_.find(role);
+    return it == matched_.end() ? -1 : it->second();
+  }
   const ComponentConfig& config() const { return config_; }
   const std::string& vehicle() const { return vehicle_; }
   const Clock& clock() const { return clock_; }
@@ -155,6 +164,7 @@ class ComponentHost {
   std::vector<std::unique_ptr<TopicReader>> readers_;
   std::unique_ptr<TopicWriter> heartbeat_;
   std::vector<TimerService::Id> timer_ids_;
+  std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
   HealthStatus status_ = HealthStatus::kOk;
   std::string message_;
@@ -243,7 +253,8 @@ Node::~Node() {
 void Node::start() {
   if (started_) return;
   const NodeConfig& nc = *config_.node(name_);
-  setLogLevel(parseLogLevel(config_.log_level));
+  // FUSION_LOG_LEVEL, when set, wins over the launch file (as FUSION_DOMAIN_ID does).
+  if (!std::getenv("FUSION_LOG_LEVEL")) setLogLevel(parseLogLevel(config_.log_level));
   participant_ =
       std::make_unique<Participant>(config_.domain, nc.transport, config_.vehicle + "/" + name_);
   timers_ = std::make_unique<TimerService>(*clock_);
@@ -281,6 +292,12 @@ void Node::stop() {
   hosts_.clear();  // readers, writers and components go before the participant
   timers_.reset();
   participant_.reset();
+}
+
+int Node::matched(const std::string& instance, const std::string& role) const {
+  for (const auto& h : hosts_)
+    if (h->config().name == instance) return h->matched(role);
+  return -1;
 }
 
 Component* Node::component(const std::string& instance) {

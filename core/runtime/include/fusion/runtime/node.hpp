@@ -39,6 +39,10 @@ class Node {
   const Clock& clock() const { return *clock_; }
   TimerService& timers() { return *timers_; }
   Participant& participant() { return *participant_; }
+  /// Endpoints matched on a component's topic role (readers of a publisher, writers of a
+  /// subscription); -1 for an unknown instance or role. Volatile samples written before both
+  /// ends have matched are lost: a driver waits on this before streaming.
+  int matched(const std::string& instance, const std::string& role) const;
   /// The running component of that instance name, or nullptr.
   Component* component(const std::string& instance);
 

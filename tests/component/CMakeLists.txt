@@ -1,0 +1,9 @@
+# One component in a Node against fake topics (real DDS on loopback, the test's own domain).
+get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
+add_executable(test_example_components test_example_components.cpp)
+target_link_libraries(test_example_components PRIVATE fusion::runtime ${fusion_components}
+                                                      GTest::gtest_main)
+target_include_directories(test_example_components PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+fusion_warnings(test_example_components)
+gtest_discover_tests(test_example_components DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
+                     TIMEOUT 120)

@@ -1,0 +1,10 @@
+# Several components over real DDS on loopback, in separate processes started by `fusion launch`.
+add_executable(test_launch_processes test_launch_processes.cpp)
+target_link_libraries(test_launch_processes PRIVATE fusion::runtime GTest::gtest_main)
+target_include_directories(test_launch_processes PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_launch_processes PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                           FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
+add_dependencies(test_launch_processes fusion)
+fusion_warnings(test_launch_processes)
+gtest_discover_tests(test_launch_processes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
+                     TIMEOUT 120)

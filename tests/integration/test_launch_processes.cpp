@@ -1,0 +1,161 @@
+// `fusion launch` starting nodes as separate processes on loopback, from launch files in
+// tests/launch: data flowing between them, clean stops, a node killed with SIGKILL, respawn.
+#include <dirent.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+
+#include "dds_probe.hpp"
+#include "process.hpp"
+
+using namespace fusion;
+using namespace std::chrono_literals;
+using fusion::test::Collector;
+using fusion::test::Process;
+
+namespace {
+
+const std::string kFusion = FUSION_CLI;
+const std::string kTwoNodes = std::string(FUSION_TEST_LAUNCH_DIR) + "/two_nodes.yaml";
+
+std::string logPath(const std::string& name) {
+  return "/tmp/fusion-test-" + name + "-" + std::to_string(getpid()) + ".log";
+}
+
+// Shared-memory segments whose owner is gone: their "_el" lock file is not locked by anyone.
+// Live participants of other tests hold their locks, so this counts only leftovers.
+std::vector<std::string> zombieSegments() {
+  std::vector<std::string> out;
+  DIR* d = opendir("/dev/shm");
+  if (!d) return out;
+  while (dirent* e = readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.rfind("fastrtps_", 0) != 0 || name.size() < 3 || name.substr(name.size() - 3) != "_el")
+      continue;
+    const int fd = open(("/dev/shm/" + name).c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      out.push_back(name);
+      flock(fd, LOCK_UN);
+    }
+    close(fd);
+  }
+  closedir(d);
+  return out;
+}
+
+}  // namespace
+
+// Each test observes through a participant of its own: a long-lived observer that outlived
+// earlier tests' SIGKILLed participants was seen (rarely) not to discover a respawned node
+// within 15 s; see the closing note of the runtime issue.
+class LaunchProcesses : public ::testing::Test {
+ protected:
+  runtime::Participant& probe() { return *probe_; }
+  std::unique_ptr<runtime::Participant> probe_ = std::make_unique<runtime::Participant>(
+      fusion::test::testDomain(), runtime::TransportConfig{}, "test-probe");
+};
+
+TEST_F(LaunchProcesses, TwoNodesExchangeDataAndStopCleanly) {
+  // GIVEN the two-node file started by `fusion launch` for 6 s
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process launch({kFusion, "launch", kTwoNodes, "--duration", "6"}, logPath("two-nodes"));
+  // THEN samples flow ticker (process 1) -> relay (process 2) -> this test (process 3)
+  ASSERT_TRUE(relayed.waitFor(20, 10s)) << launch.log();
+  const auto s = relayed.samples();
+  EXPECT_EQ(s.back().header().source(), "relay");
+  EXPECT_EQ(s.back().header().frame_id(), "relayed");
+  EXPECT_DOUBLE_EQ(s.back().specific_force_mps2().z(), -9.80665);
+  // AND the launch ends by itself, every node stopped cleanly, no segment left behind
+  const auto status = launch.wait(20s);
+  ASSERT_TRUE(status.has_value()) << launch.log();
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << launch.log();
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
+  EXPECT_NE(log.find("[testcar/sink] stopped cleanly"), std::string::npos) << log;
+  EXPECT_EQ(zombieSegments(), std::vector<std::string>{});
+}
+
+TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
+  // GIVEN both nodes running and data flowing
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process launch({kFusion, "launch", kTwoNodes, "--duration", "60"}, logPath("kill"));
+  const auto sink = launch.waitForLog("started node sink \\(pid ([0-9]+)\\)", 10s);
+  const auto source = launch.waitForLog("started node source \\(pid ([0-9]+)\\)", 10s);
+  ASSERT_TRUE(sink && source) << launch.log();
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << launch.log();
+  // WHEN the sink's process is killed with SIGKILL mid-run
+  ASSERT_EQ(kill(std::stoi(*sink), SIGKILL), 0);
+  // THEN the supervisor reports it, stops the other node cleanly and exits with 1
+  const auto status = launch.wait(20s);
+  ASSERT_TRUE(status.has_value()) << launch.log();
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 1) << launch.log();
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("node sink died unexpectedly (killed by signal 9 (Killed))"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
+  EXPECT_FALSE(fusion::test::processAlive(std::stoi(*source)));
+  EXPECT_FALSE(fusion::test::processAlive(std::stoi(*sink)));
+  // AND the segments the killed node left were removed
+  EXPECT_EQ(zombieSegments(), std::vector<std::string>{});
+}
+
+TEST_F(LaunchProcesses, SigtermStopsEveryNode) {
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process launch({kFusion, "launch", kTwoNodes}, logPath("sigterm"));
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << launch.log();
+  launch.signal(SIGTERM);
+  const auto status = launch.wait(20s);
+  ASSERT_TRUE(status.has_value()) << launch.log();
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << launch.log();
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("stopping all nodes: received Terminated"), std::string::npos) << log;
+  EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
+  EXPECT_NE(log.find("[testcar/sink] stopped cleanly"), std::string::npos) << log;
+}
+
+TEST_F(LaunchProcesses, RespawnedNodeResumes) {
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Collector<msg::Heartbeat> relay_health(probe(), "testcar/relay/heartbeat",
+                                         runtime::defaultQos(runtime::QosRole::kHealth));
+  Process launch(
+      {kFusion, "launch", kTwoNodes, "--set", "nodes.sink.respawn=true", "--duration", "60"},
+      logPath("respawn"));
+  const auto sink = launch.waitForLog("started node sink \\(pid ([0-9]+)\\)", 10s);
+  ASSERT_TRUE(sink) << launch.log();
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << launch.log();
+  ASSERT_EQ(kill(std::stoi(*sink), SIGKILL), 0);
+  ASSERT_TRUE(launch.waitForLog("respawned node sink \\(pid ([0-9]+)", 10s)) << launch.log();
+  // The new sink relays again: its publisher's seq starts over, so the stream's seq drops once.
+  ASSERT_TRUE(fusion::runtime::waitFor(
+      [&] {
+        const auto s = relayed.samples();
+        for (std::size_t i = 1; i < s.size(); ++i)
+          if (s[i].header().seq() < s[i - 1].header().seq() && i + 3 < s.size()) return true;
+        return false;
+      },
+      15s))
+      << launch.log() << "\nrelay heartbeats seen: " << relay_health.size() << ", last relayed="
+      << (relay_health.size() ? fusion::test::counterOf(relay_health.samples().back(), "relayed")
+                              : -1)
+      << ", samples seen: " << relayed.size();
+  EXPECT_TRUE(launch.running());
+  launch.signal(SIGINT);
+  const auto status = launch.wait(20s);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << launch.log();
+}
+
+TEST_F(LaunchProcesses, InvalidFileIsRefusedBeforeAnythingStarts) {
+  Process check({kFusion, "launch", kTwoNodes, "--set", "components.ticker.parameters.rate_hz=0"},
+                logPath("invalid"));
+  const auto status = check.wait(10s);
+  ASSERT_TRUE(status.has_value());
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 2);
+  EXPECT_NE(check.log().find("components.ticker.parameters.rate_hz: must be >= 0.1 Hz and <= "
+                             "10000 Hz (got '0')"),
+            std::string::npos)
+      << check.log();
+  EXPECT_EQ(check.log().find("started node"), std::string::npos);
+}

@@ -1,0 +1,6 @@
+# Processes on several hosts: network namespaces joined by veth pairs, made and removed by the
+# test itself. Skipped (not failed) where the machine does not allow namespaces.
+add_test(NAME system_two_hosts_netns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts.sh $<TARGET_FILE:fusion>
+                 ${PROJECT_SOURCE_DIR}/tests/launch/two_hosts.yaml)
+set_tests_properties(system_two_hosts_netns PROPERTIES LABELS system TIMEOUT 120 SKIP_RETURN_CODE 77)

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Two hosts in network namespaces joined by a veth pair, created and removed by this test.
+# Node `source` (ticker) runs on host A, node `sink` (relay) on host B; a `fusion echo` on host B
+# must see relayed samples, which can only have crossed the veth link.
+# Usage: two_hosts.sh FUSION_CLI LAUNCH_FILE. Exit 77 (CTest: skipped) without namespace rights.
+set -u
+fusion=$1
+launch=$2
+id=$$
+ns_a=fusion_a_$id
+ns_b=fusion_b_$id
+veth_a=fva$((id % 100000))
+veth_b=fvb$((id % 100000))
+log=/tmp/fusion-two-hosts-$id
+pids=()
+
+cleanup() {
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+  ip netns del "$ns_a" 2>/dev/null
+  ip netns del "$ns_b" 2>/dev/null
+  rm -f "$log".*
+}
+trap cleanup EXIT
+
+if ! ip netns add "$ns_a" 2>/dev/null; then
+  echo "SKIP: cannot create network namespaces here (needs root / CAP_SYS_ADMIN and iproute2)"
+  exit 77
+fi
+ip netns add "$ns_b" || { echo "SKIP: second namespace refused"; exit 77; }
+if ! ip link add "$veth_a" type veth peer name "$veth_b" 2>/dev/null; then
+  echo "SKIP: cannot create a veth pair here"
+  exit 77
+fi
+ip link set "$veth_a" netns "$ns_a"
+ip link set "$veth_b" netns "$ns_b"
+ip -n "$ns_a" addr add 10.200.0.1/24 dev "$veth_a"
+ip -n "$ns_b" addr add 10.200.0.2/24 dev "$veth_b"
+for ns in "$ns_a" "$ns_b"; do ip -n "$ns" link set lo up; done
+ip -n "$ns_a" link set "$veth_a" up
+ip -n "$ns_b" link set "$veth_b" up
+
+# A domain of our own (the same lock files the C++ tests use), so nothing else on this machine
+# can answer.
+exec 9>/dev/null
+for d in $(seq 100 232); do
+  exec 9>"/tmp/fusion-test-domain-$d.lock"
+  if flock -n 9; then export FUSION_DOMAIN_ID=$d; break; fi
+done
+[ -n "${FUSION_DOMAIN_ID:-}" ] || { echo "FAIL: no free test domain"; exit 1; }
+echo "hosts: A=$ns_a (10.200.0.1) B=$ns_b (10.200.0.2), domain $FUSION_DOMAIN_ID"
+
+ip netns exec "$ns_b" "$fusion" launch "$launch" --node sink --duration 40 >"$log.sink" 2>&1 &
+pids+=($!)
+ip netns exec "$ns_a" "$fusion" launch "$launch" --node source --duration 40 >"$log.source" 2>&1 &
+pids+=($!)
+
+out=$(ip netns exec "$ns_b" timeout 30 "$fusion" echo testcar/imu_relayed --count 5 --wait 20 2>&1)
+n=$(printf '%s\n' "$out" | grep -c 'src=relay frame=relayed')
+echo "$out" | head -2
+if [ "$n" -lt 5 ]; then
+  echo "FAIL: expected 5 relayed samples on host B, got $n"
+  echo "--- source log"; cat "$log.source"; echo "--- sink log"; cat "$log.sink"
+  exit 1
+fi
+# Stop both nodes; each must stop cleanly.
+for p in "${pids[@]}"; do kill -TERM "$p"; done
+rc=0
+for p in "${pids[@]}"; do wait "$p" || rc=1; done
+pids=()
+grep -q "stopped cleanly" "$log.source" && grep -q "stopped cleanly" "$log.sink" || rc=1
+if [ $rc -ne 0 ]; then
+  echo "FAIL: a node did not stop cleanly"
+  cat "$log.source" "$log.sink"
+  exit 1
+fi
+echo "PASS: $n samples crossed from host A to host B; both nodes stopped cleanly"

@@ -1,0 +1,229 @@
+// Launch-file validation against a table of broken files, with the exact messages expected:
+// every problem reported at once, each naming file:line:column, key path, rule and value.
+#include <gtest/gtest.h>
+
+#include "fusion/runtime/launch.hpp"
+
+using namespace fusion::runtime;
+
+namespace {
+
+std::vector<std::string> problems(const std::string& yaml,
+                                  const std::vector<std::string>& sets = {}) {
+  try {
+    loadLaunchString(yaml, "car.yaml", sets);
+  } catch (const LaunchError& e) {
+    std::vector<std::string> out;
+    for (const auto& i : e.issues())
+      out.push_back(i.str());
+    return out;
+  }
+  return {};
+}
+
+const char* kValid = R"(vehicle: car
+components:
+  t:
+    type: example_ticker
+    parameters:
+      rate_hz: 20
+  r:
+    type: example_relay
+nodes:
+  a:
+    components: [t]
+  b:
+    components: [r]
+)";
+
+struct Case {
+  const char* name;
+  std::string yaml;
+  std::vector<std::string> sets;
+  std::vector<std::string> expected;
+};
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  if (pos == std::string::npos) throw std::logic_error("test fixture: no '" + from + "'");
+  return s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST(LaunchValidation, ValidFileLoads) {
+  unsetenv("FUSION_DOMAIN_ID");
+  const LaunchConfig c = loadLaunchString(kValid, "car.yaml");
+  EXPECT_EQ(c.vehicle, "car");
+  EXPECT_EQ(c.domain, 0);
+  ASSERT_EQ(c.nodes.size(), 2u);
+  const ComponentConfig& t = c.components.at("t");
+  EXPECT_EQ(t.params.getDouble("rate_hz"), 20.0);
+  EXPECT_FALSE(t.param_is_default.at("rate_hz"));
+  EXPECT_TRUE(t.param_is_default.at("count"));
+  EXPECT_EQ(t.topic("out")->topic, "car/imu");
+  EXPECT_EQ(c.components.at("r").topic("in")->topic, "car/imu");
+  EXPECT_EQ(c.components.at("r").topic("out")->topic, "car/imu_relayed");
+  EXPECT_EQ(t.heartbeat_topic, "car/t/heartbeat");
+  // The default transport stays on loopback.
+  EXPECT_EQ(c.transport.interfaces, std::vector<std::string>{"127.0.0.1"});
+  EXPECT_EQ(c.transport.initial_peers, std::vector<std::string>{"127.0.0.1"});
+  EXPECT_TRUE(c.transport.discovery_server.empty());
+}
+
+TEST(LaunchValidation, OverridesRemapsQosAndDomain) {
+  const std::string yaml = std::string(kValid) + R"(qos:
+  imu: {reliability: best_effort, history_depth: 5, deadline_ms: 100}
+)";
+  setenv("FUSION_DOMAIN_ID", "42", 1);
+  const LaunchConfig c =
+      loadLaunchString(yaml, "car.yaml",
+                       {"components.t.parameters.rate_hz=200", "components.r.topics.out=/other/imu",
+                        "nodes.b.respawn=true"});
+  unsetenv("FUSION_DOMAIN_ID");
+  EXPECT_EQ(c.domain, 42);
+  EXPECT_EQ(c.components.at("t").params.getDouble("rate_hz"), 200.0);
+  EXPECT_EQ(c.components.at("r").topic("out")->topic, "other/imu");
+  EXPECT_TRUE(c.node("b")->respawn);
+  const QosSettings& q = c.components.at("t").topic("out")->qos;
+  EXPECT_FALSE(q.reliable);
+  EXPECT_EQ(q.history_depth, 5);
+  EXPECT_EQ(q.deadline_ns, 100000000);
+  EXPECT_EQ(c.components.at("r").topic("in")->qos, q);  // both ends of the topic
+  EXPECT_NE(c.effective_yaml.find("rate_hz: 200"), std::string::npos);
+}
+
+TEST(LaunchValidation, TableOfBrokenFiles) {
+  const std::vector<Case> cases = {
+      {"yaml syntax",
+       "vehicle: car\ncomponents: [a\n",
+       {},
+       {"car.yaml:3:1: (document): YAML syntax error: end of sequence flow not found"}},
+      {"unknown keys everywhere",
+       replace(replace(replace(kValid, "vehicle: car\n", "vehicle: car\ncolour: red\n"),
+                       "    parameters:\n", "    paramters:\n"),
+               "    components: [r]\n", "    components: [r]\n    host: x\n"),
+       {},
+       {"car.yaml:2:1: colour: unknown key (allowed: vehicle, domain, log_level, transport, qos, "
+        "components, nodes)",
+        "car.yaml:6:5: components.t.paramters: unknown key (allowed: type, parameters, topics, "
+        "heartbeat_period_s)",
+        "car.yaml:15:5: nodes.b.host: unknown key (allowed: components, respawn, max_respawns, "
+        "transport)"}},
+      {"wrong types and ranges",
+       replace(replace(kValid, "vehicle: car\n", "vehicle: Car-1\ndomain: abc\nlog_level: loud\n"),
+               "      rate_hz: 20\n",
+               "      rate_hz: fast\n      count: 1.5\n      angular_rate_radps: [1, 2]\n"
+               "      noise_variance: -1\n"),
+       {},
+       {"car.yaml:1:10: vehicle: must match [a-z][a-z0-9_]* (got 'Car-1')",
+        "car.yaml:2:9: domain: must be an integer (got 'abc')",
+        "car.yaml:3:12: log_level: must be one of: debug, info, warn, error (got 'loud')",
+        "car.yaml:8:16: components.t.parameters.rate_hz: must be a number (got 'fast')",
+        "car.yaml:9:14: components.t.parameters.count: must be an integer (got '1.5')",
+        "car.yaml:10:27: components.t.parameters.angular_rate_radps: must have 3 elements (got 2 "
+        "elements)",
+        "car.yaml:11:23: components.t.parameters.noise_variance: must be >= 0 and <= 1000000 (got "
+        "'-1')"}},
+      {"out of range with unit",
+       replace(kValid, "rate_hz: 20", "rate_hz: 50000"),
+       {},
+       {"car.yaml:6:16: components.t.parameters.rate_hz: must be <= 10000 Hz and >= 0.1 Hz (got "
+        "'50000')"}},
+      {"domain out of range",
+       replace(kValid, "vehicle: car\n", "vehicle: car\ndomain: 300\n"),
+       {},
+       {"car.yaml:2:9: domain: must be <= 232 and >= 0 (got '300')"}},
+      {"unknown type, parameter and role",
+       replace(
+           replace(
+               kValid, "    type: example_relay\n",
+               "    type: example_relay\n    parameters: {gain: 2}\n    topics: {input: imu}\n"),
+           "type: example_ticker", "type: lidar"),
+       {},
+       {"car.yaml:4:11: components.t.type: unknown component type (known: example_relay, "
+        "example_ticker) (got 'lidar')",
+        "car.yaml:9:18: components.r.parameters.gain: unknown parameter of example_relay (known: "
+        "frame_id)",
+        "car.yaml:10:14: components.r.topics.input: unknown topic role of example_relay (known: "
+        "in, out)"}},
+      {"subscribed with another type than published",
+       replace(kValid, "    type: example_relay\n",
+               "    type: example_relay\n    topics: {in: t/heartbeat}\n"),
+       {},
+       {"car.yaml:9:18: components.r.topics.in: subscribes to 'car/t/heartbeat' as "
+        "fusion::msg::Imu, but t.heartbeat publishes it as fusion::msg::Heartbeat (got "
+        "fusion::msg::Imu)"}},
+      {"published with two types",
+       replace(kValid, "    type: example_relay\n",
+               "    type: example_relay\n    topics: {out: t/heartbeat}\n"),
+       {},
+       {"car.yaml:9:19: components.r.topics.out: topic 'car/t/heartbeat' is already published as "
+        "fusion::msg::Heartbeat by t.heartbeat; one topic carries one type (got "
+        "fusion::msg::Imu)"}},
+      {"component in no node, in two nodes, unknown and twice",
+       replace(replace(kValid, "    components: [t]\n", "    components: [t, r, ghost, t]\n"),
+               "  r:\n    type: example_relay\n",
+               "  r:\n    type: example_relay\n  lonely:\n    type: example_relay\n"),
+       {},
+       {"car.yaml:13:24: nodes.a.components[2]: names no component of this file (got 'ghost')",
+        "car.yaml:13:31: nodes.a.components[3]: lists the component twice (got 't')",
+        "car.yaml:7:3: components.r: is in more than one node (a, b); a component runs once",
+        "car.yaml:9:3: components.lonely: is in no node (list it under nodes.<name>.components)"}},
+      {"missing required sections",
+       "vehicle: car\n",
+       {},
+       {"car.yaml:1:1: components: required key missing",
+        "car.yaml:1:1: nodes: required key missing"}},
+      {"bad transport and qos",
+       std::string(kValid) +
+           "transport:\n  interfaces: [localhost]\n  discovery_server: 127.0.0.1\nqos:\n"
+           "  imu: {reliability: sometimes, history_depth: 0}\n  lidar: {history_depth: 3}\n",
+       {},
+       {"car.yaml:15:16: transport.interfaces[0]: must be an IPv4 address (got 'localhost')",
+        "car.yaml:16:21: transport.discovery_server: must be ip:port (got '127.0.0.1')",
+        "car.yaml:18:22: qos.imu.reliability: must be reliable or best_effort (got 'sometimes')",
+        "car.yaml:18:48: qos.imu.history_depth: must be >= 1 and <= 100000 (got '0')",
+        "car.yaml:19:10: qos.lidar: no component of this file publishes or subscribes this topic "
+        "(got 'car/lidar')"}},
+      {"--set errors",
+       kValid,
+       {"components.t.parameters.rate_hz=-5", "oops", "components.t.type.x=1"},
+       {"--set: oops: must be key.path=value (got oops)",
+        "--set: components.t.type.x: 'type' is not a mapping, cannot set a key below it (got "
+        "components.t.type.x=1)",
+        "--set components.t.parameters.rate_hz: components.t.parameters.rate_hz: must be >= 0.1 Hz "
+        "and <= 10000 Hz (got '-5')"}},
+      {"--set repairs the file",
+       replace(kValid, "rate_hz: 20", "rate_hz: 50000"),
+       {"components.t.parameters.rate_hz=100"},
+       {}},
+  };
+  unsetenv("FUSION_DOMAIN_ID");
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(problems(c.yaml, c.sets), c.expected);
+  }
+}
+
+TEST(LaunchValidation, MissingFileAndDomainEnvironment) {
+  try {
+    loadLaunchFile("/nonexistent/car.yaml");
+    FAIL() << "no error";
+  } catch (const LaunchError& e) {
+    EXPECT_STREQ(e.what(),
+                 "1 problem in the launch configuration:\n  /nonexistent/car.yaml: "
+                 "(document): cannot read the file");
+  }
+  setenv("FUSION_DOMAIN_ID", "999", 1);
+  EXPECT_EQ(
+      problems(kValid),
+      std::vector<std::string>{"FUSION_DOMAIN_ID: domain: must be an integer in 0..232 (got 999)"});
+  unsetenv("FUSION_DOMAIN_ID");
+}
+
+TEST(LaunchValidation, TopicResolution) {
+  EXPECT_EQ(resolveTopic("imu", "car", "t"), "car/imu");
+  EXPECT_EQ(resolveTopic("/fleet/imu", "car", "t"), "fleet/imu");
+  EXPECT_EQ(resolveTopic("{instance}/health", "car", "gnss1"), "car/gnss1/health");
+}

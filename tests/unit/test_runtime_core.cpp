@@ -1,0 +1,137 @@
+// The runtime's middleware-free parts: strand, timers on a sample clock, schema values.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "fusion/runtime/clock.hpp"
+#include "fusion/runtime/schema.hpp"
+#include "fusion/runtime/strand.hpp"
+#include "fusion/runtime/timer.hpp"
+
+using namespace fusion::runtime;
+
+TEST(Strand, NeverRunsTwoTasksAtOnceAcrossThreads) {
+  Strand strand;
+  std::atomic<int> inside{0}, max_inside{0};
+  long count = 0;  // unprotected on purpose: the strand is the protection
+  auto task = [&] {
+    const int now = ++inside;
+    max_inside = std::max(max_inside.load(), now);
+    ++count;
+    std::this_thread::yield();
+    --inside;
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      for (int i = 0; i < 20000; ++i)
+        strand.post(task);
+    });
+  for (auto& th : threads)
+    th.join();
+  strand.close();
+  EXPECT_EQ(max_inside.load(), 1);
+  EXPECT_EQ(count, 80000);
+}
+
+TEST(Strand, NestedPostIsQueuedNotReentrant) {
+  Strand strand;
+  std::vector<int> order;
+  strand.post([&] {
+    order.push_back(1);
+    strand.post([&] { order.push_back(3); });  // e.g. a sample published back to ourselves
+    order.push_back(2);
+  });
+  EXPECT_EQ(order, (std::vector<int>{1, 2, 3}));
+}
+
+TEST(Strand, HeldUntilReleasedAndClosedRefuses) {
+  Strand strand({}, /*held=*/true);
+  int runs = 0;
+  strand.post([&] { ++runs; });
+  strand.post([&] { ++runs; });
+  EXPECT_EQ(runs, 0);
+  strand.release();
+  EXPECT_EQ(runs, 2);
+  strand.close();
+  EXPECT_FALSE(strand.post([&] { ++runs; }));
+  EXPECT_EQ(runs, 2);
+}
+
+TEST(Strand, ExceptionsAreCaughtAndReported) {
+  std::string seen;
+  Strand strand([&](const char* what) { seen = what; });
+  strand.post([] { throw std::runtime_error("boom"); });
+  int after = 0;
+  strand.post([&] { ++after; });
+  EXPECT_EQ(seen, "boom");
+  EXPECT_EQ(strand.failures(), 1);
+  EXPECT_EQ(after, 1);
+}
+
+TEST(TimerService, SampleClockFiresEveryTickInOrder) {
+  ManualClock clock(0);
+  TimerService timers(clock);
+  Strand strand;
+  std::vector<std::pair<char, int64_t>> fired;
+  timers.every(10, strand, [&] { fired.push_back({'a', clock.now_ns()}); });
+  timers.every(25, strand, [&] { fired.push_back({'b', clock.now_ns()}); });
+  clock.advanceTo(9);
+  timers.poll();
+  EXPECT_TRUE(fired.empty());
+  clock.advanceTo(50);
+  timers.poll();
+  // a at 10, 20, 30, 40, 50 and b at 25, 50: in due order, none skipped
+  std::string seq;
+  for (auto& f : fired)
+    seq += f.first;
+  EXPECT_EQ(seq, "aabaaab");
+  EXPECT_EQ(timers.skipped(), 0);
+}
+
+TEST(TimerService, CancelStopsFurtherTicks) {
+  ManualClock clock(0);
+  TimerService timers(clock);
+  Strand strand;
+  int n = 0;
+  const auto id = timers.every(10, strand, [&] { ++n; });
+  clock.advanceTo(30);
+  timers.poll();
+  timers.cancel(id);
+  clock.advanceTo(100);
+  timers.poll();
+  EXPECT_EQ(n, 3);
+  EXPECT_THROW(timers.every(0, strand, [] {}), std::invalid_argument);
+}
+
+TEST(TimerService, WallClockTicks) {
+  WallClock clock;
+  TimerService timers(clock);
+  Strand strand;
+  std::atomic<int> n{0};
+  timers.every(2000000, strand, [&] { ++n; });  // 2 ms
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (n < 5 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_GE(n.load(), 5);
+}
+
+TEST(ManualClock, NeverGoesBackwards) {
+  ManualClock c(100);
+  c.advanceTo(50);
+  EXPECT_EQ(c.now_ns(), 100);
+  c.advanceTo(150);
+  EXPECT_EQ(c.now_ns(), 150);
+}
+
+TEST(Params, TypedAccessAndProgrammingErrors) {
+  Params p({{"rate_hz", 10.0}, {"n", int64_t{3}}, {"name", std::string("x")}});
+  EXPECT_EQ(p.getDouble("rate_hz"), 10.0);
+  EXPECT_EQ(p.getDouble("n"), 3.0);  // int converts to double
+  EXPECT_EQ(p.getInt("n"), 3);
+  EXPECT_THROW(p.getInt("rate_hz"), std::logic_error);
+  EXPECT_THROW(p.getDouble("missing"), std::logic_error);
+  EXPECT_EQ(formatParamValue(ParamValue(std::vector<double>{1, 2.5})), "[1, 2.5]");
+}

@@ -4,3 +4,10 @@ find_package(benchmark REQUIRED)
 add_executable(bench_kalman bench_kalman.cpp)
 target_link_libraries(bench_kalman PRIVATE fusion::estimation benchmark::benchmark)
 fusion_warnings(bench_kalman)
+
+# One component hop against raw Fast DDS, in one process and across two (a harness that prints
+# figures): build/bin/bench_hop_latency [--samples N] [--rate-hz R]
+find_package(fastrtps 2.9 REQUIRED)
+add_executable(bench_hop_latency bench_hop_latency.cpp)
+target_link_libraries(bench_hop_latency PRIVATE fusion::runtime fastrtps)
+fusion_warnings(bench_hop_latency)

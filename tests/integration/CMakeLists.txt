@@ -1,6 +1,8 @@
 # Several components over real DDS on loopback, in separate processes started by `fusion launch`.
+get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
 add_executable(test_launch_processes test_launch_processes.cpp)
-target_link_libraries(test_launch_processes PRIVATE fusion::runtime GTest::gtest_main)
+target_link_libraries(test_launch_processes PRIVATE fusion::runtime ${fusion_components}
+                                                    GTest::gtest_main)
 target_include_directories(test_launch_processes PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_launch_processes PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
                            FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")

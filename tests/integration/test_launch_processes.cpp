@@ -6,6 +6,8 @@
 #include <sys/file.h>
 
 #include "dds_probe.hpp"
+#include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/node.hpp"
 #include "process.hpp"
 
 using namespace fusion;
@@ -158,4 +160,101 @@ TEST_F(LaunchProcesses, InvalidFileIsRefusedBeforeAnythingStarts) {
             std::string::npos)
       << check.log();
   EXPECT_EQ(check.log().find("started node"), std::string::npos);
+}
+
+TEST_F(LaunchProcesses, TopicsAndEchoSeeTheRunningVehicle) {
+  Process launch({kFusion, "launch", kTwoNodes, "--duration", "20"}, logPath("echo-launch"));
+  ASSERT_TRUE(launch.waitForLog("started node sink", 10s)) << launch.log();
+  // echo learns the type from discovery and prints samples of any wire type
+  Process echo({kFusion, "echo", "testcar/ticker/heartbeat", "--count", "2", "--wait", "10"},
+               logPath("echo"));
+  const auto echo_status = echo.wait(20s);
+  ASSERT_TRUE(echo_status.has_value());
+  EXPECT_EQ(WEXITSTATUS(*echo_status), 0) << echo.log();
+  EXPECT_NE(echo.log().find("instance=ticker type=example_ticker status=0"), std::string::npos)
+      << echo.log();
+  Process imu({kFusion, "echo", "testcar/imu", "--count", "3", "--wait", "10"},
+              logPath("echo-imu"));
+  ASSERT_TRUE(imu.wait(20s).has_value());
+  EXPECT_NE(imu.log().find("accel_mps2=(0, 0, -9.80665)"), std::string::npos) << imu.log();
+  // topics lists what is published, with types and endpoint counts
+  Process topics({kFusion, "topics", "--duration", "2"}, logPath("topics"));
+  ASSERT_TRUE(topics.wait(20s).has_value());
+  const std::string t = topics.log();
+  EXPECT_NE(t.find("testcar/imu "), std::string::npos) << t;
+  EXPECT_NE(t.find("testcar/imu_relayed "), std::string::npos) << t;
+  EXPECT_NE(t.find("fusion::msg::Heartbeat"), std::string::npos) << t;
+  // echo on a topic nobody publishes says so and fails
+  Process none({kFusion, "echo", "testcar/nothing", "--wait", "1"}, logPath("echo-none"));
+  const auto none_status = none.wait(20s);
+  ASSERT_TRUE(none_status.has_value());
+  EXPECT_EQ(WEXITSTATUS(*none_status), 1);
+  EXPECT_NE(none.log().find("no writer on topic 'testcar/nothing'"), std::string::npos)
+      << none.log();
+  launch.signal(SIGTERM);
+  EXPECT_TRUE(launch.wait(20s).has_value());
+}
+
+TEST_F(LaunchProcesses, CheckHelpAndComponentsCommands) {
+  Process check({kFusion, "check", kTwoNodes, "--set", "components.ticker.parameters.rate_hz=25"},
+                logPath("check"));
+  auto st = check.wait(10s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(WEXITSTATUS(*st), 0) << check.log();
+  EXPECT_NE(check.log().find("* rate_hz = 25"), std::string::npos) << check.log();
+  EXPECT_NE(
+      check.log().find("sub in -> testcar/imu [fusion::msg::Imu, reliable, volatile, depth 100]"),
+      std::string::npos)
+      << check.log();
+  for (const char* cmd : {"launch", "check", "components", "topics", "echo"}) {
+    Process help({kFusion, cmd, "--help"}, logPath(std::string("help-") + cmd));
+    st = help.wait(10s);
+    ASSERT_TRUE(st.has_value());
+    EXPECT_EQ(WEXITSTATUS(*st), 0) << cmd;
+    EXPECT_NE(help.log().find(std::string("usage: fusion ") + cmd), std::string::npos)
+        << help.log();
+  }
+  Process comp({kFusion, "components", "example_ticker"}, logPath("components"));
+  ASSERT_TRUE(comp.wait(10s).has_value());
+  EXPECT_NE(comp.log().find("rate_hz"), std::string::npos);
+  EXPECT_NE(comp.log().find("[0.1, 10000]"), std::string::npos) << comp.log();
+  Process bad({kFusion, "frobnicate"}, logPath("bad"));
+  st = bad.wait(10s);
+  ASSERT_TRUE(st.has_value());
+  EXPECT_EQ(WEXITSTATUS(*st), 2);
+  EXPECT_NE(bad.log().find("unknown command 'frobnicate'"), std::string::npos);
+}
+
+TEST_F(LaunchProcesses, KilledWriterLosesLivelinessAtTheReader) {
+  // GIVEN the ticker's node in its own process and the relay in this one, with a 300 ms
+  // liveliness lease on their topic
+  const std::vector<std::string> sets = {"qos.imu.liveliness_lease_ms=300",
+                                         "components.relay.heartbeat_period_s=0.05"};
+  std::vector<std::string> args = {kFusion, "launch", kTwoNodes, "--node", "source"};
+  for (const auto& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  Process source(args, logPath("liveliness"));
+  runtime::Node sink(runtime::loadLaunchFile(kTwoNodes, sets), "sink");
+  sink.start();
+  Collector<msg::Heartbeat> hb(probe(), "testcar/relay/heartbeat",
+                               runtime::defaultQos(runtime::QosRole::kHealth));
+  auto relayed = [&] {
+    const auto h = hb.samples();
+    return h.empty() ? -1 : fusion::test::counterOf(h.back(), "relayed");
+  };
+  ASSERT_TRUE(runtime::waitFor([&] { return relayed() > 5; }, 10s)) << source.log();
+  // WHEN the writer's process is killed (no goodbye, no more liveliness assertions)
+  source.signal(SIGKILL);
+  ASSERT_TRUE(source.wait(5s).has_value());
+  // THEN the relay is told, within a few leases, and counts it on its heartbeat
+  EXPECT_TRUE(runtime::waitFor(
+      [&] {
+        const auto h = hb.samples();
+        return !h.empty() && fusion::test::counterOf(h.back(), "in_liveliness_lost") >= 1;
+      },
+      5s));
+  sink.stop();
+  std::system("fastdds shm clean >/dev/null 2>&1");  // the killed process's segments
 }

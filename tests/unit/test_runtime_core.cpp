@@ -47,6 +47,23 @@ TEST(Strand, NestedPostIsQueuedNotReentrant) {
   EXPECT_EQ(order, (std::vector<int>{1, 2, 3}));
 }
 
+TEST(Strand, DispatchRunsInPlaceWhenIdleAndQueuesWhenBusy) {
+  Strand strand;
+  std::vector<int> order;
+  strand.dispatch([&] {
+    order.push_back(1);
+    strand.dispatch([&] { order.push_back(3); });  // busy: queued behind the running task
+    order.push_back(2);
+  });
+  strand.dispatch([&] { order.push_back(4); });
+  EXPECT_EQ(order, (std::vector<int>{1, 2, 3, 4}));
+  std::string seen;
+  Strand failing([&](const char* what) { seen = what; });
+  failing.dispatch([] { throw std::runtime_error("bad sample"); });
+  EXPECT_EQ(seen, "bad sample");
+  EXPECT_EQ(failing.failures(), 1);
+}
+
 TEST(Strand, HeldUntilReleasedAndClosedRefuses) {
   Strand strand({}, /*held=*/true);
   int runs = 0;

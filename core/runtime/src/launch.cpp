@@ -481,7 +481,9 @@ LaunchConfig load(const std::string& text, const std::string& name,
       const ComponentSpec* spec = registry.find(*type);
       if (!spec) {
         c.add(n["type"], path + ".type",
-              "unknown component type (known: " + joinKeys(registry.types()) + ")",
+              registry.types().empty()
+                  ? "unknown component type (this program has no component types linked in)"
+                  : "unknown component type (known: " + joinKeys(registry.types()) + ")",
               show(n["type"]));
         continue;
       }

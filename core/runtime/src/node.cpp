@@ -81,7 +81,7 @@ class ComponentHost {
     auto cb = std::make_shared<std::function<void(const void*)>>(std::move(callback));
     readers_.push_back(participant_.createReader(
         b.topic, b.type_name, b.qos,
-        [this, cb](SampleHandle s) { strand_.post([cb, s] { (*cb)(s.get()); }); },
+        [this, cb](SampleHandle s) { strand_.dispatch([cb, s] { (*cb)(s.get()); }); },
         [this, role](const TopicEvent& e) { postEvent(role, e); }));
     TopicReader* r = readers_.back().get();
     matched_[role] = [r] { return r->matchedWriters(); };

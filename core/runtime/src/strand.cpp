@@ -1,7 +1,5 @@
 #include "fusion/runtime/strand.hpp"
 
-#include <exception>
-
 namespace fusion::runtime {
 
 bool Strand::post(Task task) {
@@ -14,24 +12,19 @@ bool Strand::post(Task task) {
   return true;
 }
 
+void Strand::fail(const char* what) {
+  if (on_error_) on_error_(what);
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++failures_;
+}
+
 void Strand::drain(std::unique_lock<std::mutex>& lock) {
   while (!queue_.empty() && !closed_) {
     Task t = std::move(queue_.front());
     queue_.pop_front();
     lock.unlock();
-    const char* what = nullptr;
-    std::string message;
-    try {
-      t();
-    } catch (const std::exception& e) {
-      message = e.what();
-      what = message.c_str();
-    } catch (...) {
-      what = "unknown exception";
-    }
-    if (what && on_error_) on_error_(what);
+    runGuarded(t);
     lock.lock();
-    if (what) ++failures_;
   }
   running_ = false;
   idle_.notify_all();

@@ -30,6 +30,23 @@ class Strand {
 
   /// Runs or enqueues the task. Returns false (and drops the task) once close() was called.
   bool post(Task task);
+  /// The same, but an idle strand runs `f` in place without wrapping it in a Task (no
+  /// allocation on the hot path); a busy one queues it.
+  template <class F>
+  bool dispatch(F&& f) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (closed_) return false;
+    if (running_ || !queue_.empty()) {
+      queue_.emplace_back(std::forward<F>(f));
+      return true;
+    }
+    running_ = true;
+    lock.unlock();
+    runGuarded(f);
+    lock.lock();
+    drain(lock);
+    return true;
+  }
   /// Starts running the tasks queued while held (on the calling thread).
   void release();
   /// Refuses new tasks, drops queued ones and waits until a running task has returned.
@@ -40,6 +57,17 @@ class Strand {
 
  private:
   void drain(std::unique_lock<std::mutex>& lock);
+  template <class F>
+  void runGuarded(F& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      fail(e.what());
+    } catch (...) {
+      fail("unknown exception");
+    }
+  }
+  void fail(const char* what);
   mutable std::mutex mutex_;
   std::condition_variable idle_;
   std::deque<Task> queue_;

@@ -3,9 +3,11 @@
 // epoch, and by an EKF over many epochs. Satellites are simulated on 26,560 km orbits above a
 // receiver at GEONET station 0759 (Japan).
 #include <cmath>
+
 #include <cstdio>
 #include <random>
 #include <vector>
+#include "example_check.hpp"
 
 #include "fusion/estimation/consistency.hpp"
 #include "fusion/estimation/kalman.hpp"
@@ -56,13 +58,7 @@ MatX rangeJacobian(const Vec<4>& x, const std::vector<Vec3>& sats) {
 }  // namespace
 
 int main() {
-  int failures = 0;
-  auto check = [&](bool c, const char* what) {
-    if (!c) {
-      std::printf("  CHECK FAILED: %s\n", what);
-      ++failures;
-    }
-  };
+  fusion::examples::Checks check;
   const wgs84::Geodetic station = wgs84::fromDegrees(35.160865960, 139.613843021, 68.382);
   const Vec3 r_true = wgs84::geodeticToEcef(station);
   const double d_true = 85000.0;  // receiver clock bias c*tau, m
@@ -140,6 +136,5 @@ int main() {
   check(ok(nees(ekf.x(), truth, ekf.P(), nees_ekf)) && nees_ekf < chiSquareQuantile(0.999, 4),
         "EKF error consistent with its covariance");
   check(ekf_ned.norm() < ned.norm() || ekf_ned.norm() < 1.0, "EKF improves on one epoch");
-  std::printf("%s\n", failures ? "FAILED" : "ok");
-  return failures ? 1 : 0;
+  return check.finish();
 }

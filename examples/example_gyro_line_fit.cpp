@@ -2,8 +2,10 @@
 // squares, recursive least squares, and a Kalman filter with Phi = I, Q = 0 (the seed's
 // "perfect model; no process noise"). All three must agree on a and b.
 #include <cmath>
+
 #include <cstdio>
 #include <random>
+#include "example_check.hpp"
 
 #include "fusion/estimation/kalman.hpp"
 #include "fusion/estimation/least_squares.hpp"
@@ -73,13 +75,7 @@ int main() {
   row("recursive LS", rls.x(), rls.P());
   row("Kalman filter (Q = 0)", kf.x(), kf.P());
 
-  int failures = 0;
-  auto check = [&](bool c, const char* what) {
-    if (!c) {
-      std::printf("  CHECK FAILED: %s\n", what);
-      ++failures;
-    }
-  };
+  fusion::examples::Checks check;
   const double rls_diff = (rls.x() - batch.x).cwiseQuotient(batch.P.diagonal().cwiseSqrt()).norm();
   const double kf_diff =
       (VecX(kf.x()) - batch.x).cwiseQuotient(batch.P.diagonal().cwiseSqrt()).norm();
@@ -90,6 +86,5 @@ int main() {
   check(std::abs(batch.x(1) - b_true) < 4 * std::sqrt(batch.P(1, 1)), "b within 4 sigma");
   std::printf("  residual sigma %.4f V (chi2/dof %.3f)\n",
               std::sqrt(batch.chi2 / batch.dof) * sigma, batch.sigma0_squared());
-  std::printf("%s\n", failures ? "FAILED" : "ok");
-  return failures ? 1 : 0;
+  return check.finish();
 }

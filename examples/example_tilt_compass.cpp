@@ -3,7 +3,9 @@
 // declination. Sensor readings are synthesized at a few orientations from the seed's
 // G_p = Rx Ry Rz G_r, B_p = Rx Ry Rz B_r.
 #include <cmath>
+
 #include <cstdio>
+#include "example_check.hpp"
 
 #include "fusion/nav/compass.hpp"
 
@@ -17,7 +19,7 @@ int main() {
     double yaw_deg, pitch_deg, roll_deg;
   } cases[] = {{0, 0, 0},     {45, 10, -5},   {90, -20, 30},   {135, 45, 10},
                {-170, 5, 60}, {-90, 70, -20}, {-30, -45, -150}};
-  int failures = 0;
+  fusion::examples::Checks check;
   std::printf("Tilt-compensated compass (inclination %.1f deg, declination %.1f deg)\n",
               inclination * kRadToDeg, declination * kRadToDeg);
   std::printf("  %8s %8s %8s | %9s %9s %9s | %12s %11s\n", "yaw", "pitch", "roll", "roll_est",
@@ -36,13 +38,8 @@ int main() {
     std::printf("  %8.1f %8.1f %8.1f | %9.3f %9.3f %9.3f | %12.2e %11.3f\n", c.yaw_deg, c.pitch_deg,
                 c.roll_deg, s.tilt.roll_rad * kRadToDeg, s.tilt.pitch_rad * kRadToDeg,
                 s.heading_rad * kRadToDeg, err, naive.heading_rad * kRadToDeg);
-    if (st != Status::kOk || std::abs(err) > 1e-9) {
-      std::printf("  CHECK FAILED at yaw %.1f pitch %.1f roll %.1f\n", c.yaw_deg, c.pitch_deg,
-                  c.roll_deg);
-      ++failures;
-    }
+    check(st == Status::kOk && std::abs(err) <= 1e-9, "heading recovered to 1e-9 deg");
   }
   std::printf("  (naive_hdg: the heading without tilt compensation)\n");
-  std::printf("%s\n", failures ? "FAILED" : "ok");
-  return failures ? 1 : 0;
+  return check.finish();
 }

@@ -2,21 +2,17 @@
 // combination x^ = s2^2/(s1^2+s2^2) z1 + s1^2/(s1^2+s2^2) z2, with its limit cases, then a
 // Monte-Carlo check that the fused variance is what the formula says.
 #include <cmath>
+
 #include <cstdio>
 #include <random>
+#include "example_check.hpp"
 
 #include "fusion/estimation/estimate_fusion.hpp"
 
 using namespace fusion::estimation;
 
 int main() {
-  int failures = 0;
-  auto check = [&](bool ok, const char* what) {
-    if (!ok) {
-      std::printf("  CHECK FAILED: %s\n", what);
-      ++failures;
-    }
-  };
+  fusion::examples::Checks check;
   std::printf("Two-sensor fusion (seed lecture)\n");
   std::printf("  %-28s %8s %8s %8s %8s | %10s %10s %8s\n", "case", "z1", "s1", "z2", "s2",
               "x_fused", "s_fused", "k1");
@@ -57,6 +53,5 @@ int main() {
       "(best single sensor %.4f)\n",
       n, predicted, measured, s2);
   check(std::abs(measured / predicted - 1.0) < 0.01, "Monte-Carlo sigma within 1 %");
-  std::printf("%s\n", failures ? "FAILED" : "ok");
-  return failures ? 1 : 0;
+  return check.finish();
 }

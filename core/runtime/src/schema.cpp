@@ -55,40 +55,30 @@ std::string formatParamValue(const ParamValue& v) {
   return os.str();
 }
 
-ParamSpec ParamSpec::Bool(std::string name, bool def) {
+namespace {
+ParamSpec makeSpec(std::string name, ParamType type, ParamValue def) {
   ParamSpec p;
   p.name = std::move(name);
-  p.type = ParamType::kBool;
-  p.default_value = def;
+  p.type = type;
+  p.default_value = std::move(def);
   return p;
+}
+}  // namespace
+
+ParamSpec ParamSpec::Bool(std::string name, bool def) {
+  return makeSpec(std::move(name), ParamType::kBool, def);
 }
 ParamSpec ParamSpec::Int(std::string name, int64_t def) {
-  ParamSpec p;
-  p.name = std::move(name);
-  p.type = ParamType::kInt;
-  p.default_value = def;
-  return p;
+  return makeSpec(std::move(name), ParamType::kInt, def);
 }
 ParamSpec ParamSpec::Double(std::string name, double def) {
-  ParamSpec p;
-  p.name = std::move(name);
-  p.type = ParamType::kDouble;
-  p.default_value = def;
-  return p;
+  return makeSpec(std::move(name), ParamType::kDouble, def);
 }
 ParamSpec ParamSpec::String(std::string name, std::string def) {
-  ParamSpec p;
-  p.name = std::move(name);
-  p.type = ParamType::kString;
-  p.default_value = std::move(def);
-  return p;
+  return makeSpec(std::move(name), ParamType::kString, std::move(def));
 }
 ParamSpec ParamSpec::DoubleList(std::string name, std::vector<double> def) {
-  ParamSpec p;
-  p.name = std::move(name);
-  p.type = ParamType::kDoubleList;
-  p.default_value = std::move(def);
-  return p;
+  return makeSpec(std::move(name), ParamType::kDoubleList, std::move(def));
 }
 ParamSpec& ParamSpec::range(std::optional<double> lo, std::optional<double> hi) {
   min = lo;

@@ -20,18 +20,30 @@ endfunction()
 function(fusion_library)
   cmake_parse_arguments(FL "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   set(target fusion_${FL_NAME})
-  add_library(${target} ${FL_SOURCES})
-  add_library(fusion::${FL_NAME} ALIAS ${target})
-  set_target_properties(${target} PROPERTIES EXPORT_NAME ${FL_NAME} OUTPUT_NAME fusion_${FL_NAME}
-                                             POSITION_INDEPENDENT_CODE ON)
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_compile_features(${target} PUBLIC cxx_std_17)
-  target_link_libraries(${target} PUBLIC ${FL_PUBLIC_DEPS} PRIVATE ${FL_PRIVATE_DEPS})
-  if(FUSION_MARCH)
-    target_compile_options(${target} PUBLIC -march=${FUSION_MARCH})
+  if(NOT FL_SOURCES)  # header-only
+    add_library(${target} INTERFACE)
+    set_target_properties(${target} PROPERTIES EXPORT_NAME ${FL_NAME})
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_compile_features(${target} INTERFACE cxx_std_17)
+    target_link_libraries(${target} INTERFACE ${FL_PUBLIC_DEPS})
+    if(FUSION_MARCH)
+      target_compile_options(${target} INTERFACE -march=${FUSION_MARCH})
+    endif()
+  else()
+    add_library(${target} ${FL_SOURCES})
+    set_target_properties(${target} PROPERTIES EXPORT_NAME ${FL_NAME} OUTPUT_NAME fusion_${FL_NAME}
+                                               POSITION_INDEPENDENT_CODE ON)
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_compile_features(${target} PUBLIC cxx_std_17)
+    target_link_libraries(${target} PUBLIC ${FL_PUBLIC_DEPS} PRIVATE ${FL_PRIVATE_DEPS})
+    if(FUSION_MARCH)
+      target_compile_options(${target} PUBLIC -march=${FUSION_MARCH})
+    endif()
+    fusion_warnings(${target})
   endif()
-  fusion_warnings(${target})
+  add_library(fusion::${FL_NAME} ALIAS ${target})
   install(TARGETS ${target} EXPORT fusionTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

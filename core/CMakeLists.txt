@@ -1,3 +1,4 @@
 add_subdirectory(estimation)
 add_subdirectory(nav)
 add_subdirectory(runtime)
+add_subdirectory(time)

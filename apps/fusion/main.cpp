@@ -69,8 +69,9 @@ QoS role).
     {"topics", R"(usage: fusion topics [--domain D] [--duration S]
 
 Listens to DDS discovery on domain D (default: FUSION_DOMAIN_ID or 0) for S seconds
-(default 2) over the loopback transport and prints every topic with its type and its writer
-and reader counts.
+(default 4: longer than Fast DDS's 3 s participant re-announcement period, so a participant
+that missed the first announcements is still seen) over the loopback transport and prints
+every topic with its type and its writer and reader counts.
 )"},
     {"echo", R"(usage: fusion echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
 
@@ -228,7 +229,7 @@ struct TopicInfo {
 
 int cmdTopics(const Args& a) {
   rt::blockTerminationSignals();
-  const double duration = number(a, "duration", 2.0);
+  const double duration = number(a, "duration", 4.0);
   std::mutex m;
   std::map<std::string, TopicInfo> topics;
   {

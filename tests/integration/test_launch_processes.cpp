@@ -178,7 +178,7 @@ TEST_F(LaunchProcesses, TopicsAndEchoSeeTheRunningVehicle) {
   ASSERT_TRUE(imu.wait(20s).has_value());
   EXPECT_NE(imu.log().find("accel_mps2=(0, 0, -9.80665)"), std::string::npos) << imu.log();
   // topics lists what is published, with types and endpoint counts
-  Process topics({kFusion, "topics", "--duration", "2"}, logPath("topics"));
+  Process topics({kFusion, "topics"}, logPath("topics"));  // default: 4 s, > one re-announcement
   ASSERT_TRUE(topics.wait(20s).has_value());
   const std::string t = topics.log();
   EXPECT_NE(t.find("testcar/imu "), std::string::npos) << t;

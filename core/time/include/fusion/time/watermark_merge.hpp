@@ -1,0 +1,194 @@
+#pragma once
+// The synchronizer's core: merge several sample streams into one stream ordered by sample time,
+// whatever order the samples arrive in, using per-source watermarks.
+//
+// Each source's watermark is the latest sample time it has delivered. A sample is released once
+// every *active* source's watermark minus the reorder window has reached its time, so nothing
+// earlier can still come;
+// samples are released in (time, source id, arrival within the source) order. The output thus
+// depends only on the samples, not on how deliveries of different sources interleave.
+//
+// Rules for bad timing, each counted per source:
+// - duplicate:   same source and the same time as a sample already accepted  -> dropped
+// - reordered:   earlier than the source's watermark but still after what was released, and
+//                within reorder_window_ns of the watermark -> accepted, put in order
+// - late:        at or before the time already released (or beyond the reorder window) -> dropped
+// - far future:  more than max_future_ns after the latest watermark of the other sources (when
+//                any has one) -> dropped (a wrong clock, a corrupt stamp)
+// - silent:      a source that delivered nothing for silence_timeout_ns of *arrival* time (the
+//                runtime clock) stops holding the others back; it rejoins with its next sample,
+//                whose earlier-than-released part then counts as late.
+// Pure and single-threaded: the synchronizer component calls it from its strand.
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fusion::time {
+
+struct MergeConfig {
+  int64_t reorder_window_ns = 0;  // 0: a source must be in order
+  int64_t max_future_ns = std::numeric_limits<int64_t>::max();
+  int64_t silence_timeout_ns = std::numeric_limits<int64_t>::max();
+};
+
+struct SourceCounters {
+  uint64_t accepted = 0, released = 0, duplicate = 0, reordered = 0, late = 0, far_future = 0;
+  bool silent = false;
+};
+
+template <class T>
+class WatermarkMerger {
+ public:
+  struct Item {
+    int64_t t_ns;
+    int source;
+    uint64_t order;  // arrival order within the source
+    T value;
+  };
+  enum class Verdict { kAccepted, kReordered, kDuplicate, kLate, kFarFuture };
+
+  explicit WatermarkMerger(MergeConfig config = {}) : config_(config) {
+    if (config_.reorder_window_ns < 0 || config_.max_future_ns <= 0 ||
+        config_.silence_timeout_ns <= 0)
+      throw std::invalid_argument(
+          "merge config: reorder_window_ns must be >= 0, max_future_ns and silence_timeout_ns > 0");
+  }
+
+  /// Registers a source; ids are dense from 0 in registration order (the tie-break order).
+  int addSource(std::string name) {
+    Source s;
+    s.name = std::move(name);
+    sources_.push_back(std::move(s));
+    return static_cast<int>(sources_.size()) - 1;
+  }
+
+  /// A sample of `source` with sample time t_ns, arriving at now_ns (runtime clock).
+  Verdict push(int source, int64_t t_ns, T value, int64_t now_ns) {
+    Source& s = sources_.at(static_cast<std::size_t>(source));
+    s.last_arrival_ns = now_ns;
+    s.ever_arrived = true;
+    s.counters.silent = false;
+    const int64_t others = latestOtherWatermark(source);
+    // Unsigned difference: exact for t_ns > others, and cannot overflow.
+    if (others != kNone && t_ns > others &&
+        static_cast<uint64_t>(t_ns) - static_cast<uint64_t>(others) >
+            static_cast<uint64_t>(config_.max_future_ns)) {
+      ++s.counters.far_future;
+      return Verdict::kFarFuture;
+    }
+    if (released_any_ && t_ns <= released_ns_) {
+      ++s.counters.late;
+      return Verdict::kLate;
+    }
+    Verdict v = Verdict::kAccepted;
+    if (s.has_watermark && t_ns <= s.watermark_ns) {
+      if (s.times.count(t_ns)) {
+        ++s.counters.duplicate;
+        return Verdict::kDuplicate;
+      }
+      if (s.watermark_ns - t_ns > config_.reorder_window_ns) {
+        ++s.counters.late;
+        return Verdict::kLate;
+      }
+      ++s.counters.reordered;
+      v = Verdict::kReordered;
+    }
+    if (!s.has_watermark || t_ns > s.watermark_ns) s.watermark_ns = t_ns;
+    s.has_watermark = true;
+    s.times.insert(t_ns);
+    ++s.counters.accepted;
+    pending_.emplace(Key{t_ns, source, s.next_order++}, std::move(value));
+    return v;
+  }
+
+  /// Releases, in order, every pending sample that no active source can precede any more.
+  /// A source unheard for silence_timeout_ns (arrival time) is no longer waited for.
+  std::vector<Item> release(int64_t now_ns) {
+    if (!started_) {  // a source not heard from yet counts as heard at the first release
+      started_ = true;
+      start_ns_ = now_ns;
+    }
+    int64_t horizon = std::numeric_limits<int64_t>::max();
+    for (auto& s : sources_) {
+      const int64_t heard = s.ever_arrived ? s.last_arrival_ns : start_ns_;
+      s.counters.silent = now_ns - heard >= config_.silence_timeout_ns;
+      if (s.counters.silent) continue;
+      // A sample up to reorder_window_ns behind the watermark may still come: hold back by it.
+      horizon =
+          std::min(horizon, s.has_watermark ? s.watermark_ns - config_.reorder_window_ns : kNone);
+    }
+    return releaseUpTo(horizon);
+  }
+
+  /// Releases everything pending (end of a log).
+  std::vector<Item> flush() { return releaseUpTo(std::numeric_limits<int64_t>::max()); }
+
+  const SourceCounters& counters(int source) const {
+    return sources_.at(static_cast<std::size_t>(source)).counters;
+  }
+  const std::string& name(int source) const {
+    return sources_.at(static_cast<std::size_t>(source)).name;
+  }
+  std::size_t pending() const { return pending_.size(); }
+  int sources() const { return static_cast<int>(sources_.size()); }
+
+ private:
+  static constexpr int64_t kNone = std::numeric_limits<int64_t>::min();
+  struct Key {
+    int64_t t;
+    int source;
+    uint64_t order;
+    bool operator<(const Key& o) const {
+      if (t != o.t) return t < o.t;
+      if (source != o.source) return source < o.source;
+      return order < o.order;
+    }
+  };
+  struct Source {
+    std::string name;
+    bool has_watermark = false, ever_arrived = false;
+    int64_t watermark_ns = 0, last_arrival_ns = 0;
+    uint64_t next_order = 0;
+    std::multiset<int64_t> times;  // accepted, not yet released (duplicate detection)
+    SourceCounters counters;
+  };
+
+  int64_t latestOtherWatermark(int source) const {
+    int64_t best = kNone;
+    for (std::size_t i = 0; i < sources_.size(); ++i)
+      if (static_cast<int>(i) != source && sources_[i].has_watermark)
+        best = std::max(best, sources_[i].watermark_ns);
+    return best;
+  }
+
+  std::vector<Item> releaseUpTo(int64_t horizon) {
+    std::vector<Item> out;
+    while (!pending_.empty() && pending_.begin()->first.t <= horizon) {
+      auto it = pending_.begin();
+      Source& s = sources_[static_cast<std::size_t>(it->first.source)];
+      s.times.erase(s.times.find(it->first.t));
+      ++s.counters.released;
+      released_ns_ = it->first.t;
+      released_any_ = true;
+      out.push_back(Item{it->first.t, it->first.source, it->first.order, std::move(it->second)});
+      pending_.erase(it);
+    }
+    return out;
+  }
+
+  MergeConfig config_;
+  std::vector<Source> sources_;
+  std::map<Key, T> pending_;
+  int64_t released_ns_ = 0;
+  bool released_any_ = false;
+  bool started_ = false;
+  int64_t start_ns_ = 0;
+};
+
+}  // namespace fusion::time

@@ -1,0 +1,187 @@
+// core/time: interpolation, and the watermark merge that makes the synchronizer's output
+// independent of delivery timing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "fusion/time/interpolate.hpp"
+#include "fusion/time/watermark_merge.hpp"
+
+using namespace fusion::time;
+
+TEST(Interpolate, LinearInsideAndRefusedOutside) {
+  const Eigen::Vector3d a(0, 10, -2), b(10, 20, 2);
+  const auto mid = interpolateLinear(100, a, 200, b, 150);
+  ASSERT_TRUE(mid);
+  EXPECT_TRUE(mid->isApprox(Eigen::Vector3d(5, 15, 0)));
+  EXPECT_TRUE(interpolateLinear(100, a, 200, b, 100)->isApprox(a));
+  EXPECT_TRUE(interpolateLinear(100, a, 200, b, 200)->isApprox(b));
+  EXPECT_FALSE(interpolateLinear(100, a, 200, b, 99));  // no extrapolation
+  EXPECT_FALSE(interpolateLinear(100, a, 200, b, 201));
+  EXPECT_FALSE(interpolateLinear(200, a, 100, b, 150));  // times out of order
+  EXPECT_TRUE(interpolateLinear(100, a, 100, b, 100)->isApprox(a));
+}
+
+TEST(Interpolate, SlerpTakesTheShortArc) {
+  const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond q1(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  const auto mid = interpolateAttitude(0, q0, 1000, q1, 500);
+  ASSERT_TRUE(mid);
+  EXPECT_NEAR(Eigen::AngleAxisd(*mid).angle(), M_PI / 4, 1e-12);
+  // -q1 is the same attitude: the result must be too.
+  Eigen::Quaterniond neg = q1;
+  neg.coeffs() *= -1;
+  const auto mid2 = interpolateAttitude(0, q0, 1000, neg, 500);
+  EXPECT_NEAR(std::abs(mid2->dot(*mid)), 1.0, 1e-12);
+  EXPECT_FALSE(interpolateAttitude(0, q0, 1000, q1, 1001));
+}
+
+namespace {
+
+struct Sample {
+  int source;
+  int64_t t;
+};
+
+// Per-source streams in order; `deliveries` interleaves them (keeping each source's order).
+std::vector<Sample> streams(int sources, int per_source, std::mt19937_64& rng) {
+  std::vector<Sample> all;
+  std::uniform_int_distribution<int64_t> step(1, 50);
+  for (int s = 0; s < sources; ++s) {
+    int64_t t = 0;
+    for (int i = 0; i < per_source; ++i)
+      all.push_back({s, t += step(rng)});
+  }
+  return all;
+}
+
+std::vector<Sample> interleave(const std::vector<Sample>& all, int sources, std::mt19937_64& rng) {
+  std::vector<std::vector<Sample>> per(sources);
+  for (const auto& s : all)
+    per[s.source].push_back(s);
+  std::vector<std::size_t> next(sources, 0);
+  std::vector<Sample> out;
+  while (out.size() < all.size()) {
+    const int s = std::uniform_int_distribution<int>(0, sources - 1)(rng);
+    if (next[s] < per[s].size()) out.push_back(per[s][next[s]++]);
+  }
+  return out;
+}
+
+std::vector<std::pair<int64_t, int>> mergeAll(const std::vector<Sample>& deliveries, int sources,
+                                              MergeConfig cfg = {}) {
+  WatermarkMerger<int> m(cfg);
+  for (int s = 0; s < sources; ++s)
+    m.addSource("s" + std::to_string(s));
+  std::vector<std::pair<int64_t, int>> out;
+  int64_t now = 0;
+  for (const auto& d : deliveries) {
+    m.push(d.source, d.t, d.source, ++now);
+    for (auto& it : m.release(now))
+      out.push_back({it.t_ns, it.source});
+  }
+  for (auto& it : m.flush())
+    out.push_back({it.t_ns, it.source});
+  return out;
+}
+
+}  // namespace
+
+TEST(WatermarkMerge, OutputDoesNotDependOnDeliveryOrder) {
+  // GIVEN 4 sources with random rates (equal times across sources included)
+  std::mt19937_64 rng(7);
+  const auto all = streams(4, 300, rng);
+  // THEN every interleaving of their deliveries gives the same, time-ordered output
+  std::vector<std::pair<int64_t, int>> expected;
+  for (const auto& s : all)
+    expected.push_back({s.t, s.source});
+  std::sort(expected.begin(), expected.end());
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto out = mergeAll(interleave(all, 4, rng), 4);
+    ASSERT_EQ(out, expected) << "trial " << trial;
+  }
+}
+
+TEST(WatermarkMerge, ReorderWindowRestoresOrderWithinASource) {
+  std::mt19937_64 rng(11);
+  const auto all = streams(3, 200, rng);
+  std::vector<std::pair<int64_t, int>> expected;
+  for (const auto& s : all)
+    expected.push_back({s.t, s.source});
+  std::sort(expected.begin(), expected.end());
+  MergeConfig cfg;
+  cfg.reorder_window_ns = 1000;
+  for (int trial = 0; trial < 100; ++trial) {
+    auto d = interleave(all, 3, rng);
+    // swap neighbours of the same source now and then (jitter within the window)
+    for (std::size_t i = 0; i + 1 < d.size(); ++i)
+      if (d[i].source == d[i + 1].source && rng() % 4 == 0) std::swap(d[i], d[i + 1]);
+    // a reordered sample arrives after its successor: the merge must hold it until then
+    ASSERT_EQ(mergeAll(d, 3, cfg), expected) << "trial " << trial;
+  }
+}
+
+TEST(WatermarkMerge, DuplicateLateAndFarFutureAreCountedAndDropped) {
+  MergeConfig cfg;
+  cfg.max_future_ns = 1000;
+  WatermarkMerger<int> m(cfg);
+  const int a = m.addSource("imu"), b = m.addSource("gnss");
+  using V = WatermarkMerger<int>::Verdict;
+  EXPECT_EQ(m.push(a, 100, 1, 0), V::kAccepted);
+  EXPECT_EQ(m.push(a, 100, 2, 0), V::kDuplicate);
+  EXPECT_EQ(m.push(b, 150, 3, 0), V::kAccepted);
+  EXPECT_EQ(m.push(b, 5000, 4, 0), V::kFarFuture);  // 4850 ns after imu's watermark
+  EXPECT_EQ(m.push(a, 200, 5, 0), V::kAccepted);
+  const auto out = m.release(1);  // up to min(200, 150)
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].value, 1);
+  EXPECT_EQ(out[1].value, 3);
+  EXPECT_EQ(m.push(b, 120, 6, 2), V::kLate);  // before what was released
+  EXPECT_EQ(m.push(a, 190, 7, 2), V::kLate);  // behind its own watermark, no reorder window
+  EXPECT_EQ(m.counters(a).duplicate, 1u);
+  EXPECT_EQ(m.counters(a).late, 1u);
+  EXPECT_EQ(m.counters(b).far_future, 1u);
+  EXPECT_EQ(m.counters(b).late, 1u);
+  EXPECT_EQ(m.counters(a).accepted, 2u);
+  EXPECT_EQ(m.flush().size(), 1u);
+}
+
+TEST(WatermarkMerge, SilentSourceStopsHoldingTheOthersAndRejoinsLate) {
+  MergeConfig cfg;
+  cfg.silence_timeout_ns = 100;
+  WatermarkMerger<int> m(cfg);
+  const int imu = m.addSource("imu"), gnss = m.addSource("gnss");
+  m.push(gnss, 10, 0, 0);
+  for (int i = 1; i <= 5; ++i)
+    m.push(imu, i * 10, i, i);
+  EXPECT_EQ(m.release(5).size(), 2u);  // gnss and imu at t = 10; the rest waits for gnss
+  EXPECT_FALSE(m.counters(gnss).silent);
+  for (int i = 6; i <= 20; ++i)
+    m.push(imu, i * 10, i, 100 + i);
+  const auto out = m.release(120);  // gnss unheard for 120 >= 100 ns: no longer waited for
+  EXPECT_TRUE(m.counters(gnss).silent);
+  EXPECT_EQ(out.size(), 19u);
+  // It comes back with a stale sample (late) and then a fresh one, and holds the others again.
+  using V = WatermarkMerger<int>::Verdict;
+  EXPECT_EQ(m.push(gnss, 150, 0, 130), V::kLate);
+  EXPECT_FALSE(m.counters(gnss).silent);
+  EXPECT_EQ(m.push(gnss, 210, 0, 131), V::kAccepted);
+  m.push(imu, 220, 22, 132);
+  const auto after = m.release(132);
+  ASSERT_EQ(after.size(), 1u);  // gnss at 210; imu 220 waits for gnss to pass 220
+  EXPECT_EQ(after[0].source, gnss);
+}
+
+TEST(WatermarkMerge, SourceThatNeverStartedIsWaitedForOneTimeout) {
+  MergeConfig cfg;
+  cfg.silence_timeout_ns = 50;
+  WatermarkMerger<int> m(cfg);
+  const int imu = m.addSource("imu");
+  m.addSource("mag");
+  m.push(imu, 10, 1, 0);
+  EXPECT_TRUE(m.release(0).empty());  // mag may still come
+  EXPECT_TRUE(m.release(49).empty());
+  EXPECT_EQ(m.release(50).size(), 1u);
+  EXPECT_THROW(WatermarkMerger<int>(MergeConfig{-1, 1, 1}), std::invalid_argument);
+}

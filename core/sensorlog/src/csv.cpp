@@ -1,0 +1,167 @@
+#include "fusion/sensorlog/csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+namespace fusion::sensorlog {
+
+namespace {
+
+std::string describe(const std::string& file, long line, int column, const std::string& name,
+                     const std::string& message) {
+  std::string s = file;
+  if (line > 0) s += ":" + std::to_string(line);
+  s += ": ";
+  if (column > 0) s += "column " + std::to_string(column) + " '" + name + "': ";
+  return s + message;
+}
+
+void split(const std::string& line, std::vector<std::string>& out) {
+  out.clear();
+  std::size_t start = 0;
+  for (;;) {
+    const auto comma = line.find(',', start);
+    std::string f =
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    // tolerate surrounding spaces and a Windows line end
+    const auto b = f.find_first_not_of(" \t\r");
+    const auto e = f.find_last_not_of(" \t\r");
+    out.push_back(b == std::string::npos ? std::string() : f.substr(b, e - b + 1));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+}
+
+}  // namespace
+
+LogFormatError::LogFormatError(const std::string& file, long line, int column,
+                               const std::string& column_name, const std::string& message)
+    : std::runtime_error(describe(file, line, column, column_name, message)),
+      file_(file),
+      line_(line),
+      column_(column),
+      column_name_(column_name) {}
+
+CsvReader::CsvReader(std::string path, std::vector<std::string> required,
+                     std::vector<std::string> optional)
+    : path_(std::move(path)), in_(path_) {
+  if (!in_)
+    throw LogFormatError(path_, 0, 0, "", std::string("cannot open: ") + std::strerror(errno));
+  std::string line;
+  if (!std::getline(in_, line)) throw LogFormatError(path_, 1, 0, "", "empty file: no header line");
+  split(line, header_);
+  if (header_.empty() || header_[0] != "t_ns")
+    throw LogFormatError(path_, 1, 1, header_.empty() ? "" : header_[0],
+                         "the first column must be t_ns (sample time in integer nanoseconds)");
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < header_.size(); ++i)
+    if (!seen.insert(header_[i]).second)
+      throw LogFormatError(path_, 1, static_cast<int>(i + 1), header_[i],
+                           "column name appears twice");
+  auto find = [&](const std::string& c) {
+    for (std::size_t i = 1; i < header_.size(); ++i)
+      if (header_[i] == c) return static_cast<int>(i);
+    return -1;
+  };
+  std::string missing;
+  for (const auto& c : required) {
+    if (find(c) < 0) missing += (missing.empty() ? "" : ", ") + c;
+    wanted_.push_back(c);
+    index_.push_back(find(c));
+  }
+  if (!missing.empty())
+    throw LogFormatError(path_, 1, 0, "", "missing required column(s): " + missing);
+  for (const auto& c : optional) {
+    wanted_.push_back(c);
+    index_.push_back(find(c));
+  }
+}
+
+bool CsvReader::has(const std::string& column) const {
+  for (std::size_t i = 0; i < wanted_.size(); ++i)
+    if (wanted_[i] == column) return index_[i] >= 0;
+  return false;
+}
+
+bool CsvReader::next(Row& row) {
+  std::string line;
+  for (;;) {
+    if (!std::getline(in_, line)) return false;
+    ++line_;
+    if (line.find_first_not_of(" \t\r") != std::string::npos) break;
+  }
+  split(line, fields_);
+  if (fields_.size() < header_.size())
+    throw LogFormatError(path_, line_, 0, "",
+                         "has " + std::to_string(fields_.size()) + " fields, the header " +
+                             std::to_string(header_.size()));
+  // t_ns: an integer
+  int64_t t = 0;
+  const std::string& ft = fields_[0];
+  const auto r = std::from_chars(ft.data(), ft.data() + ft.size(), t);
+  if (r.ec != std::errc() || r.ptr != ft.data() + ft.size() || ft.empty())
+    throw LogFormatError(path_, line_, 1, "t_ns",
+                         "not an integer number of nanoseconds: '" + ft + "'");
+  if (have_prev_ && t < prev_t_)
+    throw LogFormatError(
+        path_, line_, 1, "t_ns",
+        "time goes backwards (" + std::to_string(t) + " after " + std::to_string(prev_t_) + ")");
+  prev_t_ = t;
+  have_prev_ = true;
+  row.t_ns = t;
+  row.line = line_;
+  row.values.resize(wanted_.size());
+  for (std::size_t i = 0; i < wanted_.size(); ++i) {
+    if (index_[i] < 0) {
+      row.values[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    const std::string& f = fields_[static_cast<std::size_t>(index_[i])];
+    double v = 0;
+    const auto res = std::from_chars(f.data(), f.data() + f.size(), v);
+    if (f.empty() || res.ec != std::errc() || res.ptr != f.data() + f.size())
+      throw LogFormatError(path_, line_, index_[i] + 1, wanted_[i], "not a number: '" + f + "'");
+    row.values[i] = v;
+  }
+  return true;
+}
+
+std::string formatDouble(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+CsvWriter::CsvWriter(std::string path, std::vector<std::string> columns)
+    : path_(std::move(path)), out_(path_, std::ios::trunc), columns_(columns.size()) {
+  if (!out_) throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
+  out_ << "t_ns";
+  for (const auto& c : columns)
+    out_ << ',' << c;
+  out_ << '\n';
+}
+
+void CsvWriter::write(int64_t t_ns, const std::vector<double>& values) {
+  if (values.size() != columns_)
+    throw std::invalid_argument(path_ + ": row has " + std::to_string(values.size()) +
+                                " values for " + std::to_string(columns_) + " columns");
+  if (have_prev_ && t_ns < prev_t_)
+    throw std::invalid_argument(path_ + ": time goes backwards (" + std::to_string(t_ns) +
+                                " after " + std::to_string(prev_t_) + ")");
+  prev_t_ = t_ns;
+  have_prev_ = true;
+  buffer_ = std::to_string(t_ns);
+  for (double v : values) {
+    buffer_ += ',';
+    buffer_ += formatDouble(v);
+  }
+  buffer_ += '\n';
+  out_ << buffer_;
+  ++rows_;
+}
+
+}  // namespace fusion::sensorlog

@@ -8,5 +8,7 @@ target_compile_definitions(test_launch_processes PRIVATE FUSION_CLI="$<TARGET_FI
                            FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
 add_dependencies(test_launch_processes fusion)
 fusion_warnings(test_launch_processes)
+# These tests SIGKILL nodes and check /dev/shm for segments nobody owns; the check is machine-wide,
+# so they never run concurrently with each other (other tests never kill processes).
 gtest_discover_tests(test_launch_processes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
-                     TIMEOUT 120)
+                     TIMEOUT 120 RESOURCE_LOCK fusion_dds_processes)

@@ -48,12 +48,21 @@ std::vector<std::string> zombieSegments() {
 
 }  // namespace
 
+// Zombie segments that appeared since `before` (leftovers of anything earlier do not count).
+std::vector<std::string> newZombies(const std::vector<std::string>& before) {
+  std::vector<std::string> out;
+  for (const auto& z : zombieSegments())
+    if (std::find(before.begin(), before.end(), z) == before.end()) out.push_back(z);
+  return out;
+}
+
 // Each test observes through a participant of its own: a long-lived observer that outlived
 // earlier tests' SIGKILLed participants was seen (rarely) not to discover a respawned node
 // within 15 s; see the closing note of the runtime issue.
 class LaunchProcesses : public ::testing::Test {
  protected:
   runtime::Participant& probe() { return *probe_; }
+  const std::vector<std::string> zombies_before_ = zombieSegments();
   std::unique_ptr<runtime::Participant> probe_ = std::make_unique<runtime::Participant>(
       fusion::test::testDomain(), runtime::TransportConfig{}, "test-probe");
 };
@@ -75,7 +84,7 @@ TEST_F(LaunchProcesses, TwoNodesExchangeDataAndStopCleanly) {
   const std::string log = launch.log();
   EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
   EXPECT_NE(log.find("[testcar/sink] stopped cleanly"), std::string::npos) << log;
-  EXPECT_EQ(zombieSegments(), std::vector<std::string>{});
+  EXPECT_EQ(newZombies(zombies_before_), std::vector<std::string>{});
 }
 
 TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
@@ -100,7 +109,7 @@ TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
   EXPECT_FALSE(fusion::test::processAlive(std::stoi(*source)));
   EXPECT_FALSE(fusion::test::processAlive(std::stoi(*sink)));
   // AND the segments the killed node left were removed
-  EXPECT_EQ(zombieSegments(), std::vector<std::string>{});
+  EXPECT_EQ(newZombies(zombies_before_), std::vector<std::string>{});
 }
 
 TEST_F(LaunchProcesses, SigtermStopsEveryNode) {

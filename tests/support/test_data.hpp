@@ -2,6 +2,7 @@
 // Reading the golden data files under tests/data (FUSION_TEST_DATA_DIR).
 
 #include <Eigen/Core>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -10,6 +11,13 @@
 #include <vector>
 
 namespace fusion::test {
+
+/// A number in scientific notation for test reports (RecordProperty).
+inline std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3e", v);
+  return buf;
+}
 
 inline std::string dataPath(const std::string& relative) {
   return std::string(FUSION_TEST_DATA_DIR) + "/" + relative;

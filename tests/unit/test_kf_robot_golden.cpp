@@ -110,8 +110,8 @@ TEST_F(KfRobotGolden, FilteredMeansAndCovariancesMatchReference) {
   }
   EXPECT_LT(worst_x, 1e-9);
   EXPECT_LT(worst_P, 1e-9);
-  RecordProperty("worst_filtered_mean_error", std::to_string(worst_x));
-  RecordProperty("worst_filtered_cov_error", std::to_string(worst_P));
+  RecordProperty("worst_filtered_mean_error", fusion::test::sci(worst_x));
+  RecordProperty("worst_filtered_cov_error", fusion::test::sci(worst_P));
 }
 
 TEST_F(KfRobotGolden, RtsSmoothedMeansAndCovariancesMatchReference) {
@@ -129,6 +129,8 @@ TEST_F(KfRobotGolden, RtsSmoothedMeansAndCovariancesMatchReference) {
   }
   EXPECT_LT(worst_x, 1e-9);
   EXPECT_LT(worst_P, 1e-9);
+  RecordProperty("worst_smoothed_mean_error", fusion::test::sci(worst_x));
+  RecordProperty("worst_smoothed_cov_error", fusion::test::sci(worst_P));
   // Smoothing never increases the variance.
   for (int t = 0; t <= 500; ++t)
     EXPECT_LE(s.P[t].trace(), Ps[t].trace() + 1e-12) << "t = " << t;

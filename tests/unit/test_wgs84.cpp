@@ -42,6 +42,8 @@ TEST(Wgs84, EveryEpochMatchesRtklibGeodetic) {
   // Rounding of the two printouts: 5e-10 deg and 5e-5 m each, plus 0.1 mm of ECEF rounding.
   EXPECT_LT(worst_deg, 3e-9);
   EXPECT_LT(worst_h, 2e-4);
+  RecordProperty("worst_latlon_deg", fusion::test::sci(worst_deg));
+  RecordProperty("worst_height_m", fusion::test::sci(worst_h));
 }
 
 TEST(Wgs84, BaselineBetweenStations) {

@@ -91,6 +91,13 @@ TEST(KalmanFilter, BadInputIsRejectedWithoutSideEffects) {
   Mat<2, 2> Phi_nan = cvPhi(1);
   Phi_nan(0, 1) = kNaN;
   EXPECT_EQ(kf.predict(Phi_nan, cvQ(1, 1)), Status::kNonFinite);
+  Mat<2, 2> Q_inf = cvQ(1, 1);
+  Q_inf(1, 1) = INFINITY;
+  EXPECT_EQ(kf.predict(cvPhi(1), Q_inf), Status::kNonFinite);
+  Mat<2, 2> Phi_infs = cvPhi(1);  // +inf and -inf together: caught although they could cancel
+  Phi_infs(0, 0) = INFINITY;
+  Phi_infs(1, 1) = -INFINITY;
+  EXPECT_EQ(kf.predict(Phi_infs, cvQ(1, 1)), Status::kNonFinite);
   EXPECT_EQ(kf.update<1>(Vec<1>(kNaN), Mat<1, 2>(1, 0), Mat<1, 1>(1)), Status::kNonFinite);
   EXPECT_EQ(kf.update<1>(Vec<1>(1), Mat<1, 2>(1, 0), Mat<1, 1>(-1)), Status::kNotPositiveDefinite);
   EXPECT_EQ(kf.update<1>(Vec<1>(1), Mat<1, 2>(1, 0), Mat<1, 1>(0.0)), Status::kNotPositiveDefinite);

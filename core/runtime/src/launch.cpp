@@ -266,22 +266,21 @@ QosOverride parseQos(Ctx& c, const YAML::Node& n, const std::string& path) {
   if (!c.map(n, path,
              {"reliability", "durability", "history_depth", "deadline_ms", "liveliness_lease_ms"}))
     return q;
-  if (n["reliability"])
-    if (auto s = c.string(n["reliability"], path + ".reliability")) {
-      if (*s == "reliable" || *s == "best_effort")
-        q.reliable = *s == "reliable";
-      else
-        c.add(n["reliability"], path + ".reliability", "must be reliable or best_effort",
-              show(n["reliability"]));
+  // A key that must name one of two values.
+  auto either = [&](const char* key, const char* first,
+                    const char* second) -> std::optional<std::string> {
+    if (!n[key]) return std::nullopt;
+    const std::string p = path + "." + key;
+    auto s = c.string(n[key], p);
+    if (s && *s != first && *s != second) {
+      c.add(n[key], p, std::string("must be ") + first + " or " + second, show(n[key]));
+      return std::nullopt;
     }
-  if (n["durability"])
-    if (auto s = c.string(n["durability"], path + ".durability")) {
-      if (*s == "volatile" || *s == "transient_local")
-        q.transient_local = *s == "transient_local";
-      else
-        c.add(n["durability"], path + ".durability", "must be volatile or transient_local",
-              show(n["durability"]));
-    }
+    return s;
+  };
+  if (auto v = either("reliability", "reliable", "best_effort")) q.reliable = *v == "reliable";
+  if (auto v = either("durability", "volatile", "transient_local"))
+    q.transient_local = *v == "transient_local";
   if (n["history_depth"])
     if (auto v = c.integer(n["history_depth"], path + ".history_depth"))
       if (c.inRange(n["history_depth"], path + ".history_depth", static_cast<double>(*v), 1, 100000,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fusion/runtime/clock.hpp"
+#include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/strand.hpp"
 #include "fusion/runtime/timer.hpp"
@@ -151,4 +152,30 @@ TEST(Params, TypedAccessAndProgrammingErrors) {
   EXPECT_THROW(p.getInt("rate_hz"), std::logic_error);
   EXPECT_THROW(p.getDouble("missing"), std::logic_error);
   EXPECT_EQ(formatParamValue(ParamValue(std::vector<double>{1, 2.5})), "[1, 2.5]");
+}
+
+TEST(Participant, BadTransportSettingsAreRefusedWithTheReason) {
+  // Each is refused before any DDS entity exists (no traffic).
+  auto what = [](int domain, TransportConfig t) {
+    try {
+      Participant p(domain, t, "bad");
+    } catch (const DdsError& e) {
+      return std::string(e.what());
+    }
+    return std::string("created");
+  };
+  EXPECT_EQ(what(300, {}),
+            "domain id must be in 0..232 (ports are 7400 + 250 * domain + ...), got 300");
+  TransportConfig t;
+  t.interfaces = {"eth0"};
+  EXPECT_EQ(what(1, t), "transport interface 'eth0' is not an IPv4 address");
+  t = {};
+  t.initial_peers = {"localhost"};
+  EXPECT_EQ(what(1, t), "initial peer 'localhost' is not an IPv4 address");
+  t = {};
+  t.interfaces.clear();
+  EXPECT_EQ(what(1, t), "transport needs at least one UDP interface (e.g. 127.0.0.1)");
+  t = {};
+  t.discovery_server = "127.0.0.1";
+  EXPECT_EQ(what(1, t), "discovery_server must be ip:port, got '127.0.0.1'");
 }

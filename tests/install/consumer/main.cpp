@@ -4,6 +4,11 @@
 #include "fusion/estimation/estimate_fusion.hpp"
 #include "fusion/estimation/kalman.hpp"
 #include "fusion/nav/compass.hpp"
+#include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/wire_types.hpp"
+#include "fusion/sensorlog/csv.hpp"
+#include "fusion/sensors/error_model.hpp"
+#include "fusion/time/interpolate.hpp"
 
 int main() {
   using namespace fusion;
@@ -13,8 +18,28 @@ int main() {
   kf.update<1>(estimation::Vec<1>(1.0), estimation::Mat<1, 2>(1, 0), estimation::Mat<1, 1>(1.0));
   nav::CompassSolution c;
   const auto s = nav::tiltCompensatedHeading(nav::Vec3(0, 0, -9.8), nav::Vec3(20, 0, 40), 0, c);
-  std::printf("fused %.3f, kf %.3f, heading %.3f\n", f.estimate.value, kf.x()(0), c.heading_rad);
+  // The runtime and the wire types link (Fast DDS, yaml-cpp through find_dependency), and the
+  // launch loader runs: with no component linked in, it refuses the type with a clear message.
+  fusion::msg::Imu imu;
+  imu.header().stamp_ns(42);
+  std::string refused;
+  try {
+    fusion::runtime::loadLaunchString(
+        "vehicle: car\ncomponents: {t: {type: example_ticker}}\nnodes: {n: {components: [t]}}\n",
+        "consumer.yaml");
+  } catch (const fusion::runtime::LaunchError& e) {
+    refused = e.what();
+  }
+  const auto mid =
+      fusion::time::interpolateLinear(0, nav::Vec3(0, 0, 0), 10, nav::Vec3(10, 0, 0), 5);
+  std::printf("fused %.3f, kf %.3f, heading %.3f, imu stamp %lld, %s\n", f.estimate.value,
+              kf.x()(0), c.heading_rad, static_cast<long long>(imu.header().stamp_ns()),
+              refused.c_str());
   const bool ok = std::abs(f.estimate.value - 11.6) < 1e-12 && std::abs(kf.x()(0) - 0.5) < 1e-12 &&
-                  s == estimation::Status::kOk && std::abs(c.heading_rad) < 1e-12;
+                  s == estimation::Status::kOk && std::abs(c.heading_rad) < 1e-12 &&
+                  refused.find("no component types linked in") != std::string::npos && mid &&
+                  std::abs(mid->x() - 5.0) < 1e-12 &&
+                  fusion::sensorlog::formatDouble(0.1) == "0.1" &&
+                  fusion::sensors::TriadCalibration().S().isIdentity();
   return ok ? 0 : 1;
 }

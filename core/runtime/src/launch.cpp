@@ -554,8 +554,8 @@ LaunchConfig load(const std::string& text, const std::string& name,
         b.role = ts.role;
         b.type_name = ts.type_name;
         b.direction = ts.direction;
-        b.remapped = remap.count(ts.role) > 0;
-        b.topic = resolveTopic(b.remapped ? remap[ts.role] : ts.default_topic, cfg.vehicle, inst);
+        const bool remapped = remap.count(ts.role) > 0;
+        b.topic = resolveTopic(remapped ? remap[ts.role] : ts.default_topic, cfg.vehicle, inst);
         b.qos = defaultQos(ts.qos);
         cc.topics.push_back(b);
       }
@@ -640,7 +640,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
   for (auto& [inst, cc] : cfg.components)
     if (cc.heartbeat_period_s > 0) {
       heartbeats.push_back({"heartbeat", cc.heartbeat_topic, WireTraits<msg::Heartbeat>::name,
-                            Direction::kPublish, defaultQos(QosRole::kHealth), false});
+                            Direction::kPublish, defaultQos(QosRole::kHealth)});
       by_topic[cc.heartbeat_topic].push_back({inst + ".heartbeat", &heartbeats.back()});
     }
   for (auto& [inst, cc] : cfg.components)

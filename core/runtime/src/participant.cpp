@@ -157,11 +157,29 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
 
 namespace {
 
-class WriterImpl final : public TopicWriter, public fdds::DataWriterListener {
+// What writer and reader listeners share: the matched count and the event callback.
+class EndpointEvents {
+ protected:
+  explicit EndpointEvents(std::function<void(const TopicEvent&)> on_event)
+      : on_event_(std::move(on_event)) {}
+  void emit(TopicEvent::Kind k, int32_t total) {
+    if (on_event_) on_event_({k, total});
+  }
+  void matchedChanged(int32_t current, int32_t change) {
+    matched_ = current;
+    emit(change > 0 ? TopicEvent::Kind::kMatched : TopicEvent::Kind::kUnmatched, current);
+  }
+  std::atomic<int> matched_{0};
+
+ private:
+  std::function<void(const TopicEvent&)> on_event_;
+};
+
+class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, EndpointEvents {
  public:
   WriterImpl(std::shared_ptr<Participant::Impl> p, std::string topic,
              std::function<void(const TopicEvent&)> on_event)
-      : p_(std::move(p)), topic_(std::move(topic)), on_event_(std::move(on_event)) {}
+      : EndpointEvents(std::move(on_event)), p_(std::move(p)), topic_(std::move(topic)) {}
   ~WriterImpl() override {
     if (writer_) {
       writer_->set_listener(nullptr);
@@ -173,9 +191,7 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener {
   const std::string& topic() const override { return topic_; }
 
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched_ = s.current_count;
-    emit(s.current_count_change > 0 ? TopicEvent::Kind::kMatched : TopicEvent::Kind::kUnmatched,
-         s.current_count);
+    matchedChanged(s.current_count, s.current_count_change);
   }
   void on_offered_deadline_missed(fdds::DataWriter*,
                                   const fdds::OfferedDeadlineMissedStatus& s) override {
@@ -184,29 +200,23 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener {
   void on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessLostStatus& s) override {
     emit(TopicEvent::Kind::kLivelinessLost, s.total_count);
   }
-  void emit(TopicEvent::Kind k, int32_t total) {
-    if (on_event_) on_event_({k, total});
-  }
-
   fdds::DataWriter* writer_ = nullptr;
 
  private:
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_;
-  std::function<void(const TopicEvent&)> on_event_;
-  std::atomic<int> matched_{0};
 };
 
-class ReaderImpl final : public TopicReader, public fdds::DataReaderListener {
+class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, EndpointEvents {
  public:
   ReaderImpl(std::shared_ptr<Participant::Impl> p, std::string topic, std::string type,
              std::function<void(SampleHandle)> on_sample,
              std::function<void(const TopicEvent&)> on_event)
-      : p_(std::move(p)),
+      : EndpointEvents(std::move(on_event)),
+        p_(std::move(p)),
         topic_(std::move(topic)),
         type_(std::move(type)),
-        on_sample_(std::move(on_sample)),
-        on_event_(std::move(on_event)) {}
+        on_sample_(std::move(on_sample)) {}
   ~ReaderImpl() override {
     if (reader_) {
       reader_->set_listener(nullptr);
@@ -228,9 +238,7 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener {
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
-    matched_ = s.current_count;
-    emit(s.current_count_change > 0 ? TopicEvent::Kind::kMatched : TopicEvent::Kind::kUnmatched,
-         s.current_count);
+    matchedChanged(s.current_count, s.current_count_change);
   }
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& s) override {
@@ -240,18 +248,12 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener {
     if (s.not_alive_count_change > 0) emit(TopicEvent::Kind::kLivelinessLost, s.not_alive_count);
     if (s.alive_count_change > 0) emit(TopicEvent::Kind::kLivelinessRegained, s.alive_count);
   }
-  void emit(TopicEvent::Kind k, int32_t total) {
-    if (on_event_) on_event_({k, total});
-  }
-
   fdds::DataReader* reader_ = nullptr;
 
  private:
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_, type_;
   std::function<void(SampleHandle)> on_sample_;
-  std::function<void(const TopicEvent&)> on_event_;
-  std::atomic<int> matched_{0};
 };
 
 }  // namespace

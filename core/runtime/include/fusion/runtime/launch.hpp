@@ -68,7 +68,6 @@ struct TopicBinding {
   std::string type_name;
   Direction direction = Direction::kPublish;
   QosSettings qos;
-  bool remapped = false;
 };
 
 struct ComponentConfig {

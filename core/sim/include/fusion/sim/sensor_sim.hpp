@@ -1,0 +1,172 @@
+#pragma once
+// Simulated sensors on a scenario trajectory. Each sensor owns its own copy of the trajectory and
+// its own random generator (seeded from the scenario seed and the sensor kind), so the IMU,
+// magnetometer and GNSS of one scenario can be simulated in different processes and still give
+// exactly the same samples as in one.
+//
+// Triad error model (the seed's, sensors/error_model.hpp), in the sensor frame:
+//   raw = S^-1 (truth + beta + O(T) + noise), then saturation to +-range and quantization to
+//   `resolution`; noise = white (density N) + bias random walk + Gauss-Markov bias instability;
+//   O(T) = a_T (T - T_ref) per axis, T(t) = T0 + rate * t.
+// Mounting: R_bs = dcmFromEuler(mounting) rotates sensor vectors into the body frame; a sensor
+// measures R_bs' times the body quantity. Drivers undo it with the same angles.
+
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "fusion/sensors/error_model.hpp"
+#include "fusion/sim/trajectory.hpp"
+
+namespace fusion::sim {
+
+struct TriadModel {
+  sensors::TriadErrors errors;                  // S (scale factor, misalignment) and beta
+  sensors::AxisNoise::Config noise;             // the same for each axis
+  Vec3 temperature_coefficient = Vec3::Zero();  // a_T per axis, unit per degC
+  double reference_temperature_c = 25.0;
+  double range = std::numeric_limits<double>::infinity();  // saturation, +-range
+  double resolution = 0;                                   // quantization step, 0: none
+};
+
+struct ImuSimConfig {
+  double rate_hz = 100;
+  TriadModel gyro, accel;  // rad/s, m/s^2
+  double temperature_c = 25.0, temperature_rate_cps = 0.0;
+  nav::EulerZYX mounting;  // sensor with respect to body
+  uint64_t seed = 1;
+};
+
+struct ImuSample {
+  int64_t t_ns = 0;
+  Vec3 gyro_radps = Vec3::Zero(), accel_mps2 = Vec3::Zero();  // sensor frame, with errors
+  double temperature_c = 25.0;
+  bool saturated = false;
+};
+
+/// Integer sample period of a rate; throws ConfigError for a rate <= 0 or above 1 MHz.
+int64_t periodNs(double rate_hz, const std::string& what);
+
+/// Applies a triad model to one sample (noise processes advance by dt_s).
+class TriadSimulator {
+ public:
+  TriadSimulator() = default;
+  explicit TriadSimulator(const TriadModel& m);
+  Vec3 apply(const Vec3& truth, double temperature_c, double dt_s, std::mt19937_64& rng,
+             bool* saturated);
+  Vec3 bias() const;  // the current total bias (beta + bias processes), before S^-1
+
+ private:
+  TriadModel m_;
+  sensors::TriadCalibration cal_;
+  sensors::AxisNoise noise_[3];
+};
+
+class ImuSim {
+ public:
+  ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config);
+  /// The next sample (t = 0, period, 2 period ...); false after the scenario's end.
+  bool next(ImuSample& out, TruthState* truth = nullptr);
+  int64_t periodNs() const { return period_ns_; }
+
+ private:
+  Trajectory traj_;
+  ImuSimConfig c_;
+  int64_t period_ns_;
+  int64_t k_ = 0;
+  nav::Mat3 R_sb_;
+  std::mt19937_64 rng_;
+  TriadSimulator gyro_, accel_;
+};
+
+struct MagSimConfig {
+  double rate_hz = 50;
+  double intensity_uT = 50.0, inclination_rad = 1.0, declination_rad = 0.0;
+  TriadModel triad;  // bias = hard iron (uT), S = soft iron
+  nav::EulerZYX mounting;
+  uint64_t seed = 1;
+};
+
+struct MagSample {
+  int64_t t_ns = 0;
+  Vec3 field_uT = Vec3::Zero();  // sensor frame
+};
+
+/// Earth field in NED from intensity, inclination (down positive) and declination (east of
+/// north positive): B [cos I cos D, cos I sin D, sin I].
+Vec3 magneticFieldNed(double intensity, double inclination_rad, double declination_rad);
+
+class MagSim {
+ public:
+  MagSim(const TrajectoryConfig& trajectory, const MagSimConfig& config);
+  bool next(MagSample& out, TruthState* truth = nullptr);
+
+ private:
+  Trajectory traj_;
+  MagSimConfig c_;
+  int64_t period_ns_;
+  int64_t k_ = 0;
+  nav::Mat3 R_sb_;
+  Vec3 field_n_;
+  std::mt19937_64 rng_;
+  TriadSimulator triad_;
+};
+
+struct GnssJump {
+  double start_s = 0, duration_s = 0;
+  Vec3 offset_n_m = Vec3::Zero();  // NED
+};
+struct GnssFreeze {
+  double start_s = 0, duration_s = 0;
+};
+struct GnssOutage {
+  double start_s = 0, duration_s = 0;
+};
+
+struct GnssSimConfig {
+  double rate_hz = 10;
+  double latency_s = 0;           // delivered this long after the measurement time
+  Vec3 pos_std_m{1.0, 1.0, 2.0};  // N, E, D white noise
+  Vec3 vel_std_mps{0.05, 0.05, 0.1};
+  Vec3 lever_arm_b_m = Vec3::Zero();  // antenna in body FRD
+  std::vector<GnssOutage> outages;
+  std::vector<GnssJump> jumps;
+  std::vector<GnssFreeze> freezes;
+  uint64_t seed = 1;
+};
+
+struct GnssSample {
+  int64_t t_ns = 0;          // measurement time
+  int64_t available_ns = 0;  // when the receiver delivers it (t + latency)
+  nav::wgs84::Geodetic pos;  // antenna, with errors
+  Vec3 v_n = Vec3::Zero();
+  Vec3 pos_std_m = Vec3::Zero(), vel_std_mps = Vec3::Zero();  // what the receiver reports
+  std::string fault;                                          // "" | "jump" | "frozen"
+};
+
+/// One injected fault or outage, as written to the run's faults.csv.
+struct FaultEvent {
+  int64_t start_ns = 0, end_ns = 0;
+  std::string sensor, kind, detail;
+};
+
+class GnssSim {
+ public:
+  GnssSim(const TrajectoryConfig& trajectory, const GnssSimConfig& config);
+  bool next(GnssSample& out, TruthState* truth = nullptr);
+  std::vector<FaultEvent> faults() const;
+
+ private:
+  Trajectory traj_;
+  GnssSimConfig c_;
+  int64_t period_ns_;
+  int64_t k_ = 0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  bool have_last_ = false;
+  GnssSample last_;
+};
+
+}  // namespace fusion::sim

@@ -1,0 +1,181 @@
+#include "fusion/sim/sensor_sim.hpp"
+
+#include <cmath>
+
+#include "fusion/estimation/status.hpp"
+
+namespace fusion::sim {
+
+namespace {
+// Each sensor kind gets its own stream of random numbers from the one scenario seed.
+uint64_t streamSeed(uint64_t seed, uint64_t kind) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (kind + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+bool inWindow(double t, double start, double duration) {
+  return t >= start && t < start + duration;
+}
+}  // namespace
+
+int64_t periodNs(double rate_hz, const std::string& what) {
+  if (!(rate_hz > 0) || rate_hz > 1e6)
+    throw estimation::ConfigError(what + ".rate_hz", "must be in (0, 1e6] Hz",
+                                  std::to_string(rate_hz));
+  return std::llround(1e9 / rate_hz);
+}
+
+TriadSimulator::TriadSimulator(const TriadModel& m) : m_(m), cal_(m.errors) {
+  for (auto& n : noise_)
+    n.configure(m.noise);
+}
+
+Vec3 TriadSimulator::apply(const Vec3& truth, double temperature_c, double dt_s,
+                           std::mt19937_64& rng, bool* saturated) {
+  Vec3 disturbed = truth;
+  for (int i = 0; i < 3; ++i)
+    disturbed[i] += m_.temperature_coefficient[i] * (temperature_c - m_.reference_temperature_c) +
+                    noise_[i].sample(dt_s, rng);
+  Vec3 raw = cal_.corrupt(disturbed);
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(raw[i]) > m_.range) {
+      raw[i] = std::copysign(m_.range, raw[i]);
+      if (saturated) *saturated = true;
+    }
+    if (m_.resolution > 0) raw[i] = std::round(raw[i] / m_.resolution) * m_.resolution;
+  }
+  return raw;
+}
+
+Vec3 TriadSimulator::bias() const {
+  return m_.errors.bias + Vec3(noise_[0].bias(), noise_[1].bias(), noise_[2].bias());
+}
+
+ImuSim::ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config)
+    : traj_(trajectory),
+      c_(config),
+      period_ns_(sim::periodNs(config.rate_hz, "imu")),
+      R_sb_(nav::dcmFromEuler(config.mounting).transpose()),
+      rng_(streamSeed(config.seed, 1)),
+      gyro_(config.gyro),
+      accel_(config.accel) {}
+
+bool ImuSim::next(ImuSample& out, TruthState* truth) {
+  const int64_t t = k_ * period_ns_;
+  if (t > traj_.durationNs()) return false;
+  const TruthState s = traj_.at(t);
+  const double dt = static_cast<double>(period_ns_) * 1e-9;
+  out.t_ns = t;
+  out.temperature_c = c_.temperature_c + c_.temperature_rate_cps * static_cast<double>(t) * 1e-9;
+  out.saturated = false;
+  out.gyro_radps = gyro_.apply(R_sb_ * s.w_ib_b, out.temperature_c, dt, rng_, &out.saturated);
+  out.accel_mps2 = accel_.apply(R_sb_ * s.f_b, out.temperature_c, dt, rng_, &out.saturated);
+  if (truth) *truth = s;
+  ++k_;
+  return true;
+}
+
+Vec3 magneticFieldNed(double intensity, double inclination_rad, double declination_rad) {
+  return intensity * Vec3(std::cos(inclination_rad) * std::cos(declination_rad),
+                          std::cos(inclination_rad) * std::sin(declination_rad),
+                          std::sin(inclination_rad));
+}
+
+MagSim::MagSim(const TrajectoryConfig& trajectory, const MagSimConfig& config)
+    : traj_(trajectory),
+      c_(config),
+      period_ns_(sim::periodNs(config.rate_hz, "mag")),
+      R_sb_(nav::dcmFromEuler(config.mounting).transpose()),
+      field_n_(
+          magneticFieldNed(config.intensity_uT, config.inclination_rad, config.declination_rad)),
+      rng_(streamSeed(config.seed, 2)),
+      triad_(config.triad) {}
+
+bool MagSim::next(MagSample& out, TruthState* truth) {
+  const int64_t t = k_ * period_ns_;
+  if (t > traj_.durationNs()) return false;
+  const TruthState s = traj_.at(t);
+  const Vec3 m_b = s.q_nb.toRotationMatrix().transpose() * field_n_;
+  out.t_ns = t;
+  out.field_uT = triad_.apply(R_sb_ * m_b, c_.triad.reference_temperature_c,
+                              static_cast<double>(period_ns_) * 1e-9, rng_, nullptr);
+  if (truth) *truth = s;
+  ++k_;
+  return true;
+}
+
+GnssSim::GnssSim(const TrajectoryConfig& trajectory, const GnssSimConfig& config)
+    : traj_(trajectory),
+      c_(config),
+      period_ns_(sim::periodNs(config.rate_hz, "gnss")),
+      rng_(streamSeed(config.seed, 3)) {
+  if (!(c_.latency_s >= 0))
+    throw estimation::ConfigError("gnss.latency_s", "must be >= 0", std::to_string(c_.latency_s));
+  for (int i = 0; i < 3; ++i)
+    if (!(c_.pos_std_m[i] > 0) || !(c_.vel_std_mps[i] > 0))
+      throw estimation::ConfigError("gnss.pos_std_m / vel_std_mps", "must be > 0", "a value <= 0");
+}
+
+bool GnssSim::next(GnssSample& out, TruthState* truth) {
+  for (;;) {
+    const int64_t t = k_ * period_ns_;
+    if (t > traj_.durationNs()) return false;
+    ++k_;
+    const double ts = static_cast<double>(t) * 1e-9;
+    const TruthState s = traj_.at(t);
+    // The noise is drawn for every epoch, outage or not, so an outage changes nothing else.
+    Vec3 dp, dv;
+    for (int i = 0; i < 3; ++i)
+      dp[i] = c_.pos_std_m[i] * normal_(rng_);
+    for (int i = 0; i < 3; ++i)
+      dv[i] = c_.vel_std_mps[i] * normal_(rng_);
+    bool outage = false;
+    for (const auto& o : c_.outages)
+      outage = outage || inWindow(ts, o.start_s, o.duration_s);
+    if (outage) continue;
+    const nav::Mat3 R_nb = s.q_nb.toRotationMatrix();
+    Vec3 offset = R_nb * c_.lever_arm_b_m + dp;
+    std::string fault;
+    for (const auto& j : c_.jumps)
+      if (inWindow(ts, j.start_s, j.duration_s)) {
+        offset += j.offset_n_m;
+        fault = "jump";
+      }
+    bool frozen = false;
+    for (const auto& f : c_.freezes)
+      frozen = frozen || inWindow(ts, f.start_s, f.duration_s);
+    if (frozen && have_last_) {
+      out = last_;
+      out.fault = "frozen";
+    } else {
+      out.pos = nav::wgs84::nedToGeodetic(offset, s.pos);
+      out.v_n = s.v_n + R_nb * s.w_nb_b.cross(c_.lever_arm_b_m) + dv;
+      out.pos_std_m = c_.pos_std_m;
+      out.vel_std_mps = c_.vel_std_mps;
+      out.fault = fault;
+      last_ = out;
+      have_last_ = true;
+    }
+    out.t_ns = t;
+    out.available_ns = t + std::llround(c_.latency_s * 1e9);
+    if (truth) *truth = s;
+    return true;
+  }
+}
+
+std::vector<FaultEvent> GnssSim::faults() const {
+  std::vector<FaultEvent> out;
+  auto ns = [](double s) { return static_cast<int64_t>(std::llround(s * 1e9)); };
+  for (const auto& o : c_.outages)
+    out.push_back({ns(o.start_s), ns(o.start_s + o.duration_s), "gnss", "outage", ""});
+  for (const auto& j : c_.jumps)
+    out.push_back({ns(j.start_s), ns(j.start_s + j.duration_s), "gnss", "jump",
+                   "offset_ned_m=" + std::to_string(j.offset_n_m.x()) + " " +
+                       std::to_string(j.offset_n_m.y()) + " " + std::to_string(j.offset_n_m.z())});
+  for (const auto& f : c_.freezes)
+    out.push_back({ns(f.start_s), ns(f.start_s + f.duration_s), "gnss", "frozen", ""});
+  return out;
+}
+
+}  // namespace fusion::sim

@@ -122,7 +122,7 @@ TEST(WatermarkMerge, ReorderWindowRestoresOrderWithinASource) {
   }
 }
 
-TEST(WatermarkMerge, DuplicateLateAndFarFutureAreCountedAndDropped) {
+TEST(WatermarkMerge, DuplicateLateBackwardsAndFarFutureAreCountedAndDropped) {
   MergeConfig cfg;
   cfg.max_future_ns = 1000;
   WatermarkMerger<int> m(cfg);
@@ -131,18 +131,19 @@ TEST(WatermarkMerge, DuplicateLateAndFarFutureAreCountedAndDropped) {
   EXPECT_EQ(m.push(a, 100, 1, 0), V::kAccepted);
   EXPECT_EQ(m.push(a, 100, 2, 0), V::kDuplicate);
   EXPECT_EQ(m.push(b, 150, 3, 0), V::kAccepted);
-  EXPECT_EQ(m.push(b, 5000, 4, 0), V::kFarFuture);  // 4850 ns after imu's watermark
+  EXPECT_EQ(m.push(b, 5000, 4, 0), V::kFarFuture);  // 4850 ns after gnss's own watermark
   EXPECT_EQ(m.push(a, 200, 5, 0), V::kAccepted);
   const auto out = m.release(1);  // up to min(200, 150)
   ASSERT_EQ(out.size(), 2u);
   EXPECT_EQ(out[0].value, 1);
   EXPECT_EQ(out[1].value, 3);
-  EXPECT_EQ(m.push(b, 120, 6, 2), V::kLate);  // before what was released
-  EXPECT_EQ(m.push(a, 190, 7, 2), V::kLate);  // behind its own watermark, no reorder window
+  EXPECT_EQ(m.push(b, 120, 6, 2), V::kBackwards);  // behind its own watermark (and released)
+  EXPECT_EQ(m.push(a, 190, 7, 2), V::kBackwards);  // behind its own watermark, no reorder window
   EXPECT_EQ(m.counters(a).duplicate, 1u);
-  EXPECT_EQ(m.counters(a).late, 1u);
+  EXPECT_EQ(m.counters(a).late, 0u);
+  EXPECT_EQ(m.counters(a).backwards, 1u);
   EXPECT_EQ(m.counters(b).far_future, 1u);
-  EXPECT_EQ(m.counters(b).late, 1u);
+  EXPECT_EQ(m.counters(b).backwards, 1u);
   EXPECT_EQ(m.counters(a).accepted, 2u);
   EXPECT_EQ(m.flush().size(), 1u);
 }

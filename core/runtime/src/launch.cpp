@@ -4,7 +4,9 @@
 #include <arpa/inet.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <cstdlib>
 #include <optional>
 #include <regex>
@@ -85,6 +87,7 @@ std::string joinKeys(const std::vector<std::string>& keys) {
 
 struct Ctx {
   std::string file;
+  std::string base_dir;  // relative path parameters are relative to this (the file's folder)
   std::vector<std::string> overridden;  // key paths set with --set
   std::vector<ConfigIssue> issues;
 
@@ -314,9 +317,45 @@ std::optional<ParamValue> parseParam(Ctx& c, const YAML::Node& n, const std::str
       if (!v || !c.inRange(n, path, *v, spec.min, spec.max, spec.unit)) return std::nullopt;
       return ParamValue(*v);
     }
+    case ParamType::kStringMap: {
+      if (!n.IsMap()) {
+        c.add(n, path, "must be a mapping of names to strings", show(n));
+        return std::nullopt;
+      }
+      StringMap out;
+      bool ok = true;
+      for (const auto& kv : n) {
+        const std::string key = kv.first.Scalar();
+        if (!spec.choices.empty() &&
+            std::find(spec.choices.begin(), spec.choices.end(), key) == spec.choices.end()) {
+          c.add(kv.first, path + "." + key, "unknown key (known: " + joinKeys(spec.choices) + ")",
+                key);
+          ok = false;
+          continue;
+        }
+        auto v = c.string(kv.second, path + "." + key);
+        if (!v) {
+          ok = false;
+          continue;
+        }
+        out[key] = *v;
+      }
+      if (!ok) return std::nullopt;
+      return ParamValue(out);
+    }
     case ParamType::kString: {
       auto s = c.string(n, path);
       if (!s) return std::nullopt;
+      if (spec.path != ParamSpec::Path::kNone && !s->empty()) {
+        std::filesystem::path fp(*s);
+        if (fp.is_relative()) fp = std::filesystem::path(c.base_dir) / fp;
+        fp = fp.lexically_normal();
+        if (spec.path == ParamSpec::Path::kInput && !std::filesystem::exists(fp)) {
+          c.add(n, path, "file or folder not found: " + fp.string(), show(n));
+          return std::nullopt;
+        }
+        return ParamValue(fp.string());
+      }
       if (!spec.choices.empty() &&
           std::find(spec.choices.begin(), spec.choices.end(), *s) == spec.choices.end()) {
         c.add(n, path, "must be one of: " + joinKeys(spec.choices), show(n));
@@ -404,6 +443,8 @@ LaunchConfig load(const std::string& text, const std::string& name,
                   const std::vector<std::string>& sets, bool is_file) {
   Ctx c;
   c.file = name;
+  c.base_dir = is_file ? std::filesystem::absolute(std::filesystem::path(text)).parent_path().string()
+                       : std::filesystem::current_path().string();
   LaunchConfig cfg;
   cfg.file = name;
   cfg.overrides = sets;

@@ -8,10 +8,11 @@ namespace fusion::runtime {
 // The runtime side of one component instance.
 class ComponentHost {
  public:
-  ComponentHost(const ComponentConfig& config, const std::string& vehicle, const std::string& node,
+  ComponentHost(const ComponentConfig& config, const LaunchConfig& launch, const std::string& node,
                 Participant& participant, TimerService& timers, const Clock& clock)
       : config_(config),
-        vehicle_(vehicle),
+        launch_(launch),
+        vehicle_(launch.vehicle),
         participant_(participant),
         timers_(timers),
         clock_(clock),
@@ -100,6 +101,7 @@ class ComponentHost {
     return it == matched_.end() ? -1 : it->second();
   }
   const ComponentConfig& config() const { return config_; }
+  const LaunchConfig& launch() const { return launch_; }
   const std::string& vehicle() const { return vehicle_; }
   const Clock& clock() const { return clock_; }
   const Logger& log() const { return log_; }
@@ -153,6 +155,7 @@ class ComponentHost {
   }
 
   const ComponentConfig& config_;
+  const LaunchConfig& launch_;
   std::string vehicle_;
   Participant& participant_;
   TimerService& timers_;
@@ -204,6 +207,9 @@ const std::string& Component::vehicle() const {
 }
 const Params& Component::params() const {
   return host_->config().params;
+}
+const LaunchConfig& Component::launchConfig() const {
+  return host_->launch();
 }
 const Clock& Component::clock() const {
   return host_->clock();
@@ -261,7 +267,7 @@ void Node::start() {
   started_ = true;
   for (const auto& instance : nc.components) {
     hosts_.push_back(std::make_unique<ComponentHost>(
-        config_.components.at(instance), config_.vehicle, name_, *participant_, *timers_, *clock_));
+        config_.components.at(instance), config_, name_, *participant_, *timers_, *clock_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();

@@ -17,6 +17,8 @@ const char* toString(ParamType t) {
       return "string";
     case ParamType::kDoubleList:
       return "list of double";
+    case ParamType::kStringMap:
+      return "map of string";
   }
   return "?";
 }
@@ -51,6 +53,14 @@ std::string formatParamValue(const ParamValue& v) {
     for (std::size_t k = 0; k < l->size(); ++k)
       os << (k ? ", " : "") << (*l)[k];
     os << ']';
+  } else if (auto m = std::get_if<StringMap>(&v)) {
+    os << '{';
+    bool first = true;
+    for (const auto& [k, val] : *m) {
+      os << (first ? "" : ", ") << k << ": \"" << val << '"';
+      first = false;
+    }
+    os << '}';
   }
   return os.str();
 }
@@ -76,6 +86,17 @@ ParamSpec ParamSpec::Double(std::string name, double def) {
 }
 ParamSpec ParamSpec::String(std::string name, std::string def) {
   return makeSpec(std::move(name), ParamType::kString, std::move(def));
+}
+ParamSpec ParamSpec::Map(std::string name, StringMap def) {
+  return makeSpec(std::move(name), ParamType::kStringMap, std::move(def));
+}
+ParamSpec& ParamSpec::inputPath() {
+  path = Path::kInput;
+  return *this;
+}
+ParamSpec& ParamSpec::outputPath() {
+  path = Path::kOutput;
+  return *this;
 }
 ParamSpec ParamSpec::DoubleList(std::string name, std::vector<double> def) {
   return makeSpec(std::move(name), ParamType::kDoubleList, std::move(def));
@@ -135,6 +156,9 @@ const std::string& Params::getString(const std::string& n) const {
 }
 const std::vector<double>& Params::getDoubleList(const std::string& n) const {
   return typed<std::vector<double>>(at(n), n, "list of double");
+}
+const StringMap& Params::getMap(const std::string& n) const {
+  return typed<StringMap>(at(n), n, "map of string");
 }
 
 const ParamSpec* ComponentSpec::findParam(const std::string& name) const {

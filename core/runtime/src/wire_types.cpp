@@ -71,6 +71,15 @@ std::string print(const msg::RawSensorSample& m) {
   if (!std::isnan(m.temperature_c())) os << " temp_c=" << m.temperature_c();
   return os.str();
 }
+std::string print(const msg::SyncedSample& m) {
+  std::ostringstream os;
+  os << "stream=" << m.stream() << " origin=" << m.origin() << '#' << m.origin_seq()
+     << (m.interpolated() ? " interpolated" : "") << " | ";
+  if (!m.imu().empty()) os << print(m.imu()[0]);
+  if (!m.mag().empty()) os << print(m.mag()[0]);
+  if (!m.gnss().empty()) os << print(m.gnss()[0]);
+  return os.str();
+}
 std::string print(const msg::NavState& m) {
   std::ostringstream os;
   os.precision(12);
@@ -132,6 +141,8 @@ const std::map<std::string, Entry>& table() {
       {WireTraits<msg::GnssFix>::name, entry<msg::GnssFix, msg::GnssFixPubSubType>()},
       {WireTraits<msg::RawSensorSample>::name,
        entry<msg::RawSensorSample, msg::RawSensorSamplePubSubType>()},
+      {WireTraits<msg::SyncedSample>::name,
+       entry<msg::SyncedSample, msg::SyncedSamplePubSubType>()},
       {WireTraits<msg::NavState>::name, entry<msg::NavState, msg::NavStatePubSubType>()},
       {WireTraits<msg::Heading>::name, entry<msg::Heading, msg::HeadingPubSubType>()},
       {WireTraits<msg::FilterHealth>::name,

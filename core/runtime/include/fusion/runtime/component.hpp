@@ -35,6 +35,7 @@ namespace fusion::runtime {
 enum class HealthStatus : uint8_t { kOk = 0, kDegraded = 1, kFailed = 2 };
 
 class ComponentHost;  // the runtime side of a component (node.cpp)
+struct LaunchConfig;  // launch.hpp
 
 /// A typed writer bound to one topic role of a component.
 template <class T>
@@ -46,8 +47,24 @@ class Publisher {
   bool publish(T& sample) {
     sample.header().seq(seq_++);
     sample.header().source(*source_);
-    return writer_->write(&sample);
+    const bool ok = writer_->write(&sample);
+    if (flow_every_ > 0 && ++since_wait_ >= flow_every_) {
+      since_wait_ = 0;
+      if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;
+    }
+    return ok;
   }
+  /// Lossless mode: after every `every` samples, wait (up to timeout_ns) until every matched
+  /// reader acknowledged them. Use every <= half the topic's history depth. Blocks the caller,
+  /// and so pushes back on whoever feeds it: for replay as fast as the pipeline takes it.
+  void flowControl(int every, int64_t timeout_ns = 2'000'000'000) {
+    flow_every_ = every;
+    flow_timeout_ns_ = timeout_ns;
+  }
+  /// Waits for the acknowledgment of everything written (end of a stream).
+  bool drain(int64_t timeout_ns) { return writer_ && writer_->waitForAcknowledgments(timeout_ns); }
+  /// Waits that ran into their timeout (a reader that stopped acknowledging).
+  uint64_t flowTimeouts() const { return flow_timeouts_; }
   int matched() const { return writer_ ? writer_->matchedReaders() : 0; }
   const std::string& topic() const { return writer_->topic(); }
   explicit operator bool() const { return writer_ != nullptr; }
@@ -59,6 +76,9 @@ class Publisher {
   std::shared_ptr<TopicWriter> writer_;
   const std::string* source_ = nullptr;
   uint64_t seq_ = 0;
+  int flow_every_ = 0, since_wait_ = 0;
+  int64_t flow_timeout_ns_ = 0;
+  uint64_t flow_timeouts_ = 0;
 };
 
 class Component {
@@ -80,6 +100,8 @@ class Component {
 
  protected:
   const Params& params() const;
+  /// The whole launch configuration this component was started from (the recorder stores it).
+  const LaunchConfig& launchConfig() const;
   const Clock& clock() const;
   const Logger& log() const;
 

@@ -46,6 +46,10 @@ class TopicWriter {
   virtual ~TopicWriter() = default;
   /// Publishes a sample of the writer's type; false when DDS refused it.
   virtual bool write(const void* sample) = 0;
+  /// Blocks until every matched reliable reader has acknowledged every sample written, or the
+  /// timeout passed (false then). The flow control of lossless replay: a writer that waits every
+  /// half history depth can never overwrite a sample a reader has not received.
+  virtual bool waitForAcknowledgments(int64_t timeout_ns) = 0;
   virtual int matchedReaders() const = 0;
   virtual const std::string& topic() const = 0;
 };

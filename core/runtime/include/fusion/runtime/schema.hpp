@@ -15,10 +15,12 @@
 
 namespace fusion::runtime {
 
-enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList };
+enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringMap };
 const char* toString(ParamType t);
 
-using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<double>>;
+using StringMap = std::map<std::string, std::string>;
+using ParamValue =
+    std::variant<bool, int64_t, double, std::string, std::vector<double>, StringMap>;
 std::string formatParamValue(const ParamValue& v);
 
 struct ParamSpec {
@@ -31,18 +33,25 @@ struct ParamSpec {
   std::string description;           // one line
   std::vector<std::string> choices;  // allowed values of a string parameter (empty: any)
   int list_size = -1;                // required length of a list parameter (-1: any)
+  // A string that names a file or folder: the loader makes a relative path absolute against the
+  // launch file's folder, and for an input checks that it exists (a missing file is a load error).
+  enum class Path { kNone, kInput, kOutput } path = Path::kNone;
 
   static ParamSpec Bool(std::string name, bool def);
   static ParamSpec Int(std::string name, int64_t def);
   static ParamSpec Double(std::string name, double def);
   static ParamSpec String(std::string name, std::string def);
   static ParamSpec DoubleList(std::string name, std::vector<double> def);
+  /// A mapping of names to strings; oneOf() then lists the allowed keys.
+  static ParamSpec Map(std::string name, StringMap def = {});
   ParamSpec& range(std::optional<double> lo, std::optional<double> hi);
   ParamSpec& withUnit(std::string u);
   ParamSpec& doc(std::string d);
   ParamSpec& oneOf(std::vector<std::string> c);
   ParamSpec& size(int n);
   ParamSpec& mandatory();
+  ParamSpec& inputPath();   // a file or folder that must exist
+  ParamSpec& outputPath();  // a file or folder to create
 };
 
 /// Validated parameter values of one component instance.
@@ -55,6 +64,7 @@ class Params {
   double getDouble(const std::string& name) const;  // an int parameter converts
   const std::string& getString(const std::string& name) const;
   const std::vector<double>& getDoubleList(const std::string& name) const;
+  const StringMap& getMap(const std::string& name) const;
   const std::map<std::string, ParamValue>& all() const { return values_; }
 
  private:

@@ -12,9 +12,13 @@
 // - duplicate:   same source and the same time as a sample already accepted  -> dropped
 // - reordered:   earlier than the source's watermark but still after what was released, and
 //                within reorder_window_ns of the watermark -> accepted, put in order
-// - late:        at or before the time already released (or beyond the reorder window) -> dropped
-// - far future:  more than max_future_ns after the latest watermark of the other sources (when
-//                any has one) -> dropped (a wrong clock, a corrupt stamp)
+// - backwards:   more than reorder_window_ns before the source's own watermark (its clock jumped
+//                back) -> dropped; its samples are accepted again once they pass the watermark
+// - late:        at or before the time already released (the merge gave up waiting) -> dropped
+// - far future:  more than max_future_ns after the source's own watermark (or, for its first
+//                sample, after what was already released) -> dropped (a corrupt stamp, a clock
+//                that jumped forward). Judged per source, so it does not depend on how the
+//                deliveries of different sources interleave.
 // - silent:      a source that delivered nothing for silence_timeout_ns of *arrival* time (the
 //                runtime clock) stops holding the others back; it rejoins with its next sample,
 //                whose earlier-than-released part then counts as late.
@@ -38,7 +42,8 @@ struct MergeConfig {
 };
 
 struct SourceCounters {
-  uint64_t accepted = 0, released = 0, duplicate = 0, reordered = 0, late = 0, far_future = 0;
+  uint64_t accepted = 0, released = 0, duplicate = 0, reordered = 0, late = 0, far_future = 0,
+           backwards = 0;
   bool silent = false;
 };
 
@@ -51,7 +56,7 @@ class WatermarkMerger {
     uint64_t order;  // arrival order within the source
     T value;
   };
-  enum class Verdict { kAccepted, kReordered, kDuplicate, kLate, kFarFuture };
+  enum class Verdict { kAccepted, kReordered, kDuplicate, kLate, kFarFuture, kBackwards };
 
   explicit WatermarkMerger(MergeConfig config = {}) : config_(config) {
     if (config_.reorder_window_ns < 0 || config_.max_future_ns <= 0 ||
@@ -74,13 +79,18 @@ class WatermarkMerger {
     s.last_arrival_ns = now_ns;
     s.ever_arrived = true;
     s.counters.silent = false;
-    const int64_t others = latestOtherWatermark(source);
-    // Unsigned difference: exact for t_ns > others, and cannot overflow.
-    if (others != kNone && t_ns > others &&
-        static_cast<uint64_t>(t_ns) - static_cast<uint64_t>(others) >
+    const int64_t ref = s.has_watermark ? s.watermark_ns : released_any_ ? released_ns_ : kNone;
+    // Unsigned difference: exact for t_ns > ref, and cannot overflow.
+    if (ref != kNone && t_ns > ref &&
+        static_cast<uint64_t>(t_ns) - static_cast<uint64_t>(ref) >
             static_cast<uint64_t>(config_.max_future_ns)) {
       ++s.counters.far_future;
       return Verdict::kFarFuture;
+    }
+    if (s.has_watermark && t_ns < s.watermark_ns &&
+        s.watermark_ns - t_ns > config_.reorder_window_ns) {
+      ++s.counters.backwards;
+      return Verdict::kBackwards;
     }
     if (released_any_ && t_ns <= released_ns_) {
       ++s.counters.late;
@@ -91,10 +101,6 @@ class WatermarkMerger {
       if (s.times.count(t_ns)) {
         ++s.counters.duplicate;
         return Verdict::kDuplicate;
-      }
-      if (s.watermark_ns - t_ns > config_.reorder_window_ns) {
-        ++s.counters.late;
-        return Verdict::kLate;
       }
       ++s.counters.reordered;
       v = Verdict::kReordered;
@@ -158,14 +164,6 @@ class WatermarkMerger {
     std::multiset<int64_t> times;  // accepted, not yet released (duplicate detection)
     SourceCounters counters;
   };
-
-  int64_t latestOtherWatermark(int source) const {
-    int64_t best = kNone;
-    for (std::size_t i = 0; i < sources_.size(); ++i)
-      if (static_cast<int>(i) != source && sources_[i].has_watermark)
-        best = std::max(best, sources_[i].watermark_ns);
-    return best;
-  }
 
   std::vector<Item> releaseUpTo(int64_t horizon) {
     std::vector<Item> out;

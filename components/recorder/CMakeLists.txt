@@ -1,0 +1,1 @@
+fusion_component(recorder recorder.cpp)

@@ -1,0 +1,1 @@
+fusion_component(sensor_drivers driver.cpp imu.cpp magnetometer.cpp gnss.cpp)

@@ -1,0 +1,299 @@
+#include "driver.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "fusion/estimation/status.hpp"
+#include "fusion/nav/rotation.hpp"
+
+namespace fusion::components {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+const std::map<std::string, std::map<std::string, double>>& unitTable() {
+  static const std::map<std::string, std::map<std::string, double>> t = {
+      {"gyro", {{"rad/s", 1.0}, {"deg/s", kPi / 180}, {"mrad/s", 1e-3}}},
+      {"accel", {{"m/s2", 1.0}, {"g", 9.80665}, {"mg", 9.80665e-3}}},
+      {"mag", {{"uT", 1.0}, {"nT", 1e-3}, {"T", 1e6}, {"gauss", 100.0}, {"mG", 0.1}}},
+      {"angle", {{"deg", 1.0}, {"rad", 180 / kPi}}},  // positions are kept in degrees
+      {"length", {{"m", 1.0}, {"km", 1e3}, {"ft", 0.3048}}},
+      {"speed", {{"m/s", 1.0}, {"km/h", 1 / 3.6}, {"knot", 0.514444}}},
+      {"temperature", {{"C", 1.0}}},
+      {"level", {{"dl", 1.0}}},
+  };
+  return t;
+}
+}  // namespace
+
+double unitFactor(const std::string& quantity, const std::string& unit) {
+  const auto q = unitTable().find(quantity);
+  if (q == unitTable().end()) throw estimation::ConfigError("units", "unknown quantity", quantity);
+  const auto u = q->second.find(unit);
+  if (u == q->second.end()) {
+    std::string known;
+    for (const auto& [k, v] : q->second)
+      known += (known.empty() ? "" : ", ") + k;
+    throw estimation::ConfigError("units." + quantity, "must be one of: " + known, unit);
+  }
+  return u->second;
+}
+
+std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
+                                                  const std::vector<std::string>& sources,
+                                                  const std::vector<std::string>& fields) {
+  std::vector<std::string> keys = fields;
+  keys.insert(keys.begin(), "time");
+  std::vector<std::string> quantities;
+  for (const auto& [k, v] : unitTable())
+    quantities.push_back(k);
+  return {
+      ParamSpec::String("source", sources[0]).oneOf(sources).doc("where samples come from"),
+      ParamSpec::String("scenario", "").inputPath().doc("scenario YAML file (source sim)"),
+      ParamSpec::String("file", "")
+          .inputPath()
+          .doc("sensor-log folder (uses " + stream +
+               ".csv) or any delimited file with `columns` (source replay or raw)"),
+      ParamSpec::String("format", "csv").oneOf({"csv", "whitespace"}).doc("field separator of `file`"),
+      ParamSpec::Bool("header", true).doc("the file's first line names its columns"),
+      ParamSpec::String("comment", "").doc("lines starting with this are skipped (\"%\" for RTKLIB)"),
+      ParamSpec::Map("columns").oneOf(keys).doc(
+          "field -> column name or #index (\"#0 #1\" joins fields for a datetime time); "
+          "default: the sensor-log names"),
+      ParamSpec::Map("units").oneOf(quantities).doc(
+          "quantity -> unit of the file (gyro deg/s, accel g, mag gauss, ...); default SI"),
+      ParamSpec::String("time_unit", "ns").oneOf({"ns", "us", "ms", "s", "datetime"}).doc("unit of the time column"),
+      ParamSpec::Double("time_scale", 1.0).range(0.5, 2.0).doc("clock scale applied to the file's time (drift)"),
+      ParamSpec::Double("time_offset_s", 0.0).withUnit("s").doc("added to the file's time"),
+      ParamSpec::Double("speed", 1.0)
+          .range(0, 1e6)
+          .doc("replay speed: 1 = real time, N = N x, 0 = as fast as the pipeline takes it, lossless"),
+      ParamSpec::Int("wait_for_subscribers", 1)
+          .range(0, 1000)
+          .doc("readers to wait for before streaming (volatile topics lose earlier samples)"),
+      ParamSpec::Double("match_timeout_s", 10.0).range(0, 3600).withUnit("s").doc("stream anyway after this wait"),
+      ParamSpec::Double("progress_period_s", 5.0).range(0, 3600).withUnit("s").doc("progress line period, 0 = off"),
+      ParamSpec::DoubleList("mounting_rpy_deg", {0, 0, 0})
+          .size(3)
+          .withUnit("deg")
+          .doc("sensor orientation with respect to the body (roll, pitch, yaw): v_b = R_bs v_s"),
+  };
+}
+
+void StreamDriver::configureCommon(const std::string& stream) {
+  stream_ = stream;
+  const auto& p = params();
+  source_ = p.getString("source");
+  speed_ = p.getDouble("speed");
+  wait_for_ = static_cast<int>(p.getInt("wait_for_subscribers"));
+  match_timeout_s_ = p.getDouble("match_timeout_s");
+  progress_period_s_ = p.getDouble("progress_period_s");
+  const auto& m = p.getDoubleList("mounting_rpy_deg");
+  R_bs_ = nav::dcmFromEuler(
+      nav::EulerZYX{m[2] * nav::kDegToRad, m[1] * nav::kDegToRad, m[0] * nav::kDegToRad});
+  if (source_ == "sim" && p.getString("scenario").empty())
+    throw estimation::ConfigError(name() + ".parameters.scenario", "required with source sim", "");
+  if (source_ != "sim" && p.getString("file").empty())
+    throw estimation::ConfigError(name() + ".parameters.file", "required with source " + source_, "");
+  every(0.25, [this] { copyCounters(); });
+}
+
+std::unique_ptr<sensorlog::TableReader> StreamDriver::openTable(
+    const std::string& file_in_folder, const std::vector<std::string>& fields,
+    const std::map<std::string, std::string>& native_columns,
+    const std::map<std::string, double>& si_factor, const std::vector<std::string>& optional) {
+  const auto& p = params();
+  std::string path = p.getString("file");
+  sensorlog::TableFormat format;
+  sensorlog::TimeMap time;
+  std::vector<sensorlog::FieldMap> maps;
+  auto isOptional = [&](const std::string& f) {
+    return std::find(optional.begin(), optional.end(), f) != optional.end();
+  };
+  if (std::filesystem::is_directory(path)) {  // a sensor-log folder: native names, SI, t_ns
+    path = (std::filesystem::path(path) / file_in_folder).string();
+    for (const auto& f : fields)
+      maps.push_back({f, native_columns.at(f), 1.0, 0.0, isOptional(f)});
+  } else {
+    format.whitespace = p.getString("format") == "whitespace";
+    format.header = p.getBool("header");
+    format.comment = p.getString("comment");
+    const auto& cols = p.getMap("columns");
+    time.column = cols.count("time") ? cols.at("time") : "t_ns";
+    time.unit = p.getString("time_unit");
+    time.scale = p.getDouble("time_scale");
+    time.offset_s = p.getDouble("time_offset_s");
+    std::string missing;
+    for (const auto& f : fields) {
+      std::string col = cols.count(f) ? cols.at(f) : (format.header ? native_columns.at(f) : "");
+      if (col.empty() && !isOptional(f)) missing += (missing.empty() ? "" : ", ") + f;
+      maps.push_back({f, col.empty() ? std::string("#999999") : col, si_factor.at(f), 0.0,
+                      isOptional(f)});
+    }
+    if (!missing.empty())
+      throw estimation::ConfigError(name() + ".parameters.columns",
+                                    "a headerless file needs a column for every field", missing);
+  }
+  return std::make_unique<sensorlog::TableReader>(path, format, time, maps);
+}
+
+void StreamDriver::reject(const std::string& reason, const std::string& message) {
+  int64_t n = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    n = ++rejected_[reason];
+  }
+  if (n <= 20) log().warn("rejected (", reason, "): ", message, n == 20 ? " [further ones not logged]" : "");
+}
+
+bool StreamDriver::nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector<double>& v) {
+  for (;;) {
+    try {
+      if (!t.next(t_ns, v)) return false;
+    } catch (const sensorlog::LogFormatError& e) {
+      reject("malformed", e.what());
+      continue;
+    }
+    if (have_last_row_ && t_ns < last_row_t_) {
+      reject("time_backwards", t.path() + ":" + std::to_string(t.line()) +
+                                   ": time goes backwards (" + std::to_string(t_ns) + " ns after " +
+                                   std::to_string(last_row_t_) + " ns)");
+      continue;
+    }
+    have_last_row_ = true;
+    last_row_t_ = t_ns;
+    return true;
+  }
+}
+
+void StreamDriver::copyCounters() {
+  counter("published") = published_.load();
+  std::map<std::string, int64_t> r;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    r = rejected_;
+  }
+  int64_t total = 0;
+  for (const auto& [k, v] : r) {
+    counter("rejected_" + k) = v;
+    total += v;
+  }
+  counter("rejected") = total;
+  if (total > 0)
+    setHealth(runtime::HealthStatus::kDegraded, std::to_string(total) + " input samples rejected");
+  else if (finished_)
+    setHealth(runtime::HealthStatus::kOk, "end of stream");
+}
+
+void StreamDriver::start() { thread_ = std::thread([this] { run(); }); }
+
+void StreamDriver::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+StreamDriver::~StreamDriver() { stop(); }
+
+void StreamDriver::run() {
+  using Clock = std::chrono::steady_clock;
+  auto stopped = [this] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stopping_;
+  };
+  try {
+    const auto wait_end = Clock::now() + std::chrono::duration<double>(match_timeout_s_);
+    while (publisherMatched() < wait_for_ && Clock::now() < wait_end) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (wake_.wait_for(lock, std::chrono::milliseconds(5), [this] { return stopping_; })) return;
+    }
+    if (publisherMatched() < wait_for_)
+      log().warn("streaming with ", publisherMatched(), " of ", wait_for_,
+                 " expected subscribers after ", match_timeout_s_, " s");
+    if (speed_ == 0) setFlowControl(32);
+    const auto wall0 = Clock::now();
+    auto next_progress = wall0 + std::chrono::duration<double>(progress_period_s_);
+    bool have_first = false;
+    int64_t first = 0, avail = 0;
+    while (!stopped() && produce(&avail)) {
+      if (!have_first) {
+        have_first = true;
+        first = avail;
+      }
+      if (speed_ > 0) {
+        const auto due = wall0 + std::chrono::nanoseconds(static_cast<int64_t>(
+                                     static_cast<double>(avail - first) / speed_));
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (wake_.wait_until(lock, due, [this] { return stopping_; })) break;
+      }
+      publishPrepared();
+      ++published_;
+      last_t_ns_ = avail;
+      if (progress_period_s_ > 0 && Clock::now() >= next_progress) {
+        next_progress += std::chrono::duration<double>(progress_period_s_);
+        const double data_s = static_cast<double>(avail - first) * 1e-9;
+        const double wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+        const int64_t len = lengthNs();
+        std::ostringstream os;
+        os.precision(4);
+        os << stream_ << ": " << data_s << " s of data";
+        if (len > 0) os << " of " << static_cast<double>(len) * 1e-9 << " s (" << 100.0 * data_s / (static_cast<double>(len) * 1e-9) << " %)";
+        os << ", " << data_s / wall_s << " x real time, " << published_.load() << " published";
+        log().info(os.str());
+      }
+    }
+    drainPublisher(5'000'000'000);
+    finished_ = true;
+    log().info(stream_, ": end of stream, ", published_.load(), " published");
+  } catch (const std::exception& e) {
+    log().error(stream_, " stream failed: ", e.what());
+    reject("source_error", e.what());
+  }
+}
+
+std::vector<ParamSpec> TriadCalibrationBlock::params(const std::string& p, const std::string& u,
+                                                     const std::string& what) {
+  return {
+      ParamSpec::DoubleList(p + "_bias_" + u, {0, 0, 0}).size(3).withUnit(u).doc(what + " bias beta (sensor frame)"),
+      ParamSpec::DoubleList(p + "_scale_factor_error_ppm", {0, 0, 0}).size(3).withUnit("ppm").doc(what + " scale-factor errors lambda"),
+      ParamSpec::DoubleList(p + "_misalignment_mrad", {0, 0, 0, 0, 0, 0})
+          .size(6)
+          .withUnit("mrad")
+          .doc(what + " misalignments d_xy d_xz d_yx d_yz d_zx d_zy"),
+      ParamSpec::DoubleList(p + "_temperature_coefficient_" + u + "_per_c", {0, 0, 0})
+          .size(3)
+          .doc(what + " offset temperature coefficient a_T"),
+      ParamSpec::Double(p + "_reference_temperature_c", 25.0).range(-100, 200).withUnit("degC").doc("T_ref of a_T"),
+  };
+}
+
+void TriadCalibrationBlock::configure(const runtime::Params& prm, const std::string& p,
+                                      const std::string& u, double to_si) {
+  sensors::TriadErrors e;
+  const auto& b = prm.getDoubleList(p + "_bias_" + u);
+  const auto& sf = prm.getDoubleList(p + "_scale_factor_error_ppm");
+  const auto& mis = prm.getDoubleList(p + "_misalignment_mrad");
+  const auto& tc = prm.getDoubleList(p + "_temperature_coefficient_" + u + "_per_c");
+  e.bias = Eigen::Vector3d(b[0], b[1], b[2]) * to_si;
+  e.scale_factor_error = Eigen::Vector3d(sf[0], sf[1], sf[2]) * 1e-6;
+  e.d_xy = mis[0] * 1e-3;
+  e.d_xz = mis[1] * 1e-3;
+  e.d_yx = mis[2] * 1e-3;
+  e.d_yz = mis[3] * 1e-3;
+  e.d_zx = mis[4] * 1e-3;
+  e.d_zy = mis[5] * 1e-3;
+  cal.configure(e);
+  temp_coeff = Eigen::Vector3d(tc[0], tc[1], tc[2]) * to_si;
+  ref_c = prm.getDouble(p + "_reference_temperature_c");
+}
+
+Eigen::Vector3d TriadCalibrationBlock::apply(const Eigen::Vector3d& raw, double temperature_c) const {
+  Eigen::Vector3d v = cal.calibrate(raw);
+  if (std::isfinite(temperature_c)) v -= temp_coeff * (temperature_c - ref_c);
+  return v;
+}
+
+}  // namespace fusion::components

@@ -1,0 +1,112 @@
+#pragma once
+// What the imu, magnetometer and gnss drivers share: where samples come from (a scenario, a log
+// or any CSV through a column mapping, digital levels), the pacing (1x real time, N x, or as fast
+// as the pipeline takes it without loss), the progress line, and the bad-input accounting.
+//
+// Samples are produced and published on the driver's own streaming thread: it owns the source
+// and the publisher and shares nothing else with the strand but atomic counters, which a strand
+// timer copies into the heartbeat. A sample is published at wall time
+//   start + (available_ns - first_available_ns) / speed          (speed > 0)
+// or at once with lossless flow control (speed = 0: the publisher waits for acknowledgment every
+// half history depth, so a slower consumer slows the replay instead of losing samples).
+// A rejected input (malformed line, NaN, infinite, negative variance, time going backwards) is
+// logged with its file, line and column, counted by reason (`rejected_<reason>`), never published.
+
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fusion/runtime/component.hpp"
+#include "fusion/sensorlog/table.hpp"
+#include "fusion/sensors/error_model.hpp"
+
+namespace fusion::components {
+
+using runtime::ParamSpec;
+
+/// Unit name -> factor to SI, per quantity ("deg/s" -> pi/180). Throws ConfigError naming the
+/// quantity and the known units.
+double unitFactor(const std::string& quantity, const std::string& unit);
+
+class StreamDriver : public runtime::Component {
+ public:
+  ~StreamDriver() override;
+  void start() override;
+  void stop() override;
+
+ protected:
+  /// Parameters every driver has (source, file, mapping, speed, mounting ...).
+  static std::vector<ParamSpec> commonParams(const std::string& stream,
+                                             const std::vector<std::string>& sources,
+                                             const std::vector<std::string>& fields);
+  /// Reads the common parameters; call first in configure().
+  void configureCommon(const std::string& stream);
+  /// Opens a replay table: `file` (a log folder -> <folder>/<stream>.csv with the native
+  /// columns, or any file with `columns` / `units`) with the given fields and their SI factors.
+  std::unique_ptr<sensorlog::TableReader> openTable(
+      const std::string& file_in_folder, const std::vector<std::string>& fields,
+      const std::map<std::string, std::string>& native_columns,
+      const std::map<std::string, double>& si_factor, const std::vector<std::string>& optional);
+
+  /// Prepares the next sample; false at the end of the source. *available_ns: when the sample
+  /// is due (its sample time, or later for a receiver with latency).
+  virtual bool produce(int64_t* available_ns) = 0;
+  /// Publishes the prepared sample (on the streaming thread).
+  virtual void publishPrepared() = 0;
+  /// Flow-control hook: the publisher of the stream.
+  virtual void setFlowControl(int every) = 0;
+  virtual bool drainPublisher(int64_t timeout_ns) = 0;
+  virtual int publisherMatched() const = 0;
+  /// Total length of the source in ns of sample time, or -1 when unknown (progress line).
+  virtual int64_t lengthNs() const { return -1; }
+
+  /// Counts and logs a rejected input (thread-safe; the first 20 of each reason are logged).
+  void reject(const std::string& reason, const std::string& message);
+  /// Reads the next table row, rejecting malformed lines and non-finite values; false at end.
+  bool nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector<double>& values);
+
+  /// R_bs from mounting_rpy_deg (sensor with respect to body).
+  Eigen::Matrix3d mounting() const { return R_bs_; }
+  const std::string& source() const { return source_; }
+  std::atomic<int64_t> published_{0};
+
+ private:
+  void run();
+  void copyCounters();
+  std::string stream_, source_;
+  double speed_ = 1.0, progress_period_s_ = 5.0, match_timeout_s_ = 10.0;
+  int wait_for_ = 1;
+  Eigen::Matrix3d R_bs_ = Eigen::Matrix3d::Identity();
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::map<std::string, int64_t> rejected_;  // under mutex_
+  std::atomic<bool> finished_{false};
+  std::atomic<int64_t> last_t_ns_{INT64_MIN};
+  bool have_last_row_ = false;
+  int64_t last_row_t_ = 0;
+};
+
+/// The seed's triad calibration with a temperature term, read from parameters with a prefix:
+///   <p>_bias_<u> [3], <p>_scale_factor_error_ppm [3], <p>_misalignment_mrad [6] (xy xz yx yz zx zy),
+///   <p>_temperature_coefficient_<u>_per_c [3], <p>_reference_temperature_c.
+/// calibrated = S raw - beta - a_T (T - T_ref)   (sensor frame, SI)
+struct TriadCalibrationBlock {
+  sensors::TriadCalibration cal;
+  Eigen::Vector3d temp_coeff = Eigen::Vector3d::Zero();
+  double ref_c = 25.0;
+  static std::vector<ParamSpec> params(const std::string& prefix, const std::string& unit,
+                                       const std::string& what);
+  void configure(const runtime::Params& p, const std::string& prefix, const std::string& unit,
+                 double to_si);
+  Eigen::Vector3d apply(const Eigen::Vector3d& raw, double temperature_c) const;
+};
+
+}  // namespace fusion::components

@@ -1,0 +1,195 @@
+// imu: the IMU driver. Sources: sim (a scenario's IMU), replay (a sensor-log folder's imu.csv or
+// any CSV with a column mapping), raw (digital levels through the seed's ADC conversion).
+// Every sample then goes through the calibration block (w = S w~ - beta - a_T dT, in the sensor
+// frame) and the mounting rotation into the body frame, and is published with its covariance.
+#include <cmath>
+
+#include "driver.hpp"
+#include "fusion/estimation/status.hpp"
+#include "fusion/runtime/scenario.hpp"
+
+namespace fusion::components {
+namespace {
+
+using runtime::ComponentSpec;
+using runtime::Direction;
+using runtime::QosRole;
+
+const std::vector<std::string> kFields = {"gyro_x", "gyro_y", "gyro_z", "accel_x",
+                                          "accel_y", "accel_z", "temperature"};
+const std::vector<std::string> kRawFields = {"dl_0", "dl_1", "dl_2", "dl_3", "dl_4", "dl_5",
+                                             "temperature"};
+
+class ImuDriver : public StreamDriver {
+ public:
+  static ComponentSpec describe() {
+    ComponentSpec s;
+    s.summary = "IMU driver: simulated, replayed or raw samples -> calibrated body-frame Imu";
+    std::vector<std::string> keys = kFields;
+    keys.insert(keys.end(), kRawFields.begin(), kRawFields.end() - 1);
+    s.params = commonParams("imu", {"sim", "replay", "raw"}, keys);
+    for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro")) s.params.push_back(p);
+    for (auto& p : TriadCalibrationBlock::params("accel", "mps2", "accelerometer")) s.params.push_back(p);
+    auto more = std::vector<ParamSpec>{
+        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005).range(0, 100).withUnit("deg/s/sqrt(Hz)").doc("white noise density for the published covariance"),
+        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0005).range(0, 100).withUnit("m/s^2/sqrt(Hz)").doc("white noise density for the published covariance"),
+        ParamSpec::Double("nominal_rate_hz", 100).range(0.1, 100000).withUnit("Hz").doc("sample rate for the covariance (variance = density^2 * rate)"),
+        ParamSpec::Int("adc_bits", 16).range(1, 32).doc("raw: converter resolution n"),
+        ParamSpec::Double("adc_vref_v", 5.0).range(1e-6, 1e3).withUnit("V").doc("raw: reference voltage V_ref (LSB = V_ref / 2^n)"),
+        ParamSpec::Bool("adc_bipolar", false).doc("raw: levels -2^(n-1) .. 2^(n-1)-1"),
+        ParamSpec::Double("adc_gain", 1.0).range(-1e6, 1e6).doc("raw: amplifier gain A"),
+        ParamSpec::DoubleList("adc_scale_factor_v_per_unit", {1, 1, 1, 1, 1, 1}).size(6).doc("raw: SF of dl_0..dl_5 (gyro x y z, accel x y z) in V per unit of `units`"),
+        ParamSpec::DoubleList("adc_offset_v", {0, 0, 0, 0, 0, 0}).size(6).withUnit("V").doc("raw: null offsets O_0 of each channel"),
+        ParamSpec::DoubleList("adc_offset_temperature_coefficient_v_per_c", {0, 0, 0, 0, 0, 0}).size(6).doc("raw: a_T of each channel's offset"),
+        ParamSpec::Double("adc_reference_temperature_c", 25.0).range(-100, 200).withUnit("degC").doc("raw: T_ref of the offsets"),
+    };
+    s.params.insert(s.params.end(), more.begin(), more.end());
+    s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::Imu>::name, "imu",
+                 QosRole::kSensor, "calibrated IMU samples in the body frame"}};
+    return s;
+  }
+
+  void configure() override {
+    configureCommon("imu");
+    const auto& p = params();
+    out_ = advertise<msg::Imu>("out");
+    gyro_.configure(p, "gyro", "dps", M_PI / 180);
+    accel_.configure(p, "accel", "mps2", 1.0);
+    const double rate = p.getDouble("nominal_rate_hz");
+    const double ng = p.getDouble("gyro_noise_density_dps_rthz") * M_PI / 180;
+    const double na = p.getDouble("accel_noise_density_mps2_rthz");
+    var_gyro_ = ng * ng * rate;
+    var_accel_ = na * na * rate;
+    const auto& units = p.getMap("units");
+    auto unit = [&](const char* q, const char* def) {
+      return unitFactor(q, units.count(q) ? units.at(q) : def);
+    };
+    const double fg = unit("gyro", "rad/s"), fa = unit("accel", "m/s2");
+    if (source() == "sim") {
+      const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
+      sim_.emplace(sc.trajectory, sc.imu);
+      length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
+    } else if (source() == "replay") {
+      std::map<std::string, std::string> native = {
+          {"gyro_x", "gyro_x_radps"},   {"gyro_y", "gyro_y_radps"},   {"gyro_z", "gyro_z_radps"},
+          {"accel_x", "accel_x_mps2"}, {"accel_y", "accel_y_mps2"}, {"accel_z", "accel_z_mps2"},
+          {"temperature", "temperature_c"}};
+      std::map<std::string, double> f = {{"gyro_x", fg},  {"gyro_y", fg},  {"gyro_z", fg},
+                                         {"accel_x", fa}, {"accel_y", fa}, {"accel_z", fa},
+                                         {"temperature", 1.0}};
+      table_ = openTable("imu.csv", kFields, native, f, {"temperature"});
+    } else {  // raw
+      std::map<std::string, std::string> native;
+      std::map<std::string, double> f;
+      for (const auto& k : kRawFields) {
+        native[k] = k == "temperature" ? "temperature_c" : k;
+        f[k] = 1.0;
+      }
+      table_ = openTable("raw_imu.csv", kRawFields, native, f, {"temperature"});
+      const auto& sf = p.getDoubleList("adc_scale_factor_v_per_unit");
+      const auto& off = p.getDoubleList("adc_offset_v");
+      const auto& tc = p.getDoubleList("adc_offset_temperature_coefficient_v_per_c");
+      for (int i = 0; i < 6; ++i) {
+        sensors::DigitalLevelConverter::Config c;
+        c.bits = static_cast<int>(p.getInt("adc_bits"));
+        c.v_ref = p.getDouble("adc_vref_v");
+        c.bipolar = p.getBool("adc_bipolar");
+        c.gain = p.getDouble("adc_gain");
+        c.scale_factor = sf[static_cast<std::size_t>(i)];
+        c.offset.offset0 = off[static_cast<std::size_t>(i)];
+        c.offset.coefficient = tc[static_cast<std::size_t>(i)];
+        c.offset.reference_c = p.getDouble("adc_reference_temperature_c");
+        adc_[i].configure(c);
+        adc_si_[i] = i < 3 ? fg : fa;
+      }
+    }
+  }
+
+ private:
+  bool produce(int64_t* available_ns) override {
+    Eigen::Vector3d w, f;
+    double temp = NAN;
+    if (sim_) {
+      sim::ImuSample s;
+      if (!sim_->next(s)) return false;
+      t_ns_ = s.t_ns;
+      w = s.gyro_radps;
+      f = s.accel_mps2;
+      temp = s.temperature_c;
+    } else {
+      for (;;) {
+        if (!nextRow(*table_, t_ns_, row_)) return false;
+        bool finite = true;
+        for (std::size_t i = 0; i + 1 < row_.size(); ++i)
+          if (!std::isfinite(row_[i])) {
+            reject("non_finite", table_->path() + ":" + std::to_string(table_->line()) + ": " +
+                                     (source() == "raw" ? kRawFields[i] : kFields[i]) +
+                                     " is not finite");
+            finite = false;
+            break;
+          }
+        if (finite) break;
+      }
+      temp = row_[6];
+      if (source() == "raw") {
+        double v[6];
+        for (int i = 0; i < 6; ++i)
+          v[i] = adc_[i].toPhysical(std::llround(row_[static_cast<std::size_t>(i)]),
+                                    std::isfinite(temp) ? temp : 25.0) * adc_si_[i];
+        w = Eigen::Vector3d(v[0], v[1], v[2]);
+        f = Eigen::Vector3d(v[3], v[4], v[5]);
+      } else {
+        w = Eigen::Vector3d(row_[0], row_[1], row_[2]);
+        f = Eigen::Vector3d(row_[3], row_[4], row_[5]);
+      }
+    }
+    w_b_ = mounting() * gyro_.apply(w, temp);
+    f_b_ = mounting() * accel_.apply(f, temp);
+    temp_ = temp;
+    *available_ns = t_ns_;
+    return true;
+  }
+
+  void publishPrepared() override {
+    msg_.header().stamp_ns(t_ns_);
+    msg_.header().frame_id("body");
+    msg_.angular_rate_radps().x(w_b_.x());
+    msg_.angular_rate_radps().y(w_b_.y());
+    msg_.angular_rate_radps().z(w_b_.z());
+    msg_.specific_force_mps2().x(f_b_.x());
+    msg_.specific_force_mps2().y(f_b_.y());
+    msg_.specific_force_mps2().z(f_b_.z());
+    std::array<double, 9> cg{}, ca{};
+    for (int i = 0; i < 3; ++i) {
+      cg[static_cast<std::size_t>(4 * i)] = var_gyro_;
+      ca[static_cast<std::size_t>(4 * i)] = var_accel_;
+    }
+    msg_.angular_rate_covariance(cg);
+    msg_.specific_force_covariance(ca);
+    msg_.temperature_c(temp_);
+    out_.publish(msg_);
+  }
+  void setFlowControl(int every) override { out_.flowControl(every); }
+  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
+  int publisherMatched() const override { return out_.matched(); }
+  int64_t lengthNs() const override { return length_ns_; }
+
+  runtime::Publisher<msg::Imu> out_;
+  msg::Imu msg_;
+  TriadCalibrationBlock gyro_, accel_;
+  double var_gyro_ = 0, var_accel_ = 0;
+  std::optional<sim::ImuSim> sim_;
+  std::unique_ptr<sensorlog::TableReader> table_;
+  sensors::DigitalLevelConverter adc_[6];
+  double adc_si_[6] = {1, 1, 1, 1, 1, 1};
+  std::vector<double> row_;
+  int64_t t_ns_ = 0, length_ns_ = -1;
+  Eigen::Vector3d w_b_, f_b_;
+  double temp_ = NAN;
+};
+
+}  // namespace
+}  // namespace fusion::components
+
+using fusion::components::ImuDriver;
+FUSION_REGISTER_COMPONENT("imu", ImuDriver)

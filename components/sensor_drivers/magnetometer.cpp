@@ -1,0 +1,115 @@
+// magnetometer: the magnetometer driver. Sources: sim (a scenario's magnetometer) or replay (a
+// sensor-log folder's mag.csv or any CSV with a column mapping). Hard- and soft-iron correction
+// (the triad calibration block: m = S m~ - b), the mounting rotation, and the covariance.
+#include <cmath>
+
+#include "driver.hpp"
+#include "fusion/runtime/scenario.hpp"
+
+namespace fusion::components {
+namespace {
+
+using runtime::ComponentSpec;
+using runtime::Direction;
+using runtime::QosRole;
+
+const std::vector<std::string> kFields = {"mag_x", "mag_y", "mag_z"};
+
+class MagDriver : public StreamDriver {
+ public:
+  static ComponentSpec describe() {
+    ComponentSpec s;
+    s.summary = "magnetometer driver: simulated or replayed field -> calibrated body-frame field";
+    s.params = commonParams("mag", {"sim", "replay"}, kFields);
+    for (auto& p : TriadCalibrationBlock::params("iron", "uT", "hard iron (bias) / soft iron (S)"))
+      s.params.push_back(p);
+    s.params.push_back(ParamSpec::Double("noise_std_uT", 0.1).range(1e-6, 1e3).withUnit("uT").doc("per-sample standard deviation for the covariance"));
+    s.params.push_back(ParamSpec::Bool("skip_repeated", false).doc("drop a sample equal to the previous one (a slower sensor sampled in a faster log)"));
+    s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::MagneticField>::name, "mag",
+                 QosRole::kSensor, "calibrated magnetic field in the body frame"}};
+    return s;
+  }
+
+  void configure() override {
+    configureCommon("mag");
+    const auto& p = params();
+    out_ = advertise<msg::MagneticField>("out");
+    iron_.configure(p, "iron", "uT", 1.0);
+    var_ = std::pow(p.getDouble("noise_std_uT"), 2);
+    skip_repeated_ = p.getBool("skip_repeated");
+    const auto& units = p.getMap("units");
+    const double fm = unitFactor("mag", units.count("mag") ? units.at("mag") : "uT");
+    if (source() == "sim") {
+      const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
+      sim_.emplace(sc.trajectory, sc.mag);
+      length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
+    } else {
+      table_ = openTable("mag.csv", kFields,
+                         {{"mag_x", "mag_x_uT"}, {"mag_y", "mag_y_uT"}, {"mag_z", "mag_z_uT"}},
+                         {{"mag_x", fm}, {"mag_y", fm}, {"mag_z", fm}}, {});
+    }
+  }
+
+ private:
+  bool produce(int64_t* available_ns) override {
+    Eigen::Vector3d m;
+    for (;;) {
+      if (sim_) {
+        sim::MagSample s;
+        if (!sim_->next(s)) return false;
+        t_ns_ = s.t_ns;
+        m = s.field_uT;
+        break;
+      }
+      if (!nextRow(*table_, t_ns_, row_)) return false;
+      m = Eigen::Vector3d(row_[0], row_[1], row_[2]);
+      if (!m.allFinite()) {
+        reject("non_finite", table_->path() + ":" + std::to_string(table_->line()) + ": field not finite");
+        continue;
+      }
+      if (skip_repeated_ && have_prev_ && m == prev_raw_) {
+        ++repeated_;
+        continue;
+      }
+      break;
+    }
+    prev_raw_ = m;
+    have_prev_ = true;
+    field_b_ = mounting() * iron_.apply(m, NAN);
+    *available_ns = t_ns_;
+    return true;
+  }
+  void publishPrepared() override {
+    msg_.header().stamp_ns(t_ns_);
+    msg_.header().frame_id("body");
+    msg_.field_uT().x(field_b_.x());
+    msg_.field_uT().y(field_b_.y());
+    msg_.field_uT().z(field_b_.z());
+    std::array<double, 9> c{};
+    c[0] = c[4] = c[8] = var_;
+    msg_.covariance(c);
+    out_.publish(msg_);
+  }
+  void setFlowControl(int every) override { out_.flowControl(every); }
+  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
+  int publisherMatched() const override { return out_.matched(); }
+  int64_t lengthNs() const override { return length_ns_; }
+
+  runtime::Publisher<msg::MagneticField> out_;
+  msg::MagneticField msg_;
+  TriadCalibrationBlock iron_;
+  double var_ = 0;
+  bool skip_repeated_ = false, have_prev_ = false;
+  int64_t repeated_ = 0;
+  Eigen::Vector3d prev_raw_, field_b_;
+  std::optional<sim::MagSim> sim_;
+  std::unique_ptr<sensorlog::TableReader> table_;
+  std::vector<double> row_;
+  int64_t t_ns_ = 0, length_ns_ = -1;
+};
+
+}  // namespace
+}  // namespace fusion::components
+
+using fusion::components::MagDriver;
+FUSION_REGISTER_COMPONENT("magnetometer", MagDriver)

@@ -1,0 +1,247 @@
+// synchronizer: merges the imu, mag and gnss streams into one topic ordered by sample time
+// (core/time WatermarkMerger), optionally aligns streams to a reference stream by interpolation
+// (core/time Aligner), applies per-source clock offsets, and rejects bad samples. Its output is
+// a function of the input samples alone: the same log gives the same output in one process,
+// across processes and at any replay speed (when no source is given up on, see max_wait_ms).
+#include <cmath>
+#include <sstream>
+
+#include "fusion/estimation/status.hpp"
+#include "fusion/runtime/component.hpp"
+#include "fusion/time/align.hpp"
+#include "fusion/time/watermark_merge.hpp"
+
+namespace fusion::components {
+namespace {
+
+using runtime::ComponentSpec;
+using runtime::Direction;
+using runtime::ParamSpec;
+using runtime::QosRole;
+
+const char* kStreams[] = {"imu", "mag", "gnss"};
+
+bool finiteCov(const std::array<double, 9>& c) {
+  for (int i = 0; i < 9; ++i)
+    if (!std::isfinite(c[static_cast<std::size_t>(i)])) return false;
+  return c[0] >= 0 && c[4] >= 0 && c[8] >= 0;
+}
+bool finite(const msg::Vector3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+msg::Vector3 lerp(const msg::Vector3& a, const msg::Vector3& b, double f) {
+  msg::Vector3 r;
+  r.x(a.x() + (b.x() - a.x()) * f);
+  r.y(a.y() + (b.y() - a.y()) * f);
+  r.z(a.z() + (b.z() - a.z()) * f);
+  return r;
+}
+
+class Synchronizer : public runtime::Component {
+ public:
+  static ComponentSpec describe() {
+    ComponentSpec s;
+    s.summary = "merges sensor streams by sample time (watermarks), aligns, offsets, rejects";
+    s.params = {
+        ParamSpec::String("streams", "imu,mag,gnss").doc("comma-separated inputs to merge (of imu, mag, gnss)"),
+        ParamSpec::Double("reorder_window_ms", 0).range(0, 60000).withUnit("ms").doc("how far a source's sample may come behind its own newest one (else: backwards)"),
+        ParamSpec::Double("max_wait_ms", 1000).range(1, 3.6e6).withUnit("ms").doc("latency bound: a source unheard this long (arrival time) is not waited for; its older samples are then late"),
+        ParamSpec::Double("max_future_s", 60).range(1e-3, 1e9).withUnit("s").doc("a sample this far ahead of the other sources is rejected (far future)"),
+        ParamSpec::Double("imu_clock_offset_s", 0).withUnit("s").doc("added to the imu's sample times"),
+        ParamSpec::Double("mag_clock_offset_s", 0).withUnit("s").doc("added to the mag's sample times"),
+        ParamSpec::Double("gnss_clock_offset_s", 0).withUnit("s").doc("added to the gnss's sample times"),
+        ParamSpec::String("reference", "").oneOf({"", "imu", "mag", "gnss"}).doc("stream the aligned streams are interpolated to (\"\": none)"),
+        ParamSpec::String("align", "").doc("comma-separated streams interpolated to the reference's times (linear)"),
+        ParamSpec::Double("max_gap_ms", 200).range(0, 1e6).withUnit("ms").doc("no interpolation across a longer gap"),
+        ParamSpec::Bool("flow_control", false).doc("lossless: wait for the consumers' acknowledgments (replay as fast as possible)"),
+    };
+    s.topics = {
+        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor, "IMU input"},
+        {"mag", Direction::kSubscribe, runtime::WireTraits<msg::MagneticField>::name, "mag", QosRole::kSensor, "magnetometer input"},
+        {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss", QosRole::kSensor, "GNSS input"},
+        {"out", Direction::kPublish, runtime::WireTraits<msg::SyncedSample>::name, "sync", QosRole::kSensor, "the merged, ordered stream"},
+    };
+    return s;
+  }
+
+  void configure() override {
+    const auto& p = params();
+    time::MergeConfig mc;
+    mc.reorder_window_ns = std::llround(p.getDouble("reorder_window_ms") * 1e6);
+    mc.silence_timeout_ns = std::llround(p.getDouble("max_wait_ms") * 1e6);
+    mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
+    merger_.emplace(mc);
+    const std::vector<std::string> streams = split(p.getString("streams"), "streams");
+    for (int k = 0; k < 3; ++k) id_[k] = -1;
+    for (const auto& s : streams) {
+      const int k = index(s, "streams");
+      id_[k] = merger_->addSource(s);
+      offset_ns_[k] = std::llround(p.getDouble(s + "_clock_offset_s") * 1e9);
+    }
+    const std::string ref = p.getString("reference");
+    std::vector<int> aligned;
+    for (const auto& s : split(p.getString("align"), "align")) {
+      const int k = index(s, "align");
+      if (id_[k] < 0 || s == ref || ref.empty())
+        throw estimation::ConfigError(name() + ".parameters.align",
+                                      "each aligned stream must be merged and differ from a set reference", s);
+      aligned.push_back(id_[k]);
+    }
+    if (!ref.empty() && id_[index(ref, "reference")] < 0)
+      throw estimation::ConfigError(name() + ".parameters.reference", "must be one of the merged streams", ref);
+    aligner_.emplace(ref.empty() ? -1 : id_[index(ref, "reference")], aligned,
+                     std::llround(p.getDouble("max_gap_ms") * 1e6), interpolate);
+    out_ = advertise<msg::SyncedSample>("out");
+    if (p.getBool("flow_control")) out_.flowControl(32);
+    if (id_[0] >= 0)
+      subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
+        std::string bad;
+        if (!finite(m.angular_rate_radps())) bad = "angular_rate_radps";
+        else if (!finite(m.specific_force_mps2())) bad = "specific_force_mps2";
+        else if (!finiteCov(m.angular_rate_covariance())) bad = "angular_rate_covariance";
+        else if (!finiteCov(m.specific_force_covariance())) bad = "specific_force_covariance";
+        msg::SyncedSample s;
+        s.imu().push_back(m);
+        accept(0, m.header(), std::move(s), bad);
+      });
+    if (id_[1] >= 0)
+      subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) {
+        std::string bad;
+        if (!finite(m.field_uT())) bad = "field_uT";
+        else if (!finiteCov(m.covariance())) bad = "covariance";
+        msg::SyncedSample s;
+        s.mag().push_back(m);
+        accept(1, m.header(), std::move(s), bad);
+      });
+    if (id_[2] >= 0)
+      subscribe<msg::GnssFix>("gnss", [this](const msg::GnssFix& m) {
+        std::string bad;
+        if (!std::isfinite(m.lat_deg()) || !std::isfinite(m.lon_deg()) || !std::isfinite(m.alt_m()))
+          bad = "position";
+        else if (!finiteCov(m.position_covariance_ned())) bad = "position_covariance_ned";
+        msg::SyncedSample s;
+        s.gnss().push_back(m);
+        accept(2, m.header(), std::move(s), bad);
+      });
+    every(0.05, [this] { release(); });
+    every(0.25, [this] { report(); });
+  }
+
+  void stop() override { report(); }
+
+ private:
+  static std::vector<std::string> split(const std::string& s, const char*) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ','))
+      if (!item.empty()) out.push_back(item);
+    return out;
+  }
+  int index(const std::string& s, const char* key) const {
+    for (int k = 0; k < 3; ++k)
+      if (s == kStreams[k]) return k;
+    throw estimation::ConfigError(name() + ".parameters." + key, "unknown stream (known: imu, mag, gnss)", s);
+  }
+  static msg::SyncedSample interpolate(const msg::SyncedSample& a, const msg::SyncedSample& b,
+                                       double f) {
+    msg::SyncedSample r = b;
+    if (!a.mag().empty() && !b.mag().empty())
+      r.mag()[0].field_uT(lerp(a.mag()[0].field_uT(), b.mag()[0].field_uT(), f));
+    if (!a.gnss().empty() && !b.gnss().empty()) {
+      auto& g = r.gnss()[0];
+      const auto& ga = a.gnss()[0];
+      const auto& gb = b.gnss()[0];
+      g.lat_deg(ga.lat_deg() + (gb.lat_deg() - ga.lat_deg()) * f);
+      g.lon_deg(ga.lon_deg() + (gb.lon_deg() - ga.lon_deg()) * f);
+      g.alt_m(ga.alt_m() + (gb.alt_m() - ga.alt_m()) * f);
+      g.velocity_ned_mps(lerp(ga.velocity_ned_mps(), gb.velocity_ned_mps(), f));
+    }
+    if (!a.imu().empty() && !b.imu().empty()) {
+      auto& m = r.imu()[0];
+      m.angular_rate_radps(lerp(a.imu()[0].angular_rate_radps(), b.imu()[0].angular_rate_radps(), f));
+      m.specific_force_mps2(lerp(a.imu()[0].specific_force_mps2(), b.imu()[0].specific_force_mps2(), f));
+    }
+    return r;
+  }
+
+  void accept(int k, const msg::Header& h, msg::SyncedSample s, const std::string& bad) {
+    if (!bad.empty()) {
+      ++counter(std::string(kStreams[k]) + "_rejected_invalid");
+      if (++invalid_logged_ <= 20)
+        log().warn("rejected ", kStreams[k], " sample ", h.source(), "#", h.seq(), " t=", h.stamp_ns(),
+                   ": field ", bad, " is not finite or has negative variance");
+      return;
+    }
+    const int64_t t = h.stamp_ns() + offset_ns_[k];
+    s.stream(kStreams[k]);
+    s.origin(h.source());
+    s.origin_seq(h.seq());
+    s.interpolated(false);
+    const auto v = merger_->push(id_[k], t, std::move(s), clock().now_ns());
+    using V = time::WatermarkMerger<msg::SyncedSample>::Verdict;
+    if (v != V::kAccepted && v != V::kReordered && ++timing_logged_ <= 20)
+      log().warn(kStreams[k], " sample ", h.source(), "#", h.seq(), " t=", t, " dropped: ",
+                 v == V::kDuplicate ? "duplicate" : v == V::kLate ? "late (already released past it)"
+                 : v == V::kFarFuture ? "far future" : "backwards (its clock jumped back)");
+    release();
+  }
+
+  void release() {
+    for (auto& item : merger_->release(clock().now_ns()))
+      for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value))) emit(a);
+  }
+
+  void emit(time::Aligner<msg::SyncedSample>::Sample& a) {
+    msg::SyncedSample& s = a.value;
+    s.header().stamp_ns(a.t_ns);
+    s.header().frame_id("");
+    s.interpolated(a.interpolated);
+    for (auto& m : s.imu()) m.header().stamp_ns(a.t_ns);
+    for (auto& m : s.mag()) m.header().stamp_ns(a.t_ns);
+    for (auto& m : s.gnss()) m.header().stamp_ns(a.t_ns);
+    out_.publish(s);
+    ++counter("published");
+  }
+
+  void report() {
+    bool silent = false;
+    std::string which;
+    for (int k = 0; k < 3; ++k) {
+      if (id_[k] < 0) continue;
+      const auto& c = merger_->counters(id_[k]);
+      const std::string n = kStreams[k];
+      counter(n + "_accepted") = static_cast<int64_t>(c.accepted);
+      counter(n + "_reordered") = static_cast<int64_t>(c.reordered);
+      counter(n + "_duplicate") = static_cast<int64_t>(c.duplicate);
+      counter(n + "_late") = static_cast<int64_t>(c.late);
+      counter(n + "_far_future") = static_cast<int64_t>(c.far_future);
+      counter(n + "_backwards") = static_cast<int64_t>(c.backwards);
+      counter(n + "_silent") = c.silent ? 1 : 0;
+      const auto& a = aligner_->counters(id_[k]);
+      counter(n + "_interpolated") = static_cast<int64_t>(a.interpolated);
+      counter(n + "_align_gap") = static_cast<int64_t>(a.gap);
+      counter(n + "_unaligned") = static_cast<int64_t>(a.unaligned);
+      if (c.silent && c.accepted > 0) {
+        silent = true;
+        which += (which.empty() ? "" : ", ") + n;
+      }
+    }
+    counter("pending") = static_cast<int64_t>(merger_->pending() + aligner_->waiting());
+    if (silent) setHealth(runtime::HealthStatus::kDegraded, "silent: " + which);
+    else setHealth(runtime::HealthStatus::kOk);
+  }
+
+  std::optional<time::WatermarkMerger<msg::SyncedSample>> merger_;
+  std::optional<time::Aligner<msg::SyncedSample>> aligner_;
+  runtime::Publisher<msg::SyncedSample> out_;
+  int id_[3] = {-1, -1, -1};
+  int64_t offset_ns_[3] = {0, 0, 0};
+  int invalid_logged_ = 0, timing_logged_ = 0;
+};
+
+}  // namespace
+}  // namespace fusion::components
+
+using fusion::components::Synchronizer;
+FUSION_REGISTER_COMPONENT("synchronizer", Synchronizer)

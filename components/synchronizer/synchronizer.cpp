@@ -92,7 +92,7 @@ class Synchronizer : public runtime::Component {
     aligner_.emplace(ref.empty() ? -1 : id_[index(ref, "reference")], aligned,
                      std::llround(p.getDouble("max_gap_ms") * 1e6), interpolate);
     out_ = advertise<msg::SyncedSample>("out");
-    if (p.getBool("flow_control")) out_.flowControl(32);
+    if (p.getBool("flow_control")) out_.flowControl(48);
     if (id_[0] >= 0)
       subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
         std::string bad;

@@ -12,3 +12,14 @@ fusion_warnings(test_launch_processes)
 # so they never run concurrently with each other (other tests never kill processes).
 gtest_discover_tests(test_launch_processes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
                      TIMEOUT 120 RESOURCE_LOCK fusion_dds_processes)
+
+# sim -> synchronizer -> recorder, byte-identical in one process, two processes and at 10x.
+add_executable(test_sync_determinism test_sync_determinism.cpp)
+target_link_libraries(test_sync_determinism PRIVATE GTest::gtest_main)
+target_include_directories(test_sync_determinism PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_sync_determinism PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                           FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
+add_dependencies(test_sync_determinism fusion)
+fusion_warnings(test_sync_determinism)
+gtest_discover_tests(test_sync_determinism DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
+                     TIMEOUT 180)

@@ -364,6 +364,10 @@ std::unique_ptr<TopicWriter> Participant::createWriter(
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   applyCommon(wq, qos);
   wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  // Heartbeats (the writer asking readers to acknowledge) every 5 ms instead of Fast DDS's 3 s:
+  // they are sent only while samples are unacknowledged, and lossless flow control
+  // (waitForAcknowledgments) would otherwise stall up to 3 s per wait across processes.
+  wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5'000'000);
   w->writer_ = impl_->publisher->create_datawriter(t, wq, w.get(), fdds::StatusMask::all());
   if (!w->writer_) throw DdsError("cannot create a writer on topic '" + topic + "'");
   return w;

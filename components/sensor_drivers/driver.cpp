@@ -127,7 +127,7 @@ std::unique_ptr<sensorlog::TableReader> StreamDriver::openTable(
     for (const auto& f : fields) {
       std::string col = cols.count(f) ? cols.at(f) : (format.header ? native_columns.at(f) : "");
       if (col.empty() && !isOptional(f)) missing += (missing.empty() ? "" : ", ") + f;
-      maps.push_back({f, col.empty() ? std::string("#999999") : col, si_factor.at(f), 0.0,
+      maps.push_back({f, col, si_factor.at(f), 0.0,
                       isOptional(f)});
     }
     if (!missing.empty())

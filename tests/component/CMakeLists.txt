@@ -7,3 +7,11 @@ target_include_directories(test_example_components PRIVATE ${PROJECT_SOURCE_DIR}
 fusion_warnings(test_example_components)
 gtest_discover_tests(test_example_components DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
                      TIMEOUT 120)
+
+add_executable(test_drivers test_drivers.cpp)
+target_link_libraries(test_drivers PRIVATE fusion::runtime ${fusion_components} GTest::gtest_main)
+target_include_directories(test_drivers PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_drivers PRIVATE FUSION_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+                           FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
+fusion_warnings(test_drivers)
+gtest_discover_tests(test_drivers DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component TIMEOUT 120)

@@ -32,6 +32,7 @@ void Strand::drain(std::unique_lock<std::mutex>& lock) {
 
 void Strand::release() {
   std::unique_lock<std::mutex> lock(mutex_);
+  held_ = false;
   drain(lock);
 }
 
@@ -39,6 +40,10 @@ void Strand::close() {
   std::unique_lock<std::mutex> lock(mutex_);
   closed_ = true;
   queue_.clear();
+  if (held_) {  // never released (a node whose start failed): nothing runs, nothing to wait for
+    held_ = false;
+    running_ = false;
+  }
   idle_.wait(lock, [this] { return !running_; });
 }
 

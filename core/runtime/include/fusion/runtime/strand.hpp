@@ -24,7 +24,7 @@ class Strand {
   /// held: tasks queue up until release() (a node holds its components' strands until every
   /// component is configured, so no callback runs before start()).
   explicit Strand(ErrorHandler on_error = {}, bool held = false)
-      : running_(held), on_error_(std::move(on_error)) {}
+      : running_(held), held_(held), on_error_(std::move(on_error)) {}
   Strand(const Strand&) = delete;
   Strand& operator=(const Strand&) = delete;
 
@@ -72,6 +72,7 @@ class Strand {
   std::condition_variable idle_;
   std::deque<Task> queue_;
   bool running_;
+  bool held_;  // held and not released yet: running_ stands for the hold, no thread runs
   bool closed_ = false;
   long failures_ = 0;
   ErrorHandler on_error_;

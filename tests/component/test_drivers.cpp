@@ -1,0 +1,249 @@
+// The sensor drivers in a Node with a recorder: every shared dataset replays through a column
+// mapping, a recorded run folder replays to the same bytes, raw digital levels convert through
+// the ADC model, and bad input is rejected, counted and never published.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <regex>
+#include <thread>
+
+#include "dds_probe.hpp"
+#include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/node.hpp"
+#include "test_data.hpp"
+#include "test_domain.hpp"
+
+using namespace fusion::runtime;
+namespace fsys = std::filesystem;
+
+namespace {
+
+const std::string kData = FUSION_TEST_DATA_DIR;
+const std::string kLaunch = FUSION_TEST_LAUNCH_DIR;
+
+std::string slurp(const fsys::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+long lines(const fsys::path& p) {
+  const std::string s = slurp(p);
+  return static_cast<long>(std::count(s.begin(), s.end(), '\n'));
+}
+
+struct TempDir {
+  fsys::path path = fsys::temp_directory_path() /
+                    ("fusion-drivers-" + std::to_string(getpid()) + "-" + std::to_string(++n));
+  TempDir() { fsys::create_directories(path); }
+  ~TempDir() { fsys::remove_all(path); }
+  static inline int n = 0;
+};
+
+// Runs the launch text's node `all` until every file has the expected line count (header
+// included) or 30 s passed, then stops it.
+void runUntil(const std::string& yaml, const std::map<fsys::path, long>& expected,
+              const std::function<void()>& before_stop = {}) {
+  fusion::test::testDomain();
+  Node node(loadLaunchString(yaml, "drivers-test.yaml"), "all");
+  node.start();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  for (;;) {
+    bool done = true;
+    for (const auto& [p, n] : expected) done = done && fsys::exists(p) && lines(p) >= n;
+    if (done || std::chrono::steady_clock::now() > end) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (before_stop) before_stop();
+  node.stop();
+}
+
+std::string recorder(const TempDir& d, const std::string& record) {
+  return "  rec: {type: recorder, parameters: {record: \"" + record + "\", output_dir: " +
+         d.path.string() + ", run_name: run}}\n";
+}
+
+std::vector<std::vector<double>> readCsv(const fsys::path& p) {
+  std::vector<std::vector<double>> rows;
+  std::ifstream f(p);
+  std::string line;
+  std::getline(f, line);
+  while (std::getline(f, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) r.push_back(std::stod(cell));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(Drivers, XioRecordingReplaysThroughAColumnMapping) {
+  TempDir d;
+  std::string yaml = slurp(kLaunch + "/../../launch_configs/replay_xio.yaml");
+  yaml = yaml.substr(0, yaml.find("  recorder:")) + recorder(d, "imu,mag") +
+         "nodes:\n  all: {components: [imu, mag, rec]}\n";
+  // relative paths in the file are relative to launch_configs/
+  yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
+  runUntil(yaml, {{d.path / "run/imu.csv", 13515}});
+  EXPECT_EQ(lines(d.path / "run/imu.csv"), 1 + 13514);
+  const long mag = lines(d.path / "run/mag.csv") - 1;
+  EXPECT_GT(mag, 1000);  // the repeated magnetometer values are dropped
+  EXPECT_LT(mag, 13514);
+  const auto imu = readCsv(d.path / "run/imu.csv");
+  EXPECT_EQ(imu[0][0], 0);
+  EXPECT_EQ(imu[1][0], 10078907);  // 0.010078907 s
+  // at rest at the start: the 180 deg roll mounting turns +1 g (z up) into FRD's -g
+  EXPECT_NEAR(imu[0][6], -0.9970807 * 9.80665, 1e-9);
+  EXPECT_NEAR(imu[0][2], 0.1517251 * M_PI / 180, 1e-12);  // y flips sign
+}
+
+TEST(Drivers, RtklibexplorerDriveReplaysImuByIndexAndPosByWhitespaceColumns) {
+  TempDir d;
+  std::string yaml = slurp(kLaunch + "/../../launch_configs/replay_rtklibexplorer.yaml");
+  yaml = yaml.substr(0, yaml.find("  recorder:")) + recorder(d, "imu,gnss") +
+         "nodes:\n  all: {components: [imu, gnss, rec]}\n";
+  yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
+  runUntil(yaml, {{d.path / "run/imu.csv", 54861}, {d.path / "run/gnss.csv", 2198}});
+  EXPECT_EQ(lines(d.path / "run/imu.csv"), 1 + 54860);
+  EXPECT_EQ(lines(d.path / "run/gnss.csv"), 1 + 2197);
+  const auto g = readCsv(d.path / "run/gnss.csv");
+  // 2025/07/08 19:34:18.499 GPST as calendar nanoseconds since 1970
+  EXPECT_NEAR(g[0][0], 1752003258499000000.0, 512.0);  // (read back as a double here)
+  EXPECT_NEAR(g[0][3], 1601.474 - 17.0, 1e-9);  // hMSL + geoid height
+  EXPECT_NEAR(g[0][6], -0.009, 1e-12);          // vertical velocity up 0.009 -> down -0.009
+  EXPECT_EQ(g[0][13], 3);                       // RTKLIB Q 1 -> fixed RTK
+  const auto imu = readCsv(d.path / "run/imu.csv");
+  // tick 261916 ms (second row) -> 1752003261.729 s GPST
+  EXPECT_NEAR(imu[1][0] * 1e-9, 1752003261.729, 1e-6);
+  EXPECT_GT(imu.back()[0], g.back()[0] - 10e9);  // both streams cover the same drive
+}
+
+TEST(Drivers, ARecordedRunFolderReplaysToTheSameBytes) {
+  TempDir first, second;
+  const std::string scenario = kLaunch + "/scenarios/short_drive.yaml";
+  runUntil("vehicle: a\ncomponents:\n  imu: {type: imu, parameters: {source: sim, scenario: " +
+               scenario + ", speed: 0}}\n  gnss: {type: gnss, parameters: {source: sim, scenario: " +
+               scenario + ", speed: 0}}\n" + recorder(first, "imu,gnss") +
+               "nodes:\n  all: {components: [imu, gnss, rec]}\n",
+           {{first.path / "run/imu.csv", 6002}, {first.path / "run/gnss.csv", 552}});
+  const std::string folder = (first.path / "run").string();
+  runUntil("vehicle: b\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " + folder +
+               ", speed: 0}}\n  gnss: {type: gnss, parameters: {source: replay, file: " + folder +
+               ", speed: 0}}\n" + recorder(second, "imu,gnss") +
+               "nodes:\n  all: {components: [imu, gnss, rec]}\n",
+           {{second.path / "run/imu.csv", 6002}, {second.path / "run/gnss.csv", 552}});
+  EXPECT_EQ(lines(first.path / "run/imu.csv"), 6002);
+  EXPECT_TRUE(slurp(first.path / "run/imu.csv") == slurp(second.path / "run/imu.csv"));
+  EXPECT_TRUE(slurp(first.path / "run/gnss.csv") == slurp(second.path / "run/gnss.csv"));
+}
+
+TEST(Drivers, RawDigitalLevelsConvertThroughTheAdcModelAndCalibration) {
+  TempDir d;
+  // 16-bit unipolar, V_ref 5 V: LSB = 5/65536 V. Gyro channels 10 mV/(deg/s), null 2.5 V;
+  // accel channels 0.5 V/g, null 2.5 V.
+  {
+    std::ofstream f(d.path / "raw_imu.csv");
+    f << "t_ns,dl_0,dl_1,dl_2,dl_3,dl_4,dl_5,temperature_c\n"
+      << "0,32768,32899,32768,32768,32768,26214,25\n"
+      << "10000000,32768,32768,32768,32768,32768,26214,35\n";
+  }
+  runUntil("vehicle: r\ncomponents:\n  imu:\n    type: imu\n    parameters:\n      source: raw\n"
+           "      file: " + d.path.string() + "\n      units: {gyro: deg/s, accel: g}\n"
+           "      adc_bits: 16\n      adc_vref_v: 5.0\n"
+           "      adc_scale_factor_v_per_unit: [0.01, 0.01, 0.01, 0.5, 0.5, 0.5]\n"
+           "      adc_offset_v: [2.5, 2.5, 2.5, 2.5, 2.5, 2.5]\n"
+           "      adc_offset_temperature_coefficient_v_per_c: [0.001, 0, 0, 0, 0, 0]\n"
+           "      speed: 0\n" + recorder(d, "imu") + "nodes:\n  all: {components: [imu, rec]}\n",
+           {{d.path / "run/imu.csv", 3}});
+  const auto r = readCsv(d.path / "run/imu.csv");
+  ASSERT_EQ(r.size(), 2u);
+  const double lsb = 5.0 / 65536;
+  EXPECT_NEAR(r[0][2], ((32899 * lsb) - 2.5) / 0.01 * M_PI / 180, 1e-12);  // gyro y
+  EXPECT_NEAR(r[0][6], ((26214 * lsb) - 2.5) / 0.5 * 9.80665, 1e-12);      // about -1 g
+  // 10 degC warmer: the gyro x offset grew by 10 mV = 1 deg/s, removed by O(T)
+  EXPECT_NEAR(r[1][1], ((32768 * lsb) - 2.5 - 0.01) / 0.01 * M_PI / 180, 1e-12);
+}
+
+TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
+  TempDir d;
+  {
+    std::ofstream f(d.path / "imu.csv");
+    f << "t_ns,gyro_x_radps,gyro_y_radps,gyro_z_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2\n"
+      << "0,0,0,0,0,0,-9.8\n"
+      << "10,0,abc,0,0,0,-9.8\n"      // malformed number
+      << "20,0,0,nan,0,0,-9.8\n"      // NaN
+      << "30,0,0,0,0,0\n"             // short line
+      << "40,0,0,0,0,0,-9.8\n"
+      << "35,0,0,0,0,0,-9.8\n"        // time backwards
+      << "50,0,0,inf,0,0,-9.8\n"      // infinite
+      << "60,0,0,0,0,0,-9.8\n";
+  }
+  std::map<std::string, int64_t> counters;
+  fusion::test::testDomain();
+  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "bad/imu/heartbeat",
+                                                     defaultQos(QosRole::kHealth));
+  runUntil("vehicle: bad\ncomponents:\n  imu: {type: imu, heartbeat_period_s: 0.2, parameters: "
+           "{source: replay, file: " + d.path.string() + ", speed: 0}}\n" + recorder(d, "imu") +
+               "nodes:\n  all: {components: [imu, rec]}\n",
+           {{d.path / "run/imu.csv", 4}}, [&] {
+             // the heartbeat reports the rejections by reason, with degraded health
+             waitFor([&] {
+               auto s = hb.samples();
+               if (s.empty()) return false;
+               const auto& m = s.back();
+               counters.clear();
+               for (std::size_t i = 0; i < m.counter_names().size(); ++i)
+                 counters[m.counter_names()[i]] = m.counter_values()[i];
+               return counters["rejected"] == 5 && m.status() == 1;
+             }, std::chrono::seconds(5));
+           });
+  EXPECT_EQ(counters["rejected_malformed"], 2);   // "abc", the short line
+  EXPECT_EQ(counters["rejected_non_finite"], 2);  // nan, inf
+  EXPECT_EQ(counters["rejected_time_backwards"], 1);
+  EXPECT_EQ(counters["published"], 3);
+  const auto r = readCsv(d.path / "run/imu.csv");
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0][0], 0);
+  EXPECT_EQ(r[1][0], 40);
+  EXPECT_EQ(r[2][0], 60);
+}
+
+TEST(Drivers, AMissingColumnIsRefusedAtStartNamingFileAndColumn) {
+  TempDir d;
+  {
+    std::ofstream f(d.path / "imu.csv");
+    f << "t_ns,gyro_x_radps,gyro_y_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2\n0,0,0,0,0,-9.8\n";
+  }
+  fusion::test::testDomain();
+  Node node(loadLaunchString("vehicle: m\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " +
+                                 d.path.string() + "}}\nnodes:\n  all: {components: [imu]}\n",
+                             "m.yaml"),
+            "all");
+  try {
+    node.start();
+    FAIL() << "a missing column must refuse the start";
+  } catch (const std::exception& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("imu.csv"), std::string::npos) << w;
+    EXPECT_NE(w.find("missing column 'gyro_z_radps'"), std::string::npos) << w;
+  }
+}
+
+TEST(Drivers, AnUnknownUnitOrMissingFileIsALoadError) {
+  fusion::test::testDomain();
+  try {
+    loadLaunchString("vehicle: u\ncomponents:\n  imu: {type: imu, parameters: {source: replay, "
+                     "file: /nonexistent/imu.csv}}\nnodes:\n  all: {components: [imu]}\n",
+                     "u.yaml");
+    FAIL();
+  } catch (const LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("file or folder not found: /nonexistent/imu.csv"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -11,3 +11,11 @@ find_package(fastrtps 2.9 REQUIRED)
 add_executable(bench_hop_latency bench_hop_latency.cpp)
 target_link_libraries(bench_hop_latency PRIVATE fusion::runtime fastrtps)
 fusion_warnings(bench_hop_latency)
+
+# Synchronizer throughput and added latency; replay of a 1 kHz IMU log as x real time:
+#   build/bin/bench_sync_replay [--seconds S]
+get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
+add_executable(bench_sync_replay bench_sync_replay.cpp)
+target_link_libraries(bench_sync_replay PRIVATE fusion::runtime fusion::time fusion::sensorlog
+                                                ${fusion_components})
+fusion_warnings(bench_sync_replay)

@@ -1,10 +1,13 @@
 // recorder: writes topics into a run folder in the sensor-log format
 // (docs/formats/sensor-log.md), plus the effective launch configuration (launch.yaml), so every
-// run can be replayed (`source: replay, file: <run folder>`) and analysed.
+// run can be replayed (`source: replay, file: <run folder>`) and analysed. A simulated run also
+// gets its scenario files (scenario_<instance>.yaml) and faults.csv, the injected GNSS faults and
+// outages (t_ns, end_ns, sensor, kind, detail).
 //   imu / mag / gnss roles -> imu.csv / mag.csv / gnss.csv (replayable as they are)
 //   sync role (the synchronizer's output) -> sync_imu.csv, sync_mag.csv, sync_gnss.csv and
 //     sync_order.csv (t_ns, stream 0 imu / 1 mag / 2 gnss, interpolated 0/1): the merged order.
 // Numbers are written in their shortest exact form, so the same samples give the same bytes.
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -14,6 +17,7 @@
 
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/scenario.hpp"
 #include "fusion/sensorlog/csv.hpp"
 
 namespace fusion::components {
@@ -59,6 +63,7 @@ class Recorder : public runtime::Component {
         ParamSpec::String("record", "sync").doc("comma-separated roles to record (of sync, imu, mag, gnss)"),
         ParamSpec::String("output_dir", "runs").outputPath().doc("folder that holds the run folders"),
         ParamSpec::String("run_name", "").doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),
+        ParamSpec::Double("flush_period_s", 1.0).range(0.01, 3600).withUnit("s").doc("how often files are flushed to disk"),
     };
     s.topics = {
         {"sync", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync", QosRole::kSensor, "synchronizer output"},
@@ -86,6 +91,7 @@ class Recorder : public runtime::Component {
         << launchConfig().effective_yaml << "\n";
       if (!f) throw std::runtime_error("cannot write " + (dir_ / "launch.yaml").string());
     }
+    writeScenarioFaults();
     std::stringstream ss(p.getString("record"));
     std::string role;
     while (std::getline(ss, role, ',')) {
@@ -110,12 +116,37 @@ class Recorder : public runtime::Component {
       }
     }
     log().info("recording to ", dir_.string());
-    every(1.0, [this] { flush(); });
+    every(p.getDouble("flush_period_s"), [this] { flush(); });
   }
 
   void stop() override { flush(); }
 
  private:
+  // Every simulated component's scenario goes into the run folder, with its injected faults and
+  // outages in faults.csv (t_ns, end_ns, sensor, kind, detail).
+  void writeScenarioFaults() {
+    std::vector<std::string> seen;
+    std::vector<sim::FaultEvent> faults;
+    for (const auto& [inst, cc] : launchConfig().components) {
+      const auto it = cc.params.all().find("scenario");
+      if (it == cc.params.all().end()) continue;
+      const auto* path = std::get_if<std::string>(&it->second);
+      if (!path || path->empty() || std::find(seen.begin(), seen.end(), *path) != seen.end())
+        continue;
+      seen.push_back(*path);
+      std::filesystem::copy_file(*path, dir_ / ("scenario_" + inst + ".yaml"),
+                                 std::filesystem::copy_options::overwrite_existing);
+      const runtime::Scenario sc = runtime::loadScenarioFile(*path);
+      for (const auto& f : sim::GnssSim(sc.trajectory, sc.gnss).faults()) faults.push_back(f);
+    }
+    if (seen.empty()) return;
+    std::sort(faults.begin(), faults.end(),
+              [](const sim::FaultEvent& a, const sim::FaultEvent& b) { return a.start_ns < b.start_ns; });
+    std::ofstream f(dir_ / "faults.csv");
+    f << "t_ns,end_ns,sensor,kind,detail\n";
+    for (const auto& e : faults)
+      f << e.start_ns << ',' << e.end_ns << ',' << e.sensor << ',' << e.kind << ',' << e.detail << '\n';
+  }
   std::unique_ptr<CsvWriter> open(const std::string& file, const std::vector<std::string>& cols) {
     return std::make_unique<CsvWriter>((dir_ / file).string(), cols);
   }

@@ -62,6 +62,11 @@ TEST(SyncDeterminism, SameLogSameBytesInOneProcessAcrossProcessesAndAtAnySpeed) 
   EXPECT_EQ(lines(slurp(one / "sync_gnss.csv")), 1 + 601 - 50);
   EXPECT_EQ(lines(order), 1 + 6001 + 6000 + 551);
   EXPECT_TRUE(fsys::exists(one / "launch.yaml"));
+  EXPECT_TRUE(fsys::exists(one / "scenario_gnss.yaml"));
+  // faults.csv: the scenario's outage (30 s + 5 s) and jump (45 s + 0.5 s), in time order
+  EXPECT_EQ(slurp(one / "faults.csv"),
+            "t_ns,end_ns,sensor,kind,detail\n30000000000,35000000000,gnss,outage,\n"
+            "45000000000,45500000000,gnss,jump,offset_ned_m=20.000000 0.000000 0.000000\n");
   EXPECT_NE(slurp(one / "launch.yaml").find("synchronizer"), std::string::npos);
   for (const char* f : {"sync_order.csv", "sync_imu.csv", "sync_mag.csv", "sync_gnss.csv"}) {
     EXPECT_TRUE(slurp(one / f) == slurp(two / f)) << f << " differs between one and two processes";

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "fusion/time/align.hpp"
 #include "fusion/time/interpolate.hpp"
 #include "fusion/time/watermark_merge.hpp"
 
@@ -185,4 +186,65 @@ TEST(WatermarkMerge, SourceThatNeverStartedIsWaitedForOneTimeout) {
   EXPECT_TRUE(m.release(49).empty());
   EXPECT_EQ(m.release(50).size(), 1u);
   EXPECT_THROW(WatermarkMerger<int>(MergeConfig{-1, 1, 1}), std::invalid_argument);
+}
+
+// The aligner downstream of the merge: a linear signal is interpolated exactly at the reference
+// times, gaps are not bridged, and merge + align give the same output for any delivery order.
+TEST(Aligner, InterpolatesALinearSignalAtReferenceTimesWhateverTheDeliveryOrder) {
+  using fusion::time::Aligner;
+  auto lerp = [](const double& a, const double& b, double f) { return a + (b - a) * f; };
+  auto run = [&](std::mt19937_64* shuffle) {
+    struct In {
+      int64_t t;
+      int source;
+      double v;
+      int64_t arrive;
+    };
+    std::vector<In> in;
+    for (int64_t t = 0; t <= 1'000'000'000; t += 10'000'000) in.push_back({t, 0, 0.0, t});  // ref 100 Hz
+    for (int64_t t = 0; t <= 1'000'000'000; t += 30'000'000)
+      if (t < 400'000'000 || t > 700'000'000) in.push_back({t, 1, 2.0 * t * 1e-9 + 1.0, t});  // gap
+    if (shuffle)
+      for (auto& i : in) i.arrive += std::uniform_int_distribution<int64_t>(0, 50'000'000)(*shuffle);
+    std::stable_sort(in.begin(), in.end(), [](const In& a, const In& b) { return a.arrive < b.arrive; });
+    fusion::time::MergeConfig cfg;
+    cfg.reorder_window_ns = 60'000'000;
+    WatermarkMerger<double> m(cfg);
+    m.addSource("imu");
+    m.addSource("mag");
+    Aligner<double> al(0, {1}, 100'000'000, lerp);
+    std::vector<std::tuple<int64_t, int, double, bool>> out;
+    auto take = [&](std::vector<Aligner<double>::Sample> v) {
+      for (auto& s : v) out.emplace_back(s.t_ns, s.source, s.value, s.interpolated);
+    };
+    for (const auto& i : in) {
+      m.push(i.source, i.t, i.v, i.arrive);
+      for (auto& r : m.release(i.arrive)) take(al.push(r.t_ns, r.source, r.value));
+    }
+    for (auto& r : m.flush()) take(al.push(r.t_ns, r.source, r.value));
+    take(al.flush());
+    return std::make_pair(out, al.counters(1));
+  };
+  const auto [ordered, c] = run(nullptr);
+  int interpolated = 0;
+  int64_t prev = -1;
+  for (const auto& [t, src, v, interp] : ordered) {
+    EXPECT_GE(t, prev);  // time order
+    prev = t;
+    EXPECT_NE(src == 1, !interp);  // the mag's own samples are consumed, only interpolations
+    if (interp) {
+      ++interpolated;
+      EXPECT_NEAR(v, 2.0 * t * 1e-9 + 1.0, 1e-12);
+    }
+  }
+  // 101 references, mag samples every 30 ms but none between 390 and 720 ms (max_gap 100 ms).
+  // Unaligned: t = 0 (the mag sample at 0 follows the reference at 0 in the tie order, so there
+  // is no "before"), 400..610 ms (the merged stream got 100 ms past them before any "after"
+  // came: 22), and 1000 ms (after the last mag sample at 990 ms). Gap: 620..720 ms (11), whose
+  // "after" (720) came in time but lies 330 ms from the "before" (390).
+  EXPECT_EQ(c.unaligned, 24u);
+  EXPECT_EQ(c.gap, 11u);
+  EXPECT_EQ(interpolated, 101 - 24 - 11);
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 20; ++trial) ASSERT_EQ(run(&rng).first, ordered) << "trial " << trial;
 }

@@ -44,16 +44,21 @@ void benchCore(double seconds) {
   std::uniform_int_distribution<int64_t> delay(0, 5'000'000);
   std::vector<Arrival> a;
   const int64_t end = static_cast<int64_t>(seconds * 1e9);
-  for (int64_t t = 0; t <= end; t += 1'000'000) a.push_back({t + delay(rng), t, 0});
-  for (int64_t t = 0; t <= end; t += 20'000'000) a.push_back({t + delay(rng), t, 1});
-  for (int64_t t = 0; t <= end; t += 100'000'000) a.push_back({t + 50'000'000 + delay(rng), t, 2});
-  std::sort(a.begin(), a.end(), [](const Arrival& x, const Arrival& y) { return x.arrive_ns < y.arrive_ns; });
+  for (int64_t t = 0; t <= end; t += 1'000'000)
+    a.push_back({t + delay(rng), t, 0});
+  for (int64_t t = 0; t <= end; t += 20'000'000)
+    a.push_back({t + delay(rng), t, 1});
+  for (int64_t t = 0; t <= end; t += 100'000'000)
+    a.push_back({t + 50'000'000 + delay(rng), t, 2});
+  std::sort(a.begin(), a.end(),
+            [](const Arrival& x, const Arrival& y) { return x.arrive_ns < y.arrive_ns; });
 
   ft::MergeConfig mc;
   mc.reorder_window_ns = 10'000'000;
   mc.silence_timeout_ns = 1'000'000'000;
   ft::WatermarkMerger<int64_t> merger(mc);
-  for (const char* s : {"imu", "mag", "gnss"}) merger.addSource(s);
+  for (const char* s : {"imu", "mag", "gnss"})
+    merger.addSource(s);
   ft::Aligner<int64_t> aligner(0, {1}, 200'000'000,
                                [](const int64_t& x, const int64_t& y, double f) {
                                  return x + static_cast<int64_t>(static_cast<double>(y - x) * f);
@@ -66,23 +71,28 @@ void benchCore(double seconds) {
     for (auto& item : merger.release(s.arrive_ns))
       for (auto& o : aligner.push(item.t_ns, item.source, item.value)) {
         ++out;
-        if (!o.interpolated) wait_ms[o.source].push_back(static_cast<double>(s.arrive_ns - o.value) * 1e-6);
+        if (!o.interpolated)
+          wait_ms[o.source].push_back(static_cast<double>(s.arrive_ns - o.value) * 1e-6);
       }
   }
-  for (auto& item : merger.flush()) out += aligner.push(item.t_ns, item.source, item.value).size();
+  for (auto& item : merger.flush())
+    out += aligner.push(item.t_ns, item.source, item.value).size();
   out += aligner.flush().size();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("synchronizer core: %zu samples in, %zu out (mag interpolated to the IMU) in %.3f s: "
-              "%.2f M samples/s in\n",
-              a.size(), out, wall, static_cast<double>(a.size()) / wall * 1e-6);
+  std::printf(
+      "synchronizer core: %zu samples in, %zu out (mag interpolated to the IMU) in %.3f s: "
+      "%.2f M samples/s in\n",
+      a.size(), out, wall, static_cast<double>(a.size()) / wall * 1e-6);
   const char* names[] = {"imu", "mag", "gnss"};
   for (int k = 0; k < 3; ++k)
     if (!wait_ms[k].empty())
-      std::printf("  added latency %-4s (arrival -> release): median %.2f ms, p99 %.2f ms, max %.2f ms\n",
-                  names[k], percentile(wait_ms[k], 0.5), percentile(wait_ms[k], 0.99),
-                  percentile(wait_ms[k], 1.0));
-  std::printf("  (the IMU waits for the GNSS watermark: 10 Hz + 50 ms latency bound it; the mag's own\n"
-              "   samples are consumed by the alignment, its interpolations leave with the IMU's)\n");
+      std::printf(
+          "  added latency %-4s (arrival -> release): median %.2f ms, p99 %.2f ms, max %.2f ms\n",
+          names[k], percentile(wait_ms[k], 0.5), percentile(wait_ms[k], 0.99),
+          percentile(wait_ms[k], 1.0));
+  std::printf(
+      "  (the IMU waits for the GNSS watermark: 10 Hz + 50 ms latency bound it; the mag's own\n"
+      "   samples are consumed by the alignment, its interpolations leave with the IMU's)\n");
 }
 
 // Lines of a growing file, reading only what was appended since the last call.
@@ -107,7 +117,8 @@ struct LineCounter {
 
 void benchReplay(double seconds) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("fusion-bench-replay-" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("fusion-bench-replay-" + std::to_string(getpid()));
   fs::create_directories(dir / "log");
   const long n = static_cast<long>(seconds * 1000) + 1;
   {
@@ -123,10 +134,13 @@ void benchReplay(double seconds) {
   ::setenv("FUSION_LOG_LEVEL", "warn", 0);
   const std::string yaml =
       "vehicle: bench\ncomponents:\n"
-      "  imu: {type: imu, heartbeat_period_s: 0, parameters: {source: replay, file: " + (dir / "log").string() +
+      "  imu: {type: imu, heartbeat_period_s: 0, parameters: {source: replay, file: " +
+      (dir / "log").string() +
       ", speed: 0, progress_period_s: 0}}\n"
-      "  sync: {type: synchronizer, heartbeat_period_s: 0, parameters: {streams: imu, flow_control: true}}\n"
-      "  rec: {type: recorder, heartbeat_period_s: 0, parameters: {record: sync, output_dir: " + dir.string() +
+      "  sync: {type: synchronizer, heartbeat_period_s: 0, parameters: {streams: imu, "
+      "flow_control: true}}\n"
+      "  rec: {type: recorder, heartbeat_period_s: 0, parameters: {record: sync, output_dir: " +
+      dir.string() +
       ", run_name: run, flush_period_s: 0.02}}\n"
       "nodes:\n  all: {components: [imu, sync, rec]}\n";
   fusion::runtime::Node node(fusion::runtime::loadLaunchString(yaml, "bench.yaml"), "all");
@@ -135,15 +149,16 @@ void benchReplay(double seconds) {
   // The IMU is the only stream, so each sample is released when it arrives; the recorder has
   // them all once the last one arrived (flushed every second, so poll the file).
   LineCounter counter{dir / "run/sync_imu.csv", {}, 0};
-  while (counter.poll() < n + 1 &&
-         Clock::now() - t0 < std::chrono::seconds(600))
+  while (counter.poll() < n + 1 && Clock::now() - t0 < std::chrono::seconds(600))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   node.stop();
   const long got = counter.poll() - 1;
-  std::printf("replay 1 kHz IMU log, %.0f s of data: imu -> synchronizer -> recorder in one process: "
-              "%ld of %ld samples recorded in %.2f s wall (incl. start, 20 ms flush poll): %.0f x real time\n",
-              seconds, got, n, wall, seconds / wall);
+  std::printf(
+      "replay 1 kHz IMU log, %.0f s of data: imu -> synchronizer -> recorder in one process: "
+      "%ld of %ld samples recorded in %.2f s wall (incl. start, 20 ms flush poll): %.0f x real "
+      "time\n",
+      seconds, got, n, wall, seconds / wall);
   fs::remove_all(dir);
 }
 

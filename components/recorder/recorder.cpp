@@ -34,12 +34,16 @@ const std::vector<std::string> kImuCols = {"gyro_x_radps", "gyro_y_radps", "gyro
                                            "temperature_c"};
 const std::vector<std::string> kMagCols = {"mag_x_uT", "mag_y_uT", "mag_z_uT"};
 const std::vector<std::string> kGnssCols = {
-    "lat_deg",  "lon_deg",    "alt_m",      "vel_n_mps",  "vel_e_mps", "vel_d_mps", "std_n_m",
-    "std_e_m",  "std_d_m",    "std_vn_mps", "std_ve_mps", "std_vd_mps", "fix_type", "num_sats"};
+    "lat_deg", "lon_deg", "alt_m",      "vel_n_mps",  "vel_e_mps",  "vel_d_mps", "std_n_m",
+    "std_e_m", "std_d_m", "std_vn_mps", "std_ve_mps", "std_vd_mps", "fix_type",  "num_sats"};
 
 std::vector<double> row(const msg::Imu& m) {
-  return {m.angular_rate_radps().x(), m.angular_rate_radps().y(), m.angular_rate_radps().z(),
-          m.specific_force_mps2().x(), m.specific_force_mps2().y(), m.specific_force_mps2().z(),
+  return {m.angular_rate_radps().x(),
+          m.angular_rate_radps().y(),
+          m.angular_rate_radps().z(),
+          m.specific_force_mps2().x(),
+          m.specific_force_mps2().y(),
+          m.specific_force_mps2().z(),
           m.temperature_c()};
 }
 std::vector<double> row(const msg::MagneticField& m) {
@@ -48,9 +52,19 @@ std::vector<double> row(const msg::MagneticField& m) {
 std::vector<double> row(const msg::GnssFix& m) {
   const auto& p = m.position_covariance_ned();
   const auto& v = m.velocity_covariance_ned();
-  return {m.lat_deg(), m.lon_deg(), m.alt_m(), m.velocity_ned_mps().x(), m.velocity_ned_mps().y(),
-          m.velocity_ned_mps().z(), std::sqrt(p[0]), std::sqrt(p[4]), std::sqrt(p[8]),
-          std::sqrt(v[0]), std::sqrt(v[4]), std::sqrt(v[8]), double(m.fix_type()),
+  return {m.lat_deg(),
+          m.lon_deg(),
+          m.alt_m(),
+          m.velocity_ned_mps().x(),
+          m.velocity_ned_mps().y(),
+          m.velocity_ned_mps().z(),
+          std::sqrt(p[0]),
+          std::sqrt(p[4]),
+          std::sqrt(p[8]),
+          std::sqrt(v[0]),
+          std::sqrt(v[4]),
+          std::sqrt(v[8]),
+          double(m.fix_type()),
           double(m.num_sats())};
 }
 
@@ -60,16 +74,27 @@ class Recorder : public runtime::Component {
     ComponentSpec s;
     s.summary = "records topics into a run folder in the sensor-log format, with the launch config";
     s.params = {
-        ParamSpec::String("record", "sync").doc("comma-separated roles to record (of sync, imu, mag, gnss)"),
-        ParamSpec::String("output_dir", "runs").outputPath().doc("folder that holds the run folders"),
-        ParamSpec::String("run_name", "").doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),
-        ParamSpec::Double("flush_period_s", 1.0).range(0.01, 3600).withUnit("s").doc("how often files are flushed to disk"),
+        ParamSpec::String("record", "sync")
+            .doc("comma-separated roles to record (of sync, imu, mag, gnss)"),
+        ParamSpec::String("output_dir", "runs")
+            .outputPath()
+            .doc("folder that holds the run folders"),
+        ParamSpec::String("run_name", "")
+            .doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),
+        ParamSpec::Double("flush_period_s", 1.0)
+            .range(0.01, 3600)
+            .withUnit("s")
+            .doc("how often files are flushed to disk"),
     };
     s.topics = {
-        {"sync", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync", QosRole::kSensor, "synchronizer output"},
-        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor, "IMU samples"},
-        {"mag", Direction::kSubscribe, runtime::WireTraits<msg::MagneticField>::name, "mag", QosRole::kSensor, "magnetometer samples"},
-        {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss", QosRole::kSensor, "GNSS fixes"},
+        {"sync", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
+         QosRole::kSensor, "synchronizer output"},
+        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
+         "IMU samples"},
+        {"mag", Direction::kSubscribe, runtime::WireTraits<msg::MagneticField>::name, "mag",
+         QosRole::kSensor, "magnetometer samples"},
+        {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss",
+         QosRole::kSensor, "GNSS fixes"},
     };
     return s;
   }
@@ -103,13 +128,18 @@ class Recorder : public runtime::Component {
         subscribe<msg::SyncedSample>("sync", [this](const msg::SyncedSample& m) { onSync(m); });
       } else if (role == "imu") {
         imu_ = open("imu.csv", kImuCols);
-        subscribe<msg::Imu>("imu", [this](const msg::Imu& m) { write(*imu_, m.header().stamp_ns(), row(m)); });
+        subscribe<msg::Imu>(
+            "imu", [this](const msg::Imu& m) { write(*imu_, m.header().stamp_ns(), row(m)); });
       } else if (role == "mag") {
         mag_ = open("mag.csv", kMagCols);
-        subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) { write(*mag_, m.header().stamp_ns(), row(m)); });
+        subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) {
+          write(*mag_, m.header().stamp_ns(), row(m));
+        });
       } else if (role == "gnss") {
         gnss_ = open("gnss.csv", kGnssCols);
-        subscribe<msg::GnssFix>("gnss", [this](const msg::GnssFix& m) { write(*gnss_, m.header().stamp_ns(), row(m)); });
+        subscribe<msg::GnssFix>("gnss", [this](const msg::GnssFix& m) {
+          write(*gnss_, m.header().stamp_ns(), row(m));
+        });
       } else if (!role.empty()) {
         throw std::invalid_argument(name() + ".parameters.record: unknown role '" + role +
                                     "' (known: sync, imu, mag, gnss)");
@@ -137,15 +167,18 @@ class Recorder : public runtime::Component {
       std::filesystem::copy_file(*path, dir_ / ("scenario_" + inst + ".yaml"),
                                  std::filesystem::copy_options::overwrite_existing);
       const runtime::Scenario sc = runtime::loadScenarioFile(*path);
-      for (const auto& f : sim::GnssSim(sc.trajectory, sc.gnss).faults()) faults.push_back(f);
+      for (const auto& f : sim::GnssSim(sc.trajectory, sc.gnss).faults())
+        faults.push_back(f);
     }
     if (seen.empty()) return;
-    std::sort(faults.begin(), faults.end(),
-              [](const sim::FaultEvent& a, const sim::FaultEvent& b) { return a.start_ns < b.start_ns; });
+    std::sort(faults.begin(), faults.end(), [](const sim::FaultEvent& a, const sim::FaultEvent& b) {
+      return a.start_ns < b.start_ns;
+    });
     std::ofstream f(dir_ / "faults.csv");
     f << "t_ns,end_ns,sensor,kind,detail\n";
     for (const auto& e : faults)
-      f << e.start_ns << ',' << e.end_ns << ',' << e.sensor << ',' << e.kind << ',' << e.detail << '\n';
+      f << e.start_ns << ',' << e.end_ns << ',' << e.sensor << ',' << e.kind << ',' << e.detail
+        << '\n';
   }
   std::unique_ptr<CsvWriter> open(const std::string& file, const std::vector<std::string>& cols) {
     return std::make_unique<CsvWriter>((dir_ / file).string(), cols);

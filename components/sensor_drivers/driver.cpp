@@ -54,25 +54,40 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
           .inputPath()
           .doc("sensor-log folder (uses " + stream +
                ".csv) or any delimited file with `columns` (source replay or raw)"),
-      ParamSpec::String("format", "csv").oneOf({"csv", "whitespace"}).doc("field separator of `file`"),
+      ParamSpec::String("format", "csv")
+          .oneOf({"csv", "whitespace"})
+          .doc("field separator of `file`"),
       ParamSpec::Bool("header", true).doc("the file's first line names its columns"),
-      ParamSpec::String("comment", "").doc("lines starting with this are skipped (\"%\" for RTKLIB)"),
+      ParamSpec::String("comment", "")
+          .doc("lines starting with this are skipped (\"%\" for RTKLIB)"),
       ParamSpec::Map("columns").oneOf(keys).doc(
           "field -> column name or #index (\"#0 #1\" joins fields for a datetime time); "
           "default: the sensor-log names"),
-      ParamSpec::Map("units").oneOf(quantities).doc(
-          "quantity -> unit of the file (gyro deg/s, accel g, mag gauss, ...); default SI"),
-      ParamSpec::String("time_unit", "ns").oneOf({"ns", "us", "ms", "s", "datetime"}).doc("unit of the time column"),
-      ParamSpec::Double("time_scale", 1.0).range(0.5, 2.0).doc("clock scale applied to the file's time (drift)"),
+      ParamSpec::Map("units")
+          .oneOf(quantities)
+          .doc("quantity -> unit of the file (gyro deg/s, accel g, mag gauss, ...); default SI"),
+      ParamSpec::String("time_unit", "ns")
+          .oneOf({"ns", "us", "ms", "s", "datetime"})
+          .doc("unit of the time column"),
+      ParamSpec::Double("time_scale", 1.0)
+          .range(0.5, 2.0)
+          .doc("clock scale applied to the file's time (drift)"),
       ParamSpec::Double("time_offset_s", 0.0).withUnit("s").doc("added to the file's time"),
       ParamSpec::Double("speed", 1.0)
           .range(0, 1e6)
-          .doc("replay speed: 1 = real time, N = N x, 0 = as fast as the pipeline takes it, lossless"),
+          .doc("replay speed: 1 = real time, N = N x, 0 = as fast as the pipeline takes it, "
+               "lossless"),
       ParamSpec::Int("wait_for_subscribers", 1)
           .range(0, 1000)
           .doc("readers to wait for before streaming (volatile topics lose earlier samples)"),
-      ParamSpec::Double("match_timeout_s", 10.0).range(0, 3600).withUnit("s").doc("stream anyway after this wait"),
-      ParamSpec::Double("progress_period_s", 5.0).range(0, 3600).withUnit("s").doc("progress line period, 0 = off"),
+      ParamSpec::Double("match_timeout_s", 10.0)
+          .range(0, 3600)
+          .withUnit("s")
+          .doc("stream anyway after this wait"),
+      ParamSpec::Double("progress_period_s", 5.0)
+          .range(0, 3600)
+          .withUnit("s")
+          .doc("progress line period, 0 = off"),
       ParamSpec::DoubleList("mounting_rpy_deg", {0, 0, 0})
           .size(3)
           .withUnit("deg")
@@ -94,7 +109,8 @@ void StreamDriver::configureCommon(const std::string& stream) {
   if (source_ == "sim" && p.getString("scenario").empty())
     throw estimation::ConfigError(name() + ".parameters.scenario", "required with source sim", "");
   if (source_ != "sim" && p.getString("file").empty())
-    throw estimation::ConfigError(name() + ".parameters.file", "required with source " + source_, "");
+    throw estimation::ConfigError(name() + ".parameters.file", "required with source " + source_,
+                                  "");
   every(0.25, [this] { copyCounters(); });
 }
 
@@ -127,8 +143,7 @@ std::unique_ptr<sensorlog::TableReader> StreamDriver::openTable(
     for (const auto& f : fields) {
       std::string col = cols.count(f) ? cols.at(f) : (format.header ? native_columns.at(f) : "");
       if (col.empty() && !isOptional(f)) missing += (missing.empty() ? "" : ", ") + f;
-      maps.push_back({f, col, si_factor.at(f), 0.0,
-                      isOptional(f)});
+      maps.push_back({f, col, si_factor.at(f), 0.0, isOptional(f)});
     }
     if (!missing.empty())
       throw estimation::ConfigError(name() + ".parameters.columns",
@@ -143,7 +158,8 @@ void StreamDriver::reject(const std::string& reason, const std::string& message)
     std::lock_guard<std::mutex> lock(mutex_);
     n = ++rejected_[reason];
   }
-  if (n <= 20) log().warn("rejected (", reason, "): ", message, n == 20 ? " [further ones not logged]" : "");
+  if (n <= 20)
+    log().warn("rejected (", reason, "): ", message, n == 20 ? " [further ones not logged]" : "");
 }
 
 bool StreamDriver::nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector<double>& v) {
@@ -185,7 +201,9 @@ void StreamDriver::copyCounters() {
     setHealth(runtime::HealthStatus::kOk, "end of stream");
 }
 
-void StreamDriver::start() { thread_ = std::thread([this] { run(); }); }
+void StreamDriver::start() {
+  thread_ = std::thread([this] { run(); });
+}
 
 void StreamDriver::stop() {
   {
@@ -196,7 +214,9 @@ void StreamDriver::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-StreamDriver::~StreamDriver() { stop(); }
+StreamDriver::~StreamDriver() {
+  stop();
+}
 
 void StreamDriver::run() {
   using Clock = std::chrono::steady_clock;
@@ -240,7 +260,9 @@ void StreamDriver::run() {
         std::ostringstream os;
         os.precision(4);
         os << stream_ << ": " << data_s << " s of data";
-        if (len > 0) os << " of " << static_cast<double>(len) * 1e-9 << " s (" << 100.0 * data_s / (static_cast<double>(len) * 1e-9) << " %)";
+        if (len > 0)
+          os << " of " << static_cast<double>(len) * 1e-9 << " s ("
+             << 100.0 * data_s / (static_cast<double>(len) * 1e-9) << " %)";
         os << ", " << data_s / wall_s << " x real time, " << published_.load() << " published";
         log().info(os.str());
       }
@@ -257,8 +279,14 @@ void StreamDriver::run() {
 std::vector<ParamSpec> TriadCalibrationBlock::params(const std::string& p, const std::string& u,
                                                      const std::string& what) {
   return {
-      ParamSpec::DoubleList(p + "_bias_" + u, {0, 0, 0}).size(3).withUnit(u).doc(what + " bias beta (sensor frame)"),
-      ParamSpec::DoubleList(p + "_scale_factor_error_ppm", {0, 0, 0}).size(3).withUnit("ppm").doc(what + " scale-factor errors lambda"),
+      ParamSpec::DoubleList(p + "_bias_" + u, {0, 0, 0})
+          .size(3)
+          .withUnit(u)
+          .doc(what + " bias beta (sensor frame)"),
+      ParamSpec::DoubleList(p + "_scale_factor_error_ppm", {0, 0, 0})
+          .size(3)
+          .withUnit("ppm")
+          .doc(what + " scale-factor errors lambda"),
       ParamSpec::DoubleList(p + "_misalignment_mrad", {0, 0, 0, 0, 0, 0})
           .size(6)
           .withUnit("mrad")
@@ -266,7 +294,10 @@ std::vector<ParamSpec> TriadCalibrationBlock::params(const std::string& p, const
       ParamSpec::DoubleList(p + "_temperature_coefficient_" + u + "_per_c", {0, 0, 0})
           .size(3)
           .doc(what + " offset temperature coefficient a_T"),
-      ParamSpec::Double(p + "_reference_temperature_c", 25.0).range(-100, 200).withUnit("degC").doc("T_ref of a_T"),
+      ParamSpec::Double(p + "_reference_temperature_c", 25.0)
+          .range(-100, 200)
+          .withUnit("degC")
+          .doc("T_ref of a_T"),
   };
 }
 
@@ -290,7 +321,8 @@ void TriadCalibrationBlock::configure(const runtime::Params& prm, const std::str
   ref_c = prm.getDouble(p + "_reference_temperature_c");
 }
 
-Eigen::Vector3d TriadCalibrationBlock::apply(const Eigen::Vector3d& raw, double temperature_c) const {
+Eigen::Vector3d TriadCalibrationBlock::apply(const Eigen::Vector3d& raw,
+                                             double temperature_c) const {
   Eigen::Vector3d v = cal.calibrate(raw);
   if (std::isfinite(temperature_c)) v -= temp_coeff * (temperature_c - ref_c);
   return v;

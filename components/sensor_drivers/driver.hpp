@@ -95,8 +95,8 @@ class StreamDriver : public runtime::Component {
 };
 
 /// The seed's triad calibration with a temperature term, read from parameters with a prefix:
-///   <p>_bias_<u> [3], <p>_scale_factor_error_ppm [3], <p>_misalignment_mrad [6] (xy xz yx yz zx zy),
-///   <p>_temperature_coefficient_<u>_per_c [3], <p>_reference_temperature_c.
+///   <p>_bias_<u> [3], <p>_scale_factor_error_ppm [3], <p>_misalignment_mrad [6] (xy xz yx yz zx
+///   zy), <p>_temperature_coefficient_<u>_per_c [3], <p>_reference_temperature_c.
 /// calibrated = S raw - beta - a_T (T - T_ref)   (sensor frame, SI)
 struct TriadCalibrationBlock {
   sensors::TriadCalibration cal;

@@ -13,9 +13,9 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::QosRole;
 
-const std::vector<std::string> kFields = {"lat", "lon", "alt", "vel_n", "vel_e", "vel_d",
-                                          "std_n", "std_e", "std_d", "std_vn", "std_ve", "std_vd",
-                                          "fix_type", "num_sats"};
+const std::vector<std::string> kFields = {"lat",    "lon",    "alt",      "vel_n",   "vel_e",
+                                          "vel_d",  "std_n",  "std_e",    "std_d",   "std_vn",
+                                          "std_ve", "std_vd", "fix_type", "num_sats"};
 
 class GnssDriver : public StreamDriver {
  public:
@@ -24,12 +24,28 @@ class GnssDriver : public StreamDriver {
     s.summary = "GNSS driver: simulated or replayed fixes -> GnssFix with covariance";
     s.params = commonParams("gnss", {"sim", "replay"}, kFields);
     auto more = std::vector<ParamSpec>{
-        ParamSpec::DoubleList("pos_std_m", {2, 2, 4}).size(3).range(1e-6, 1e6).withUnit("m").doc("N E D standard deviations when the file has none"),
-        ParamSpec::DoubleList("vel_std_mps", {0.1, 0.1, 0.2}).size(3).range(1e-6, 1e6).withUnit("m/s").doc("N E D velocity standard deviations when the file has none"),
-        ParamSpec::String("vertical_velocity", "down").oneOf({"down", "up"}).doc("sign convention of the vel_d column (RTKLIB: up)"),
-        ParamSpec::String("altitude", "ellipsoidal").oneOf({"ellipsoidal", "msl"}).doc("what the alt column is; msl adds geoid_height_m"),
-        ParamSpec::Double("geoid_height_m", 0.0).range(-120, 100).withUnit("m").doc("geoid undulation N: h = H_msl + N"),
-        ParamSpec::Bool("rtklib_quality", false).doc("fix_type column holds RTKLIB Q (1 fix, 2 float, 5 single)"),
+        ParamSpec::DoubleList("pos_std_m", {2, 2, 4})
+            .size(3)
+            .range(1e-6, 1e6)
+            .withUnit("m")
+            .doc("N E D standard deviations when the file has none"),
+        ParamSpec::DoubleList("vel_std_mps", {0.1, 0.1, 0.2})
+            .size(3)
+            .range(1e-6, 1e6)
+            .withUnit("m/s")
+            .doc("N E D velocity standard deviations when the file has none"),
+        ParamSpec::String("vertical_velocity", "down")
+            .oneOf({"down", "up"})
+            .doc("sign convention of the vel_d column (RTKLIB: up)"),
+        ParamSpec::String("altitude", "ellipsoidal")
+            .oneOf({"ellipsoidal", "msl"})
+            .doc("what the alt column is; msl adds geoid_height_m"),
+        ParamSpec::Double("geoid_height_m", 0.0)
+            .range(-120, 100)
+            .withUnit("m")
+            .doc("geoid undulation N: h = H_msl + N"),
+        ParamSpec::Bool("rtklib_quality", false)
+            .doc("fix_type column holds RTKLIB Q (1 fix, 2 float, 5 single)"),
     };
     s.params.insert(s.params.end(), more.begin(), more.end());
     s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::GnssFix>::name, "gnss",
@@ -68,8 +84,8 @@ class GnssDriver : public StreamDriver {
           {"std_vn", "std_vn_mps"}, {"std_ve", "std_ve_mps"}, {"std_vd", "std_vd_mps"},
           {"fix_type", "fix_type"}, {"num_sats", "num_sats"}};
       std::map<std::string, double> f = {
-          {"lat", fa},    {"lon", fa},    {"alt", fl},    {"vel_n", fv},    {"vel_e", fv},
-          {"vel_d", fv},  {"std_n", fl},  {"std_e", fl},  {"std_d", fl},    {"std_vn", fv},
+          {"lat", fa},    {"lon", fa},    {"alt", fl},     {"vel_n", fv},  {"vel_e", fv},
+          {"vel_d", fv},  {"std_n", fl},  {"std_e", fl},   {"std_d", fl},  {"std_vn", fv},
           {"std_ve", fv}, {"std_vd", fv}, {"fix_type", 1}, {"num_sats", 1}};
       table_ = openTable("gnss.csv", kFields, native, f,
                          {"vel_n", "vel_e", "vel_d", "std_n", "std_e", "std_d", "std_vn", "std_ve",
@@ -127,7 +143,11 @@ class GnssDriver : public StreamDriver {
         continue;
       }
       const double q = row_[12];
-      fix_ = !std::isfinite(q) ? 1 : rtklib_q_ ? (q == 1 ? 3 : q == 2 ? 2 : 1) : static_cast<int>(q);
+      fix_ = !std::isfinite(q) ? 1
+             : rtklib_q_       ? (q == 1   ? 3
+                                  : q == 2 ? 2
+                                           : 1)
+                               : static_cast<int>(q);
       sats_ = std::isfinite(row_[13]) ? static_cast<int>(row_[13]) : 0;
       *available_ns = t_ns_;
       return true;

@@ -15,10 +15,10 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::QosRole;
 
-const std::vector<std::string> kFields = {"gyro_x", "gyro_y", "gyro_z", "accel_x",
+const std::vector<std::string> kFields = {"gyro_x",  "gyro_y",  "gyro_z",     "accel_x",
                                           "accel_y", "accel_z", "temperature"};
-const std::vector<std::string> kRawFields = {"dl_0", "dl_1", "dl_2", "dl_3", "dl_4", "dl_5",
-                                             "temperature"};
+const std::vector<std::string> kRawFields = {"dl_0", "dl_1", "dl_2",       "dl_3",
+                                             "dl_4", "dl_5", "temperature"};
 
 class ImuDriver : public StreamDriver {
  public:
@@ -28,20 +28,44 @@ class ImuDriver : public StreamDriver {
     std::vector<std::string> keys = kFields;
     keys.insert(keys.end(), kRawFields.begin(), kRawFields.end() - 1);
     s.params = commonParams("imu", {"sim", "replay", "raw"}, keys);
-    for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro")) s.params.push_back(p);
-    for (auto& p : TriadCalibrationBlock::params("accel", "mps2", "accelerometer")) s.params.push_back(p);
+    for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro"))
+      s.params.push_back(p);
+    for (auto& p : TriadCalibrationBlock::params("accel", "mps2", "accelerometer"))
+      s.params.push_back(p);
     auto more = std::vector<ParamSpec>{
-        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005).range(0, 100).withUnit("deg/s/sqrt(Hz)").doc("white noise density for the published covariance"),
-        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0005).range(0, 100).withUnit("m/s^2/sqrt(Hz)").doc("white noise density for the published covariance"),
-        ParamSpec::Double("nominal_rate_hz", 100).range(0.1, 100000).withUnit("Hz").doc("sample rate for the covariance (variance = density^2 * rate)"),
+        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
+            .range(0, 100)
+            .withUnit("deg/s/sqrt(Hz)")
+            .doc("white noise density for the published covariance"),
+        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0005)
+            .range(0, 100)
+            .withUnit("m/s^2/sqrt(Hz)")
+            .doc("white noise density for the published covariance"),
+        ParamSpec::Double("nominal_rate_hz", 100)
+            .range(0.1, 100000)
+            .withUnit("Hz")
+            .doc("sample rate for the covariance (variance = density^2 * rate)"),
         ParamSpec::Int("adc_bits", 16).range(1, 32).doc("raw: converter resolution n"),
-        ParamSpec::Double("adc_vref_v", 5.0).range(1e-6, 1e3).withUnit("V").doc("raw: reference voltage V_ref (LSB = V_ref / 2^n)"),
+        ParamSpec::Double("adc_vref_v", 5.0)
+            .range(1e-6, 1e3)
+            .withUnit("V")
+            .doc("raw: reference voltage V_ref (LSB = V_ref / 2^n)"),
         ParamSpec::Bool("adc_bipolar", false).doc("raw: levels -2^(n-1) .. 2^(n-1)-1"),
         ParamSpec::Double("adc_gain", 1.0).range(-1e6, 1e6).doc("raw: amplifier gain A"),
-        ParamSpec::DoubleList("adc_scale_factor_v_per_unit", {1, 1, 1, 1, 1, 1}).size(6).doc("raw: SF of dl_0..dl_5 (gyro x y z, accel x y z) in V per unit of `units`"),
-        ParamSpec::DoubleList("adc_offset_v", {0, 0, 0, 0, 0, 0}).size(6).withUnit("V").doc("raw: null offsets O_0 of each channel"),
-        ParamSpec::DoubleList("adc_offset_temperature_coefficient_v_per_c", {0, 0, 0, 0, 0, 0}).size(6).doc("raw: a_T of each channel's offset"),
-        ParamSpec::Double("adc_reference_temperature_c", 25.0).range(-100, 200).withUnit("degC").doc("raw: T_ref of the offsets"),
+        ParamSpec::DoubleList("adc_scale_factor_v_per_unit", {1, 1, 1, 1, 1, 1})
+            .size(6)
+            .doc("raw: SF of dl_0..dl_5 (gyro x y z, accel x y z) in V per unit of `units`"),
+        ParamSpec::DoubleList("adc_offset_v", {0, 0, 0, 0, 0, 0})
+            .size(6)
+            .withUnit("V")
+            .doc("raw: null offsets O_0 of each channel"),
+        ParamSpec::DoubleList("adc_offset_temperature_coefficient_v_per_c", {0, 0, 0, 0, 0, 0})
+            .size(6)
+            .doc("raw: a_T of each channel's offset"),
+        ParamSpec::Double("adc_reference_temperature_c", 25.0)
+            .range(-100, 200)
+            .withUnit("degC")
+            .doc("raw: T_ref of the offsets"),
     };
     s.params.insert(s.params.end(), more.begin(), more.end());
     s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::Imu>::name, "imu",
@@ -71,11 +95,11 @@ class ImuDriver : public StreamDriver {
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
     } else if (source() == "replay") {
       std::map<std::string, std::string> native = {
-          {"gyro_x", "gyro_x_radps"},   {"gyro_y", "gyro_y_radps"},   {"gyro_z", "gyro_z_radps"},
-          {"accel_x", "accel_x_mps2"}, {"accel_y", "accel_y_mps2"}, {"accel_z", "accel_z_mps2"},
+          {"gyro_x", "gyro_x_radps"},      {"gyro_y", "gyro_y_radps"},  {"gyro_z", "gyro_z_radps"},
+          {"accel_x", "accel_x_mps2"},     {"accel_y", "accel_y_mps2"}, {"accel_z", "accel_z_mps2"},
           {"temperature", "temperature_c"}};
-      std::map<std::string, double> f = {{"gyro_x", fg},  {"gyro_y", fg},  {"gyro_z", fg},
-                                         {"accel_x", fa}, {"accel_y", fa}, {"accel_z", fa},
+      std::map<std::string, double> f = {{"gyro_x", fg},      {"gyro_y", fg},  {"gyro_z", fg},
+                                         {"accel_x", fa},     {"accel_y", fa}, {"accel_z", fa},
                                          {"temperature", 1.0}};
       table_ = openTable("imu.csv", kFields, native, f, {"temperature"});
     } else {  // raw
@@ -135,7 +159,8 @@ class ImuDriver : public StreamDriver {
         double v[6];
         for (int i = 0; i < 6; ++i)
           v[i] = adc_[i].toPhysical(std::llround(row_[static_cast<std::size_t>(i)]),
-                                    std::isfinite(temp) ? temp : 25.0) * adc_si_[i];
+                                    std::isfinite(temp) ? temp : 25.0) *
+                 adc_si_[i];
         w = Eigen::Vector3d(v[0], v[1], v[2]);
         f = Eigen::Vector3d(v[3], v[4], v[5]);
       } else {

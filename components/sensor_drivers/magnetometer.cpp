@@ -23,8 +23,13 @@ class MagDriver : public StreamDriver {
     s.params = commonParams("mag", {"sim", "replay"}, kFields);
     for (auto& p : TriadCalibrationBlock::params("iron", "uT", "hard iron (bias) / soft iron (S)"))
       s.params.push_back(p);
-    s.params.push_back(ParamSpec::Double("noise_std_uT", 0.1).range(1e-6, 1e3).withUnit("uT").doc("per-sample standard deviation for the covariance"));
-    s.params.push_back(ParamSpec::Bool("skip_repeated", false).doc("drop a sample equal to the previous one (a slower sensor sampled in a faster log)"));
+    s.params.push_back(ParamSpec::Double("noise_std_uT", 0.1)
+                           .range(1e-6, 1e3)
+                           .withUnit("uT")
+                           .doc("per-sample standard deviation for the covariance"));
+    s.params.push_back(ParamSpec::Bool("skip_repeated", false)
+                           .doc("drop a sample equal to the previous one (a slower sensor sampled "
+                                "in a faster log)"));
     s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::MagneticField>::name, "mag",
                  QosRole::kSensor, "calibrated magnetic field in the body frame"}};
     return s;
@@ -64,7 +69,8 @@ class MagDriver : public StreamDriver {
       if (!nextRow(*table_, t_ns_, row_)) return false;
       m = Eigen::Vector3d(row_[0], row_[1], row_[2]);
       if (!m.allFinite()) {
-        reject("non_finite", table_->path() + ":" + std::to_string(table_->line()) + ": field not finite");
+        reject("non_finite",
+               table_->path() + ":" + std::to_string(table_->line()) + ": field not finite");
         continue;
       }
       if (skip_repeated_ && have_prev_ && m == prev_raw_) {

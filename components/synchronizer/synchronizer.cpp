@@ -43,23 +43,51 @@ class Synchronizer : public runtime::Component {
     ComponentSpec s;
     s.summary = "merges sensor streams by sample time (watermarks), aligns, offsets, rejects";
     s.params = {
-        ParamSpec::String("streams", "imu,mag,gnss").doc("comma-separated inputs to merge (of imu, mag, gnss)"),
-        ParamSpec::Double("reorder_window_ms", 0).range(0, 60000).withUnit("ms").doc("how far a source's sample may come behind its own newest one (else: backwards)"),
-        ParamSpec::Double("max_wait_ms", 1000).range(1, 3.6e6).withUnit("ms").doc("latency bound: a source unheard this long (arrival time) is not waited for; its older samples are then late"),
-        ParamSpec::Double("max_future_s", 60).range(1e-3, 1e9).withUnit("s").doc("a sample this far ahead of the other sources is rejected (far future)"),
-        ParamSpec::Double("imu_clock_offset_s", 0).withUnit("s").doc("added to the imu's sample times"),
-        ParamSpec::Double("mag_clock_offset_s", 0).withUnit("s").doc("added to the mag's sample times"),
-        ParamSpec::Double("gnss_clock_offset_s", 0).withUnit("s").doc("added to the gnss's sample times"),
-        ParamSpec::String("reference", "").oneOf({"", "imu", "mag", "gnss"}).doc("stream the aligned streams are interpolated to (\"\": none)"),
-        ParamSpec::String("align", "").doc("comma-separated streams interpolated to the reference's times (linear)"),
-        ParamSpec::Double("max_gap_ms", 200).range(0, 1e6).withUnit("ms").doc("no interpolation across a longer gap"),
-        ParamSpec::Bool("flow_control", false).doc("lossless: wait for the consumers' acknowledgments (replay as fast as possible)"),
+        ParamSpec::String("streams", "imu,mag,gnss")
+            .doc("comma-separated inputs to merge (of imu, mag, gnss)"),
+        ParamSpec::Double("reorder_window_ms", 0)
+            .range(0, 60000)
+            .withUnit("ms")
+            .doc("how far a source's sample may come behind its own newest one (else: backwards)"),
+        ParamSpec::Double("max_wait_ms", 1000)
+            .range(1, 3.6e6)
+            .withUnit("ms")
+            .doc("latency bound: a source unheard this long (arrival time) is not waited for; its "
+                 "older samples are then late"),
+        ParamSpec::Double("max_future_s", 60)
+            .range(1e-3, 1e9)
+            .withUnit("s")
+            .doc("a sample this far ahead of the other sources is rejected (far future)"),
+        ParamSpec::Double("imu_clock_offset_s", 0)
+            .withUnit("s")
+            .doc("added to the imu's sample times"),
+        ParamSpec::Double("mag_clock_offset_s", 0)
+            .withUnit("s")
+            .doc("added to the mag's sample times"),
+        ParamSpec::Double("gnss_clock_offset_s", 0)
+            .withUnit("s")
+            .doc("added to the gnss's sample times"),
+        ParamSpec::String("reference", "")
+            .oneOf({"", "imu", "mag", "gnss"})
+            .doc("stream the aligned streams are interpolated to (\"\": none)"),
+        ParamSpec::String("align", "")
+            .doc("comma-separated streams interpolated to the reference's times (linear)"),
+        ParamSpec::Double("max_gap_ms", 200)
+            .range(0, 1e6)
+            .withUnit("ms")
+            .doc("no interpolation across a longer gap"),
+        ParamSpec::Bool("flow_control", false)
+            .doc("lossless: wait for the consumers' acknowledgments (replay as fast as possible)"),
     };
     s.topics = {
-        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor, "IMU input"},
-        {"mag", Direction::kSubscribe, runtime::WireTraits<msg::MagneticField>::name, "mag", QosRole::kSensor, "magnetometer input"},
-        {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss", QosRole::kSensor, "GNSS input"},
-        {"out", Direction::kPublish, runtime::WireTraits<msg::SyncedSample>::name, "sync", QosRole::kSensor, "the merged, ordered stream"},
+        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
+         "IMU input"},
+        {"mag", Direction::kSubscribe, runtime::WireTraits<msg::MagneticField>::name, "mag",
+         QosRole::kSensor, "magnetometer input"},
+        {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss",
+         QosRole::kSensor, "GNSS input"},
+        {"out", Direction::kPublish, runtime::WireTraits<msg::SyncedSample>::name, "sync",
+         QosRole::kSensor, "the merged, ordered stream"},
     };
     return s;
   }
@@ -72,7 +100,8 @@ class Synchronizer : public runtime::Component {
     mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
     merger_.emplace(mc);
     const std::vector<std::string> streams = split(p.getString("streams"), "streams");
-    for (int k = 0; k < 3; ++k) id_[k] = -1;
+    for (int k = 0; k < 3; ++k)
+      id_[k] = -1;
     for (const auto& s : streams) {
       const int k = index(s, "streams");
       id_[k] = merger_->addSource(s);
@@ -83,12 +112,14 @@ class Synchronizer : public runtime::Component {
     for (const auto& s : split(p.getString("align"), "align")) {
       const int k = index(s, "align");
       if (id_[k] < 0 || s == ref || ref.empty())
-        throw estimation::ConfigError(name() + ".parameters.align",
-                                      "each aligned stream must be merged and differ from a set reference", s);
+        throw estimation::ConfigError(
+            name() + ".parameters.align",
+            "each aligned stream must be merged and differ from a set reference", s);
       aligned.push_back(id_[k]);
     }
     if (!ref.empty() && id_[index(ref, "reference")] < 0)
-      throw estimation::ConfigError(name() + ".parameters.reference", "must be one of the merged streams", ref);
+      throw estimation::ConfigError(name() + ".parameters.reference",
+                                    "must be one of the merged streams", ref);
     aligner_.emplace(ref.empty() ? -1 : id_[index(ref, "reference")], aligned,
                      std::llround(p.getDouble("max_gap_ms") * 1e6), interpolate);
     out_ = advertise<msg::SyncedSample>("out");
@@ -96,10 +127,14 @@ class Synchronizer : public runtime::Component {
     if (id_[0] >= 0)
       subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
         std::string bad;
-        if (!finite(m.angular_rate_radps())) bad = "angular_rate_radps";
-        else if (!finite(m.specific_force_mps2())) bad = "specific_force_mps2";
-        else if (!finiteCov(m.angular_rate_covariance())) bad = "angular_rate_covariance";
-        else if (!finiteCov(m.specific_force_covariance())) bad = "specific_force_covariance";
+        if (!finite(m.angular_rate_radps()))
+          bad = "angular_rate_radps";
+        else if (!finite(m.specific_force_mps2()))
+          bad = "specific_force_mps2";
+        else if (!finiteCov(m.angular_rate_covariance()))
+          bad = "angular_rate_covariance";
+        else if (!finiteCov(m.specific_force_covariance()))
+          bad = "specific_force_covariance";
         msg::SyncedSample s;
         s.imu().push_back(m);
         accept(0, m.header(), std::move(s), bad);
@@ -107,8 +142,10 @@ class Synchronizer : public runtime::Component {
     if (id_[1] >= 0)
       subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) {
         std::string bad;
-        if (!finite(m.field_uT())) bad = "field_uT";
-        else if (!finiteCov(m.covariance())) bad = "covariance";
+        if (!finite(m.field_uT()))
+          bad = "field_uT";
+        else if (!finiteCov(m.covariance()))
+          bad = "covariance";
         msg::SyncedSample s;
         s.mag().push_back(m);
         accept(1, m.header(), std::move(s), bad);
@@ -118,7 +155,8 @@ class Synchronizer : public runtime::Component {
         std::string bad;
         if (!std::isfinite(m.lat_deg()) || !std::isfinite(m.lon_deg()) || !std::isfinite(m.alt_m()))
           bad = "position";
-        else if (!finiteCov(m.position_covariance_ned())) bad = "position_covariance_ned";
+        else if (!finiteCov(m.position_covariance_ned()))
+          bad = "position_covariance_ned";
         msg::SyncedSample s;
         s.gnss().push_back(m);
         accept(2, m.header(), std::move(s), bad);
@@ -141,7 +179,8 @@ class Synchronizer : public runtime::Component {
   int index(const std::string& s, const char* key) const {
     for (int k = 0; k < 3; ++k)
       if (s == kStreams[k]) return k;
-    throw estimation::ConfigError(name() + ".parameters." + key, "unknown stream (known: imu, mag, gnss)", s);
+    throw estimation::ConfigError(name() + ".parameters." + key,
+                                  "unknown stream (known: imu, mag, gnss)", s);
   }
   static msg::SyncedSample interpolate(const msg::SyncedSample& a, const msg::SyncedSample& b,
                                        double f) {
@@ -159,8 +198,10 @@ class Synchronizer : public runtime::Component {
     }
     if (!a.imu().empty() && !b.imu().empty()) {
       auto& m = r.imu()[0];
-      m.angular_rate_radps(lerp(a.imu()[0].angular_rate_radps(), b.imu()[0].angular_rate_radps(), f));
-      m.specific_force_mps2(lerp(a.imu()[0].specific_force_mps2(), b.imu()[0].specific_force_mps2(), f));
+      m.angular_rate_radps(
+          lerp(a.imu()[0].angular_rate_radps(), b.imu()[0].angular_rate_radps(), f));
+      m.specific_force_mps2(
+          lerp(a.imu()[0].specific_force_mps2(), b.imu()[0].specific_force_mps2(), f));
     }
     return r;
   }
@@ -169,8 +210,8 @@ class Synchronizer : public runtime::Component {
     if (!bad.empty()) {
       ++counter(std::string(kStreams[k]) + "_rejected_invalid");
       if (++invalid_logged_ <= 20)
-        log().warn("rejected ", kStreams[k], " sample ", h.source(), "#", h.seq(), " t=", h.stamp_ns(),
-                   ": field ", bad, " is not finite or has negative variance");
+        log().warn("rejected ", kStreams[k], " sample ", h.source(), "#", h.seq(),
+                   " t=", h.stamp_ns(), ": field ", bad, " is not finite or has negative variance");
       return;
     }
     const int64_t t = h.stamp_ns() + offset_ns_[k];
@@ -182,14 +223,17 @@ class Synchronizer : public runtime::Component {
     using V = time::WatermarkMerger<msg::SyncedSample>::Verdict;
     if (v != V::kAccepted && v != V::kReordered && ++timing_logged_ <= 20)
       log().warn(kStreams[k], " sample ", h.source(), "#", h.seq(), " t=", t, " dropped: ",
-                 v == V::kDuplicate ? "duplicate" : v == V::kLate ? "late (already released past it)"
-                 : v == V::kFarFuture ? "far future" : "backwards (its clock jumped back)");
+                 v == V::kDuplicate   ? "duplicate"
+                 : v == V::kLate      ? "late (already released past it)"
+                 : v == V::kFarFuture ? "far future"
+                                      : "backwards (its clock jumped back)");
     release();
   }
 
   void release() {
     for (auto& item : merger_->release(clock().now_ns()))
-      for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value))) emit(a);
+      for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value)))
+        emit(a);
   }
 
   void emit(time::Aligner<msg::SyncedSample>::Sample& a) {
@@ -197,9 +241,12 @@ class Synchronizer : public runtime::Component {
     s.header().stamp_ns(a.t_ns);
     s.header().frame_id("");
     s.interpolated(a.interpolated);
-    for (auto& m : s.imu()) m.header().stamp_ns(a.t_ns);
-    for (auto& m : s.mag()) m.header().stamp_ns(a.t_ns);
-    for (auto& m : s.gnss()) m.header().stamp_ns(a.t_ns);
+    for (auto& m : s.imu())
+      m.header().stamp_ns(a.t_ns);
+    for (auto& m : s.mag())
+      m.header().stamp_ns(a.t_ns);
+    for (auto& m : s.gnss())
+      m.header().stamp_ns(a.t_ns);
     out_.publish(s);
     ++counter("published");
   }
@@ -228,8 +275,10 @@ class Synchronizer : public runtime::Component {
       }
     }
     counter("pending") = static_cast<int64_t>(merger_->pending() + aligner_->waiting());
-    if (silent) setHealth(runtime::HealthStatus::kDegraded, "silent: " + which);
-    else setHealth(runtime::HealthStatus::kOk);
+    if (silent)
+      setHealth(runtime::HealthStatus::kDegraded, "silent: " + which);
+    else
+      setHealth(runtime::HealthStatus::kOk);
   }
 
   std::optional<time::WatermarkMerger<msg::SyncedSample>> merger_;

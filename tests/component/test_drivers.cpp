@@ -5,8 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "dds_probe.hpp"
@@ -52,7 +52,8 @@ void runUntil(const std::string& yaml, const std::map<fsys::path, long>& expecte
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   for (;;) {
     bool done = true;
-    for (const auto& [p, n] : expected) done = done && fsys::exists(p) && lines(p) >= n;
+    for (const auto& [p, n] : expected)
+      done = done && fsys::exists(p) && lines(p) >= n;
     if (done || std::chrono::steady_clock::now() > end) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
@@ -61,8 +62,8 @@ void runUntil(const std::string& yaml, const std::map<fsys::path, long>& expecte
 }
 
 std::string recorder(const TempDir& d, const std::string& record) {
-  return "  rec: {type: recorder, parameters: {record: \"" + record + "\", output_dir: " +
-         d.path.string() + ", run_name: run}}\n";
+  return "  rec: {type: recorder, parameters: {record: \"" + record +
+         "\", output_dir: " + d.path.string() + ", run_name: run}}\n";
 }
 
 std::vector<std::vector<double>> readCsv(const fsys::path& p) {
@@ -74,7 +75,8 @@ std::vector<std::vector<double>> readCsv(const fsys::path& p) {
     std::vector<double> r;
     std::stringstream ss(line);
     std::string cell;
-    while (std::getline(ss, cell, ',')) r.push_back(std::stod(cell));
+    while (std::getline(ss, cell, ','))
+      r.push_back(std::stod(cell));
     rows.push_back(r);
   }
   return rows;
@@ -114,9 +116,9 @@ TEST(Drivers, RtklibexplorerDriveReplaysImuByIndexAndPosByWhitespaceColumns) {
   const auto g = readCsv(d.path / "run/gnss.csv");
   // 2025/07/08 19:34:18.499 GPST as calendar nanoseconds since 1970
   EXPECT_NEAR(g[0][0], 1752003258499000000.0, 512.0);  // (read back as a double here)
-  EXPECT_NEAR(g[0][3], 1601.474 - 17.0, 1e-9);  // hMSL + geoid height
-  EXPECT_NEAR(g[0][6], -0.009, 1e-12);          // vertical velocity up 0.009 -> down -0.009
-  EXPECT_EQ(g[0][13], 3);                       // RTKLIB Q 1 -> fixed RTK
+  EXPECT_NEAR(g[0][3], 1601.474 - 17.0, 1e-9);         // hMSL + geoid height
+  EXPECT_NEAR(g[0][6], -0.009, 1e-12);                 // vertical velocity up 0.009 -> down -0.009
+  EXPECT_EQ(g[0][13], 3);                              // RTKLIB Q 1 -> fixed RTK
   const auto imu = readCsv(d.path / "run/imu.csv");
   // tick 261916 ms (second row) -> 1752003261.729 s GPST
   EXPECT_NEAR(imu[1][0] * 1e-9, 1752003261.729, 1e-6);
@@ -127,16 +129,18 @@ TEST(Drivers, ARecordedRunFolderReplaysToTheSameBytes) {
   TempDir first, second;
   const std::string scenario = kLaunch + "/scenarios/short_drive.yaml";
   runUntil("vehicle: a\ncomponents:\n  imu: {type: imu, parameters: {source: sim, scenario: " +
-               scenario + ", speed: 0}}\n  gnss: {type: gnss, parameters: {source: sim, scenario: " +
+               scenario +
+               ", speed: 0}}\n  gnss: {type: gnss, parameters: {source: sim, scenario: " +
                scenario + ", speed: 0}}\n" + recorder(first, "imu,gnss") +
                "nodes:\n  all: {components: [imu, gnss, rec]}\n",
            {{first.path / "run/imu.csv", 6002}, {first.path / "run/gnss.csv", 552}});
   const std::string folder = (first.path / "run").string();
-  runUntil("vehicle: b\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " + folder +
-               ", speed: 0}}\n  gnss: {type: gnss, parameters: {source: replay, file: " + folder +
-               ", speed: 0}}\n" + recorder(second, "imu,gnss") +
-               "nodes:\n  all: {components: [imu, gnss, rec]}\n",
-           {{second.path / "run/imu.csv", 6002}, {second.path / "run/gnss.csv", 552}});
+  runUntil(
+      "vehicle: b\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " + folder +
+          ", speed: 0}}\n  gnss: {type: gnss, parameters: {source: replay, file: " + folder +
+          ", speed: 0}}\n" + recorder(second, "imu,gnss") +
+          "nodes:\n  all: {components: [imu, gnss, rec]}\n",
+      {{second.path / "run/imu.csv", 6002}, {second.path / "run/gnss.csv", 552}});
   EXPECT_EQ(lines(first.path / "run/imu.csv"), 6002);
   EXPECT_TRUE(slurp(first.path / "run/imu.csv") == slurp(second.path / "run/imu.csv"));
   EXPECT_TRUE(slurp(first.path / "run/gnss.csv") == slurp(second.path / "run/gnss.csv"));
@@ -152,14 +156,18 @@ TEST(Drivers, RawDigitalLevelsConvertThroughTheAdcModelAndCalibration) {
       << "0,32768,32899,32768,32768,32768,26214,25\n"
       << "10000000,32768,32768,32768,32768,32768,26214,35\n";
   }
-  runUntil("vehicle: r\ncomponents:\n  imu:\n    type: imu\n    parameters:\n      source: raw\n"
-           "      file: " + d.path.string() + "\n      units: {gyro: deg/s, accel: g}\n"
-           "      adc_bits: 16\n      adc_vref_v: 5.0\n"
-           "      adc_scale_factor_v_per_unit: [0.01, 0.01, 0.01, 0.5, 0.5, 0.5]\n"
-           "      adc_offset_v: [2.5, 2.5, 2.5, 2.5, 2.5, 2.5]\n"
-           "      adc_offset_temperature_coefficient_v_per_c: [0.001, 0, 0, 0, 0, 0]\n"
-           "      speed: 0\n" + recorder(d, "imu") + "nodes:\n  all: {components: [imu, rec]}\n",
-           {{d.path / "run/imu.csv", 3}});
+  runUntil(
+      "vehicle: r\ncomponents:\n  imu:\n    type: imu\n    parameters:\n      source: raw\n"
+      "      file: " +
+          d.path.string() +
+          "\n      units: {gyro: deg/s, accel: g}\n"
+          "      adc_bits: 16\n      adc_vref_v: 5.0\n"
+          "      adc_scale_factor_v_per_unit: [0.01, 0.01, 0.01, 0.5, 0.5, 0.5]\n"
+          "      adc_offset_v: [2.5, 2.5, 2.5, 2.5, 2.5, 2.5]\n"
+          "      adc_offset_temperature_coefficient_v_per_c: [0.001, 0, 0, 0, 0, 0]\n"
+          "      speed: 0\n" +
+          recorder(d, "imu") + "nodes:\n  all: {components: [imu, rec]}\n",
+      {{d.path / "run/imu.csv", 3}});
   const auto r = readCsv(d.path / "run/imu.csv");
   ASSERT_EQ(r.size(), 2u);
   const double lsb = 5.0 / 65536;
@@ -175,33 +183,37 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
     std::ofstream f(d.path / "imu.csv");
     f << "t_ns,gyro_x_radps,gyro_y_radps,gyro_z_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2\n"
       << "0,0,0,0,0,0,-9.8\n"
-      << "10,0,abc,0,0,0,-9.8\n"      // malformed number
-      << "20,0,0,nan,0,0,-9.8\n"      // NaN
-      << "30,0,0,0,0,0\n"             // short line
+      << "10,0,abc,0,0,0,-9.8\n"  // malformed number
+      << "20,0,0,nan,0,0,-9.8\n"  // NaN
+      << "30,0,0,0,0,0\n"         // short line
       << "40,0,0,0,0,0,-9.8\n"
-      << "35,0,0,0,0,0,-9.8\n"        // time backwards
-      << "50,0,0,inf,0,0,-9.8\n"      // infinite
+      << "35,0,0,0,0,0,-9.8\n"    // time backwards
+      << "50,0,0,inf,0,0,-9.8\n"  // infinite
       << "60,0,0,0,0,0,-9.8\n";
   }
   std::map<std::string, int64_t> counters;
   fusion::test::testDomain();
   fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "bad/imu/heartbeat",
                                                      defaultQos(QosRole::kHealth));
-  runUntil("vehicle: bad\ncomponents:\n  imu: {type: imu, heartbeat_period_s: 0.2, parameters: "
-           "{source: replay, file: " + d.path.string() + ", speed: 0}}\n" + recorder(d, "imu") +
-               "nodes:\n  all: {components: [imu, rec]}\n",
-           {{d.path / "run/imu.csv", 4}}, [&] {
-             // the heartbeat reports the rejections by reason, with degraded health
-             waitFor([&] {
-               auto s = hb.samples();
-               if (s.empty()) return false;
-               const auto& m = s.back();
-               counters.clear();
-               for (std::size_t i = 0; i < m.counter_names().size(); ++i)
-                 counters[m.counter_names()[i]] = m.counter_values()[i];
-               return counters["rejected"] == 5 && m.status() == 1;
-             }, std::chrono::seconds(5));
-           });
+  runUntil(
+      "vehicle: bad\ncomponents:\n  imu: {type: imu, heartbeat_period_s: 0.2, parameters: "
+      "{source: replay, file: " +
+          d.path.string() + ", speed: 0}}\n" + recorder(d, "imu") +
+          "nodes:\n  all: {components: [imu, rec]}\n",
+      {{d.path / "run/imu.csv", 4}}, [&] {
+        // the heartbeat reports the rejections by reason, with degraded health
+        waitFor(
+            [&] {
+              auto s = hb.samples();
+              if (s.empty()) return false;
+              const auto& m = s.back();
+              counters.clear();
+              for (std::size_t i = 0; i < m.counter_names().size(); ++i)
+                counters[m.counter_names()[i]] = m.counter_values()[i];
+              return counters["rejected"] == 5 && m.status() == 1;
+            },
+            std::chrono::seconds(5));
+      });
   EXPECT_EQ(counters["rejected_malformed"], 2);   // "abc", the short line
   EXPECT_EQ(counters["rejected_non_finite"], 2);  // nan, inf
   EXPECT_EQ(counters["rejected_time_backwards"], 1);
@@ -220,9 +232,10 @@ TEST(Drivers, AMissingColumnIsRefusedAtStartNamingFileAndColumn) {
     f << "t_ns,gyro_x_radps,gyro_y_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2\n0,0,0,0,0,-9.8\n";
   }
   fusion::test::testDomain();
-  Node node(loadLaunchString("vehicle: m\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " +
-                                 d.path.string() + "}}\nnodes:\n  all: {components: [imu]}\n",
-                             "m.yaml"),
+  Node node(loadLaunchString(
+                "vehicle: m\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " +
+                    d.path.string() + "}}\nnodes:\n  all: {components: [imu]}\n",
+                "m.yaml"),
             "all");
   try {
     node.start();
@@ -237,9 +250,10 @@ TEST(Drivers, AMissingColumnIsRefusedAtStartNamingFileAndColumn) {
 TEST(Drivers, AnUnknownUnitOrMissingFileIsALoadError) {
   fusion::test::testDomain();
   try {
-    loadLaunchString("vehicle: u\ncomponents:\n  imu: {type: imu, parameters: {source: replay, "
-                     "file: /nonexistent/imu.csv}}\nnodes:\n  all: {components: [imu]}\n",
-                     "u.yaml");
+    loadLaunchString(
+        "vehicle: u\ncomponents:\n  imu: {type: imu, parameters: {source: replay, "
+        "file: /nonexistent/imu.csv}}\nnodes:\n  all: {components: [imu]}\n",
+        "u.yaml");
     FAIL();
   } catch (const LaunchError& e) {
     EXPECT_NE(std::string(e.what()).find("file or folder not found: /nonexistent/imu.csv"),

@@ -26,14 +26,22 @@ std::string slurp(const fsys::path& p) {
   return s.str();
 }
 
-long lines(const std::string& s) { return static_cast<long>(std::count(s.begin(), s.end(), '\n')); }
+long lines(const std::string& s) {
+  return static_cast<long>(std::count(s.begin(), s.end(), '\n'));
+}
 
 // Runs a launch file with the recorder writing to <root>/<name>; returns the run folder.
 fsys::path run(const std::string& file, const std::string& root, const std::string& name,
                const std::string& duration, const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> args = {kFusion, "launch", kDir + "/" + file, "--duration", duration,
-                                   "--set", "components.recorder.parameters.output_dir=" + root,
-                                   "--set", "components.recorder.parameters.run_name=" + name};
+  std::vector<std::string> args = {kFusion,
+                                   "launch",
+                                   kDir + "/" + file,
+                                   "--duration",
+                                   duration,
+                                   "--set",
+                                   "components.recorder.parameters.output_dir=" + root,
+                                   "--set",
+                                   "components.recorder.parameters.run_name=" + name};
   args.insert(args.end(), extra.begin(), extra.end());
   Process p(args, root + "/" + name + ".log");
   const auto status = p.wait(60s);

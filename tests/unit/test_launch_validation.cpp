@@ -142,11 +142,25 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
            "type: example_ticker", "type: lidar"),
        {},
        {"car.yaml:4:11: components.t.type: unknown component type (known: example_relay, "
-        "example_ticker) (got 'lidar')",
+        "example_ticker, gnss, imu, magnetometer, recorder, synchronizer) (got 'lidar')",
         "car.yaml:9:18: components.r.parameters.gain: unknown parameter of example_relay (known: "
         "frame_id)",
         "car.yaml:10:14: components.r.topics.input: unknown topic role of example_relay (known: "
         "in, out)"}},
+      {"a driver's column map with an unknown key, a unit map that is a list, a missing file",
+       replace(replace(kValid, "    type: example_relay\n",
+                       "    type: example_relay\n  imu:\n    type: imu\n"
+                       "    parameters: {source: replay, file: /no/such/imu.csv, columns: {gyro_w: "
+                       "\"#1\"}, units: [deg/s]}\n"),
+               "[r]", "[r, imu]"),
+       {},
+       {"car.yaml:11:40: components.imu.parameters.file: file or folder not found: "
+        "/no/such/imu.csv (got '/no/such/imu.csv')",
+        "car.yaml:11:68: components.imu.parameters.columns.gyro_w: unknown key (known: time, "
+        "gyro_x, gyro_y, gyro_z, accel_x, accel_y, accel_z, temperature, dl_0, dl_1, dl_2, dl_3, "
+        "dl_4, dl_5) (got gyro_w)",
+        "car.yaml:11:90: components.imu.parameters.units: must be a mapping of names to strings "
+        "(got a list)"}},
       {"subscribed with another type than published",
        replace(kValid, "    type: example_relay\n",
                "    type: example_relay\n    topics: {in: t/heartbeat}\n"),

@@ -201,12 +201,15 @@ TEST(Aligner, InterpolatesALinearSignalAtReferenceTimesWhateverTheDeliveryOrder)
       int64_t arrive;
     };
     std::vector<In> in;
-    for (int64_t t = 0; t <= 1'000'000'000; t += 10'000'000) in.push_back({t, 0, 0.0, t});  // ref 100 Hz
+    for (int64_t t = 0; t <= 1'000'000'000; t += 10'000'000)
+      in.push_back({t, 0, 0.0, t});  // ref 100 Hz
     for (int64_t t = 0; t <= 1'000'000'000; t += 30'000'000)
       if (t < 400'000'000 || t > 700'000'000) in.push_back({t, 1, 2.0 * t * 1e-9 + 1.0, t});  // gap
     if (shuffle)
-      for (auto& i : in) i.arrive += std::uniform_int_distribution<int64_t>(0, 50'000'000)(*shuffle);
-    std::stable_sort(in.begin(), in.end(), [](const In& a, const In& b) { return a.arrive < b.arrive; });
+      for (auto& i : in)
+        i.arrive += std::uniform_int_distribution<int64_t>(0, 50'000'000)(*shuffle);
+    std::stable_sort(in.begin(), in.end(),
+                     [](const In& a, const In& b) { return a.arrive < b.arrive; });
     fusion::time::MergeConfig cfg;
     cfg.reorder_window_ns = 60'000'000;
     WatermarkMerger<double> m(cfg);
@@ -215,13 +218,16 @@ TEST(Aligner, InterpolatesALinearSignalAtReferenceTimesWhateverTheDeliveryOrder)
     Aligner<double> al(0, {1}, 100'000'000, lerp);
     std::vector<std::tuple<int64_t, int, double, bool>> out;
     auto take = [&](std::vector<Aligner<double>::Sample> v) {
-      for (auto& s : v) out.emplace_back(s.t_ns, s.source, s.value, s.interpolated);
+      for (auto& s : v)
+        out.emplace_back(s.t_ns, s.source, s.value, s.interpolated);
     };
     for (const auto& i : in) {
       m.push(i.source, i.t, i.v, i.arrive);
-      for (auto& r : m.release(i.arrive)) take(al.push(r.t_ns, r.source, r.value));
+      for (auto& r : m.release(i.arrive))
+        take(al.push(r.t_ns, r.source, r.value));
     }
-    for (auto& r : m.flush()) take(al.push(r.t_ns, r.source, r.value));
+    for (auto& r : m.flush())
+      take(al.push(r.t_ns, r.source, r.value));
     take(al.flush());
     return std::make_pair(out, al.counters(1));
   };
@@ -246,5 +252,6 @@ TEST(Aligner, InterpolatesALinearSignalAtReferenceTimesWhateverTheDeliveryOrder)
   EXPECT_EQ(c.gap, 11u);
   EXPECT_EQ(interpolated, 101 - 24 - 11);
   std::mt19937_64 rng(5);
-  for (int trial = 0; trial < 20; ++trial) ASSERT_EQ(run(&rng).first, ordered) << "trial " << trial;
+  for (int trial = 0; trial < 20; ++trial)
+    ASSERT_EQ(run(&rng).first, ordered) << "trial " << trial;
 }

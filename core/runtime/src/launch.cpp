@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <regex>
 #include <set>
@@ -443,8 +443,9 @@ LaunchConfig load(const std::string& text, const std::string& name,
                   const std::vector<std::string>& sets, bool is_file) {
   Ctx c;
   c.file = name;
-  c.base_dir = is_file ? std::filesystem::absolute(std::filesystem::path(text)).parent_path().string()
-                       : std::filesystem::current_path().string();
+  c.base_dir = is_file
+                   ? std::filesystem::absolute(std::filesystem::path(text)).parent_path().string()
+                   : std::filesystem::current_path().string();
   LaunchConfig cfg;
   cfg.file = name;
   cfg.overrides = sets;

@@ -266,8 +266,8 @@ void Node::start() {
   timers_ = std::make_unique<TimerService>(*clock_);
   started_ = true;
   for (const auto& instance : nc.components) {
-    hosts_.push_back(std::make_unique<ComponentHost>(
-        config_.components.at(instance), config_, name_, *participant_, *timers_, *clock_));
+    hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
+                                                     name_, *participant_, *timers_, *clock_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();

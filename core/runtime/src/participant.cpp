@@ -190,7 +190,8 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   bool waitForAcknowledgments(int64_t timeout_ns) override {
     const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(timeout_ns / 1000000000),
                                            static_cast<uint32_t>(timeout_ns % 1000000000));
-    return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    return writer_->wait_for_acknowledgments(d) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   int matchedReaders() const override { return matched_.load(); }
   const std::string& topic() const override { return topic_; }

@@ -133,7 +133,8 @@ sim::TriadModel triad(Check& c, const YAML::Node& n, const std::string& path, co
   m.errors.d_yz = mis[3] * 1e-3;
   m.errors.d_zx = mis[4] * 1e-3;
   m.errors.d_zy = mis[5] * 1e-3;
-  m.temperature_coefficient = c.vec(n, path, ("temperature_coefficient_" + u + "_per_c").c_str(), to_si);
+  m.temperature_coefficient =
+      c.vec(n, path, ("temperature_coefficient_" + u + "_per_c").c_str(), to_si);
   m.reference_temperature_c = c.num(n, path, "reference_temperature_c", 25.0, -100, 200);
   m.range = c.num(n, path, ("range_" + u).c_str(), INFINITY, 0) * to_si;
   m.resolution = c.num(n, path, ("resolution_" + u).c_str(), 0, 0) * to_si;
@@ -166,8 +167,9 @@ Scenario parse(const YAML::Node& root, Check& c) {
   const YAML::Node st = root["start"];
   if (!st) {
     c.add(root, "start", "required key missing (lat_deg, lon_deg, alt_m, heading_deg)", "");
-  } else if (c.keys(st, "start", {"lat_deg", "lon_deg", "alt_m", "heading_deg", "speed_mps",
-                                   "flight_path_deg"})) {
+  } else if (c.keys(
+                 st, "start",
+                 {"lat_deg", "lon_deg", "alt_m", "heading_deg", "speed_mps", "flight_path_deg"})) {
     t.start = nav::wgs84::fromDegrees(c.num(st, "start", "lat_deg", 0, -89.9, 89.9),
                                       c.num(st, "start", "lon_deg", 0, -180, 180),
                                       c.num(st, "start", "alt_m", 0, -1000, 20000));
@@ -179,13 +181,14 @@ Scenario parse(const YAML::Node& root, Check& c) {
   if (!segs || !segs.IsSequence() || segs.size() == 0) {
     c.add(segs ? segs : root, "segments", "must be a non-empty list of segments", "");
   } else {
-    const std::set<std::string> types = {"stationary", "accelerate", "cruise", "turn", "climb",
-                                         "manoeuvre"};
+    const std::set<std::string> types = {"stationary", "accelerate", "cruise",
+                                         "turn",       "climb",      "manoeuvre"};
     for (std::size_t i = 0; i < segs.size(); ++i) {
       const YAML::Node n = segs[i];
       const std::string p = "segments[" + std::to_string(i) + "]";
-      if (!c.keys(n, p, {"type", "duration_s", "accel_mps2", "turn_rate_dps", "pitch_rate_dps",
-                         "transition_s"}))
+      if (!c.keys(n, p,
+                  {"type", "duration_s", "accel_mps2", "turn_rate_dps", "pitch_rate_dps",
+                   "transition_s"}))
         continue;
       sim::Segment seg;
       seg.type = n["type"] ? n["type"].as<std::string>() : "";
@@ -202,8 +205,9 @@ Scenario parse(const YAML::Node& root, Check& c) {
     }
   }
   if (const YAML::Node n = root["imu"]) {
-    if (c.keys(n, "imu", {"rate_hz", "mounting_rpy_deg", "temperature_c", "temperature_rate_cps",
-                          "gyro", "accel"})) {
+    if (c.keys(n, "imu",
+               {"rate_hz", "mounting_rpy_deg", "temperature_c", "temperature_rate_cps", "gyro",
+                "accel"})) {
       s.imu.rate_hz = c.num(n, "imu", "rate_hz", 100, 1, 100000);
       s.imu.mounting = mounting(c, n, "imu");
       s.imu.temperature_c = c.num(n, "imu", "temperature_c", 25, -100, 200);
@@ -213,24 +217,26 @@ Scenario parse(const YAML::Node& root, Check& c) {
     }
   }
   if (const YAML::Node n = root["mag"]) {
-    if (c.keys(n, "mag", {"rate_hz", "intensity_uT", "inclination_deg", "declination_deg",
-                          "mounting_rpy_deg", "hard_iron_uT", "scale_factor_error_ppm",
-                          "misalignment_mrad", "noise_density_uT_rthz"})) {
+    if (c.keys(n, "mag",
+               {"rate_hz", "intensity_uT", "inclination_deg", "declination_deg", "mounting_rpy_deg",
+                "hard_iron_uT", "scale_factor_error_ppm", "misalignment_mrad",
+                "noise_density_uT_rthz"})) {
       s.mag.rate_hz = c.num(n, "mag", "rate_hz", 50, 0.1, 10000);
       s.mag.intensity_uT = c.num(n, "mag", "intensity_uT", 50, 1, 1000);
       s.mag.inclination_rad = c.num(n, "mag", "inclination_deg", 60, -90, 90) * kDegToRad;
       s.mag.declination_rad = c.num(n, "mag", "declination_deg", 0, -180, 180) * kDegToRad;
       s.mag.mounting = mounting(c, n, "mag");
       YAML::Node tri;  // the triad keys live in the mag block itself
-      for (const char* k : {"hard_iron_uT", "scale_factor_error_ppm", "misalignment_mrad",
-                            "noise_density_uT_rthz"})
+      for (const char* k :
+           {"hard_iron_uT", "scale_factor_error_ppm", "misalignment_mrad", "noise_density_uT_rthz"})
         if (n[k]) tri[k] = n[k];
       s.mag.triad = triad(c, tri, "mag", "uT", 1.0);
     }
   }
   if (const YAML::Node n = root["gnss"]) {
-    if (c.keys(n, "gnss", {"rate_hz", "latency_s", "pos_std_m", "vel_std_mps", "lever_arm_m",
-                           "outages", "jumps", "freezes"})) {
+    if (c.keys(n, "gnss",
+               {"rate_hz", "latency_s", "pos_std_m", "vel_std_mps", "lever_arm_m", "outages",
+                "jumps", "freezes"})) {
       s.gnss.rate_hz = c.num(n, "gnss", "rate_hz", 10, 0.01, 100);
       s.gnss.latency_s = c.num(n, "gnss", "latency_s", 0, 0, 10);
       if (n["pos_std_m"]) s.gnss.pos_std_m = c.vec(n, "gnss", "pos_std_m");
@@ -300,7 +306,9 @@ Scenario load(const std::string& text, const std::string& name, bool is_file) {
 
 }  // namespace
 
-Scenario loadScenarioFile(const std::string& path) { return load(path, path, true); }
+Scenario loadScenarioFile(const std::string& path) {
+  return load(path, path, true);
+}
 Scenario loadScenarioString(const std::string& yaml, const std::string& name) {
   return load(yaml, name, false);
 }

@@ -15,10 +15,12 @@ void splitLine(const std::string& line, bool whitespace, std::vector<std::string
   if (whitespace) {
     std::size_t i = 0;
     while (i < line.size()) {
-      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r'))
+        ++i;
       if (i >= line.size()) break;
       std::size_t j = i;
-      while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+      while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r')
+        ++j;
       out.push_back(line.substr(i, j - i));
       i = j;
     }
@@ -27,7 +29,8 @@ void splitLine(const std::string& line, bool whitespace, std::vector<std::string
   std::size_t start = 0;
   for (;;) {
     const auto comma = line.find(',', start);
-    std::string f = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::string f =
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const auto b = f.find_first_not_of(" \t\r\"");
     const auto e = f.find_last_not_of(" \t\r\"");
     out.push_back(b == std::string::npos ? std::string() : f.substr(b, e - b + 1));
@@ -97,13 +100,15 @@ TableReader::TableReader(std::string path, TableFormat format, TimeMap time,
   }
   time_cols_ = resolve(time_.column, "time");
   if (time_cols_.size() > 1 && time_.unit != "datetime")
-    throw LogFormatError(path_, line_, 0, "",
-                         "time column '" + time_.column + "' joins several fields: unit must be datetime");
+    throw LogFormatError(
+        path_, line_, 0, "",
+        "time column '" + time_.column + "' joins several fields: unit must be datetime");
   for (const auto& f : fields_) {
     try {
       const auto cols = resolve(f.column, f.name);
       if (cols.size() != 1)
-        throw LogFormatError(path_, line_, 0, "", f.name + ": one column expected, got '" + f.column + "'");
+        throw LogFormatError(path_, line_, 0, "",
+                             f.name + ": one column expected, got '" + f.column + "'");
       field_col_.push_back(cols[0]);
     } catch (const LogFormatError&) {
       if (!f.optional) throw;
@@ -126,8 +131,10 @@ std::vector<int> TableReader::resolve(const std::string& ref, const std::string&
     while (is >> tok) {
       int idx = -1;
       const auto r = std::from_chars(tok.data() + 1, tok.data() + tok.size(), idx);
-      if (tok.size() < 2 || tok[0] != '#' || r.ec != std::errc() || r.ptr != tok.data() + tok.size() || idx < 0)
-        throw LogFormatError(path_, 0, 0, "", what + ": bad column index '" + ref + "' (use #0, #1 ...)");
+      if (tok.size() < 2 || tok[0] != '#' || r.ec != std::errc() ||
+          r.ptr != tok.data() + tok.size() || idx < 0)
+        throw LogFormatError(path_, 0, 0, "",
+                             what + ": bad column index '" + ref + "' (use #0, #1 ...)");
       out.push_back(idx);
     }
     return out;
@@ -160,8 +167,9 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
   if (!readLine()) return false;
   auto cell = [&](int col, const std::string& name) -> const std::string& {
     if (col >= static_cast<int>(cells_.size()))
-      throw LogFormatError(path_, line_, col + 1, name,
-                           "missing: the line has only " + std::to_string(cells_.size()) + " fields");
+      throw LogFormatError(
+          path_, line_, col + 1, name,
+          "missing: the line has only " + std::to_string(cells_.size()) + " fields");
     return cells_[static_cast<std::size_t>(col)];
   };
   // time
@@ -182,13 +190,18 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
       throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column,
                            "not a date and time (YYYY/MM/DD hh:mm:ss.sss): '" + text + "'");
     // Exact integer nanoseconds unless a clock scale is asked for.
-    t_ns = time_.scale == 1.0 ? t + std::llround(time_.offset_s * 1e9)
-                              : std::llround(static_cast<double>(t) * time_.scale + time_.offset_s * 1e9);
+    t_ns = time_.scale == 1.0
+               ? t + std::llround(time_.offset_s * 1e9)
+               : std::llround(static_cast<double>(t) * time_.scale + time_.offset_s * 1e9);
   } else {
     double v = 0;
     if (!parseNumber(first, &v) || !std::isfinite(v))
-      throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column, "not a number: '" + first + "'");
-    const double to_s = time_.unit == "s" ? 1.0 : time_.unit == "ms" ? 1e-3 : time_.unit == "us" ? 1e-6 : 1e-9;
+      throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column,
+                           "not a number: '" + first + "'");
+    const double to_s = time_.unit == "s"    ? 1.0
+                        : time_.unit == "ms" ? 1e-3
+                        : time_.unit == "us" ? 1e-6
+                                             : 1e-9;
     t_ns = std::llround((v * to_s * time_.scale + time_.offset_s) * 1e9);
   }
   values.resize(fields_.size());

@@ -19,8 +19,7 @@ enum class ParamType { kBool, kInt, kDouble, kString, kDoubleList, kStringMap };
 const char* toString(ParamType t);
 
 using StringMap = std::map<std::string, std::string>;
-using ParamValue =
-    std::variant<bool, int64_t, double, std::string, std::vector<double>, StringMap>;
+using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<double>, StringMap>;
 std::string formatParamValue(const ParamValue& v);
 
 struct ParamSpec {

@@ -13,9 +13,9 @@
 // is a function of the merged sequence alone, so it is as deterministic as the merge.
 // Pure and single-threaded.
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
-#include <algorithm>
 #include <functional>
 #include <map>
 #include <optional>
@@ -72,8 +72,10 @@ class Aligner {
           ++counters_[source].gap;
         } else {
           const double span = static_cast<double>(t_ns - s.last->t_ns);
-          const double f = span > 0 ? static_cast<double>(e.sample.t_ns - s.last->t_ns) / span : 1.0;
-          e.aligned.push_back(Sample{e.sample.t_ns, source, interpolate_(s.last->value, value, f), true});
+          const double f =
+              span > 0 ? static_cast<double>(e.sample.t_ns - s.last->t_ns) / span : 1.0;
+          e.aligned.push_back(
+              Sample{e.sample.t_ns, source, interpolate_(s.last->value, value, f), true});
           ++counters_[source].interpolated;
         }
       }

@@ -94,6 +94,20 @@ class StreamDriver : public runtime::Component {
   int64_t last_row_t_ = 0;
 };
 
+/// A driver of one output stream of type Msg: owns the publisher behind the StreamDriver hooks.
+template <class Msg>
+class PublishingDriver : public StreamDriver {
+ protected:
+  runtime::Publisher<Msg> out_;
+  int64_t length_ns_ = -1;  // sample-time length of the source, -1 unknown
+
+ private:
+  void setFlowControl(int every) override { out_.flowControl(every); }
+  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
+  int publisherMatched() const override { return out_.matched(); }
+  int64_t lengthNs() const override { return length_ns_; }
+};
+
 /// The seed's triad calibration with a temperature term, read from parameters with a prefix:
 ///   <p>_bias_<u> [3], <p>_scale_factor_error_ppm [3], <p>_misalignment_mrad [6] (xy xz yx yz zx
 ///   zy), <p>_temperature_coefficient_<u>_per_c [3], <p>_reference_temperature_c.

@@ -17,7 +17,7 @@ const std::vector<std::string> kFields = {"lat",    "lon",    "alt",      "vel_n
                                           "vel_d",  "std_n",  "std_e",    "std_d",   "std_vn",
                                           "std_ve", "std_vd", "fix_type", "num_sats"};
 
-class GnssDriver : public StreamDriver {
+class GnssDriver : public PublishingDriver<msg::GnssFix> {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
@@ -173,12 +173,6 @@ class GnssDriver : public StreamDriver {
     msg_.num_sats(static_cast<uint8_t>(sats_));
     out_.publish(msg_);
   }
-  void setFlowControl(int every) override { out_.flowControl(every); }
-  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
-  int publisherMatched() const override { return out_.matched(); }
-  int64_t lengthNs() const override { return length_ns_; }
-
-  runtime::Publisher<msg::GnssFix> out_;
   msg::GnssFix msg_;
   Eigen::Vector3d pos_std_, vel_std_, vel_, pstd_, vstd_;
   bool up_ = false, rtklib_q_ = false;
@@ -188,7 +182,7 @@ class GnssDriver : public StreamDriver {
   std::optional<sim::GnssSim> sim_;
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;
-  int64_t t_ns_ = 0, length_ns_ = -1;
+  int64_t t_ns_ = 0;
 };
 
 }  // namespace

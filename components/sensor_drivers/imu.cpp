@@ -20,7 +20,7 @@ const std::vector<std::string> kFields = {"gyro_x",  "gyro_y",  "gyro_z",     "a
 const std::vector<std::string> kRawFields = {"dl_0", "dl_1", "dl_2",       "dl_3",
                                              "dl_4", "dl_5", "temperature"};
 
-class ImuDriver : public StreamDriver {
+class ImuDriver : public PublishingDriver<msg::Imu> {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
@@ -194,12 +194,6 @@ class ImuDriver : public StreamDriver {
     msg_.temperature_c(temp_);
     out_.publish(msg_);
   }
-  void setFlowControl(int every) override { out_.flowControl(every); }
-  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
-  int publisherMatched() const override { return out_.matched(); }
-  int64_t lengthNs() const override { return length_ns_; }
-
-  runtime::Publisher<msg::Imu> out_;
   msg::Imu msg_;
   TriadCalibrationBlock gyro_, accel_;
   double var_gyro_ = 0, var_accel_ = 0;
@@ -208,7 +202,7 @@ class ImuDriver : public StreamDriver {
   sensors::DigitalLevelConverter adc_[6];
   double adc_si_[6] = {1, 1, 1, 1, 1, 1};
   std::vector<double> row_;
-  int64_t t_ns_ = 0, length_ns_ = -1;
+  int64_t t_ns_ = 0;
   Eigen::Vector3d w_b_, f_b_;
   double temp_ = NAN;
 };

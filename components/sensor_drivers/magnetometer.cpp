@@ -15,7 +15,7 @@ using runtime::QosRole;
 
 const std::vector<std::string> kFields = {"mag_x", "mag_y", "mag_z"};
 
-class MagDriver : public StreamDriver {
+class MagDriver : public PublishingDriver<msg::MagneticField> {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
@@ -96,12 +96,6 @@ class MagDriver : public StreamDriver {
     msg_.covariance(c);
     out_.publish(msg_);
   }
-  void setFlowControl(int every) override { out_.flowControl(every); }
-  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
-  int publisherMatched() const override { return out_.matched(); }
-  int64_t lengthNs() const override { return length_ns_; }
-
-  runtime::Publisher<msg::MagneticField> out_;
   msg::MagneticField msg_;
   TriadCalibrationBlock iron_;
   double var_ = 0;
@@ -111,7 +105,7 @@ class MagDriver : public StreamDriver {
   std::optional<sim::MagSim> sim_;
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;
-  int64_t t_ns_ = 0, length_ns_ = -1;
+  int64_t t_ns_ = 0;
 };
 
 }  // namespace

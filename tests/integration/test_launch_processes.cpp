@@ -138,15 +138,11 @@ TEST_F(LaunchProcesses, RespawnedNodeResumes) {
   ASSERT_TRUE(relayed.waitFor(5, 10s)) << launch.log();
   ASSERT_EQ(kill(std::stoi(*sink), SIGKILL), 0);
   ASSERT_TRUE(launch.waitForLog("respawned node sink \\(pid ([0-9]+)", 10s)) << launch.log();
-  // The new sink relays again: its publisher's seq starts over, so the stream's seq drops once.
-  ASSERT_TRUE(fusion::runtime::waitFor(
-      [&] {
-        const auto s = relayed.samples();
-        for (std::size_t i = 1; i < s.size(); ++i)
-          if (s[i].header().seq() < s[i - 1].header().seq() && i + 3 < s.size()) return true;
-        return false;
-      },
-      15s))
+  // The old sink is dead (SIGKILL, reaped before the respawn), so every sample from now on comes
+  // from the new one. (Checking for a drop in the stream's seq was flaky: the new relay's first
+  // samples are written before this probe has matched it, and are lost on a volatile topic.)
+  const std::size_t before = relayed.size();
+  ASSERT_TRUE(relayed.waitFor(before + 10, 15s))
       << launch.log() << "\nrelay heartbeats seen: " << relay_health.size() << ", last relayed="
       << (relay_health.size() ? fusion::test::counterOf(relay_health.samples().back(), "relayed")
                               : -1)

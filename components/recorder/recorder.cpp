@@ -1,11 +1,14 @@
-// recorder: writes topics into a run folder in the sensor-log format
+// recorder: writes any set of the launch file's topics into a run folder in the sensor-log format
 // (docs/formats/sensor-log.md), plus the effective launch configuration (launch.yaml), so every
 // run can be replayed (`source: replay, file: <run folder>`) and analysed. A simulated run also
-// gets its scenario files (scenario_<instance>.yaml) and faults.csv, the injected GNSS faults and
-// outages (t_ns, end_ns, sensor, kind, detail).
-//   imu / mag / gnss roles -> imu.csv / mag.csv / gnss.csv (replayable as they are)
-//   sync role (the synchronizer's output) -> sync_imu.csv, sync_mag.csv, sync_gnss.csv and
-//     sync_order.csv (t_ns, stream 0 imu / 1 mag / 2 gnss, interpolated 0/1): the merged order.
+// gets its scenario (scenario_<instance>.yaml), faults.csv (the injected GNSS faults and outages)
+// and truth.csv (the true trajectory and the IMU's true biases).
+// Files by the topic's wire type (<name>: the topic below the vehicle, '/' -> '_'):
+//   Imu, MagneticField, GnssFix -> <name>.csv (imu.csv, mag.csv, gnss.csv: replayable as they are)
+//   SyncedSample -> <name>_imu.csv, <name>_mag.csv, <name>_gnss.csv and <name>_order.csv
+//                   (t_ns, stream 0 imu / 1 mag / 2 gnss, interpolated 0/1): the merged order
+//   NavState -> nav_<publisher>.csv, Heading -> heading_<publisher>.csv,
+//   FilterHealth -> health_<publisher>.csv
 // Numbers are written in their shortest exact form, so the same samples give the same bytes.
 #include <algorithm>
 #include <cmath>
@@ -68,14 +71,73 @@ std::vector<double> row(const msg::GnssFix& m) {
           double(m.num_sats())};
 }
 
+std::vector<std::string> navColumns(bool biases) {
+  std::vector<std::string> c = {
+      "lat_deg",      "lon_deg",    "alt_m",      "vel_n_mps",  "vel_e_mps",     "vel_d_mps",
+      "qw",           "qx",         "qy",         "qz",         "std_n_m",       "std_e_m",
+      "std_d_m",      "std_vn_mps", "std_ve_mps", "std_vd_mps", "std_att_n_rad", "std_att_e_rad",
+      "std_att_d_rad"};
+  if (biases)
+    for (const char* n :
+         {"gyro_bias_x_radps", "gyro_bias_y_radps", "gyro_bias_z_radps", "accel_bias_x_mps2",
+          "accel_bias_y_mps2", "accel_bias_z_mps2", "std_gyro_bias_x_radps",
+          "std_gyro_bias_y_radps", "std_gyro_bias_z_radps", "std_accel_bias_x_mps2",
+          "std_accel_bias_y_mps2", "std_accel_bias_z_mps2"})
+      c.push_back(n);
+  return c;
+}
+std::vector<double> row(const msg::NavState& m, bool biases) {
+  const uint32_t n = m.state_dim();
+  auto sd = [&](uint32_t i) {
+    return i < n && m.covariance().size() == std::size_t(n) * n
+               ? std::sqrt(m.covariance()[i * n + i])
+               : NAN;
+  };
+  std::vector<double> r = {m.lat_deg(),
+                           m.lon_deg(),
+                           m.alt_m(),
+                           m.velocity_ned_mps().x(),
+                           m.velocity_ned_mps().y(),
+                           m.velocity_ned_mps().z(),
+                           m.q_nb().w(),
+                           m.q_nb().x(),
+                           m.q_nb().y(),
+                           m.q_nb().z()};
+  for (uint32_t i = 0; i < 9; ++i)
+    r.push_back(sd(i));
+  if (biases) {
+    for (double v : {m.gyro_bias_radps().x(), m.gyro_bias_radps().y(), m.gyro_bias_radps().z(),
+                     m.accel_bias_mps2().x(), m.accel_bias_mps2().y(), m.accel_bias_mps2().z()})
+      r.push_back(v);
+    for (uint32_t i = 9; i < 15; ++i)
+      r.push_back(sd(i));
+  }
+  return r;
+}
+const std::vector<std::string> kHeadingCols = {"heading_rad", "std_heading_rad", "roll_rad",
+                                               "pitch_rad", "std_tilt_rad"};
+std::vector<double> row(const msg::Heading& m) {
+  return {m.heading_rad(), std::sqrt(m.heading_variance_rad2()), m.roll_rad(), m.pitch_rad(),
+          std::sqrt(m.tilt_variance_rad2())};
+}
+const std::vector<std::string> kHealthCols = {"status",   "nis",      "nis_dof", "last_accepted",
+                                              "accepted", "rejected", "isolated"};
+std::vector<double> row(const msg::FilterHealth& m) {
+  return {double(m.status()),   m.nis(),
+          double(m.nis_dof()),  m.last_accepted() ? 1.0 : 0.0,
+          double(m.accepted()), double(m.rejected()),
+          double(m.isolated())};
+}
+
 class Recorder : public runtime::Component {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
     s.summary = "records topics into a run folder in the sensor-log format, with the launch config";
     s.params = {
-        ParamSpec::String("record", "sync")
-            .doc("comma-separated roles to record (of sync, imu, mag, gnss)"),
+        ParamSpec::String("record", "all")
+            .doc("comma-separated topics (relative to the vehicle, or /absolute) published by "
+                 "this launch file's components, or all"),
         ParamSpec::String("output_dir", "runs")
             .outputPath()
             .doc("folder that holds the run folders"),
@@ -85,16 +147,10 @@ class Recorder : public runtime::Component {
             .range(0.01, 3600)
             .withUnit("s")
             .doc("how often files are flushed to disk"),
-    };
-    s.topics = {
-        {"sync", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
-         QosRole::kSensor, "synchronizer output"},
-        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
-         "IMU samples"},
-        {"mag", Direction::kSubscribe, runtime::WireTraits<msg::MagneticField>::name, "mag",
-         QosRole::kSensor, "magnetometer samples"},
-        {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss",
-         QosRole::kSensor, "GNSS fixes"},
+        ParamSpec::Double("truth_rate_hz", 100)
+            .range(0, 100000)
+            .withUnit("Hz")
+            .doc("truth.csv rate for a simulated run (at IMU sample times; 0 = none)"),
     };
     return s;
   }
@@ -116,45 +172,94 @@ class Recorder : public runtime::Component {
         << launchConfig().effective_yaml << "\n";
       if (!f) throw std::runtime_error("cannot write " + (dir_ / "launch.yaml").string());
     }
-    writeScenarioFaults();
-    std::stringstream ss(p.getString("record"));
-    std::string role;
-    while (std::getline(ss, role, ',')) {
-      if (role == "sync") {
-        order_ = open("sync_order.csv", {"stream", "interpolated"});
-        sync_imu_ = open("sync_imu.csv", kImuCols);
-        sync_mag_ = open("sync_mag.csv", kMagCols);
-        sync_gnss_ = open("sync_gnss.csv", kGnssCols);
-        subscribe<msg::SyncedSample>("sync", [this](const msg::SyncedSample& m) { onSync(m); });
-      } else if (role == "imu") {
-        imu_ = open("imu.csv", kImuCols);
-        subscribe<msg::Imu>(
-            "imu", [this](const msg::Imu& m) { write(*imu_, m.header().stamp_ns(), row(m)); });
-      } else if (role == "mag") {
-        mag_ = open("mag.csv", kMagCols);
-        subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) {
-          write(*mag_, m.header().stamp_ns(), row(m));
-        });
-      } else if (role == "gnss") {
-        gnss_ = open("gnss.csv", kGnssCols);
-        subscribe<msg::GnssFix>("gnss", [this](const msg::GnssFix& m) {
-          write(*gnss_, m.header().stamp_ns(), row(m));
-        });
-      } else if (!role.empty()) {
-        throw std::invalid_argument(name() + ".parameters.record: unknown role '" + role +
-                                    "' (known: sync, imu, mag, gnss)");
-      }
+    writeScenarioFiles(p.getDouble("truth_rate_hz"));
+    // Every topic a component of this file publishes: its type, QoS and publisher.
+    std::map<std::string, const runtime::TopicBinding*> published;
+    std::map<std::string, std::string> publisher;
+    for (const auto& [inst, cc] : launchConfig().components)
+      for (const auto& b : cc.topics)
+        if (b.direction == Direction::kPublish && !published.count(b.topic)) {
+          published[b.topic] = &b;
+          publisher[b.topic] = inst;
+        }
+    std::vector<std::string> topics;
+    const std::string want = p.getString("record");
+    if (want == "all") {
+      for (const auto& [t, b] : published)
+        topics.push_back(t);
+    } else {
+      std::stringstream ss(want);
+      std::string t;
+      while (std::getline(ss, t, ','))
+        if (!t.empty()) topics.push_back(runtime::resolveTopic(t, vehicle(), name()));
     }
-    log().info("recording to ", dir_.string());
+    for (const auto& topic : topics) {
+      const auto it = published.find(topic);
+      if (it == published.end()) {
+        std::string known;
+        for (const auto& [t, b] : published)
+          known += (known.empty() ? "" : ", ") + t;
+        throw std::invalid_argument(name() +
+                                    ".parameters.record: no component of this launch file "
+                                    "publishes '" +
+                                    topic + "' (published: " + known + ")");
+      }
+      record(topic, *it->second, publisher[topic]);
+    }
+    log().info("recording ", streams_, " topic(s) to ", dir_.string());
     every(p.getDouble("flush_period_s"), [this] { flush(); });
   }
 
   void stop() override { flush(); }
 
  private:
+  template <class T, class RowFn>
+  void add(const std::string& topic, const runtime::QosSettings& qos, const std::string& file,
+           const std::vector<std::string>& cols, RowFn fn) {
+    CsvWriter* w = open(file, cols);
+    subscribeTopic<T>(topic, qos,
+                      [this, w, fn](const T& m) { write(*w, m.header().stamp_ns(), fn(m)); });
+    ++streams_;
+  }
+
+  void record(const std::string& topic, const runtime::TopicBinding& b, const std::string& pub) {
+    std::string stem = topic.substr(topic.find('/') + 1);
+    std::replace(stem.begin(), stem.end(), '/', '_');
+    const std::string& type = b.type_name;
+    using runtime::WireTraits;
+    if (type == WireTraits<msg::Imu>::name) {
+      add<msg::Imu>(topic, b.qos, stem + ".csv", kImuCols,
+                    [](const msg::Imu& m) { return row(m); });
+    } else if (type == WireTraits<msg::MagneticField>::name) {
+      add<msg::MagneticField>(topic, b.qos, stem + ".csv", kMagCols,
+                              [](const msg::MagneticField& m) { return row(m); });
+    } else if (type == WireTraits<msg::GnssFix>::name) {
+      add<msg::GnssFix>(topic, b.qos, stem + ".csv", kGnssCols,
+                        [](const msg::GnssFix& m) { return row(m); });
+    } else if (type == WireTraits<msg::NavState>::name) {
+      add<msg::NavState>(topic, b.qos, "nav_" + pub + ".csv", navColumns(true),
+                         [](const msg::NavState& m) { return row(m, true); });
+    } else if (type == WireTraits<msg::Heading>::name) {
+      add<msg::Heading>(topic, b.qos, "heading_" + pub + ".csv", kHeadingCols,
+                        [](const msg::Heading& m) { return row(m); });
+    } else if (type == WireTraits<msg::FilterHealth>::name) {
+      add<msg::FilterHealth>(topic, b.qos, "health_" + pub + ".csv", kHealthCols,
+                             [](const msg::FilterHealth& m) { return row(m); });
+    } else if (type == WireTraits<msg::SyncedSample>::name) {
+      Sync s{open(stem + "_order.csv", {"stream", "interpolated"}),
+             open(stem + "_imu.csv", kImuCols), open(stem + "_mag.csv", kMagCols),
+             open(stem + "_gnss.csv", kGnssCols)};
+      subscribeTopic<msg::SyncedSample>(topic, b.qos,
+                                        [this, s](const msg::SyncedSample& m) { onSync(s, m); });
+      ++streams_;
+    } else {
+      log().warn("not recording ", topic, ": no sensor-log form for ", type);
+    }
+  }
+
   // Every simulated component's scenario goes into the run folder, with its injected faults and
-  // outages in faults.csv (t_ns, end_ns, sensor, kind, detail).
-  void writeScenarioFaults() {
+  // outages in faults.csv (t_ns, end_ns, sensor, kind, detail) and its truth in truth.csv.
+  void writeScenarioFiles(double truth_rate_hz) {
     std::vector<std::string> seen;
     std::vector<sim::FaultEvent> faults;
     for (const auto& [inst, cc] : launchConfig().components) {
@@ -169,7 +274,10 @@ class Recorder : public runtime::Component {
       const runtime::Scenario sc = runtime::loadScenarioFile(*path);
       for (const auto& f : sim::GnssSim(sc.trajectory, sc.gnss).faults())
         faults.push_back(f);
+      if (seen.size() == 1 && truth_rate_hz > 0) writeTruth(sc, truth_rate_hz);
     }
+    if (seen.size() > 1)
+      log().warn("several scenarios in one launch file: truth.csv is from ", seen[0]);
     if (seen.empty()) return;
     std::sort(faults.begin(), faults.end(), [](const sim::FaultEvent& a, const sim::FaultEvent& b) {
       return a.start_ns < b.start_ns;
@@ -180,8 +288,32 @@ class Recorder : public runtime::Component {
       f << e.start_ns << ',' << e.end_ns << ',' << e.sensor << ',' << e.kind << ',' << e.detail
         << '\n';
   }
-  std::unique_ptr<CsvWriter> open(const std::string& file, const std::vector<std::string>& cols) {
-    return std::make_unique<CsvWriter>((dir_ / file).string(), cols);
+
+  // truth.csv at the IMU's sample times, every k-th one for truth_rate_hz.
+  void writeTruth(const runtime::Scenario& sc, double rate_hz) {
+    sim::ImuSim imu(sc.trajectory, sc.imu);
+    const int64_t every_k =
+        std::max<int64_t>(1, std::llround(1e9 / rate_hz / static_cast<double>(imu.periodNs())));
+    CsvWriter w(
+        (dir_ / "truth.csv").string(),
+        {"lat_deg", "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps", "vel_d_mps", "qw", "qx", "qy",
+         "qz", "roll_rad", "pitch_rad", "yaw_rad", "gyro_bias_x_radps", "gyro_bias_y_radps",
+         "gyro_bias_z_radps", "accel_bias_x_mps2", "accel_bias_y_mps2", "accel_bias_z_mps2"});
+    sim::ImuSample s;
+    sim::TruthState t;
+    for (int64_t k = 0; imu.next(s, &t); ++k) {
+      if (k % every_k) continue;
+      const auto bg = imu.gyroBiasBody(), ba = imu.accelBiasBody();
+      w.write(t.t_ns,
+              {t.pos.lat_rad * nav::kRadToDeg, t.pos.lon_rad * nav::kRadToDeg, t.pos.h_m, t.v_n.x(),
+               t.v_n.y(), t.v_n.z(), t.q_nb.w(), t.q_nb.x(), t.q_nb.y(), t.q_nb.z(), t.euler.roll,
+               t.euler.pitch, t.euler.yaw, bg.x(), bg.y(), bg.z(), ba.x(), ba.y(), ba.z()});
+    }
+  }
+
+  CsvWriter* open(const std::string& file, const std::vector<std::string>& cols) {
+    writers_.push_back(std::make_unique<CsvWriter>((dir_ / file).string(), cols));
+    return writers_.back().get();
   }
   void write(CsvWriter& w, int64_t t, const std::vector<double>& v) {
     try {
@@ -192,30 +324,32 @@ class Recorder : public runtime::Component {
       if (++warned_ <= 10) log().warn("not recorded: ", e.what());
     }
   }
-  void onSync(const msg::SyncedSample& m) {
+  struct Sync {
+    CsvWriter *order, *imu, *mag, *gnss;
+  };
+  void onSync(const Sync& s, const msg::SyncedSample& m) {
     const int64_t t = m.header().stamp_ns();
     double stream = -1;
     if (!m.imu().empty()) {
       stream = 0;
-      write(*sync_imu_, t, row(m.imu()[0]));
+      write(*s.imu, t, row(m.imu()[0]));
     } else if (!m.mag().empty()) {
       stream = 1;
-      write(*sync_mag_, t, row(m.mag()[0]));
+      write(*s.mag, t, row(m.mag()[0]));
     } else if (!m.gnss().empty()) {
       stream = 2;
-      write(*sync_gnss_, t, row(m.gnss()[0]));
+      write(*s.gnss, t, row(m.gnss()[0]));
     }
-    write(*order_, t, {stream, m.interpolated() ? 1.0 : 0.0});
+    write(*s.order, t, {stream, m.interpolated() ? 1.0 : 0.0});
   }
   void flush() {
-    for (auto* w : {order_.get(), sync_imu_.get(), sync_mag_.get(), sync_gnss_.get(), imu_.get(),
-                    mag_.get(), gnss_.get()})
-      if (w) w->flush();
+    for (auto& w : writers_)
+      w->flush();
   }
 
   std::filesystem::path dir_;
-  std::unique_ptr<CsvWriter> order_, sync_imu_, sync_mag_, sync_gnss_, imu_, mag_, gnss_;
-  int warned_ = 0;
+  std::vector<std::unique_ptr<CsvWriter>> writers_;
+  int streams_ = 0, warned_ = 0;
 };
 
 }  // namespace

@@ -71,6 +71,14 @@ TEST(SyncDeterminism, SameLogSameBytesInOneProcessAcrossProcessesAndAtAnySpeed) 
   EXPECT_EQ(lines(order), 1 + 6001 + 6000 + 551);
   EXPECT_TRUE(fsys::exists(one / "launch.yaml"));
   EXPECT_TRUE(fsys::exists(one / "scenario_gnss.yaml"));
+  // truth.csv at the IMU's 100 Hz sample times, starting at rest at the scenario's start point
+  const std::string truth = slurp(one / "truth.csv");
+  EXPECT_EQ(lines(truth), 1 + 6001);
+  EXPECT_EQ(truth.substr(0, truth.find('\n')),
+            "t_ns,lat_deg,lon_deg,alt_m,vel_n_mps,vel_e_mps,vel_d_mps,qw,qx,qy,qz,roll_rad,"
+            "pitch_rad,yaw_rad,gyro_bias_x_radps,gyro_bias_y_radps,gyro_bias_z_radps,"
+            "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2");
+  EXPECT_EQ(truth.find("\n0,47.39"), truth.find('\n'));  // t = 0 at the start latitude
   // faults.csv: the scenario's outage (30 s + 5 s) and jump (45 s + 0.5 s), in time order
   EXPECT_EQ(slurp(one / "faults.csv"),
             "t_ns,end_ns,sensor,kind,detail\n30000000000,35000000000,gnss,outage,\n"

@@ -79,9 +79,13 @@ class ComponentHost {
   void reader(const std::string& role, const char* type_name,
               std::function<void(const void*)> callback) {
     const TopicBinding& b = binding(role, type_name, Direction::kSubscribe);
+    topicReader(role, b.topic, b.type_name, b.qos, std::move(callback));
+  }
+  void topicReader(const std::string& role, const std::string& topic, const std::string& type_name,
+                   const QosSettings& qos, std::function<void(const void*)> callback) {
     auto cb = std::make_shared<std::function<void(const void*)>>(std::move(callback));
     readers_.push_back(participant_.createReader(
-        b.topic, b.type_name, b.qos,
+        topic, type_name, qos,
         [this, cb](SampleHandle s) { strand_.dispatch([cb, s] { (*cb)(s.get()); }); },
         [this, role](const TopicEvent& e) { postEvent(role, e); }));
     TopicReader* r = readers_.back().get();
@@ -235,6 +239,10 @@ std::shared_ptr<TopicWriter> Component::makeWriter(const std::string& role, cons
 void Component::makeReader(const std::string& role, const char* type,
                            std::function<void(const void*)> cb) {
   host_->reader(role, type, std::move(cb));
+}
+void Component::makeTopicReader(const std::string& topic, const char* type, const QosSettings& qos,
+                                std::function<void(const void*)> cb) {
+  host_->topicReader(topic, topic, type, qos, std::move(cb));
 }
 
 // ---- Node ----

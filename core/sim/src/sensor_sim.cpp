@@ -52,6 +52,10 @@ Vec3 TriadSimulator::bias() const {
   return m_.errors.bias + Vec3(noise_[0].bias(), noise_[1].bias(), noise_[2].bias());
 }
 
+Vec3 TriadSimulator::bias(double temperature_c) const {
+  return bias() + m_.temperature_coefficient * (temperature_c - m_.reference_temperature_c);
+}
+
 ImuSim::ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config)
     : traj_(trajectory),
       c_(config),
@@ -71,6 +75,8 @@ bool ImuSim::next(ImuSample& out, TruthState* truth) {
   out.saturated = false;
   out.gyro_radps = gyro_.apply(R_sb_ * s.w_ib_b, out.temperature_c, dt, rng_, &out.saturated);
   out.accel_mps2 = accel_.apply(R_sb_ * s.f_b, out.temperature_c, dt, rng_, &out.saturated);
+  gyro_bias_ = gyro_.bias(out.temperature_c);
+  accel_bias_ = accel_.bias(out.temperature_c);
   if (truth) *truth = s;
   ++k_;
   return true;

@@ -26,6 +26,7 @@
 #include "fusion/runtime/clock.hpp"
 #include "fusion/runtime/log.hpp"
 #include "fusion/runtime/participant.hpp"
+#include "fusion/runtime/qos.hpp"
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/timer.hpp"
 #include "fusion/runtime/wire_types.hpp"
@@ -117,6 +118,16 @@ class Component {
                [cb = std::forward<F>(callback)](const void* p) { cb(*static_cast<const T*>(p)); });
   }
 
+  /// Subscribes to a topic by its resolved name, outside the declared roles: for components whose
+  /// topics are data, not wiring (the recorder). The caller must use the type the topic's
+  /// publishers use (check it against launchConfig()); callback(const T&) runs on the strand.
+  template <class T, class F>
+  void subscribeTopic(const std::string& topic, const QosSettings& qos, F&& callback) {
+    makeTopicReader(
+        topic, WireTraits<T>::name, qos,
+        [cb = std::forward<F>(callback)](const void* p) { cb(*static_cast<const T*>(p)); });
+  }
+
   /// A periodic callback on the component's strand, every period_s of runtime clock.
   TimerService::Id every(double period_s, std::function<void()> callback);
   void cancelTimer(TimerService::Id id);
@@ -131,6 +142,8 @@ class Component {
   std::shared_ptr<TopicWriter> makeWriter(const std::string& role, const char* type_name);
   void makeReader(const std::string& role, const char* type_name,
                   std::function<void(const void*)> callback);
+  void makeTopicReader(const std::string& topic, const char* type_name, const QosSettings& qos,
+                       std::function<void(const void*)> callback);
   ComponentHost* host_ = nullptr;
 };
 

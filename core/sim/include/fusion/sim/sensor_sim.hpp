@@ -57,6 +57,8 @@ class TriadSimulator {
   Vec3 apply(const Vec3& truth, double temperature_c, double dt_s, std::mt19937_64& rng,
              bool* saturated);
   Vec3 bias() const;  // the current total bias (beta + bias processes), before S^-1
+  /// bias() plus the temperature offset at temperature_c.
+  Vec3 bias(double temperature_c) const;
 
  private:
   TriadModel m_;
@@ -70,6 +72,11 @@ class ImuSim {
   /// The next sample (t = 0, period, 2 period ...); false after the scenario's end.
   bool next(ImuSample& out, TruthState* truth = nullptr);
   int64_t periodNs() const { return period_ns_; }
+  /// The errors in the last sample, body frame, as an additive bias on the calibrated output:
+  /// beta + bias processes + a_T (T - T_ref) (white noise excluded). What a filter's bias states
+  /// should converge to when the driver applies no calibration.
+  Vec3 gyroBiasBody() const { return R_sb_.transpose() * gyro_bias_; }
+  Vec3 accelBiasBody() const { return R_sb_.transpose() * accel_bias_; }
 
  private:
   Trajectory traj_;
@@ -79,6 +86,7 @@ class ImuSim {
   nav::Mat3 R_sb_;
   std::mt19937_64 rng_;
   TriadSimulator gyro_, accel_;
+  Vec3 gyro_bias_ = Vec3::Zero(), accel_bias_ = Vec3::Zero();
 };
 
 struct MagSimConfig {

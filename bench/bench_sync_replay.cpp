@@ -115,7 +115,8 @@ struct LineCounter {
   }
 };
 
-void benchReplay(double seconds) {
+// qos: "" (the sensor role's reliable default) or per-topic overrides.
+void benchReplay(double seconds, const std::string& qos, const char* what) {
   namespace fs = std::filesystem;
   const fs::path dir =
       fs::temp_directory_path() / ("fusion-bench-replay-" + std::to_string(getpid()));
@@ -133,7 +134,8 @@ void benchReplay(double seconds) {
   ::setenv("FUSION_DOMAIN_ID", "231", 0);
   ::setenv("FUSION_LOG_LEVEL", "warn", 0);
   const std::string yaml =
-      "vehicle: bench\ncomponents:\n"
+      "vehicle: bench\n" + qos +
+      "components:\n"
       "  imu: {type: imu, heartbeat_period_s: 0, parameters: {source: replay, file: " +
       (dir / "log").string() +
       ", speed: 0, progress_period_s: 0}}\n"
@@ -155,10 +157,9 @@ void benchReplay(double seconds) {
   node.stop();
   const long got = counter.poll() - 1;
   std::printf(
-      "replay 1 kHz IMU log, %.0f s of data: imu -> synchronizer -> recorder in one process: "
-      "%ld of %ld samples recorded in %.2f s wall (incl. start, 20 ms flush poll): %.0f x real "
-      "time\n",
-      seconds, got, n, wall, seconds / wall);
+      "replay 1 kHz IMU log, %.0f s of data, imu -> synchronizer -> recorder in one process, %s: "
+      "%ld of %ld samples recorded in %.2f s wall (incl. start): %.0f x real time\n",
+      seconds, what, got, n, wall, seconds / wall);
   fs::remove_all(dir);
 }
 
@@ -169,6 +170,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; ++i)
     if (std::string(argv[i]) == "--seconds") seconds = std::stod(argv[i + 1]);
   benchCore(seconds);
-  benchReplay(seconds);
+  benchReplay(seconds, "", "reliable topics");
+  // In one process Fast DDS delivers synchronously inside write(), so best-effort topics lose
+  // nothing there and skip the reliability protocol (a heartbeat per intra-process sample).
+  benchReplay(seconds, "qos: {imu: {reliability: best_effort}, sync: {reliability: best_effort}}\n",
+              "best-effort topics");
   return 0;
 }

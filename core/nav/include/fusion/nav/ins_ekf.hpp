@@ -1,0 +1,119 @@
+#pragma once
+// Error-state extended Kalman filter around the strapdown INS (strapdown.hpp): the aided INS of
+// the local filters and of the centralized baseline.
+//
+// Error state (true minus estimate), 15: position error in NED metres (0..2), velocity error
+// (3..5), attitude error psi in NED (6..8, the true attitude is (I + [psi x]) C_nb_hat), gyro
+// bias error (9..11) and accelerometer bias error (12..14). The IMU output is corrected with the
+// bias estimates: w = w~ - b_g, f = f~ - b_a. Linearized dynamics (Groves ch. 14, psi-angle form):
+//   dp'   = dv
+//   dv'   = -[f_n x] psi - (2 w_ie + w_en) x dv - C_nb db_a
+//   psi'  = -[w_in x] psi - C_nb db_g
+//   db'   = -db / tau + w_b            (tau = infinity: random walk)
+// Process noise from the IMU's noise parameters: velocity random walk N_a^2, angle random walk
+// N_g^2, bias random walks K^2 (+ Gauss-Markov 2 sigma^2 / tau), all times 1/beta (Carlson's
+// information sharing: a local filter given a share beta of the information inflates its own
+// noise and initial covariance by 1/beta). Phi = I + F dt + (F dt)^2 / 2, Qd = G Q G' dt.
+// After every accepted update the error is fed back into the nominal state and reset to zero.
+//
+// Updates, each gated by NIS against a chi-square quantile (`gate_probability`, default 0.9999:
+// 21.1 for 3 dof, 15.1 for 1 dof): GNSS position with lever arm, GNSS velocity, heading (from a
+// compass). Reset rule: after `max_consecutive_rejections` rejections in a row of one
+// measurement kind, the affected states get their initial covariance back, at least as large as
+// the innovation (position and velocity for GNSS, heading for the compass), and the next
+// measurement is taken ungated, so a
+// persistent offset (a jump that stays) is followed instead of being rejected forever.
+
+#include <cstdint>
+
+#include "fusion/estimation/kalman.hpp"
+#include "fusion/nav/strapdown.hpp"
+
+namespace fusion::nav {
+
+using estimation::Mat;
+using estimation::Status;
+using estimation::Vec;
+
+struct InsNoise {
+  double gyro_noise_density = 8.7e-5;               // N_g, rad/s/sqrt(Hz)
+  double accel_noise_density = 6e-4;                // N_a, m/s^2/sqrt(Hz)
+  double gyro_bias_random_walk = 1e-6;              // K_g, rad/s^2/sqrt(Hz)
+  double accel_bias_random_walk = 1e-5;             // K_a, m/s^3/sqrt(Hz)
+  double gyro_bias_sigma = 0, gyro_bias_tau_s = 0;  // Gauss-Markov part (0: none)
+  double accel_bias_sigma = 0, accel_bias_tau_s = 0;
+};
+
+struct InsInitialSigma {
+  double position_m = 5, velocity_mps = 0.5, tilt_rad = 0.02, heading_rad = 0.2;
+  double gyro_bias_radps = 1e-3, accel_bias_mps2 = 0.05;
+};
+
+struct InsEkfConfig {
+  InsNoise noise;
+  InsInitialSigma initial;
+  double beta = 1.0;                 // information-sharing factor, (0, 1]
+  double gate_probability = 0.9999;  // chi-square gate; 1 = no gate
+  int max_consecutive_rejections = 10;
+  Vec3 lever_arm_b = Vec3::Zero();  // GNSS antenna in the body frame, m
+};
+
+struct MeasurementResult {
+  Status status = Status::kOk;
+  double nis = 0;
+  int dof = 0;
+  bool accepted = false;
+  bool reset = false;  // the reset rule re-centred the filter on this measurement
+};
+
+class InsEkf {
+ public:
+  static constexpr int N = 15;
+  using Cov = Mat<N, N>;
+  explicit InsEkf(const InsEkfConfig& config);
+
+  /// Starts from a state (biases included) with the configured initial covariance / beta.
+  void initialize(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias);
+  bool initialized() const { return initialized_; }
+
+  /// Propagates from IMU sample a to b (raw: bias correction is applied here); dt > 0.
+  Status predict(const InertialSample& a, const InertialSample& b, double dt_s);
+
+  /// GNSS antenna position (geodetic) with its NED covariance.
+  MeasurementResult updatePosition(const wgs84::Geodetic& antenna, const Mat<3, 3>& R);
+  /// GNSS antenna velocity (NED) with its covariance (lever-arm rotation included).
+  MeasurementResult updateVelocity(const Vec3& v_n, const Mat<3, 3>& R);
+  /// True heading (rad, clockwise from north) with its variance.
+  MeasurementResult updateHeading(double heading_rad, double variance_rad2);
+
+  /// Replaces state and covariance (a fusion reset from the master: P = P_f / beta).
+  Status reset(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias, const Cov& P);
+
+  const InsState& state() const { return s_; }
+  const Vec3& gyroBias() const { return bg_; }
+  const Vec3& accelBias() const { return ba_; }
+  const Cov& covariance() const { return P_; }
+  const InsEkfConfig& config() const { return c_; }
+  double beta() const { return c_.beta; }
+
+ private:
+  template <int M>
+  MeasurementResult update(const Vec<M>& y, const Mat<M, N>& H, const Mat<M, M>& R, int kind);
+  void inject(const Vec<N>& dx);
+  void openUp(int kind, double innovation_norm);
+
+  InsEkfConfig c_;
+  InsState s_;
+  Vec3 bg_ = Vec3::Zero(), ba_ = Vec3::Zero();
+  Vec3 w_ib_b_ = Vec3::Zero();  // last bias-corrected gyro sample (lever-arm velocity)
+  Cov P_ = Cov::Identity();
+  bool initialized_ = false;
+  int rejections_[3] = {0, 0, 0};  // position, velocity, heading
+  double gate_[4] = {0, 0, 0, 0};  // by dof 1..3
+};
+
+/// Coarse alignment from a stationary segment: roll and pitch from the mean specific force,
+/// heading given (from a magnetometer or configuration). kRankDeficient without gravity.
+Status coarseAlignment(const Vec3& mean_f_b, double heading_rad, Quat* q_nb);
+
+}  // namespace fusion::nav

@@ -1,0 +1,201 @@
+#include "fusion/nav/ins_ekf.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fusion/estimation/consistency.hpp"
+#include "fusion/nav/compass.hpp"
+
+namespace fusion::nav {
+
+namespace {
+constexpr int kP = 0, kV = 3, kA = 6, kG = 9, kB = 12;
+enum Kind { kPosition = 0, kVelocity = 1, kHeading = 2 };
+}  // namespace
+
+InsEkf::InsEkf(const InsEkfConfig& c) : c_(c) {
+  if (!(c_.beta > 0 && c_.beta <= 1))
+    throw estimation::ConfigError("beta", "must be in (0, 1]", std::to_string(c_.beta));
+  if (!(c_.gate_probability > 0 && c_.gate_probability <= 1))
+    throw estimation::ConfigError("gate_probability", "must be in (0, 1]",
+                                  std::to_string(c_.gate_probability));
+  for (int dof = 1; dof <= 3; ++dof)
+    gate_[dof] = c_.gate_probability >= 1 ? estimation::kNoGate
+                                          : estimation::chiSquareQuantile(c_.gate_probability, dof);
+}
+
+void InsEkf::initialize(const InsState& state, const Vec3& bg, const Vec3& ba) {
+  s_ = state;
+  bg_ = bg;
+  ba_ = ba;
+  const auto& i = c_.initial;
+  Vec<N> sd;
+  sd << Vec3::Constant(i.position_m), Vec3::Constant(i.velocity_mps), i.tilt_rad, i.tilt_rad,
+      i.heading_rad, Vec3::Constant(i.gyro_bias_radps), Vec3::Constant(i.accel_bias_mps2);
+  P_ = (sd.array().square() / c_.beta).matrix().asDiagonal();
+  initialized_ = true;
+}
+
+Status InsEkf::reset(const InsState& state, const Vec3& bg, const Vec3& ba, const Cov& P) {
+  if (!P.allFinite()) return Status::kNonFinite;
+  Eigen::LLT<Cov> llt(P);
+  if (llt.info() != Eigen::Success) return Status::kNotPositiveDefinite;
+  s_ = state;
+  bg_ = bg;
+  ba_ = ba;
+  P_ = 0.5 * (P + P.transpose());
+  initialized_ = true;
+  return Status::kOk;
+}
+
+Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double dt) {
+  if (!initialized_) return Status::kNotInitialized;
+  if (!(dt > 0) || !std::isfinite(dt)) return Status::kOutOfOrder;
+  if (!a.w_ib_b.allFinite() || !a.f_b.allFinite() || !b.w_ib_b.allFinite() || !b.f_b.allFinite())
+    return Status::kNonFinite;
+  const InertialSample ca{a.w_ib_b - bg_, a.f_b - ba_}, cb{b.w_ib_b - bg_, b.f_b - ba_};
+  // Error dynamics at the start of the step.
+  const Mat3 C = s_.q_nb.toRotationMatrix();
+  const Vec3 f_n = C * (0.5 * (ca.f_b + cb.f_b));
+  const Vec3 w_ie = earthRateNed(s_.pos.lat_rad);
+  const Vec3 w_en = transportRateNed(s_.pos, s_.v_n);
+  Cov F = Cov::Zero();
+  F.block<3, 3>(kP, kV).setIdentity();
+  F.block<3, 3>(kV, kV) = -skew(2.0 * w_ie + w_en);
+  F.block<3, 3>(kV, kA) = -skew(f_n);
+  F.block<3, 3>(kV, kB) = -C;
+  F.block<3, 3>(kA, kA) = -skew(w_ie + w_en);
+  F.block<3, 3>(kA, kG) = -C;
+  const auto& n = c_.noise;
+  if (n.gyro_bias_tau_s > 0) F.block<3, 3>(kG, kG) = -Mat3::Identity() / n.gyro_bias_tau_s;
+  if (n.accel_bias_tau_s > 0) F.block<3, 3>(kB, kB) = -Mat3::Identity() / n.accel_bias_tau_s;
+  const Cov Fdt = F * dt;
+  Cov Phi = Cov::Identity() + Fdt + 0.5 * Fdt * Fdt;
+  // Continuous white noise on velocity, attitude, biases (diagonal), times 1/beta.
+  const double qa = n.accel_noise_density * n.accel_noise_density;
+  const double qg = n.gyro_noise_density * n.gyro_noise_density;
+  double qbg = n.gyro_bias_random_walk * n.gyro_bias_random_walk;
+  double qba = n.accel_bias_random_walk * n.accel_bias_random_walk;
+  if (n.gyro_bias_tau_s > 0) qbg += 2 * n.gyro_bias_sigma * n.gyro_bias_sigma / n.gyro_bias_tau_s;
+  if (n.accel_bias_tau_s > 0)
+    qba += 2 * n.accel_bias_sigma * n.accel_bias_sigma / n.accel_bias_tau_s;
+  Vec<N> q = Vec<N>::Zero();
+  q.segment<3>(kV).setConstant(qa);
+  q.segment<3>(kA).setConstant(qg);
+  q.segment<3>(kG).setConstant(qbg);
+  q.segment<3>(kB).setConstant(qba);
+  Cov Qd = Cov(q.asDiagonal()) * (dt / c_.beta);
+  // Position picks up the velocity noise over the step (second-order term of G Q G').
+  Qd.block<3, 3>(kP, kP) += Mat3::Identity() * qa * dt * dt * dt / 3.0 / c_.beta;
+  Qd.block<3, 3>(kP, kV) += Mat3::Identity() * qa * dt * dt / 2.0 / c_.beta;
+  Qd.block<3, 3>(kV, kP) += Mat3::Identity() * qa * dt * dt / 2.0 / c_.beta;
+  const Status st = estimation::predictCovariance(P_, Phi, Qd);
+  if (st != Status::kOk) return st;
+  strapdownStep(s_, ca, cb, dt);
+  w_ib_b_ = cb.w_ib_b;
+  return Status::kOk;
+}
+
+template <int M>
+MeasurementResult InsEkf::update(const Vec<M>& y, const Mat<M, N>& H, const Mat<M, M>& R,
+                                 int kind) {
+  MeasurementResult r;
+  r.dof = M;
+  if (!initialized_) {
+    r.status = Status::kNotInitialized;
+    return r;
+  }
+  Vec<N> dx = Vec<N>::Zero();
+  estimation::UpdateReport<M> rep;
+  const bool force = rejections_[kind] >= c_.max_consecutive_rejections;
+  if (force) openUp(kind, y.norm());  // the reset rule: forget what the rejections contradict
+  r.status =
+      estimation::josephUpdate<N, M>(dx, P_, y, H, R, force ? estimation::kNoGate : gate_[M], &rep);
+  r.nis = rep.nis;
+  if (r.status == Status::kRejectedByGate) {
+    ++rejections_[kind];
+    return r;
+  }
+  if (r.status != Status::kOk) return r;
+  r.accepted = true;
+  r.reset = force;
+  inject(dx);
+  rejections_[kind] = 0;
+  return r;
+}
+
+void InsEkf::inject(const Vec<N>& dx) {
+  s_.pos = wgs84::nedToGeodetic(dx.segment<3>(kP), s_.pos);
+  s_.v_n += dx.segment<3>(kV);
+  s_.q_nb = (quaternionFromRotationVector(dx.segment<3>(kA)) * s_.q_nb).normalized();
+  bg_ += dx.segment<3>(kG);
+  ba_ += dx.segment<3>(kB);
+}
+
+// The reset rule: before the forced update, the affected states get their initial covariance
+// back (uncorrelated), so the update moves them onto the measurement's level.
+void InsEkf::openUp(int kind, double innovation_norm) {
+  const auto& i = c_.initial;
+  auto inflate = [&](int at, int n, double sd) {
+    for (int k = at; k < at + n; ++k) {
+      P_.row(k).setZero();
+      P_.col(k).setZero();
+      P_(k, k) = sd * sd / c_.beta;
+    }
+  };
+  // At least the size of the innovation, so the forced update lands on the measurement.
+  if (kind == kPosition) {
+    inflate(kP, 3, std::max(i.position_m, innovation_norm));
+    inflate(kV, 3, i.velocity_mps);
+  } else if (kind == kVelocity) {
+    inflate(kV, 3, std::max(i.velocity_mps, innovation_norm));
+  } else {
+    inflate(kA + 2, 1, std::max(i.heading_rad, innovation_norm));
+  }
+}
+
+MeasurementResult InsEkf::updatePosition(const wgs84::Geodetic& antenna, const Mat<3, 3>& R) {
+  const Mat3 C = s_.q_nb.toRotationMatrix();
+  const Vec3 lever_n = C * c_.lever_arm_b;
+  const Vec3 y = wgs84::geodeticToNed(antenna, s_.pos) - lever_n;
+  Mat<3, N> H = Mat<3, N>::Zero();
+  H.block<3, 3>(0, kP).setIdentity();
+  H.block<3, 3>(0, kA) = -skew(lever_n);
+  return update<3>(y, H, R, kPosition);
+}
+
+MeasurementResult InsEkf::updateVelocity(const Vec3& v_n, const Mat<3, 3>& R) {
+  // The antenna moves with the body's rotation: v_ant = v + C (w_nb x l).
+  const Mat3 C = s_.q_nb.toRotationMatrix();
+  const Vec3 w_nb =
+      w_ib_b_ - C.transpose() * (earthRateNed(s_.pos.lat_rad) + transportRateNed(s_.pos, s_.v_n));
+  const Vec3 lever_v = C * w_nb.cross(c_.lever_arm_b);
+  Mat<3, N> H = Mat<3, N>::Zero();
+  H.block<3, 3>(0, kV).setIdentity();
+  H.block<3, 3>(0, kA) = -skew(lever_v);
+  return update<3>(v_n - s_.v_n - lever_v, H, R, kVelocity);
+}
+
+MeasurementResult InsEkf::updateHeading(double heading, double variance) {
+  const EulerZYX e = eulerFromQuaternion(s_.q_nb);
+  Vec<1> y;
+  y(0) = wrapAngle(heading - e.yaw);
+  // d yaw / d psi for C = (I + [psi x]) C_hat (Groves eq. 16.37).
+  Mat<1, N> H = Mat<1, N>::Zero();
+  H(0, kA) = -std::cos(e.yaw) * std::tan(e.pitch);
+  H(0, kA + 1) = -std::sin(e.yaw) * std::tan(e.pitch);
+  H(0, kA + 2) = 1.0;
+  Mat<1, 1> R;
+  R(0, 0) = variance;
+  return update<1>(y, H, R, kHeading);
+}
+
+Status coarseAlignment(const Vec3& mean_f_b, double heading_rad, Quat* q_nb) {
+  Tilt t;
+  const Status st = tiltFromAccelerometer(mean_f_b, t, 1.0);
+  if (st != Status::kOk) return st;
+  *q_nb = quaternionFromEuler(EulerZYX{heading_rad, t.pitch_rad, t.roll_rad});
+  return Status::kOk;
+}
+
+}  // namespace fusion::nav

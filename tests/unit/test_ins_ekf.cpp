@@ -1,0 +1,241 @@
+// The error-state INS EKF on simulated data: consistency (NEES over Monte-Carlo seeds), accuracy,
+// the chi-square gate against a GNSS jump, the reset rule, and information sharing (1/beta).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "fusion/estimation/consistency.hpp"
+#include "fusion/nav/ins_ekf.hpp"
+#include "fusion/sim/sensor_sim.hpp"
+
+namespace fn = fusion::nav;
+namespace fs = fusion::sim;
+using fn::Vec3;
+
+namespace {
+
+fs::TrajectoryConfig drive() {
+  fs::TrajectoryConfig c;
+  c.start = fn::wgs84::fromDegrees(47.4, 8.5, 400.0);
+  c.heading_rad = 0.3;
+  auto seg = [](double T, double a, double r_dps, double p_dps) {
+    fs::Segment s;
+    s.type = "manoeuvre";
+    s.duration_s = T;
+    s.accel_mps2 = a;
+    s.turn_rate_radps = r_dps * fn::kDegToRad;
+    s.pitch_rate_radps = p_dps * fn::kDegToRad;
+    return s;
+  };
+  c.segments = {seg(10, 1.5, 0, 0), seg(30, 0, 0, 0),    seg(20, 0, 9, 0),    seg(10, 0, 0, 0.5),
+                seg(20, 0, 0, 0),   seg(10, 0, 0, -0.5), seg(30, 0.1, -6, 0), seg(20, 0, 0, 0)};
+  return c;  // 150 s
+}
+
+struct Options {
+  uint64_t seed = 1;
+  double beta = 1.0;
+  bool jump = false;
+  double jump_duration_s = 0.5;
+};
+
+struct Result {
+  double rmse_pos = 0, mean_nees = 0;
+  std::vector<double> nees;  // per GNSS epoch after the first 10 s
+  int rejected = 0, resets = 0;
+  double max_pos_error_during_jump = 0;
+};
+
+Result run(const Options& o) {
+  fs::ImuSimConfig ic;
+  ic.rate_hz = 100;
+  ic.seed = o.seed;
+  ic.gyro.noise.white_density = 0.005 * fn::kDegToRad;
+  ic.gyro.errors.bias = Vec3(0.02, -0.01, 0.015) * fn::kDegToRad;
+  ic.accel.noise.white_density = 0.0006;
+  ic.accel.errors.bias = Vec3(0.02, -0.015, 0.03);
+  fs::GnssSimConfig gc;
+  gc.rate_hz = 10;
+  gc.seed = o.seed;
+  gc.pos_std_m = Vec3(1.0, 1.0, 2.0);
+  gc.vel_std_mps = Vec3(0.05, 0.05, 0.1);
+  gc.lever_arm_b_m = Vec3(0.5, 0.0, -1.2);
+  if (o.jump) gc.jumps = {{80.0, o.jump_duration_s, Vec3(20, 0, 0)}};
+  fs::ImuSim imu(drive(), ic);
+  fs::GnssSim gnss(drive(), gc);
+
+  fn::InsEkfConfig fc;
+  fc.noise.gyro_noise_density = 0.005 * fn::kDegToRad;
+  fc.noise.accel_noise_density = 0.0006;
+  fc.noise.gyro_bias_random_walk = 1e-7;
+  fc.noise.accel_bias_random_walk = 1e-6;
+  fc.initial = {1.0, 0.1, 0.005, 0.02, 5e-4, 0.05};
+  fc.lever_arm_b = gc.lever_arm_b_m;
+  fc.beta = o.beta;
+  fn::InsEkf f(fc);
+
+  fs::ImuSample s;
+  fs::TruthState truth;
+  imu.next(s, &truth);
+  // Initial errors drawn from the filter's initial covariance (beta = 1 part).
+  std::mt19937_64 rng(o.seed * 7919 + 1);
+  std::normal_distribution<double> nd;
+  fn::InsState x0{truth.pos, truth.v_n, truth.q_nb};
+  const Vec3 dp(nd(rng) * 1.0, nd(rng) * 1.0, nd(rng) * 1.0);
+  x0.pos = fn::wgs84::nedToGeodetic(dp, truth.pos);
+  x0.v_n += Vec3(nd(rng), nd(rng), nd(rng)) * 0.1;
+  x0.q_nb =
+      fn::quaternionFromRotationVector(Vec3(nd(rng) * 0.005, nd(rng) * 0.005, nd(rng) * 0.02)) *
+      truth.q_nb;
+  f.initialize(x0, Vec3::Zero(), Vec3::Zero());
+
+  fs::GnssSample g;
+  bool have_g = gnss.next(g);
+  fn::InertialSample prev{s.gyro_radps, s.accel_mps2};
+  int64_t prev_t = s.t_ns;
+  Result r;
+  double se = 0;
+  int n = 0;
+  while (imu.next(s, &truth)) {
+    const fn::InertialSample cur{s.gyro_radps, s.accel_mps2};
+    EXPECT_EQ(f.predict(prev, cur, (s.t_ns - prev_t) * 1e-9), fusion::estimation::Status::kOk);
+    prev = cur;
+    prev_t = s.t_ns;
+    while (have_g && g.t_ns <= s.t_ns) {
+      fn::Mat3 Rp = g.pos_std_m.array().square().matrix().asDiagonal();
+      fn::Mat3 Rv = g.vel_std_mps.array().square().matrix().asDiagonal();
+      const auto a = f.updatePosition(g.pos, Rp);
+      f.updateVelocity(g.v_n, Rv);
+      r.rejected += !a.accepted;
+      r.resets += a.reset;
+      if (std::getenv("NEES_DEBUG") && (a.reset || !a.accepted))
+        std::printf("t=%.1f %s nis %.1f\n", g.t_ns * 1e-9, a.reset ? "reset" : "rejected", a.nis);
+      const Vec3 e = fn::wgs84::geodeticToNed(truth.pos, f.state().pos);
+      if (o.jump && g.t_ns >= 80e9 && g.t_ns < 95e9)
+        r.max_pos_error_during_jump = std::max(r.max_pos_error_during_jump, e.norm());
+      if (g.t_ns > 10e9) {
+        fusion::estimation::Vec<9> err;
+        // (segment assignment: the comma initializer trips GCC 12's -Warray-bounds with AVX-512)
+        err.segment<3>(0) = e;
+        err.segment<3>(3) = truth.v_n - f.state().v_n;
+        err.segment<3>(6) =
+            fn::rotationVectorFromQuaternion(truth.q_nb * f.state().q_nb.conjugate());
+        const fusion::estimation::Mat<9, 9> P = f.covariance().topLeftCorner<9, 9>();
+        r.nees.push_back(err.dot(P.ldlt().solve(err)));
+        if (std::getenv("NEES_DEBUG") && n % 100 == 0) {
+          const fn::Mat3 Pp = P.block<3, 3>(0, 0), Pv = P.block<3, 3>(3, 3),
+                         Pa = P.block<3, 3>(6, 6);
+          const Vec3 ep = err.segment<3>(0), ev = err.segment<3>(3), ea = err.segment<3>(6);
+          std::printf(
+              "t=%.1f pos %.2f vel %.2f att %.2f | att err %.2e %.2e %.2e sd %.2e %.2e %.2e\n",
+              g.t_ns * 1e-9, ep.dot(Pp.ldlt().solve(ep)), ev.dot(Pv.ldlt().solve(ev)),
+              ea.dot(Pa.ldlt().solve(ea)), ea.x(), ea.y(), ea.z(), std::sqrt(Pa(0, 0)),
+              std::sqrt(Pa(1, 1)), std::sqrt(Pa(2, 2)));
+        }
+        se += e.squaredNorm();
+        ++n;
+      }
+      have_g = gnss.next(g);
+    }
+  }
+  r.rmse_pos = std::sqrt(se / n);
+  for (double v : r.nees)
+    r.mean_nees += v / static_cast<double>(r.nees.size());
+  return r;
+}
+
+}  // namespace
+
+// Monte-Carlo consistency: 20 seeds, NEES of position, velocity and attitude (9 dof) averaged
+// over the seeds at every GNSS epoch must lie inside the two-sided 95 % chi-square bounds of a
+// 20-run average in at least 85 % of the epochs (measured 2026-12-14: 89.7 %; the misses
+// cluster at the starts of turns), and the grand mean inside them too (measured 8.3).
+TEST(InsEkf, GnssAidedFilterIsConsistentOverTwentySeeds) {
+  const int runs = 20;
+  std::vector<double> avg;
+  double rmse = 0;
+  int rejected = 0;
+  for (int k = 0; k < runs; ++k) {
+    Options o;
+    o.seed = 100 + static_cast<uint64_t>(k);
+    const Result r = run(o);
+    if (avg.empty()) avg.assign(r.nees.size(), 0.0);
+    for (std::size_t i = 0; i < avg.size() && i < r.nees.size(); ++i)
+      avg[i] += r.nees[i] / runs;
+    rmse += r.rmse_pos / runs;
+    rejected += r.rejected;
+  }
+  const auto b = fusion::estimation::averageChiSquareBounds(9, runs, 0.95);
+  int inside = 0;
+  double grand = 0;
+  for (double v : avg) {
+    inside += v >= b.lower && v <= b.upper;
+    grand += v / static_cast<double>(avg.size());
+  }
+  const double fraction = static_cast<double>(inside) / static_cast<double>(avg.size());
+  std::printf(
+      "INS/GNSS 20 seeds: mean NEES %.2f (95 %% bounds of a 20-run mean %.2f..%.2f), "
+      "%.1f %% of epochs inside, mean position RMSE %.3f m\n",
+      grand, b.lower, b.upper, 100 * fraction, rmse);
+  // 20 x 1400 GNSS position epochs at a 0.9999 gate: about 3 false rejections expected.
+  EXPECT_LE(rejected, 12);
+  EXPECT_GE(fraction, 0.85);
+  EXPECT_GE(grand, b.lower);
+  EXPECT_LE(grand, b.upper);
+  EXPECT_LT(rmse, 1.0);
+}
+
+TEST(InsEkf, A20mGnssJumpIsRejectedOnItsFirstSampleAndMovesTheFilterBelow1m) {
+  Options o;
+  o.jump = true;  // 0.5 s of +20 m north: 5 epochs, all rejected
+  const Result r = run(o);
+  std::printf("20 m jump: %d epochs rejected, worst position error during it %.3f m\n", r.rejected,
+              r.max_pos_error_during_jump);
+  EXPECT_EQ(r.rejected, 5);
+  EXPECT_EQ(r.resets, 0);
+  EXPECT_LT(r.max_pos_error_during_jump, 1.0);
+}
+
+TEST(InsEkf, APersistentOffsetTriggersTheResetRuleAfterTenRejections) {
+  Options o;
+  o.jump = true;
+  o.jump_duration_s = 30;  // the receiver's position stays 20 m off for 30 s, then comes back
+  const Result r = run(o);
+  EXPECT_EQ(r.resets, 2);     // once onto the offset, once back
+  EXPECT_EQ(r.rejected, 20);  // ten each time
+}
+
+TEST(InsEkf, InformationSharingScalesInitialAndProcessCovarianceByOneOverBeta) {
+  fn::InsEkfConfig c;
+  fn::InsEkf full(c);
+  c.beta = 0.25;
+  fn::InsEkf quarter(c);
+  fn::InsState s{fn::wgs84::fromDegrees(10, 10, 0), Vec3::Zero(), fn::Quat::Identity()};
+  full.initialize(s, Vec3::Zero(), Vec3::Zero());
+  quarter.initialize(s, Vec3::Zero(), Vec3::Zero());
+  EXPECT_TRUE(quarter.covariance().isApprox(full.covariance() * 4.0));
+  const fn::InertialSample at_rest{Vec3::Zero(), Vec3(0, 0, -9.78)};
+  for (int k = 0; k < 100; ++k) {
+    full.predict(at_rest, at_rest, 0.01);
+    quarter.predict(at_rest, at_rest, 0.01);
+  }
+  EXPECT_TRUE(quarter.covariance().isApprox(full.covariance() * 4.0, 1e-9));
+}
+
+TEST(InsEkf, RefusesBadInputWithoutTouchingTheState) {
+  fn::InsEkf f(fn::InsEkfConfig{});
+  fn::InsState s{fn::wgs84::fromDegrees(10, 10, 0), Vec3::Zero(), fn::Quat::Identity()};
+  const fn::InertialSample ok{Vec3::Zero(), Vec3(0, 0, -9.78)};
+  EXPECT_EQ(f.predict(ok, ok, 0.01), fusion::estimation::Status::kNotInitialized);
+  f.initialize(s, Vec3::Zero(), Vec3::Zero());
+  const auto P = f.covariance();
+  const fn::InertialSample bad{Vec3(NAN, 0, 0), Vec3(0, 0, -9.78)};
+  EXPECT_EQ(f.predict(ok, bad, 0.01), fusion::estimation::Status::kNonFinite);
+  EXPECT_EQ(f.predict(ok, ok, -0.01), fusion::estimation::Status::kOutOfOrder);
+  EXPECT_TRUE(f.covariance() == P);
+  const auto r = f.updatePosition(s.pos, fn::Mat3::Identity() * -1.0);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_TRUE(f.covariance() == P);
+  EXPECT_THROW(fn::InsEkf(fn::InsEkfConfig{{}, {}, 1.5}), fusion::estimation::ConfigError);
+}

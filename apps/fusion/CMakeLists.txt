@@ -1,6 +1,6 @@
-# The `fusion` command line: launch, check, components, topics, echo.
+# The `fusion` command line: launch, check, components, topics, echo, evaluate.
 get_property(components GLOBAL PROPERTY FUSION_COMPONENTS)
-add_executable(fusion main.cpp)
-target_link_libraries(fusion PRIVATE fusion::runtime ${components})
+add_executable(fusion main.cpp evaluate.cpp)
+target_link_libraries(fusion PRIVATE fusion::runtime fusion::sensorlog fusion::nav ${components})
 fusion_warnings(fusion)
 install(TARGETS fusion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "evaluate.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
@@ -34,6 +35,8 @@ commands:
                         the topics seen on a DDS domain, with types and endpoint counts
   echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
                         print the samples published on a topic
+  evaluate RUN_DIR [--skip S]
+                        every estimator of a simulated run against its truth: RMSE, NEES, CPU
 
 Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
 or the command failed at run time, 2 bad usage or an invalid launch file.
@@ -52,6 +55,15 @@ Validates FILE, then runs it.
                    --set components.imu.parameters.rate_hz=200 --set domain=5
   --duration S     stop by itself after S seconds (default: run until a signal).
 The DDS domain is the file's `domain`, unless FUSION_DOMAIN_ID is set.
+)"},
+    {"evaluate", R"(usage: fusion evaluate RUN_DIR [--skip S]
+
+Compares every nav_<estimator>.csv of a recorded simulated run with its truth.csv: horizontal,
+vertical, velocity, attitude and heading RMSE, the mean 9-dof NEES (position, velocity,
+attitude) and the share of epochs inside its 95 % chi-square interval, the aiding updates
+accepted and rejected, and the CPU time of each estimator per second of data. --skip S leaves
+out the first S seconds of each estimator (default 0). Prints the table and writes it to
+RUN_DIR/evaluation.txt.
 )"},
     {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
 
@@ -319,7 +331,8 @@ int main(int argc, char** argv) {
       {"check", {}},
       {"components", {}},
       {"topics", {"domain", "duration"}},
-      {"echo", {"domain", "count", "duration", "wait"}}};
+      {"echo", {"domain", "count", "duration", "wait"}},
+      {"evaluate", {"skip"}}};
   auto it = options.find(cmd);
   if (it == options.end()) {
     std::fprintf(stderr, "fusion: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
@@ -337,6 +350,15 @@ int main(int argc, char** argv) {
     if (cmd == "check") return cmdCheck(a);
     if (cmd == "components") return cmdComponents(a);
     if (cmd == "topics") return cmdTopics(a);
+    if (cmd == "evaluate") {
+      if (a.positional.size() != 1) throw std::invalid_argument("needs one RUN_DIR");
+      std::fputs(
+          fusion::app::evaluateRun(a.positional[0],
+                                   a.options.count("skip") ? std::stod(a.options.at("skip")) : 0.0)
+              .c_str(),
+          stdout);
+      return 0;
+    }
     return cmdEcho(a);
   } catch (const rt::LaunchError& e) {
     std::fprintf(stderr, "%s\n", e.what());

@@ -77,6 +77,9 @@ std::vector<std::string> navColumns(bool biases) {
       "qw",           "qx",         "qy",         "qz",         "std_n_m",       "std_e_m",
       "std_d_m",      "std_vn_mps", "std_ve_mps", "std_vd_mps", "std_att_n_rad", "std_att_e_rad",
       "std_att_d_rad"};
+  for (int i = 0; i < 9; ++i)
+    for (int j = i; j < 9; ++j)
+      c.push_back("cov_" + std::to_string(i) + "_" + std::to_string(j));
   if (biases)
     for (const char* n :
          {"gyro_bias_x_radps", "gyro_bias_y_radps", "gyro_bias_z_radps", "accel_bias_x_mps2",
@@ -105,6 +108,10 @@ std::vector<double> row(const msg::NavState& m, bool biases) {
                            m.q_nb().z()};
   for (uint32_t i = 0; i < 9; ++i)
     r.push_back(sd(i));
+  const bool full = m.covariance().size() == std::size_t(n) * n && n >= 9;
+  for (uint32_t i = 0; i < 9; ++i)
+    for (uint32_t j = i; j < 9; ++j)
+      r.push_back(full ? m.covariance()[i * n + j] : NAN);
   if (biases) {
     for (double v : {m.gyro_bias_radps().x(), m.gyro_bias_radps().y(), m.gyro_bias_radps().z(),
                      m.accel_bias_mps2().x(), m.accel_bias_mps2().y(), m.accel_bias_mps2().z()})
@@ -120,13 +127,13 @@ std::vector<double> row(const msg::Heading& m) {
   return {m.heading_rad(), std::sqrt(m.heading_variance_rad2()), m.roll_rad(), m.pitch_rad(),
           std::sqrt(m.tilt_variance_rad2())};
 }
-const std::vector<std::string> kHealthCols = {"status",   "nis",      "nis_dof", "last_accepted",
-                                              "accepted", "rejected", "isolated"};
+const std::vector<std::string> kHealthCols = {"status",   "nis",      "nis_dof",  "last_accepted",
+                                              "accepted", "rejected", "isolated", "cpu_s"};
 std::vector<double> row(const msg::FilterHealth& m) {
   return {double(m.status()),   m.nis(),
           double(m.nis_dof()),  m.last_accepted() ? 1.0 : 0.0,
           double(m.accepted()), double(m.rejected()),
-          double(m.isolated())};
+          double(m.isolated()), m.cpu_s()};
 }
 
 class Recorder : public runtime::Component {

@@ -10,7 +10,7 @@ namespace fusion::nav {
 
 namespace {
 constexpr int kP = 0, kV = 3, kA = 6, kG = 9, kB = 12;
-enum Kind { kPosition = 0, kVelocity = 1, kHeading = 2 };
+enum Kind { kPosition = 0, kVelocity = 1, kHeading = 2, kNonHolonomic = 3 };
 }  // namespace
 
 InsEkf::InsEkf(const InsEkfConfig& c) : c_(c) {
@@ -19,7 +19,7 @@ InsEkf::InsEkf(const InsEkfConfig& c) : c_(c) {
   if (!(c_.gate_probability > 0 && c_.gate_probability <= 1))
     throw estimation::ConfigError("gate_probability", "must be in (0, 1]",
                                   std::to_string(c_.gate_probability));
-  for (int dof = 1; dof <= 3; ++dof)
+  for (int dof = 1; dof <= 3; ++dof)  // (gate_[2] serves the 2-dof constraint)
     gate_[dof] = c_.gate_probability >= 1 ? estimation::kNoGate
                                           : estimation::chiSquareQuantile(c_.gate_probability, dof);
 }
@@ -149,8 +149,10 @@ void InsEkf::openUp(int kind, double innovation_norm) {
     inflate(kV, 3, i.velocity_mps);
   } else if (kind == kVelocity) {
     inflate(kV, 3, std::max(i.velocity_mps, innovation_norm));
-  } else {
+  } else if (kind == kHeading) {
     inflate(kA + 2, 1, std::max(i.heading_rad, innovation_norm));
+  } else {
+    inflate(kV, 3, std::max(i.velocity_mps, innovation_norm));
   }
 }
 
@@ -188,6 +190,20 @@ MeasurementResult InsEkf::updateHeading(double heading, double variance) {
   Mat<1, 1> R;
   R(0, 0) = variance;
   return update<1>(y, H, R, kHeading);
+}
+
+MeasurementResult InsEkf::updateNonHolonomic(double sigma) {
+  // v_b = C_bn v_n with C_nb = (I + [psi x]) C_hat: v_b = C_hat' v_hat + C_hat' dv + C_hat' [v x]
+  // psi.
+  const Mat3 Ct = s_.q_nb.toRotationMatrix().transpose();
+  const Vec3 v_b = Ct * s_.v_n;
+  const Mat3 Hv = Ct, Hpsi = Ct * skew(s_.v_n);
+  Mat<2, N> H = Mat<2, N>::Zero();
+  H.block<2, 3>(0, kV) = Hv.bottomRows<2>();
+  H.block<2, 3>(0, kA) = Hpsi.bottomRows<2>();
+  Vec<2> y(-v_b.y(), -v_b.z());
+  const Mat<2, 2> R = Mat<2, 2>::Identity() * sigma * sigma;
+  return update<2>(y, H, R, kNonHolonomic);
 }
 
 Status coarseAlignment(const Vec3& mean_f_b, double heading_rad, Quat* q_nb) {

@@ -18,11 +18,12 @@
 //
 // Updates, each gated by NIS against a chi-square quantile (`gate_probability`, default 0.9999:
 // 21.1 for 3 dof, 15.1 for 1 dof): GNSS position with lever arm, GNSS velocity, heading (from a
-// compass). Reset rule: after `max_consecutive_rejections` rejections in a row of one
-// measurement kind, the affected states get their initial covariance back, at least as large as
-// the innovation (position and velocity for GNSS, heading for the compass), and the next
-// measurement is taken ungated, so a
-// persistent offset (a jump that stays) is followed instead of being rejected forever.
+// compass), and the non-holonomic constraint of a ground vehicle (no sideways, no vertical
+// motion in the body frame) that keeps an INS without GNSS from diverging. Reset rule: after
+// `max_consecutive_rejections` rejections in a row of one measurement kind, the affected states get
+// their initial covariance back, at least as large as the innovation (position and velocity for
+// GNSS, heading for the compass), and the next measurement is taken ungated, so a persistent offset
+// (a jump that stays) is followed instead of being rejected forever.
 
 #include <cstdint>
 
@@ -85,6 +86,9 @@ class InsEkf {
   MeasurementResult updateVelocity(const Vec3& v_n, const Mat<3, 3>& R);
   /// True heading (rad, clockwise from north) with its variance.
   MeasurementResult updateHeading(double heading_rad, double variance_rad2);
+  /// Non-holonomic constraint of a ground vehicle: no lateral and no vertical velocity in the
+  /// body frame (v_b,y = v_b,z = 0), each with standard deviation sigma_mps.
+  MeasurementResult updateNonHolonomic(double sigma_mps);
 
   /// Replaces state and covariance (a fusion reset from the master: P = P_f / beta).
   Status reset(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias, const Cov& P);
@@ -108,8 +112,8 @@ class InsEkf {
   Vec3 w_ib_b_ = Vec3::Zero();  // last bias-corrected gyro sample (lever-arm velocity)
   Cov P_ = Cov::Identity();
   bool initialized_ = false;
-  int rejections_[3] = {0, 0, 0};  // position, velocity, heading
-  double gate_[4] = {0, 0, 0, 0};  // by dof 1..3
+  int rejections_[4] = {0, 0, 0, 0};  // position, velocity, heading, non-holonomic
+  double gate_[4] = {0, 0, 0, 0};     // by dof 1..3
 };
 
 /// Coarse alignment from a stationary segment: roll and pitch from the mean specific force,

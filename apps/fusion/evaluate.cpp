@@ -1,0 +1,202 @@
+#include "evaluate.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "fusion/estimation/consistency.hpp"
+#include "fusion/nav/rotation.hpp"
+#include "fusion/nav/wgs84.hpp"
+#include "fusion/sensorlog/csv.hpp"
+
+namespace fusion::app {
+namespace {
+
+namespace fs = std::filesystem;
+using nav::Quat;
+using nav::Vec3;
+using sensorlog::CsvReader;
+using sensorlog::Row;
+
+struct Truth {
+  int64_t t;
+  nav::wgs84::Geodetic pos;
+  Vec3 v;
+  Quat q;
+};
+
+std::vector<Truth> readTruth(const fs::path& p) {
+  CsvReader r(p.string(), {"lat_deg", "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps", "vel_d_mps",
+                           "qw", "qx", "qy", "qz"});
+  std::vector<Truth> out;
+  Row row;
+  while (r.next(row)) {
+    const auto& v = row.values;
+    out.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5]),
+                   Quat(v[6], v[7], v[8], v[9]).normalized()});
+  }
+  if (out.size() < 2) throw std::runtime_error(p.string() + ": fewer than two truth samples");
+  return out;
+}
+
+// Truth at t by linear interpolation (slerp for attitude); false outside the truth's span.
+bool truthAt(const std::vector<Truth>& tr, int64_t t, Truth* out) {
+  auto it =
+      std::lower_bound(tr.begin(), tr.end(), t, [](const Truth& a, int64_t x) { return a.t < x; });
+  if (it == tr.end()) return false;
+  if (it->t == t) {
+    *out = *it;
+    return true;
+  }
+  if (it == tr.begin()) return false;
+  const Truth& b = *it;
+  const Truth& a = *(it - 1);
+  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  out->t = t;
+  out->pos = {a.pos.lat_rad + f * (b.pos.lat_rad - a.pos.lat_rad),
+              a.pos.lon_rad + f * (b.pos.lon_rad - a.pos.lon_rad),
+              a.pos.h_m + f * (b.pos.h_m - a.pos.h_m)};
+  out->v = a.v + f * (b.v - a.v);
+  out->q = a.q.slerp(f, b.q);
+  return true;
+}
+
+struct Stats {
+  std::string name;
+  long epochs = 0;
+  double se_h = 0, se_v = 0, se_vel = 0, se_att = 0, se_yaw = 0, nees = 0;
+  long nees_n = 0, nees_inside = 0;
+  double rejected = NAN, accepted = NAN, cpu_s = NAN;
+  double first_t = 0, last_t = 0;
+};
+
+std::vector<std::string> navColumns() {
+  std::vector<std::string> c = {"lat_deg",   "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps",
+                                "vel_d_mps", "qw",      "qx",    "qy",        "qz"};
+  for (int i = 0; i < 9; ++i)
+    for (int j = i; j < 9; ++j)
+      c.push_back("cov_" + std::to_string(i) + "_" + std::to_string(j));
+  return c;
+}
+
+}  // namespace
+
+std::string evaluateRun(const std::string& run_dir, double skip_s) {
+  const fs::path dir(run_dir);
+  if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
+  if (!fs::exists(dir / "truth.csv"))
+    throw std::runtime_error(run_dir + ": no truth.csv (only simulated runs have a truth)");
+  const auto truth = readTruth(dir / "truth.csv");
+  const auto bounds = estimation::averageChiSquareBounds(9, 1, 0.95);
+  std::vector<fs::path> navs;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("nav_", 0) == 0 && e.path().extension() == ".csv") navs.push_back(e.path());
+  }
+  std::sort(navs.begin(), navs.end());
+  if (navs.empty()) throw std::runtime_error(run_dir + ": no nav_<estimator>.csv");
+  std::vector<Stats> all;
+  for (const auto& p : navs) {
+    Stats s;
+    s.name = p.stem().string().substr(4);
+    CsvReader r(p.string(), navColumns());
+    Row row;
+    bool first = true;
+    while (r.next(row)) {
+      Truth t;
+      if (!truthAt(truth, row.t_ns, &t)) continue;
+      const double ts = static_cast<double>(row.t_ns) * 1e-9;
+      if (first) {
+        s.first_t = ts;
+        first = false;
+      }
+      s.last_t = ts;
+      if (ts - s.first_t < skip_s) continue;
+      const auto& v = row.values;
+      const nav::wgs84::Geodetic est = nav::wgs84::fromDegrees(v[0], v[1], v[2]);
+      const Quat q = Quat(v[6], v[7], v[8], v[9]).normalized();
+      Eigen::Matrix<double, 9, 1> e;
+      e.segment<3>(0) = nav::wgs84::geodeticToNed(t.pos, est);
+      e.segment<3>(3) = t.v - Vec3(v[3], v[4], v[5]);
+      e.segment<3>(6) = nav::rotationVectorFromQuaternion(t.q * q.conjugate());
+      Eigen::Matrix<double, 9, 9> P;
+      std::size_t k = 10;
+      for (int i = 0; i < 9; ++i)
+        for (int j = i; j < 9; ++j)
+          P(i, j) = P(j, i) = v[k++];
+      ++s.epochs;
+      s.se_h += e.segment<2>(0).squaredNorm();
+      s.se_v += e(2) * e(2);
+      s.se_vel += e.segment<3>(3).squaredNorm();
+      s.se_att += e.segment<3>(6).squaredNorm();
+      const double yaw_err =
+          nav::wrapAngle(nav::eulerFromQuaternion(t.q).yaw - nav::eulerFromQuaternion(q).yaw);
+      s.se_yaw += yaw_err * yaw_err;
+      Eigen::LDLT<Eigen::Matrix<double, 9, 9>> ldlt(P);
+      if (P.allFinite() && ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+        const double n = e.dot(ldlt.solve(e));
+        s.nees += n;
+        ++s.nees_n;
+        s.nees_inside += n >= bounds.lower && n <= bounds.upper;
+      }
+    }
+    const fs::path h = dir / ("health_" + s.name + ".csv");
+    if (fs::exists(h)) {
+      CsvReader hr(h.string(), {"accepted", "rejected"}, {"cpu_s"});
+      Row last;
+      bool any = false;
+      while (hr.next(row)) {
+        last = row;
+        any = true;
+      }
+      if (any) {
+        s.accepted = last.values[0];
+        s.rejected = last.values[1];
+        s.cpu_s = last.values[2];
+      }
+    }
+    all.push_back(s);
+  }
+  std::ostringstream os;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s: %zu estimator(s) against truth.csv (first %.0f s of each skipped)\n",
+                run_dir.c_str(), all.size(), skip_s);
+  os << buf;
+  std::snprintf(buf, sizeof buf, "%-14s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s\n",
+                "estimator", "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES",
+                "in95%", "accepted", "rejected", "cpu_ms/s");
+  os << buf;
+  for (const auto& s : all) {
+    const double n = static_cast<double>(std::max<long>(1, s.epochs));
+    const double span = s.last_t - s.first_t;
+    std::snprintf(
+        buf, sizeof buf,
+        "%-14s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f\n",
+        s.name.c_str(), s.epochs, std::sqrt(s.se_h / n), std::sqrt(s.se_v / n),
+        std::sqrt(s.se_vel / n), std::sqrt(s.se_att / n) * nav::kRadToDeg,
+        std::sqrt(s.se_yaw / n) * nav::kRadToDeg,
+        s.nees_n ? s.nees / static_cast<double>(s.nees_n) : NAN,
+        s.nees_n ? 100.0 * static_cast<double>(s.nees_inside) / static_cast<double>(s.nees_n) : NAN,
+        s.accepted, s.rejected, span > 0 ? s.cpu_s / span * 1e3 : NAN);
+    os << buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
+                "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
+                "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
+                "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
+                "cpu_ms/s: CPU of the estimator's callbacks per second of data.\n",
+                bounds.lower, bounds.upper);
+  os << buf;
+  std::ofstream(dir / "evaluation.txt") << os.str();
+  return os.str();
+}
+
+}  // namespace fusion::app

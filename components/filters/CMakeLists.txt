@@ -1,0 +1,1 @@
+fusion_component(filters ins_filter.cpp)

@@ -1,0 +1,451 @@
+// ins_filter: a strapdown INS with an error-state EKF (core/nav/ins_ekf.hpp), aided by the sensors
+// named in `aiding`, fed by the synchronizer's ordered stream. As a local filter of the
+// federated design it runs with its information share `beta` (noise and initial covariance
+// scaled by 1/beta) and accepts fusion resets from the master; with every sensor and beta = 1 it
+// is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
+// any process layout gives the same estimates.
+#include <time.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "fusion/estimation/status.hpp"
+#include "fusion/nav/compass.hpp"
+#include "fusion/nav/ins_ekf.hpp"
+#include "fusion/runtime/component.hpp"
+
+namespace fusion::components {
+namespace {
+
+using nav::Mat3;
+using nav::Vec3;
+using runtime::ComponentSpec;
+using runtime::Direction;
+using runtime::ParamSpec;
+using runtime::QosRole;
+constexpr double kDeg = nav::kDegToRad;
+
+Vec3 vec(const msg::Vector3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+Mat3 mat(const std::array<double, 9>& a) {
+  Mat3 m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      m(r, c) = a[static_cast<std::size_t>(3 * r + c)];
+  return m;
+}
+
+}  // namespace
+
+// Shared with the integration filter (integration_filter.cpp): NavState <-> state and error state.
+void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
+                  const nav::InsState& s, const Vec3& bg, const Vec3& ba,
+                  const nav::InsEkf::Cov& P) {
+  m.header().stamp_ns(t_ns);
+  m.header().frame_id("ned");
+  m.estimator_id(id);
+  m.reset_counter(resets);
+  m.lat_deg(s.pos.lat_rad / kDeg);
+  m.lon_deg(s.pos.lon_rad / kDeg);
+  m.alt_m(s.pos.h_m);
+  m.velocity_ned_mps().x(s.v_n.x());
+  m.velocity_ned_mps().y(s.v_n.y());
+  m.velocity_ned_mps().z(s.v_n.z());
+  m.q_nb().w(s.q_nb.w());
+  m.q_nb().x(s.q_nb.x());
+  m.q_nb().y(s.q_nb.y());
+  m.q_nb().z(s.q_nb.z());
+  m.gyro_bias_radps().x(bg.x());
+  m.gyro_bias_radps().y(bg.y());
+  m.gyro_bias_radps().z(bg.z());
+  m.accel_bias_mps2().x(ba.x());
+  m.accel_bias_mps2().y(ba.y());
+  m.accel_bias_mps2().z(ba.z());
+  m.state_dim(nav::InsEkf::N);
+  m.covariance().resize(nav::InsEkf::N * nav::InsEkf::N);
+  for (int r = 0; r < nav::InsEkf::N; ++r)
+    for (int c = 0; c < nav::InsEkf::N; ++c)
+      m.covariance()[static_cast<std::size_t>(r * nav::InsEkf::N + c)] = P(r, c);
+}
+
+namespace {
+
+class InsFilter : public runtime::Component {
+ public:
+  static ComponentSpec describe() {
+    ComponentSpec s;
+    s.summary = "strapdown INS + error-state EKF aided by GNSS and/or magnetometer heading";
+    s.params = {
+        ParamSpec::String("aiding", "gnss")
+            .doc("comma-separated aiding: gnss, mag (heading), nhc (ground vehicle: no sideways or "
+                 "vertical body velocity)"),
+        ParamSpec::Double("nhc_sigma_mps", 0.1)
+            .range(1e-4, 100)
+            .withUnit("m/s")
+            .doc("standard deviation of the non-holonomic constraint"),
+        ParamSpec::Double("nhc_rate_hz", 10)
+            .range(0.1, 1000)
+            .withUnit("Hz")
+            .doc("rate of the non-holonomic constraint (on IMU sample times)"),
+        ParamSpec::Double("beta", 1.0)
+            .range(1e-6, 1.0)
+            .doc("information share: noise and initial covariance x 1/beta"),
+        ParamSpec::Double("alignment_s", 10.0)
+            .range(0.1, 3600)
+            .withUnit("s")
+            .doc("stationary segment for coarse alignment, from the first IMU sample"),
+        ParamSpec::String("heading_source", "mag")
+            .oneOf({"mag", "param"})
+            .doc("initial heading: tilt-compensated magnetometer, or initial_heading_deg"),
+        ParamSpec::Double("initial_heading_deg", 0.0)
+            .range(-360, 360)
+            .withUnit("deg")
+            .doc("initial heading when heading_source = param"),
+        ParamSpec::Double("declination_deg", 0.0)
+            .range(-180, 180)
+            .withUnit("deg")
+            .doc("magnetic declination (east positive)"),
+        ParamSpec::Double("mag_heading_std_deg", 2.0)
+            .range(1e-3, 180)
+            .withUnit("deg")
+            .doc("standard deviation of a magnetometer heading"),
+        ParamSpec::DoubleList("mag_field_bounds_uT", {20, 80})
+            .size(2)
+            .range(0, 1e4)
+            .withUnit("uT")
+            .doc("a magnetometer sample outside [min, max] field norm is disturbed: rejected"),
+        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
+            .range(1e-9, 10)
+            .withUnit("deg/s/sqrt(Hz)")
+            .doc("angle random walk N_g"),
+        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0006)
+            .range(1e-9, 10)
+            .withUnit("m/s^2/sqrt(Hz)")
+            .doc("velocity random walk N_a"),
+        ParamSpec::Double("gyro_bias_random_walk_dps_per_s_rthz", 1e-5)
+            .range(0, 10)
+            .doc("gyro bias random walk K_g"),
+        ParamSpec::Double("accel_bias_random_walk_mps2_per_s_rthz", 1e-5)
+            .range(0, 10)
+            .doc("accelerometer bias random walk K_a"),
+        ParamSpec::Double("gyro_bias_instability_dps", 0.002)
+            .range(0, 10)
+            .doc("Gauss-Markov gyro bias sigma (0 = none)"),
+        ParamSpec::Double("accel_bias_instability_mps2", 0.001)
+            .range(0, 10)
+            .doc("Gauss-Markov accelerometer bias sigma"),
+        ParamSpec::Double("bias_tau_s", 300)
+            .range(1, 1e6)
+            .withUnit("s")
+            .doc("Gauss-Markov correlation time"),
+        ParamSpec::DoubleList("initial_sigma", {5, 0.5, 0.02, 0.2, 0.05, 0.1})
+            .size(6)
+            .doc("initial standard deviations: position m, velocity m/s, tilt rad, heading rad, "
+                 "gyro bias deg/s, accel bias m/s^2"),
+        ParamSpec::DoubleList("lever_arm_m", {0, 0, 0})
+            .size(3)
+            .withUnit("m")
+            .doc("GNSS antenna in the body frame (FRD)"),
+        ParamSpec::Double("gate_probability", 0.9999)
+            .range(0.5, 1)
+            .doc("chi-square gate of every update (1 = none)"),
+        ParamSpec::Int("max_consecutive_rejections", 10)
+            .range(1, 100000)
+            .doc("reset rule: re-centre after this many rejections in a row"),
+        ParamSpec::Double("publish_rate_hz", 10)
+            .range(0.1, 1000)
+            .withUnit("Hz")
+            .doc("NavState rate, on a sample-time grid"),
+        ParamSpec::Double("frozen_speed_mps", 0.5)
+            .range(0, 1000)
+            .withUnit("m/s")
+            .doc("a GNSS fix equal to the previous one is frozen (rejected) while the estimated "
+                 "speed exceeds this"),
+        ParamSpec::DoubleList("initial_position", {})
+            .doc("lat_deg, lon_deg, alt_m when no GNSS fix initializes the filter (empty: the "
+                 "first fix)"),
+    };
+    s.topics = {
+        {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
+         QosRole::kSensor, "ordered sensor stream"},
+        {"reset", Direction::kSubscribe, runtime::WireTraits<msg::FusionCommand>::name,
+         "master/reset", QosRole::kCommand, "fusion resets from the master"},
+        {"nav", Direction::kPublish, runtime::WireTraits<msg::NavState>::name, "{instance}/nav",
+         QosRole::kEstimate, "estimate with full covariance"},
+        {"health", Direction::kPublish, runtime::WireTraits<msg::FilterHealth>::name,
+         "{instance}/health", QosRole::kHealth, "innovations, NIS, gate decisions"},
+    };
+    return s;
+  }
+
+  void configure() override {
+    const auto& p = params();
+    std::stringstream ss(p.getString("aiding"));
+    std::string a;
+    while (std::getline(ss, a, ',')) {
+      if (a == "gnss")
+        use_gnss_ = true;
+      else if (a == "mag")
+        use_mag_ = true;
+      else if (a == "nhc")
+        use_nhc_ = true;
+      else if (!a.empty())
+        throw estimation::ConfigError(name() + ".parameters.aiding",
+                                      "unknown aiding (known: gnss, mag, nhc)", a);
+    }
+    nav::InsEkfConfig c;
+    c.beta = p.getDouble("beta");
+    c.noise.gyro_noise_density = p.getDouble("gyro_noise_density_dps_rthz") * kDeg;
+    c.noise.accel_noise_density = p.getDouble("accel_noise_density_mps2_rthz");
+    c.noise.gyro_bias_random_walk = p.getDouble("gyro_bias_random_walk_dps_per_s_rthz") * kDeg;
+    c.noise.accel_bias_random_walk = p.getDouble("accel_bias_random_walk_mps2_per_s_rthz");
+    c.noise.gyro_bias_sigma = p.getDouble("gyro_bias_instability_dps") * kDeg;
+    c.noise.accel_bias_sigma = p.getDouble("accel_bias_instability_mps2");
+    c.noise.gyro_bias_tau_s = c.noise.gyro_bias_sigma > 0 ? p.getDouble("bias_tau_s") : 0;
+    c.noise.accel_bias_tau_s = c.noise.accel_bias_sigma > 0 ? p.getDouble("bias_tau_s") : 0;
+    const auto& is = p.getDoubleList("initial_sigma");
+    c.initial = {is[0], is[1], is[2], is[3], is[4] * kDeg, is[5]};
+    const auto& l = p.getDoubleList("lever_arm_m");
+    c.lever_arm_b = Vec3(l[0], l[1], l[2]);
+    c.gate_probability = p.getDouble("gate_probability");
+    c.max_consecutive_rejections = static_cast<int>(p.getInt("max_consecutive_rejections"));
+    ekf_.emplace(c);
+    alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
+    frozen_speed_ = p.getDouble("frozen_speed_mps");
+    nhc_sigma_ = p.getDouble("nhc_sigma_mps");
+    nhc_ns_ = std::llround(1e9 / p.getDouble("nhc_rate_hz"));
+    publish_ns_ = std::llround(1e9 / p.getDouble("publish_rate_hz"));
+    heading_from_mag_ = p.getString("heading_source") == "mag";
+    declination_ = p.getDouble("declination_deg") * kDeg;
+    mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
+    const auto& mb = p.getDoubleList("mag_field_bounds_uT");
+    mag_min_ = mb[0];
+    mag_max_ = mb[1];
+    const auto& ip = p.getDoubleList("initial_position");
+    if (ip.size() == 3) {
+      init_pos_ = nav::wgs84::fromDegrees(ip[0], ip[1], ip[2]);
+      have_pos_ = true;
+    } else if (!ip.empty()) {
+      throw estimation::ConfigError(name() + ".parameters.initial_position",
+                                    "must be [] or [lat_deg, lon_deg, alt_m]", "");
+    }
+    if (heading_from_mag_ && !use_mag_)
+      log().info("heading_source mag: the magnetometer gives the initial heading only");
+    nav_ = advertise<msg::NavState>("nav");
+    health_ = advertise<msg::FilterHealth>("health");
+    subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) { onSample(m); });
+    subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onReset(m); });
+  }
+
+ private:
+  void onSample(const msg::SyncedSample& m) {
+    const double c0 = threadCpuS();
+    const int64_t t = m.header().stamp_ns();
+    if (!m.imu().empty())
+      onImu(t, m.imu()[0]);
+    else if (!m.mag().empty())
+      onMag(t, vec(m.mag()[0].field_uT()));
+    else if (!m.gnss().empty())
+      onGnss(t, m.gnss()[0]);
+    cpu_s_ += threadCpuS() - c0;
+  }
+  static double threadCpuS() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+  }
+
+  void onImu(int64_t t, const msg::Imu& m) {
+    const nav::InertialSample s{vec(m.angular_rate_radps()), vec(m.specific_force_mps2())};
+    if (!s.w_ib_b.allFinite() || !s.f_b.allFinite()) {
+      ++counter("imu_rejected");
+      return;
+    }
+    if (!ekf_->initialized()) {
+      if (first_t_ < 0) first_t_ = t;
+      sum_f_ += s.f_b;
+      sum_w_ += s.w_ib_b;
+      ++n_imu_;
+      if (t - first_t_ >= alignment_ns_) tryAlign(t);
+      prev_ = s;
+      prev_t_ = t;
+      return;
+    }
+    const auto st = ekf_->predict(prev_, s, static_cast<double>(t - prev_t_) * 1e-9);
+    prev_ = s;
+    prev_t_ = t;
+    if (st != estimation::Status::kOk) {
+      ++counter("predict_failed");
+      return;
+    }
+    if (use_nhc_ && t >= next_nhc_) {
+      report(t, "nhc", ekf_->updateNonHolonomic(nhc_sigma_));
+      next_nhc_ = (t / nhc_ns_ + 1) * nhc_ns_;
+    }
+    if (t >= next_publish_) {
+      publish(t);
+      next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
+    }
+  }
+
+  void tryAlign(int64_t t) {
+    if (!have_pos_) return;  // waits for the first GNSS fix (or initial_position)
+    const Vec3 f = sum_f_ / static_cast<double>(n_imu_);
+    double heading = params().getDouble("initial_heading_deg") * kDeg;
+    if (heading_from_mag_) {
+      if (n_mag_ == 0) return;  // waits for the magnetometer
+      nav::CompassSolution cs;
+      if (nav::tiltCompensatedHeading(f, sum_m_ / static_cast<double>(n_mag_), declination_, cs) !=
+          estimation::Status::kOk)
+        return;
+      heading = cs.heading_rad;
+    }
+    nav::Quat q;
+    if (nav::coarseAlignment(f, heading, &q) != estimation::Status::kOk) return;
+    nav::InsState s{init_pos_, Vec3::Zero(), q};
+    // Gyro bias: what the stationary gyro read beyond the Earth's rate.
+    const Vec3 w_ie_b = q.toRotationMatrix().transpose() * nav::earthRateNed(init_pos_.lat_rad);
+    ekf_->initialize(s, sum_w_ / static_cast<double>(n_imu_) - w_ie_b, Vec3::Zero());
+    log().info("aligned at t = ", t * 1e-9, " s: roll ", nav::eulerFromQuaternion(q).roll / kDeg,
+               " deg, pitch ", nav::eulerFromQuaternion(q).pitch / kDeg, " deg, heading ",
+               heading / kDeg, " deg (", heading_from_mag_ ? "magnetometer" : "given", ")");
+    next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
+  }
+
+  void onMag(int64_t t, const Vec3& m_b) {
+    const double norm = m_b.norm();
+    if (!m_b.allFinite() || norm < mag_min_ || norm > mag_max_) {
+      ++counter("mag_rejected_disturbed");
+      return;
+    }
+    if (!ekf_->initialized()) {
+      sum_m_ += m_b;
+      ++n_mag_;
+      return;
+    }
+    if (!use_mag_) return;
+    const nav::EulerZYX e = nav::eulerFromQuaternion(ekf_->state().q_nb);
+    nav::CompassSolution cs;
+    if (nav::headingFromTilt({e.roll, e.pitch}, m_b, declination_, cs) != estimation::Status::kOk) {
+      ++counter("mag_rejected_disturbed");
+      return;
+    }
+    report(t, "mag", ekf_->updateHeading(cs.heading_rad, mag_var_));
+  }
+
+  void onGnss(int64_t t, const msg::GnssFix& g) {
+    const nav::wgs84::Geodetic pos = nav::wgs84::fromDegrees(g.lat_deg(), g.lon_deg(), g.alt_m());
+    const Mat3 Rp = mat(g.position_covariance_ned());
+    if (!std::isfinite(pos.lat_rad) || !Rp.allFinite()) {
+      ++counter("gnss_rejected_invalid");
+      return;
+    }
+    if (!ekf_->initialized()) {
+      if (!have_pos_) {
+        init_pos_ = pos;  // the antenna; the lever arm is below a metre, within the initial sigma
+        have_pos_ = true;
+      }
+      return;
+    }
+    if (!use_gnss_) return;
+    // Frozen receiver: the very same position again while this filter says the vehicle moves.
+    const bool same = have_last_fix_ && g.lat_deg() == last_fix_[0] &&
+                      g.lon_deg() == last_fix_[1] && g.alt_m() == last_fix_[2];
+    last_fix_ = {g.lat_deg(), g.lon_deg(), g.alt_m()};
+    have_last_fix_ = true;
+    if (same && ekf_->state().v_n.norm() > frozen_speed_) {
+      ++counter("gnss_rejected_frozen");
+      ++rejected_;
+      return;
+    }
+    report(t, "gnss_pos", ekf_->updatePosition(pos, Rp));
+    const Vec3 v = vec(g.velocity_ned_mps());
+    if (v.allFinite())
+      report(t, "gnss_vel", ekf_->updateVelocity(v, mat(g.velocity_covariance_ned())));
+  }
+
+  void report(int64_t t, const std::string& what, const nav::MeasurementResult& r) {
+    if (r.accepted)
+      ++accepted_;
+    else
+      ++rejected_;
+    if (r.reset) {
+      ++counter(what + "_resets");
+      log().warn(what, ": ", ekf_->config().max_consecutive_rejections,
+                 " rejections in a row at t = ", t * 1e-9, " s: re-centred on the measurement");
+    }
+    ++counter(what + (r.accepted ? "_accepted" : "_rejected"));
+    msg::FilterHealth h;
+    h.header().stamp_ns(t);
+    h.instance(name());
+    h.status(r.accepted ? 0 : 1);
+    h.nis(r.nis);
+    h.nis_dof(static_cast<uint32_t>(r.dof));
+    h.last_accepted(r.accepted);
+    h.accepted(accepted_);
+    h.rejected(rejected_);
+    h.isolated(0);
+    h.detail(what +
+             (r.accepted ? "" : std::string(" rejected: ") + estimation::toString(r.status)));
+    h.cpu_s(cpu_s_);
+    health_.publish(h);
+  }
+
+  void publish(int64_t t) {
+    msg::NavState m;
+    fillNavState(m, t, name(), resets_, ekf_->state(), ekf_->gyroBias(), ekf_->accelBias(),
+                 ekf_->covariance());
+    nav_.publish(m);
+  }
+
+  void onReset(const msg::FusionCommand& c) {
+    if (c.mode() != 1 || (!c.target().empty() && c.target() != name()) || !ekf_->initialized())
+      return;
+    const int N = nav::InsEkf::N;
+    if (c.state().size() != 16 || c.covariance().size() != std::size_t(N) * N) {
+      ++counter("reset_rejected");
+      return;
+    }
+    const auto& x = c.state();
+    nav::InsState s{nav::wgs84::fromDegrees(x[0], x[1], x[2]), Vec3(x[3], x[4], x[5]),
+                    nav::Quat(x[6], x[7], x[8], x[9]).normalized()};
+    nav::InsEkf::Cov P;
+    for (int r = 0; r < N; ++r)
+      for (int k = 0; k < N; ++k)
+        P(r, k) = c.covariance()[static_cast<std::size_t>(r * N + k)];
+    // The master sends P_f; this filter keeps its share: P_f / beta.
+    if (ekf_->reset(s, Vec3(x[10], x[11], x[12]), Vec3(x[13], x[14], x[15]), P / ekf_->beta()) ==
+        estimation::Status::kOk) {
+      ++resets_;
+      ++counter("fusion_resets");
+    } else {
+      ++counter("reset_rejected");
+    }
+  }
+
+  std::optional<nav::InsEkf> ekf_;
+  runtime::Publisher<msg::NavState> nav_;
+  runtime::Publisher<msg::FilterHealth> health_;
+  bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true, have_pos_ = false;
+  nav::wgs84::Geodetic init_pos_;
+  int64_t alignment_ns_ = 0, publish_ns_ = 0, next_publish_ = 0, first_t_ = -1, prev_t_ = 0;
+  Vec3 sum_f_ = Vec3::Zero(), sum_w_ = Vec3::Zero(), sum_m_ = Vec3::Zero();
+  long n_imu_ = 0, n_mag_ = 0;
+  nav::InertialSample prev_;
+  double declination_ = 0, mag_var_ = 0, mag_min_ = 0, mag_max_ = 0;
+  uint64_t accepted_ = 0, rejected_ = 0;
+  uint32_t resets_ = 0;
+  double cpu_s_ = 0;
+  bool have_last_fix_ = false;
+  std::array<double, 3> last_fix_{};
+  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1;
+  bool use_nhc_ = false;
+  int64_t nhc_ns_ = 0, next_nhc_ = 0;
+};
+
+}  // namespace
+}  // namespace fusion::components
+
+using fusion::components::InsFilter;
+FUSION_REGISTER_COMPONENT("ins_filter", InsFilter)

@@ -4,8 +4,6 @@
 // scaled by 1/beta) and accepts fusion resets from the master; with every sensor and beta = 1 it
 // is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
 // any process layout gives the same estimates.
-#include <time.h>
-
 #include <cmath>
 #include <sstream>
 
@@ -13,6 +11,7 @@
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/runtime/component.hpp"
+#include "nav_state.hpp"
 
 namespace fusion::components {
 namespace {
@@ -38,7 +37,6 @@ Mat3 mat(const std::array<double, 9>& a) {
 
 }  // namespace
 
-// Shared with the integration filter (integration_filter.cpp): NavState <-> state and error state.
 void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
                   const nav::InsState& s, const Vec3& bg, const Vec3& ba,
                   const nav::InsEkf::Cov& P) {
@@ -67,6 +65,23 @@ void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_
   for (int r = 0; r < nav::InsEkf::N; ++r)
     for (int c = 0; c < nav::InsEkf::N; ++c)
       m.covariance()[static_cast<std::size_t>(r * nav::InsEkf::N + c)] = P(r, c);
+}
+
+bool readNavState(const msg::NavState& m, NavEstimate* e) {
+  const int N = nav::InsEkf::N;
+  if (m.state_dim() != static_cast<uint32_t>(N) || m.covariance().size() != std::size_t(N) * N)
+    return false;
+  e->t_ns = m.header().stamp_ns();
+  e->s.pos = nav::wgs84::fromDegrees(m.lat_deg(), m.lon_deg(), m.alt_m());
+  e->s.v_n = vec(m.velocity_ned_mps());
+  e->s.q_nb = nav::Quat(m.q_nb().w(), m.q_nb().x(), m.q_nb().y(), m.q_nb().z());
+  if (std::abs(e->s.q_nb.norm() - 1.0) > 1e-6) return false;
+  e->bg = vec(m.gyro_bias_radps());
+  e->ba = vec(m.accel_bias_mps2());
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c)
+      e->P(r, c) = m.covariance()[static_cast<std::size_t>(r * N + c)];
+  return e->P.allFinite() && e->s.v_n.allFinite() && std::isfinite(e->s.pos.lat_rad);
 }
 
 namespace {
@@ -240,7 +255,7 @@ class InsFilter : public runtime::Component {
 
  private:
   void onSample(const msg::SyncedSample& m) {
-    const double c0 = threadCpuS();
+    const double c0 = threadCpuSeconds();
     const int64_t t = m.header().stamp_ns();
     if (!m.imu().empty())
       onImu(t, m.imu()[0]);
@@ -248,12 +263,7 @@ class InsFilter : public runtime::Component {
       onMag(t, vec(m.mag()[0].field_uT()));
     else if (!m.gnss().empty())
       onGnss(t, m.gnss()[0]);
-    cpu_s_ += threadCpuS() - c0;
-  }
-  static double threadCpuS() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+    cpu_s_ += threadCpuSeconds() - c0;
   }
 
   void onImu(int64_t t, const msg::Imu& m) {

@@ -259,6 +259,8 @@ class Recorder : public runtime::Component {
       subscribeTopic<msg::SyncedSample>(topic, b.qos,
                                         [this, s](const msg::SyncedSample& m) { onSync(s, m); });
       ++streams_;
+    } else if (type == WireTraits<msg::FusionCommand>::name) {
+      return;  // commands are not data (their effect is in the locals' estimates)
     } else {
       log().warn("not recording ", topic, ": no sensor-log form for ", type);
     }

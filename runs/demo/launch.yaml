@@ -14,6 +14,9 @@ components:
   centralized:
     type: ins_filter
     parameters: {aiding: "gnss,mag", beta: 1.0, lever_arm_m: [0.5, 0.0, -1.2], declination_deg: 2.8, alignment_s: 50}
+  master:
+    type: integration_filter
+    parameters: {locals: "local_gnss,local_mag", betas: [0.5, 0.5], mode: no_reset, rate_hz: 1}
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo}}
 nodes:
-  vehicle: {components: [imu, mag, gnss, sync, local_gnss, local_mag, centralized, recorder]}
+  vehicle: {components: [imu, mag, gnss, sync, local_gnss, local_mag, master, centralized, recorder]}

@@ -744,6 +744,15 @@ LaunchConfig load(const std::string& text, const std::string& name,
       c.add(q.node, q.path, "no component of this file publishes or subscribes this topic",
             "'" + topic + "'");
 
+  // Rules across components (a component type's own check of the whole file).
+  if (c.issues.empty())
+    for (const auto& [inst, cc] : cfg.components)
+      if (const ComponentSpec* spec = registry.find(cc.type); spec && spec->check)
+        for (const auto& [path, rule] : spec->check(cfg, inst)) {
+          const YAML::Node n = root["components"][inst];
+          c.add(n, "components." + inst + "." + path, rule, "");
+        }
+
   // The test harness gives every test process its own domain.
   if (const char* env = std::getenv("FUSION_DOMAIN_ID")) {
     char* end = nullptr;

@@ -94,6 +94,13 @@ struct ComponentSpec {
   std::vector<ParamSpec> params;
   std::vector<TopicSpec> topics;
   std::function<std::unique_ptr<Component>()> factory;
+  /// Optional rules across components, run by the loader once the whole file is parsed (a
+  /// master checking its locals' beta): each returned pair is (key path below the instance,
+  /// e.g. "parameters.betas", and the rule broken with the values), reported like every other
+  /// launch-file problem.
+  std::function<std::vector<std::pair<std::string, std::string>>(const struct LaunchConfig&,
+                                                                 const std::string& instance)>
+      check;
 
   const ParamSpec* findParam(const std::string& name) const;
   const TopicSpec* findTopic(const std::string& role) const;

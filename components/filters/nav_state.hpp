@@ -1,0 +1,30 @@
+#pragma once
+// NavState <-> INS state and covariance, shared by the filters of this folder.
+#include <time.h>
+
+#include "fusion/nav/ins_ekf.hpp"
+#include "fusion/runtime/wire_types.hpp"
+
+namespace fusion::components {
+
+void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
+                  const nav::InsState& s, const nav::Vec3& bg, const nav::Vec3& ba,
+                  const nav::InsEkf::Cov& P);
+
+struct NavEstimate {
+  int64_t t_ns = 0;
+  nav::InsState s;
+  nav::Vec3 bg = nav::Vec3::Zero(), ba = nav::Vec3::Zero();
+  nav::InsEkf::Cov P = nav::InsEkf::Cov::Identity();
+};
+/// False when the message is not a 15-state estimate with a finite covariance.
+bool readNavState(const msg::NavState& m, NavEstimate* out);
+
+/// CPU time of the calling thread, s (the filters report their callbacks' share in health).
+inline double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+}  // namespace fusion::components

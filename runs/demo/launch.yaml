@@ -1,4 +1,4 @@
-# effective launch configuration of this run (../launch_configs/demo.yaml)
+# effective launch configuration of this run (/work/main/launch_configs/demo.yaml)
 vehicle: demo
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 0, gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}
@@ -20,3 +20,4 @@ components:
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo}}
 nodes:
   vehicle: {components: [imu, mag, gnss, sync, local_gnss, local_mag, master, centralized, recorder]}
+log_level: warn

@@ -110,6 +110,11 @@ class InsFilter : public runtime::Component {
             .range(0.1, 3600)
             .withUnit("s")
             .doc("stationary segment for coarse alignment, from the first IMU sample"),
+        ParamSpec::DoubleList("stationary_limits", {0.3, 0.02})
+            .size(2)
+            .range(0, 100)
+            .doc("alignment needs | |f| - g | below the first (m/s^2) and |w| below the second "
+                 "(rad/s) for every sample"),
         ParamSpec::String("heading_source", "mag")
             .oneOf({"mag", "param"})
             .doc("initial heading: tilt-compensated magnetometer, or initial_heading_deg"),
@@ -228,6 +233,8 @@ class InsFilter : public runtime::Component {
     ekf_.emplace(c);
     alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
     frozen_speed_ = p.getDouble("frozen_speed_mps");
+    still_accel_ = p.getDoubleList("stationary_limits")[0];
+    still_rate_ = p.getDoubleList("stationary_limits")[1];
     nhc_sigma_ = p.getDouble("nhc_sigma_mps");
     nhc_ns_ = std::llround(1e9 / p.getDouble("nhc_rate_hz"));
     publish_ns_ = std::llround(1e9 / p.getDouble("publish_rate_hz"));
@@ -273,6 +280,20 @@ class InsFilter : public runtime::Component {
       return;
     }
     if (!ekf_->initialized()) {
+      // Coarse alignment needs the vehicle at rest: a sample that moves (specific force off
+      // gravity, or turning) starts the window again.
+      const double g = nav::wgs84::normalGravity(have_pos_ ? init_pos_.lat_rad : 0.8, 0);
+      if (std::abs(s.f_b.norm() - g) > still_accel_ || s.w_ib_b.norm() > still_rate_) {
+        if (n_imu_ > 0) ++counter("alignment_restarted_moving");
+        first_t_ = -1;
+        sum_f_.setZero();
+        sum_w_.setZero();
+        sum_m_.setZero();
+        n_imu_ = n_mag_ = 0;
+        prev_ = s;
+        prev_t_ = t;
+        return;
+      }
       if (first_t_ < 0) first_t_ = t;
       sum_f_ += s.f_b;
       sum_w_ += s.w_ib_b;
@@ -352,6 +373,17 @@ class InsFilter : public runtime::Component {
       return;
     }
     if (!ekf_->initialized()) {
+      // A receiver that sees the vehicle move stops a coarse alignment (an IMU cannot tell
+      // rest from constant velocity).
+      const Vec3 gv = vec(g.velocity_ned_mps());
+      if (gv.allFinite() && gv.norm() > frozen_speed_ && n_imu_ > 0) {
+        ++counter("alignment_restarted_moving");
+        first_t_ = -1;
+        sum_f_.setZero();
+        sum_w_.setZero();
+        sum_m_.setZero();
+        n_imu_ = n_mag_ = 0;
+      }
       if (!have_pos_) {
         init_pos_ = pos;  // the antenna; the lever arm is below a metre, within the initial sigma
         have_pos_ = true;
@@ -449,7 +481,7 @@ class InsFilter : public runtime::Component {
   double cpu_s_ = 0;
   bool have_last_fix_ = false;
   std::array<double, 3> last_fix_{};
-  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1;
+  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1, still_accel_ = 0.3, still_rate_ = 0.02;
   bool use_nhc_ = false;
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
 };

@@ -174,6 +174,8 @@ class IntegrationFilter : public runtime::Component {
     bool isolated = false;
     int fails = 0, passes = 0;
     std::string why;
+    bool heard = false;
+    uint64_t last_seq = 0;
   };
 
   void onLocal(std::size_t k, const msg::NavState& m) {
@@ -188,6 +190,20 @@ class IntegrationFilter : public runtime::Component {
       return;
     }
     Local& l = locals_[k];
+    // A local that (re)started is on probation: used again after readmit_after passed tests.
+    if (!l.heard || m.header().seq() < l.last_seq) {
+      if (l.heard) {
+        ++counter("restarts_seen");
+        log().warn(l.name, " restarted (its sequence numbers began again): on probation");
+      }
+      l.states.clear();
+      l.latest = INT64_MIN;
+      l.isolated = l.heard;
+      l.passes = l.fails = 0;
+      l.why = l.heard ? "restarted, on probation" : "";
+    }
+    l.heard = true;
+    l.last_seq = m.header().seq();
     l.states[e.t_ns] = e;
     l.latest = std::max(l.latest, e.t_ns);
     while (!l.states.empty() && l.states.begin()->first < l.latest - 4 * max_age_ns_ - period_ns_)

@@ -23,3 +23,14 @@ add_dependencies(test_sync_determinism fusion)
 fusion_warnings(test_sync_determinism)
 gtest_discover_tests(test_sync_determinism DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
                      TIMEOUT 180)
+
+# The federated vehicle end to end: accuracy of the default vehicle, a local filter killed.
+add_executable(test_federated test_federated.cpp)
+target_link_libraries(test_federated PRIVATE GTest::gtest_main)
+target_include_directories(test_federated PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_federated PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                           FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_federated fusion)
+fusion_warnings(test_federated)
+gtest_discover_tests(test_federated DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 180
+                     RESOURCE_LOCK fusion_dds_processes)

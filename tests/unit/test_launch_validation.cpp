@@ -241,3 +241,33 @@ TEST(LaunchValidation, TopicResolution) {
   EXPECT_EQ(resolveTopic("/fleet/imu", "car", "t"), "fleet/imu");
   EXPECT_EQ(resolveTopic("{instance}/health", "car", "gnss1"), "car/gnss1/health");
 }
+
+// The master's cross-component rules: sum of betas, a beta that disagrees with the local's own,
+// an unknown local, a local of the wrong type — each refused before anything starts.
+TEST(LaunchValidation, FederatedBetasAndLocalsAreCheckedAcrossComponents) {
+  const std::string yaml = R"(vehicle: car
+components:
+  a: {type: ins_filter, parameters: {beta: 0.5}}
+  b: {type: ins_filter, parameters: {beta: 0.3}}
+  t: {type: example_ticker}
+  m: {type: integration_filter, parameters: {locals: "a,b,t,ghost", betas: [0.5, 0.4, 0.1, 0.2]}}
+nodes:
+  n: {components: [a, b, t, m]}
+)";
+  try {
+    loadLaunchString(yaml, "car.yaml");
+    FAIL() << "inconsistent betas must be refused";
+  } catch (const LaunchError& e) {
+    std::vector<std::string> got;
+    for (const auto& i : e.issues())
+      got.push_back(i.str());
+    EXPECT_EQ(got, (std::vector<std::string>{
+                       "car.yaml:6:6: components.m.parameters.betas: sum(betas) + beta_master must "
+                       "be 1 (got 1.200000)",
+                       "car.yaml:6:6: components.m.parameters.betas: beta of b is 0.300000 in its "
+                       "own parameters but 0.400000 here",
+                       "car.yaml:6:6: components.m.parameters.locals: 't' is a example_ticker, not "
+                       "an ins_filter",
+                       "car.yaml:6:6: components.m.parameters.locals: unknown component 'ghost'"}));
+  }
+}

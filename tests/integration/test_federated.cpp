@@ -1,0 +1,118 @@
+// The federated vehicle end to end, through `fusion launch` and `fusion evaluate`:
+// - the default vehicle (launch_configs/demo.yaml): the master is no worse than the best local
+//   and close to the centralized baseline, every estimator's NEES is plausible;
+// - split over processes, one local filter's process killed mid-run: the master keeps
+//   publishing without a gap, reports the silent local, and stays consistent.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "process.hpp"
+#include "test_domain.hpp"
+
+using namespace std::chrono_literals;
+using fusion::test::Process;
+namespace fsys = std::filesystem;
+
+namespace {
+
+const std::string kFusion = FUSION_CLI;
+const std::string kSource = FUSION_SOURCE_DIR;
+
+struct Row {
+  double hor = 0, vert = 0, vel = 0, att = 0, yaw = 0, nees = 0;
+};
+
+// The table of `fusion evaluate`, by estimator.
+std::map<std::string, Row> evaluate(const std::string& run, double skip) {
+  Process p({kFusion, "evaluate", run, "--skip", std::to_string(skip)}, run + "/evaluate.log");
+  const auto st = p.wait(60s);
+  EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
+  std::map<std::string, Row> out;
+  std::istringstream in(p.log());
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string name;
+    long epochs = 0;
+    Row r;
+    if (ls >> name >> epochs >> r.hor >> r.vert >> r.vel >> r.att >> r.yaw >> r.nees) out[name] = r;
+  }
+  return out;
+}
+
+std::vector<int64_t> stamps(const fsys::path& csv) {
+  std::ifstream f(csv);
+  std::string line;
+  std::getline(f, line);
+  std::vector<int64_t> t;
+  while (std::getline(f, line))
+    t.push_back(std::stoll(line.substr(0, line.find(','))));
+  return t;
+}
+
+}  // namespace
+
+TEST(Federated, DefaultVehicleMasterIsNoWorseThanTheBestLocalAndCloseToCentralized) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-federated-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  Process launch({kFusion, "launch", kSource + "/launch_configs/demo.yaml", "--duration", "15",
+                  "--set", "components.recorder.parameters.output_dir=" + root},
+                 root + ".log");
+  const auto st = launch.wait(60s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
+  const auto t = evaluate(root + "/demo", 10);
+  ASSERT_EQ(t.size(), 4u) << "estimators in the table";
+  const Row& m = t.at("master");
+  const Row& g = t.at("local_gnss");
+  const Row& c = t.at("centralized");
+  std::printf("horizontal RMSE: master %.3f, local_gnss %.3f, local_mag %.3f, centralized %.3f m\n",
+              m.hor, g.hor, t.at("local_mag").hor, c.hor);
+  EXPECT_LE(m.hor, std::min(g.hor, t.at("local_mag").hor) * 1.02);  // no worse than the best local
+  EXPECT_LE(m.hor, 1.5 * c.hor);                                    // stated factor: 1.5
+  EXPECT_LE(m.yaw, std::min(g.yaw, t.at("local_mag").yaw) * 1.02);
+  for (const auto& [name, r] :
+       t) {  // consistent (9) or conservative (beta < 1), never overconfident
+    EXPECT_GT(r.nees, 1.0) << name;
+    EXPECT_LT(r.nees, 12.0) << name;
+  }
+  fsys::remove_all(root);
+}
+
+TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-federated-kill-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  Process launch({kFusion, "launch", kSource + "/tests/launch/federated_nodes.yaml", "--duration",
+                  "36", "--set", "components.recorder.parameters.output_dir=" + root},
+                 root + ".log");
+  // 60 s of data at 2x: kill the GNSS-aided local about 20 s of data in.
+  const auto pid = launch.waitForLog("started node gnss_filter \\(pid ([0-9]+)\\)", 10s);
+  ASSERT_TRUE(pid) << launch.log();
+  ASSERT_TRUE(launch.waitForLog("\\[master/master\\].*|aligned at t = 8 s", 20s)) << launch.log();
+  std::this_thread::sleep_for(6s);
+  ASSERT_EQ(kill(std::stoi(*pid), SIGKILL), 0);
+  const auto st = launch.wait(60s);
+  ASSERT_TRUE(st.has_value()) << launch.log();
+  const auto t = stamps(root + "/fed/nav_master.csv");
+  ASSERT_GT(t.size(), 40u) << launch.log();
+  EXPECT_GE(t.back(), 55'000'000'000) << "the master published to the end of the data";
+  for (std::size_t i = 1; i < t.size(); ++i)
+    EXPECT_LE(t[i] - t[i - 1], 2'000'000'000) << "gap longer than two master periods at " << t[i];
+  // The master's health says it runs without the silent local.
+  std::ifstream h(root + "/fed/health_master.csv");
+  std::string line, last;
+  while (std::getline(h, line))
+    last = line;
+  EXPECT_EQ(last.substr(last.find(',') + 1, 1), "1") << "status degraded: " << last;
+  const auto e = evaluate(root + "/fed", 0);
+  ASSERT_TRUE(e.count("master"));
+  EXPECT_LT(e.at("master").hor, 3.0);
+  EXPECT_GT(e.at("master").nees, 0.5);
+  EXPECT_LT(e.at("master").nees, 12.0);
+  fsys::remove_all(root);
+}

@@ -142,7 +142,8 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
            "type: example_ticker", "type: lidar"),
        {},
        {"car.yaml:4:11: components.t.type: unknown component type (known: example_relay, "
-        "example_ticker, gnss, imu, magnetometer, recorder, synchronizer) (got 'lidar')",
+        "example_ticker, gnss, imu, ins_filter, integration_filter, magnetometer, recorder, "
+        "synchronizer) (got 'lidar')",
         "car.yaml:9:18: components.r.parameters.gain: unknown parameter of example_relay (known: "
         "frame_id)",
         "car.yaml:10:14: components.r.topics.input: unknown topic role of example_relay (known: "

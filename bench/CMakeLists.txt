@@ -19,3 +19,8 @@ add_executable(bench_sync_replay bench_sync_replay.cpp)
 target_link_libraries(bench_sync_replay PRIVATE fusion::runtime fusion::time fusion::sensorlog
                                                 ${fusion_components})
 fusion_warnings(bench_sync_replay)
+
+# INS EKF predict and updates (the update benchmarks include one predict each: subtract it).
+add_executable(bench_ins bench_ins.cpp)
+target_link_libraries(bench_ins PRIVATE fusion::nav benchmark::benchmark)
+fusion_warnings(bench_ins)

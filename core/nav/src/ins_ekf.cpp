@@ -54,23 +54,42 @@ Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double 
   if (!a.w_ib_b.allFinite() || !a.f_b.allFinite() || !b.w_ib_b.allFinite() || !b.f_b.allFinite())
     return Status::kNonFinite;
   const InertialSample ca{a.w_ib_b - bg_, a.f_b - ba_}, cb{b.w_ib_b - bg_, b.f_b - ba_};
-  // Error dynamics at the start of the step.
+  // Error dynamics at the start of the step, as the 3x3 blocks of A = F dt (F is sparse:
+  // eight non-zero blocks), and P <- (I + A) P (I + A)' + Qd computed block by block: about a
+  // fifth of the dense 15x15 products.
   const Mat3 C = s_.q_nb.toRotationMatrix();
   const Vec3 f_n = C * (0.5 * (ca.f_b + cb.f_b));
   const Vec3 w_ie = earthRateNed(s_.pos.lat_rad);
   const Vec3 w_en = transportRateNed(s_.pos, s_.v_n);
-  Cov F = Cov::Zero();
-  F.block<3, 3>(kP, kV).setIdentity();
-  F.block<3, 3>(kV, kV) = -skew(2.0 * w_ie + w_en);
-  F.block<3, 3>(kV, kA) = -skew(f_n);
-  F.block<3, 3>(kV, kB) = -C;
-  F.block<3, 3>(kA, kA) = -skew(w_ie + w_en);
-  F.block<3, 3>(kA, kG) = -C;
   const auto& n = c_.noise;
-  if (n.gyro_bias_tau_s > 0) F.block<3, 3>(kG, kG) = -Mat3::Identity() / n.gyro_bias_tau_s;
-  if (n.accel_bias_tau_s > 0) F.block<3, 3>(kB, kB) = -Mat3::Identity() / n.accel_bias_tau_s;
-  const Cov Fdt = F * dt;
-  Cov Phi = Cov::Identity() + Fdt + 0.5 * Fdt * Fdt;
+  const Mat3 Avv = -skew(2.0 * w_ie + w_en) * dt;
+  const Mat3 Ava = -skew(f_n) * dt;
+  const Mat3 Avb = -C * dt;  // velocity <- accelerometer bias; attitude <- gyro bias the same
+  const Mat3 Aaa = -skew(w_ie + w_en) * dt;
+  const double ag = n.gyro_bias_tau_s > 0 ? -dt / n.gyro_bias_tau_s : 0.0;
+  const double ab = n.accel_bias_tau_s > 0 ? -dt / n.accel_bias_tau_s : 0.0;
+  // AP = A * P, row block by row block.
+  Mat<N, N> AP;
+  AP.middleRows<3>(kP) = dt * P_.middleRows<3>(kV);
+  AP.middleRows<3>(kV) =
+      Avv * P_.middleRows<3>(kV) + Ava * P_.middleRows<3>(kA) + Avb * P_.middleRows<3>(kB);
+  AP.middleRows<3>(kA) = Aaa * P_.middleRows<3>(kA) + Avb * P_.middleRows<3>(kG);
+  AP.middleRows<3>(kG) = ag * P_.middleRows<3>(kG);
+  AP.middleRows<3>(kB) = ab * P_.middleRows<3>(kB);
+  // APA' = (AP) A', column block by column block (A' column block j = A row block j).
+  Mat<N, N> APAt;
+  APAt.middleCols<3>(kP) = dt * AP.middleCols<3>(kV);
+  APAt.middleCols<3>(kV) = AP.middleCols<3>(kV) * Avv.transpose() +
+                           AP.middleCols<3>(kA) * Ava.transpose() +
+                           AP.middleCols<3>(kB) * Avb.transpose();
+  APAt.middleCols<3>(kA) =
+      AP.middleCols<3>(kA) * Aaa.transpose() + AP.middleCols<3>(kG) * Avb.transpose();
+  APAt.middleCols<3>(kG) = ag * AP.middleCols<3>(kG);
+  APAt.middleCols<3>(kB) = ab * AP.middleCols<3>(kB);
+  Cov next = P_;
+  next += AP;
+  next += AP.transpose();
+  next += APAt;
   // Continuous white noise on velocity, attitude, biases (diagonal), times 1/beta.
   const double qa = n.accel_noise_density * n.accel_noise_density;
   const double qg = n.gyro_noise_density * n.gyro_noise_density;
@@ -79,18 +98,19 @@ Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double 
   if (n.gyro_bias_tau_s > 0) qbg += 2 * n.gyro_bias_sigma * n.gyro_bias_sigma / n.gyro_bias_tau_s;
   if (n.accel_bias_tau_s > 0)
     qba += 2 * n.accel_bias_sigma * n.accel_bias_sigma / n.accel_bias_tau_s;
-  Vec<N> q = Vec<N>::Zero();
-  q.segment<3>(kV).setConstant(qa);
-  q.segment<3>(kA).setConstant(qg);
-  q.segment<3>(kG).setConstant(qbg);
-  q.segment<3>(kB).setConstant(qba);
-  Cov Qd = Cov(q.asDiagonal()) * (dt / c_.beta);
-  // Position picks up the velocity noise over the step (second-order term of G Q G').
-  Qd.block<3, 3>(kP, kP) += Mat3::Identity() * qa * dt * dt * dt / 3.0 / c_.beta;
-  Qd.block<3, 3>(kP, kV) += Mat3::Identity() * qa * dt * dt / 2.0 / c_.beta;
-  Qd.block<3, 3>(kV, kP) += Mat3::Identity() * qa * dt * dt / 2.0 / c_.beta;
-  const Status st = estimation::predictCovariance(P_, Phi, Qd);
-  if (st != Status::kOk) return st;
+  const double k = dt / c_.beta;
+  for (int i = 0; i < 3; ++i) {
+    next(kV + i, kV + i) += qa * k;
+    next(kA + i, kA + i) += qg * k;
+    next(kG + i, kG + i) += qbg * k;
+    next(kB + i, kB + i) += qba * k;
+    // Position picks up the velocity noise over the step (higher-order terms of G Q G').
+    next(kP + i, kP + i) += qa * k * dt * dt / 3.0;
+    next(kP + i, kV + i) += qa * k * dt / 2.0;
+    next(kV + i, kP + i) += qa * k * dt / 2.0;
+  }
+  if (!std::isfinite(next.sum())) return Status::kNonFinite;
+  P_ = 0.5 * (next + next.transpose());
   strapdownStep(s_, ca, cb, dt);
   w_ib_b_ = cb.w_ib_b;
   return Status::kOk;

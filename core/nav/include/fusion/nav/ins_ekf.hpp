@@ -13,7 +13,8 @@
 // Process noise from the IMU's noise parameters: velocity random walk N_a^2, angle random walk
 // N_g^2, bias random walks K^2 (+ Gauss-Markov 2 sigma^2 / tau), all times 1/beta (Carlson's
 // information sharing: a local filter given a share beta of the information inflates its own
-// noise and initial covariance by 1/beta). Phi = I + F dt + (F dt)^2 / 2, Qd = G Q G' dt.
+// noise and initial covariance by 1/beta). Phi = I + F dt, P <- Phi P Phi' + Qd (computed on
+// F's non-zero blocks), Qd = G Q G' dt plus the position terms of the velocity noise.
 // After every accepted update the error is fed back into the nominal state and reset to zero.
 //
 // Updates, each gated by NIS against a chi-square quantile (`gate_probability`, default 0.9999:

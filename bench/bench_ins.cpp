@@ -1,0 +1,76 @@
+// Cost of the INS EKF (core/nav/ins_ekf.hpp): predict (strapdown + 15-state covariance) and each
+// update. Run: build/bin/bench_ins --benchmark_repetitions=5
+// --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "fusion/nav/ins_ekf.hpp"
+
+namespace fn = fusion::nav;
+
+namespace {
+fn::InsEkf make() {
+  fn::InsEkfConfig c;
+  c.noise.gyro_bias_sigma = 1e-5;
+  c.noise.gyro_bias_tau_s = 300;
+  c.lever_arm_b = fn::Vec3(0.5, 0, -1.2);
+  c.gate_probability = 1.0;  // measure the update itself, never a rejection
+  fn::InsEkf f(c);
+  f.initialize({fn::wgs84::fromDegrees(47, 8, 400), fn::Vec3(10, 2, 0),
+                fn::quaternionFromEuler({0.5, 0.01, 0.02})},
+               fn::Vec3::Zero(), fn::Vec3::Zero());
+  return f;
+}
+const fn::InertialSample kA{fn::Vec3(0.01, -0.02, 0.05), fn::Vec3(0.3, 0.1, -9.8)};
+const fn::InertialSample kB{fn::Vec3(0.011, -0.019, 0.051), fn::Vec3(0.31, 0.1, -9.79)};
+
+void BM_InsPredict(benchmark::State& st) {
+  auto f = make();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(f.predict(kA, kB, 0.001));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_InsPredict);
+
+void BM_InsGnssPosition(benchmark::State& st) {
+  auto f = make();
+  const fn::Mat3 R = fn::Mat3::Identity();
+  for (auto _ : st) {
+    const auto pos = f.state().pos;
+    benchmark::DoNotOptimize(f.updatePosition(pos, R));
+    f.predict(kA, kB, 0.001);  // keep the covariance from collapsing
+  }
+}
+BENCHMARK(BM_InsGnssPosition);
+
+void BM_InsGnssVelocity(benchmark::State& st) {
+  auto f = make();
+  const fn::Mat3 R = fn::Mat3::Identity() * 0.01;
+  for (auto _ : st) {
+    const auto v = f.state().v_n;
+    benchmark::DoNotOptimize(f.updateVelocity(v, R));
+    f.predict(kA, kB, 0.001);
+  }
+}
+BENCHMARK(BM_InsGnssVelocity);
+
+void BM_InsHeading(benchmark::State& st) {
+  auto f = make();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(f.updateHeading(0.5, 1e-3));
+    f.predict(kA, kB, 0.001);
+  }
+}
+BENCHMARK(BM_InsHeading);
+
+void BM_InsNonHolonomic(benchmark::State& st) {
+  auto f = make();
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(f.updateNonHolonomic(0.1));
+    f.predict(kA, kB, 0.001);
+  }
+}
+BENCHMARK(BM_InsNonHolonomic);
+}  // namespace
+
+BENCHMARK_MAIN();

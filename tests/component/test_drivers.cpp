@@ -284,3 +284,47 @@ TEST(Recorder, RefusesATopicNobodyPublishesAndNamesThePublishedOnes) {
         << e.what();
   }
 }
+
+// The compass on x-io's recording against x-io Fusion's AHRS output (fusion_reference_output.csv,
+// NWU Earth frame and a z-up sensor: our FRD/NED roll = roll, pitch = -pitch, heading = -yaw).
+// Measured 2026-12-14 after the first 5 s: roll RMS 1.8 deg, pitch RMS 1.6 deg, heading
+// |difference| median 1.6 deg, 76 % within 5 deg; the large differences are 103..128 s, where
+// the reference ignores a disturbed magnetometer and holds its gyro heading (then converges
+// slowly), while this compass follows the magnetometer.
+TEST(Compass, AgreesWithTheXioReferenceAhrsOnItsRecording) {
+  TempDir d;
+  std::string yaml = slurp(kLaunch + "/../../launch_configs/compass_xio.yaml");
+  yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
+  yaml = std::regex_replace(yaml, std::regex("output_dir: \\.\\./runs"),
+                            "output_dir: " + d.path.string());
+  yaml = std::regex_replace(yaml, std::regex("run_name: compass_xio"), "run_name: run");
+  runUntil(yaml, {{d.path / "run/heading_compass.csv", 2600}});
+  const auto ours = readCsv(d.path / "run/heading_compass.csv");
+  const auto ref = readCsv(kData + "/fusion_ahrs_xio/fusion_reference_output.csv");
+  ASSERT_GT(ours.size(), 2000u);
+  std::vector<double> dh;
+  double sr = 0, sp = 0;
+  std::size_t j = 0;
+  for (const auto& o : ours) {
+    const double t = o[0] * 1e-9;
+    if (t < 5) continue;
+    while (j + 1 < ref.size() && std::abs(ref[j + 1][0] - t) < std::abs(ref[j][0] - t))
+      ++j;
+    const double h = o[1] * 180 / M_PI, roll = o[3] * 180 / M_PI, pitch = o[4] * 180 / M_PI;
+    dh.push_back(std::abs(std::remainder(h + ref[j][3], 360.0)));
+    sr += std::pow(roll - ref[j][1], 2);
+    sp += std::pow(pitch + ref[j][2], 2);
+  }
+  const double n = static_cast<double>(dh.size());
+  std::sort(dh.begin(), dh.end());
+  const double within5 =
+      static_cast<double>(std::count_if(dh.begin(), dh.end(), [](double x) { return x < 5; })) / n;
+  std::printf(
+      "compass vs x-io AHRS: roll RMS %.2f deg, pitch RMS %.2f deg, heading median %.2f deg, "
+      "%.0f %% within 5 deg (%zu samples)\n",
+      std::sqrt(sr / n), std::sqrt(sp / n), dh[dh.size() / 2], 100 * within5, dh.size());
+  EXPECT_LT(std::sqrt(sr / n), 3.0);
+  EXPECT_LT(std::sqrt(sp / n), 3.0);
+  EXPECT_LT(dh[dh.size() / 2], 3.0);
+  EXPECT_GT(within5, 0.7);
+}

@@ -1,0 +1,1 @@
+fusion_component(compass compass.cpp)

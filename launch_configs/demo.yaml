@@ -21,7 +21,7 @@ components:
   centralized:
     type: ins_filter
     parameters: {aiding: "gnss,mag", beta: 1.0, lever_arm_m: [0.5, 0.0, -1.2], declination_deg: 2.8,
-                 alignment_s: 50}
+                 alignment_s: 50, accept_resets: false}
   master:
     type: integration_filter
     parameters: {locals: "local_gnss,local_mag", betas: [0.5, 0.5], mode: no_reset, rate_hz: 1}

@@ -177,6 +177,8 @@ class InsFilter : public runtime::Component {
             .range(0.1, 1000)
             .withUnit("Hz")
             .doc("NavState rate, on a sample-time grid"),
+        ParamSpec::Bool("accept_resets", true)
+            .doc("take the master's fusion resets (false for the centralized baseline)"),
         ParamSpec::Double("frozen_speed_mps", 0.5)
             .range(0, 1000)
             .withUnit("m/s")
@@ -257,7 +259,8 @@ class InsFilter : public runtime::Component {
     nav_ = advertise<msg::NavState>("nav");
     health_ = advertise<msg::FilterHealth>("health");
     subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) { onSample(m); });
-    subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onReset(m); });
+    if (p.getBool("accept_resets"))
+      subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onReset(m); });
   }
 
  private:

@@ -83,6 +83,32 @@ TEST(Federated, DefaultVehicleMasterIsNoWorseThanTheBestLocalAndCloseToCentraliz
   fsys::remove_all(root);
 }
 
+TEST(Federated, FusionResetModeFeedsTheMasterBackAndStaysConsistent) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-federated-reset-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  Process launch({kFusion, "launch", kSource + "/launch_configs/demo.yaml", "--duration", "15",
+                  "--set", "components.recorder.parameters.output_dir=" + root, "--set",
+                  "components.master.parameters.mode=fusion_reset"},
+                 root + ".log");
+  const auto st = launch.wait(60s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
+  const auto t = evaluate(root + "/demo", 10);
+  ASSERT_EQ(t.size(), 4u);
+  std::printf(
+      "fusion reset, horizontal RMSE: master %.3f, local_gnss %.3f, local_mag %.3f, "
+      "centralized %.3f m\n",
+      t.at("master").hor, t.at("local_gnss").hor, t.at("local_mag").hor, t.at("centralized").hor);
+  // The magnetometer local now shares the GNSS information through the resets.
+  EXPECT_LT(t.at("local_mag").hor, 1.0);
+  EXPECT_LE(t.at("master").hor, 1.5 * t.at("centralized").hor);
+  for (const auto& [name, r] : t) {
+    EXPECT_GT(r.nees, 1.0) << name;
+    EXPECT_LT(r.nees, 12.0) << name;
+  }
+  fsys::remove_all(root);
+}
+
 TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-federated-kill-" + std::to_string(getpid());

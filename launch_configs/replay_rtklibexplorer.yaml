@@ -20,7 +20,10 @@ components:
       # GPST (calendar seconds since 1970) = tick_s * scale + offset, offset placing tick 261916 ms
       # at 1752003261.854 s - 0.125 s: 1752003261.729 - 261.916 * 1.000291667
       time_offset_s: 1752002999.7366078
-      mounting_rpy_deg: [180, -6.79, 185.35]   # drive_config imu_misalign, IMU w.r.t. body
+      # drive_config imu_misalign is [180, -6.79, 185.35]; its pitch sign is the opposite of this
+      # driver's convention (v_b = R_bs v_s, R_bs from Euler ZYX): with -6.79 the accelerometer
+      # at rest reads 0.24 g forward, with +6.79 it is level. The yaw sign is not verified yet.
+      mounting_rpy_deg: [180, 6.79, 185.35]
       speed: 0
   gnss:
     type: gnss

@@ -12,7 +12,7 @@ components:
       time_unit: ms
       time_scale: 1.000291667
       time_offset_s: 1752002999.7366078
-      mounting_rpy_deg: [180, -6.79, 185.35]
+      mounting_rpy_deg: [180, 6.79, 185.35]
       speed: 0
   gnss:
     type: gnss
@@ -32,3 +32,4 @@ components:
   recorder: {type: recorder, parameters: {record: "imu,gnss", output_dir: ../runs, run_name: drive}}
 nodes:
   all: {components: [imu, gnss, recorder]}
+log_level: warn

@@ -24,7 +24,6 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::ParamSpec;
 using runtime::QosRole;
-using Vec15 = estimation::Vec<15>;
 
 std::vector<std::string> splitList(const std::string& s) {
   std::vector<std::string> out;
@@ -33,26 +32,6 @@ std::vector<std::string> splitList(const std::string& s) {
   while (std::getline(ss, item, ','))
     if (!item.empty()) out.push_back(item);
   return out;
-}
-
-// x_i (-) x_ref in error-state coordinates (NED metres, m/s, rotation vector, biases).
-Vec15 difference(const NavEstimate& a, const NavEstimate& ref) {
-  Vec15 d;
-  d.segment<3>(0) = nav::wgs84::geodeticToNed(a.s.pos, ref.s.pos);
-  d.segment<3>(3) = a.s.v_n - ref.s.v_n;
-  d.segment<3>(6) = nav::rotationVectorFromQuaternion(a.s.q_nb * ref.s.q_nb.conjugate());
-  d.segment<3>(9) = a.bg - ref.bg;
-  d.segment<3>(12) = a.ba - ref.ba;
-  return d;
-}
-NavEstimate apply(const NavEstimate& ref, const Vec15& d) {
-  NavEstimate e = ref;
-  e.s.pos = nav::wgs84::nedToGeodetic(d.segment<3>(0), ref.s.pos);
-  e.s.v_n = ref.s.v_n + d.segment<3>(3);
-  e.s.q_nb = (nav::quaternionFromRotationVector(d.segment<3>(6)) * ref.s.q_nb).normalized();
-  e.bg = ref.bg + d.segment<3>(9);
-  e.ba = ref.ba + d.segment<3>(12);
-  return e;
 }
 
 class IntegrationFilter : public runtime::Component {
@@ -250,34 +229,21 @@ class IntegrationFilter : public runtime::Component {
         return;
       }
     }
-    const NavEstimate& ref = locals_[used[0]].states.at(t);
-    InsEkf::Cov Y = InsEkf::Cov::Zero();
-    Vec15 y = Vec15::Zero();
-    for (std::size_t i : used) {
-      const NavEstimate& e = locals_[i].states.at(t);
-      Eigen::LDLT<InsEkf::Cov> ldlt(e.P);
-      const InsEkf::Cov Pinv = ldlt.solve(InsEkf::Cov::Identity());
-      Y += Pinv;
-      y += Pinv * difference(e, ref);
-    }
-    Eigen::LDLT<InsEkf::Cov> yl(Y);
-    if (yl.info() != Eigen::Success) {
+    std::vector<const NavEstimate*> in;
+    for (std::size_t i : used)
+      in.push_back(&locals_[i].states.at(t));
+    NavEstimate f;
+    if (nav::fuseEstimates(in, &f) != estimation::Status::kOk) {
       ++counter("fusion_failed");
       return;
     }
-    InsEkf::Cov Pf = yl.solve(InsEkf::Cov::Identity());
-    Pf = 0.5 * (Pf + Pf.transpose());
-    NavEstimate f = apply(ref, Pf * y);
-    f.P = Pf;
     f.t_ns = t;
+    const InsEkf::Cov& Pf = f.P;
     // Consistency of every local with a state (isolated ones included: how they recover).
     for (std::size_t i = 0; i < locals_.size(); ++i) {
       Local& l = locals_[i];
       if (!l.states.count(t)) continue;
-      const NavEstimate& e = l.states.at(t);
-      const estimation::Vec<9> d = difference(e, f).head<9>();
-      const estimation::Mat<9, 9> P = e.P.topLeftCorner<9, 9>();
-      const double stat = d.dot(P.ldlt().solve(d));
+      const double stat = nav::consistencyStatistic(l.states.at(t), f);
       if (stat > threshold_) {
         l.passes = 0;
         if (++l.fails >= isolate_after_ && !l.isolated) {

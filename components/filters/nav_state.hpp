@@ -2,7 +2,7 @@
 // NavState <-> INS state and covariance, shared by the filters of this folder.
 #include <time.h>
 
-#include "fusion/nav/ins_ekf.hpp"
+#include "fusion/nav/federated.hpp"
 #include "fusion/runtime/wire_types.hpp"
 
 namespace fusion::components {
@@ -11,12 +11,7 @@ void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_
                   const nav::InsState& s, const nav::Vec3& bg, const nav::Vec3& ba,
                   const nav::InsEkf::Cov& P);
 
-struct NavEstimate {
-  int64_t t_ns = 0;
-  nav::InsState s;
-  nav::Vec3 bg = nav::Vec3::Zero(), ba = nav::Vec3::Zero();
-  nav::InsEkf::Cov P = nav::InsEkf::Cov::Identity();
-};
+using nav::NavEstimate;
 /// False when the message is not a 15-state estimate with a finite covariance.
 bool readNavState(const msg::NavState& m, NavEstimate* out);
 

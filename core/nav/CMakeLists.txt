@@ -1,5 +1,5 @@
 # fusion::nav — frames, rotations, WGS-84, gravity, compass maths. Eigen and fusion::estimation.
 fusion_library(
   NAME nav
-  SOURCES src/rotation.cpp src/wgs84.cpp src/compass.cpp src/strapdown.cpp src/ins_ekf.cpp
+  SOURCES src/rotation.cpp src/wgs84.cpp src/compass.cpp src/strapdown.cpp src/ins_ekf.cpp src/federated.cpp
   PUBLIC_DEPS fusion::estimation Eigen3::Eigen)

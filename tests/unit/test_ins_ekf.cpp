@@ -8,6 +8,7 @@
 #include "fusion/estimation/consistency.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/sim/sensor_sim.hpp"
+#include "sim_drive.hpp"
 
 namespace fn = fusion::nav;
 namespace fs = fusion::sim;
@@ -16,21 +17,7 @@ using fn::Vec3;
 namespace {
 
 fs::TrajectoryConfig drive() {
-  fs::TrajectoryConfig c;
-  c.start = fn::wgs84::fromDegrees(47.4, 8.5, 400.0);
-  c.heading_rad = 0.3;
-  auto seg = [](double T, double a, double r_dps, double p_dps) {
-    fs::Segment s;
-    s.type = "manoeuvre";
-    s.duration_s = T;
-    s.accel_mps2 = a;
-    s.turn_rate_radps = r_dps * fn::kDegToRad;
-    s.pitch_rate_radps = p_dps * fn::kDegToRad;
-    return s;
-  };
-  c.segments = {seg(10, 1.5, 0, 0), seg(30, 0, 0, 0),    seg(20, 0, 9, 0),    seg(10, 0, 0, 0.5),
-                seg(20, 0, 0, 0),   seg(10, 0, 0, -0.5), seg(30, 0.1, -6, 0), seg(20, 0, 0, 0)};
-  return c;  // 150 s
+  return fusion::test::testDrive();
 }
 
 struct Options {

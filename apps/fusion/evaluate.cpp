@@ -199,4 +199,85 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
   return os.str();
 }
 
+std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& reference_csv,
+                                 const std::string& used_csv) {
+  const fs::path dir(run_dir);
+  auto readFixes = [](const fs::path& p) {
+    CsvReader r(p.string(), {"lat_deg", "lon_deg", "alt_m"});
+    std::vector<std::pair<int64_t, nav::wgs84::Geodetic>> out;
+    Row row;
+    while (r.next(row))
+      out.push_back(
+          {row.t_ns, nav::wgs84::fromDegrees(row.values[0], row.values[1], row.values[2])});
+    return out;
+  };
+  const auto ref = readFixes(dir / reference_csv);
+  const auto used = readFixes(dir / used_csv);
+  if (ref.empty() || used.empty()) throw std::runtime_error(run_dir + ": no fixes");
+  std::vector<std::pair<int64_t, int64_t>> gaps;  // (last fix before, first fix after)
+  for (std::size_t i = 1; i < used.size(); ++i)
+    if (used[i].first - used[i - 1].first > 5'000'000'000)
+      gaps.push_back({used[i - 1].first, used[i].first});
+  auto nearestRef = [&](int64_t t) -> const nav::wgs84::Geodetic* {
+    auto it = std::lower_bound(ref.begin(), ref.end(), t,
+                               [](const auto& a, int64_t x) { return a.first < x; });
+    const nav::wgs84::Geodetic* best = nullptr;
+    int64_t bd = 130'000'000;  // within 0.13 s (the fixes come at 4 Hz)
+    for (auto j : {it, it == ref.begin() ? it : it - 1})
+      if (j != ref.end() && std::llabs(j->first - t) <= bd) {
+        bd = std::llabs(j->first - t);
+        best = &j->second;
+      }
+    return best;
+  };
+  std::ostringstream os;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%s: horizontal position against %s; %zu GNSS gaps > 5 s in %s\n",
+                run_dir.c_str(), reference_csv.c_str(), gaps.size(), used_csv.c_str());
+  os << buf;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("nav_", 0) != 0 || e.path().extension() != ".csv") continue;
+    CsvReader r(e.path().string(), {"lat_deg", "lon_deg", "alt_m"});
+    Row row;
+    double se = 0;
+    long cnt = 0;
+    std::vector<double> drift(gaps.size(), NAN);
+    std::vector<int64_t> drift_t(gaps.size(), 0);
+    while (r.next(row)) {
+      const auto* g = nearestRef(row.t_ns);
+      if (!g) continue;
+      const nav::wgs84::Geodetic est =
+          nav::wgs84::fromDegrees(row.values[0], row.values[1], row.values[2]);
+      const double h = nav::wgs84::geodeticToNed(est, *g).head<2>().norm();
+      bool in_gap = false;
+      for (std::size_t k = 0; k < gaps.size(); ++k)
+        if (row.t_ns > gaps[k].first && row.t_ns < gaps[k].second) {
+          in_gap = true;
+          if (row.t_ns >= drift_t[k]) {  // the last epoch before the fixes come back
+            drift_t[k] = row.t_ns;
+            drift[k] = h;
+          }
+        }
+      if (!in_gap) {
+        se += h * h;
+        ++cnt;
+      }
+    }
+    std::snprintf(buf, sizeof buf,
+                  "%-14s with GNSS: RMSE %.3f m over %ld epochs; drift at the end of each gap:",
+                  e.path().stem().string().substr(4).c_str(),
+                  cnt ? std::sqrt(se / static_cast<double>(cnt)) : NAN, cnt);
+    os << buf;
+    for (std::size_t k = 0; k < gaps.size(); ++k) {
+      std::snprintf(buf, sizeof buf, " %.1f s gap: %.2f m;",
+                    (gaps[k].second - gaps[k].first) * 1e-9, drift[k]);
+      os << buf;
+    }
+    os << "\n";
+  }
+  std::ofstream(dir / "evaluation.txt") << os.str();
+  return os.str();
+}
+
 }  // namespace fusion::app

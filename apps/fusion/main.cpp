@@ -35,8 +35,8 @@ commands:
                         the topics seen on a DDS domain, with types and endpoint counts
   echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
                         print the samples published on a topic
-  evaluate RUN_DIR [--skip S]
-                        every estimator of a simulated run against its truth: RMSE, NEES, CPU
+  evaluate RUN_DIR [--skip S] [--reference FIXES.csv]
+                        every estimator against the truth (simulated run) or reference fixes
 
 Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
 or the command failed at run time, 2 bad usage or an invalid launch file.
@@ -64,6 +64,10 @@ attitude) and the share of epochs inside its 95 % chi-square interval, the aidin
 accepted and rejected, and the CPU time of each estimator per second of data. --skip S leaves
 out the first S seconds of each estimator (default 0). Prints the table and writes it to
 RUN_DIR/evaluation.txt.
+  --reference F   a replayed run without truth: the horizontal position of every estimator
+                  against the fixes in RUN_DIR/F (e.g. the untouched RTK stream), overall while
+                  the filter had GNSS and the drift at the end of every gap longer than 5 s in
+                  RUN_DIR/gnss.csv (the fixes the filter was given, with the injected outages).
 )"},
     {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
 
@@ -332,7 +336,7 @@ int main(int argc, char** argv) {
       {"components", {}},
       {"topics", {"domain", "duration"}},
       {"echo", {"domain", "count", "duration", "wait"}},
-      {"evaluate", {"skip"}}};
+      {"evaluate", {"skip", "reference"}}};
   auto it = options.find(cmd);
   if (it == options.end()) {
     std::fprintf(stderr, "fusion: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
@@ -352,6 +356,13 @@ int main(int argc, char** argv) {
     if (cmd == "topics") return cmdTopics(a);
     if (cmd == "evaluate") {
       if (a.positional.size() != 1) throw std::invalid_argument("needs one RUN_DIR");
+      if (a.options.count("reference")) {
+        std::fputs(fusion::app::evaluateAgainstFixes(a.positional[0], a.options.at("reference"),
+                                                     "gnss.csv")
+                       .c_str(),
+                   stdout);
+        return 0;
+      }
       std::fputs(
           fusion::app::evaluateRun(a.positional[0],
                                    a.options.count("skip") ? std::stod(a.options.at("skip")) : 0.0)

@@ -116,8 +116,13 @@ class InsFilter : public runtime::Component {
             .doc("alignment needs | |f| - g | below the first (m/s^2) and |w| below the second "
                  "(rad/s) for every sample"),
         ParamSpec::String("heading_source", "mag")
-            .oneOf({"mag", "param"})
-            .doc("initial heading: tilt-compensated magnetometer, or initial_heading_deg"),
+            .oneOf({"mag", "param", "gnss_course"})
+            .doc("initial heading: tilt-compensated magnetometer, initial_heading_deg, or the GNSS "
+                 "course once moving (a ground vehicle without a magnetometer)"),
+        ParamSpec::Double("course_speed_mps", 3.0)
+            .range(0.5, 100)
+            .withUnit("m/s")
+            .doc("gnss_course: align at the first fix this fast (tilt from the last still window)"),
         ParamSpec::Double("initial_heading_deg", 0.0)
             .range(-360, 360)
             .withUnit("deg")
@@ -177,6 +182,12 @@ class InsFilter : public runtime::Component {
             .range(0.1, 1000)
             .withUnit("Hz")
             .doc("NavState rate, on a sample-time grid"),
+        ParamSpec::DoubleList("gnss_std_floor", {0, 0})
+            .size(2)
+            .range(0, 1e3)
+            .doc(
+                "lower bounds of the GNSS position (m) and velocity (m/s) standard deviations: the "
+                "receiver's own can be optimistic for this filter (time tags, lever arm)"),
         ParamSpec::Bool("accept_resets", true)
             .doc("take the master's fusion resets (false for the centralized baseline)"),
         ParamSpec::Double("frozen_speed_mps", 0.5)
@@ -241,6 +252,10 @@ class InsFilter : public runtime::Component {
     nhc_ns_ = std::llround(1e9 / p.getDouble("nhc_rate_hz"));
     publish_ns_ = std::llround(1e9 / p.getDouble("publish_rate_hz"));
     heading_from_mag_ = p.getString("heading_source") == "mag";
+    course_ = p.getString("heading_source") == "gnss_course";
+    course_speed_ = p.getDouble("course_speed_mps");
+    pos_floor_ = p.getDoubleList("gnss_std_floor")[0];
+    vel_floor_ = p.getDoubleList("gnss_std_floor")[1];
     declination_ = p.getDouble("declination_deg") * kDeg;
     mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
     const auto& mb = p.getDoubleList("mag_field_bounds_uT");
@@ -288,6 +303,7 @@ class InsFilter : public runtime::Component {
       const double g = nav::wgs84::normalGravity(have_pos_ ? init_pos_.lat_rad : 0.8, 0);
       if (std::abs(s.f_b.norm() - g) > still_accel_ || s.w_ib_b.norm() > still_rate_) {
         if (n_imu_ > 0) ++counter("alignment_restarted_moving");
+        keepStillMean();
         first_t_ = -1;
         sum_f_.setZero();
         sum_w_.setZero();
@@ -323,7 +339,32 @@ class InsFilter : public runtime::Component {
     }
   }
 
+  // The mean of a stationary window that motion ended (at least 1 s of samples): the tilt a
+  // gnss_course alignment starts from.
+  void keepStillMean() {
+    if (n_imu_ >= 100) {
+      still_f_ = sum_f_ / static_cast<double>(n_imu_);
+      still_w_ = sum_w_ / static_cast<double>(n_imu_);
+      have_still_ = true;
+    }
+  }
+
+  // Ground vehicle without a magnetometer: heading from the GNSS course over ground once it
+  // moves, velocity from the fix, tilt from the last stationary window.
+  void alignOnCourse(int64_t t, const nav::wgs84::Geodetic& pos, const Vec3& v) {
+    const double heading = std::atan2(v.y(), v.x());
+    nav::Quat q;
+    if (nav::coarseAlignment(still_f_, heading, &q) != estimation::Status::kOk) return;
+    nav::InsState s{pos, v, q};
+    const Vec3 w_ie_b = q.toRotationMatrix().transpose() * nav::earthRateNed(pos.lat_rad);
+    ekf_->initialize(s, still_w_ - w_ie_b, Vec3::Zero());
+    log().info("aligned at t = ", std::to_string(t * 1e-9), " s on the GNSS course: heading ",
+               heading / kDeg, " deg at ", v.norm(), " m/s");
+    next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
+  }
+
   void tryAlign(int64_t t) {
+    if (course_) return;     // aligns on the GNSS course (onGnss)
     if (!have_pos_) return;  // waits for the first GNSS fix (or initial_position)
     const Vec3 f = sum_f_ / static_cast<double>(n_imu_);
     double heading = params().getDouble("initial_heading_deg") * kDeg;
@@ -341,9 +382,10 @@ class InsFilter : public runtime::Component {
     // Gyro bias: what the stationary gyro read beyond the Earth's rate.
     const Vec3 w_ie_b = q.toRotationMatrix().transpose() * nav::earthRateNed(init_pos_.lat_rad);
     ekf_->initialize(s, sum_w_ / static_cast<double>(n_imu_) - w_ie_b, Vec3::Zero());
-    log().info("aligned at t = ", t * 1e-9, " s: roll ", nav::eulerFromQuaternion(q).roll / kDeg,
-               " deg, pitch ", nav::eulerFromQuaternion(q).pitch / kDeg, " deg, heading ",
-               heading / kDeg, " deg (", heading_from_mag_ ? "magnetometer" : "given", ")");
+    log().info("aligned at t = ", std::to_string(t * 1e-9), " s: roll ",
+               nav::eulerFromQuaternion(q).roll / kDeg, " deg, pitch ",
+               nav::eulerFromQuaternion(q).pitch / kDeg, " deg, heading ", heading / kDeg, " deg (",
+               heading_from_mag_ ? "magnetometer" : "given", ")");
     next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
   }
 
@@ -370,7 +412,9 @@ class InsFilter : public runtime::Component {
 
   void onGnss(int64_t t, const msg::GnssFix& g) {
     const nav::wgs84::Geodetic pos = nav::wgs84::fromDegrees(g.lat_deg(), g.lon_deg(), g.alt_m());
-    const Mat3 Rp = mat(g.position_covariance_ned());
+    Mat3 Rp = mat(g.position_covariance_ned());
+    for (int i = 0; i < 3; ++i)
+      Rp(i, i) = std::max(Rp(i, i), pos_floor_ * pos_floor_);
     if (!std::isfinite(pos.lat_rad) || !Rp.allFinite()) {
       ++counter("gnss_rejected_invalid");
       return;
@@ -379,8 +423,13 @@ class InsFilter : public runtime::Component {
       // A receiver that sees the vehicle move stops a coarse alignment (an IMU cannot tell
       // rest from constant velocity).
       const Vec3 gv = vec(g.velocity_ned_mps());
+      if (course_ && gv.allFinite() && gv.norm() >= course_speed_ && have_still_) {
+        alignOnCourse(t, pos, gv);
+        return;
+      }
       if (gv.allFinite() && gv.norm() > frozen_speed_ && n_imu_ > 0) {
         ++counter("alignment_restarted_moving");
+        keepStillMean();
         first_t_ = -1;
         sum_f_.setZero();
         sum_w_.setZero();
@@ -406,8 +455,10 @@ class InsFilter : public runtime::Component {
     }
     report(t, "gnss_pos", ekf_->updatePosition(pos, Rp));
     const Vec3 v = vec(g.velocity_ned_mps());
-    if (v.allFinite())
-      report(t, "gnss_vel", ekf_->updateVelocity(v, mat(g.velocity_covariance_ned())));
+    Mat3 Rv = mat(g.velocity_covariance_ned());
+    for (int i = 0; i < 3; ++i)
+      Rv(i, i) = std::max(Rv(i, i), vel_floor_ * vel_floor_);
+    if (v.allFinite()) report(t, "gnss_vel", ekf_->updateVelocity(v, Rv));
   }
 
   void report(int64_t t, const std::string& what, const nav::MeasurementResult& r) {
@@ -418,7 +469,8 @@ class InsFilter : public runtime::Component {
     if (r.reset) {
       ++counter(what + "_resets");
       log().warn(what, ": ", ekf_->config().max_consecutive_rejections,
-                 " rejections in a row at t = ", t * 1e-9, " s: re-centred on the measurement");
+                 " rejections in a row at t = ", std::to_string(t * 1e-9),
+                 " s: re-centred on the measurement");
     }
     ++counter(what + (r.accepted ? "_accepted" : "_rejected"));
     msg::FilterHealth h;
@@ -485,7 +537,9 @@ class InsFilter : public runtime::Component {
   bool have_last_fix_ = false;
   std::array<double, 3> last_fix_{};
   double frozen_speed_ = 0.5, nhc_sigma_ = 0.1, still_accel_ = 0.3, still_rate_ = 0.02;
-  bool use_nhc_ = false;
+  bool use_nhc_ = false, course_ = false, have_still_ = false;
+  double course_speed_ = 3.0, pos_floor_ = 0, vel_floor_ = 0;
+  Vec3 still_f_ = Vec3::Zero(), still_w_ = Vec3::Zero();
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
 };
 

@@ -46,6 +46,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
             .doc("geoid undulation N: h = H_msl + N"),
         ParamSpec::Bool("rtklib_quality", false)
             .doc("fix_type column holds RTKLIB Q (1 fix, 2 float, 5 single)"),
+        ParamSpec::DoubleList("outages_s", {})
+            .range(0, 1e9)
+            .doc("replay: injected outages as start, duration pairs in s after the first fix"),
     };
     s.params.insert(s.params.end(), more.begin(), more.end());
     s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::GnssFix>::name, "gnss",
@@ -64,6 +67,12 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     up_ = p.getString("vertical_velocity") == "up";
     alt_offset_ = p.getString("altitude") == "msl" ? p.getDouble("geoid_height_m") : 0.0;
     rtklib_q_ = p.getBool("rtklib_quality");
+    const auto& o = p.getDoubleList("outages_s");
+    if (o.size() % 2)
+      throw estimation::ConfigError(name() + ".parameters.outages_s", "needs start, duration pairs",
+                                    std::to_string(o.size()) + " values");
+    for (std::size_t i = 0; i + 1 < o.size(); i += 2)
+      outages_.push_back({std::llround(o[i] * 1e9), std::llround((o[i] + o[i + 1]) * 1e9)});
     if (source() == "sim") {
       const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
@@ -117,6 +126,19 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
         return true;
       }
       if (!nextRow(*table_, t_ns_, row_)) return false;
+      if (first_fix_ns_ < 0) first_fix_ns_ = t_ns_;
+      bool out = false;
+      for (const auto& [a, b] : outages_)
+        out = out || (t_ns_ - first_fix_ns_ >= a && t_ns_ - first_fix_ns_ < b);
+      if (out != in_outage_) {
+        in_outage_ = out;
+        log().info(out ? "injected outage: fixes dropped from t = " : "outage over at t = ",
+                   std::to_string(t_ns_ * 1e-9), " s");
+      }
+      if (out) {
+        ++dropped_outage_;
+        continue;
+      }
       const std::string where = table_->path() + ":" + std::to_string(table_->line());
       lat_ = row_[0];
       lon_ = row_[1];
@@ -179,6 +201,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   double alt_offset_ = 0, lat_ = 0, lon_ = 0, alt_ = 0;
   int fix_ = 0, sats_ = 0;
   std::string last_fault_;
+  std::vector<std::pair<int64_t, int64_t>> outages_;  // [start, end) after the first fix, ns
+  int64_t first_fix_ns_ = -1, dropped_outage_ = 0;
+  bool in_outage_ = false;
   std::optional<sim::GnssSim> sim_;
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 #include "process.hpp"
@@ -140,5 +141,34 @@ TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
   EXPECT_LT(e.at("master").hor, 3.0);
   EXPECT_GT(e.at("master").nees, 0.5);
   EXPECT_LT(e.at("master").nees, 12.0);
+  fsys::remove_all(root);
+}
+
+// INS/GNSS on the real rtklibexplorer drive with four injected 15 s GNSS outages, against the
+// untouched RTK fixes. Measured 2026-12-14: 0.75 m horizontal RMSE with GNSS; drift at the end
+// of the outages 3.3, 5.7, 1.2 and 4.8 m.
+TEST(Federated, RtklibexplorerDriveDriftsAFewMetresIn15sGnssOutages) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-drive-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  Process launch({kFusion, "launch", kSource + "/launch_configs/replay_rtklibexplorer_ins.yaml",
+                  "--duration", "12", "--set", "components.recorder.parameters.output_dir=" + root},
+                 root + ".log");
+  const auto st = launch.wait(60s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
+  Process ev({kFusion, "evaluate", root + "/drive_ins", "--reference", "gnss_ref.csv"},
+             root + "-evaluate.log");
+  ASSERT_TRUE(ev.wait(60s).has_value());
+  const std::string out = ev.log();
+  std::printf("%s", out.c_str());
+  const std::regex rmse("RMSE ([0-9.]+) m"), drift("gap: ([0-9.na]+) m");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, rmse)) << out;
+  EXPECT_LT(std::stod(m[1]), 2.0);
+  int gaps = 0;
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), drift); it != std::sregex_iterator();
+       ++it, ++gaps)
+    EXPECT_LT(std::stod((*it)[1]), 20.0) << out;
+  EXPECT_EQ(gaps, 4) << out;
   fsys::remove_all(root);
 }

@@ -4,4 +4,4 @@ project(fusion_consumer LANGUAGES CXX)
 find_package(fusion 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE fusion::estimation fusion::nav fusion::time fusion::sensorlog
-                                       fusion::sensors fusion::runtime)
+                                       fusion::sensors fusion::sim fusion::runtime)

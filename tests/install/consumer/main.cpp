@@ -4,10 +4,12 @@
 #include "fusion/estimation/estimate_fusion.hpp"
 #include "fusion/estimation/kalman.hpp"
 #include "fusion/nav/compass.hpp"
+#include "fusion/nav/ins_ekf.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/wire_types.hpp"
 #include "fusion/sensorlog/csv.hpp"
 #include "fusion/sensors/error_model.hpp"
+#include "fusion/sim/trajectory.hpp"
 #include "fusion/time/interpolate.hpp"
 
 int main() {
@@ -30,6 +32,17 @@ int main() {
   } catch (const fusion::runtime::LaunchError& e) {
     refused = e.what();
   }
+  // The simulation and the INS EKF from the install.
+  fusion::sim::TrajectoryConfig tc;
+  tc.start = nav::wgs84::fromDegrees(45, 7, 100);
+  tc.segments.push_back(fusion::sim::Segment{"stationary", 2.0});
+  fusion::sim::Trajectory traj(tc);
+  const auto truth = traj.at(1'000'000'000);
+  nav::InsEkf ins(nav::InsEkfConfig{});
+  ins.initialize({truth.pos, truth.v_n, truth.q_nb}, nav::Vec3::Zero(), nav::Vec3::Zero());
+  const bool ins_ok = ins.predict({truth.w_ib_b, truth.f_b}, {truth.w_ib_b, truth.f_b}, 0.01) ==
+                          estimation::Status::kOk &&
+                      ins.state().v_n.norm() < 1e-6;
   const auto mid =
       fusion::time::interpolateLinear(0, nav::Vec3(0, 0, 0), 10, nav::Vec3(10, 0, 0), 5);
   std::printf("fused %.3f, kf %.3f, heading %.3f, imu stamp %lld, %s\n", f.estimate.value,
@@ -40,6 +53,6 @@ int main() {
                   refused.find("no component types linked in") != std::string::npos && mid &&
                   std::abs(mid->x() - 5.0) < 1e-12 &&
                   fusion::sensorlog::formatDouble(0.1) == "0.1" &&
-                  fusion::sensors::TriadCalibration().S().isIdentity();
+                  fusion::sensors::TriadCalibration().S().isIdentity() && ins_ok;
   return ok ? 0 : 1;
 }

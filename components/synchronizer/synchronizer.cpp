@@ -54,6 +54,11 @@ class Synchronizer : public runtime::Component {
             .withUnit("ms")
             .doc("latency bound: a source unheard this long (arrival time) is not waited for; its "
                  "older samples are then late"),
+        ParamSpec::Double("silent_holdback_ms", 200)
+            .range(0, 60000)
+            .withUnit("ms")
+            .doc("while a source is silent, the others lag their newest sample by this much, so "
+                 "the silent one's first sample back (latency) is merged, not late"),
         ParamSpec::Double("max_future_s", 60)
             .range(1e-3, 1e9)
             .withUnit("s")
@@ -98,6 +103,7 @@ class Synchronizer : public runtime::Component {
     mc.reorder_window_ns = std::llround(p.getDouble("reorder_window_ms") * 1e6);
     mc.silence_timeout_ns = std::llround(p.getDouble("max_wait_ms") * 1e6);
     mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
+    mc.silent_holdback_ns = std::llround(p.getDouble("silent_holdback_ms") * 1e6);
     merger_.emplace(mc);
     const std::vector<std::string> streams = split(p.getString("streams"), "streams");
     for (int k = 0; k < 3; ++k)

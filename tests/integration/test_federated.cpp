@@ -120,7 +120,7 @@ TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
   // 60 s of data at 2x: kill the GNSS-aided local about 20 s of data in.
   const auto pid = launch.waitForLog("started node gnss_filter \\(pid ([0-9]+)\\)", 10s);
   ASSERT_TRUE(pid) << launch.log();
-  ASSERT_TRUE(launch.waitForLog("\\[master/master\\].*|aligned at t = 8 s", 20s)) << launch.log();
+  ASSERT_TRUE(launch.waitForLog("aligned at t = 8", 20s)) << launch.log();
   std::this_thread::sleep_for(6s);
   ASSERT_EQ(kill(std::stoi(*pid), SIGKILL), 0);
   const auto st = launch.wait(60s);

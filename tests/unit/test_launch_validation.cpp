@@ -36,6 +36,14 @@ nodes:
     components: [r]
 )";
 
+// Every registered type, as the loader lists them (the list grows with every component).
+std::string knownTypes() {
+  std::string out;
+  for (const auto& t : fusion::runtime::ComponentRegistry::instance().types())
+    out += (out.empty() ? "" : ", ") + t;
+  return out;
+}
+
 struct Case {
   const char* name;
   std::string yaml;
@@ -141,9 +149,8 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
                "    type: example_relay\n    parameters: {gain: 2}\n    topics: {input: imu}\n"),
            "type: example_ticker", "type: lidar"),
        {},
-       {"car.yaml:4:11: components.t.type: unknown component type (known: example_relay, "
-        "example_ticker, gnss, imu, ins_filter, integration_filter, magnetometer, recorder, "
-        "synchronizer) (got 'lidar')",
+       {"car.yaml:4:11: components.t.type: unknown component type (known: " + knownTypes() +
+            ") (got 'lidar')",
         "car.yaml:9:18: components.r.parameters.gain: unknown parameter of example_relay (known: "
         "frame_id)",
         "car.yaml:10:14: components.r.topics.input: unknown topic role of example_relay (known: "

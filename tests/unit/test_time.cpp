@@ -255,3 +255,22 @@ TEST(Aligner, InterpolatesALinearSignalAtReferenceTimesWhateverTheDeliveryOrder)
   for (int trial = 0; trial < 20; ++trial)
     ASSERT_EQ(run(&rng).first, ordered) << "trial " << trial;
 }
+
+// A source back from silence with latency: with a hold-back its first sample is merged.
+TEST(WatermarkMerge, SilentHoldbackLetsALateRejoiningSampleIn) {
+  for (int64_t holdback : {int64_t{0}, int64_t{200}}) {
+    MergeConfig cfg;
+    cfg.silence_timeout_ns = 1000;
+    cfg.silent_holdback_ns = holdback;
+    WatermarkMerger<int> m(cfg);
+    const int imu = m.addSource("imu"), gnss = m.addSource("gnss");
+    m.push(gnss, 0, 0, 0);
+    for (int64_t t = 10; t <= 3000; t += 10) {
+      m.push(imu, t, 1, t);  // arrival clock = sample time; gnss silent from 0
+      m.release(t);
+    }
+    // gnss comes back with its sample of t = 2900 (100 ns of latency)
+    using V = WatermarkMerger<int>::Verdict;
+    EXPECT_EQ(m.push(gnss, 2900, 2, 3000), holdback ? V::kAccepted : V::kLate) << holdback;
+  }
+}

@@ -20,8 +20,8 @@
 //                that jumped forward). Judged per source, so it does not depend on how the
 //                deliveries of different sources interleave.
 // - silent:      a source that delivered nothing for silence_timeout_ns of *arrival* time (the
-//                runtime clock) stops holding the others back; it rejoins with its next sample,
-//                whose earlier-than-released part then counts as late.
+//                runtime clock) stops holding the others back (except by silent_holdback_ns);
+//                it rejoins with its next sample, whose earlier-than-released part counts as late.
 // Pure and single-threaded: the synchronizer component calls it from its strand.
 
 #include <algorithm>
@@ -39,6 +39,10 @@ struct MergeConfig {
   int64_t reorder_window_ns = 0;  // 0: a source must be in order
   int64_t max_future_ns = std::numeric_limits<int64_t>::max();
   int64_t silence_timeout_ns = std::numeric_limits<int64_t>::max();
+  // While a source is silent, the others are released only up to their newest sample minus
+  // this: room for the silent source's first sample after it comes back (a receiver whose fixes
+  // arrive with latency), so that sample is merged instead of dropped as late.
+  int64_t silent_holdback_ns = 0;
 };
 
 struct SourceCounters {
@@ -121,14 +125,22 @@ class WatermarkMerger {
       start_ns_ = now_ns;
     }
     int64_t horizon = std::numeric_limits<int64_t>::max();
+    int64_t newest = kNone;
+    bool any_silent = false;
     for (auto& s : sources_) {
       const int64_t heard = s.ever_arrived ? s.last_arrival_ns : start_ns_;
       s.counters.silent = now_ns - heard >= config_.silence_timeout_ns;
-      if (s.counters.silent) continue;
+      if (s.has_watermark) newest = std::max(newest, s.watermark_ns);
+      if (s.counters.silent) {
+        any_silent = true;
+        continue;
+      }
       // A sample up to reorder_window_ns behind the watermark may still come: hold back by it.
       horizon =
           std::min(horizon, s.has_watermark ? s.watermark_ns - config_.reorder_window_ns : kNone);
     }
+    if (any_silent && newest != kNone && config_.silent_holdback_ns > 0)
+      horizon = std::min(horizon, newest - config_.silent_holdback_ns);
     return releaseUpTo(horizon);
   }
 

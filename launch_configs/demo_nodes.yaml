@@ -7,7 +7,7 @@
 # Otherwise as demo.yaml: the default vehicle, all simulated (scenarios/ground_drive.yaml): IMU, magnetometer and GNSS ->
 # synchronizer -> two local filters (GNSS-aided; magnetometer-aided with the ground vehicle's
 # non-holonomic constraint) -> integration filter, with
-# the centralized baseline and the recorder. Runs as fast as the pipeline takes it (speed: 1);
+# the centralized baseline and the recorder.
 # `fusion evaluate <run folder>` prints the accuracy table (the README's first command does both).
 vehicle: demo
 components:

@@ -11,6 +11,7 @@
 // steady-state share of the accelerometer's white noise).
 #include <cmath>
 
+#include "../common/wire_eigen.hpp"
 #include "fusion/estimation/digital_filters.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/runtime/component.hpp"
@@ -25,10 +26,6 @@ using runtime::Direction;
 using runtime::ParamSpec;
 using runtime::QosRole;
 constexpr double kDeg = nav::kDegToRad;
-
-Vec3 vec(const msg::Vector3& v) {
-  return {v.x(), v.y(), v.z()};
-}
 
 class Compass : public runtime::Component {
  public:

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
@@ -23,17 +24,6 @@ using runtime::Direction;
 using runtime::ParamSpec;
 using runtime::QosRole;
 constexpr double kDeg = nav::kDegToRad;
-
-Vec3 vec(const msg::Vector3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-Mat3 mat(const std::array<double, 9>& a) {
-  Mat3 m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      m(r, c) = a[static_cast<std::size_t>(3 * r + c)];
-  return m;
-}
 
 }  // namespace
 
@@ -214,9 +204,7 @@ class InsFilter : public runtime::Component {
 
   void configure() override {
     const auto& p = params();
-    std::stringstream ss(p.getString("aiding"));
-    std::string a;
-    while (std::getline(ss, a, ',')) {
+    for (const auto& a : runtime::splitList(p.getString("aiding"))) {
       if (a == "gnss")
         use_gnss_ = true;
       else if (a == "mag")

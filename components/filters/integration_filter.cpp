@@ -25,15 +25,6 @@ using runtime::Direction;
 using runtime::ParamSpec;
 using runtime::QosRole;
 
-std::vector<std::string> splitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 class IntegrationFilter : public runtime::Component {
  public:
   static ComponentSpec describe() {
@@ -84,7 +75,7 @@ class IntegrationFilter : public runtime::Component {
     s.check = [](const runtime::LaunchConfig& cfg, const std::string& inst) {
       std::vector<std::pair<std::string, std::string>> out;
       const auto& p = cfg.components.at(inst).params;
-      const auto locals = splitList(p.getString("locals"));
+      const auto locals = runtime::splitList(p.getString("locals"));
       const auto& betas = p.getDoubleList("betas");
       if (betas.size() != locals.size())
         out.push_back({"parameters.betas", "needs one beta per local (" +
@@ -120,7 +111,7 @@ class IntegrationFilter : public runtime::Component {
 
   void configure() override {
     const auto& p = params();
-    const auto names = splitList(p.getString("locals"));
+    const auto names = runtime::splitList(p.getString("locals"));
     const auto& betas = p.getDoubleList("betas");
     for (std::size_t i = 0; i < names.size(); ++i) {
       const auto& cc = launchConfig().components.at(names[i]);

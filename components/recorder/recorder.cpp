@@ -195,10 +195,8 @@ class Recorder : public runtime::Component {
       for (const auto& [t, b] : published)
         topics.push_back(t);
     } else {
-      std::stringstream ss(want);
-      std::string t;
-      while (std::getline(ss, t, ','))
-        if (!t.empty()) topics.push_back(runtime::resolveTopic(t, vehicle(), name()));
+      for (const auto& t : runtime::splitList(want))
+        topics.push_back(runtime::resolveTopic(t, vehicle(), name()));
     }
     for (const auto& topic : topics) {
       const auto it = published.find(topic);

@@ -105,7 +105,7 @@ class Synchronizer : public runtime::Component {
     mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
     mc.silent_holdback_ns = std::llround(p.getDouble("silent_holdback_ms") * 1e6);
     merger_.emplace(mc);
-    const std::vector<std::string> streams = split(p.getString("streams"), "streams");
+    const std::vector<std::string> streams = runtime::splitList(p.getString("streams"));
     for (int k = 0; k < 3; ++k)
       id_[k] = -1;
     for (const auto& s : streams) {
@@ -115,7 +115,7 @@ class Synchronizer : public runtime::Component {
     }
     const std::string ref = p.getString("reference");
     std::vector<int> aligned;
-    for (const auto& s : split(p.getString("align"), "align")) {
+    for (const auto& s : runtime::splitList(p.getString("align"))) {
       const int k = index(s, "align");
       if (id_[k] < 0 || s == ref || ref.empty())
         throw estimation::ConfigError(
@@ -174,14 +174,6 @@ class Synchronizer : public runtime::Component {
   void stop() override { report(); }
 
  private:
-  static std::vector<std::string> split(const std::string& s, const char*) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string item;
-    while (std::getline(ss, item, ','))
-      if (!item.empty()) out.push_back(item);
-    return out;
-  }
   int index(const std::string& s, const char* key) const {
     for (int k = 0; k < 3; ++k)
       if (s == kStreams[k]) return k;

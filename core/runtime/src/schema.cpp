@@ -65,6 +65,15 @@ std::string formatParamValue(const ParamValue& v) {
   return os.str();
 }
 
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 namespace {
 ParamSpec makeSpec(std::string name, ParamType type, ParamValue def) {
   ParamSpec p;

@@ -21,6 +21,8 @@ const char* toString(ParamType t);
 using StringMap = std::map<std::string, std::string>;
 using ParamValue = std::variant<bool, int64_t, double, std::string, std::vector<double>, StringMap>;
 std::string formatParamValue(const ParamValue& v);
+/// "a,b,,c" -> {"a", "b", "c"}: the items of a comma-separated string parameter.
+std::vector<std::string> splitList(const std::string& s);
 
 struct ParamSpec {
   std::string name;

@@ -1,0 +1,21 @@
+#pragma once
+// Glue shared by components: wire vectors and row-major 3x3 covariances as Eigen types.
+#include <Eigen/Core>
+#include <array>
+
+#include "fusion/runtime/wire_types.hpp"
+
+namespace fusion::components {
+
+inline Eigen::Vector3d vec(const msg::Vector3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+inline Eigen::Matrix3d mat(const std::array<double, 9>& a) {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      m(r, c) = a[static_cast<std::size_t>(3 * r + c)];
+  return m;
+}
+
+}  // namespace fusion::components

@@ -172,3 +172,31 @@ TEST(Federated, RtklibexplorerDriveDriftsAFewMetresIn15sGnssOutages) {
   EXPECT_EQ(gaps, 4) << out;
   fsys::remove_all(root);
 }
+
+// The same log gives the same estimates in one process and over four processes: the
+// federated vehicle of federated_nodes.yaml (2x real time), once in one node, once split.
+TEST(Federated, SameEstimatesInOneProcessAndAcrossFourProcesses) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-federated-same-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  for (const char* file : {"federated_one.yaml", "federated_nodes.yaml"}) {
+    Process launch({kFusion, "launch", kSource + "/tests/launch/" + file, "--duration", "34",
+                    "--set", "components.recorder.parameters.output_dir=" + root + "/" + file},
+                   root + "-" + file + ".log");
+    const auto st = launch.wait(60s);
+    ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
+  }
+  auto slurp = [](const fsys::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  for (const char* f : {"nav_master.csv", "nav_local_gnss.csv"}) {
+    const std::string one = slurp(root + "/federated_one.yaml/fed/" + f);
+    const std::string four = slurp(root + "/federated_nodes.yaml/fed/" + f);
+    EXPECT_GT(std::count(one.begin(), one.end(), '\n'), 40) << f;
+    EXPECT_TRUE(one == four) << f << " differs between one process and four";
+  }
+  fsys::remove_all(root);
+}

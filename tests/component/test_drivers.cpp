@@ -10,8 +10,10 @@
 #include <thread>
 
 #include "dds_probe.hpp"
+#include "fusion/nav/wgs84.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/node.hpp"
+#include "fusion/sim/sensor_sim.hpp"
 #include "test_data.hpp"
 #include "test_domain.hpp"
 
@@ -327,4 +329,112 @@ TEST(Compass, AgreesWithTheXioReferenceAhrsOnItsRecording) {
   EXPECT_LT(std::sqrt(sp / n), 3.0);
   EXPECT_LT(dh[dh.size() / 2], 3.0);
   EXPECT_GT(within5, 0.7);
+}
+
+namespace {
+fusion::msg::SyncedSample syncedImu(int64_t t, const Eigen::Vector3d& w, const Eigen::Vector3d& f) {
+  fusion::msg::SyncedSample s;
+  s.header().stamp_ns(t);
+  s.stream("imu");
+  fusion::msg::Imu m;
+  m.header().stamp_ns(t);
+  m.angular_rate_radps().x(w.x());
+  m.angular_rate_radps().y(w.y());
+  m.angular_rate_radps().z(w.z());
+  m.specific_force_mps2().x(f.x());
+  m.specific_force_mps2().y(f.y());
+  m.specific_force_mps2().z(f.z());
+  s.imu().push_back(m);
+  return s;
+}
+fusion::msg::SyncedSample syncedGnss(int64_t t, const fusion::sim::GnssSample& g) {
+  fusion::msg::SyncedSample s;
+  s.header().stamp_ns(t);
+  s.stream("gnss");
+  fusion::msg::GnssFix m;
+  m.header().stamp_ns(t);
+  m.lat_deg(g.pos.lat_rad * 180 / M_PI);
+  m.lon_deg(g.pos.lon_rad * 180 / M_PI);
+  m.alt_m(g.pos.h_m);
+  m.velocity_ned_mps().x(g.v_n.x());
+  m.velocity_ned_mps().y(g.v_n.y());
+  m.velocity_ned_mps().z(g.v_n.z());
+  std::array<double, 9> cp{}, cv{};
+  for (int i = 0; i < 3; ++i) {
+    cp[static_cast<std::size_t>(4 * i)] = g.pos_std_m[i] * g.pos_std_m[i];
+    cv[static_cast<std::size_t>(4 * i)] = g.vel_std_mps[i] * g.vel_std_mps[i];
+  }
+  m.position_covariance_ned(cp);
+  m.velocity_covariance_ned(cv);
+  s.gnss().push_back(m);
+  return s;
+}
+}  // namespace
+
+// The local filter against bad sensor input: a NaN IMU sample is rejected before the EKF, a
+// frozen GNSS receiver (the same fix again while moving) is caught, and the estimate stays
+// finite and close to the truth.
+TEST(InsFilter, RejectsNaNImuSamplesAndAFrozenReceiver) {
+  fusion::test::testDomain();
+  Node node(loadLaunchString(R"(vehicle: car
+components:
+  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
+      heading_source: param, initial_heading_deg: 30}}
+nodes:
+  n: {components: [f]}
+)",
+                             "f.yaml"),
+            "n");
+  node.start();
+  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
+                                                       defaultQos(QosRole::kSensor));
+  fusion::test::Collector<fusion::msg::NavState> nav(fusion::test::probe(), "car/f/nav",
+                                                     defaultQos(QosRole::kEstimate));
+  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
+                                                     defaultQos(QosRole::kHealth));
+  ASSERT_TRUE(in.waitMatched());
+  ASSERT_TRUE(waitFor([&] { return node.matched("f", "in") > 0 && nav.matched() > 0; },
+                      std::chrono::seconds(10)));
+  fusion::sim::TrajectoryConfig tc;
+  tc.start = fusion::nav::wgs84::fromDegrees(47.4, 8.5, 400);
+  tc.heading_rad = 30 * M_PI / 180;
+  fusion::sim::Segment still{"stationary", 6.0}, go{"accelerate", 8.0, 1.5};
+  tc.segments = {still, go, fusion::sim::Segment{"cruise", 8.0}};
+  fusion::sim::ImuSim imu(tc, fusion::sim::ImuSimConfig{});
+  fusion::sim::GnssSimConfig gc;
+  gc.freezes = {{15.0, 2.0}};
+  fusion::sim::GnssSim gnss(tc, gc);
+  fusion::sim::ImuSample s;
+  fusion::sim::GnssSample g;
+  fusion::sim::TruthState truth;
+  bool have_g = gnss.next(g);
+  int k = 0;
+  while (imu.next(s, &truth)) {
+    Eigen::Vector3d w = s.gyro_radps;
+    if (++k == 900) w.x() = NAN;  // one corrupt IMU sample while moving
+    in.write(syncedImu(s.t_ns, w, s.accel_mps2));
+    while (have_g && g.t_ns <= s.t_ns) {
+      in.write(syncedGnss(g.t_ns, g));
+      have_g = gnss.next(g);
+    }
+    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // < history depth
+  }
+  std::map<std::string, int64_t> c;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto h = hb.samples();
+        if (h.empty()) return false;
+        c.clear();
+        for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
+          c[h.back().counter_names()[i]] = h.back().counter_values()[i];
+        return c["imu_rejected"] >= 1 && c["gnss_rejected_frozen"] > 0;
+      },
+      std::chrono::seconds(10)));
+  node.stop();
+  EXPECT_EQ(c["imu_rejected"], 1);
+  EXPECT_GE(c["gnss_rejected_frozen"], 15);  // 2 s of frozen 10 Hz fixes, minus the first
+  ASSERT_FALSE(nav.samples().empty());
+  const auto last = nav.samples().back();
+  const auto est = fusion::nav::wgs84::fromDegrees(last.lat_deg(), last.lon_deg(), last.alt_m());
+  EXPECT_LT(fusion::nav::wgs84::geodeticToNed(est, truth.pos).head<2>().norm(), 3.0);
 }

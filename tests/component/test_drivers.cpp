@@ -427,7 +427,7 @@ nodes:
         c.clear();
         for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
           c[h.back().counter_names()[i]] = h.back().counter_values()[i];
-        return c["imu_rejected"] >= 1 && c["gnss_rejected_frozen"] > 0;
+        return c["imu_rejected"] >= 1 && c["gnss_rejected_frozen"] >= 15;
       },
       std::chrono::seconds(10)));
   node.stop();

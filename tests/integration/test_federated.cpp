@@ -180,8 +180,12 @@ TEST(Federated, SameEstimatesInOneProcessAndAcrossFourProcesses) {
   const std::string root = "/tmp/fusion-federated-same-" + std::to_string(getpid());
   fsys::remove_all(root);
   for (const char* file : {"federated_one.yaml", "federated_nodes.yaml"}) {
+    // Generous waits so that a loaded machine (ctest -j) never makes a stalled process look
+    // silent: the synchronizer waits 4 s of arrival time, the master 5 s of data.
     Process launch({kFusion, "launch", kSource + "/tests/launch/" + file, "--duration", "34",
-                    "--set", "components.recorder.parameters.output_dir=" + root + "/" + file},
+                    "--set", "components.recorder.parameters.output_dir=" + root + "/" + file,
+                    "--set", "components.sync.parameters.max_wait_ms=4000", "--set",
+                    "components.master.parameters.max_age_s=5"},
                    root + "-" + file + ".log");
     const auto st = launch.wait(60s);
     ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();

@@ -2,6 +2,15 @@
 # local filter on its own, the master with the recorder. The short scenario (60 s, 10 s
 # stationary) at 2x real time, so killing a local mid-run leaves the master running.
 vehicle: fed
+# Deep histories: a reader that falls behind (a loaded machine) gets the samples retransmitted
+# instead of losing them, so the estimates do not depend on timing (no flow control at 2x).
+qos:
+  imu: {history_depth: 5000}
+  mag: {history_depth: 5000}
+  gnss: {history_depth: 1000}
+  sync: {history_depth: 10000}
+  local_gnss/nav: {history_depth: 1000}
+  local_mag/nav: {history_depth: 1000}
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/short_drive.yaml, speed: 2}}
   mag: {type: magnetometer, parameters: {source: sim, scenario: scenarios/short_drive.yaml, speed: 2,

@@ -10,6 +10,15 @@
 # the centralized baseline and the recorder.
 # `fusion evaluate <run folder>` prints the accuracy table (the README's first command does both).
 vehicle: demo
+# Deep histories across processes: a reader that falls behind gets retransmissions instead of
+# losing samples (keep-last 100 / 10 by default), so the estimates do not depend on timing.
+qos:
+  imu: {history_depth: 5000}
+  mag: {history_depth: 5000}
+  gnss: {history_depth: 1000}
+  sync: {history_depth: 10000}
+  local_gnss/nav: {history_depth: 1000}
+  local_mag/nav: {history_depth: 1000}
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}

@@ -290,13 +290,7 @@ class InsFilter : public runtime::Component {
       // gravity, or turning) starts the window again.
       const double g = nav::wgs84::normalGravity(have_pos_ ? init_pos_.lat_rad : 0.8, 0);
       if (std::abs(s.f_b.norm() - g) > still_accel_ || s.w_ib_b.norm() > still_rate_) {
-        if (n_imu_ > 0) ++counter("alignment_restarted_moving");
-        keepStillMean();
-        first_t_ = -1;
-        sum_f_.setZero();
-        sum_w_.setZero();
-        sum_m_.setZero();
-        n_imu_ = n_mag_ = 0;
+        restartAlignment();
         prev_ = s;
         prev_t_ = t;
         return;
@@ -325,6 +319,18 @@ class InsFilter : public runtime::Component {
       publish(t);
       next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
     }
+  }
+
+  // The vehicle moved: the stationary window starts again (its mean is kept for gnss_course).
+  void restartAlignment() {
+    if (n_imu_ == 0) return;
+    ++counter("alignment_restarted_moving");
+    keepStillMean();
+    first_t_ = -1;
+    sum_f_.setZero();
+    sum_w_.setZero();
+    sum_m_.setZero();
+    n_imu_ = n_mag_ = 0;
   }
 
   // The mean of a stationary window that motion ended (at least 1 s of samples): the tilt a
@@ -415,15 +421,7 @@ class InsFilter : public runtime::Component {
         alignOnCourse(t, pos, gv);
         return;
       }
-      if (gv.allFinite() && gv.norm() > frozen_speed_ && n_imu_ > 0) {
-        ++counter("alignment_restarted_moving");
-        keepStillMean();
-        first_t_ = -1;
-        sum_f_.setZero();
-        sum_w_.setZero();
-        sum_m_.setZero();
-        n_imu_ = n_mag_ = 0;
-      }
+      if (gv.allFinite() && gv.norm() > frozen_speed_) restartAlignment();
       if (!have_pos_) {
         init_pos_ = pos;  // the antenna; the lever arm is below a metre, within the initial sigma
         have_pos_ = true;

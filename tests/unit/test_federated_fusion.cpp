@@ -86,8 +86,6 @@ Errors run(uint64_t seed, bool fusion_reset) {
   fn::InertialSample prev{s.gyro_radps, s.accel_mps2};
   int64_t prev_t = s.t_ns;
   Errors e;
-  const fn::Vec3 field_n = fs::magneticFieldNed(48, 63.5 * fn::kDegToRad, 0);
-  (void)field_n;
   const double heading_var = std::pow(0.32 / (48 * std::cos(63.5 * fn::kDegToRad)), 2);
   while (imu.next(s, &truth)) {
     const fn::InertialSample cur{s.gyro_radps, s.accel_mps2};

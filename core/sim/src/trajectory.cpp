@@ -45,8 +45,7 @@ Trajectory::Trajectory(TrajectoryConfig config) : config_(std::move(config)) {
     t += s.duration_s;
   }
   duration_ns_ = std::llround(t * 1e9);
-  kin_ = Kin{config_.speed_mps,     config_.heading_rad,   config_.flight_path_rad,
-             config_.start.lat_rad, config_.start.lon_rad, config_.start.h_m};
+  kin_ = initialKin();
   // Validation pass over the whole trajectory (10 ms steps), then back to the start.
   for (double ts = 0; ts <= t + 1e-9; ts += 0.01) {
     integrateTo(ts);
@@ -67,9 +66,13 @@ Trajectory::Trajectory(TrajectoryConfig config) : config_(std::move(config)) {
          std::abs(kin_.speed * c.r) > kG0 * std::tan(1.047)))
       fail(static_cast<std::size_t>(seg), s, "multicopter tilt beyond 60 deg");
   }
-  kin_ = Kin{config_.speed_mps,     config_.heading_rad,   config_.flight_path_rad,
-             config_.start.lat_rad, config_.start.lon_rad, config_.start.h_m};
+  kin_ = initialKin();
   kin_t_s_ = 0;
+}
+
+Trajectory::Kin Trajectory::initialKin() const {
+  return Kin{config_.speed_mps,     config_.heading_rad,   config_.flight_path_rad,
+             config_.start.lat_rad, config_.start.lon_rad, config_.start.h_m};
 }
 
 Trajectory::Commands Trajectory::commands(double t_s, int* segment) const {
@@ -115,8 +118,7 @@ Trajectory::Kin Trajectory::derivative(double t_s, const Kin& k) const {
 
 void Trajectory::integrateTo(double t_s) {
   if (t_s < kin_t_s_) {
-    kin_ = Kin{config_.speed_mps,     config_.heading_rad,   config_.flight_path_rad,
-               config_.start.lat_rad, config_.start.lon_rad, config_.start.h_m};
+    kin_ = initialKin();
     kin_t_s_ = 0;
   }
   auto axpy = [](const Kin& a, const Kin& d, double h) {

@@ -82,6 +82,7 @@ class Trajectory {
   struct Kin {  // integrated state
     double speed = 0, track = 0, gamma = 0, lat = 0, lon = 0, h = 0;
   };
+  Kin initialKin() const;  // the start state of the integration
   Commands commands(double t_s, int* segment) const;
   Kin derivative(double t_s, const Kin& k) const;
   void integrateTo(double t_s);

@@ -26,7 +26,7 @@ namespace {
 const char* kUsage = R"(usage: fusion COMMAND [ARGS]
 
 commands:
-  launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S]
+  launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S] [--idle S]
                         run a launch file: every node as its own process, or one node here
   check FILE [--set KEY=VALUE]...
                         validate a launch file and print the effective configuration
@@ -44,6 +44,7 @@ or the command failed at run time, 2 bad usage or an invalid launch file.
 
 const std::map<std::string, std::string> kHelp = {
     {"launch", R"(usage: fusion launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S]
+                   [--idle S]
 
 Validates FILE, then runs it.
   without --node   starts every node of the file as its own process on this machine and
@@ -54,6 +55,10 @@ Validates FILE, then runs it.
   --set K=V        overrides a value of the file (YAML value), e.g.
                    --set components.imu.parameters.rate_hz=200 --set domain=5
   --duration S     stop by itself after S seconds (default: run until a signal).
+  --idle S         each node finishes by itself once its components have written or
+                   received no sample for S seconds after the first one: a replay or a
+                   simulation that ran out of data ends the launch (heartbeats do not
+                   count). Use with --duration as the upper bound. Default 0: off.
 The DDS domain is the file's `domain`, unless FUSION_DOMAIN_ID is set.
 )"},
     {"evaluate", R"(usage: fusion evaluate RUN_DIR [--skip S]
@@ -166,11 +171,13 @@ int cmdLaunch(const Args& a) {
   rt::blockTerminationSignals();
   const rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[0], a.sets);
   const double duration = number(a, "duration", 0);
-  if (a.options.count("node")) return rt::runNode(cfg, a.options.at("node"), duration);
+  const double idle = number(a, "idle", 0);
+  if (a.options.count("node")) return rt::runNode(cfg, a.options.at("node"), duration, idle);
   rt::LaunchOptions opt;
   opt.file = a.positional[0];
   opt.sets = a.sets;
   opt.duration_s = duration;
+  opt.idle_s = idle;
   opt.executable = selfExecutable();
   return rt::supervise(cfg, opt);
 }
@@ -331,7 +338,7 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   const std::map<std::string, std::set<std::string>> options = {
-      {"launch", {"node", "duration"}},
+      {"launch", {"node", "duration", "idle"}},
       {"check", {}},
       {"components", {}},
       {"topics", {"domain", "duration"}},

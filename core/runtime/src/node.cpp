@@ -1,21 +1,48 @@
 #include "fusion/runtime/node.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <stdexcept>
 
 namespace fusion::runtime {
 
+namespace {
+
+// Counts every sample a component writes into the node's activity counter (Node::activity()).
+class CountingWriter : public TopicWriter {
+ public:
+  CountingWriter(std::unique_ptr<TopicWriter> w, std::atomic<int64_t>& activity)
+      : w_(std::move(w)), activity_(activity) {}
+  bool write(const void* sample) override {
+    activity_.fetch_add(1, std::memory_order_relaxed);
+    return w_->write(sample);
+  }
+  bool waitForAcknowledgments(int64_t timeout_ns) override {
+    return w_->waitForAcknowledgments(timeout_ns);
+  }
+  int matchedReaders() const override { return w_->matchedReaders(); }
+  const std::string& topic() const override { return w_->topic(); }
+
+ private:
+  std::unique_ptr<TopicWriter> w_;
+  std::atomic<int64_t>& activity_;
+};
+
+}  // namespace
+
 // The runtime side of one component instance.
 class ComponentHost {
  public:
   ComponentHost(const ComponentConfig& config, const LaunchConfig& launch, const std::string& node,
-                Participant& participant, TimerService& timers, const Clock& clock)
+                Participant& participant, TimerService& timers, const Clock& clock,
+                std::atomic<int64_t>& activity)
       : config_(config),
         launch_(launch),
         vehicle_(launch.vehicle),
         participant_(participant),
         timers_(timers),
         clock_(clock),
+        activity_(activity),
         log_(node + "/" + config.name),
         strand_([this](const char* what) { onCallbackError(what); }, /*held=*/true) {}
 
@@ -69,8 +96,10 @@ class ComponentHost {
 
   std::shared_ptr<TopicWriter> writer(const std::string& role, const char* type_name) {
     const TopicBinding& b = binding(role, type_name, Direction::kPublish);
-    auto w = std::shared_ptr<TopicWriter>(participant_.createWriter(
-        b.topic, b.type_name, b.qos, [this, role](const TopicEvent& e) { postEvent(role, e); }));
+    auto w = std::make_shared<CountingWriter>(
+        participant_.createWriter(b.topic, b.type_name, b.qos,
+                                  [this, role](const TopicEvent& e) { postEvent(role, e); }),
+        activity_);
     writers_.push_back(w);
     matched_[role] = [w] { return w->matchedReaders(); };
     return w;
@@ -86,7 +115,10 @@ class ComponentHost {
     auto cb = std::make_shared<std::function<void(const void*)>>(std::move(callback));
     readers_.push_back(participant_.createReader(
         topic, type_name, qos,
-        [this, cb](SampleHandle s) { strand_.dispatch([cb, s] { (*cb)(s.get()); }); },
+        [this, cb](SampleHandle s) {
+          activity_.fetch_add(1, std::memory_order_relaxed);
+          strand_.dispatch([cb, s] { (*cb)(s.get()); });
+        },
         [this, role](const TopicEvent& e) { postEvent(role, e); }));
     TopicReader* r = readers_.back().get();
     matched_[role] = [r] { return r->matchedWriters(); };
@@ -164,6 +196,7 @@ class ComponentHost {
   Participant& participant_;
   TimerService& timers_;
   const Clock& clock_;
+  std::atomic<int64_t>& activity_;
   Logger log_;
   Strand strand_;
   std::unique_ptr<Component> component_;
@@ -275,7 +308,8 @@ void Node::start() {
   started_ = true;
   for (const auto& instance : nc.components) {
     hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
-                                                     name_, *participant_, *timers_, *clock_));
+                                                     name_, *participant_, *timers_, *clock_,
+                                                     activity_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();

@@ -141,6 +141,33 @@ sim::TriadModel triad(Check& c, const YAML::Node& n, const std::string& path, co
   return m;
 }
 
+// A list of fault windows, `{start_s, duration_s}` each, plus `offset_key` (a 3-vector) when the
+// fault has an offset.
+std::vector<sim::FaultWindow> windows(Check& c, const YAML::Node& n, const std::string& sensor,
+                                      const char* key, const char* offset_key) {
+  std::vector<sim::FaultWindow> out;
+  const YAML::Node l = n[key];
+  if (!l) return out;
+  const std::string p = sensor + "." + key;
+  if (!l.IsSequence()) {
+    c.add(l, p, "must be a list of {start_s, duration_s}", Check::show(l));
+    return out;
+  }
+  for (std::size_t i = 0; i < l.size(); ++i) {
+    const std::string q = p + "[" + std::to_string(i) + "]";
+    std::set<std::string> known = {"start_s", "duration_s"};
+    if (offset_key) known.insert(offset_key);
+    if (!c.keys(l[i], q, known)) continue;
+    if (!l[i]["start_s"] || !l[i]["duration_s"])
+      c.add(l[i], q, "needs start_s and duration_s", Check::show(l[i]));
+    if (offset_key && !l[i][offset_key])
+      c.add(l[i], q, std::string("needs ") + offset_key, Check::show(l[i]));
+    out.push_back({c.num(l[i], q, "start_s", 0, 0), c.num(l[i], q, "duration_s", 0, 0),
+                   offset_key ? c.vec(l[i], q, offset_key) : Vec3::Zero()});
+  }
+  return out;
+}
+
 Scenario parse(const YAML::Node& root, Check& c) {
   Scenario s;
   if (!c.keys(root, "", {"name", "vehicle", "seed", "start", "segments", "imu", "mag", "gnss"}))
@@ -207,7 +234,8 @@ Scenario parse(const YAML::Node& root, Check& c) {
   if (const YAML::Node n = root["imu"]) {
     if (c.keys(n, "imu",
                {"rate_hz", "mounting_rpy_deg", "temperature_c", "temperature_rate_cps", "gyro",
-                "accel"})) {
+                "accel", "outages"})) {
+      s.imu.outages = windows(c, n, "imu", "outages", nullptr);
       s.imu.rate_hz = c.num(n, "imu", "rate_hz", 100, 1, 100000);
       s.imu.mounting = mounting(c, n, "imu");
       s.imu.temperature_c = c.num(n, "imu", "temperature_c", 25, -100, 200);
@@ -220,7 +248,9 @@ Scenario parse(const YAML::Node& root, Check& c) {
     if (c.keys(n, "mag",
                {"rate_hz", "intensity_uT", "inclination_deg", "declination_deg", "mounting_rpy_deg",
                 "hard_iron_uT", "scale_factor_error_ppm", "misalignment_mrad",
-                "noise_density_uT_rthz"})) {
+                "noise_density_uT_rthz", "outages", "steps"})) {
+      s.mag.outages = windows(c, n, "mag", "outages", nullptr);
+      s.mag.steps = windows(c, n, "mag", "steps", "offset_uT");
       s.mag.rate_hz = c.num(n, "mag", "rate_hz", 50, 0.1, 10000);
       s.mag.intensity_uT = c.num(n, "mag", "intensity_uT", 50, 1, 1000);
       s.mag.inclination_rad = c.num(n, "mag", "inclination_deg", 60, -90, 90) * kDegToRad;
@@ -245,33 +275,9 @@ Scenario parse(const YAML::Node& root, Check& c) {
         if (!(s.gnss.pos_std_m[i] > 0) || !(s.gnss.vel_std_mps[i] > 0))
           c.add(n, "gnss.pos_std_m/vel_std_mps", "every standard deviation must be > 0", "");
       s.gnss.lever_arm_b_m = c.vec(n, "gnss", "lever_arm_m");
-      auto windows = [&](const char* key, bool with_offset) {
-        std::vector<std::pair<std::pair<double, double>, Vec3>> out;
-        const YAML::Node l = n[key];
-        if (!l) return out;
-        const std::string p = std::string("gnss.") + key;
-        if (!l.IsSequence()) {
-          c.add(l, p, "must be a list of {start_s, duration_s}", Check::show(l));
-          return out;
-        }
-        for (std::size_t i = 0; i < l.size(); ++i) {
-          const std::string q = p + "[" + std::to_string(i) + "]";
-          std::set<std::string> known = {"start_s", "duration_s"};
-          if (with_offset) known.insert("offset_ned_m");
-          if (!c.keys(l[i], q, known)) continue;
-          if (!l[i]["start_s"] || !l[i]["duration_s"])
-            c.add(l[i], q, "needs start_s and duration_s", Check::show(l[i]));
-          out.push_back({{c.num(l[i], q, "start_s", 0, 0), c.num(l[i], q, "duration_s", 0, 0)},
-                         with_offset ? c.vec(l[i], q, "offset_ned_m") : Vec3::Zero()});
-        }
-        return out;
-      };
-      for (const auto& w : windows("outages", false))
-        s.gnss.outages.push_back({w.first.first, w.first.second});
-      for (const auto& w : windows("jumps", true))
-        s.gnss.jumps.push_back({w.first.first, w.first.second, w.second});
-      for (const auto& w : windows("freezes", false))
-        s.gnss.freezes.push_back({w.first.first, w.first.second});
+      s.gnss.outages = windows(c, n, "gnss", "outages", nullptr);
+      s.gnss.jumps = windows(c, n, "gnss", "jumps", "offset_ned_m");
+      s.gnss.freezes = windows(c, n, "gnss", "freezes", nullptr);
     }
   }
   s.imu.seed = s.mag.seed = s.gnss.seed = seed;

@@ -52,6 +52,10 @@ pid_t spawn(const LaunchOptions& opt, const std::string& node) {
     args.push_back("--set");
     args.push_back(s);
   }
+  if (opt.idle_s > 0) {
+    args.push_back("--idle");
+    args.push_back(std::to_string(opt.idle_s));
+  }
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
@@ -93,7 +97,8 @@ void blockTerminationSignals() {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
-int runNode(const LaunchConfig& config, const std::string& node_name, double duration_s) {
+int runNode(const LaunchConfig& config, const std::string& node_name, double duration_s,
+            double idle_s) {
   blockTerminationSignals();
   const Logger log(config.vehicle + "/" + node_name);
   Node node(config, node_name);
@@ -107,7 +112,19 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
            config.domain, duration_s > 0 ? " for " + std::to_string(duration_s) + " s" : "");
   const sigset_t set = terminationSet(false);
   const auto t0 = Steady::now();
+  int64_t last_activity = 0;
+  auto last_change = t0;
   for (;;) {
+    if (idle_s > 0) {
+      const int64_t a = node.activity();
+      if (a != last_activity) {
+        last_activity = a;
+        last_change = Steady::now();
+      } else if (a > 0 && elapsed(last_change) >= idle_s) {
+        log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
+        break;
+      }
+    }
     double wait = 0.2;
     if (duration_s > 0) {
       const double left = duration_s - elapsed(t0);

@@ -6,6 +6,8 @@
 //   stop():  cancel timers, close strands (no callback runs after), stop() each, then delete
 //            readers, writers, components and finally the participant.
 
+#include <atomic>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -45,6 +47,9 @@ class Node {
   int matched(const std::string& instance, const std::string& role) const;
   /// The running component of that instance name, or nullptr.
   Component* component(const std::string& instance);
+  /// Samples the node's components have written or received so far (heartbeats excluded): a
+  /// node whose count stops growing has no data left to work on (`fusion launch --idle`).
+  int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
 
  private:
   LaunchConfig config_;
@@ -55,6 +60,7 @@ class Node {
   std::unique_ptr<TimerService> timers_;
   std::vector<std::unique_ptr<ComponentHost>> hosts_;
   bool started_ = false;
+  std::atomic<int64_t> activity_{0};
 };
 
 }  // namespace fusion::runtime

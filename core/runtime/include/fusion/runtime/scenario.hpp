@@ -17,6 +17,7 @@
 //     mounting_rpy_deg: [0, 0, 0]  # sensor with respect to body (roll, pitch, yaw)
 //     temperature_c: 25            # at t = 0
 //     temperature_rate_cps: 0      # degC per second
+//     outages: [{start_s: 100, duration_s: 2}]   # the IMU goes silent
 //     gyro:  {noise_density_dps_rthz: 0.005, bias_dps: [0.1, -0.05, 0.02],
 //             random_walk_dps_per_s_rthz: 0, instability_dps: 0.002, instability_tau_s: 300,
 //             scale_factor_error_ppm: [500, -300, 200],
@@ -26,13 +27,16 @@
 //     accel: {the same keys with mps2 in place of dps: noise_density_mps2_rthz, bias_mps2, ...}
 //   mag: {rate_hz: 50, intensity_uT: 48, inclination_deg: 64, declination_deg: 2,
 //         mounting_rpy_deg: [0, 0, 0], hard_iron_uT: [0, 0, 0], scale_factor_error_ppm: [..],
-//         misalignment_mrad: [..], noise_density_uT_rthz: 0.05}
+//         misalignment_mrad: [..], noise_density_uT_rthz: 0.05,
+//         outages: [{start_s: 100, duration_s: 20}],                  # no samples
+//         steps: [{start_s: 120, duration_s: 60, offset_uT: [10, 0, 0]}]}  # a new hard iron
 //   gnss: {rate_hz: 10, latency_s: 0.05, pos_std_m: [1, 1, 2], vel_std_mps: [0.05, 0.05, 0.1],
 //          lever_arm_m: [0, 0, -1],
 //          outages: [{start_s: 120, duration_s: 15}],
 //          jumps:   [{start_s: 200, duration_s: 1, offset_ned_m: [20, 0, 0]}],
 //          freezes: [{start_s: 250, duration_s: 5}]}
-// Every sensor block is optional (its defaults: error-free, the rates above).
+// Every sensor block is optional (its defaults: error-free, the rates above). Fault windows are
+// [start_s, start_s + duration_s) of scenario time; they go to the run's faults.csv.
 
 #include <string>
 

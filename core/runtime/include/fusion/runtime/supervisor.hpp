@@ -1,8 +1,10 @@
 #pragma once
 // Running launch files as processes (`fusion launch`).
 //
-// runNode(): this process runs one node until SIGINT/SIGTERM or the duration ends, then stops
-// it cleanly (participants deleted, so no shared-memory files are left behind).
+// runNode(): this process runs one node until SIGINT/SIGTERM or the duration ends, or — with an
+// idle time — until its components have written or received no sample for that long after the
+// first one (the data has ended: a replay or a simulation ran out), then stops it cleanly
+// (participants deleted, so no shared-memory files are left behind) and exits 0.
 //
 // supervise(): starts every node of the file as its own process (this program re-executed with
 // `launch FILE --node NAME` and the same --set overrides) and watches them:
@@ -26,12 +28,14 @@ struct LaunchOptions {
   std::string file;               // the launch file, as given
   std::vector<std::string> sets;  // --set overrides, passed on to every node
   double duration_s = 0;          // 0: until a signal
+  double idle_s = 0;              // > 0: each node finishes after this long without samples
   double grace_s = 5;             // SIGTERM -> SIGKILL
   std::string executable;         // the program to re-execute for each node
 };
 
 /// Exit code: 0 after a clean stop, 2 when the node failed to start.
-int runNode(const LaunchConfig& config, const std::string& node, double duration_s);
+int runNode(const LaunchConfig& config, const std::string& node, double duration_s,
+            double idle_s = 0);
 
 /// Exit code: 0 when every node stopped cleanly or finished, 1 when one died unexpectedly.
 int supervise(const LaunchConfig& config, const LaunchOptions& options);

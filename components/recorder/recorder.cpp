@@ -279,8 +279,10 @@ class Recorder : public runtime::Component {
       std::filesystem::copy_file(*path, dir_ / ("scenario_" + inst + ".yaml"),
                                  std::filesystem::copy_options::overwrite_existing);
       const runtime::Scenario sc = runtime::loadScenarioFile(*path);
-      for (const auto& f : sim::GnssSim(sc.trajectory, sc.gnss).faults())
-        faults.push_back(f);
+      for (auto v : {sim::ImuSim(sc.trajectory, sc.imu).faults(),
+                     sim::MagSim(sc.trajectory, sc.mag).faults(),
+                     sim::GnssSim(sc.trajectory, sc.gnss).faults()})
+        faults.insert(faults.end(), v.begin(), v.end());
       if (seen.size() == 1 && truth_rate_hz > 0) writeTruth(sc, truth_rate_hz);
     }
     if (seen.size() > 1)

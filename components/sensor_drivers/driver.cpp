@@ -269,7 +269,10 @@ void StreamDriver::run() {
     }
     drainPublisher(5'000'000'000);
     finished_ = true;
-    log().info(stream_, ": end of stream, ", published_.load(), " published");
+    log().info(stream_, ": end of stream, ", published_.load(), " published",
+               flowTimeouts() ? ", " + std::to_string(flowTimeouts()) +
+                                    " flow-control waits timed out (2 s each)"
+                              : std::string());
   } catch (const std::exception& e) {
     log().error(stream_, " stream failed: ", e.what());
     reject("source_error", e.what());

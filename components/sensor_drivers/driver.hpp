@@ -25,6 +25,7 @@
 #include "fusion/runtime/component.hpp"
 #include "fusion/sensorlog/table.hpp"
 #include "fusion/sensors/error_model.hpp"
+#include "fusion/sim/sensor_sim.hpp"
 
 namespace fusion::components {
 
@@ -54,6 +55,13 @@ class StreamDriver : public runtime::Component {
       const std::map<std::string, std::string>& native_columns,
       const std::map<std::string, double>& si_factor, const std::vector<std::string>& optional);
 
+  /// Logs the faults a scenario injects into this sensor (they are in the run's faults.csv too).
+  void logFaults(const std::vector<sim::FaultEvent>& faults) const {
+    for (const auto& f : faults)
+      log().info("scenario fault: ", f.sensor, " ", f.kind, " from ", f.start_ns * 1e-9, " s to ",
+                 f.end_ns * 1e-9, " s ", f.detail);
+  }
+
   /// Prepares the next sample; false at the end of the source. *available_ns: when the sample
   /// is due (its sample time, or later for a receiver with latency).
   virtual bool produce(int64_t* available_ns) = 0;
@@ -62,6 +70,8 @@ class StreamDriver : public runtime::Component {
   /// Flow-control hook: the publisher of the stream.
   virtual void setFlowControl(int every) = 0;
   virtual bool drainPublisher(int64_t timeout_ns) = 0;
+  /// Flow-control waits that ran into their timeout (a reader that did not acknowledge in time).
+  virtual uint64_t flowTimeouts() const = 0;
   virtual int publisherMatched() const = 0;
   /// Total length of the source in ns of sample time, or -1 when unknown (progress line).
   virtual int64_t lengthNs() const { return -1; }
@@ -104,6 +114,7 @@ class PublishingDriver : public StreamDriver {
  private:
   void setFlowControl(int every) override { out_.flowControl(every); }
   bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
+  uint64_t flowTimeouts() const override { return out_.flowTimeouts(); }
   int publisherMatched() const override { return out_.matched(); }
   int64_t lengthNs() const override { return length_ns_; }
 };

@@ -77,9 +77,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
-      for (const auto& f : sim_->faults())
-        log().info("scenario fault: ", f.sensor, " ", f.kind, " from ", f.start_ns * 1e-9, " s to ",
-                   f.end_ns * 1e-9, " s ", f.detail);
+      logFaults(sim_->faults());
     } else {
       const auto& units = p.getMap("units");
       auto unit = [&](const char* q, const char* def) {

@@ -93,6 +93,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.imu);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
+      logFaults(sim_->faults());
     } else if (source() == "replay") {
       std::map<std::string, std::string> native = {
           {"gyro_x", "gyro_x_radps"},      {"gyro_y", "gyro_y_radps"},  {"gyro_z", "gyro_z_radps"},

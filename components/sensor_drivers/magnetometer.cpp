@@ -48,6 +48,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
       const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.mag);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
+      logFaults(sim_->faults());
     } else {
       table_ = openTable("mag.csv", kFields,
                          {{"mag_x", "mag_x_uT"}, {"mag_y", "mag_y_uT"}, {"mag_z", "mag_z_uT"}},

@@ -202,6 +202,48 @@ TEST(SensorSim, GnssOutagesJumpsAndFreezesAsConfigured) {
   EXPECT_EQ(sim.faults().size(), 3u);
 }
 
+TEST(SensorSim, MagnetometerStepsAndOutagesAndImuOutagesAsConfigured) {
+  fs::MagSimConfig m;
+  m.rate_hz = 10;
+  m.steps = {{50, 10, Vec3(12, 0, 0)}};
+  m.outages = {{100, 20}};
+  fs::MagSimConfig clean = m;
+  clean.steps.clear();
+  clean.outages.clear();
+  fs::MagSim a(groundDrive(), m), b(groundDrive(), clean);
+  fs::MagSample sa, sb;
+  int n = 0, stepped = 0;
+  while (a.next(sa)) {
+    ++n;
+    while (b.next(sb) && sb.t_ns < sa.t_ns) {
+    }
+    ASSERT_EQ(sa.t_ns, sb.t_ns);
+    const double t = static_cast<double>(sa.t_ns) * 1e-9;
+    EXPECT_FALSE(t >= 100 && t < 120) << "a sample in the outage at " << t;
+    const Vec3 d = sa.field_uT - sb.field_uT;  // the same noise: only the step differs
+    if (t >= 50 && t < 60) {
+      ++stepped;
+      EXPECT_NEAR(d.x(), 12, 1e-9);
+    } else {
+      EXPECT_NEAR(d.norm(), 0, 1e-9);
+    }
+  }
+  EXPECT_EQ(stepped, 100);
+  EXPECT_EQ(n, 3001 - 200);
+  ASSERT_EQ(a.faults().size(), 2u);
+  fs::ImuSimConfig ic;
+  ic.outages = {{10, 0.5}};
+  fs::ImuSim imu(groundDrive(), ic);
+  fs::ImuSample s;
+  int64_t prev = -1, gap = 0;
+  while (imu.next(s)) {
+    if (prev >= 0) gap = std::max(gap, s.t_ns - prev);
+    prev = s.t_ns;
+  }
+  EXPECT_EQ(gap, 510'000'000) << "0.5 s of 100 Hz samples missing";
+  EXPECT_EQ(imu.faults().size(), 1u);
+}
+
 TEST(SensorSim, MagnetometerMeasuresTheFieldModelInBodyAxes) {
   fs::MagSimConfig m;
   m.intensity_uT = 48;

@@ -14,8 +14,21 @@ uint64_t streamSeed(uint64_t seed, uint64_t kind) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
-bool inWindow(double t, double start, double duration) {
-  return t >= start && t < start + duration;
+bool inAny(const std::vector<FaultWindow>& w, double t_s) {
+  for (const auto& x : w)
+    if (x.contains(t_s)) return true;
+  return false;
+}
+std::string offsetText(const char* key, const Vec3& v) {
+  return std::string(key) + "=" + std::to_string(v.x()) + " " + std::to_string(v.y()) + " " +
+         std::to_string(v.z());
+}
+void addEvents(std::vector<FaultEvent>& out, const std::vector<FaultWindow>& w, const char* sensor,
+               const char* kind, const char* offset_key = nullptr) {
+  auto ns = [](double s) { return static_cast<int64_t>(std::llround(s * 1e9)); };
+  for (const auto& x : w)
+    out.push_back({ns(x.start_s), ns(x.start_s + x.duration_s), sensor, kind,
+                   offset_key ? offsetText(offset_key, x.offset) : ""});
 }
 }  // namespace
 
@@ -66,20 +79,29 @@ ImuSim::ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config)
       accel_(config.accel) {}
 
 bool ImuSim::next(ImuSample& out, TruthState* truth) {
-  const int64_t t = k_ * period_ns_;
-  if (t > traj_.durationNs()) return false;
-  const TruthState s = traj_.at(t);
-  const double dt = static_cast<double>(period_ns_) * 1e-9;
-  out.t_ns = t;
-  out.temperature_c = c_.temperature_c + c_.temperature_rate_cps * static_cast<double>(t) * 1e-9;
-  out.saturated = false;
-  out.gyro_radps = gyro_.apply(R_sb_ * s.w_ib_b, out.temperature_c, dt, rng_, &out.saturated);
-  out.accel_mps2 = accel_.apply(R_sb_ * s.f_b, out.temperature_c, dt, rng_, &out.saturated);
-  gyro_bias_ = gyro_.bias(out.temperature_c);
-  accel_bias_ = accel_.bias(out.temperature_c);
-  if (truth) *truth = s;
-  ++k_;
-  return true;
+  for (;;) {
+    const int64_t t = k_ * period_ns_;
+    if (t > traj_.durationNs()) return false;
+    const TruthState s = traj_.at(t);
+    const double dt = static_cast<double>(period_ns_) * 1e-9;
+    out.t_ns = t;
+    out.temperature_c = c_.temperature_c + c_.temperature_rate_cps * static_cast<double>(t) * 1e-9;
+    out.saturated = false;
+    out.gyro_radps = gyro_.apply(R_sb_ * s.w_ib_b, out.temperature_c, dt, rng_, &out.saturated);
+    out.accel_mps2 = accel_.apply(R_sb_ * s.f_b, out.temperature_c, dt, rng_, &out.saturated);
+    gyro_bias_ = gyro_.bias(out.temperature_c);
+    accel_bias_ = accel_.bias(out.temperature_c);
+    if (truth) *truth = s;
+    ++k_;
+    // An outage drops samples after their noise was drawn: nothing else changes.
+    if (!inAny(c_.outages, static_cast<double>(t) * 1e-9)) return true;
+  }
+}
+
+std::vector<FaultEvent> ImuSim::faults() const {
+  std::vector<FaultEvent> out;
+  addEvents(out, c_.outages, "imu", "outage");
+  return out;
 }
 
 Vec3 magneticFieldNed(double intensity, double inclination_rad, double declination_rad) {
@@ -99,16 +121,28 @@ MagSim::MagSim(const TrajectoryConfig& trajectory, const MagSimConfig& config)
       triad_(config.triad) {}
 
 bool MagSim::next(MagSample& out, TruthState* truth) {
-  const int64_t t = k_ * period_ns_;
-  if (t > traj_.durationNs()) return false;
-  const TruthState s = traj_.at(t);
-  const Vec3 m_b = s.q_nb.toRotationMatrix().transpose() * field_n_;
-  out.t_ns = t;
-  out.field_uT = triad_.apply(R_sb_ * m_b, c_.triad.reference_temperature_c,
-                              static_cast<double>(period_ns_) * 1e-9, rng_, nullptr);
-  if (truth) *truth = s;
-  ++k_;
-  return true;
+  for (;;) {
+    const int64_t t = k_ * period_ns_;
+    if (t > traj_.durationNs()) return false;
+    const TruthState s = traj_.at(t);
+    const Vec3 m_b = s.q_nb.toRotationMatrix().transpose() * field_n_;
+    out.t_ns = t;
+    out.field_uT = triad_.apply(R_sb_ * m_b, c_.triad.reference_temperature_c,
+                                static_cast<double>(period_ns_) * 1e-9, rng_, nullptr);
+    const double ts = static_cast<double>(t) * 1e-9;
+    for (const auto& st : c_.steps)
+      if (st.contains(ts)) out.field_uT += st.offset;
+    if (truth) *truth = s;
+    ++k_;
+    if (!inAny(c_.outages, ts)) return true;
+  }
+}
+
+std::vector<FaultEvent> MagSim::faults() const {
+  std::vector<FaultEvent> out;
+  addEvents(out, c_.outages, "mag", "outage");
+  addEvents(out, c_.steps, "mag", "step", "offset_uT");
+  return out;
 }
 
 GnssSim::GnssSim(const TrajectoryConfig& trajectory, const GnssSimConfig& config)
@@ -136,22 +170,16 @@ bool GnssSim::next(GnssSample& out, TruthState* truth) {
       dp[i] = c_.pos_std_m[i] * normal_(rng_);
     for (int i = 0; i < 3; ++i)
       dv[i] = c_.vel_std_mps[i] * normal_(rng_);
-    bool outage = false;
-    for (const auto& o : c_.outages)
-      outage = outage || inWindow(ts, o.start_s, o.duration_s);
-    if (outage) continue;
+    if (inAny(c_.outages, ts)) continue;
     const nav::Mat3 R_nb = s.q_nb.toRotationMatrix();
     Vec3 offset = R_nb * c_.lever_arm_b_m + dp;
     std::string fault;
     for (const auto& j : c_.jumps)
-      if (inWindow(ts, j.start_s, j.duration_s)) {
-        offset += j.offset_n_m;
+      if (j.contains(ts)) {
+        offset += j.offset;
         fault = "jump";
       }
-    bool frozen = false;
-    for (const auto& f : c_.freezes)
-      frozen = frozen || inWindow(ts, f.start_s, f.duration_s);
-    if (frozen && have_last_) {
+    if (inAny(c_.freezes, ts) && have_last_) {
       out = last_;
       out.fault = "frozen";
     } else {
@@ -172,15 +200,9 @@ bool GnssSim::next(GnssSample& out, TruthState* truth) {
 
 std::vector<FaultEvent> GnssSim::faults() const {
   std::vector<FaultEvent> out;
-  auto ns = [](double s) { return static_cast<int64_t>(std::llround(s * 1e9)); };
-  for (const auto& o : c_.outages)
-    out.push_back({ns(o.start_s), ns(o.start_s + o.duration_s), "gnss", "outage", ""});
-  for (const auto& j : c_.jumps)
-    out.push_back({ns(j.start_s), ns(j.start_s + j.duration_s), "gnss", "jump",
-                   "offset_ned_m=" + std::to_string(j.offset_n_m.x()) + " " +
-                       std::to_string(j.offset_n_m.y()) + " " + std::to_string(j.offset_n_m.z())});
-  for (const auto& f : c_.freezes)
-    out.push_back({ns(f.start_s), ns(f.start_s + f.duration_s), "gnss", "frozen", ""});
+  addEvents(out, c_.outages, "gnss", "outage");
+  addEvents(out, c_.jumps, "gnss", "jump", "offset_ned_m");
+  addEvents(out, c_.freezes, "gnss", "frozen");
   return out;
 }
 

@@ -31,9 +31,25 @@ struct TriadModel {
   double resolution = 0;                                   // quantization step, 0: none
 };
 
+/// An injected fault or outage: [start_s, start_s + duration_s) of scenario time, with an
+/// offset where the fault has one (a GNSS jump in NED metres, a magnetometer step in sensor-frame
+/// microtesla).
+struct FaultWindow {
+  double start_s = 0, duration_s = 0;
+  Vec3 offset = Vec3::Zero();
+  bool contains(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
+};
+
+/// One injected fault or outage, as written to the run's faults.csv.
+struct FaultEvent {
+  int64_t start_ns = 0, end_ns = 0;
+  std::string sensor, kind, detail;
+};
+
 struct ImuSimConfig {
   double rate_hz = 100;
-  TriadModel gyro, accel;  // rad/s, m/s^2
+  std::vector<FaultWindow> outages;  // no samples (the IMU goes silent)
+  TriadModel gyro, accel;            // rad/s, m/s^2
   double temperature_c = 25.0, temperature_rate_cps = 0.0;
   nav::EulerZYX mounting;  // sensor with respect to body
   uint64_t seed = 1;
@@ -76,6 +92,7 @@ class ImuSim {
   /// beta + bias processes + a_T (T - T_ref) (white noise excluded). What a filter's bias states
   /// should converge to when the driver applies no calibration.
   Vec3 gyroBiasBody() const { return R_sb_.transpose() * gyro_bias_; }
+  std::vector<FaultEvent> faults() const;
   Vec3 accelBiasBody() const { return R_sb_.transpose() * accel_bias_; }
 
  private:
@@ -91,6 +108,8 @@ class ImuSim {
 
 struct MagSimConfig {
   double rate_hz = 50;
+  std::vector<FaultWindow> outages;  // no samples
+  std::vector<FaultWindow> steps;    // offset (sensor frame, uT) added: a new hard iron
   double intensity_uT = 50.0, inclination_rad = 1.0, declination_rad = 0.0;
   TriadModel triad;  // bias = hard iron (uT), S = soft iron
   nav::EulerZYX mounting;
@@ -110,6 +129,7 @@ class MagSim {
  public:
   MagSim(const TrajectoryConfig& trajectory, const MagSimConfig& config);
   bool next(MagSample& out, TruthState* truth = nullptr);
+  std::vector<FaultEvent> faults() const;
 
  private:
   Trajectory traj_;
@@ -122,26 +142,15 @@ class MagSim {
   TriadSimulator triad_;
 };
 
-struct GnssJump {
-  double start_s = 0, duration_s = 0;
-  Vec3 offset_n_m = Vec3::Zero();  // NED
-};
-struct GnssFreeze {
-  double start_s = 0, duration_s = 0;
-};
-struct GnssOutage {
-  double start_s = 0, duration_s = 0;
-};
-
 struct GnssSimConfig {
   double rate_hz = 10;
   double latency_s = 0;           // delivered this long after the measurement time
   Vec3 pos_std_m{1.0, 1.0, 2.0};  // N, E, D white noise
   Vec3 vel_std_mps{0.05, 0.05, 0.1};
   Vec3 lever_arm_b_m = Vec3::Zero();  // antenna in body FRD
-  std::vector<GnssOutage> outages;
-  std::vector<GnssJump> jumps;
-  std::vector<GnssFreeze> freezes;
+  std::vector<FaultWindow> outages;
+  std::vector<FaultWindow> jumps;  // offset: NED metres
+  std::vector<FaultWindow> freezes;
   uint64_t seed = 1;
 };
 
@@ -152,12 +161,6 @@ struct GnssSample {
   Vec3 v_n = Vec3::Zero();
   Vec3 pos_std_m = Vec3::Zero(), vel_std_mps = Vec3::Zero();  // what the receiver reports
   std::string fault;                                          // "" | "jump" | "frozen"
-};
-
-/// One injected fault or outage, as written to the run's faults.csv.
-struct FaultEvent {
-  int64_t start_ns = 0, end_ns = 0;
-  std::string sensor, kind, detail;
 };
 
 class GnssSim {

@@ -71,6 +71,7 @@ struct Stats {
   std::string name;
   long epochs = 0;
   double se_h = 0, se_v = 0, se_vel = 0, se_att = 0, se_yaw = 0, nees = 0;
+  double nees_block[3] = {0, 0, 0};  // position, velocity, attitude (3 dof each)
   long nees_n = 0, nees_inside = 0;
   double rejected = NAN, accepted = NAN, cpu_s = NAN;
   double first_t = 0, last_t = 0;
@@ -144,6 +145,10 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
         s.nees += n;
         ++s.nees_n;
         s.nees_inside += n >= bounds.lower && n <= bounds.upper;
+        for (int b = 0; b < 3; ++b) {
+          const Vec3 eb = e.segment<3>(3 * b);
+          s.nees_block[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
+        }
       }
     }
     const fs::path h = dir / ("health_" + s.name + ".csv");
@@ -164,36 +169,43 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
     all.push_back(s);
   }
   std::ostringstream os;
-  char buf[512];
+  char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "%s: %zu estimator(s) against truth.csv (first %.0f s of each skipped)\n",
                 run_dir.c_str(), all.size(), skip_s);
   os << buf;
-  std::snprintf(buf, sizeof buf, "%-14s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s\n",
-                "estimator", "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES",
-                "in95%", "accepted", "rejected", "cpu_ms/s");
+  std::snprintf(buf, sizeof buf,
+                "%-14s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
+                "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",
+                "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
   os << buf;
   for (const auto& s : all) {
     const double n = static_cast<double>(std::max<long>(1, s.epochs));
     const double span = s.last_t - s.first_t;
+    const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;
     std::snprintf(
         buf, sizeof buf,
-        "%-14s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f\n",
+        "%-14s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
+        "%6.2f\n",
         s.name.c_str(), s.epochs, std::sqrt(s.se_h / n), std::sqrt(s.se_v / n),
         std::sqrt(s.se_vel / n), std::sqrt(s.se_att / n) * nav::kRadToDeg,
         std::sqrt(s.se_yaw / n) * nav::kRadToDeg,
         s.nees_n ? s.nees / static_cast<double>(s.nees_n) : NAN,
         s.nees_n ? 100.0 * static_cast<double>(s.nees_inside) / static_cast<double>(s.nees_n) : NAN,
-        s.accepted, s.rejected, span > 0 ? s.cpu_s / span * 1e3 : NAN);
+        s.accepted, s.rejected, span > 0 ? s.cpu_s / span * 1e3 : NAN, s.nees_block[0] / nn,
+        s.nees_block[1] / nn, s.nees_block[2] / nn);
     os << buf;
   }
-  std::snprintf(buf, sizeof buf,
-                "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
-                "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
-                "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
-                "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
-                "cpu_ms/s: CPU of the estimator's callbacks per second of data.\n",
-                bounds.lower, bounds.upper);
+  std::snprintf(
+      buf, sizeof buf,
+      "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
+      "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
+      "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
+      "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
+      "cpu_ms/s: CPU of the estimator's callbacks per second of data. N_pos, N_vel, N_att: "
+      "mean NEES of the position, velocity and attitude blocks alone (3 dof each: a "
+      "consistent filter gives 3), which says where an overconfident filter is wrong.\n",
+      bounds.lower, bounds.upper);
   os << buf;
   std::ofstream(dir / "evaluation.txt") << os.str();
   return os.str();

@@ -28,12 +28,13 @@ constexpr double kDeg = nav::kDegToRad;
 }  // namespace
 
 void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
-                  const nav::InsState& s, const Vec3& bg, const Vec3& ba,
-                  const nav::InsEkf::Cov& P) {
+                  const nav::InsState& s, const Vec3& bg, const Vec3& ba, const nav::InsEkf::Cov& P,
+                  uint32_t recentred) {
   m.header().stamp_ns(t_ns);
   m.header().frame_id("ned");
   m.estimator_id(id);
   m.reset_counter(resets);
+  m.recentred_counter(recentred);
   m.lat_deg(s.pos.lat_rad / kDeg);
   m.lon_deg(s.pos.lon_rad / kDeg);
   m.alt_m(s.pos.h_m);
@@ -130,6 +131,13 @@ class InsFilter : public runtime::Component {
             .range(0, 1e4)
             .withUnit("uT")
             .doc("a magnetometer sample outside [min, max] field norm is disturbed: rejected"),
+        ParamSpec::DoubleList("mag_disturbance_limits", {0.05, 3.0})
+            .size(2)
+            .range(0, 1e3)
+            .doc("a magnetometer sample whose field magnitude is off the reference by more than "
+                 "the first (fraction) or whose inclination by more than the second (deg) is "
+                 "disturbed: rejected (reference: the alignment's mean field, or the first 50 "
+                 "samples after alignment)"),
         ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
             .range(1e-9, 10)
             .withUnit("deg/s/sqrt(Hz)")
@@ -167,7 +175,11 @@ class InsFilter : public runtime::Component {
             .doc("chi-square gate of every update (1 = none)"),
         ParamSpec::Int("max_consecutive_rejections", 10)
             .range(1, 100000)
-            .doc("reset rule: re-centre after this many rejections in a row"),
+            .doc("reset rule: re-centre after this many rejections in a row (GNSS, NHC)"),
+        ParamSpec::Int("heading_rejections_to_reset", 3000)
+            .range(1, 10000000)
+            .doc("the same for magnetometer headings (default: 60 s at 50 Hz): a compass that "
+                 "disagrees with the gyros is more likely disturbed than the heading wrong"),
         ParamSpec::Double("publish_rate_hz", 10)
             .range(0.1, 1000)
             .withUnit("Hz")
@@ -185,6 +197,22 @@ class InsFilter : public runtime::Component {
             .withUnit("m/s")
             .doc("a GNSS fix equal to the previous one is frozen (rejected) while the estimated "
                  "speed exceeds this"),
+        ParamSpec::Double("aiding_timeout_s", 2.0)
+            .range(0.01, 3600)
+            .withUnit("s")
+            .doc("an aiding sensor (gnss, mag) without an accepted update for this long of IMU "
+                 "time (no samples, or all failed their checks) is reported silent on health "
+                 "(status degraded); the filter dead-reckons, its covariance grows"),
+        ParamSpec::Double("max_imu_gap_s", 0.1)
+            .range(1e-3, 60)
+            .withUnit("s")
+            .doc("a longer gap between IMU samples is bridged by bridgeGap: the last sample held, "
+                 "and the covariance of the unmeasured motion (imu_gap_motion_std) added"),
+        ParamSpec::DoubleList("imu_gap_motion_std", {2.0, 10.0})
+            .size(2)
+            .range(0, 1e4)
+            .doc("during an IMU gap: standard deviation of the unknown acceleration (m/s^2) and "
+                 "rotation rate (deg/s) of the vehicle"),
         ParamSpec::DoubleList("initial_position", {})
             .doc("lat_deg, lon_deg, alt_m when no GNSS fix initializes the filter (empty: the "
                  "first fix)"),
@@ -231,6 +259,7 @@ class InsFilter : public runtime::Component {
     c.lever_arm_b = Vec3(l[0], l[1], l[2]);
     c.gate_probability = p.getDouble("gate_probability");
     c.max_consecutive_rejections = static_cast<int>(p.getInt("max_consecutive_rejections"));
+    c.heading_rejections_to_reset = static_cast<int>(p.getInt("heading_rejections_to_reset"));
     ekf_.emplace(c);
     alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
     frozen_speed_ = p.getDouble("frozen_speed_mps");
@@ -246,6 +275,10 @@ class InsFilter : public runtime::Component {
     vel_floor_ = p.getDoubleList("gnss_std_floor")[1];
     declination_ = p.getDouble("declination_deg") * kDeg;
     mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
+    aiding_timeout_ns_ = std::llround(p.getDouble("aiding_timeout_s") * 1e9);
+    max_imu_gap_s_ = p.getDouble("max_imu_gap_s");
+    mag_norm_tol_ = p.getDoubleList("mag_disturbance_limits")[0];
+    mag_incl_tol_ = p.getDoubleList("mag_disturbance_limits")[1] * kDeg;
     const auto& mb = p.getDoubleList("mag_field_bounds_uT");
     mag_min_ = mb[0];
     mag_max_ = mb[1];
@@ -300,6 +333,20 @@ class InsFilter : public runtime::Component {
       sum_w_ += s.w_ib_b;
       ++n_imu_;
       if (t - first_t_ >= alignment_ns_) tryAlign(t);
+      prev_ = s;
+      prev_t_ = t;
+      return;
+    }
+    checkSilentAiding(t);
+    const double dt = static_cast<double>(t - prev_t_) * 1e-9;
+    if (dt > max_imu_gap_s_) {
+      ++counter("imu_gaps");
+      const auto& g = params().getDoubleList("imu_gap_motion_std");
+      log().warn("IMU gap of ", dt, " s before t = ", std::to_string(t * 1e-9),
+                 " s: bridged with the last sample, covariance opened for unmeasured motion");
+      publishStatus(t, 1, "imu gap of " + std::to_string(dt) + " s bridged");
+      if (ekf_->bridgeGap(prev_, dt, g[0], g[1] * kDeg) != estimation::Status::kOk)
+        ++counter("predict_failed");
       prev_ = s;
       prev_t_ = t;
       return;
@@ -369,6 +416,7 @@ class InsFilter : public runtime::Component {
           estimation::Status::kOk)
         return;
       heading = cs.heading_rad;
+      setMagReference(cs);
     }
     nav::Quat q;
     if (nav::coarseAlignment(f, heading, &q) != estimation::Status::kOk) return;
@@ -401,7 +449,34 @@ class InsFilter : public runtime::Component {
       ++counter("mag_rejected_disturbed");
       return;
     }
-    report(t, "mag", ekf_->updateHeading(cs.heading_rad, mag_var_));
+    // Disturbance: the field's magnitude or inclination off the reference (learnt at alignment,
+    // or from the first 50 samples after it): a new hard iron, a ferrous load, a current.
+    if (!have_mag_ref_) {
+      ref_sum_norm_ += cs.field_norm;
+      ref_sum_incl_ += cs.inclination_rad;
+      if (++ref_n_ == 50) {
+        cs.field_norm = ref_sum_norm_ / ref_n_;
+        cs.inclination_rad = ref_sum_incl_ / ref_n_;
+        setMagReference(cs);
+      }
+      return;
+    }
+    if (std::abs(cs.field_norm - ref_norm_) > mag_norm_tol_ * ref_norm_ ||
+        std::abs(cs.inclination_rad - ref_incl_) > mag_incl_tol_) {
+      ++counter("mag_rejected_disturbed");
+      return;  // not heard: a lasting disturbance is reported like a silent sensor
+    }
+    const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, ekf_->state().q_nb * m_b);
+    if (r.accepted) aidingHeard(t, silent_mag_, last_mag_t_, "mag");
+    report(t, "mag", r);
+  }
+
+  void setMagReference(const nav::CompassSolution& cs) {
+    have_mag_ref_ = true;
+    ref_norm_ = cs.field_norm;
+    ref_incl_ = cs.inclination_rad;
+    log().info("magnetometer reference: field ", ref_norm_, ", inclination ", ref_incl_ / kDeg,
+               " deg");
   }
 
   void onGnss(int64_t t, const msg::GnssFix& g) {
@@ -439,7 +514,9 @@ class InsFilter : public runtime::Component {
       ++rejected_;
       return;
     }
-    report(t, "gnss_pos", ekf_->updatePosition(pos, Rp));
+    const auto rp = ekf_->updatePosition(pos, Rp);
+    if (rp.accepted) aidingHeard(t, silent_gnss_, last_gnss_t_, "gnss");
+    report(t, "gnss_pos", rp);
     const Vec3 v = vec(g.velocity_ned_mps());
     Mat3 Rv = mat(g.velocity_covariance_ned());
     for (int i = 0; i < 3; ++i)
@@ -453,32 +530,82 @@ class InsFilter : public runtime::Component {
     else
       ++rejected_;
     if (r.reset) {
+      ++recentred_;
       ++counter(what + "_resets");
-      log().warn(what, ": ", ekf_->config().max_consecutive_rejections,
+      log().warn(what, ": ",
+                 what == "mag" ? ekf_->config().heading_rejections_to_reset
+                               : ekf_->config().max_consecutive_rejections,
                  " rejections in a row at t = ", std::to_string(t * 1e-9),
                  " s: re-centred on the measurement");
     }
     ++counter(what + (r.accepted ? "_accepted" : "_rejected"));
+    publishStatus(
+        t, r.accepted ? 0 : 1,
+        what + (r.accepted ? "" : std::string(" rejected: ") + estimation::toString(r.status)), &r);
+  }
+
+  // One FilterHealth sample: an update's decision (r) or an event (a silent sensor, a gap).
+  void publishStatus(int64_t t, uint8_t status, const std::string& detail,
+                     const nav::MeasurementResult* r = nullptr) {
     msg::FilterHealth h;
     h.header().stamp_ns(t);
     h.instance(name());
-    h.status(r.accepted ? 0 : 1);
-    h.nis(r.nis);
-    h.nis_dof(static_cast<uint32_t>(r.dof));
-    h.last_accepted(r.accepted);
+    h.status(status);
+    h.nis(r ? r->nis : 0.0);
+    h.nis_dof(r ? static_cast<uint32_t>(r->dof) : 0u);
+    h.last_accepted(r && r->accepted);
     h.accepted(accepted_);
     h.rejected(rejected_);
     h.isolated(0);
-    h.detail(what +
-             (r.accepted ? "" : std::string(" rejected: ") + estimation::toString(r.status)));
+    h.detail(detail);
     h.cpu_s(cpu_s_);
     health_.publish(h);
+  }
+
+  // Silent aiding: a sensor this filter uses that has not given an accepted update for
+  // aiding_timeout_s of IMU time (no samples, or all disturbed, frozen or gated out) is reported
+  // (health, heartbeat, log) once, and again when it is back.
+  void checkSilentAiding(int64_t t) {
+    auto check = [&](bool used, bool& silent, int64_t& last, const char* what) {
+      if (!used || silent) return;
+      if (last < 0) last = t;  // the clock starts at the first aided IMU sample
+      if (t - last <= aiding_timeout_ns_) return;
+      silent = true;
+      ++counter(std::string(what) + "_silent");
+      const std::string m = std::string(what) +
+                            " silent: no usable sample since t = " + std::to_string(last * 1e-9) +
+                            " s (none arrived, or all failed their checks); dead reckoning";
+      log().warn(m);
+      publishStatus(t, 1, m);
+      updateHeartbeatHealth();
+    };
+    check(use_gnss_, silent_gnss_, last_gnss_t_, "gnss");
+    check(use_mag_, silent_mag_, last_mag_t_, "mag");
+  }
+  void aidingHeard(int64_t t, bool& silent, int64_t& last, const char* what) {
+    if (silent) {
+      silent = false;
+      log().info(what, " back at t = ", std::to_string(t * 1e-9), " s after ", (t - last) * 1e-9,
+                 " s");
+      publishStatus(t, 0, std::string(what) + " back");
+      updateHeartbeatHealth();
+    }
+    last = t;
+  }
+  void updateHeartbeatHealth() {
+    std::string m;
+    if (silent_gnss_) m += "gnss silent ";
+    if (silent_mag_) m += "mag silent ";
+    if (m.empty())
+      setHealth(runtime::HealthStatus::kOk, "");
+    else
+      setHealth(runtime::HealthStatus::kDegraded, m + "(dead reckoning)");
   }
 
   void publish(int64_t t) {
     msg::NavState m;
     fillNavState(m, t, name(), resets_, ekf_->state(), ekf_->gyroBias(), ekf_->accelBias(),
-                 ekf_->covariance());
+                 ekf_->covariance(), recentred_);
     nav_.publish(m);
   }
 
@@ -518,7 +645,7 @@ class InsFilter : public runtime::Component {
   nav::InertialSample prev_;
   double declination_ = 0, mag_var_ = 0, mag_min_ = 0, mag_max_ = 0;
   uint64_t accepted_ = 0, rejected_ = 0;
-  uint32_t resets_ = 0;
+  uint32_t resets_ = 0, recentred_ = 0;
   double cpu_s_ = 0;
   bool have_last_fix_ = false;
   std::array<double, 3> last_fix_{};
@@ -527,6 +654,12 @@ class InsFilter : public runtime::Component {
   double course_speed_ = 3.0, pos_floor_ = 0, vel_floor_ = 0;
   Vec3 still_f_ = Vec3::Zero(), still_w_ = Vec3::Zero();
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
+  int64_t aiding_timeout_ns_ = 0, last_gnss_t_ = -1, last_mag_t_ = -1;
+  bool silent_gnss_ = false, silent_mag_ = false, have_mag_ref_ = false;
+  double ref_norm_ = 0, ref_incl_ = 0, ref_sum_norm_ = 0, ref_sum_incl_ = 0, mag_norm_tol_ = 0.05,
+         mag_incl_tol_ = 0;
+  int ref_n_ = 0;
+  double max_imu_gap_s_ = 0.1;
 };
 
 }  // namespace

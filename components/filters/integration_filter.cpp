@@ -63,6 +63,13 @@ class IntegrationFilter : public runtime::Component {
         ParamSpec::Int("readmit_after", 5)
             .range(1, 1000)
             .doc("consecutive passed tests that re-admit it"),
+        ParamSpec::Double("suspect_s", 30)
+            .range(0, 3600)
+            .withUnit("s")
+            .doc("a local that re-centred on a measurement its gate had rejected (its reset rule; "
+                 "NavState.recentred_counter) within this long is blamed first: when it fails "
+                 "the consistency test it is left out at once and the others fused without it "
+                 "(with two locals the test alone cannot tell which one is wrong)"),
     };
     s.topics = {
         {"nav", Direction::kPublish, runtime::WireTraits<msg::NavState>::name, "{instance}/nav",
@@ -128,6 +135,7 @@ class IntegrationFilter : public runtime::Component {
     max_age_ns_ = std::llround(p.getDouble("max_age_s") * 1e9);
     threshold_ = estimation::chiSquareQuantile(p.getDouble("consistency_probability"), 9);
     isolate_after_ = static_cast<int>(p.getInt("isolate_after"));
+    suspect_ns_ = std::llround(p.getDouble("suspect_s") * 1e9);
     readmit_after_ = static_cast<int>(p.getInt("readmit_after"));
     fusion_reset_ = p.getString("mode") == "fusion_reset";
     nav_ = advertise<msg::NavState>("nav");
@@ -146,6 +154,13 @@ class IntegrationFilter : public runtime::Component {
     std::string why;
     bool heard = false;
     uint64_t last_seq = 0;
+    uint32_t recentred = 0;
+    std::vector<int64_t> recentred_at;  // sample times at which the counter grew (recent ones)
+    bool suspectAt(int64_t t, int64_t window_ns) const {
+      for (int64_t r : recentred_at)
+        if (r <= t && r >= t - window_ns) return true;
+      return false;
+    }
   };
 
   void onLocal(std::size_t k, const msg::NavState& m) {
@@ -172,6 +187,13 @@ class IntegrationFilter : public runtime::Component {
       l.passes = l.fails = 0;
       l.why = l.heard ? "restarted, on probation" : "";
     }
+    if (m.recentred_counter() != l.recentred) {
+      if (m.recentred_counter() > l.recentred) l.recentred_at.push_back(e.t_ns);
+      l.recentred = m.recentred_counter();
+    }
+    while (!l.recentred_at.empty() &&
+           l.recentred_at.front() < e.t_ns - suspect_ns_ - max_age_ns_ - 4 * period_ns_)
+      l.recentred_at.erase(l.recentred_at.begin());
     l.heard = true;
     l.last_seq = m.header().seq();
     l.states[e.t_ns] = e;
@@ -181,6 +203,19 @@ class IntegrationFilter : public runtime::Component {
     if (next_ns_ == INT64_MIN)
       next_ns_ = (e.t_ns / period_ns_ + (e.t_ns % period_ns_ ? 1 : 0)) * period_ns_;
     fuseDue();
+  }
+
+  // Information fusion of the locals' states at t; false (counted) when it fails.
+  bool fuseLocals(const std::vector<std::size_t>& used, int64_t t, NavEstimate* f) {
+    std::vector<const NavEstimate*> in;
+    for (std::size_t i : used)
+      in.push_back(&locals_[i].states.at(t));
+    if (nav::fuseEstimates(in, f) != estimation::Status::kOk) {
+      ++counter("fusion_failed");
+      return false;
+    }
+    f->t_ns = t;
+    return true;
   }
 
   // Fuses every grid time for which each local has either delivered its state or is past due.
@@ -220,16 +255,28 @@ class IntegrationFilter : public runtime::Component {
         return;
       }
     }
-    std::vector<const NavEstimate*> in;
-    for (std::size_t i : used)
-      in.push_back(&locals_[i].states.at(t));
     NavEstimate f;
-    if (nav::fuseEstimates(in, &f) != estimation::Status::kOk) {
-      ++counter("fusion_failed");
-      return;
+    if (!fuseLocals(used, t, &f)) return;
+    // A local that fails the test right after re-centring on a measurement its own gate had
+    // rejected is blamed first: left out at once, the others fused without it.
+    std::vector<std::size_t> blamed, rest;
+    for (std::size_t i : used)
+      (locals_[i].suspectAt(t, suspect_ns_) &&
+               nav::consistencyStatistic(locals_[i].states.at(t), f) > threshold_
+           ? blamed
+           : rest)
+          .push_back(i);
+    if (!blamed.empty() && !rest.empty()) {
+      for (std::size_t i : blamed) {
+        Local& l = locals_[i];
+        l.fails = std::max(l.fails, isolate_after_ - 1);  // the test below isolates it now
+        log().warn(l.name, " at t = ", t * 1e-9,
+                   " s: inconsistent right after re-centring on a rejected measurement: left out");
+        ++counter("blamed_after_recentring");
+      }
+      used = rest;
+      if (!fuseLocals(used, t, &f)) return;
     }
-    f.t_ns = t;
-    const InsEkf::Cov& Pf = f.P;
     // Consistency of every local with a state (isolated ones included: how they recover).
     for (std::size_t i = 0; i < locals_.size(); ++i) {
       Local& l = locals_[i];
@@ -278,7 +325,7 @@ class IntegrationFilter : public runtime::Component {
       c.covariance().resize(std::size_t(N) * N);
       for (int r = 0; r < N; ++r)
         for (int k = 0; k < N; ++k)
-          c.covariance()[static_cast<std::size_t>(r * N + k)] = Pf(r, k);
+          c.covariance()[static_cast<std::size_t>(r * N + k)] = f.P(r, k);
       reset_.publish(c);
     }
   }
@@ -309,6 +356,7 @@ class IntegrationFilter : public runtime::Component {
   int64_t period_ns_ = 0, max_age_ns_ = 0, next_ns_ = INT64_MIN;
   double threshold_ = 0;
   int isolate_after_ = 3, readmit_after_ = 5;
+  int64_t suspect_ns_ = 0;
   bool fusion_reset_ = false;
   uint32_t resets_ = 0;
   double cpu_s_ = 0;

@@ -9,7 +9,7 @@ namespace fusion::components {
 
 void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
                   const nav::InsState& s, const nav::Vec3& bg, const nav::Vec3& ba,
-                  const nav::InsEkf::Cov& P);
+                  const nav::InsEkf::Cov& P, uint32_t recentred = 0);
 
 using nav::NavEstimate;
 /// False when the message is not a 15-state estimate with a finite covariance.

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "fusion/estimation/consistency.hpp"
+#include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/sim/sensor_sim.hpp"
 #include "sim_drive.hpp"
@@ -225,4 +226,67 @@ TEST(InsEkf, RefusesBadInputWithoutTouchingTheState) {
   EXPECT_FALSE(r.accepted);
   EXPECT_TRUE(f.covariance() == P);
   EXPECT_THROW(fn::InsEkf(fn::InsEkfConfig{{}, {}, 1.5}), fusion::estimation::ConfigError);
+}
+
+// The magnetometer heading is levelled with the filter's own tilt, so its error carries the tilt
+// error: the innovation variance the filter uses (y^2 / NIS) equals H P H' + R with H
+// differentiated numerically through the compass function itself (nav::headingFromTilt) — the
+// tilt's share enters as noise (a diagonal P here, so both forms agree to the yaw Jacobian's
+// tan(pitch) terms).
+TEST(InsEkf, MagneticHeadingVarianceCarriesTheTiltErrorThroughTheVerticalField) {
+  const Vec3 m_n = fusion::sim::magneticFieldNed(48.0, 63.5 * fn::kDegToRad, 2.8 * fn::kDegToRad);
+  const fn::Quat q_hat =
+      fn::quaternionFromEuler({5 * fn::kDegToRad, -3 * fn::kDegToRad, 40 * fn::kDegToRad});
+  const fn::EulerZYX e_hat = fn::eulerFromQuaternion(q_hat);
+  auto measuredMinusYaw = [&](const Vec3& psi) {
+    const fn::Mat3 C = (fn::Mat3::Identity() + fn::skew(psi)) * q_hat.toRotationMatrix();
+    fn::CompassSolution cs;
+    EXPECT_EQ(fn::headingFromTilt({e_hat.roll, e_hat.pitch}, C.transpose() * m_n,
+                                  2.8 * fn::kDegToRad, cs),
+              fusion::estimation::Status::kOk);
+    return fn::wrapAngle(cs.heading_rad - e_hat.yaw);
+  };
+  Vec3 H;
+  const double d = 1e-6;
+  for (int i = 0; i < 3; ++i) {
+    Vec3 dp = Vec3::Zero();
+    dp(i) = d;
+    H(i) = (measuredMinusYaw(dp) - measuredMinusYaw(-dp)) / (2 * d);
+  }
+  EXPECT_NEAR(H(2), 1.0, 1e-6);
+  EXPECT_GT(std::abs(H(0)) + std::abs(H(1)), 1.5) << "tan(63.5 deg) ~ 2: the tilt matters";
+
+  fn::InsEkf f(fn::InsEkfConfig{});
+  fn::InsState s{fn::wgs84::fromDegrees(47, 8, 400), Vec3::Zero(), q_hat};
+  f.initialize(s, Vec3::Zero(), Vec3::Zero());
+  fn::InsEkf::Cov P = fn::InsEkf::Cov::Identity() * 1e-6;
+  const Vec3 var_psi(1e-4, 2e-4, 3e-4);
+  for (int i = 0; i < 3; ++i)
+    P(6 + i, 6 + i) = var_psi(i);
+  ASSERT_EQ(f.reset(s, Vec3::Zero(), Vec3::Zero(), P), fusion::estimation::Status::kOk);
+  const double R = 1e-4;
+  const double y = measuredMinusYaw(Vec3(0.004, -0.003, 0.002));
+  const auto r = f.updateMagneticHeading(e_hat.yaw + y, R, m_n);
+  ASSERT_EQ(r.status, fusion::estimation::Status::kOk);
+  const double S_expected = H.cwiseProduct(H).dot(var_psi) + R;
+  EXPECT_NEAR(y * y / r.nis, S_expected, 1e-3 * S_expected);
+}
+
+// An IMU gap: the covariance grows by the unmeasured motion the stated bounds allow.
+TEST(InsEkf, BridgingAnImuGapOpensTheCovarianceForTheUnmeasuredMotion) {
+  fn::InsEkf f(fn::InsEkfConfig{});
+  fn::InsState s{fn::wgs84::fromDegrees(47, 8, 400), Vec3(10, 0, 0), fn::Quat::Identity()};
+  f.initialize(s, Vec3::Zero(), Vec3::Zero());
+  fn::InsEkf g = f;
+  const fn::InertialSample held{Vec3::Zero(), Vec3(0, 0, -9.807)};
+  ASSERT_EQ(f.bridgeGap(held, 0.5, 2.0, 0.1), fusion::estimation::Status::kOk);
+  for (int k = 0; k < 50; ++k)
+    ASSERT_EQ(g.predict(held, held, 0.01), fusion::estimation::Status::kOk);
+  const auto d = f.covariance() - g.covariance();
+  EXPECT_NEAR(d(3, 3), 4.0 * 0.25, 1e-9);        // (a T)^2
+  EXPECT_NEAR(d(0, 0), 4.0 * 0.0625 / 4, 1e-9);  // (a T^2 / 2)^2
+  EXPECT_NEAR(d(0, 3), 4.0 * 0.125 / 2, 1e-9);   // a^2 T^3 / 2
+  EXPECT_NEAR(d(6, 6), 0.01 * 0.25, 1e-12);      // (w T)^2
+  EXPECT_NEAR(fn::wgs84::geodeticToNed(f.state().pos, s.pos).x(), 5.0, 0.01) << "held velocity";
+  EXPECT_NE(f.bridgeGap(held, -1, 2.0, 0.1), fusion::estimation::Status::kOk);
 }

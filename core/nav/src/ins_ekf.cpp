@@ -48,6 +48,25 @@ Status InsEkf::reset(const InsState& state, const Vec3& bg, const Vec3& ba, cons
   return Status::kOk;
 }
 
+Status InsEkf::bridgeGap(const InertialSample& held, double gap_s, double accel_std,
+                         double rate_std) {
+  if (!initialized_) return Status::kNotInitialized;
+  if (!(gap_s > 0) || !std::isfinite(gap_s) || !(accel_std >= 0) || !(rate_std >= 0))
+    return Status::kOutOfOrder;
+  const int steps = static_cast<int>(std::ceil(gap_s / 0.01));
+  for (int k = 0; k < steps; ++k)
+    if (const Status st = predict(held, held, gap_s / steps); st != Status::kOk) return st;
+  const double T = gap_s, a2 = accel_std * accel_std;
+  for (int i = 0; i < 3; ++i) {
+    P_(kP + i, kP + i) += a2 * T * T * T * T / 4;
+    P_(kV + i, kV + i) += a2 * T * T;
+    P_(kP + i, kV + i) += a2 * T * T * T / 2;
+    P_(kV + i, kP + i) += a2 * T * T * T / 2;
+    P_(kA + i, kA + i) += rate_std * rate_std * T * T;
+  }
+  return Status::kOk;
+}
+
 Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double dt) {
   if (!initialized_) return Status::kNotInitialized;
   if (!(dt > 0) || !std::isfinite(dt)) return Status::kOutOfOrder;
@@ -127,7 +146,8 @@ MeasurementResult InsEkf::update(const Vec<M>& y, const Mat<M, N>& H, const Mat<
   }
   Vec<N> dx = Vec<N>::Zero();
   estimation::UpdateReport<M> rep;
-  const bool force = rejections_[kind] >= c_.max_consecutive_rejections;
+  const bool force = rejections_[kind] >= (kind == kHeading ? c_.heading_rejections_to_reset
+                                                            : c_.max_consecutive_rejections);
   if (force) openUp(kind, y.norm());  // the reset rule: forget what the rejections contradict
   r.status =
       estimation::josephUpdate<N, M>(dx, P_, y, H, R, force ? estimation::kNoGate : gate_[M], &rep);
@@ -209,6 +229,35 @@ MeasurementResult InsEkf::updateHeading(double heading, double variance) {
   H(0, kA + 2) = 1.0;
   Mat<1, 1> R;
   R(0, 0) = variance;
+  return update<1>(y, H, R, kHeading);
+}
+
+MeasurementResult InsEkf::updateMagneticHeading(double heading, double variance,
+                                                const Vec3& field_n) {
+  const EulerZYX e = eulerFromQuaternion(s_.q_nb);
+  const double h2 = field_n.head<2>().squaredNorm();
+  if (!(h2 > 1e-12 * field_n.squaredNorm()) || !field_n.allFinite()) {
+    MeasurementResult r;
+    r.status = Status::kRankDeficient;
+    return r;
+  }
+  Vec<1> y;
+  y(0) = wrapAngle(heading - e.yaw);
+  // The heading was levelled with this filter's own tilt, so the tilt error leaks into it
+  // through the vertical field: with m_b = C_nb' m_n and C_nb = (I + [psi x]) C_hat, the
+  // levelled field is R_z(yaw)' (m_n + m_n x psi), so h - yaw = psi_d - c' psi_ne with
+  // c = B_d (B_n, B_e) / B_h^2 (tan(inclination) ~ 2 at 63 deg). Used as the Jacobian (full
+  // gain, or with the tilt as a Schmidt consider state) that term made a magnetometer-only
+  // filter, whose tilt is weakly observable at rest, run away in pitch within seconds (63 m and
+  // 45 m against 10 m RMSE over 20 seeds; not understood). It is used as noise instead: the
+  // tilt's share c' P_ne c is added to R, so a heading is never over-weighted by one sample.
+  // Left: the tilt error common to successive samples still averages away (the centralized
+  // filter's heading is somewhat overconfident, see the notes of issue 5).
+  const Eigen::Vector2d c = field_n.z() * field_n.head<2>() / h2;
+  Mat<1, N> H = Mat<1, N>::Zero();
+  H(0, kA + 2) = 1.0;
+  Mat<1, 1> R;
+  R(0, 0) = variance + c.dot(P_.block<2, 2>(kA, kA) * c);
   return update<1>(y, H, R, kHeading);
 }
 

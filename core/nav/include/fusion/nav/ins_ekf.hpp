@@ -24,7 +24,10 @@
 // `max_consecutive_rejections` rejections in a row of one measurement kind, the affected states get
 // their initial covariance back, at least as large as the innovation (position and velocity for
 // GNSS, heading for the compass), and the next measurement is taken ungated, so a persistent offset
-// (a jump that stays) is followed instead of being rejected forever.
+// (a jump that stays) is followed instead of being rejected forever. Headings have their own,
+// longer count (`heading_rejections_to_reset`): a compass that disagrees with the gyro-propagated
+// heading is much more likely disturbed (a new hard iron) than the heading wrong, and following
+// it corrupts the filter (measured on tests/launch/faults.yaml).
 
 #include <cstdint>
 
@@ -57,7 +60,8 @@ struct InsEkfConfig {
   double beta = 1.0;                 // information-sharing factor, (0, 1]
   double gate_probability = 0.9999;  // chi-square gate; 1 = no gate
   int max_consecutive_rejections = 10;
-  Vec3 lever_arm_b = Vec3::Zero();  // GNSS antenna in the body frame, m
+  int heading_rejections_to_reset = 3000;  // 60 s of a 50 Hz magnetometer
+  Vec3 lever_arm_b = Vec3::Zero();         // GNSS antenna in the body frame, m
 };
 
 struct MeasurementResult {
@@ -85,11 +89,26 @@ class InsEkf {
   MeasurementResult updatePosition(const wgs84::Geodetic& antenna, const Mat<3, 3>& R);
   /// GNSS antenna velocity (NED) with its covariance (lever-arm rotation included).
   MeasurementResult updateVelocity(const Vec3& v_n, const Mat<3, 3>& R);
-  /// True heading (rad, clockwise from north) with its variance.
+  /// True heading (rad, clockwise from north) with its variance, from a sensor whose heading
+  /// does not depend on this filter's attitude (a dual-antenna GNSS, an external AHRS).
   MeasurementResult updateHeading(double heading_rad, double variance_rad2);
+  /// True heading from a magnetometer sample levelled with this filter's own roll and pitch
+  /// (nav::headingFromTilt), with the Earth field in NED (field_n, any unit; C_nb m_b serves).
+  /// The filter's tilt error enters such a heading through the field's vertical component
+  /// (tan(inclination) ~ 2 at 63 deg): its share is added to the variance (see ins_ekf.cpp for
+  /// why as noise and not in the Jacobian). kRankDeficient when the horizontal field is too weak.
+  MeasurementResult updateMagneticHeading(double heading_rad, double variance_rad2,
+                                          const Vec3& field_n);
   /// Non-holonomic constraint of a ground vehicle: no lateral and no vertical velocity in the
   /// body frame (v_b,y = v_b,z = 0), each with standard deviation sigma_mps.
   MeasurementResult updateNonHolonomic(double sigma_mps);
+
+  /// Crosses a gap in the IMU stream of gap_s seconds: predicts holding `held` (steps of at most
+  /// 10 ms), then adds the covariance of the motion nobody measured: an unknown constant
+  /// acceleration of standard deviation accel_std (m/s^2, per axis: velocity variance
+  /// (a T)^2, position (a T^2 / 2)^2, correlated) and an unknown rotation rate of rate_std
+  /// (rad/s: attitude variance (w T)^2).
+  Status bridgeGap(const InertialSample& held, double gap_s, double accel_std, double rate_std);
 
   /// Replaces state and covariance (a fusion reset from the master: P = P_f / beta).
   Status reset(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias, const Cov& P);

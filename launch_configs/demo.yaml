@@ -10,7 +10,8 @@ components:
   mag: {type: magnetometer, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 0,
         iron_bias_uT: [3.0, -2.0, 1.5], noise_std_uT: 0.35}}
   gnss: {type: gnss, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 0}}
-  sync: {type: synchronizer, parameters: {max_wait_ms: 3000, flow_control: true}}
+  # max_wait_ms longer than a replay can hold a source up (components/synchronizer/README.md)
+  sync: {type: synchronizer, parameters: {max_wait_ms: 60000, flow_control: true}}
   local_gnss:
     type: ins_filter
     parameters: {aiding: gnss, beta: 0.5, lever_arm_m: [0.5, 0.0, -1.2], declination_deg: 2.8,

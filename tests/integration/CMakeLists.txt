@@ -34,3 +34,15 @@ add_dependencies(test_federated fusion)
 fusion_warnings(test_federated)
 gtest_discover_tests(test_federated DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 180
                      RESOURCE_LOCK fusion_dds_processes)
+
+# Monte Carlo through the components: the default vehicle over 20 seeds, no-reset and
+# fusion-reset (about 2 min each).
+add_executable(test_federated_mc test_federated_mc.cpp)
+target_link_libraries(test_federated_mc PRIVATE fusion::estimation GTest::gtest_main)
+target_include_directories(test_federated_mc PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_federated_mc PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                           FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_federated_mc fusion)
+fusion_warnings(test_federated_mc)
+gtest_discover_tests(test_federated_mc DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
+                     TIMEOUT 600)

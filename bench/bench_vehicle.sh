@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# The whole default vehicle (launch_configs/demo.yaml: 3 sensors, synchronizer, two local
+# filters, master, centralized baseline, recorder) with the IMU at 1 kHz, GNSS 10 Hz,
+# magnetometer 50 Hz. A harness that prints figures, never a test (shared, noisy machines):
+#
+#   bench/bench_vehicle.sh [--build DIR] [--seconds S] [--domain D]
+#
+#   1. one process at real time: the steady-state CPU share of one core of the simulated sensors,
+#      the synchronizer, the filters (two locals, master, centralized) and the recorder, each
+#      measured by adding it to the process (target: the federated vehicle <= 10 %);
+#   2. the same vehicle split into four processes (launch_configs/demo_nodes.yaml): CPU of all
+#      processes together;
+#   3. one process, replay as fast as the pipeline takes it (speed 0, lossless flow control):
+#      x real time over the whole 300 s scenario, and CPU per second of data;
+# (Lossless replay as fast as possible across processes is not measured here: it slows to about
+# real time, see the notes of issue 4.)
+# CPU is user + system time of the launch and every node process it waited for (bash `times`
+# of the children). S (--seconds, default 60) is the length of the long real-time runs.
+# Each case also prints the estimators' own callback CPU (`fusion evaluate`, cpu_ms/s).
+set -euo pipefail
+
+calc() { awk "BEGIN{print $1}"; }  # arithmetic without bc
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=$here/build
+seconds=60
+domain=${FUSION_DOMAIN_ID:-91}
+while [ $# -gt 0 ]; do
+  case $1 in
+    --build) build=$2; shift 2 ;;
+    --seconds) seconds=$2; shift 2 ;;
+    --domain) domain=$2; shift 2 ;;
+    -h|--help) sed -n 2,20p "$0"; exit 0 ;;
+    *) echo "bench_vehicle: unknown option $1 (see --help)" >&2; exit 2 ;;
+  esac
+done
+fusion=$build/bin/fusion
+[ -x "$fusion" ] || { echo "bench_vehicle: $fusion not found: build first (scripts/dev build)" >&2; exit 2; }
+export FUSION_DOMAIN_ID=$domain
+
+work=$(mktemp -d /tmp/fusion-bench-vehicle.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+# The default scenario with the IMU at 1 kHz (the first rate_hz after `imu:`).
+awk '/^imu:/{imu=1} imu && /rate_hz:/{sub(/rate_hz: *[0-9.]+/, "rate_hz: 1000"); imu=0} {print}' \
+  "$here/launch_configs/scenarios/ground_drive.yaml" > "$work/ground_drive_1khz.yaml"
+grep -q "rate_hz: 1000" "$work/ground_drive_1khz.yaml" || { echo "bench_vehicle: could not set the IMU rate" >&2; exit 1; }
+data_s=$(awk '/duration_s/{for(i=1;i<=NF;i++) if($i ~ /duration_s/){v=$(i+1); gsub(/[^0-9.]/,"",v); s+=v}} END{print s}' \
+  <(sed -n '/^segments:/,/^imu:/p' "$work/ground_drive_1khz.yaml"))
+
+# run NAME FILE SPEED DURATION [fusion launch options...] -> prints "wall_s cpu_s" and leaves the
+# run in $work/NAME
+run() {
+  local name=$1 file=$2 speed=$3 duration=$4
+  shift 4
+  local sets=(--set "components.recorder.parameters.output_dir=$work/$name"
+              --set "components.recorder.parameters.run_name=run")
+  for s in imu mag gnss; do
+    sets+=(--set "components.$s.parameters.scenario=$work/ground_drive_1khz.yaml"
+           --set "components.$s.parameters.speed=$speed")
+  done
+  local idle=()
+  [ "$speed" = 0 ] && idle=(--idle 2)
+  local t0 t1
+  t0=$(date +%s.%N)
+  ( "$fusion" launch "$file" --duration "$duration" "${idle[@]}" "${sets[@]}" "$@" > "$work/$name.log" 2>&1
+    times > "$work/$name.times" )
+  t1=$(date +%s.%N)
+  # `times` line 2: children's user and system time, e.g. "0m3.097s 0m0.522s"
+  local cpu
+  cpu=$(sed -n 2p "$work/$name.times" | awk '{
+    n=split($1,u,/[ms]/); m=split($2,s,/[ms]/); print u[1]*60+u[2] + s[1]*60+s[2]}')
+  echo "$(calc "$t1 - $t0") $cpu"
+}
+
+# Steady-state CPU share at real time: the CPU of a short and of a long run, divided by the
+# difference of their durations (start-up, discovery and the scenario's validation cancel out).
+share() {  # NAME FILE [launch options...] -> prints the share of one core in %
+  local name=$1 file=$2
+  shift 2
+  local w1 c1 w2 c2
+  read -r w1 c1 < <(run "$name-short" "$file" 1 5 "$@")
+  read -r w2 c2 < <(run "$name-long" "$file" 1 $((5 + seconds)) "$@")
+  calc "100 * ($c2 - $c1) / ($w2 - $w1)"
+}
+
+estimators() {  # the per-estimator callback CPU of a run
+  "$fusion" evaluate "$work/$1/run" --skip 10 2>/dev/null |
+    awk '/^(centralized|local_|master)/{printf "      %-12s %6.3f ms/s of data, hor. RMSE %.3f m\n", $1, $12, $3}'
+}
+
+printf "bench_vehicle: default vehicle, IMU 1 kHz / GNSS 10 Hz / mag 50 Hz, %s s scenario, %d cores, %s\n" \
+  "$data_s" "$(nproc)" "$(date -u +%FT%TZ)"
+
+# One process with a growing part of the vehicle: `--node vehicle` runs only the listed
+# components, the rest are parked in a node that is not started.
+demo=$here/launch_configs/demo.yaml
+part() {  # the components of node `vehicle`, the others in node `parked` (no spaces: word-split)
+  echo --set "nodes.vehicle.components=[$1]" --set "nodes.parked.components=[$2]" --node vehicle
+}
+echo "1. one process at real time (steady state, from runs of 5 s and $((5 + seconds)) s)"
+# shellcheck disable=SC2046
+s1=$(share sensors "$demo" $(part "imu,mag,gnss" "sync,local_gnss,local_mag,master,centralized,recorder"))
+# shellcheck disable=SC2046
+s2=$(share sync "$demo" $(part "imu,mag,gnss,sync" "local_gnss,local_mag,master,centralized,recorder"))
+# shellcheck disable=SC2046
+s3=$(share filters "$demo" $(part "imu,mag,gnss,sync,local_gnss,local_mag,master,centralized" "recorder"))
+s4=$(share full "$demo" --node vehicle)
+printf "   %-58s %6.1f %% of one core\n" "simulated sensors (3 scenario integrations, error models)" "$s1" \
+  "synchronizer" "$(calc "$s2 - $s1")" \
+  "two local filters + master + centralized baseline" "$(calc "$s3 - $s2")" \
+  "recorder (every topic to CSV, truth at 100 Hz)" "$(calc "$s4 - $s3")" \
+  "the whole launch file" "$s4" \
+  "the federated vehicle (synchronizer, filters, master)" "$(calc "$s3 - $s1")"
+echo "   target: the federated vehicle <= 10 % of one core"
+
+echo "2. four processes (demo_nodes.yaml), real time"
+printf "   all processes together: %.1f %% of one core\n" "$(share nodes "$here/launch_configs/demo_nodes.yaml")"
+
+echo "3. one process, replay as fast as possible (speed 0), whole scenario"
+read -r wall cpu < <(run fast1 "$demo" 0 600)
+busy=$(calc "$wall - 2")  # --idle 2: the node waits 2 s after the last sample
+printf "   %.1f s of wall time for %s s of data: %.0fx real time; CPU %.2f s = %.2f ms per s of data\n" \
+  "$busy" "$data_s" "$(calc "$data_s / $busy")" "$cpu" "$(calc "1000 * $cpu / $data_s")"
+estimators fast1

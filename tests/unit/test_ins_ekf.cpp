@@ -290,3 +290,30 @@ TEST(InsEkf, BridgingAnImuGapOpensTheCovarianceForTheUnmeasuredMotion) {
   EXPECT_NEAR(fn::wgs84::geodeticToNed(f.state().pos, s.pos).x(), 5.0, 0.01) << "held velocity";
   EXPECT_NE(f.bridgeGap(held, -1, 2.0, 0.1), fusion::estimation::Status::kOk);
 }
+
+// The heading Jacobian of an external heading sensor (yaw of C = (I + [psi x]) C_hat), checked
+// through the innovation variance against a numerical derivative of the Euler yaw.
+TEST(InsEkf, HeadingJacobianMatchesTheNumericalDerivativeOfTheYaw) {
+  const fn::Quat q_hat = fn::quaternionFromEuler({0.1, 30 * fn::kDegToRad, 40 * fn::kDegToRad});
+  Vec3 H;
+  for (int i = 0; i < 3; ++i) {
+    Vec3 d = Vec3::Zero();
+    d(i) = 1e-6;
+    auto yaw = [&](const Vec3& psi) {
+      const fn::Mat3 C = (fn::Mat3::Identity() + fn::skew(psi)) * q_hat.toRotationMatrix();
+      return std::atan2(C(1, 0), C(0, 0));
+    };
+    H(i) = (yaw(d) - yaw(-d)) / 2e-6;
+  }
+  fn::InsEkf f(fn::InsEkfConfig{});
+  fn::InsState s{fn::wgs84::fromDegrees(47, 8, 400), Vec3::Zero(), q_hat};
+  f.initialize(s, Vec3::Zero(), Vec3::Zero());
+  fn::InsEkf::Cov P = fn::InsEkf::Cov::Identity() * 1e-6;
+  P.block<3, 3>(6, 6) << 1e-4, 3e-5, 2e-5, 3e-5, 2e-4, -1e-5, 2e-5, -1e-5, 3e-4;  // correlated
+  ASSERT_EQ(f.reset(s, Vec3::Zero(), Vec3::Zero(), P), fusion::estimation::Status::kOk);
+  const double R = 1e-4, y = 0.01;
+  const auto r = f.updateHeading(fn::eulerFromQuaternion(q_hat).yaw + y, R);
+  ASSERT_EQ(r.status, fusion::estimation::Status::kOk);
+  const double S = H.dot(P.block<3, 3>(6, 6) * H) + R;
+  EXPECT_NEAR(y * y / r.nis, S, 1e-4 * S);
+}

@@ -222,10 +222,11 @@ MeasurementResult InsEkf::updateHeading(double heading, double variance) {
   const EulerZYX e = eulerFromQuaternion(s_.q_nb);
   Vec<1> y;
   y(0) = wrapAngle(heading - e.yaw);
-  // d yaw / d psi for C = (I + [psi x]) C_hat (Groves eq. 16.37).
+  // d yaw / d psi for C = (I + [psi x]) C_hat: yaw = atan2(C21, C11) (Groves eq. 16.37 has the
+  // opposite sign, for his error convention; checked numerically in test_ins_ekf).
   Mat<1, N> H = Mat<1, N>::Zero();
-  H(0, kA) = -std::cos(e.yaw) * std::tan(e.pitch);
-  H(0, kA + 1) = -std::sin(e.yaw) * std::tan(e.pitch);
+  H(0, kA) = std::cos(e.yaw) * std::tan(e.pitch);
+  H(0, kA + 1) = std::sin(e.yaw) * std::tan(e.pitch);
   H(0, kA + 2) = 1.0;
   Mat<1, 1> R;
   R(0, 0) = variance;

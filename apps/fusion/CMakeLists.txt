@@ -1,6 +1,7 @@
-# The `fusion` command line: launch, check, components, topics, echo, evaluate.
+# The `fusion` command line: launch, check, components, topics, echo, evaluate, calibrate, allan.
 get_property(components GLOBAL PROPERTY FUSION_COMPONENTS)
-add_executable(fusion main.cpp evaluate.cpp)
-target_link_libraries(fusion PRIVATE fusion::runtime fusion::sensorlog fusion::nav ${components})
+add_executable(fusion main.cpp evaluate.cpp calibrate.cpp)
+target_link_libraries(fusion PRIVATE fusion::runtime fusion::sensorlog fusion::nav fusion::sensors
+                                     ${components})
 fusion_warnings(fusion)
 install(TARGETS fusion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

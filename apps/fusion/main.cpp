@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "calibrate.hpp"
 #include "evaluate.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/participant.hpp"
@@ -37,6 +38,9 @@ commands:
                         print the samples published on a topic
   evaluate RUN_DIR [--skip S] [--reference FIXES.csv]
                         every estimator against the truth (simulated run) or reference fixes
+  calibrate gyro|accel|mag LOG --out FILE [--temperature] [--field-ut B]
+                        a calibration file the drivers read (calibration_file)
+  allan LOG --out FILE  noise parameters of a static IMU log, by Allan variance
 
 Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
 or the command failed at run time, 2 bad usage or an invalid launch file.
@@ -60,6 +64,30 @@ Validates FILE, then runs it.
                    simulation that ran out of data ends the launch (heartbeats do not
                    count). Use with --duration as the upper bound. Default 0: off.
 The DDS domain is the file's `domain`, unless FUSION_DOMAIN_ID is set.
+)"},
+    {"calibrate", R"(usage: fusion calibrate gyro|accel|mag LOG --out FILE [--temperature]
+                        [--reference-c T] [--field-ut B]
+
+Least-squares calibration from a sensor-log folder LOG (docs/formats/sensor-log.md,
+"Calibration input"), written as the driver's calibration block plus a `report` with the
+standard deviation of every parameter and the residuals. Give FILE to the driver as
+`calibration_file`.
+  gyro, accel    LOG/imu.csv (the driver's output with no calibration) and LOG/table.csv
+                 (t_ns,end_ns,x,y,z: the true rate in rad/s or specific force in m/s^2, sensor
+                 frame, per window): truth = S raw - bias over every sample in a window.
+  --temperature  also the temperature coefficient a_T (LOG/imu.csv needs temperature_c, and
+                 the log a sweep of at least 1 degC), around --reference-c (default 25).
+  mag            LOG/mag.csv turned through many orientations: ellipsoid fit (hard and soft
+                 iron) onto |B| = --field-ut (default: the samples' mean magnitude).
+Refuses, saying what is missing: a log too short, an axis the manoeuvre did not excite, a
+temperature that did not vary, orientations that do not cover the sphere.
+)"},
+    {"allan", R"(usage: fusion allan LOG --out FILE
+
+Allan deviation of every axis of a static IMU log (LOG/imu.csv, minutes to hours at rest),
+written to LOG/allan.csv, and the noise fit (white noise N + Gauss-Markov bias sigma, tau; and
+the datasheet bias instability B = min / 0.664) written to FILE as the ins_filter's noise
+parameters (the largest axis of each sensor).
 )"},
     {"evaluate", R"(usage: fusion evaluate RUN_DIR [--skip S]
 
@@ -118,6 +146,8 @@ Args parse(int argc, char** argv, int first, const std::set<std::string>& with_v
     } else if (s == "--set") {
       if (i + 1 >= argc) throw std::invalid_argument("--set needs KEY=VALUE");
       a.sets.push_back(argv[++i]);
+    } else if (s == "--temperature" && with_value.count("temperature")) {
+      a.options["temperature"] = "1";  // the one flag without a value
     } else if (s.rfind("--", 0) == 0) {
       const std::string key = s.substr(2);
       if (!with_value.count(key)) throw std::invalid_argument("unknown option " + s);
@@ -343,7 +373,9 @@ int main(int argc, char** argv) {
       {"components", {}},
       {"topics", {"domain", "duration"}},
       {"echo", {"domain", "count", "duration", "wait"}},
-      {"evaluate", {"skip", "reference"}}};
+      {"evaluate", {"skip", "reference"}},
+      {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
+      {"allan", {"out"}}};
   auto it = options.find(cmd);
   if (it == options.end()) {
     std::fprintf(stderr, "fusion: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
@@ -361,6 +393,25 @@ int main(int argc, char** argv) {
     if (cmd == "check") return cmdCheck(a);
     if (cmd == "components") return cmdComponents(a);
     if (cmd == "topics") return cmdTopics(a);
+    if (cmd == "calibrate") {
+      if (a.positional.size() != 2 || !a.options.count("out"))
+        throw std::invalid_argument("calibrate needs gyro|accel|mag, LOG and --out FILE");
+      fusion::app::CalibrateOptions o;
+      o.kind = a.positional[0];
+      o.log_dir = a.positional[1];
+      o.out = a.options.at("out");
+      o.temperature = a.options.count("temperature") > 0;
+      o.reference_temperature_c = number(a, "reference-c", 25.0);
+      o.field_uT = number(a, "field-ut", 0.0);
+      std::fputs(fusion::app::calibrate(o).c_str(), stdout);
+      return 0;
+    }
+    if (cmd == "allan") {
+      if (a.positional.size() != 1 || !a.options.count("out"))
+        throw std::invalid_argument("allan needs LOG and --out FILE");
+      std::fputs(fusion::app::allan(a.positional[0], a.options.at("out")).c_str(), stdout);
+      return 0;
+    }
     if (cmd == "evaluate") {
       if (a.positional.size() != 1) throw std::invalid_argument("needs one RUN_DIR");
       if (a.options.count("reference")) {

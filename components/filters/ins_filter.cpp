@@ -138,6 +138,10 @@ class InsFilter : public runtime::Component {
                  "the first (fraction) or whose inclination by more than the second (deg) is "
                  "disturbed: rejected (reference: the alignment's mean field, or the first 50 "
                  "samples after alignment)"),
+        ParamSpec::String("noise_file", "")
+            .mergesParameters()
+            .doc("a file of this filter's IMU noise parameters (`fusion allan`): each key as if "
+                 "set here; a key set in both places is an error"),
         ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
             .range(1e-9, 10)
             .withUnit("deg/s/sqrt(Hz)")

@@ -50,6 +50,10 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
   return {
       ParamSpec::String("source", sources[0]).oneOf(sources).doc("where samples come from"),
       ParamSpec::String("scenario", "").inputPath().doc("scenario YAML file (source sim)"),
+      ParamSpec::String("calibration_file", "")
+          .mergesParameters()
+          .doc("a file of this driver's calibration parameters (`fusion calibrate`, `fusion "
+               "allan`): each key as if set here; a key set in both places is an error"),
       ParamSpec::String("file", "")
           .inputPath()
           .doc("sensor-log folder (uses " + stream +

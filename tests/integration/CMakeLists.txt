@@ -46,3 +46,13 @@ add_dependencies(test_federated_mc fusion)
 fusion_warnings(test_federated_mc)
 gtest_discover_tests(test_federated_mc DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
                      TIMEOUT 600)
+
+# fusion calibrate / allan: calibration files the drivers read, bad manoeuvres refused.
+add_executable(test_calibrate_cli test_calibrate_cli.cpp)
+target_link_libraries(test_calibrate_cli PRIVATE fusion::sensors GTest::gtest_main)
+target_include_directories(test_calibrate_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_calibrate_cli PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>")
+add_dependencies(test_calibrate_cli fusion)
+fusion_warnings(test_calibrate_cli)
+gtest_discover_tests(test_calibrate_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
+                     TIMEOUT 180)

@@ -559,6 +559,51 @@ LaunchConfig load(const std::string& text, const std::string& name,
           }
         }
       }
+      // Parameter files (a calibration file): their keys as if set here, checked the same way.
+      for (const auto& p : spec->params) {
+        if (!p.merges_parameters || cc.param_is_default[p.name]) continue;
+        const auto* file = std::get_if<std::string>(&values[p.name]);
+        if (!file || file->empty()) continue;
+        YAML::Node doc;
+        try {
+          doc = YAML::LoadFile(*file);
+        } catch (const std::exception& e) {
+          c.add(n["parameters"][p.name], path + ".parameters." + p.name,
+                "cannot read the parameter file", e.what());
+          continue;
+        }
+        const std::string saved = c.file;
+        c.file = *file;
+        if (!doc.IsMap()) {
+          c.add(doc, p.name, "must be a mapping of " + cc.type + " parameters", show(doc));
+        } else {
+          for (const auto& fkv : doc) {
+            const std::string key = fkv.first.Scalar();
+            if (key == "report") continue;  // fusion calibrate's statistics
+            const ParamSpec* q = spec->findParam(key);
+            if (!q || q->merges_parameters) {
+              c.add(fkv.first, key,
+                    "not a parameter of " + cc.type +
+                        " (the file is for another "
+                        "sensor, or of another version?)",
+                    "");
+              continue;
+            }
+            if (!cc.param_is_default[key]) {
+              c.add(fkv.first, key,
+                    "also set in the launch file (" + path + ".parameters." + key +
+                        "): set it in one place",
+                    "");
+              continue;
+            }
+            if (auto v = parseParam(c, fkv.second, key, *q)) {
+              values[key] = *v;
+              cc.param_is_default[key] = false;
+            }
+          }
+        }
+        c.file = saved;
+      }
       for (const auto& p : spec->params)
         if (p.required && !values.count(p.name) &&
             !(n["parameters"] && n["parameters"].IsMap() && n["parameters"][p.name]))

@@ -99,6 +99,11 @@ ParamSpec ParamSpec::String(std::string name, std::string def) {
 ParamSpec ParamSpec::Map(std::string name, StringMap def) {
   return makeSpec(std::move(name), ParamType::kStringMap, std::move(def));
 }
+ParamSpec& ParamSpec::mergesParameters() {
+  merges_parameters = true;
+  return inputPath();
+}
+
 ParamSpec& ParamSpec::inputPath() {
   path = Path::kInput;
   return *this;

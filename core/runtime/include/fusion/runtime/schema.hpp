@@ -37,6 +37,10 @@ struct ParamSpec {
   // A string that names a file or folder: the loader makes a relative path absolute against the
   // launch file's folder, and for an input checks that it exists (a missing file is a load error).
   enum class Path { kNone, kInput, kOutput } path = Path::kNone;
+  // An input file whose YAML mapping holds more parameters of this component (a calibration file
+  // of `fusion calibrate`): the loader checks each key against this schema, as if it were in the
+  // launch file (a key set in both is an error; a top-level `report` is ignored).
+  bool merges_parameters = false;
 
   static ParamSpec Bool(std::string name, bool def);
   static ParamSpec Int(std::string name, int64_t def);
@@ -51,8 +55,9 @@ struct ParamSpec {
   ParamSpec& oneOf(std::vector<std::string> c);
   ParamSpec& size(int n);
   ParamSpec& mandatory();
-  ParamSpec& inputPath();   // a file or folder that must exist
-  ParamSpec& outputPath();  // a file or folder to create
+  ParamSpec& inputPath();         // a file or folder that must exist
+  ParamSpec& outputPath();        // a file or folder to create
+  ParamSpec& mergesParameters();  // an input file of more parameters (implies inputPath)
 };
 
 /// Validated parameter values of one component instance.

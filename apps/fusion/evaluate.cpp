@@ -1,5 +1,7 @@
 #include "evaluate.hpp"
 
+#include "run_folder.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -23,49 +25,6 @@ using nav::Quat;
 using nav::Vec3;
 using sensorlog::CsvReader;
 using sensorlog::Row;
-
-struct Truth {
-  int64_t t;
-  nav::wgs84::Geodetic pos;
-  Vec3 v;
-  Quat q;
-};
-
-std::vector<Truth> readTruth(const fs::path& p) {
-  CsvReader r(p.string(), {"lat_deg", "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps", "vel_d_mps",
-                           "qw", "qx", "qy", "qz"});
-  std::vector<Truth> out;
-  Row row;
-  while (r.next(row)) {
-    const auto& v = row.values;
-    out.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]), Vec3(v[3], v[4], v[5]),
-                   Quat(v[6], v[7], v[8], v[9]).normalized()});
-  }
-  if (out.size() < 2) throw std::runtime_error(p.string() + ": fewer than two truth samples");
-  return out;
-}
-
-// Truth at t by linear interpolation (slerp for attitude); false outside the truth's span.
-bool truthAt(const std::vector<Truth>& tr, int64_t t, Truth* out) {
-  auto it =
-      std::lower_bound(tr.begin(), tr.end(), t, [](const Truth& a, int64_t x) { return a.t < x; });
-  if (it == tr.end()) return false;
-  if (it->t == t) {
-    *out = *it;
-    return true;
-  }
-  if (it == tr.begin()) return false;
-  const Truth& b = *it;
-  const Truth& a = *(it - 1);
-  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
-  out->t = t;
-  out->pos = {a.pos.lat_rad + f * (b.pos.lat_rad - a.pos.lat_rad),
-              a.pos.lon_rad + f * (b.pos.lon_rad - a.pos.lon_rad),
-              a.pos.h_m + f * (b.pos.h_m - a.pos.h_m)};
-  out->v = a.v + f * (b.v - a.v);
-  out->q = a.q.slerp(f, b.q);
-  return true;
-}
 
 struct Stats {
   std::string name;

@@ -19,6 +19,7 @@
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/supervisor.hpp"
 #include "fusion/runtime/wire_types.hpp"
+#include "report.hpp"
 
 namespace rt = fusion::runtime;
 
@@ -41,6 +42,8 @@ commands:
   calibrate gyro|accel|mag LOG --out FILE [--temperature] [--field-ut B]
                         a calibration file the drivers read (calibration_file)
   allan LOG --out FILE  noise parameters of a static IMU log, by Allan variance
+  report RUN_DIR [--out DIR]
+                        plots (PNG) and an HTML page of a recorded run (needs gnuplot)
 
 Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
 or the command failed at run time, 2 bad usage or an invalid launch file.
@@ -81,6 +84,16 @@ standard deviation of every parameter and the residuals. Give FILE to the driver
                  iron) onto |B| = --field-ut (default: the samples' mean magnitude).
 Refuses, saying what is missing: a log too short, an axis the manoeuvre did not excite, a
 temperature that did not vary, orientations that do not cover the sphere.
+)"},
+    {"report", R"(usage: fusion report RUN_DIR [--out DIR]
+
+Draws a recorded run with gnuplot (Debian package gnuplot-nox) into DIR (default
+RUN_DIR/report): trajectory.png (every estimator against the truth), errors_<estimator>.png
+(N, E, D and heading errors inside the estimator's own 3-sigma band; simulated runs),
+nis_<estimator>.png (NIS of every update against the chi-square 95 % bounds of its degrees of
+freedom), health.png (status of every component over time), and report.html showing them with
+the accuracy table of `fusion evaluate`. The data behind each plot is in DIR/data, the gnuplot
+script in DIR/report.gp.
 )"},
     {"allan", R"(usage: fusion allan LOG --out FILE
 
@@ -375,7 +388,8 @@ int main(int argc, char** argv) {
       {"echo", {"domain", "count", "duration", "wait"}},
       {"evaluate", {"skip", "reference"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
-      {"allan", {"out"}}};
+      {"allan", {"out"}},
+      {"report", {"out"}}};
   auto it = options.find(cmd);
   if (it == options.end()) {
     std::fprintf(stderr, "fusion: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
@@ -404,6 +418,14 @@ int main(int argc, char** argv) {
       o.reference_temperature_c = number(a, "reference-c", 25.0);
       o.field_uT = number(a, "field-ut", 0.0);
       std::fputs(fusion::app::calibrate(o).c_str(), stdout);
+      return 0;
+    }
+    if (cmd == "report") {
+      if (a.positional.size() != 1) throw std::invalid_argument("report needs one RUN_DIR");
+      std::fputs(
+          fusion::app::report(a.positional[0], a.options.count("out") ? a.options.at("out") : "")
+              .c_str(),
+          stdout);
       return 0;
     }
     if (cmd == "allan") {

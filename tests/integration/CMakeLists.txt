@@ -56,3 +56,13 @@ add_dependencies(test_calibrate_cli fusion)
 fusion_warnings(test_calibrate_cli)
 gtest_discover_tests(test_calibrate_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
                      TIMEOUT 180)
+
+# fusion report: the plots of a recorded run exist and are images (needs gnuplot-nox).
+add_executable(test_report test_report.cpp)
+target_link_libraries(test_report PRIVATE GTest::gtest_main)
+target_include_directories(test_report PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_report PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                           FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_report fusion)
+fusion_warnings(test_report)
+gtest_discover_tests(test_report DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 180)

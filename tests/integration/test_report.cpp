@@ -1,0 +1,59 @@
+// `fusion report` on a recorded run (the federated vehicle with sensor faults,
+// tests/launch/faults.yaml): every expected plot is a real PNG image of some size, the page
+// shows each one, and the data behind the error plots has the estimator's 3-sigma band.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "launch_to_end.hpp"
+#include "process.hpp"
+#include "test_domain.hpp"
+
+using namespace std::chrono_literals;
+using fusion::test::Process;
+namespace fsys = std::filesystem;
+
+namespace {
+std::string slurp(const fsys::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST(Report, DrawsTrajectoryErrorsNisAndHealthOfARecordedRun) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-report-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  fusion::test::launchToEnd(std::string(FUSION_SOURCE_DIR) + "/tests/launch/faults.yaml", root);
+  if (HasFailure()) return;
+  Process rep({FUSION_CLI, "report", root + "/faults"}, root + "-report.log");
+  const auto st = rep.wait(120s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << rep.log();
+  const fsys::path out = root + "/faults/report";
+  const std::string html = slurp(out / "report.html");
+  for (const char* f :
+       {"trajectory.png", "errors_master.png", "errors_local_gnss.png", "errors_local_mag.png",
+        "nis_local_gnss.png", "nis_local_mag.png", "health.png"}) {
+    const std::string png = slurp(out / f);
+    EXPECT_GT(png.size(), 10000u) << f << ": too small to hold a plot";
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f << " is not a PNG";
+    EXPECT_NE(html.find(std::string("src='") + f + "'"), std::string::npos) << f;
+  }
+  EXPECT_NE(html.find("Accuracy and consistency"), std::string::npos);
+  EXPECT_TRUE(slurp(out / "gnuplot.log").empty()) << slurp(out / "gnuplot.log");
+  // The data of an error plot: 11 columns (time, track, errors, 3 sigma, heading).
+  std::ifstream d(out / "data" / "master.dat");
+  std::string line;
+  std::getline(d, line);
+  std::getline(d, line);
+  std::istringstream ls(line);
+  int n = 0;
+  for (double x; ls >> x;)
+    ++n;
+  EXPECT_EQ(n, 11) << line;
+  fsys::remove_all(root);
+}

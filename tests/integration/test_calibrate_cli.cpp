@@ -200,6 +200,7 @@ TEST(CalibrateCli, AllanOfAStaticLogGivesTheSimulatedNoiseWithinTenPercent) {
   EXPECT_NEAR(value("gyro_bias_instability_dps"), 0.002, 0.0002);
   EXPECT_NEAR(value("accel_bias_instability_mps2"), 0.0002, 0.00002);
   EXPECT_TRUE(fsys::exists(dir / "log" / "allan.csv"));
+  EXPECT_GT(fsys::file_size(dir / "log" / "allan.png"), 10000u) << "the log-log plot";
   std::printf("%s", p.log().c_str());
   fsys::remove_all(dir);
 }

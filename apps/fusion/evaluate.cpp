@@ -34,6 +34,7 @@ struct Stats {
   long nees_n = 0, nees_inside = 0;
   double rejected = NAN, accepted = NAN, cpu_s = NAN;
   double first_t = 0, last_t = 0;
+  std::vector<std::pair<int64_t, double>> hor2;  // (t, squared horizontal error) of each epoch
 };
 
 std::vector<std::string> navColumns() {
@@ -92,6 +93,7 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
           P(i, j) = P(j, i) = v[k++];
       ++s.epochs;
       s.se_h += e.segment<2>(0).squaredNorm();
+      s.hor2.emplace_back(row.t_ns, e.segment<2>(0).squaredNorm());
       s.se_v += e(2) * e(2);
       s.se_vel += e.segment<3>(3).squaredNorm();
       s.se_att += e.segment<3>(6).squaredNorm();
@@ -166,6 +168,38 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
       "consistent filter gives 3), which says where an overconfident filter is wrong.\n",
       bounds.lower, bounds.upper);
   os << buf;
+  // Horizontal RMSE of every estimator inside each GNSS outage of the scenario (faults.csv).
+  if (fs::exists(dir / "faults.csv")) {
+    std::ifstream ff(dir / "faults.csv");
+    std::string line;
+    std::getline(ff, line);
+    while (std::getline(ff, line)) {
+      std::istringstream ls(line);
+      std::string t0, t1, sensor, kind;
+      std::getline(ls, t0, ',');
+      std::getline(ls, t1, ',');
+      std::getline(ls, sensor, ',');
+      std::getline(ls, kind, ',');
+      if (sensor != "gnss" || kind != "outage") continue;
+      const int64_t a = std::stoll(t0), b = std::stoll(t1);
+      std::snprintf(buf, sizeof buf, "GNSS outage %.1f-%.1f s, horizontal RMSE (m):",
+                    static_cast<double>(a) * 1e-9, static_cast<double>(b) * 1e-9);
+      os << buf;
+      for (const auto& st : all) {
+        double se = 0;
+        long n = 0;
+        for (const auto& [t, e2] : st.hor2)
+          if (t >= a && t < b) {
+            se += e2;
+            ++n;
+          }
+        if (n == 0) continue;
+        std::snprintf(buf, sizeof buf, " %s %.3f", st.name.c_str(), std::sqrt(se / n));
+        os << buf;
+      }
+      os << '\n';
+    }
+  }
   std::ofstream(dir / "evaluation.txt") << os.str();
   return os.str();
 }

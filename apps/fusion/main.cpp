@@ -20,6 +20,7 @@
 #include "fusion/runtime/supervisor.hpp"
 #include "fusion/runtime/wire_types.hpp"
 #include "report.hpp"
+#include "smooth.hpp"
 
 namespace rt = fusion::runtime;
 
@@ -44,6 +45,7 @@ commands:
   allan LOG --out FILE  noise parameters of a static IMU log, by Allan variance
   report RUN_DIR [--out DIR]
                         plots (PNG) and an HTML page of a recorded run (needs gnuplot)
+  smooth RUN_DIR        RTS smoothing of the recorded forward passes (nav_*_smoothed.csv)
 
 Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
 or the command failed at run time, 2 bad usage or an invalid launch file.
@@ -84,6 +86,13 @@ standard deviation of every parameter and the residuals. Give FILE to the driver
                  iron) onto |B| = --field-ut (default: the samples' mean magnitude).
 Refuses, saying what is missing: a log too short, an axis the manoeuvre did not excite, a
 temperature that did not vary, orientations that do not cover the sphere.
+)"},
+    {"smooth", R"(usage: fusion smooth RUN_DIR
+
+Rauch-Tung-Striebel smoothing (post-processing) of every ins_filter of the run that recorded its
+forward pass (parameter smoother_file: RUN_DIR/smoother_<name>.bin): the smoothed estimates, with
+their covariance, at the filter's output times go to RUN_DIR/nav_<name>_smoothed.csv, so that
+`fusion evaluate` and `fusion report` show them beside the real-time ones.
 )"},
     {"report", R"(usage: fusion report RUN_DIR [--out DIR]
 
@@ -389,7 +398,8 @@ int main(int argc, char** argv) {
       {"evaluate", {"skip", "reference"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
       {"allan", {"out"}},
-      {"report", {"out"}}};
+      {"report", {"out"}},
+      {"smooth", {}}};
   auto it = options.find(cmd);
   if (it == options.end()) {
     std::fprintf(stderr, "fusion: unknown command '%s'\n\n%s", cmd.c_str(), kUsage);
@@ -418,6 +428,11 @@ int main(int argc, char** argv) {
       o.reference_temperature_c = number(a, "reference-c", 25.0);
       o.field_uT = number(a, "field-ut", 0.0);
       std::fputs(fusion::app::calibrate(o).c_str(), stdout);
+      return 0;
+    }
+    if (cmd == "smooth") {
+      if (a.positional.size() != 1) throw std::invalid_argument("smooth needs one RUN_DIR");
+      std::fputs(fusion::app::smoothRun(a.positional[0]).c_str(), stdout);
       return 0;
     }
     if (cmd == "report") {

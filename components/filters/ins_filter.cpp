@@ -5,12 +5,16 @@
 // is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
 // any process layout gives the same estimates.
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
+#include "fusion/nav/ins_smoother.hpp"
 #include "fusion/runtime/component.hpp"
 #include "nav_state.hpp"
 
@@ -217,6 +221,11 @@ class InsFilter : public runtime::Component {
             .range(0, 1e4)
             .doc("during an IMU gap: standard deviation of the unknown acceleration (m/s^2) and "
                  "rotation rate (deg/s) of the vehicle"),
+        ParamSpec::String("smoother_file", "")
+            .outputPath()
+            .doc("record what an RTS smoother needs (estimate before and after every update, "
+                 "the transition between them) to this file, for `fusion smooth` (about 4 KB "
+                 "per update and per output; empty: off)"),
         ParamSpec::DoubleList("initial_position", {})
             .doc("lat_deg, lon_deg, alt_m when no GNSS fix initializes the filter (empty: the "
                  "first fix)"),
@@ -298,6 +307,13 @@ class InsFilter : public runtime::Component {
       log().info("heading_source mag: the magnetometer gives the initial heading only");
     nav_ = advertise<msg::NavState>("nav");
     health_ = advertise<msg::FilterHealth>("health");
+    if (const std::string& f = p.getString("smoother_file"); !f.empty()) {
+      std::filesystem::create_directories(std::filesystem::path(f).parent_path());
+      rts_ = std::make_unique<std::ofstream>(f, std::ios::binary | std::ios::trunc);
+      if (!*rts_)
+        throw estimation::ConfigError(name() + ".parameters.smoother_file", "cannot be written", f);
+      nav::writeSmootherHeader(*rts_);
+    }
     subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) { onSample(m); });
     if (p.getBool("accept_resets"))
       subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onReset(m); });
@@ -363,7 +379,9 @@ class InsFilter : public runtime::Component {
       return;
     }
     if (use_nhc_ && t >= next_nhc_) {
+      recordBegin(t);
       report(t, "nhc", ekf_->updateNonHolonomic(nhc_sigma_));
+      recordEnd(t, false);
       next_nhc_ = (t / nhc_ns_ + 1) * nhc_ns_;
     }
     if (t >= next_publish_) {
@@ -470,7 +488,9 @@ class InsFilter : public runtime::Component {
       ++counter("mag_rejected_disturbed");
       return;  // not heard: a lasting disturbance is reported like a silent sensor
     }
+    recordBegin(prev_t_);
     const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, ekf_->state().q_nb * m_b);
+    recordEnd(prev_t_, false);
     if (r.accepted) aidingHeard(t, silent_mag_, last_mag_t_, "mag");
     report(t, "mag", r);
   }
@@ -518,6 +538,7 @@ class InsFilter : public runtime::Component {
       ++rejected_;
       return;
     }
+    recordBegin(prev_t_);  // position and velocity: one smoother record
     const auto rp = ekf_->updatePosition(pos, Rp);
     if (rp.accepted) aidingHeard(t, silent_gnss_, last_gnss_t_, "gnss");
     report(t, "gnss_pos", rp);
@@ -526,6 +547,21 @@ class InsFilter : public runtime::Component {
     for (int i = 0; i < 3; ++i)
       Rv(i, i) = std::max(Rv(i, i), vel_floor_ * vel_floor_);
     if (v.allFinite()) report(t, "gnss_vel", ekf_->updateVelocity(v, Rv));
+    recordEnd(prev_t_, false);
+  }
+
+  // Smoother records (smoother_file): the estimate before and after an epoch's updates, and the
+  // transition since the previous record.
+  void recordBegin(int64_t t) {
+    if (!rts_) return;
+    rec_.prior = nav::estimateOf(*ekf_, t);
+    rec_.phi = ekf_->takeTransition();
+  }
+  void recordEnd(int64_t t, bool output) {
+    if (!rts_) return;
+    rec_.posterior = nav::estimateOf(*ekf_, t);
+    rec_.output = output;
+    nav::writeRecord(*rts_, rec_);
   }
 
   void report(int64_t t, const std::string& what, const nav::MeasurementResult& r) {
@@ -607,6 +643,8 @@ class InsFilter : public runtime::Component {
   }
 
   void publish(int64_t t) {
+    recordBegin(t);
+    recordEnd(t, true);
     msg::NavState m;
     fillNavState(m, t, name(), resets_, ekf_->state(), ekf_->gyroBias(), ekf_->accelBias(),
                  ekf_->covariance(), recentred_);
@@ -629,8 +667,11 @@ class InsFilter : public runtime::Component {
       for (int k = 0; k < N; ++k)
         P(r, k) = c.covariance()[static_cast<std::size_t>(r * N + k)];
     // The master sends P_f; this filter keeps its share: P_f / beta.
-    if (ekf_->reset(s, Vec3(x[10], x[11], x[12]), Vec3(x[13], x[14], x[15]), P / ekf_->beta()) ==
-        estimation::Status::kOk) {
+    recordBegin(prev_t_);
+    const auto st =
+        ekf_->reset(s, Vec3(x[10], x[11], x[12]), Vec3(x[13], x[14], x[15]), P / ekf_->beta());
+    recordEnd(prev_t_, false);
+    if (st == estimation::Status::kOk) {
       ++resets_;
       ++counter("fusion_resets");
     } else {
@@ -639,6 +680,8 @@ class InsFilter : public runtime::Component {
   }
 
   std::optional<nav::InsEkf> ekf_;
+  std::unique_ptr<std::ofstream> rts_;
+  nav::SmootherRecord rec_;
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;
   bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true, have_pos_ = false;

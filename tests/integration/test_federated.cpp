@@ -139,6 +139,45 @@ TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
   fsys::remove_all(root);
 }
 
+// RTS smoothing of the recorded forward pass (fusion smooth) against the real-time filter on the
+// default vehicle. Measured 2026-12-14: local_gnss 0.192 -> 0.064 m horizontal RMSE (3.0x), in
+// the 15 s GNSS outage 0.648 -> 0.113 m (5.7x); smoothed mean NEES 7.2.
+TEST(Federated, TheSmootherBeatsTheFilterMostOfAllThroughTheGnssOutage) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-smooth-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  fusion::test::launchToEnd(
+      kSource + "/launch_configs/demo.yaml", root,
+      {"components.local_gnss.parameters.smoother_file=" + root + "/demo/smoother_local_gnss.bin"});
+  if (HasFailure()) return;
+  Process sm({kFusion, "smooth", root + "/demo"}, root + "-smooth.log");
+  const auto st = sm.wait(120s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << sm.log();
+  Process ev({kFusion, "evaluate", root + "/demo", "--skip", "10"}, root + "-evaluate.log");
+  ASSERT_TRUE(ev.wait(60s).has_value());
+  const std::string out = ev.log();
+  std::printf("%s", out.c_str());
+  const auto t = evaluate(root + "/demo", 10);
+  ASSERT_TRUE(t.count("local_gnss_smoothed")) << out;
+  const Row& f = t.at("local_gnss");
+  const Row& s = t.at("local_gnss_smoothed");
+  EXPECT_LT(s.hor, 0.6 * f.hor);
+  EXPECT_LT(s.vel, f.vel);
+  EXPECT_LT(s.yaw, f.yaw);
+  EXPECT_GT(s.nees, 2.0);
+  EXPECT_LT(s.nees, 12.0) << "the smoothed covariance must tell the truth too";
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      out, m,
+      std::regex(R"(GNSS outage [0-9.-]+ s.* local_gnss ([0-9.]+) local_gnss_smoothed ([0-9.]+))")))
+      << out;
+  const double ratio = std::stod(m[1]) / std::stod(m[2]);
+  std::printf("GNSS outage: filter / smoother horizontal RMSE = %.1f\n", ratio);
+  EXPECT_GT(ratio, 3.0) << "the smoother's gain is largest in the outage";
+  EXPECT_GT(ratio, f.hor / s.hor);
+  fsys::remove_all(root);
+}
+
 // A magnetometer that steps (a new 12 uT hard iron for 20 s), then goes silent for 10 s, and an
 // IMU that goes silent for 0.5 s (tests/launch/scenarios/faulty_drive.yaml): each is caught by a
 // stated check and reported, and no estimate is corrupted. Measured 2026-12-14: master 0.13 m

@@ -4,10 +4,12 @@
 
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "fusion/estimation/consistency.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
+#include "fusion/nav/ins_smoother.hpp"
 #include "fusion/sim/sensor_sim.hpp"
 #include "sim_drive.hpp"
 
@@ -316,4 +318,40 @@ TEST(InsEkf, HeadingJacobianMatchesTheNumericalDerivativeOfTheYaw) {
   ASSERT_EQ(r.status, fusion::estimation::Status::kOk);
   const double S = H.dot(P.block<3, 3>(6, 6) * H) + R;
   EXPECT_NEAR(y * y / r.nis, S, 1e-4 * S);
+}
+
+// The smoother's record file round-trips, refuses a foreign or cut file, and the backward pass
+// over records without information between them (identity transition, prior = posterior)
+// leaves every estimate as it was.
+TEST(InsSmoother, RecordsRoundTripAndAnUninformativeChainSmoothsToItself) {
+  fn::InsEkf f(fn::InsEkfConfig{});
+  fn::InsState s{fn::wgs84::fromDegrees(47, 8, 400), Vec3(3, 1, 0), fn::Quat::Identity()};
+  f.initialize(s, Vec3(1e-4, 0, 0), Vec3(0, 0.01, 0));
+  std::vector<fn::SmootherRecord> in(3);
+  for (int k = 0; k < 3; ++k) {
+    in[k].prior = in[k].posterior = fn::estimateOf(f, k * 100'000'000);
+    in[k].output = k != 1;
+  }
+  std::stringstream io;
+  fn::writeSmootherHeader(io);
+  for (const auto& r : in)
+    fn::writeRecord(io, r);
+  const auto out = fn::readRecords(io, "mem");
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[2].posterior.t_ns, 200'000'000);
+  EXPECT_FALSE(out[1].output);
+  EXPECT_TRUE(out[0].posterior.P.isApprox(in[0].posterior.P));
+  EXPECT_NEAR(out[0].prior.s.v_n.x(), 3.0, 1e-15);
+  std::vector<fn::NavEstimate> sm;
+  ASSERT_EQ(fn::smooth(out, &sm), fusion::estimation::Status::kOk);
+  ASSERT_EQ(sm.size(), 3u);
+  for (const auto& e : sm) {
+    EXPECT_TRUE(e.P.isApprox(in[0].posterior.P, 1e-9));
+    EXPECT_NEAR(fn::wgs84::geodeticToNed(e.s.pos, s.pos).norm(), 0, 1e-9);
+  }
+  std::string cut = io.str();
+  std::stringstream shortened(cut.substr(0, cut.size() - 100));
+  EXPECT_THROW(fn::readRecords(shortened, "cut"), std::runtime_error);
+  std::stringstream foreign("t_ns,lat_deg\n1,2\n");
+  EXPECT_THROW(fn::readRecords(foreign, "csv"), std::runtime_error);
 }

@@ -48,6 +48,13 @@ Status InsEkf::reset(const InsState& state, const Vec3& bg, const Vec3& ba, cons
   return Status::kOk;
 }
 
+InsEkf::Cov InsEkf::takeTransition() {
+  const Cov phi = phi_;
+  phi_.setIdentity();
+  track_transition_ = true;
+  return phi;
+}
+
 Status InsEkf::bridgeGap(const InertialSample& held, double gap_s, double accel_std,
                          double rate_std) {
   if (!initialized_) return Status::kNotInitialized;
@@ -87,14 +94,18 @@ Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double 
   const Mat3 Aaa = -skew(w_ie + w_en) * dt;
   const double ag = n.gyro_bias_tau_s > 0 ? -dt / n.gyro_bias_tau_s : 0.0;
   const double ab = n.accel_bias_tau_s > 0 ? -dt / n.accel_bias_tau_s : 0.0;
-  // AP = A * P, row block by row block.
-  Mat<N, N> AP;
-  AP.middleRows<3>(kP) = dt * P_.middleRows<3>(kV);
-  AP.middleRows<3>(kV) =
-      Avv * P_.middleRows<3>(kV) + Ava * P_.middleRows<3>(kA) + Avb * P_.middleRows<3>(kB);
-  AP.middleRows<3>(kA) = Aaa * P_.middleRows<3>(kA) + Avb * P_.middleRows<3>(kG);
-  AP.middleRows<3>(kG) = ag * P_.middleRows<3>(kG);
-  AP.middleRows<3>(kB) = ab * P_.middleRows<3>(kB);
+  // A * M for any 15x15 M, row block by row block.
+  auto timesA = [&](const Cov& M) {
+    Cov AM;
+    AM.middleRows<3>(kP) = dt * M.middleRows<3>(kV);
+    AM.middleRows<3>(kV) =
+        Avv * M.middleRows<3>(kV) + Ava * M.middleRows<3>(kA) + Avb * M.middleRows<3>(kB);
+    AM.middleRows<3>(kA) = Aaa * M.middleRows<3>(kA) + Avb * M.middleRows<3>(kG);
+    AM.middleRows<3>(kG) = ag * M.middleRows<3>(kG);
+    AM.middleRows<3>(kB) = ab * M.middleRows<3>(kB);
+    return AM;
+  };
+  const Cov AP = timesA(P_);
   // APA' = (AP) A', column block by column block (A' column block j = A row block j).
   Mat<N, N> APAt;
   APAt.middleCols<3>(kP) = dt * AP.middleCols<3>(kV);
@@ -130,6 +141,7 @@ Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double 
   }
   if (!std::isfinite(next.sum())) return Status::kNonFinite;
   P_ = 0.5 * (next + next.transpose());
+  if (track_transition_) phi_ += timesA(phi_);  // Phi <- (I + A) Phi
   strapdownStep(s_, ca, cb, dt);
   w_ib_b_ = cb.w_ib_b;
   return Status::kOk;

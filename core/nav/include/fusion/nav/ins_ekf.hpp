@@ -110,6 +110,11 @@ class InsEkf {
   /// (rad/s: attitude variance (w T)^2).
   Status bridgeGap(const InertialSample& held, double gap_s, double accel_std, double rate_std);
 
+  /// The error-state transition accumulated by predict() since the previous call (identity
+  /// before the first), then restarts it: what an RTS smoother needs between two records. The
+  /// first call switches the accumulation on (15x15 products each predict).
+  Cov takeTransition();
+
   /// Replaces state and covariance (a fusion reset from the master: P = P_f / beta).
   Status reset(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias, const Cov& P);
 
@@ -131,6 +136,8 @@ class InsEkf {
   Vec3 bg_ = Vec3::Zero(), ba_ = Vec3::Zero();
   Vec3 w_ib_b_ = Vec3::Zero();  // last bias-corrected gyro sample (lever-arm velocity)
   Cov P_ = Cov::Identity();
+  Cov phi_ = Cov::Identity();
+  bool track_transition_ = false;
   bool initialized_ = false;
   int rejections_[4] = {0, 0, 0, 0};  // position, velocity, heading, non-holonomic
   double gate_[4] = {0, 0, 0, 0};     // by dof 1..3

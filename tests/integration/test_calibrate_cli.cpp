@@ -4,6 +4,7 @@
 // writes nothing; a static log's Allan fit gives the simulated noise within 10 %.
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -141,6 +142,97 @@ TEST(CalibrateCli, SixPositionFileMakesTheReplayedImuReadTheTruth) {
   ASSERT_TRUE(bs && WIFEXITED(*bs));
   EXPECT_NE(WEXITSTATUS(*bs), 0);
   EXPECT_NE(both.log().find("also set in the launch file"), std::string::npos) << both.log();
+  fsys::remove_all(dir);
+}
+
+// A rate table with a temperature sweep (gyro) and a magnetometer turned through all
+// orientations (mag), through the command line: every value within 3 sigma of the truth.
+TEST(CalibrateCli, GyroRateTableWithTemperatureAndMagnetometerEllipsoid) {
+  const fsys::path dir = "/tmp/fusion-calib-gm-" + std::to_string(getpid());
+  fsys::remove_all(dir);
+  fsys::create_directories(dir / "gyro");
+  fsys::create_directories(dir / "mag");
+  const double kDeg = M_PI / 180;
+  fsn::TriadErrors e;  // the seed's rate-gyro table
+  e.d_xy = 0.53 * kDeg;
+  e.d_xz = 0.018 * kDeg;
+  e.d_yx = 0.29 * kDeg;
+  e.d_yz = -0.60 * kDeg;
+  e.d_zx = 0.32 * kDeg;
+  e.d_zy = 0.84 * kDeg;
+  e.scale_factor_error = Vec3(-1.22e-2, -6.77e-3, -7.55e-3);
+  e.bias = Vec3(-0.51, -9.2e-3, -1.25e-2) * kDeg;
+  const Vec3 aT = Vec3(0.002, -0.001, 0.0005) * kDeg;
+  const fsn::TriadCalibration cal(e);
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> noise(0, 0.02 * kDeg);
+  {
+    std::ofstream imu(dir / "gyro" / "imu.csv"), table(dir / "gyro" / "table.csv");
+    imu << "t_ns,gyro_x_radps,gyro_y_radps,gyro_z_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2,"
+           "temperature_c\n";
+    table << "t_ns,end_ns,x,y,z\n";
+    imu.precision(12);
+    table.precision(12);
+    int64_t t = 0;
+    for (int axis = 0; axis < 3; ++axis)
+      for (double rate : {-90.0, -30.0, 0.0, 30.0, 90.0}) {
+        Vec3 w = Vec3::Zero();
+        w[axis] = rate * kDeg;
+        table << t << ',' << t + 3'000'000'000 << ',' << w.x() << ',' << w.y() << ',' << w.z()
+              << '\n';
+        for (int k = 0; k < 300; ++k, t += 10'000'000) {
+          const double T = 10 + 30.0 * k / 300;
+          const Vec3 raw =
+              cal.corrupt(w + aT * (T - 25)) + Vec3(noise(rng), noise(rng), noise(rng));
+          imu << t << ',' << raw.x() << ',' << raw.y() << ',' << raw.z() << ",0,0,-9.8," << T
+              << '\n';
+        }
+      }
+  }
+  Process g({kFusion, "calibrate", "gyro", (dir / "gyro").string(), "--out",
+             (dir / "gyro.yaml").string(), "--temperature"},
+            (dir / "gyro.log").string());
+  auto st = g.wait(60s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << g.log();
+  std::string y = slurp(dir / "gyro.yaml");
+  auto check = [&](const std::string& key, const std::vector<double>& truth) {
+    const auto v = listAfter(y, key), sd = listAfter(y, key, y.find("std:"));
+    ASSERT_EQ(v.size(), truth.size()) << key << "\n" << y;
+    ASSERT_EQ(sd.size(), truth.size()) << key << "\n" << y;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      EXPECT_NEAR(v[i], truth[i], 3 * sd[i] + 1e-9) << key << "[" << i << "]";
+  };
+  check("gyro_bias_dps", {-0.51, -9.2e-3, -1.25e-2});
+  check("gyro_scale_factor_error_ppm", {-1.22e4, -6.77e3, -7.55e3});
+  check("gyro_misalignment_mrad", {0.53 * kDeg * 1e3, 0.018 * kDeg * 1e3, 0.29 * kDeg * 1e3,
+                                   -0.60 * kDeg * 1e3, 0.32 * kDeg * 1e3, 0.84 * kDeg * 1e3});
+  check("gyro_temperature_coefficient_dps_per_c", {0.002, -0.001, 0.0005});
+
+  fsn::Mat3 S;
+  S << 1.05, 0.03, -0.02, 0.03, 0.97, 0.04, -0.02, 0.04, 1.02;
+  const Vec3 beta(12.0, -8.0, 5.0);
+  {
+    std::ofstream mag(dir / "mag" / "mag.csv");
+    mag << "t_ns,mag_x_uT,mag_y_uT,mag_z_uT\n";
+    mag.precision(10);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::normal_distribution<double> mn(0, 0.3);
+    const fsn::Mat3 Sinv = S.inverse();
+    for (int64_t k = 0; k < 3000; ++k) {
+      const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
+      const Vec3 m = Sinv * (48.0 * d + beta) + Vec3(mn(rng), mn(rng), mn(rng));
+      mag << k * 20'000'000 << ',' << m.x() << ',' << m.y() << ',' << m.z() << '\n';
+    }
+  }
+  Process m({kFusion, "calibrate", "mag", (dir / "mag").string(), "--out",
+             (dir / "iron.yaml").string(), "--field-ut", "48"},
+            (dir / "mag.log").string());
+  st = m.wait(60s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << m.log();
+  y = slurp(dir / "iron.yaml");
+  check("iron_bias_uT", {12.0, -8.0, 5.0});
+  check("iron_scale_factor_error_ppm", {5e4, -3e4, 2e4});
+  check("iron_misalignment_mrad", {30, -20, 30, 40, -20, 40});
   fsys::remove_all(dir);
 }
 

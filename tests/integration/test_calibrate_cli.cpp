@@ -293,6 +293,17 @@ TEST(CalibrateCli, AllanOfAStaticLogGivesTheSimulatedNoiseWithinTenPercent) {
   EXPECT_NEAR(value("accel_bias_instability_mps2"), 0.0002, 0.00002);
   EXPECT_TRUE(fsys::exists(dir / "log" / "allan.csv"));
   EXPECT_GT(fsys::file_size(dir / "log" / "allan.png"), 10000u) << "the log-log plot";
+  // The ins_filter reads the file as is (noise_file): the effective configuration shows it.
+  std::ofstream(dir / "filter.yaml")
+      << "vehicle: v\ncomponents:\n  f: {type: ins_filter, "
+         "parameters: {noise_file: "
+      << (dir / "noise.yaml").string() << "}}\nnodes:\n  n: {components: [f]}\n";
+  Process check({kFusion, "check", (dir / "filter.yaml").string()}, (dir / "check.log").string());
+  const auto cs = check.wait(30s);
+  ASSERT_TRUE(cs && WIFEXITED(*cs) && WEXITSTATUS(*cs) == 0) << check.log();
+  EXPECT_TRUE(
+      std::regex_search(check.log(), std::regex(R"(gyro_noise_density_dps_rthz *= *0\.00(4|5))")))
+      << check.log();
   std::printf("%s", p.log().c_str());
   fsys::remove_all(dir);
 }

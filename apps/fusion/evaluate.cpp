@@ -136,7 +136,7 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
                 run_dir.c_str(), all.size(), skip_s);
   os << buf;
   std::snprintf(buf, sizeof buf,
-                "%-14s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
+                "%-20s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
                 "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",
                 "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
   os << buf;
@@ -146,7 +146,7 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
     const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;
     std::snprintf(
         buf, sizeof buf,
-        "%-14s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
+        "%-20s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
         "%6.2f\n",
         s.name.c_str(), s.epochs, std::sqrt(s.se_h / n), std::sqrt(s.se_v / n),
         std::sqrt(s.se_vel / n), std::sqrt(s.se_att / n) * nav::kRadToDeg,

@@ -115,6 +115,19 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
       f << static_cast<double>(t.t) * 1e-9 << ' ' << ne.x() << ' ' << ne.y() << '\n';
     }
   }
+  // The GNSS fixes the filters were given (gnss.csv), as points: outages show as gaps.
+  const bool has_fixes = fs::exists(dir / "gnss.csv");
+  if (has_fixes) {
+    CsvReader r((dir / "gnss.csv").string(), {"lat_deg", "lon_deg", "alt_m"});
+    std::ofstream f(out / "data" / "gnss.dat");
+    f.precision(9);
+    Row row;
+    while (r.next(row)) {
+      const nav::Vec3 ne = nav::wgs84::geodeticToNed(
+          nav::wgs84::fromDegrees(row.values[0], row.values[1], row.values[2]), origin);
+      f << static_cast<double>(row.t_ns) * 1e-9 << ' ' << ne.x() << ' ' << ne.y() << '\n';
+    }
+  }
   std::vector<Plot> plots;
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,700 font 'sans,10' noenhanced\nset grid\n"
@@ -127,6 +140,11 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
     gp << q(out / "data" / "truth.dat") << " using 3:2 with lines lw 3 lc 'black' title 'truth'";
     first = false;
   }
+  if (has_fixes) {
+    gp << (first ? "" : ", ") << q(out / "data" / "gnss.dat")
+       << " using 3:2 with points pt 7 ps 0.25 lc rgb '#999999' title 'GNSS fixes (gnss.csv)'";
+    first = false;
+  }
   for (const auto& n : names) {
     gp << (first ? "" : ", ") << q(out / "data" / (n + ".dat")) << " using 3:2 with lines title '"
        << n << "'";
@@ -134,8 +152,10 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
   }
   gp << "\nset size noratio\nunset title\n";
   plots.push_back({"trajectory.png", "Trajectories",
-                   has_truth ? "Every estimator's horizontal track against the truth."
-                             : "Every estimator's horizontal track (no truth in this run)."});
+                   std::string(has_truth ? "Every estimator's horizontal track against the truth"
+                                         : "Every estimator's horizontal track (no truth in this "
+                                           "run)") +
+                       (has_fixes ? "; grey points: the GNSS fixes, gaps are outages." : ".")});
   // 2. Errors with 3 sigma bands, one figure per estimator.
   for (const auto& n : names) {
     if (!series[n].has_errors) continue;

@@ -182,8 +182,9 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
       std::getline(ls, kind, ',');
       if (sensor != "gnss" || kind != "outage") continue;
       const int64_t a = std::stoll(t0), b = std::stoll(t1);
-      std::snprintf(buf, sizeof buf, "GNSS outage %.1f-%.1f s, horizontal RMSE (m):",
-                    static_cast<double>(a) * 1e-9, static_cast<double>(b) * 1e-9);
+      std::snprintf(buf, sizeof buf,
+                    "GNSS outage %.1f-%.1f s, horizontal RMSE (m):", static_cast<double>(a) * 1e-9,
+                    static_cast<double>(b) * 1e-9);
       os << buf;
       for (const auto& st : all) {
         double se = 0;

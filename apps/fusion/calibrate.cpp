@@ -1,5 +1,7 @@
 #include "calibrate.hpp"
 
+#include "gnuplot.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -259,11 +261,11 @@ std::string allan(const std::string& log_dir, const std::string& out) {
   writeFile(out, y.str());
   s << "Allan deviation: " << (dir / "allan.csv").string() << '\n';
   // The log-log plot, when gnuplot is there (fusion report needs it too).
-  if (std::system("gnuplot --version > /dev/null 2>&1") == 0) {
+  if (haveGnuplot()) {
     const fs::path gp = dir / "allan.gp", png = dir / "allan.png";
     std::ofstream g(gp);
-    g << "set terminal pngcairo size 900,600 font 'sans,10' noenhanced\nset output '"
-      << png.string() << "'\nset logscale xy\nset grid xtics ytics mxtics mytics\n"
+    g << gnuplotTerminal() << "set output '" << png.string()
+      << "'\nset logscale xy\nset grid xtics ytics mxtics mytics\n"
       << "set datafile separator ','\nset key outside right\nset format y '%g'\n"
       << "set xlabel 'cluster time tau (s)'\nset ylabel 'Allan deviation (rad/s, m/s^2)'\n"
       << "set title 'Allan deviation of " << dir.string() << "/imu.csv'\nplot ";
@@ -272,8 +274,7 @@ std::string allan(const std::string& log_dir, const std::string& out) {
         << " skip 1 with linespoints pt 7 ps 0.4 title '" << names[i] << "'";
     g << '\n';
     g.close();
-    if (std::system(("gnuplot '" + gp.string() + "' > /dev/null 2>&1").c_str()) == 0)
-      s << "plot: " << png.string() << '\n';
+    if (runGnuplot(gp, dir / "allan_gnuplot.log")) s << "plot: " << png.string() << '\n';
   } else {
     s << "(no plot: gnuplot is not installed; apt install gnuplot-nox)\n";
   }

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,6 +11,7 @@
 
 #include "evaluate.hpp"
 #include "fusion/estimation/consistency.hpp"
+#include "gnuplot.hpp"
 #include "run_folder.hpp"
 
 namespace fusion::app {
@@ -85,7 +85,7 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
   if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
   const auto names = estimators(dir);
   if (names.empty()) throw std::runtime_error(run_dir + ": no nav_<estimator>.csv to report on");
-  if (std::system("gnuplot --version > /dev/null 2>&1") != 0)
+  if (!haveGnuplot())
     throw std::runtime_error(
         "fusion report draws with gnuplot, which is not installed (Debian: apt install "
         "gnuplot-nox; scripts/dev installs it)");
@@ -130,7 +130,7 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
   }
   std::vector<Plot> plots;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,700 font 'sans,10' noenhanced\nset grid\n"
+  gp << gnuplotTerminal() << "set grid\n"
      << "set key outside right\nset format y '%g'\n";
   // 1. Trajectories.
   gp << "set output " << q(out / "trajectory.png") << "\nset size ratio -1\n"
@@ -247,9 +247,7 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
     std::ofstream f(out / "report.gp");
     f << gp.str();
   }
-  const std::string cmd =
-      "gnuplot " + q(out / "report.gp") + " > " + q(out / "gnuplot.log") + " 2>&1";
-  if (std::system(cmd.c_str()) != 0)
+  if (!runGnuplot(out / "report.gp", out / "gnuplot.log"))
     throw std::runtime_error("gnuplot failed on " + (out / "report.gp").string() + ": see " +
                              (out / "gnuplot.log").string());
   // The page.

@@ -14,6 +14,7 @@
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/node.hpp"
 #include "fusion/sim/sensor_sim.hpp"
+#include "read_file.hpp"
 #include "test_data.hpp"
 #include "test_domain.hpp"
 
@@ -25,14 +26,8 @@ namespace {
 const std::string kData = FUSION_TEST_DATA_DIR;
 const std::string kLaunch = FUSION_TEST_LAUNCH_DIR;
 
-std::string slurp(const fsys::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 long lines(const fsys::path& p) {
-  const std::string s = slurp(p);
+  const std::string s = fusion::test::readFile(p);
   return static_cast<long>(std::count(s.begin(), s.end(), '\n'));
 }
 
@@ -88,7 +83,7 @@ std::vector<std::vector<double>> readCsv(const fsys::path& p) {
 
 TEST(Drivers, XioRecordingReplaysThroughAColumnMapping) {
   TempDir d;
-  std::string yaml = slurp(kLaunch + "/../../launch_configs/replay_xio.yaml");
+  std::string yaml = fusion::test::readFile(kLaunch + "/../../launch_configs/replay_xio.yaml");
   yaml = yaml.substr(0, yaml.find("  recorder:")) + recorder(d, "imu,mag") +
          "nodes:\n  all: {components: [imu, mag, rec]}\n";
   // relative paths in the file are relative to launch_configs/
@@ -108,7 +103,8 @@ TEST(Drivers, XioRecordingReplaysThroughAColumnMapping) {
 
 TEST(Drivers, RtklibexplorerDriveReplaysImuByIndexAndPosByWhitespaceColumns) {
   TempDir d;
-  std::string yaml = slurp(kLaunch + "/../../launch_configs/replay_rtklibexplorer.yaml");
+  std::string yaml =
+      fusion::test::readFile(kLaunch + "/../../launch_configs/replay_rtklibexplorer.yaml");
   yaml = yaml.substr(0, yaml.find("  recorder:")) + recorder(d, "imu,gnss") +
          "nodes:\n  all: {components: [imu, gnss, rec]}\n";
   yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
@@ -144,8 +140,10 @@ TEST(Drivers, ARecordedRunFolderReplaysToTheSameBytes) {
           "nodes:\n  all: {components: [imu, gnss, rec]}\n",
       {{second.path / "run/imu.csv", 6002}, {second.path / "run/gnss.csv", 552}});
   EXPECT_EQ(lines(first.path / "run/imu.csv"), 6002);
-  EXPECT_TRUE(slurp(first.path / "run/imu.csv") == slurp(second.path / "run/imu.csv"));
-  EXPECT_TRUE(slurp(first.path / "run/gnss.csv") == slurp(second.path / "run/gnss.csv"));
+  EXPECT_TRUE(fusion::test::readFile(first.path / "run/imu.csv") ==
+              fusion::test::readFile(second.path / "run/imu.csv"));
+  EXPECT_TRUE(fusion::test::readFile(first.path / "run/gnss.csv") ==
+              fusion::test::readFile(second.path / "run/gnss.csv"));
 }
 
 TEST(Drivers, RawDigitalLevelsConvertThroughTheAdcModelAndCalibration) {
@@ -295,7 +293,7 @@ TEST(Recorder, RefusesATopicNobodyPublishesAndNamesThePublishedOnes) {
 // slowly), while this compass follows the magnetometer.
 TEST(Compass, AgreesWithTheXioReferenceAhrsOnItsRecording) {
   TempDir d;
-  std::string yaml = slurp(kLaunch + "/../../launch_configs/compass_xio.yaml");
+  std::string yaml = fusion::test::readFile(kLaunch + "/../../launch_configs/compass_xio.yaml");
   yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
   yaml = std::regex_replace(yaml, std::regex("output_dir: \\.\\./runs"),
                             "output_dir: " + d.path.string());

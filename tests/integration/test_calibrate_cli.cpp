@@ -14,6 +14,7 @@
 #include "fusion/sensors/error_model.hpp"
 #include "launch_to_end.hpp"
 #include "process.hpp"
+#include "read_file.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -40,13 +41,6 @@ std::vector<double> listAfter(const std::string& text, const std::string& key,
     if (!(in >> sep) || sep == ']') break;
   }
   return v;
-}
-
-std::string slurp(const fsys::path& p) {
-  std::ifstream f(p);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 // Six 2 s positions at 100 Hz, each axis up and down; gyro at rest.
@@ -92,7 +86,7 @@ TEST(CalibrateCli, SixPositionFileMakesTheReplayedImuReadTheTruth) {
               (dir / "calibrate.log").string());
   const auto st = cal.wait(60s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << cal.log();
-  const std::string y = slurp(dir / "calib.yaml");
+  const std::string y = fusion::test::readFile(dir / "calib.yaml");
   const auto bias = listAfter(y, "accel_bias_mps2");
   const auto bias_std = listAfter(y, "accel_bias_mps2", y.find("std:"));
   ASSERT_EQ(bias.size(), 3u) << y;
@@ -194,7 +188,7 @@ TEST(CalibrateCli, GyroRateTableWithTemperatureAndMagnetometerEllipsoid) {
             (dir / "gyro.log").string());
   auto st = g.wait(60s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << g.log();
-  std::string y = slurp(dir / "gyro.yaml");
+  std::string y = fusion::test::readFile(dir / "gyro.yaml");
   auto check = [&](const std::string& key, const std::vector<double>& truth) {
     const auto v = listAfter(y, key), sd = listAfter(y, key, y.find("std:"));
     ASSERT_EQ(v.size(), truth.size()) << key << "\n" << y;
@@ -229,7 +223,7 @@ TEST(CalibrateCli, GyroRateTableWithTemperatureAndMagnetometerEllipsoid) {
             (dir / "mag.log").string());
   st = m.wait(60s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << m.log();
-  y = slurp(dir / "iron.yaml");
+  y = fusion::test::readFile(dir / "iron.yaml");
   check("iron_bias_uT", {12.0, -8.0, 5.0});
   check("iron_scale_factor_error_ppm", {5e4, -3e4, 2e4});
   check("iron_misalignment_mrad", {30, -20, 30, 40, -20, 40});
@@ -281,7 +275,7 @@ TEST(CalibrateCli, AllanOfAStaticLogGivesTheSimulatedNoiseWithinTenPercent) {
             (dir / "allan.log").string());
   const auto st = p.wait(120s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
-  const std::string y = slurp(dir / "noise.yaml");
+  const std::string y = fusion::test::readFile(dir / "noise.yaml");
   auto value = [&](const std::string& key) {
     std::smatch m;
     EXPECT_TRUE(std::regex_search(y, m, std::regex(key + ": ([0-9.e+-]+)"))) << key << "\n" << y;

@@ -13,6 +13,7 @@
 
 #include "launch_to_end.hpp"
 #include "process.hpp"
+#include "read_file.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -261,15 +262,9 @@ TEST(Federated, SameEstimatesInOneProcessAndAcrossFourProcesses) {
     const auto st = launch.wait(60s);
     ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
   }
-  auto slurp = [](const fsys::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
-  };
   for (const char* f : {"nav_master.csv", "nav_local_gnss.csv"}) {
-    const std::string one = slurp(root + "/federated_one.yaml/fed/" + f);
-    const std::string four = slurp(root + "/federated_nodes.yaml/fed/" + f);
+    const std::string one = fusion::test::readFile(root + "/federated_one.yaml/fed/" + f);
+    const std::string four = fusion::test::readFile(root + "/federated_nodes.yaml/fed/" + f);
     EXPECT_GT(std::count(one.begin(), one.end(), '\n'), 40) << f;
     EXPECT_TRUE(one == four) << f << " differs between one process and four";
   }

@@ -9,20 +9,14 @@
 
 #include "launch_to_end.hpp"
 #include "process.hpp"
+#include "read_file.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
 using fusion::test::Process;
 namespace fsys = std::filesystem;
 
-namespace {
-std::string slurp(const fsys::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-}  // namespace
+namespace {}  // namespace
 
 TEST(Report, DrawsTrajectoryErrorsNisAndHealthOfARecordedRun) {
   fusion::test::testDomain();
@@ -34,17 +28,18 @@ TEST(Report, DrawsTrajectoryErrorsNisAndHealthOfARecordedRun) {
   const auto st = rep.wait(120s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << rep.log();
   const fsys::path out = root + "/faults/report";
-  const std::string html = slurp(out / "report.html");
+  const std::string html = fusion::test::readFile(out / "report.html");
   for (const char* f :
        {"trajectory.png", "errors_master.png", "errors_local_gnss.png", "errors_local_mag.png",
         "nis_local_gnss.png", "nis_local_mag.png", "health.png"}) {
-    const std::string png = slurp(out / f);
+    const std::string png = fusion::test::readFile(out / f);
     EXPECT_GT(png.size(), 10000u) << f << ": too small to hold a plot";
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f << " is not a PNG";
     EXPECT_NE(html.find(std::string("src='") + f + "'"), std::string::npos) << f;
   }
   EXPECT_NE(html.find("Accuracy and consistency"), std::string::npos);
-  EXPECT_TRUE(slurp(out / "gnuplot.log").empty()) << slurp(out / "gnuplot.log");
+  EXPECT_TRUE(fusion::test::readFile(out / "gnuplot.log").empty())
+      << fusion::test::readFile(out / "gnuplot.log");
   // The data of an error plot: 11 columns (time, track, errors, 3 sigma, heading).
   std::ifstream d(out / "data" / "master.dat");
   std::string line;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "process.hpp"
+#include "read_file.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -18,13 +19,6 @@ namespace {
 
 const std::string kFusion = FUSION_CLI;
 const std::string kDir = FUSION_TEST_LAUNCH_DIR;
-
-std::string slurp(const fsys::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 long lines(const std::string& s) {
   return static_cast<long>(std::count(s.begin(), s.end(), '\n'));
@@ -64,15 +58,16 @@ TEST(SyncDeterminism, SameLogSameBytesInOneProcessAcrossProcessesAndAtAnySpeed) 
   const fsys::path paced = run("sim_sync_record.yaml", root, "ten_x", "12", slow);
 
   // The scenario: 60 s, IMU 100 Hz, mag 50 Hz aligned to the IMU, GNSS 10 Hz minus a 5 s outage.
-  const std::string order = slurp(one / "sync_order.csv");
-  EXPECT_EQ(lines(slurp(one / "sync_imu.csv")), 1 + 6001);
-  EXPECT_EQ(lines(slurp(one / "sync_mag.csv")), 1 + 6000);  // the first IMU sample has no "before"
-  EXPECT_EQ(lines(slurp(one / "sync_gnss.csv")), 1 + 601 - 50);
+  const std::string order = fusion::test::readFile(one / "sync_order.csv");
+  EXPECT_EQ(lines(fusion::test::readFile(one / "sync_imu.csv")), 1 + 6001);
+  EXPECT_EQ(lines(fusion::test::readFile(one / "sync_mag.csv")),
+            1 + 6000);  // the first IMU sample has no "before"
+  EXPECT_EQ(lines(fusion::test::readFile(one / "sync_gnss.csv")), 1 + 601 - 50);
   EXPECT_EQ(lines(order), 1 + 6001 + 6000 + 551);
   EXPECT_TRUE(fsys::exists(one / "launch.yaml"));
   EXPECT_TRUE(fsys::exists(one / "scenario_gnss.yaml"));
   // truth.csv at the IMU's 100 Hz sample times, starting at rest at the scenario's start point
-  const std::string truth = slurp(one / "truth.csv");
+  const std::string truth = fusion::test::readFile(one / "truth.csv");
   EXPECT_EQ(lines(truth), 1 + 6001);
   EXPECT_EQ(truth.substr(0, truth.find('\n')),
             "t_ns,lat_deg,lon_deg,alt_m,vel_n_mps,vel_e_mps,vel_d_mps,qw,qx,qy,qz,roll_rad,"
@@ -80,13 +75,15 @@ TEST(SyncDeterminism, SameLogSameBytesInOneProcessAcrossProcessesAndAtAnySpeed) 
             "accel_bias_x_mps2,accel_bias_y_mps2,accel_bias_z_mps2");
   EXPECT_EQ(truth.find("\n0,47.39"), truth.find('\n'));  // t = 0 at the start latitude
   // faults.csv: the scenario's outage (30 s + 5 s) and jump (45 s + 0.5 s), in time order
-  EXPECT_EQ(slurp(one / "faults.csv"),
+  EXPECT_EQ(fusion::test::readFile(one / "faults.csv"),
             "t_ns,end_ns,sensor,kind,detail\n30000000000,35000000000,gnss,outage,\n"
             "45000000000,45500000000,gnss,jump,offset_ned_m=20.000000 0.000000 0.000000\n");
-  EXPECT_NE(slurp(one / "launch.yaml").find("synchronizer"), std::string::npos);
+  EXPECT_NE(fusion::test::readFile(one / "launch.yaml").find("synchronizer"), std::string::npos);
   for (const char* f : {"sync_order.csv", "sync_imu.csv", "sync_mag.csv", "sync_gnss.csv"}) {
-    EXPECT_TRUE(slurp(one / f) == slurp(two / f)) << f << " differs between one and two processes";
-    EXPECT_TRUE(slurp(one / f) == slurp(paced / f)) << f << " differs between fast and 10x replay";
+    EXPECT_TRUE(fusion::test::readFile(one / f) == fusion::test::readFile(two / f))
+        << f << " differs between one and two processes";
+    EXPECT_TRUE(fusion::test::readFile(one / f) == fusion::test::readFile(paced / f))
+        << f << " differs between fast and 10x replay";
   }
   fsys::remove_all(root);
 }

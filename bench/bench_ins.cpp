@@ -1,9 +1,11 @@
-// Cost of the INS EKF (core/nav/ins_ekf.hpp): predict (strapdown + 15-state covariance) and each
-// update. Run: build/bin/bench_ins --benchmark_repetitions=5
+// Cost of the INS EKF (core/nav/ins_ekf.hpp): predict (strapdown + 15-state covariance), an IMU
+// interval through the time contract's timeline (whole, and split at a measurement's instant), and
+// each update. Run: build/bin/bench_ins --benchmark_repetitions=5
 // --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "fusion/nav/ins_ekf.hpp"
+#include "fusion/nav/ins_timeline.hpp"
 
 namespace fn = fusion::nav;
 
@@ -31,6 +33,36 @@ void BM_InsPredict(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_InsPredict);
+
+// The time contract's cost (core/nav/ins_timeline.hpp): one IMU interval through the timeline,
+// whole (what every IMU sample costs) and split at a measurement's instant (what every aiding
+// sample adds: one partial propagation).
+void BM_InsTimelineWholeInterval(benchmark::State& st) {
+  auto f = make();
+  fn::InsTimeline tl;
+  int64_t t = 0;
+  tl.start(t, kA);
+  for (auto _ : st) {
+    t += 1'000'000;
+    tl.pushImu(t, (t / 1'000'000) % 2 ? kB : kA);
+    benchmark::DoNotOptimize(tl.propagate(f, t));
+  }
+}
+BENCHMARK(BM_InsTimelineWholeInterval);
+
+void BM_InsTimelineSplitInterval(benchmark::State& st) {
+  auto f = make();
+  fn::InsTimeline tl;
+  int64_t t = 0;
+  tl.start(t, kA);
+  for (auto _ : st) {
+    t += 1'000'000;
+    tl.pushImu(t, (t / 1'000'000) % 2 ? kB : kA);
+    benchmark::DoNotOptimize(tl.propagate(f, t - 370'000));
+    benchmark::DoNotOptimize(tl.propagate(f, t));
+  }
+}
+BENCHMARK(BM_InsTimelineSplitInterval);
 
 void BM_InsGnssPosition(benchmark::State& st) {
   auto f = make();

@@ -48,7 +48,8 @@ std::vector<std::string> navColumns() {
 
 }  // namespace
 
-std::string evaluateRun(const std::string& run_dir, double skip_s) {
+std::string evaluateRun(const std::string& run_dir, double skip_s,
+                        std::vector<std::string>* no_epochs) {
   const fs::path dir(run_dir);
   if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
   if (!fs::exists(dir / "truth.csv"))
@@ -141,6 +142,7 @@ std::string evaluateRun(const std::string& run_dir, double skip_s) {
                 "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
   os << buf;
   for (const auto& s : all) {
+    if (s.epochs == 0 && no_epochs) no_epochs->push_back(s.name);
     const double n = static_cast<double>(std::max<long>(1, s.epochs));
     const double span = s.last_t - s.first_t;
     const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;

@@ -4,10 +4,14 @@
 // attitude) with its 95 % chi-square interval, samples rejected and CPU per second of data (from
 // health_<estimator>.csv). Prints a table and writes it to RUN_DIR/evaluation.txt.
 #include <string>
+#include <vector>
 
 namespace fusion::app {
-/// Returns the table; throws std::runtime_error naming a missing or malformed file.
-std::string evaluateRun(const std::string& run_dir, double skip_s);
+/// Returns the table; throws std::runtime_error naming a missing or malformed file. The names of
+/// estimators with no epoch to score (an empty nav file, or none inside the truth's span after
+/// the skip) go to *no_epochs: the CLI then exits 3.
+std::string evaluateRun(const std::string& run_dir, double skip_s,
+                        std::vector<std::string>* no_epochs = nullptr);
 
 /// A replayed run without truth: every estimator's horizontal position against reference fixes
 /// (a recorded GNSS stream, e.g. RTK), overall while the filter had GNSS, and the drift at the

@@ -14,6 +14,7 @@
 
 #include "calibrate.hpp"
 #include "evaluate.hpp"
+#include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
@@ -48,7 +49,9 @@ commands:
   smooth RUN_DIR        RTS smoothing of the recorded forward passes (nav_*_smoothed.csv)
 
 Run `fusion COMMAND --help` for the details of one command. Exit codes: 0 success, 1 a node
-or the command failed at run time, 2 bad usage or an invalid launch file.
+or the command failed at run time, 2 bad usage or an invalid launch file, 3 the run finished
+but a problem lasted to its end (a filter never aligned, a local never fused, an output file
+left empty: one `problem:` line each), or `evaluate` found an estimator with no epochs.
 )";
 
 const std::map<std::string, std::string> kHelp = {
@@ -59,7 +62,8 @@ Validates FILE, then runs it.
   without --node   starts every node of the file as its own process on this machine and
                    supervises them: SIGINT/SIGTERM stop all cleanly; a node that dies is
                    reported, restarted if the file marks it `respawn: true`, otherwise the
-                   others are stopped and the exit code is 1.
+                   others are stopped and the exit code is 1. A run whose components
+                   end with lasting problems exits 3, one `problem:` line each.
   --node NAME      runs that one node in this process (how a vehicle is spread over hosts).
   --set K=V        overrides a value of the file (YAML value), e.g.
                    --set components.imu.parameters.rate_hz=200 --set domain=5
@@ -458,12 +462,18 @@ int main(int argc, char** argv) {
                    stdout);
         return 0;
       }
-      std::fputs(
-          fusion::app::evaluateRun(a.positional[0],
-                                   a.options.count("skip") ? std::stod(a.options.at("skip")) : 0.0)
-              .c_str(),
-          stdout);
-      return 0;
+      std::vector<std::string> empty;
+      std::fputs(fusion::app::evaluateRun(
+                     a.positional[0],
+                     a.options.count("skip") ? std::stod(a.options.at("skip")) : 0.0, &empty)
+                     .c_str(),
+                 stdout);
+      for (const auto& n : empty)
+        std::fprintf(stderr,
+                     "problem: estimator %s has no epoch to score (nav_%s.csv empty, or no row "
+                     "inside the truth's span after --skip)\n",
+                     n.c_str(), n.c_str());
+      return empty.empty() ? 0 : rt::kExitProblems;
     }
     return cmdEcho(a);
   } catch (const rt::LaunchError& e) {

@@ -4,7 +4,10 @@
 // scaled by 1/beta) and accepts fusion resets from the master; with every sensor and beta = 1 it
 // is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
 // any process layout gives the same estimates.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -15,7 +18,9 @@
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/ins_smoother.hpp"
+#include "fusion/nav/ins_timeline.hpp"
 #include "fusion/runtime/component.hpp"
+#include "fusion/runtime/launch.hpp"
 #include "nav_state.hpp"
 
 namespace fusion::components {
@@ -30,54 +35,6 @@ using runtime::QosRole;
 constexpr double kDeg = nav::kDegToRad;
 
 }  // namespace
-
-void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
-                  const nav::InsState& s, const Vec3& bg, const Vec3& ba, const nav::InsEkf::Cov& P,
-                  uint32_t recentred) {
-  m.header().stamp_ns(t_ns);
-  m.header().frame_id("ned");
-  m.estimator_id(id);
-  m.reset_counter(resets);
-  m.recentred_counter(recentred);
-  m.lat_deg(s.pos.lat_rad / kDeg);
-  m.lon_deg(s.pos.lon_rad / kDeg);
-  m.alt_m(s.pos.h_m);
-  m.velocity_ned_mps().x(s.v_n.x());
-  m.velocity_ned_mps().y(s.v_n.y());
-  m.velocity_ned_mps().z(s.v_n.z());
-  m.q_nb().w(s.q_nb.w());
-  m.q_nb().x(s.q_nb.x());
-  m.q_nb().y(s.q_nb.y());
-  m.q_nb().z(s.q_nb.z());
-  m.gyro_bias_radps().x(bg.x());
-  m.gyro_bias_radps().y(bg.y());
-  m.gyro_bias_radps().z(bg.z());
-  m.accel_bias_mps2().x(ba.x());
-  m.accel_bias_mps2().y(ba.y());
-  m.accel_bias_mps2().z(ba.z());
-  m.state_dim(nav::InsEkf::N);
-  m.covariance().resize(nav::InsEkf::N * nav::InsEkf::N);
-  for (int r = 0; r < nav::InsEkf::N; ++r)
-    for (int c = 0; c < nav::InsEkf::N; ++c)
-      m.covariance()[static_cast<std::size_t>(r * nav::InsEkf::N + c)] = P(r, c);
-}
-
-bool readNavState(const msg::NavState& m, NavEstimate* e) {
-  const int N = nav::InsEkf::N;
-  if (m.state_dim() != static_cast<uint32_t>(N) || m.covariance().size() != std::size_t(N) * N)
-    return false;
-  e->t_ns = m.header().stamp_ns();
-  e->s.pos = nav::wgs84::fromDegrees(m.lat_deg(), m.lon_deg(), m.alt_m());
-  e->s.v_n = vec(m.velocity_ned_mps());
-  e->s.q_nb = nav::Quat(m.q_nb().w(), m.q_nb().x(), m.q_nb().y(), m.q_nb().z());
-  if (std::abs(e->s.q_nb.norm() - 1.0) > 1e-6) return false;
-  e->bg = vec(m.gyro_bias_radps());
-  e->ba = vec(m.accel_bias_mps2());
-  for (int r = 0; r < N; ++r)
-    for (int c = 0; c < N; ++c)
-      e->P(r, c) = m.covariance()[static_cast<std::size_t>(r * N + c)];
-  return e->P.allFinite() && e->s.v_n.allFinite() && std::isfinite(e->s.pos.lat_rad);
-}
 
 namespace {
 
@@ -199,7 +156,16 @@ class InsFilter : public runtime::Component {
                 "lower bounds of the GNSS position (m) and velocity (m/s) standard deviations: the "
                 "receiver's own can be optimistic for this filter (time tags, lever arm)"),
         ParamSpec::Bool("accept_resets", true)
-            .doc("take the master's fusion resets (false for the centralized baseline)"),
+            .doc("take the master's fusion resets (false for the centralized baseline). Only an "
+                 "integration_filter in fusion_reset mode that lists this filter in the launch "
+                 "file is heard: the filter then waits at each of its grid times for its command "
+                 "and applies a reset at exactly that time"),
+        ParamSpec::Double("master_timeout_s", 5.0)
+            .range(0.01, 3600)
+            .withUnit("s")
+            .doc("fusion-reset mode: wall time to wait for the master's command for a grid time "
+                 "before going on without resets (a dead master); waiting again once a command "
+                 "comes"),
         ParamSpec::Double("frozen_speed_mps", 0.5)
             .range(0, 1000)
             .withUnit("m/s")
@@ -315,85 +281,333 @@ class InsFilter : public runtime::Component {
       nav::writeSmootherHeader(*rts_);
     }
     subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) { onSample(m); });
-    if (p.getBool("accept_resets"))
-      subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onReset(m); });
+    if (p.getBool("accept_resets")) {
+      subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onCommand(m); });
+      master_period_ns_ = fusionResetMasterPeriod();
+      reset_timeout_s_ = p.getDouble("master_timeout_s");
+      if (master_period_ns_ > 0) every(0.1, [this] { checkWait(); });
+    }
   }
 
  private:
-  void onSample(const msg::SyncedSample& m) {
-    const double c0 = threadCpuSeconds();
-    const int64_t t = m.header().stamp_ns();
-    if (!m.imu().empty())
-      onImu(t, m.imu()[0]);
-    else if (!m.mag().empty())
-      onMag(t, vec(m.mag()[0].field_uT()));
-    else if (!m.gnss().empty())
-      onGnss(t, m.gnss()[0]);
-    cpu_s_ += threadCpuSeconds() - c0;
+  // Every sample goes through the inbox: processed at once unless the filter waits at a master
+  // grid time for the master's command for it (fusion-reset mode), then kept in order until the
+  // command (or the wait's wall-clock bound) lets the filter go on.
+  struct Pending {  // an aiding sample waiting for the IMU stream to reach its stamp
+    int64_t t;
+    bool is_mag;
+    Vec3 m;
+    msg::GnssFix g;
+  };
+
+  // The period of the integration_filter in fusion_reset mode that lists this filter (0: none).
+  int64_t fusionResetMasterPeriod() const {
+    for (const auto& [inst, cc] : launchConfig().components) {
+      if (cc.type != "integration_filter") continue;
+      const auto locals = runtime::splitList(cc.params.getString("locals"));
+      if (std::find(locals.begin(), locals.end(), name()) == locals.end()) continue;
+      if (cc.params.getString("mode") == "fusion_reset")
+        return std::llround(1e9 / cc.params.getDouble("rate_hz"));
+    }
+    return 0;
   }
 
-  void onImu(int64_t t, const msg::Imu& m) {
+  // End-of-run verdicts: a filter that never aligned, an aiding sensor never used.
+  void stop() override {
+    if (!ekf_->initialized()) {
+      setProblem("not aligned",
+                 first_imu_t_ == kNone
+                     ? "never aligned: no IMU sample arrived (is the synchronizer's `sync` "
+                       "topic published?)"
+                     : "never aligned: " + notAlignedWhy());
+      return;
+    }
+    auto unused = [&](bool used, const char* what) {
+      if (!used || counter(std::string(what) + "_accepted") > 0) return;
+      setProblem(std::string(what) + " unused",
+                 std::string(what) + " aiding never used: " +
+                     std::to_string(counter(std::string(what) + "_rejected")) +
+                     " update(s) rejected, none accepted (none arrived, or all failed their "
+                     "checks)");
+    };
+    unused(use_gnss_, "gnss_pos");
+    unused(use_mag_, "mag");
+  }
+
+  void onSample(const msg::SyncedSample& m) {
+    const double c0 = threadCpuSeconds();
+    if (awaiting_ == kNone && inbox_.empty()) {
+      if (!process(m)) inbox_.push_back(m);
+    } else {
+      inbox_.push_back(m);
+      drain();
+    }
+    cpu_s_ += threadCpuSeconds() - c0;
+  }
+  void drain() {
+    while (awaiting_ == kNone && !inbox_.empty()) {
+      if (!process(inbox_.front())) return;
+      inbox_.pop_front();
+    }
+  }
+  // False: the filter stopped at a grid time to wait for the master; m must be processed again.
+  bool process(const msg::SyncedSample& m) {
+    const int64_t t = m.header().stamp_ns();
+    if (!m.imu().empty()) return onImu(t, m.imu()[0]);
+    if (!m.mag().empty())
+      onMeasurement(t, Pending{t, true, vec(m.mag()[0].field_uT()), {}});
+    else if (!m.gnss().empty())
+      onMeasurement(t, Pending{t, false, Vec3::Zero(), m.gnss()[0]});
+    return true;
+  }
+
+  // An aiding sample. Before alignment it serves the alignment at once; after, it is fused at its
+  // own stamp: now if the state is at that instant, else when the IMU stream reaches it.
+  void onMeasurement(int64_t t, Pending p) {
+    if (!ekf_->initialized()) {
+      apply(p);
+      return;
+    }
+    if (t < tl_.stateTime()) {  // the ordered stream cannot do this; a foreign publisher can
+      ++counter("measurement_rejected_late");
+      if (++late_logged_ <= 10)
+        log().warn(p.is_mag ? "mag" : "gnss", " sample at t = ", std::to_string(t * 1e-9),
+                   " s is behind the filter's time ", std::to_string(tl_.stateTime() * 1e-9),
+                   " s: not fused (is the input the synchronizer's ordered stream?)");
+      return;
+    }
+    if (t == tl_.stateTime() && pending_.empty()) {
+      apply(p);
+      return;
+    }
+    pending_.push_back(std::move(p));
+  }
+  void apply(const Pending& p) {
+    if (p.is_mag)
+      onMag(p.t, p.m);
+    else
+      onGnss(p.t, p.g);
+  }
+
+  bool onImu(int64_t t, const msg::Imu& m) {
     const nav::InertialSample s{vec(m.angular_rate_radps()), vec(m.specific_force_mps2())};
     if (!s.w_ib_b.allFinite() || !s.f_b.allFinite()) {
       ++counter("imu_rejected");
-      return;
+      return true;
+    }
+    if (first_imu_t_ == kNone) {
+      first_imu_t_ = t;
+      next_publish_ = gridCeil(t, publish_ns_);
     }
     if (!ekf_->initialized()) {
-      // Coarse alignment needs the vehicle at rest: a sample that moves (specific force off
-      // gravity, or turning) starts the window again.
-      const double g = nav::wgs84::normalGravity(have_pos_ ? init_pos_.lat_rad : 0.8, 0);
-      if (std::abs(s.f_b.norm() - g) > still_accel_ || s.w_ib_b.norm() > still_rate_) {
-        restartAlignment();
-        prev_ = s;
-        prev_t_ = t;
-        return;
+      align(t, s);
+      return true;
+    }
+    if (t != tl_.imuTime()) {  // (equal: the sample the filter stopped in, resumed)
+      const int64_t dt_ns = t - tl_.imuTime();
+      if (dt_ns <= 0) {
+        ++counter("imu_rejected_backwards");
+        return true;
       }
-      if (first_t_ < 0) first_t_ = t;
-      sum_f_ += s.f_b;
-      sum_w_ += s.w_ib_b;
-      ++n_imu_;
-      if (t - first_t_ >= alignment_ns_) tryAlign(t);
-      prev_ = s;
-      prev_t_ = t;
-      return;
+      const double dt = static_cast<double>(dt_ns) * 1e-9;
+      const bool gap = dt > max_imu_gap_s_;
+      if (gap) {
+        ++counter("imu_gaps");
+        const auto& g = params().getDoubleList("imu_gap_motion_std");
+        log().warn("IMU gap of ", dt, " s before t = ", std::to_string(t * 1e-9),
+                   " s: bridged with the last sample, covariance opened for unmeasured motion");
+        publishStatus(tl_.stateTime(), 1, "imu gap of " + std::to_string(dt) + " s bridged");
+        if (ekf_->addUnmeasuredMotion(dt, g[0], g[1] * kDeg) != estimation::Status::kOk)
+          ++counter("predict_failed");
+      }
+      tl_.pushImu(t, s, gap);
     }
-    checkSilentAiding(t);
-    const double dt = static_cast<double>(t - prev_t_) * 1e-9;
-    if (dt > max_imu_gap_s_) {
-      ++counter("imu_gaps");
-      const auto& g = params().getDoubleList("imu_gap_motion_std");
-      log().warn("IMU gap of ", dt, " s before t = ", std::to_string(t * 1e-9),
-                 " s: bridged with the last sample, covariance opened for unmeasured motion");
-      publishStatus(t, 1, "imu gap of " + std::to_string(dt) + " s bridged");
-      if (ekf_->bridgeGap(prev_, dt, g[0], g[1] * kDeg) != estimation::Status::kOk)
-        ++counter("predict_failed");
-      prev_ = s;
-      prev_t_ = t;
-      return;
+    if (!advance(t)) return false;
+    checkSilentAiding(t);  // after the events before t, so health stays in stamp order
+    return true;
+  }
+
+  // Runs every event up to the newest IMU sample t_k in time order -- measurements at their
+  // stamps, then the constraint and the publication on their exact grid times -- with the state
+  // propagated to each event's instant. A grid time equal to t_k waits for the stream to pass it
+  // (a measurement stamped t_k may still come). False: stopped at a master grid time, waiting.
+  bool advance(int64_t t_k) {
+    for (;;) {
+      const int64_t tm = pending_.empty() ? kNever : pending_.front().t;
+      const int64_t tg = use_nhc_ ? std::min(next_publish_, next_nhc_) : next_publish_;
+      if (tm <= t_k && tm <= tg) {
+        propagateTo(tm);
+        apply(pending_.front());
+        pending_.pop_front();
+        continue;
+      }
+      if (tg >= t_k) break;
+      propagateTo(tg);
+      if (use_nhc_ && next_nhc_ == tg) {
+        recordBegin(tg);
+        report(tg, "nhc", ekf_->updateNonHolonomic(nhc_sigma_));
+        recordEnd(tg, false);
+        next_nhc_ += nhc_ns_;
+      }
+      if (next_publish_ == tg) {
+        publish(tg);
+        next_publish_ += publish_ns_;
+        if (waitForMaster(tg)) return false;
+      }
     }
-    const auto st = ekf_->predict(prev_, s, static_cast<double>(t - prev_t_) * 1e-9);
+    propagateTo(t_k);
+    return true;
+  }
+  void propagateTo(int64_t t) {
+    if (tl_.propagate(*ekf_, t) != estimation::Status::kOk) ++counter("predict_failed");
+  }
+  static int64_t gridCeil(int64_t t, int64_t period) {
+    const int64_t q = t / period, r = t % period;
+    return (r > 0 ? q + 1 : q) * period;
+  }
+
+  // Before alignment: markers on the publication grid, and the stationary window.
+  void align(int64_t t, const nav::InertialSample& s) {
+    publishMarkersUpTo(t);
     prev_ = s;
-    prev_t_ = t;
-    if (st != estimation::Status::kOk) {
-      ++counter("predict_failed");
+    // Coarse alignment needs the vehicle at rest: a sample that moves (specific force off
+    // gravity, or turning) starts the window again (gnss_course keeps the still mean for its tilt).
+    const double g = nav::wgs84::normalGravity(have_pos_ ? init_pos_.lat_rad : 0.8, 0);
+    if (std::abs(s.f_b.norm() - g) > still_accel_ || s.w_ib_b.norm() > still_rate_) {
+      restartAlignment();
+      warnNotAligned(t);
       return;
     }
-    if (use_nhc_ && t >= next_nhc_) {
-      recordBegin(t);
-      report(t, "nhc", ekf_->updateNonHolonomic(nhc_sigma_));
-      recordEnd(t, false);
-      next_nhc_ = (t / nhc_ns_ + 1) * nhc_ns_;
+    if (first_t_ < 0) first_t_ = t;
+    sum_f_ += s.f_b;
+    sum_w_ += s.w_ib_b;
+    ++n_imu_;
+    longest_still_ns_ = std::max(longest_still_ns_, t - first_t_);
+    if (t - first_t_ >= alignment_ns_) tryAlign(t);
+    if (ekf_->initialized()) {
+      tl_.start(t, s);
+      next_nhc_ = gridCeil(t + 1, nhc_ns_);
+      clearProblem("not aligned");
+    } else {
+      warnNotAligned(t);
     }
-    if (t >= next_publish_) {
-      publish(t);
-      next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
+  }
+
+  // Markers for the grid times before t (one at t waits, as an estimate would, for the stream to
+  // pass it: the filter may align at t).
+  void publishMarkersUpTo(int64_t t) {
+    for (; next_publish_ < t; next_publish_ += publish_ns_) {
+      msg::NavState m;
+      fillNoEstimate(m, next_publish_, name());
+      nav_.publish(m);
     }
+  }
+
+  // While the filter is not aligned: a warning every minute of IMU data from 30 s past the window
+  // it needs.
+  void warnNotAligned(int64_t t) {
+    if (t - first_imu_t_ < alignment_ns_ + 30'000'000'000 + next_align_warn_ns_) return;
+    next_align_warn_ns_ += 60'000'000'000;
+    setProblem("not aligned",
+               "not aligned after " + std::to_string(std::llround((t - first_imu_t_) * 1e-9)) +
+                   " s of IMU data: " + notAlignedWhy() + "; no estimate is published until then");
+  }
+  std::string notAlignedWhy() const {
+    char b[512];
+    if (course_ && !have_still_)
+      return "heading_source gnss_course: no still stretch of 1 s yet to take the tilt from "
+             "(stationary_limits " +
+             limitsText() + ")";
+    if (course_) return "heading_source gnss_course: no GNSS fix at course_speed_mps yet";
+    if (longest_still_ns_ < alignment_ns_) {
+      std::snprintf(b, sizeof b,
+                    "longest still stretch %.1f s of the %.1f s alignment_s needs (%lld restarts "
+                    "by motion; limits %s, see stationary_limits)",
+                    static_cast<double>(longest_still_ns_) * 1e-9,
+                    static_cast<double>(alignment_ns_) * 1e-9,
+                    static_cast<long long>(restarts_by_motion_), limitsText().c_str());
+      return b;
+    }
+    if (!have_pos_) return "still long enough, waiting for a first GNSS fix (or initial_position)";
+    if (heading_from_mag_)
+      return "still long enough, waiting for the magnetometer (heading_source mag)";
+    return "the coarse alignment failed (no gravity in the mean specific force?)";
+  }
+  std::string limitsText() const {
+    char b[96];
+    std::snprintf(b, sizeof b, "%g m/s^2, %g rad/s", still_accel_, still_rate_);
+    return b;
+  }
+
+  // Fusion-reset mode: after publishing a master grid time the filter waits for the master's
+  // command for it, so a reset is applied at the instant it was computed for, and every later
+  // output contains it whatever the delivery timing. True: now waiting.
+  bool waitForMaster(int64_t t) {
+    if (master_period_ns_ == 0 || master_presumed_dead_ || t % master_period_ns_ != 0) return false;
+    if (early_ && early_->header().stamp_ns() == t) {  // the command came before the state did
+      const msg::FusionCommand c = *early_;
+      early_.reset();
+      applyCommand(c);
+      return false;
+    }
+    awaiting_ = t;
+    wait_started_ = std::chrono::steady_clock::now();
+    return true;
+  }
+  void onCommand(const msg::FusionCommand& c) {
+    if (!c.target().empty() && c.target() != name()) return;
+    const int64_t t = c.header().stamp_ns();
+    if (master_presumed_dead_) {
+      master_presumed_dead_ = false;
+      log().info("the master's commands are back (t = ", std::to_string(t * 1e-9), " s)");
+    }
+    if (master_period_ns_ == 0) {
+      if (c.mode() == 1 && ++counter("reset_refused_no_fusion_reset_master") <= 5)
+        log().warn("reset from ", c.header().source(), " for t = ", std::to_string(t * 1e-9),
+                   " s refused: no integration_filter in fusion_reset mode lists this filter in "
+                   "the launch file");
+      return;
+    }
+    if (t == awaiting_) {
+      applyCommand(c);
+      awaiting_ = kNone;
+      drain();
+      return;
+    }
+    if (ekf_->initialized() && t > tl_.stateTime()) {
+      early_ = c;  // the master decided t before this filter published it (it was presumed dead)
+      return;
+    }
+    if (c.mode() == 1 && awaiting_ == kNone && ekf_->initialized()) {
+      ++counter("reset_refused_not_at_its_time");
+      if (++late_logged_ <= 10)
+        log().warn("reset for t = ", std::to_string(t * 1e-9),
+                   " s refused: the filter is at t = ", std::to_string(tl_.stateTime() * 1e-9),
+                   " s (it did not wait for that time)");
+    }
+  }
+  // The wall-clock bound of the wait: a master that sends nothing is presumed dead, and the filter
+  // goes on without resets until a command comes again.
+  void checkWait() {
+    if (awaiting_ == kNone) return;
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wait_started_).count();
+    if (waited < reset_timeout_s_) return;
+    ++counter("master_wait_timeouts");
+    log().warn("no command from the master for t = ", std::to_string(awaiting_ * 1e-9), " s after ",
+               waited,
+               " s of wall time: going on without resets until one comes (is the "
+               "master running?)");
+    master_presumed_dead_ = true;
+    awaiting_ = kNone;
+    drain();
   }
 
   // The vehicle moved: the stationary window starts again (its mean is kept for gnss_course).
   void restartAlignment() {
     if (n_imu_ == 0) return;
     ++counter("alignment_restarted_moving");
+    ++restarts_by_motion_;
     keepStillMean();
     first_t_ = -1;
     sum_f_.setZero();
@@ -423,7 +637,11 @@ class InsFilter : public runtime::Component {
     ekf_->initialize(s, still_w_ - w_ie_b, Vec3::Zero());
     log().info("aligned at t = ", std::to_string(t * 1e-9), " s on the GNSS course: heading ",
                heading / kDeg, " deg at ", v.norm(), " m/s");
-    next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
+    // The state is for the fix's instant; the IMU interval from there begins with the last sample.
+    publishMarkersUpTo(t);
+    tl_.start(t, prev_);
+    clearProblem("not aligned");
+    next_nhc_ = gridCeil(t + 1, nhc_ns_);
   }
 
   void tryAlign(int64_t t) {
@@ -450,7 +668,6 @@ class InsFilter : public runtime::Component {
                nav::eulerFromQuaternion(q).roll / kDeg, " deg, pitch ",
                nav::eulerFromQuaternion(q).pitch / kDeg, " deg, heading ", heading / kDeg, " deg (",
                heading_from_mag_ ? "magnetometer" : "given", ")");
-    next_publish_ = (t / publish_ns_ + 1) * publish_ns_;
   }
 
   void onMag(int64_t t, const Vec3& m_b) {
@@ -488,9 +705,9 @@ class InsFilter : public runtime::Component {
       ++counter("mag_rejected_disturbed");
       return;  // not heard: a lasting disturbance is reported like a silent sensor
     }
-    recordBegin(prev_t_);
+    recordBegin(t);
     const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, ekf_->state().q_nb * m_b);
-    recordEnd(prev_t_, false);
+    recordEnd(t, false);
     if (r.accepted) aidingHeard(t, silent_mag_, last_mag_t_, "mag");
     report(t, "mag", r);
   }
@@ -538,7 +755,7 @@ class InsFilter : public runtime::Component {
       ++rejected_;
       return;
     }
-    recordBegin(prev_t_);  // position and velocity: one smoother record
+    recordBegin(t);  // position and velocity: one smoother record
     const auto rp = ekf_->updatePosition(pos, Rp);
     if (rp.accepted) aidingHeard(t, silent_gnss_, last_gnss_t_, "gnss");
     report(t, "gnss_pos", rp);
@@ -547,7 +764,7 @@ class InsFilter : public runtime::Component {
     for (int i = 0; i < 3; ++i)
       Rv(i, i) = std::max(Rv(i, i), vel_floor_ * vel_floor_);
     if (v.allFinite()) report(t, "gnss_vel", ekf_->updateVelocity(v, Rv));
-    recordEnd(prev_t_, false);
+    recordEnd(t, false);
   }
 
   // Smoother records (smoother_file): the estimate before and after an epoch's updates, and the
@@ -651,9 +868,10 @@ class InsFilter : public runtime::Component {
     nav_.publish(m);
   }
 
-  void onReset(const msg::FusionCommand& c) {
-    if (c.mode() != 1 || (!c.target().empty() && c.target() != name()) || !ekf_->initialized())
-      return;
+  // The master's command for the grid time this filter waits at (its state is exactly there):
+  // a fusion reset (x_f, and this filter's share of P_f: P_f / beta), or "none".
+  void applyCommand(const msg::FusionCommand& c) {
+    if (c.mode() != 1) return;
     const int N = nav::InsEkf::N;
     if (c.state().size() != 16 || c.covariance().size() != std::size_t(N) * N) {
       ++counter("reset_rejected");
@@ -666,11 +884,11 @@ class InsFilter : public runtime::Component {
     for (int r = 0; r < N; ++r)
       for (int k = 0; k < N; ++k)
         P(r, k) = c.covariance()[static_cast<std::size_t>(r * N + k)];
-    // The master sends P_f; this filter keeps its share: P_f / beta.
-    recordBegin(prev_t_);
+    const int64_t t = c.header().stamp_ns();
+    recordBegin(t);
     const auto st =
         ekf_->reset(s, Vec3(x[10], x[11], x[12]), Vec3(x[13], x[14], x[15]), P / ekf_->beta());
-    recordEnd(prev_t_, false);
+    recordEnd(t, false);
     if (st == estimation::Status::kOk) {
       ++resets_;
       ++counter("fusion_resets");
@@ -686,10 +904,21 @@ class InsFilter : public runtime::Component {
   runtime::Publisher<msg::FilterHealth> health_;
   bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true, have_pos_ = false;
   nav::wgs84::Geodetic init_pos_;
-  int64_t alignment_ns_ = 0, publish_ns_ = 0, next_publish_ = 0, first_t_ = -1, prev_t_ = 0;
+  int64_t alignment_ns_ = 0, publish_ns_ = 0, next_publish_ = 0, first_t_ = -1;
   Vec3 sum_f_ = Vec3::Zero(), sum_w_ = Vec3::Zero(), sum_m_ = Vec3::Zero();
   long n_imu_ = 0, n_mag_ = 0;
-  nav::InertialSample prev_;
+  nav::InertialSample prev_;             // the last IMU sample before alignment
+  nav::InsTimeline tl_;                  // after alignment: the state's instant between IMU samples
+  std::deque<Pending> pending_;          // aiding samples ahead of the state, in stamp order
+  std::deque<msg::SyncedSample> inbox_;  // input held while waiting for the master
+  static constexpr int64_t kNone = INT64_MIN, kNever = INT64_MAX;
+  int64_t first_imu_t_ = kNone, awaiting_ = kNone, master_period_ns_ = 0;
+  int64_t longest_still_ns_ = 0, restarts_by_motion_ = 0, next_align_warn_ns_ = 0;
+  std::chrono::steady_clock::time_point wait_started_;
+  double reset_timeout_s_ = 5;
+  bool master_presumed_dead_ = false;
+  std::optional<msg::FusionCommand> early_;
+  int late_logged_ = 0;
   double declination_ = 0, mag_var_ = 0, mag_min_ = 0, mag_max_ = 0;
   uint64_t accepted_ = 0, rejected_ = 0;
   uint32_t resets_ = 0, recentred_ = 0;

@@ -1,16 +1,18 @@
-// integration_filter: the federated master. At its own rate (a sample-time grid) it fuses the
-// local filters' NavStates in information form over the locals that are alive, fresh and
-// consistent:  P_f^-1 = sum P_i^-1,  x_f = x_ref (+) P_f sum P_i^-1 (x_i (-) x_ref),
+// integration_filter: the federated master, a thin adapter around core/nav FederatedMaster. At
+// its own rate (an exact sample-time grid) it fuses the local filters' NavStates in information
+// form over the locals that have an estimate and are consistent:
+//   P_f^-1 = sum P_i^-1,  x_f = x_ref (+) P_f sum P_i^-1 (x_i (-) x_ref),
 // tests each local against the fused estimate (chi-square on position, velocity, attitude),
-// isolates a local that fails or falls silent and re-admits it after it recovers, and in
-// fusion-reset mode sends x_f and P_f back (each local keeps P_f / beta_i). Sample time drives
-// every decision, so the same locals' streams give the same fused estimates at any speed.
+// isolates a local that fails and re-admits it after it recovers, and in fusion-reset mode sends
+// x_f and P_f back for that grid time (each local keeps P_f / beta_i), or "none" when it did not
+// fuse, so locals waiting at that time go on. Every decision is a function of the locals'
+// streams (docs/DESIGN.md, "Time contract"); the wall clock only finds a dead local process.
+#include <chrono>
 #include <cmath>
-#include <map>
-#include <sstream>
+#include <optional>
 
-#include "fusion/estimation/consistency.hpp"
 #include "fusion/estimation/status.hpp"
+#include "fusion/nav/federated_master.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "nav_state.hpp"
@@ -48,12 +50,21 @@ class IntegrationFilter : public runtime::Component {
         ParamSpec::Double("rate_hz", 1.0)
             .range(0.01, 100)
             .withUnit("Hz")
-            .doc("fusion rate, on a sample-time grid (a multiple of the locals' publish period)"),
-        ParamSpec::Double("max_age_s", 1.5)
-            .range(0.01, 3600)
+            .doc(
+                "fusion rate, on an exact sample-time grid: its period must be a whole multiple of "
+                "every local's publish period (checked before launch)"),
+        ParamSpec::Double("dead_after_s", 5.0)
+            .range(0.05, 3600)
             .withUnit("s")
-            .doc("a local without a state for a fusion time once another local is this far past it "
-                 "is silent"),
+            .doc("wall time without any NavState from a local, while another local is past the "
+                 "next grid time, after which that local's process is taken as dead and not waited "
+                 "for (until it sends again). Only a dead or cut-off process changes the fused "
+                 "result; a local that is alive but has no estimate says so in its stream"),
+        ParamSpec::Double("unused_warning_s", 60)
+            .range(1, 1e6)
+            .withUnit("s")
+            .doc("warn when a local has not been fused for this long of data time while the master "
+                 "fuses others"),
         ParamSpec::Double("consistency_probability", 0.999)
             .range(0.5, 1)
             .doc("chi-square test of each local against the fused estimate (9 dof)"),
@@ -71,6 +82,11 @@ class IntegrationFilter : public runtime::Component {
                  "the consistency test it is left out at once and the others fused without it "
                  "(with two locals the test alone cannot tell which one is wrong)"),
     };
+    s.removed = {
+        {"max_age_s",
+         "the master no longer judges a local silent by another local's lead (that depended on "
+         "delivery timing): a local's own stream says when it has no estimate, and dead_after_s "
+         "(wall time) finds a dead process"}};
     s.topics = {
         {"nav", Direction::kPublish, runtime::WireTraits<msg::NavState>::name, "{instance}/nav",
          QosRole::kEstimate, "fused estimate"},
@@ -105,6 +121,15 @@ class IntegrationFilter : public runtime::Component {
                          "'" + locals[i] + "' is a " + it->second.type + ", not an ins_filter"});
           continue;
         }
+        const int64_t master_ns = std::llround(1e9 / p.getDouble("rate_hz"));
+        const int64_t local_ns = std::llround(1e9 / it->second.params.getDouble("publish_rate_hz"));
+        if (master_ns % local_ns != 0)
+          out.push_back(
+              {"parameters.rate_hz",
+               "the master fuses at grid times every local publishes: its period (" +
+                   std::to_string(master_ns) + " ns) must be a whole multiple of " + locals[i] +
+                   ".publish_rate_hz's period (" + std::to_string(local_ns) +
+                   " ns); e.g. a local publish rate that is a whole multiple of rate_hz"});
         if (i < betas.size() && std::abs(it->second.params.getDouble("beta") - betas[i]) > 1e-9)
           out.push_back({"parameters.betas",
                          "beta of " + locals[i] + " is " +
@@ -118,50 +143,47 @@ class IntegrationFilter : public runtime::Component {
 
   void configure() override {
     const auto& p = params();
-    const auto names = runtime::splitList(p.getString("locals"));
-    const auto& betas = p.getDoubleList("betas");
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      const auto& cc = launchConfig().components.at(names[i]);
-      const runtime::TopicBinding* b = cc.topic("nav");
-      Local l;
-      l.name = names[i];
-      l.beta = betas[i];
-      locals_.push_back(l);
-      const std::size_t k = i;
+    nav::FederatedMasterConfig c;
+    c.locals = runtime::splitList(p.getString("locals"));
+    c.period_ns = std::llround(1e9 / p.getDouble("rate_hz"));
+    c.consistency_probability = p.getDouble("consistency_probability");
+    c.isolate_after = static_cast<int>(p.getInt("isolate_after"));
+    c.readmit_after = static_cast<int>(p.getInt("readmit_after"));
+    c.suspect_ns = std::llround(p.getDouble("suspect_s") * 1e9);
+    master_.emplace(c);
+    names_ = c.locals;
+    last_heard_.assign(names_.size(), Clock::now());
+    unused_warned_.assign(names_.size(), false);
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      const runtime::TopicBinding* b = launchConfig().components.at(names_[i]).topic("nav");
       subscribeTopic<msg::NavState>(b->topic, b->qos,
-                                    [this, k](const msg::NavState& m) { onLocal(k, m); });
+                                    [this, i](const msg::NavState& m) { onLocal(i, m); });
     }
-    period_ns_ = std::llround(1e9 / p.getDouble("rate_hz"));
-    max_age_ns_ = std::llround(p.getDouble("max_age_s") * 1e9);
-    threshold_ = estimation::chiSquareQuantile(p.getDouble("consistency_probability"), 9);
-    isolate_after_ = static_cast<int>(p.getInt("isolate_after"));
-    suspect_ns_ = std::llround(p.getDouble("suspect_s") * 1e9);
-    readmit_after_ = static_cast<int>(p.getInt("readmit_after"));
+    dead_after_s_ = p.getDouble("dead_after_s");
+    unused_ns_ = std::llround(p.getDouble("unused_warning_s") * 1e9);
     fusion_reset_ = p.getString("mode") == "fusion_reset";
     nav_ = advertise<msg::NavState>("nav");
     health_ = advertise<msg::FilterHealth>("health");
     reset_ = advertise<msg::FusionCommand>("reset");
+    every(0.1, [this] { checkDead(); });
+  }
+
+  // End-of-run verdicts: a master that never fused, a local that was never fused.
+  void stop() override {
+    if (master_->fusions() == 0) {
+      setProblem("never fused", "never fused: " + std::to_string(master_->decisions()) +
+                                    " grid time(s) decided, none with an estimate to fuse" +
+                                    (master_->decisions() ? " (last: " + last_detail_ + ")" : ""));
+      return;
+    }
+    for (std::size_t i = 0; i < names_.size(); ++i)
+      if (master_->timesUsed(i) == 0)
+        setProblem("never fused " + names_[i],
+                   names_[i] + " was never fused: " + master_->lastWhy(i));
   }
 
  private:
-  struct Local {
-    std::string name;
-    double beta = 1;
-    std::map<int64_t, NavEstimate> states;  // by sample time, the last few seconds
-    int64_t latest = INT64_MIN;
-    bool isolated = false;
-    int fails = 0, passes = 0;
-    std::string why;
-    bool heard = false;
-    uint64_t last_seq = 0;
-    uint32_t recentred = 0;
-    std::vector<int64_t> recentred_at;  // sample times at which the counter grew (recent ones)
-    bool suspectAt(int64_t t, int64_t window_ns) const {
-      for (int64_t r : recentred_at)
-        if (r <= t && r >= t - window_ns) return true;
-      return false;
-    }
-  };
+  using Clock = std::chrono::steady_clock;
 
   void onLocal(std::size_t k, const msg::NavState& m) {
     const double c0 = threadCpuSeconds();
@@ -169,155 +191,101 @@ class IntegrationFilter : public runtime::Component {
     cpu_s_ += threadCpuSeconds() - c0;
   }
   void handle(std::size_t k, const msg::NavState& m) {
-    NavEstimate e;
-    if (!readNavState(m, &e)) {
+    nav::LocalSample s;
+    s.t_ns = m.header().stamp_ns();
+    s.seq = m.header().seq();
+    s.recentred = m.recentred_counter();
+    s.has_estimate = m.status() == 0;
+    if (s.has_estimate && !readNavState(m, &s.estimate)) {
       ++counter("rejected_invalid_state");
-      return;
+      s.has_estimate = false;  // still progress of that stream: no usable estimate at its stamp
     }
-    Local& l = locals_[k];
-    // A local that (re)started is on probation: used again after readmit_after passed tests.
-    if (!l.heard || m.header().seq() < l.last_seq) {
-      if (l.heard) {
-        ++counter("restarts_seen");
-        log().warn(l.name, " restarted (its sequence numbers began again): on probation");
-      }
-      l.states.clear();
-      l.latest = INT64_MIN;
-      l.isolated = l.heard;
-      l.passes = l.fails = 0;
-      l.why = l.heard ? "restarted, on probation" : "";
+    last_heard_[k] = Clock::now();
+    if (master_->dead(k)) {
+      log().warn(names_[k], " is sending again (t = ", std::to_string(s.t_ns * 1e-9),
+                 " s) after it was taken as dead");
+      ++counter("locals_back");
     }
-    if (m.recentred_counter() != l.recentred) {
-      if (m.recentred_counter() > l.recentred) l.recentred_at.push_back(e.t_ns);
-      l.recentred = m.recentred_counter();
-    }
-    while (!l.recentred_at.empty() &&
-           l.recentred_at.front() < e.t_ns - suspect_ns_ - max_age_ns_ - 4 * period_ns_)
-      l.recentred_at.erase(l.recentred_at.begin());
-    l.heard = true;
-    l.last_seq = m.header().seq();
-    l.states[e.t_ns] = e;
-    l.latest = std::max(l.latest, e.t_ns);
-    while (!l.states.empty() && l.states.begin()->first < l.latest - 4 * max_age_ns_ - period_ns_)
-      l.states.erase(l.states.begin());
-    if (next_ns_ == INT64_MIN)
-      next_ns_ = (e.t_ns / period_ns_ + (e.t_ns % period_ns_ ? 1 : 0)) * period_ns_;
-    fuseDue();
+    using Take = nav::FederatedMaster::Take;
+    const Take r = master_->push(k, s);
+    if (r == Take::kLate) ++counter("late_states");
+    if (r == Take::kBackwards) ++counter("backwards_states");
+    publishDecisions();
   }
 
-  // Information fusion of the locals' states at t; false (counted) when it fails.
-  bool fuseLocals(const std::vector<std::size_t>& used, int64_t t, NavEstimate* f) {
-    std::vector<const NavEstimate*> in;
-    for (std::size_t i : used)
-      in.push_back(&locals_[i].states.at(t));
-    if (nav::fuseEstimates(in, f) != estimation::Status::kOk) {
-      ++counter("fusion_failed");
-      return false;
+  // The wall-clock bound of a dead process: a local that sends nothing while another is ahead.
+  void checkDead() {
+    const auto now = Clock::now();
+    bool changed = false;
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (!master_->waitingFor(i)) continue;
+      const double quiet = std::chrono::duration<double>(now - last_heard_[i]).count();
+      if (quiet < dead_after_s_) continue;
+      const std::string why = "nothing received for " + std::to_string(quiet) + " s of wall time";
+      master_->setDead(i, true, why);
+      ++counter("locals_dead");
+      log().warn(names_[i], " taken as dead: ", why,
+                 " while another local is past t = ", std::to_string(master_->nextTime() * 1e-9),
+                 " s; fusing without it until it sends again");
+      changed = true;
     }
-    f->t_ns = t;
-    return true;
+    if (changed) publishDecisions();
   }
 
-  // Fuses every grid time for which each local has either delivered its state or is past due.
-  void fuseDue() {
-    for (;;) {
-      int64_t newest = INT64_MIN;
-      for (const auto& l : locals_)
-        newest = std::max(newest, l.latest);
-      bool ready = true;
-      for (const auto& l : locals_)
-        if (!l.states.count(next_ns_) && newest - next_ns_ <= max_age_ns_ && !(l.latest > next_ns_))
-          ready = false;
-      if (!ready || newest < next_ns_) return;
-      fuse(next_ns_);
-      next_ns_ += period_ns_;
-    }
+  void publishDecisions() {
+    for (const auto& d : master_->decide())
+      publish(d);
   }
 
-  void fuse(int64_t t) {
+  void publish(const nav::MasterDecision& d) {
+    for (const auto& e : d.events) {
+      log().warn(e);
+      if (e.rfind("isolated", 0) == 0) ++counter("isolations");
+      if (e.rfind("re-admitted", 0) == 0) ++counter("readmissions");
+      if (e.find("restarted") != std::string::npos) ++counter("restarts_seen");
+      if (e.find("re-centring") != std::string::npos) ++counter("blamed_after_recentring");
+    }
+    last_detail_ = d.detail;
     const int N = InsEkf::N;
-    std::vector<std::size_t> used;
-    for (std::size_t i = 0; i < locals_.size(); ++i) {
-      Local& l = locals_[i];
-      if (!l.states.count(t)) {
-        l.why = "silent (no state at t = " + std::to_string(t * 1e-9) + " s)";
-        l.passes = 0;
-        continue;
-      }
-      if (!l.isolated) used.push_back(i);
+    if (d.fused) {
+      msg::NavState out;
+      fillNavState(out, d.t_ns, name(), resets_, d.estimate.s, d.estimate.bg, d.estimate.ba,
+                   d.estimate.P);
+      nav_.publish(out);
+      ++counter("fused");
+      if (first_fused_ == INT64_MIN) first_fused_ = d.t_ns;
+      warnUnused(d);
+    } else {
+      ++counter(d.detail.rfind("fusion failed", 0) == 0 ? "fusion_failed"
+                                                        : "fusion_skipped_no_local");
     }
-    if (used.empty()) {  // nobody to fuse: try the isolated ones that are alive, or skip
-      for (std::size_t i = 0; i < locals_.size(); ++i)
-        if (locals_[i].states.count(t)) used.push_back(i);
-      if (used.empty()) {
-        ++counter("fusion_skipped_no_local");
-        publishHealth(t, {}, "no local filter has a state");
-        return;
-      }
-    }
-    NavEstimate f;
-    if (!fuseLocals(used, t, &f)) return;
-    // A local that fails the test right after re-centring on a measurement its own gate had
-    // rejected is blamed first: left out at once, the others fused without it.
-    std::vector<std::size_t> blamed, rest;
-    for (std::size_t i : used)
-      (locals_[i].suspectAt(t, suspect_ns_) &&
-               nav::consistencyStatistic(locals_[i].states.at(t), f) > threshold_
-           ? blamed
-           : rest)
-          .push_back(i);
-    if (!blamed.empty() && !rest.empty()) {
-      for (std::size_t i : blamed) {
-        Local& l = locals_[i];
-        l.fails = std::max(l.fails, isolate_after_ - 1);  // the test below isolates it now
-        log().warn(l.name, " at t = ", t * 1e-9,
-                   " s: inconsistent right after re-centring on a rejected measurement: left out");
-        ++counter("blamed_after_recentring");
-      }
-      used = rest;
-      if (!fuseLocals(used, t, &f)) return;
-    }
-    // Consistency of every local with a state (isolated ones included: how they recover).
-    for (std::size_t i = 0; i < locals_.size(); ++i) {
-      Local& l = locals_[i];
-      if (!l.states.count(t)) continue;
-      const double stat = nav::consistencyStatistic(l.states.at(t), f);
-      if (stat > threshold_) {
-        l.passes = 0;
-        if (++l.fails >= isolate_after_ && !l.isolated) {
-          l.isolated = true;
-          ++counter("isolations");
-          log().warn("isolated ", l.name, " at t = ", t * 1e-9,
-                     " s: inconsistent with the fused estimate (", stat, " > ", threshold_, ")");
-        }
-        l.why = "inconsistent (" + std::to_string(stat) + " > " + std::to_string(threshold_) + ")";
-      } else {
-        l.fails = 0;
-        if (l.isolated && ++l.passes >= readmit_after_) {
-          l.isolated = false;
-          ++counter("readmissions");
-          log().info("re-admitted ", l.name, " at t = ", t * 1e-9, " s");
-        }
-        l.why = l.isolated ? "isolated, recovering" : "";
-      }
-    }
-    msg::NavState out;
-    fillNavState(out, t, name(), resets_, f.s, f.bg, f.ba, f.P);
-    nav_.publish(out);
-    ++counter("fused");
-    std::string detail = "used:";
-    for (std::size_t i : used)
-      detail += " " + locals_[i].name;
-    for (const auto& l : locals_)
-      if (!l.why.empty()) detail += "; " + l.name + ": " + l.why;
-    publishHealth(t, used, detail);
-    if (fusion_reset_) {
-      msg::FusionCommand c;
-      c.header().stamp_ns(t);
-      c.target("");
-      c.mode(1);
-      c.beta(0);
-      c.reset_counter(++resets_);
+    msg::FilterHealth h;
+    h.header().stamp_ns(d.t_ns);
+    h.instance(name());
+    uint64_t isolated = 0;
+    for (const auto& v : d.locals)
+      isolated += v.isolated;
+    h.status(static_cast<uint8_t>(d.status));
+    h.nis(NAN);
+    h.nis_dof(9);
+    h.last_accepted(d.fused);
+    h.accepted(static_cast<uint64_t>(counter("fused")));
+    h.rejected(static_cast<uint64_t>(counter("fusion_skipped_no_local")));
+    h.isolated(isolated);
+    h.detail(d.detail);
+    h.cpu_s(cpu_s_);
+    health_.publish(h);
+    if (!fusion_reset_) return;
+    // Fusion-reset mode: one command for every decided grid time, so that every local waiting at
+    // that time goes on: the reset (mode 1), or none (mode 0).
+    msg::FusionCommand c;
+    c.header().stamp_ns(d.t_ns);
+    c.target("");
+    c.mode(d.fused ? 1 : 0);
+    c.beta(0);
+    c.reset_counter(d.fused ? ++resets_ : resets_);
+    if (d.fused) {
+      const auto& f = d.estimate;
       c.state_dim(N);
       c.state({f.s.pos.lat_rad * nav::kRadToDeg, f.s.pos.lon_rad * nav::kRadToDeg, f.s.pos.h_m,
                f.s.v_n.x(), f.s.v_n.y(), f.s.v_n.z(), f.s.q_nb.w(), f.s.q_nb.x(), f.s.q_nb.y(),
@@ -326,40 +294,44 @@ class IntegrationFilter : public runtime::Component {
       for (int r = 0; r < N; ++r)
         for (int k = 0; k < N; ++k)
           c.covariance()[static_cast<std::size_t>(r * N + k)] = f.P(r, k);
-      reset_.publish(c);
+    }
+    reset_.publish(c);
+  }
+
+  // A local left out for unused_warning_s of data time while others are fused: said once per
+  // episode, with the reason.
+  void warnUnused(const nav::MasterDecision& d) {
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (d.locals[i].used) {
+        if (unused_warned_[i])
+          log().info(names_[i], " fused again at t = ", std::to_string(d.t_ns * 1e-9), " s");
+        unused_warned_[i] = false;
+        clearProblem("unused " + names_[i]);
+        continue;
+      }
+      const int64_t since = std::max(master_->lastUsed(i), first_fused_);
+      if (unused_warned_[i] || d.t_ns - since < unused_ns_) continue;
+      unused_warned_[i] = true;
+      setProblem("unused " + names_[i], names_[i] + " not fused for " +
+                                            std::to_string((d.t_ns - since) / 1'000'000'000) +
+                                            " s of data (t = " + std::to_string(d.t_ns * 1e-9) +
+                                            " s): " + d.locals[i].why);
     }
   }
 
-  void publishHealth(int64_t t, const std::vector<std::size_t>& used, const std::string& detail) {
-    msg::FilterHealth h;
-    h.header().stamp_ns(t);
-    h.instance(name());
-    uint64_t isolated = 0;
-    for (const auto& l : locals_)
-      isolated += l.isolated;
-    h.status(used.empty() ? 2 : (used.size() < locals_.size() ? 1 : 0));
-    h.nis(NAN);
-    h.nis_dof(9);
-    h.last_accepted(!used.empty());
-    h.accepted(static_cast<uint64_t>(counter("fused")));
-    h.rejected(static_cast<uint64_t>(counter("fusion_skipped_no_local")));
-    h.isolated(isolated);
-    h.detail(detail);
-    h.cpu_s(cpu_s_);
-    health_.publish(h);
-  }
-
-  std::vector<Local> locals_;
+  std::optional<nav::FederatedMaster> master_;
+  std::vector<std::string> names_;
+  std::vector<Clock::time_point> last_heard_;
+  std::vector<bool> unused_warned_;
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;
   runtime::Publisher<msg::FusionCommand> reset_;
-  int64_t period_ns_ = 0, max_age_ns_ = 0, next_ns_ = INT64_MIN;
-  double threshold_ = 0;
-  int isolate_after_ = 3, readmit_after_ = 5;
-  int64_t suspect_ns_ = 0;
+  double dead_after_s_ = 5;
+  int64_t unused_ns_ = 0, first_fused_ = INT64_MIN;
   bool fusion_reset_ = false;
   uint32_t resets_ = 0;
   double cpu_s_ = 0;
+  std::string last_detail_;
 };
 
 }  // namespace

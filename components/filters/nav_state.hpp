@@ -11,8 +11,13 @@ void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_
                   const nav::InsState& s, const nav::Vec3& bg, const nav::Vec3& ba,
                   const nav::InsEkf::Cov& P, uint32_t recentred = 0);
 
+/// A "no estimate at t_ns" marker (status 1): a filter that is not aligned yet still publishes on
+/// its grid, so that the master knows from the stream alone that no estimate comes for t_ns.
+void fillNoEstimate(msg::NavState& m, int64_t t_ns, const std::string& id);
+
 using nav::NavEstimate;
-/// False when the message is not a 15-state estimate with a finite covariance.
+/// False when the message is not a 15-state estimate with a finite covariance (a marker,
+/// status 1, is not an estimate: check status first).
 bool readNavState(const msg::NavState& m, NavEstimate* out);
 
 /// CPU time of the calling thread, s (the filters report their callbacks' share in health).

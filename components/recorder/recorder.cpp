@@ -215,7 +215,13 @@ class Recorder : public runtime::Component {
     every(p.getDouble("flush_period_s"), [this] { flush(); });
   }
 
-  void stop() override { flush(); }
+  // An estimator whose file stayed empty is a lasting problem of the run.
+  void stop() override {
+    flush();
+    for (const auto& n : navs_)
+      if (n.rows == 0)
+        setProblem("empty " + n.file, n.file + " is empty: no estimate arrived on " + n.topic);
+  }
 
  private:
   template <class T, class RowFn>
@@ -242,8 +248,17 @@ class Recorder : public runtime::Component {
       add<msg::GnssFix>(topic, b.qos, stem + ".csv", kGnssCols,
                         [](const msg::GnssFix& m) { return row(m); });
     } else if (type == WireTraits<msg::NavState>::name) {
-      add<msg::NavState>(topic, b.qos, "nav_" + pub + ".csv", navColumns(true),
-                         [](const msg::NavState& m) { return row(m, true); });
+      // Only estimates: a filter that is not aligned yet publishes "no estimate" markers.
+      const std::string file = "nav_" + pub + ".csv";
+      CsvWriter* w = open(file, navColumns(true));
+      navs_.push_back({file, topic, 0});
+      const std::size_t k = navs_.size() - 1;
+      subscribeTopic<msg::NavState>(topic, b.qos, [this, w, k](const msg::NavState& m) {
+        if (m.status() != 0) return;
+        ++navs_[k].rows;
+        write(*w, m.header().stamp_ns(), row(m, true));
+      });
+      ++streams_;
     } else if (type == WireTraits<msg::Heading>::name) {
       add<msg::Heading>(topic, b.qos, "heading_" + pub + ".csv", kHeadingCols,
                         [](const msg::Heading& m) { return row(m); });
@@ -358,6 +373,11 @@ class Recorder : public runtime::Component {
 
   std::filesystem::path dir_;
   std::vector<std::unique_ptr<CsvWriter>> writers_;
+  struct NavFile {
+    std::string file, topic;
+    long rows;
+  };
+  std::vector<NavFile> navs_;
   int streams_ = 0, warned_ = 0;
 };
 

@@ -1,5 +1,6 @@
 # The default simulated ground vehicle: 60 s stationary (alignment), then a drive with
-# accelerations, turns, a hill, a GNSS outage, a 20 m GNSS jump and a frozen receiver.
+# accelerations, turns, a hill, a GNSS outage, a 20 m GNSS jump and a frozen receiver. Each sensor
+# samples on its own clock (clock_offset_s, clock_jitter_s): no two streams share a grid.
 # Keys: see core/runtime/include/fusion/runtime/scenario.hpp.
 name: ground_drive
 vehicle: ground
@@ -20,6 +21,7 @@ segments:
   - {type: cruise, duration_s: 35}
 imu:
   rate_hz: 100
+  clock_offset_s: 0.00037    # every stream on its own clock, as on a real vehicle
   temperature_c: 20
   temperature_rate_cps: 0.02
   gyro: {noise_density_dps_rthz: 0.005, bias_dps: [0.02, -0.01, 0.015], instability_dps: 0.002,
@@ -29,6 +31,8 @@ imu:
           instability_tau_s: 300}
 mag:
   rate_hz: 50
+  clock_offset_s: 0.0013
+  clock_jitter_s: 0.002
   intensity_uT: 48.0
   inclination_deg: 63.5
   declination_deg: 2.8
@@ -36,6 +40,8 @@ mag:
   hard_iron_uT: [3.0, -2.0, 1.5]
 gnss:
   rate_hz: 10
+  clock_offset_s: 0.0037
+  clock_jitter_s: 0.001
   latency_s: 0.05
   pos_std_m: [1.0, 1.0, 2.0]
   vel_std_mps: [0.05, 0.05, 0.1]

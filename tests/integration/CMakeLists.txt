@@ -36,7 +36,7 @@ gtest_discover_tests(test_federated DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integ
                      RESOURCE_LOCK fusion_dds_processes)
 
 # Monte Carlo through the components: the default vehicle over 20 seeds, no-reset and
-# fusion-reset (about 2 min each).
+# fusion-reset, each seed on offset clocks and on one grid (about 4 min each).
 add_executable(test_federated_mc test_federated_mc.cpp)
 target_link_libraries(test_federated_mc PRIVATE fusion::estimation GTest::gtest_main)
 target_include_directories(test_federated_mc PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -45,7 +45,7 @@ target_compile_definitions(test_federated_mc PRIVATE FUSION_CLI="$<TARGET_FILE:f
 add_dependencies(test_federated_mc fusion)
 fusion_warnings(test_federated_mc)
 gtest_discover_tests(test_federated_mc DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
-                     TIMEOUT 600)
+                     TIMEOUT 1500)
 
 # fusion calibrate / allan: calibration files the drivers read, bad manoeuvres refused.
 add_executable(test_calibrate_cli test_calibrate_cli.cpp)
@@ -66,3 +66,15 @@ target_compile_definitions(test_report PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>
 add_dependencies(test_report fusion)
 fusion_warnings(test_report)
 gtest_discover_tests(test_report DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 180)
+
+# The time contract end to end: offset clocks, byte-identical runs in one and four processes in
+# both modes, and runs that produce nothing end with exit code 3 (about 2 min per mode).
+add_executable(test_time_contract test_time_contract.cpp)
+target_link_libraries(test_time_contract PRIVATE GTest::gtest_main)
+target_include_directories(test_time_contract PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_time_contract PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                           FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_time_contract fusion)
+fusion_warnings(test_time_contract)
+gtest_discover_tests(test_time_contract DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration
+                     TIMEOUT 900)

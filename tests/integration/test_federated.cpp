@@ -257,7 +257,7 @@ TEST(Federated, SameEstimatesInOneProcessAndAcrossFourProcesses) {
     Process launch({kFusion, "launch", kSource + "/tests/launch/" + file, "--duration", "34",
                     "--set", "components.recorder.parameters.output_dir=" + root + "/" + file,
                     "--set", "components.sync.parameters.max_wait_ms=4000", "--set",
-                    "components.master.parameters.max_age_s=5"},
+                    "components.master.parameters.dead_after_s=5"},
                    root + "-" + file + ".log");
     const auto st = launch.wait(60s);
     ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();

@@ -1,13 +1,17 @@
 // Monte Carlo through the components: the default vehicle (launch_configs/demo.yaml: drivers,
 // synchronizer, two local filters, master, centralized baseline, recorder; 300 s) over 20 seeds
-// of its scenario, in no-reset and in fusion-reset mode, each run through `fusion launch` and
-// `fusion evaluate`. The bounds (../shared/notes/federated-filter.md): locals with beta < 1 and
-// the no-reset master are conservative by construction, so their 20-seed mean NEES must stay
-// below the upper 95 % bound of a 20-run mean of chi-square(9); the fusion-reset master must be
-// inside both bounds. Measured 2026-12-14 (20 seeds): no-reset master 9.03, local_gnss 8.81,
-// local_mag 3.81; fusion-reset master 8.26; bounds 7.24..10.95.
+// of its scenario, in no-reset and in fusion-reset mode, each seed run twice through
+// `fusion launch` and `fusion evaluate`: with every sensor on its own clock as the scenario ships
+// (IMU +0.37 ms, magnetometer +1.3 ms +- 2 ms, GNSS +3.7 ms +- 1 ms) and with the clock keys
+// removed (every stream on one grid). The bounds (../shared/notes/federated-filter.md): locals
+// with beta < 1 and the no-reset master are conservative by construction, so their 20-seed mean
+// NEES must stay below the upper 95 % bound of a 20-run mean of chi-square(9); the fusion-reset
+// master must be inside both bounds. Both hold on both clocks, and the offset clocks change no
+// estimator's mean NEES by more than the Monte-Carlo error of the paired difference (3 standard
+// errors over the seeds).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -33,15 +37,22 @@ struct Row {
   double hor = 0, nees = 0;
 };
 
-// One seed of the default vehicle: estimator -> (horizontal RMSE, mean NEES).
-std::map<std::string, Row> runSeed(const std::string& root, const std::string& mode, int seed) {
+// One seed of the default vehicle: estimator -> (horizontal RMSE, mean NEES). on_grid: the
+// scenario's clock keys removed.
+std::map<std::string, Row> runSeed(const std::string& root, const std::string& mode, int seed,
+                                   bool on_grid) {
   std::ifstream in(kSource + "/launch_configs/scenarios/ground_drive.yaml");
   std::ostringstream sc;
   sc << in.rdbuf();
-  const std::string scenario = root + "/seed" + std::to_string(seed) + ".yaml";
-  std::ofstream(scenario) << std::regex_replace(sc.str(), std::regex("\nseed: [0-9]+"),
-                                                "\nseed: " + std::to_string(seed));
-  const std::string out = root + "/" + mode + std::to_string(seed);
+  const std::string tag = std::to_string(seed) + (on_grid ? "grid" : "clocks");
+  const std::string scenario = root + "/seed" + tag + ".yaml";
+  std::string text =
+      std::regex_replace(sc.str(), std::regex("\nseed: [0-9]+"), "\nseed: " + std::to_string(seed));
+  if (on_grid)
+    text = std::regex_replace(text, std::regex("\n *clock_(offset|jitter)_s:[^\n]*"), "");
+  EXPECT_EQ(on_grid, text.find("clock_offset_s") == std::string::npos);
+  std::ofstream(scenario) << text;
+  const std::string out = root + "/" + mode + tag;
   std::vector<std::string> sets = {"components.master.parameters.mode=" + mode};
   for (const char* s : {"imu", "mag", "gnss"})
     sets.push_back(std::string("components.") + s + ".parameters.scenario=" + scenario);
@@ -64,57 +75,100 @@ std::map<std::string, Row> runSeed(const std::string& root, const std::string& m
   return t;
 }
 
-// The mean over the seeds, per estimator.
-std::map<std::string, Row> monteCarlo(const std::string& mode) {
+struct MonteCarlo {
+  std::map<std::string, Row> grid, clocks;  // means over the seeds
+  std::map<std::string, double> diff_se;    // standard error of the paired NEES difference
+};
+
+// The means over the seeds, per estimator, on one grid and on the offset clocks.
+MonteCarlo monteCarlo(const std::string& mode) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-mc-" + mode + "-" + std::to_string(getpid());
   fsys::remove_all(root);
   fsys::create_directories(root);
-  std::map<std::string, Row> sum;
+  MonteCarlo mc;
+  std::map<std::string, std::vector<double>> diffs;
   for (int seed = 1; seed <= kSeeds; ++seed) {
-    const auto t = runSeed(root, mode, seed);
+    const auto g = runSeed(root, mode, seed, true);
+    const auto c = runSeed(root, mode, seed, false);
     std::printf("[%s] seed %2d:", mode.c_str(), seed);
-    for (const auto& [name, r] : t) {
-      sum[name].hor += r.hor / kSeeds;
-      sum[name].nees += r.nees / kSeeds;
-      std::printf("  %s %.3f m NEES %.2f", name.c_str(), r.hor, r.nees);
+    for (const auto& [name, r] : c) {
+      mc.clocks[name].hor += r.hor / kSeeds;
+      mc.clocks[name].nees += r.nees / kSeeds;
+      if (g.count(name)) {
+        mc.grid[name].hor += g.at(name).hor / kSeeds;
+        mc.grid[name].nees += g.at(name).nees / kSeeds;
+        diffs[name].push_back(r.nees - g.at(name).nees);
+      }
+      std::printf("  %s %.3f m NEES %.2f (grid %.2f)", name.c_str(), r.hor, r.nees,
+                  g.count(name) ? g.at(name).nees : NAN);
     }
     std::printf("\n");
     std::fflush(stdout);
   }
+  for (const auto& [name, d] : diffs) {
+    double m = 0, v = 0;
+    for (double x : d)
+      m += x / static_cast<double>(d.size());
+    for (double x : d)
+      v += (x - m) * (x - m) / static_cast<double>(d.size() - 1);
+    mc.diff_se[name] = std::sqrt(v / static_cast<double>(d.size()));
+  }
   fsys::remove_all(root);
-  return sum;
+  return mc;
+}
+
+void report(const std::string& mode, const MonteCarlo& mc) {
+  const auto b = fusion::estimation::averageChiSquareBounds(9, kSeeds, 0.95);
+  for (const auto& [name, r] : mc.clocks)
+    std::printf(
+        "%s, %d seeds: %-12s mean NEES offset clocks %.2f, one grid %.2f (paired SE %.2f; "
+        "bounds %.2f..%.2f), hor. RMSE %.3f m / %.3f m\n",
+        mode.c_str(), kSeeds, name.c_str(), r.nees, mc.grid.at(name).nees, mc.diff_se.at(name),
+        b.lower, b.upper, r.hor, mc.grid.at(name).hor);
+  std::fflush(stdout);
+}
+
+// Offset clocks change no mean NEES beyond the Monte-Carlo error of the paired difference.
+void expectClocksChangeNothing(const MonteCarlo& mc) {
+  for (const auto& [name, r] : mc.clocks) {
+    const double d = r.nees - mc.grid.at(name).nees;
+    EXPECT_LE(std::abs(d), 3 * mc.diff_se.at(name) + 0.05)
+        << name << ": offset clocks moved the mean NEES by " << d;
+  }
 }
 
 }  // namespace
 
-TEST(FederatedMonteCarlo, NoResetLocalsAndMasterAreConservativeOver20Seeds) {
+TEST(FederatedMonteCarlo, NoResetLocalsAndMasterAreConservativeOver20SeedsOnAnyClock) {
   const auto b = fusion::estimation::averageChiSquareBounds(9, kSeeds, 0.95);
-  const auto m = monteCarlo("no_reset");
-  for (const auto& [name, r] : m)
-    std::printf("no_reset, %d seeds: %-12s mean NEES %.2f (bounds %.2f..%.2f), hor. RMSE %.3f m\n",
-                kSeeds, name.c_str(), r.nees, b.lower, b.upper, r.hor);
-  ASSERT_EQ(m.size(), 4u);
-  for (const char* n : {"local_gnss", "local_mag", "master"})
-    EXPECT_LT(m.at(n).nees, b.upper) << n << " overconfident";
-  // RMSE: the master no worse than the best local, within 1.5x of the centralized baseline.
-  EXPECT_LE(m.at("master").hor, std::min(m.at("local_gnss").hor, m.at("local_mag").hor) * 1.02);
-  EXPECT_LE(m.at("master").hor, 1.5 * m.at("centralized").hor);
+  const auto mc = monteCarlo("no_reset");
+  report("no_reset", mc);
+  for (const auto* m : {&mc.clocks, &mc.grid}) {
+    ASSERT_EQ(m->size(), 4u);
+    for (const char* n : {"local_gnss", "local_mag", "master"})
+      EXPECT_LT(m->at(n).nees, b.upper) << n << " overconfident";
+    // RMSE: the master no worse than the best local, within 1.5x of the centralized baseline.
+    EXPECT_LE(m->at("master").hor,
+              std::min(m->at("local_gnss").hor, m->at("local_mag").hor) * 1.02);
+    EXPECT_LE(m->at("master").hor, 1.5 * m->at("centralized").hor);
+  }
+  expectClocksChangeNothing(mc);
   // The centralized baseline (beta = 1) should be inside both bounds; measured 11.3, somewhat
   // overconfident in heading (issue 5 notes): reported here, not asserted.
 }
 
-TEST(FederatedMonteCarlo, FusionResetMasterIsConsistentOver20Seeds) {
+TEST(FederatedMonteCarlo, FusionResetMasterIsConsistentOver20SeedsOnAnyClock) {
   const auto b = fusion::estimation::averageChiSquareBounds(9, kSeeds, 0.95);
-  const auto m = monteCarlo("fusion_reset");
-  for (const auto& [name, r] : m)
-    std::printf(
-        "fusion_reset, %d seeds: %-12s mean NEES %.2f (bounds %.2f..%.2f), hor. RMSE %.3f m\n",
-        kSeeds, name.c_str(), r.nees, b.lower, b.upper, r.hor);
-  ASSERT_EQ(m.size(), 4u);
-  EXPECT_GT(m.at("master").nees, b.lower) << "master conservative";
-  EXPECT_LT(m.at("master").nees, b.upper) << "master overconfident";
-  for (const char* n : {"local_gnss", "local_mag"})
-    EXPECT_LT(m.at(n).nees, b.upper) << n << " overconfident";
-  EXPECT_LE(m.at("master").hor, 1.5 * m.at("centralized").hor);
+  const auto mc = monteCarlo("fusion_reset");
+  report("fusion_reset", mc);
+  for (const auto* m : {&mc.clocks, &mc.grid}) {
+    ASSERT_EQ(m->size(), 4u);
+    EXPECT_GT(m->at("master").nees, b.lower) << "master conservative";
+    EXPECT_LT(m->at("master").nees, b.upper) << "master overconfident";
+    for (const char* n : {"local_gnss", "local_mag"})
+      EXPECT_LT(m->at(n).nees, b.upper) << n << " overconfident";
+    EXPECT_LE(m->at("master").hor, 1.5 * m->at("centralized").hor);
+  }
+  expectClocksChangeNothing(mc);
 }

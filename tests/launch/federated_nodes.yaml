@@ -22,7 +22,7 @@ components:
   local_mag: {type: ins_filter, parameters: {aiding: "mag,nhc", beta: 0.5, alignment_s: 8,
               declination_deg: 2.8}}
   master: {type: integration_filter, parameters: {locals: "local_gnss,local_mag", betas: [0.5, 0.5],
-           rate_hz: 1, max_age_s: 1.5}}
+           rate_hz: 1}}
   recorder: {type: recorder, parameters: {record: "master/nav,master/health,local_gnss/nav", output_dir: /tmp/fusion-runs,
              run_name: fed}}
 nodes:

@@ -63,6 +63,13 @@ Status InsEkf::bridgeGap(const InertialSample& held, double gap_s, double accel_
   const int steps = static_cast<int>(std::ceil(gap_s / 0.01));
   for (int k = 0; k < steps; ++k)
     if (const Status st = predict(held, held, gap_s / steps); st != Status::kOk) return st;
+  return addUnmeasuredMotion(gap_s, accel_std, rate_std);
+}
+
+Status InsEkf::addUnmeasuredMotion(double gap_s, double accel_std, double rate_std) {
+  if (!initialized_) return Status::kNotInitialized;
+  if (!(gap_s > 0) || !std::isfinite(gap_s) || !(accel_std >= 0) || !(rate_std >= 0))
+    return Status::kOutOfOrder;
   const double T = gap_s, a2 = accel_std * accel_std;
   for (int i = 0; i < 3; ++i) {
     P_(kP + i, kP + i) += a2 * T * T * T * T / 4;

@@ -544,6 +544,10 @@ LaunchConfig load(const std::string& text, const std::string& name,
             const std::string pname = pkv.first.Scalar();
             const std::string ppath = path + ".parameters." + pname;
             const ParamSpec* p = spec->findParam(pname);
+            if (!p && spec->removed.count(pname)) {
+              c.add(pkv.first, ppath, "removed: " + spec->removed.at(pname), "");
+              continue;
+            }
             if (!p) {
               std::vector<std::string> names;
               for (const auto& q : spec->params)

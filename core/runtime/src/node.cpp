@@ -1,6 +1,7 @@
 #include "fusion/runtime/node.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -147,6 +148,21 @@ class ComponentHost {
     status_ = s;
     message_ = std::move(m);
   }
+  void setProblem(const std::string& key, const std::string& text) {
+    auto it = problems_.find(key);
+    if (it != problems_.end() && it->second.text == text) return;
+    problems_[key] = {text, std::chrono::steady_clock::now()};
+    log_.warn(text);
+  }
+  void clearProblem(const std::string& key) {
+    if (problems_.erase(key)) log_.info("resolved: ", key);
+  }
+  std::vector<std::string> problems() const {
+    std::vector<std::string> out;
+    for (const auto& [k, p] : problems_)
+      out.push_back(config_.name + ": " + p.text);
+    return out;
+  }
 
  private:
   const TopicBinding& binding(const std::string& role, const char* type_name, Direction dir) {
@@ -175,6 +191,12 @@ class ComponentHost {
   }
 
   void publishHeartbeat() {
+    const auto now = std::chrono::steady_clock::now();
+    for (auto& [k, p] : problems_)
+      if (now - p.logged >= std::chrono::minutes(1)) {
+        p.logged = now;
+        log_.warn("still: ", p.text);
+      }
     msg::Heartbeat hb;
     hb.header().stamp_ns(clock_.now_ns());
     hb.header().seq(heartbeat_seq_++);
@@ -182,7 +204,10 @@ class ComponentHost {
     hb.instance(config_.name);
     hb.component_type(config_.type);
     hb.status(static_cast<uint8_t>(status_));
-    hb.message(message_);
+    std::string m = message_;
+    for (const auto& [k, p] : problems_)
+      m += (m.empty() ? "" : "; ") + p.text;
+    hb.message(m);
     for (const auto& [k, v] : counters_) {
       hb.counter_names().push_back(k);
       hb.counter_values().push_back(v);
@@ -208,6 +233,11 @@ class ComponentHost {
   std::map<std::string, int64_t> counters_;
   HealthStatus status_ = HealthStatus::kOk;
   std::string message_;
+  struct Problem {
+    std::string text;
+    std::chrono::steady_clock::time_point logged;
+  };
+  std::map<std::string, Problem> problems_;
   uint64_t heartbeat_seq_ = 0;
   bool stopped_ = false;
 };
@@ -265,6 +295,12 @@ void Component::setHealth(HealthStatus s, std::string m) {
 }
 int64_t& Component::counter(const std::string& n) {
   return host_->counter(n);
+}
+void Component::setProblem(const std::string& key, const std::string& text) {
+  host_->setProblem(key, text);
+}
+void Component::clearProblem(const std::string& key) {
+  host_->clearProblem(key);
 }
 std::shared_ptr<TopicWriter> Component::makeWriter(const std::string& role, const char* type) {
   return host_->writer(role, type);
@@ -337,6 +373,9 @@ void Node::stop() {
   started_ = false;
   for (auto& h : hosts_)
     h->stop();
+  for (auto& h : hosts_)
+    for (auto& p : h->problems())
+      problems_.push_back(std::move(p));
   hosts_.clear();  // readers, writers and components go before the participant
   timers_.reset();
   participant_.reset();

@@ -143,6 +143,17 @@ sim::TriadModel triad(Check& c, const YAML::Node& n, const std::string& path, co
 
 // A list of fault windows, `{start_s, duration_s}` each, plus `offset_key` (a 3-vector) when the
 // fault has an offset.
+// A stream's own sample clock (sim::SampleClock): a constant offset under one period and a jitter
+// under half of one, so the samples stay in order.
+sim::SampleClock sampleClock(Check& c, const YAML::Node& n, const std::string& sensor,
+                             double rate_hz) {
+  const double T = 1.0 / rate_hz;
+  sim::SampleClock k;
+  k.offset_s = c.num(n, sensor, "clock_offset_s", 0, -0.999 * T, 0.999 * T);
+  k.jitter_s = c.num(n, sensor, "clock_jitter_s", 0, 0, 0.499 * T);
+  return k;
+}
+
 std::vector<sim::FaultWindow> windows(Check& c, const YAML::Node& n, const std::string& sensor,
                                       const char* key, const char* offset_key) {
   std::vector<sim::FaultWindow> out;
@@ -234,12 +245,13 @@ Scenario parse(const YAML::Node& root, Check& c) {
   if (const YAML::Node n = root["imu"]) {
     if (c.keys(n, "imu",
                {"rate_hz", "mounting_rpy_deg", "temperature_c", "temperature_rate_cps", "gyro",
-                "accel", "outages"})) {
+                "accel", "outages", "clock_offset_s", "clock_jitter_s"})) {
       s.imu.outages = windows(c, n, "imu", "outages", nullptr);
       s.imu.rate_hz = c.num(n, "imu", "rate_hz", 100, 1, 100000);
       s.imu.mounting = mounting(c, n, "imu");
       s.imu.temperature_c = c.num(n, "imu", "temperature_c", 25, -100, 200);
       s.imu.temperature_rate_cps = c.num(n, "imu", "temperature_rate_cps", 0, -10, 10);
+      s.imu.clock = sampleClock(c, n, "imu", s.imu.rate_hz);
       s.imu.gyro = triad(c, n["gyro"], "imu.gyro", "dps", kDegToRad);
       s.imu.accel = triad(c, n["accel"], "imu.accel", "mps2", 1.0);
     }
@@ -248,10 +260,11 @@ Scenario parse(const YAML::Node& root, Check& c) {
     if (c.keys(n, "mag",
                {"rate_hz", "intensity_uT", "inclination_deg", "declination_deg", "mounting_rpy_deg",
                 "hard_iron_uT", "scale_factor_error_ppm", "misalignment_mrad",
-                "noise_density_uT_rthz", "outages", "steps"})) {
+                "noise_density_uT_rthz", "outages", "steps", "clock_offset_s", "clock_jitter_s"})) {
       s.mag.outages = windows(c, n, "mag", "outages", nullptr);
       s.mag.steps = windows(c, n, "mag", "steps", "offset_uT");
       s.mag.rate_hz = c.num(n, "mag", "rate_hz", 50, 0.1, 10000);
+      s.mag.clock = sampleClock(c, n, "mag", s.mag.rate_hz);
       s.mag.intensity_uT = c.num(n, "mag", "intensity_uT", 50, 1, 1000);
       s.mag.inclination_rad = c.num(n, "mag", "inclination_deg", 60, -90, 90) * kDegToRad;
       s.mag.declination_rad = c.num(n, "mag", "declination_deg", 0, -180, 180) * kDegToRad;
@@ -266,9 +279,10 @@ Scenario parse(const YAML::Node& root, Check& c) {
   if (const YAML::Node n = root["gnss"]) {
     if (c.keys(n, "gnss",
                {"rate_hz", "latency_s", "pos_std_m", "vel_std_mps", "lever_arm_m", "outages",
-                "jumps", "freezes"})) {
+                "jumps", "freezes", "clock_offset_s", "clock_jitter_s"})) {
       s.gnss.rate_hz = c.num(n, "gnss", "rate_hz", 10, 0.01, 100);
       s.gnss.latency_s = c.num(n, "gnss", "latency_s", 0, 0, 10);
+      s.gnss.clock = sampleClock(c, n, "gnss", s.gnss.rate_hz);
       if (n["pos_std_m"]) s.gnss.pos_std_m = c.vec(n, "gnss", "pos_std_m");
       if (n["vel_std_mps"]) s.gnss.vel_std_mps = c.vec(n, "gnss", "vel_std_mps");
       for (int i = 0; i < 3; ++i)

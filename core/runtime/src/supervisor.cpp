@@ -10,6 +10,7 @@
 #include <cstring>
 #include <map>
 
+#include "fusion/runtime/component.hpp"
 #include "fusion/runtime/log.hpp"
 #include "fusion/runtime/node.hpp"
 
@@ -140,6 +141,13 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
     }
   }
   node.stop();
+  for (const auto& p : node.problems())
+    log.error("problem: ", p);
+  if (!node.problems().empty()) {
+    log.error(node.problems().size(), " problem(s) lasted to the end of the run (exit code ",
+              kExitProblems, ")");
+    return kExitProblems;
+  }
   log.info("stopped cleanly");
   return 0;
 }
@@ -158,7 +166,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
     log.info("started node ", config.nodes[i].name, " (pid ", children[i].pid, ")");
   }
   const auto t0 = Steady::now();
-  bool stopping = false, failed = false, killed = false;
+  bool stopping = false, failed = false, killed = false, problems = false;
   Steady::time_point stop_started;
   auto beginStop = [&](const std::string& why) {
     if (stopping) return;
@@ -182,11 +190,17 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       c.running = false;
       if (stopping) {
         if (WIFSIGNALED(status)) killed = true;
+        if (WIFEXITED(status) && WEXITSTATUS(status) == kExitProblems) problems = true;
         log.info("node ", c.node->name, " ended (", describeStatus(status), ")");
         continue;
       }
       if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
         log.info("node ", c.node->name, " finished");
+        continue;
+      }
+      if (WIFEXITED(status) && WEXITSTATUS(status) == kExitProblems) {
+        log.warn("node ", c.node->name, " finished with lasting problems (listed above)");
+        problems = true;
         continue;
       }
       log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
@@ -219,8 +233,16 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
     }
   }
   if (killed) cleanSharedMemory(log);
-  log.info(failed ? "done, a node failed" : "done");
-  return failed ? 1 : 0;
+  if (failed) {
+    log.info("done, a node failed");
+    return 1;
+  }
+  if (problems) {
+    log.warn("done, with lasting problems (exit code ", kExitProblems, ")");
+    return kExitProblems;
+  }
+  log.info("done");
+  return 0;
 }
 
 }  // namespace fusion::runtime

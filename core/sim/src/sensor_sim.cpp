@@ -39,6 +39,28 @@ int64_t periodNs(double rate_hz, const std::string& what) {
   return std::llround(1e9 / rate_hz);
 }
 
+SampleTimes::SampleTimes(int64_t period_ns, const SampleClock& c, uint64_t seed,
+                         const std::string& what)
+    : period_ns_(period_ns),
+      offset_ns_(std::llround(c.offset_s * 1e9)),
+      jitter_ns_(c.jitter_s * 1e9),
+      rng_(seed) {
+  if (!std::isfinite(c.offset_s) || std::abs(static_cast<double>(offset_ns_)) >= period_ns)
+    throw estimation::ConfigError(what + ".clock_offset_s", "must be finite and under one period",
+                                  std::to_string(c.offset_s));
+  if (!(c.jitter_s >= 0) || !(2 * jitter_ns_ < static_cast<double>(period_ns)))
+    throw estimation::ConfigError(what + ".clock_jitter_s",
+                                  "must be >= 0 and under half a period (samples stay in order)",
+                                  std::to_string(c.jitter_s));
+}
+
+int64_t SampleTimes::next() {
+  int64_t t = k_++ * period_ns_ + offset_ns_;
+  if (jitter_ns_ > 0)
+    t += std::llround(std::uniform_real_distribution<double>(-1.0, 1.0)(rng_) * jitter_ns_);
+  return t;
+}
+
 TriadSimulator::TriadSimulator(const TriadModel& m) : m_(m), cal_(m.errors) {
   for (auto& n : noise_)
     n.configure(m.noise);
@@ -72,7 +94,8 @@ Vec3 TriadSimulator::bias(double temperature_c) const {
 ImuSim::ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config)
     : traj_(trajectory),
       c_(config),
-      period_ns_(sim::periodNs(config.rate_hz, "imu")),
+      times_(sim::periodNs(config.rate_hz, "imu"), config.clock, streamSeed(config.seed, 11),
+             "imu"),
       R_sb_(nav::dcmFromEuler(config.mounting).transpose()),
       rng_(streamSeed(config.seed, 1)),
       gyro_(config.gyro),
@@ -80,10 +103,11 @@ ImuSim::ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config)
 
 bool ImuSim::next(ImuSample& out, TruthState* truth) {
   for (;;) {
-    const int64_t t = k_ * period_ns_;
+    const int64_t t = times_.next();
     if (t > traj_.durationNs()) return false;
+    if (t < 0) continue;  // a clock behind the scenario's start: its first sample is before it
     const TruthState s = traj_.at(t);
-    const double dt = static_cast<double>(period_ns_) * 1e-9;
+    const double dt = static_cast<double>(times_.periodNs()) * 1e-9;
     out.t_ns = t;
     out.temperature_c = c_.temperature_c + c_.temperature_rate_cps * static_cast<double>(t) * 1e-9;
     out.saturated = false;
@@ -92,7 +116,6 @@ bool ImuSim::next(ImuSample& out, TruthState* truth) {
     gyro_bias_ = gyro_.bias(out.temperature_c);
     accel_bias_ = accel_.bias(out.temperature_c);
     if (truth) *truth = s;
-    ++k_;
     // An outage drops samples after their noise was drawn: nothing else changes.
     if (!inAny(c_.outages, static_cast<double>(t) * 1e-9)) return true;
   }
@@ -113,7 +136,8 @@ Vec3 magneticFieldNed(double intensity, double inclination_rad, double declinati
 MagSim::MagSim(const TrajectoryConfig& trajectory, const MagSimConfig& config)
     : traj_(trajectory),
       c_(config),
-      period_ns_(sim::periodNs(config.rate_hz, "mag")),
+      times_(sim::periodNs(config.rate_hz, "mag"), config.clock, streamSeed(config.seed, 12),
+             "mag"),
       R_sb_(nav::dcmFromEuler(config.mounting).transpose()),
       field_n_(
           magneticFieldNed(config.intensity_uT, config.inclination_rad, config.declination_rad)),
@@ -122,18 +146,18 @@ MagSim::MagSim(const TrajectoryConfig& trajectory, const MagSimConfig& config)
 
 bool MagSim::next(MagSample& out, TruthState* truth) {
   for (;;) {
-    const int64_t t = k_ * period_ns_;
+    const int64_t t = times_.next();
     if (t > traj_.durationNs()) return false;
+    if (t < 0) continue;
     const TruthState s = traj_.at(t);
     const Vec3 m_b = s.q_nb.toRotationMatrix().transpose() * field_n_;
     out.t_ns = t;
     out.field_uT = triad_.apply(R_sb_ * m_b, c_.triad.reference_temperature_c,
-                                static_cast<double>(period_ns_) * 1e-9, rng_, nullptr);
+                                static_cast<double>(times_.periodNs()) * 1e-9, rng_, nullptr);
     const double ts = static_cast<double>(t) * 1e-9;
     for (const auto& st : c_.steps)
       if (st.contains(ts)) out.field_uT += st.offset;
     if (truth) *truth = s;
-    ++k_;
     if (!inAny(c_.outages, ts)) return true;
   }
 }
@@ -148,7 +172,8 @@ std::vector<FaultEvent> MagSim::faults() const {
 GnssSim::GnssSim(const TrajectoryConfig& trajectory, const GnssSimConfig& config)
     : traj_(trajectory),
       c_(config),
-      period_ns_(sim::periodNs(config.rate_hz, "gnss")),
+      times_(sim::periodNs(config.rate_hz, "gnss"), config.clock, streamSeed(config.seed, 13),
+             "gnss"),
       rng_(streamSeed(config.seed, 3)) {
   if (!(c_.latency_s >= 0))
     throw estimation::ConfigError("gnss.latency_s", "must be >= 0", std::to_string(c_.latency_s));
@@ -159,9 +184,9 @@ GnssSim::GnssSim(const TrajectoryConfig& trajectory, const GnssSimConfig& config
 
 bool GnssSim::next(GnssSample& out, TruthState* truth) {
   for (;;) {
-    const int64_t t = k_ * period_ns_;
+    const int64_t t = times_.next();
     if (t > traj_.durationNs()) return false;
-    ++k_;
+    if (t < 0) continue;
     const double ts = static_cast<double>(t) * 1e-9;
     const TruthState s = traj_.at(t);
     // The noise is drawn for every epoch, outage or not, so an outage changes nothing else.

@@ -109,6 +109,9 @@ class InsEkf {
   /// (a T)^2, position (a T^2 / 2)^2, correlated) and an unknown rotation rate of rate_std
   /// (rad/s: attitude variance (w T)^2).
   Status bridgeGap(const InertialSample& held, double gap_s, double accel_std, double rate_std);
+  /// The covariance part of bridgeGap alone (for a gap crossed by InsTimeline with the previous
+  /// sample held).
+  Status addUnmeasuredMotion(double gap_s, double accel_std, double rate_std);
 
   /// The error-state transition accumulated by predict() since the previous call (identity
   /// before the first), then restarts it: what an RTS smoother needs between two records. The

@@ -35,6 +35,9 @@ namespace fusion::runtime {
 
 enum class HealthStatus : uint8_t { kOk = 0, kDegraded = 1, kFailed = 2 };
 
+/// Exit code of a node, and of `fusion launch`, whose run finished but left lasting problems.
+constexpr int kExitProblems = 3;
+
 class ComponentHost;  // the runtime side of a component (node.cpp)
 struct LaunchConfig;  // launch.hpp
 
@@ -136,6 +139,13 @@ class Component {
   void setHealth(HealthStatus status, std::string message = {});
   /// A named counter reported in the heartbeat (created at 0).
   int64_t& counter(const std::string& name);
+  /// A lasting problem of this component, under a key (a filter that has not aligned, a local
+  /// never fused, an output that stays empty): logged as a warning when it starts or its text
+  /// changes, again every minute of wall time while it lasts, and shown in the heartbeat. One
+  /// still set when the node stops (set it in stop() for end-of-run verdicts) gives one summary
+  /// line at the end and a non-zero exit of the node and of `fusion launch` (kExitProblems).
+  void setProblem(const std::string& key, const std::string& text);
+  void clearProblem(const std::string& key);
 
  private:
   friend class ComponentHost;

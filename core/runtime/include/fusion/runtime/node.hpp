@@ -50,6 +50,9 @@ class Node {
   /// Samples the node's components have written or received so far (heartbeats excluded): a
   /// node whose count stops growing has no data left to work on (`fusion launch --idle`).
   int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
+  /// After stop(): the lasting problems its components still had ("instance: text"), each one
+  /// summary line (Component::setProblem). runNode() exits with kExitProblems when there is one.
+  const std::vector<std::string>& problems() const { return problems_; }
 
  private:
   LaunchConfig config_;
@@ -61,6 +64,7 @@ class Node {
   std::vector<std::unique_ptr<ComponentHost>> hosts_;
   bool started_ = false;
   std::atomic<int64_t> activity_{0};
+  std::vector<std::string> problems_;
 };
 
 }  // namespace fusion::runtime

@@ -18,6 +18,9 @@
 //     temperature_c: 25            # at t = 0
 //     temperature_rate_cps: 0      # degC per second
 //     outages: [{start_s: 100, duration_s: 2}]   # the IMU goes silent
+//     clock_offset_s: 0.00037      # the stream's own clock (every sensor block takes both):
+//     clock_jitter_s: 0            # sample k at k/rate_hz + offset + U(-1,1) jitter, stamped with
+//                                  # that true instant (|offset| < 1 period, jitter < 1/2 period)
 //     gyro:  {noise_density_dps_rthz: 0.005, bias_dps: [0.1, -0.05, 0.02],
 //             random_walk_dps_per_s_rthz: 0, instability_dps: 0.002, instability_tau_s: 300,
 //             scale_factor_error_ppm: [500, -300, 200],

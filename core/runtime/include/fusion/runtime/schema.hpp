@@ -99,6 +99,9 @@ struct ComponentSpec {
   std::string type;     // registered type name
   std::string summary;  // one line
   std::vector<ParamSpec> params;
+  /// Parameters that no longer exist, each with what replaces it: a launch file that still sets
+  /// one is refused with that text (not just "unknown parameter").
+  std::map<std::string, std::string> removed;
   std::vector<TopicSpec> topics;
   std::function<std::unique_ptr<Component>()> factory;
   /// Optional rules across components, run by the loader once the whole file is parsed (a

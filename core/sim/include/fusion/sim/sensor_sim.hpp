@@ -40,6 +40,30 @@ struct FaultWindow {
   bool contains(double t_s) const { return t_s >= start_s && t_s < start_s + duration_s; }
 };
 
+/// A sensor's own sample clock on the vehicle's time base: sample k is taken at
+///   t_k = k T + offset_s + u_k jitter_s,   u_k uniform in [-1, 1] (its own random stream),
+/// and stamped with t_k: the stamp is the true sample instant, off any common grid, as a real
+/// sensor's is. |offset_s| < T and jitter_s < T / 2 keep the samples in order and one per period.
+struct SampleClock {
+  double offset_s = 0, jitter_s = 0;
+};
+
+/// The sample times of one stream: the k-th sample's time of a SampleClock.
+class SampleTimes {
+ public:
+  SampleTimes() = default;
+  /// Throws ConfigError (naming `what`) when the clock breaks the rule above.
+  SampleTimes(int64_t period_ns, const SampleClock& clock, uint64_t seed, const std::string& what);
+  /// The time of the next sample (k = 0, 1, ...).
+  int64_t next();
+  int64_t periodNs() const { return period_ns_; }
+
+ private:
+  int64_t period_ns_ = 1, offset_ns_ = 0, k_ = 0;
+  double jitter_ns_ = 0;
+  std::mt19937_64 rng_;
+};
+
 /// One injected fault or outage, as written to the run's faults.csv.
 struct FaultEvent {
   int64_t start_ns = 0, end_ns = 0;
@@ -47,6 +71,7 @@ struct FaultEvent {
 };
 
 struct ImuSimConfig {
+  SampleClock clock;  // sample times (default: exactly k / rate_hz)
   double rate_hz = 100;
   std::vector<FaultWindow> outages;  // no samples (the IMU goes silent)
   TriadModel gyro, accel;            // rad/s, m/s^2
@@ -87,7 +112,7 @@ class ImuSim {
   ImuSim(const TrajectoryConfig& trajectory, const ImuSimConfig& config);
   /// The next sample (t = 0, period, 2 period ...); false after the scenario's end.
   bool next(ImuSample& out, TruthState* truth = nullptr);
-  int64_t periodNs() const { return period_ns_; }
+  int64_t periodNs() const { return times_.periodNs(); }
   /// The errors in the last sample, body frame, as an additive bias on the calibrated output:
   /// beta + bias processes + a_T (T - T_ref) (white noise excluded). What a filter's bias states
   /// should converge to when the driver applies no calibration.
@@ -98,8 +123,7 @@ class ImuSim {
  private:
   Trajectory traj_;
   ImuSimConfig c_;
-  int64_t period_ns_;
-  int64_t k_ = 0;
+  SampleTimes times_;
   nav::Mat3 R_sb_;
   std::mt19937_64 rng_;
   TriadSimulator gyro_, accel_;
@@ -107,6 +131,7 @@ class ImuSim {
 };
 
 struct MagSimConfig {
+  SampleClock clock;  // sample times (default: exactly k / rate_hz)
   double rate_hz = 50;
   std::vector<FaultWindow> outages;  // no samples
   std::vector<FaultWindow> steps;    // offset (sensor frame, uT) added: a new hard iron
@@ -134,8 +159,7 @@ class MagSim {
  private:
   Trajectory traj_;
   MagSimConfig c_;
-  int64_t period_ns_;
-  int64_t k_ = 0;
+  SampleTimes times_;
   nav::Mat3 R_sb_;
   Vec3 field_n_;
   std::mt19937_64 rng_;
@@ -143,6 +167,7 @@ class MagSim {
 };
 
 struct GnssSimConfig {
+  SampleClock clock;  // sample times (default: exactly k / rate_hz)
   double rate_hz = 10;
   double latency_s = 0;           // delivered this long after the measurement time
   Vec3 pos_std_m{1.0, 1.0, 2.0};  // N, E, D white noise
@@ -172,8 +197,7 @@ class GnssSim {
  private:
   Trajectory traj_;
   GnssSimConfig c_;
-  int64_t period_ns_;
-  int64_t k_ = 0;
+  SampleTimes times_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   bool have_last_ = false;

@@ -1,0 +1,53 @@
+#pragma once
+// The time contract of an aided INS (docs/DESIGN.md, "Time contract"): the filter's state is held
+// at an exact instant, anywhere between two IMU samples, so every measurement is fused at its own
+// stamp and every estimate is published at an exact grid time, whatever the IMU's rate, phase or
+// jitter.
+//
+// The IMU gives point samples. Between two samples (t_a, s_a) and (t_b, s_b) the rate and the
+// specific force are linear in time -- the model strapdownStep() integrates -- so a propagation
+// t_a -> t_m -> t_b with the sample interpolated at t_m is the same motion as one step t_a -> t_b,
+// up to the integration's O(dt^3) per step. A measurement stamped anywhere inside the interval is
+// therefore fused at the state of its own instant: moving its stamp inside an interval moves the
+// estimate by what the shift means physically, not by a whole IMU period.
+//
+// Use: pushImu() the newest sample (the end of the interval), then propagate() the filter to each
+// event's time in order (measurements, grid times), then to imuTime(); only then the next sample.
+
+#include <cstdint>
+
+#include "fusion/nav/ins_ekf.hpp"
+
+namespace fusion::nav {
+
+class InsTimeline {
+ public:
+  /// Propagation steps are at most this long (a gap bridged with a held sample is integrated in
+  /// such steps).
+  static constexpr int64_t kMaxStepNs = 10'000'000;
+
+  /// The filter's state is for t_ns, where the IMU read s.
+  void start(int64_t t_ns, const InertialSample& s);
+  bool started() const { return started_; }
+
+  /// The next IMU sample. hold_previous: a gap in the IMU stream, crossed with the previous sample
+  /// held (s itself begins the interval after). False, and nothing changes, unless t_ns >
+  /// imuTime() and the state has reached imuTime().
+  bool pushImu(int64_t t_ns, const InertialSample& s, bool hold_previous = false);
+
+  /// Propagates f from stateTime() to t_ns, stateTime() <= t_ns <= imuTime(); kOutOfOrder
+  /// outside that span (nothing changes), else predict()'s status.
+  Status propagate(InsEkf& f, int64_t t_ns);
+
+  int64_t stateTime() const { return t_state_; }
+  int64_t imuTime() const { return t_imu_; }
+  /// The IMU sample at t in [previous sample's time, imuTime()], linearly interpolated.
+  InertialSample sampleAt(int64_t t_ns) const;
+
+ private:
+  bool started_ = false, hold_ = false;
+  int64_t t_prev_ = 0, t_imu_ = 0, t_state_ = 0;
+  InertialSample s_prev_, s_imu_, s_state_;
+};
+
+}  // namespace fusion::nav

@@ -1,0 +1,153 @@
+// The time contract (docs/DESIGN.md) end to end, on the default vehicle's components with every
+// sensor on its own clock (tests/launch/scenarios/short_drive_clocks.yaml: IMU +0.37 ms, GNSS
+// +3.7 ms +- 1 ms, magnetometer +1.3 ms +- 2 ms; 60 s):
+// - 10 fast replays in one process (launch_configs/demo.yaml) and 10 split over four processes
+//   (launch_configs/demo_nodes.yaml), in no-reset and in fusion-reset mode: every estimator's
+//   output is byte-identical across all 20 runs of a mode, and the master fuses both locals;
+// - runs that produce nothing end loudly: a filter that never aligns, a master that never fuses,
+//   a local never fused and an estimate file left empty each give a `problem:` line and exit 3,
+//   and `fusion evaluate` exits 3 for an estimator with no epoch.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "process.hpp"
+#include "read_file.hpp"
+#include "test_domain.hpp"
+
+using namespace std::chrono_literals;
+using fusion::test::Process;
+namespace fsys = std::filesystem;
+
+namespace {
+
+const std::string kFusion = FUSION_CLI;
+const std::string kSource = FUSION_SOURCE_DIR;
+const std::string kScenario = kSource + "/tests/launch/scenarios/short_drive_clocks.yaml";
+
+struct Launch {
+  int code = -1;
+  std::string log;
+};
+
+// One run of the default vehicle on the clocked short drive; `four` splits it over four processes.
+Launch run(const std::string& out, const std::string& mode, bool four,
+           const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {
+      kFusion,
+      "launch",
+      kSource + (four ? "/launch_configs/demo_nodes.yaml" : "/launch_configs/demo.yaml"),
+      "--duration",
+      "120",
+      "--idle",
+      "2"};
+  std::vector<std::string> sets = {"components.recorder.parameters.output_dir=" + out,
+                                   "components.recorder.parameters.run_name=run",
+                                   "components.master.parameters.mode=" + mode,
+                                   "components.sync.parameters.max_wait_ms=60000"};
+  for (const char* s : {"imu", "mag", "gnss"}) {
+    sets.push_back(std::string("components.") + s + ".parameters.scenario=" + kScenario);
+    sets.push_back(std::string("components.") + s + ".parameters.speed=0");
+  }
+  for (const char* f : {"local_gnss", "local_mag", "centralized"})
+    sets.push_back(std::string("components.") + f + ".parameters.alignment_s=8");
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  for (const auto& s : sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  Process p(args, out + ".log");
+  const auto st = p.wait(180s);
+  Launch l;
+  l.log = p.log();
+  l.code = st && WIFEXITED(*st) ? WEXITSTATUS(*st) : -1;
+  return l;
+}
+
+// Every estimate of a run, and the master's decisions (health without its CPU column).
+std::string outputs(const std::string& dir) {
+  std::string all;
+  for (const char* f : {"nav_master", "nav_local_gnss", "nav_local_mag", "nav_centralized"})
+    all += std::string(f) + "\n" + fusion::test::readFile(dir + "/" + f + ".csv");
+  std::istringstream h(fusion::test::readFile(dir + "/health_master.csv"));
+  std::string line;
+  while (std::getline(h, line))
+    all += line.substr(0, line.rfind(',')) + "\n";
+  return all;
+}
+
+void repeatedRunsAreByteIdentical(const std::string& mode) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-timecontract-" + mode + "-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  std::string reference;
+  for (int k = 0; k < 20; ++k) {
+    const bool four = k % 2 == 1;  // alternate the layouts
+    const std::string out = root + "/" + std::to_string(k);
+    const Launch l = run(out, mode, four);
+    ASSERT_EQ(l.code, 0) << l.log;
+    const std::string o = outputs(out + "/run");
+    if (k == 0) {
+      reference = o;
+      // The master fused both locals once they were aligned, at exact grid times.
+      const std::string h = fusion::test::readFile(out + "/run/health_master.csv");
+      EXPECT_NE(h.find("\n20000000000,0,"), std::string::npos) << h.substr(0, 2000);
+      EXPECT_GT(std::count(o.begin(), o.end(), '\n'), 1500);  // 3 x 10 Hz x 52 s + master
+    }
+    ASSERT_EQ(o, reference) << mode << " run " << k << (four ? " (four processes)" : "")
+                            << " differs from run 0 (one process)";
+    std::printf("%s run %2d (%s): identical\n", mode.c_str(), k,
+                four ? "4 processes" : "1 process");
+    std::fflush(stdout);
+  }
+  fsys::remove_all(root);
+}
+
+}  // namespace
+
+TEST(TimeContract, NoResetRunsAreByteIdenticalInOneAndFourProcessesWithOffsetClocks) {
+  repeatedRunsAreByteIdentical("no_reset");
+}
+
+TEST(TimeContract, FusionResetRunsAreByteIdenticalInOneAndFourProcessesWithOffsetClocks) {
+  repeatedRunsAreByteIdentical("fusion_reset");
+}
+
+TEST(TimeContract, ALocalThatNeverAlignsEndsTheRunLoudly) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-silent-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  // local_mag's stillness limit on the gyro is below the IMU's noise: it can never align.
+  const Launch l = run(root + "/a", "no_reset", false,
+                       {"components.local_mag.parameters.stationary_limits=[0.3, 0.000001]"});
+  EXPECT_EQ(l.code, 3) << l.log;
+  EXPECT_NE(l.log.find("problem: local_mag: never aligned: longest still stretch"),
+            std::string::npos)
+      << l.log;
+  EXPECT_NE(l.log.find("see stationary_limits"), std::string::npos);
+  EXPECT_NE(l.log.find("problem: master: local_mag was never fused: no estimate"),
+            std::string::npos)
+      << l.log;
+  EXPECT_NE(l.log.find("problem: recorder: nav_local_mag.csv is empty"), std::string::npos)
+      << l.log;
+  EXPECT_NE(l.log.find("done, with lasting problems (exit code 3)"), std::string::npos);
+  // The rest of the vehicle worked; evaluate scores it and exits 3 for the empty estimator.
+  Process ev({kFusion, "evaluate", root + "/a/run"}, root + "/evaluate.log");
+  const auto st = ev.wait(60s);
+  ASSERT_TRUE(st && WIFEXITED(*st));
+  EXPECT_EQ(WEXITSTATUS(*st), 3) << ev.log();
+  EXPECT_NE(ev.log().find("problem: estimator local_mag has no epoch"), std::string::npos)
+      << ev.log();
+  EXPECT_NE(ev.log().find("master "), std::string::npos);
+
+  // Neither local aligns (no GNSS fix ever comes, so none has a position): the master never
+  // fuses.
+  const Launch n =
+      run(root + "/b", "fusion_reset", false, {"components.sync.parameters.streams=imu,mag"});
+  EXPECT_EQ(n.code, 3) << n.log;
+  EXPECT_NE(n.log.find("problem: master: never fused:"), std::string::npos) << n.log;
+  EXPECT_NE(n.log.find("waiting for a first GNSS fix"), std::string::npos) << n.log;
+  fsys::remove_all(root);
+}

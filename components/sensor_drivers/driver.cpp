@@ -206,6 +206,7 @@ void StreamDriver::copyCounters() {
 }
 
 void StreamDriver::start() {
+  started_ = true;
   thread_ = std::thread([this] { run(); });
 }
 
@@ -224,6 +225,10 @@ StreamDriver::~StreamDriver() {
 
 void StreamDriver::run() {
   using Clock = std::chrono::steady_clock;
+  struct Finish {  // however run() ends: the stream is over (streaming() false)
+    std::atomic<bool>& f;
+    ~Finish() { f = true; }
+  } finish{finished_};
   auto stopped = [this] {
     std::lock_guard<std::mutex> lock(mutex_);
     return stopping_;

@@ -40,6 +40,8 @@ class StreamDriver : public runtime::Component {
   ~StreamDriver() override;
   void start() override;
   void stop() override;
+  /// Until the stream ended and its last samples were acknowledged (or the drain timed out).
+  bool streaming() const override { return started_ && !finished_; }
 
  protected:
   /// Parameters every driver has (source, file, mapping, speed, mounting ...).
@@ -98,7 +100,7 @@ class StreamDriver : public runtime::Component {
   std::condition_variable wake_;
   bool stopping_ = false;
   std::map<std::string, int64_t> rejected_;  // under mutex_
-  std::atomic<bool> finished_{false};
+  std::atomic<bool> finished_{false}, started_{false};
   std::atomic<int64_t> last_t_ns_{INT64_MIN};
   bool have_last_row_ = false;
   int64_t last_row_t_ = 0;

@@ -143,6 +143,7 @@ class ComponentHost {
   const Clock& clock() const { return clock_; }
   const Logger& log() const { return log_; }
   Component* component() { return component_.get(); }
+  const Component* component() const { return component_.get(); }
   int64_t& counter(const std::string& name) { return counters_[name]; }
   void setHealth(HealthStatus s, std::string m) {
     status_ = s;
@@ -385,6 +386,12 @@ int Node::matched(const std::string& instance, const std::string& role) const {
   for (const auto& h : hosts_)
     if (h->config().name == instance) return h->matched(role);
   return -1;
+}
+
+bool Node::streaming() const {
+  for (const auto& h : hosts_)
+    if (const Component* c = h->component(); c && c->streaming()) return true;
+  return false;
 }
 
 Component* Node::component(const std::string& instance) {

@@ -118,7 +118,7 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   for (;;) {
     if (idle_s > 0) {
       const int64_t a = node.activity();
-      if (a != last_activity) {
+      if (a != last_activity || node.streaming()) {  // a source still producing or draining
         last_activity = a;
         last_change = Steady::now();
       } else if (a > 0 && elapsed(last_change) >= idle_s) {

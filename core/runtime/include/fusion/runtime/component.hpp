@@ -95,6 +95,10 @@ class Component {
   virtual void start() {}
   /// Called before the component's topics are torn down; no callback runs after it.
   virtual void stop() {}
+  /// True while a source component still has data to produce or deliver (a driver streaming, or
+  /// waiting for its readers' acknowledgments at the end): `fusion launch --idle` never ends a
+  /// node while one of its components says so. Called from the node's main thread: use atomics.
+  virtual bool streaming() const { return false; }
   /// A topic endpoint event (matched, deadline missed, liveliness lost...). The default counts
   /// it in the heartbeat and logs deadline and liveliness problems as warnings.
   virtual void onTopicEvent(const std::string& role, const TopicEvent& event);

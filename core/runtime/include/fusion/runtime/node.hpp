@@ -50,6 +50,8 @@ class Node {
   /// Samples the node's components have written or received so far (heartbeats excluded): a
   /// node whose count stops growing has no data left to work on (`fusion launch --idle`).
   int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
+  /// True while a component still streams (Component::streaming): not idle, whatever activity().
+  bool streaming() const;
   /// After stop(): the lasting problems its components still had ("instance: text"), each one
   /// summary line (Component::setProblem). runNode() exits with kExitProblems when there is one.
   const std::vector<std::string>& problems() const { return problems_; }

@@ -364,7 +364,9 @@ class InsFilter : public runtime::Component {
   // An aiding sample. Before alignment it serves the alignment at once; after, it is fused at its
   // own stamp: now if the state is at that instant, else when the IMU stream reaches it.
   void onMeasurement(int64_t t, Pending p) {
-    if (!ekf_->initialized()) {
+    // Before alignment, and for a sensor this filter does not fuse (only checked and counted),
+    // nothing depends on the state's instant: no interval is split for it.
+    if (!ekf_->initialized() || !(p.is_mag ? use_mag_ : use_gnss_)) {
       apply(p);
       return;
     }

@@ -53,13 +53,16 @@ class IntegrationFilter : public runtime::Component {
             .doc(
                 "fusion rate, on an exact sample-time grid: its period must be a whole multiple of "
                 "every local's publish period (checked before launch)"),
-        ParamSpec::Double("dead_after_s", 5.0)
+        ParamSpec::Double("dead_after_s", 10.0)
             .range(0.05, 3600)
             .withUnit("s")
-            .doc("wall time without any NavState from a local, while another local is past the "
-                 "next grid time, after which that local's process is taken as dead and not waited "
-                 "for (until it sends again). Only a dead or cut-off process changes the fused "
-                 "result; a local that is alive but has no estimate says so in its stream"),
+            .doc("a local that sends nothing for this much wall time while the master waits on it "
+                 "(another local is past the next grid time; counted from when the waiting "
+                 "began) is taken as dead, as is one whose NavState writer DDS reports gone "
+                 "(liveliness lost, or unmatched); not waited for until it sends again. Only a "
+                 "dead, hung or cut-off process changes the fused result: a local that has no "
+                 "estimate says so in its stream. Above the longest stall a loaded machine can "
+                 "give a live process"),
         ParamSpec::Double("unused_warning_s", 60)
             .range(1, 1e6)
             .withUnit("s")
@@ -152,10 +155,12 @@ class IntegrationFilter : public runtime::Component {
     c.suspect_ns = std::llround(p.getDouble("suspect_s") * 1e9);
     master_.emplace(c);
     names_ = c.locals;
-    last_heard_.assign(names_.size(), Clock::now());
+    last_heard_.assign(names_.size(), Clock::time_point{});
+    waiting_since_.assign(names_.size(), Clock::time_point{});
     unused_warned_.assign(names_.size(), false);
     for (std::size_t i = 0; i < names_.size(); ++i) {
       const runtime::TopicBinding* b = launchConfig().components.at(names_[i]).topic("nav");
+      topics_.push_back(b->topic);
       subscribeTopic<msg::NavState>(b->topic, b->qos,
                                     [this, i](const msg::NavState& m) { onLocal(i, m); });
     }
@@ -213,23 +218,44 @@ class IntegrationFilter : public runtime::Component {
     publishDecisions();
   }
 
-  // The wall-clock bound of a dead process: a local that sends nothing while another is ahead.
+  // A dead process: its NavState writer lost DDS liveliness, or is gone (no writer matched).
+  void onTopicEvent(const std::string& role, const runtime::TopicEvent& e) override {
+    Component::onTopicEvent(role, e);
+    using K = runtime::TopicEvent::Kind;
+    const bool lost = e.kind == K::kLivelinessLost || (e.kind == K::kUnmatched && e.total == 0);
+    if (!lost) return;
+    for (std::size_t i = 0; i < topics_.size(); ++i)
+      if (role == topics_[i] && !master_->dead(i)) {
+        markDead(i, e.kind == K::kUnmatched ? "its NavState writer is gone (process ended)"
+                                            : "its process lost DDS liveliness");
+        publishDecisions();
+      }
+  }
+
+  // The wall-clock bound of a hung process: nothing from a local for dead_after_s while the
+  // master waits on it (counted from when the waiting began, not from the start).
   void checkDead() {
     const auto now = Clock::now();
     bool changed = false;
     for (std::size_t i = 0; i < names_.size(); ++i) {
-      if (!master_->waitingFor(i)) continue;
-      const double quiet = std::chrono::duration<double>(now - last_heard_[i]).count();
+      if (!master_->waitingFor(i)) {
+        waiting_since_[i] = Clock::time_point{};
+        continue;
+      }
+      if (waiting_since_[i] == Clock::time_point{}) waiting_since_[i] = now;
+      const auto since = std::max(last_heard_[i], waiting_since_[i]);
+      const double quiet = std::chrono::duration<double>(now - since).count();
       if (quiet < dead_after_s_) continue;
-      const std::string why = "nothing received for " + std::to_string(quiet) + " s of wall time";
-      master_->setDead(i, true, why);
-      ++counter("locals_dead");
-      log().warn(names_[i], " taken as dead: ", why,
-                 " while another local is past t = ", std::to_string(master_->nextTime() * 1e-9),
-                 " s; fusing without it until it sends again");
+      markDead(i, "nothing received for " + std::to_string(quiet) +
+                      " s of wall time while the master waited on it");
       changed = true;
     }
     if (changed) publishDecisions();
+  }
+  void markDead(std::size_t i, const std::string& why) {
+    master_->setDead(i, true, why);
+    ++counter("locals_dead");
+    log().warn(names_[i], " taken as dead: ", why, "; fusing without it until it sends again");
   }
 
   void publishDecisions() {
@@ -321,7 +347,8 @@ class IntegrationFilter : public runtime::Component {
 
   std::optional<nav::FederatedMaster> master_;
   std::vector<std::string> names_;
-  std::vector<Clock::time_point> last_heard_;
+  std::vector<std::string> topics_;  // each local's NavState topic
+  std::vector<Clock::time_point> last_heard_, waiting_since_;
   std::vector<bool> unused_warned_;
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;

@@ -252,12 +252,12 @@ TEST(Federated, SameEstimatesInOneProcessAndAcrossFourProcesses) {
   const std::string root = "/tmp/fusion-federated-same-" + std::to_string(getpid());
   fsys::remove_all(root);
   for (const char* file : {"federated_one.yaml", "federated_nodes.yaml"}) {
-    // Generous waits so that a loaded machine (ctest -j) never makes a stalled process look
-    // silent: the synchronizer waits 4 s of arrival time, the master 5 s of data.
+    // A generous wait so that a loaded machine (ctest -j) never makes a stalled process look
+    // silent: the synchronizer waits 4 s of arrival time (the master's bound for a live but
+    // silent local is 30 s by default).
     Process launch({kFusion, "launch", kSource + "/tests/launch/" + file, "--duration", "34",
                     "--set", "components.recorder.parameters.output_dir=" + root + "/" + file,
-                    "--set", "components.sync.parameters.max_wait_ms=4000", "--set",
-                    "components.master.parameters.dead_after_s=5"},
+                    "--set", "components.sync.parameters.max_wait_ms=4000"},
                    root + "-" + file + ".log");
     const auto st = launch.wait(60s);
     ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();

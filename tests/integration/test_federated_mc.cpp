@@ -50,7 +50,7 @@ std::map<std::string, Row> runSeed(const std::string& root, const std::string& m
       std::regex_replace(sc.str(), std::regex("\nseed: [0-9]+"), "\nseed: " + std::to_string(seed));
   if (on_grid)
     text = std::regex_replace(text, std::regex("\n *clock_(offset|jitter)_s:[^\n]*"), "");
-  EXPECT_EQ(on_grid, text.find("clock_offset_s") == std::string::npos);
+  EXPECT_EQ(on_grid, !std::regex_search(text, std::regex("\n *clock_offset_s:")));
   std::ofstream(scenario) << text;
   const std::string out = root + "/" + mode + tag;
   std::vector<std::string> sets = {"components.master.parameters.mode=" + mode};

@@ -279,3 +279,46 @@ nodes:
                        "car.yaml:6:6: components.m.parameters.locals: unknown component 'ghost'"}));
   }
 }
+
+// The time contract's grid rule: the master fuses at grid times every local publishes, so its
+// period must be a whole multiple of each local's publish period; and a removed parameter names
+// what replaces it.
+TEST(LaunchValidation, MasterPeriodMustBeAMultipleOfEveryLocalsPublishPeriod) {
+  const std::string yaml = R"(vehicle: car
+components:
+  a: {type: ins_filter, parameters: {beta: 0.5, publish_rate_hz: 3}}
+  b: {type: ins_filter, parameters: {beta: 0.5, publish_rate_hz: 20}}
+  m: {type: integration_filter, parameters: {locals: "a,b", betas: [0.5, 0.5], rate_hz: 1}}
+nodes:
+  n: {components: [a, b, m]}
+)";
+  auto issues = [](const std::string& text) {
+    std::vector<std::string> got;
+    try {
+      loadLaunchString(text, "car.yaml");
+    } catch (const LaunchError& e) {
+      for (const auto& i : e.issues())
+        got.push_back(i.str());
+    }
+    return got;
+  };
+  EXPECT_EQ(issues(yaml),
+            (std::vector<std::string>{
+                "car.yaml:5:6: components.m.parameters.rate_hz: the master fuses at grid times "
+                "every local publishes: its period (1000000000 ns) must be a whole multiple of "
+                "a.publish_rate_hz's period (333333333 ns); e.g. a local publish rate that is a "
+                "whole multiple of rate_hz"}));
+  // 1 Hz over 20 Hz and 10 Hz locals is fine.
+  std::string ok = yaml;
+  ok.replace(ok.find("publish_rate_hz: 3"), 18, "publish_rate_hz: 10");
+  EXPECT_TRUE(issues(ok).empty());
+  // The removed max_age_s names what replaces it.
+  std::string old = ok;
+  old.replace(old.find("rate_hz: 1}"), 11, "rate_hz: 1, max_age_s: 1.5}");
+  const auto got = issues(old);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].rfind("car.yaml:5:", 0), 0u) << got[0];
+  EXPECT_NE(got[0].find("components.m.parameters.max_age_s: removed: "), std::string::npos)
+      << got[0];
+  EXPECT_NE(got[0].find("dead_after_s"), std::string::npos) << got[0];
+}

@@ -313,7 +313,10 @@ class InsFilter : public runtime::Component {
   }
 
   // End-of-run verdicts: a filter that never aligned, an aiding sensor never used.
+  void start() override { ran_ = true; }
   void stop() override {
+    // Verdicts only for a run that ran: not when the node's start failed (a configuration error).
+    if (!ran_) return;
     if (!ekf_->initialized()) {
       setProblem("not aligned",
                  first_imu_t_ == kNone
@@ -925,6 +928,7 @@ class InsFilter : public runtime::Component {
   uint64_t accepted_ = 0, rejected_ = 0;
   uint32_t resets_ = 0, recentred_ = 0;
   double cpu_s_ = 0;
+  bool ran_ = false;  // start() was called: the node started
   bool have_last_fix_ = false;
   std::array<double, 3> last_fix_{};
   double frozen_speed_ = 0.5, nhc_sigma_ = 0.1, still_accel_ = 0.3, still_rate_ = 0.02;

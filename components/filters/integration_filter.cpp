@@ -174,7 +174,10 @@ class IntegrationFilter : public runtime::Component {
   }
 
   // End-of-run verdicts: a master that never fused, a local that was never fused.
+  void start() override { ran_ = true; }
   void stop() override {
+    // Verdicts only for a run that ran: not when the node's start failed (a configuration error).
+    if (!ran_) return;
     if (master_->fusions() == 0) {
       setProblem("never fused", "never fused: " + std::to_string(master_->decisions()) +
                                     " grid time(s) decided, none with an estimate to fuse" +
@@ -358,6 +361,7 @@ class IntegrationFilter : public runtime::Component {
   bool fusion_reset_ = false;
   uint32_t resets_ = 0;
   double cpu_s_ = 0;
+  bool ran_ = false;  // start() was called: the node started
   std::string last_detail_;
 };
 

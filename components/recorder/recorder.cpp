@@ -216,8 +216,10 @@ class Recorder : public runtime::Component {
   }
 
   // An estimator whose file stayed empty is a lasting problem of the run.
+  void start() override { ran_ = true; }
   void stop() override {
     flush();
+    if (!ran_) return;  // the node's start failed: no verdict on its outputs
     for (const auto& n : navs_)
       if (n.rows == 0)
         setProblem("empty " + n.file, n.file + " is empty: no estimate arrived on " + n.topic);
@@ -378,6 +380,7 @@ class Recorder : public runtime::Component {
     long rows;
   };
   std::vector<NavFile> navs_;
+  bool ran_ = false;
   int streams_ = 0, warned_ = 0;
 };
 

@@ -44,8 +44,12 @@ Launch run(const std::string& out, const std::string& mode, bool four,
       "120",
       "--idle",
       "2"};
+  // Only what is compared is recorded: the raw and synchronized streams at 160 Hz were the largest
+  // load on the master's process, where a loaded machine made four-process runs lose samples.
   std::vector<std::string> sets = {"components.recorder.parameters.output_dir=" + out,
                                    "components.recorder.parameters.run_name=run",
+                                   "components.recorder.parameters.record=master/nav,"
+                                   "master/health,local_gnss/nav,local_mag/nav,centralized/nav",
                                    "components.master.parameters.mode=" + mode,
                                    "components.sync.parameters.max_wait_ms=60000"};
   // One process: as fast as it goes, lossless by flow control. Four processes: 5x real time,

@@ -37,7 +37,8 @@ BENCHMARK(BM_InsPredict);
 // The time contract's cost (core/nav/ins_timeline.hpp): one IMU interval through the timeline,
 // whole (what every IMU sample costs) and split at a measurement's instant (what every aiding
 // sample adds: one partial propagation).
-void BM_InsTimelineWholeInterval(benchmark::State& st) {
+// Arg 0: whole; arg 1: split 0.37 ms before the end.
+void BM_InsTimelineInterval(benchmark::State& st) {
   auto f = make();
   fn::InsTimeline tl;
   int64_t t = 0;
@@ -45,24 +46,11 @@ void BM_InsTimelineWholeInterval(benchmark::State& st) {
   for (auto _ : st) {
     t += 1'000'000;
     tl.pushImu(t, (t / 1'000'000) % 2 ? kB : kA);
+    if (st.range(0)) benchmark::DoNotOptimize(tl.propagate(f, t - 370'000));
     benchmark::DoNotOptimize(tl.propagate(f, t));
   }
 }
-BENCHMARK(BM_InsTimelineWholeInterval);
-
-void BM_InsTimelineSplitInterval(benchmark::State& st) {
-  auto f = make();
-  fn::InsTimeline tl;
-  int64_t t = 0;
-  tl.start(t, kA);
-  for (auto _ : st) {
-    t += 1'000'000;
-    tl.pushImu(t, (t / 1'000'000) % 2 ? kB : kA);
-    benchmark::DoNotOptimize(tl.propagate(f, t - 370'000));
-    benchmark::DoNotOptimize(tl.propagate(f, t));
-  }
-}
-BENCHMARK(BM_InsTimelineSplitInterval);
+BENCHMARK(BM_InsTimelineInterval)->Arg(0)->Arg(1);
 
 void BM_InsGnssPosition(benchmark::State& st) {
   auto f = make();

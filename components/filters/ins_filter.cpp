@@ -402,7 +402,7 @@ class InsFilter : public runtime::Component {
     }
     if (first_imu_t_ == kNone) {
       first_imu_t_ = t;
-      next_publish_ = gridCeil(t, publish_ns_);
+      next_publish_ = nav::gridCeil(t, publish_ns_);
     }
     if (!ekf_->initialized()) {
       align(t, s);
@@ -466,10 +466,6 @@ class InsFilter : public runtime::Component {
   void propagateTo(int64_t t) {
     if (tl_.propagate(*ekf_, t) != estimation::Status::kOk) ++counter("predict_failed");
   }
-  static int64_t gridCeil(int64_t t, int64_t period) {
-    const int64_t q = t / period, r = t % period;
-    return (r > 0 ? q + 1 : q) * period;
-  }
 
   // Before alignment: markers on the publication grid, and the stationary window.
   void align(int64_t t, const nav::InertialSample& s) {
@@ -491,7 +487,7 @@ class InsFilter : public runtime::Component {
     if (t - first_t_ >= alignment_ns_) tryAlign(t);
     if (ekf_->initialized()) {
       tl_.start(t, s);
-      next_nhc_ = gridCeil(t + 1, nhc_ns_);
+      next_nhc_ = nav::gridCeil(t + 1, nhc_ns_);
       clearProblem("not aligned");
     } else {
       warnNotAligned(t);
@@ -646,7 +642,7 @@ class InsFilter : public runtime::Component {
     publishMarkersUpTo(t);
     tl_.start(t, prev_);
     clearProblem("not aligned");
-    next_nhc_ = gridCeil(t + 1, nhc_ns_);
+    next_nhc_ = nav::gridCeil(t + 1, nhc_ns_);
   }
 
   void tryAlign(int64_t t) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "fusion/estimation/consistency.hpp"
+#include "fusion/nav/ins_timeline.hpp"
 
 namespace fusion::nav {
 
@@ -17,11 +18,6 @@ std::string number(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.1f", v);
   return b;
-}
-// The first grid time at or after t.
-int64_t gridCeil(int64_t t, int64_t period) {
-  const int64_t q = t / period, r = t % period;
-  return (r > 0 ? q + 1 : q) * period;
 }
 }  // namespace
 

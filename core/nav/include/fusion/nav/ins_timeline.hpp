@@ -20,6 +20,12 @@
 
 namespace fusion::nav {
 
+/// The first multiple of period_ns at or after t_ns (t_ns >= 0): the next time of an exact grid.
+inline int64_t gridCeil(int64_t t_ns, int64_t period_ns) {
+  const int64_t q = t_ns / period_ns, r = t_ns % period_ns;
+  return (r > 0 ? q + 1 : q) * period_ns;
+}
+
 class InsTimeline {
  public:
   /// Propagation steps are at most this long (a gap bridged with a held sample is integrated in

@@ -276,15 +276,18 @@ void StreamDriver::run() {
         log().info(os.str());
       }
     }
-    drainPublisher(5'000'000'000);
+    const bool drained = closePublisher(5'000'000'000);
     finished_ = true;
     log().info(stream_, ": end of stream, ", published_.load(), " published",
                flowTimeouts() ? ", " + std::to_string(flowTimeouts()) +
                                     " flow-control waits timed out (2 s each)"
-                              : std::string());
+                              : std::string(),
+               drained ? "" : "; not every reader acknowledged the last samples within 5 s",
+               "; writer closed");
   } catch (const std::exception& e) {
     log().error(stream_, " stream failed: ", e.what());
     reject("source_error", e.what());
+    closePublisher(1'000'000'000);  // its readers stop waiting for a stream that will not come
   }
 }
 

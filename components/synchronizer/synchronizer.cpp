@@ -3,11 +3,14 @@
 // (core/time Aligner), applies per-source clock offsets, and rejects bad samples. Its output is
 // a function of the input samples alone: the same log gives the same output in one process,
 // across processes and at any replay speed (when no source is given up on, see max_wait_ms).
+// A data-paced source (a replay driver at speed 0, `lossless`) is never given up on while its
+// writer lives, so there the output does not depend on the machine's load either.
 #include <cmath>
 #include <sstream>
 
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
+#include "fusion/runtime/launch.hpp"
 #include "fusion/time/align.hpp"
 #include "fusion/time/watermark_merge.hpp"
 
@@ -53,7 +56,14 @@ class Synchronizer : public runtime::Component {
             .range(1, 3.6e6)
             .withUnit("ms")
             .doc("latency bound: a source unheard this long (arrival time) is not waited for; its "
-                 "older samples are then late"),
+                 "older samples are then late. A lossless source: only while no writer of it "
+                 "has appeared"),
+        ParamSpec::String("lossless", "auto")
+            .oneOf({"auto", "on", "off"})
+            .doc("on: every source is waited for while its writer is alive, whatever the arrival "
+                 "time (replay: the output is then independent of the load); auto: the sources "
+                 "published only by drivers at speed 0 in the launch file; off: none (real "
+                 "time: max_wait_ms bounds the latency)"),
         ParamSpec::Double("silent_holdback_ms", 200)
             .range(0, 60000)
             .withUnit("ms")
@@ -82,7 +92,8 @@ class Synchronizer : public runtime::Component {
             .withUnit("ms")
             .doc("no interpolation across a longer gap"),
         ParamSpec::Bool("flow_control", false)
-            .doc("lossless: wait for the consumers' acknowledgments (replay as fast as possible)"),
+            .doc("output back-pressure: wait for the consumers' acknowledgments every 48 "
+                 "samples (replay as fast as possible without overrunning a slow consumer)"),
     };
     s.topics = {
         {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
@@ -108,11 +119,18 @@ class Synchronizer : public runtime::Component {
     const std::vector<std::string> streams = runtime::splitList(p.getString("streams"));
     for (int k = 0; k < 3; ++k)
       id_[k] = -1;
+    const std::string lossless = p.getString("lossless");
     for (const auto& s : streams) {
       const int k = index(s, "streams");
       id_[k] = merger_->addSource(s);
       offset_ns_[k] = std::llround(p.getDouble(s + "_clock_offset_s") * 1e9);
+      const bool held = lossless == "on" || (lossless == "auto" && dataPaced(s));
+      merger_->setHeld(id_[k], held);
+      if (held) held_ += (held_.empty() ? "" : ", ") + s;
     }
+    if (!held_.empty())
+      log().info("lossless: ", held_, " waited for while its writer is alive (max_wait_ms ",
+                 p.getDouble("max_wait_ms"), " only until a writer appears)");
     const std::string ref = p.getString("reference");
     std::vector<int> aligned;
     for (const auto& s : runtime::splitList(p.getString("align"))) {
@@ -171,9 +189,55 @@ class Synchronizer : public runtime::Component {
     every(0.25, [this] { report(); });
   }
 
-  void stop() override { report(); }
+  void start() override { ran_ = true; }
+  void stop() override {
+    report();
+    if (!ran_) return;
+    // A lossless source lost samples: the run's output depended on timing.
+    for (int k = 0; k < 3; ++k)
+      if (id_[k] >= 0 && merger_->held(id_[k]) && merger_->counters(id_[k]).late > 0)
+        setProblem(std::string(kStreams[k]) + " late",
+                   std::to_string(merger_->counters(id_[k]).late) + " " + kStreams[k] +
+                       " samples dropped as late although the source is lossless (its writer "
+                       "appeared only after max_wait_ms, or it sent out of order beyond "
+                       "reorder_window_ms): the output depended on timing");
+  }
+
+  // A source's writer matched (waited for from now on if lossless) or is gone (its stream
+  // ended, or its process did): not waited for any more.
+  void onTopicEvent(const std::string& role, const runtime::TopicEvent& e) override {
+    Component::onTopicEvent(role, e);
+    using K = runtime::TopicEvent::Kind;
+    for (int k = 0; k < 3; ++k) {
+      if (role != kStreams[k] || id_[k] < 0) continue;
+      if (e.kind == K::kMatched) merger_->writerAlive(id_[k]);
+      if (e.kind == K::kUnmatched && e.total == 0) {
+        merger_->writerGone(id_[k]);
+        log().info(role,
+                   ": writer gone (end of its stream, or its process ended): no longer "
+                   "waited for");
+        release();
+      }
+    }
+  }
 
  private:
+  // True when every publisher of the stream's topic in the launch file is a driver replaying as
+  // fast as possible (speed 0): it is paced by the data, not by a clock.
+  bool dataPaced(const std::string& role) const {
+    const auto* in = launchConfig().components.at(name()).topic(role);
+    if (!in) return false;
+    int publishers = 0;
+    for (const auto& [inst, cc] : launchConfig().components)
+      for (const auto& b : cc.topics) {
+        if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
+        ++publishers;
+        const auto& all = cc.params.all();
+        if (!all.count("speed") || cc.params.getDouble("speed") != 0) return false;
+      }
+    return publishers > 0;
+  }
+
   int index(const std::string& s, const char* key) const {
     for (int k = 0; k < 3; ++k)
       if (s == kStreams[k]) return k;
@@ -263,6 +327,7 @@ class Synchronizer : public runtime::Component {
       counter(n + "_far_future") = static_cast<int64_t>(c.far_future);
       counter(n + "_backwards") = static_cast<int64_t>(c.backwards);
       counter(n + "_silent") = c.silent ? 1 : 0;
+      counter(n + "_ended") = c.ended ? 1 : 0;
       const auto& a = aligner_->counters(id_[k]);
       counter(n + "_interpolated") = static_cast<int64_t>(a.interpolated);
       counter(n + "_align_gap") = static_cast<int64_t>(a.gap);
@@ -285,6 +350,8 @@ class Synchronizer : public runtime::Component {
   int id_[3] = {-1, -1, -1};
   int64_t offset_ns_[3] = {0, 0, 0};
   int invalid_logged_ = 0, timing_logged_ = 0;
+  std::string held_;
+  bool ran_ = false;
 };
 
 }  // namespace

@@ -175,6 +175,64 @@ TEST(WatermarkMerge, SilentSourceStopsHoldingTheOthersAndRejoinsLate) {
   EXPECT_EQ(after[0].source, gnss);
 }
 
+// A data-paced source (replay as fast as possible) whose driver thread is starved: held while
+// its writer is alive, it holds the others however long nothing arrives, so nothing is dropped
+// as late and the output is the same as on an idle machine; once its writer is gone (end of
+// stream) it holds nothing, without waiting out any timeout.
+TEST(WatermarkMerge, HeldSourceIsWaitedForWhileItsWriterLivesAndEndsWithIt) {
+  MergeConfig cfg;
+  cfg.silence_timeout_ns = 100;
+  cfg.silent_holdback_ns = 50;
+  WatermarkMerger<int> m(cfg);
+  const int imu = m.addSource("imu"), gnss = m.addSource("gnss");
+  m.setHeld(gnss, true);
+  // Held, but no writer matched yet: the arrival bound still applies (a writer that never
+  // appears cannot stall the merge for ever).
+  EXPECT_TRUE(m.release(0).empty());  // the start of the arrival clock
+  m.push(imu, 10, 1, 90);
+  EXPECT_TRUE(m.release(100).empty());  // silent, but the holdback keeps imu 10 (10 - 50 < 10)
+  EXPECT_TRUE(m.counters(gnss).silent);
+  m.writerAlive(gnss);
+  m.push(gnss, 20, 0, 101);
+  for (int i = 2; i <= 40; ++i)
+    m.push(imu, i * 10, i, 9'990);
+  // Starved for 10'000 ns of arrival time: still waited for, the imu is held at gnss's 20.
+  const auto held = m.release(10'000);
+  EXPECT_FALSE(m.counters(gnss).silent);
+  ASSERT_EQ(held.size(), 3u);  // imu 10, imu 20 and gnss 20 (source order breaks the tie)
+  EXPECT_EQ(held[2].source, gnss);
+  using V = WatermarkMerger<int>::Verdict;
+  EXPECT_EQ(m.push(gnss, 250, 0, 10'001), V::kAccepted);  // nothing of it is late
+  EXPECT_EQ(m.release(10'001).size(), 24u);               // imu 30..250 and gnss 250
+  m.writerGone(gnss);
+  EXPECT_TRUE(m.counters(gnss).ended);
+  const auto rest = m.release(10'002);  // not waited for, no holdback
+  EXPECT_EQ(rest.size(), 15u);
+  EXPECT_EQ(rest.back().t_ns, 400);
+  EXPECT_EQ(m.counters(gnss).late, 0u);
+  // A new writer's sample reopens it.
+  m.push(gnss, 410, 0, 10'003);
+  EXPECT_FALSE(m.counters(gnss).ended);
+  m.push(imu, 420, 42, 10'003);
+  EXPECT_EQ(m.release(10'003).size(), 1u);
+}
+
+// Not held (real time): the same starvation gives the source up after the timeout.
+TEST(WatermarkMerge, UnheldSourceWithALiveWriterIsGivenUpAfterTheTimeout) {
+  MergeConfig cfg;
+  cfg.silence_timeout_ns = 100;
+  WatermarkMerger<int> m(cfg);
+  const int imu = m.addSource("imu"), gnss = m.addSource("gnss");
+  m.writerAlive(gnss);
+  m.push(gnss, 20, 0, 0);
+  for (int i = 1; i <= 40; ++i)
+    m.push(imu, i * 10, i, 0);
+  EXPECT_EQ(m.release(10'000).size(), 41u);
+  EXPECT_TRUE(m.counters(gnss).silent);
+  using V = WatermarkMerger<int>::Verdict;
+  EXPECT_EQ(m.push(gnss, 250, 0, 10'001), V::kLate);
+}
+
 TEST(WatermarkMerge, SourceThatNeverStartedIsWaitedForOneTimeout) {
   MergeConfig cfg;
   cfg.silence_timeout_ns = 50;

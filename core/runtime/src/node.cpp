@@ -23,6 +23,7 @@ class CountingWriter : public TopicWriter {
   }
   int matchedReaders() const override { return w_->matchedReaders(); }
   const std::string& topic() const override { return w_->topic(); }
+  void close() override { w_->close(); }
 
  private:
   std::unique_ptr<TopicWriter> w_;

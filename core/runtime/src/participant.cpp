@@ -180,14 +180,18 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   WriterImpl(std::shared_ptr<Participant::Impl> p, std::string topic,
              std::function<void(const TopicEvent&)> on_event)
       : EndpointEvents(std::move(on_event)), p_(std::move(p)), topic_(std::move(topic)) {}
-  ~WriterImpl() override {
-    if (writer_) {
-      writer_->set_listener(nullptr);
-      p_->publisher->delete_datawriter(writer_);
-    }
+  ~WriterImpl() override { close(); }
+  void close() override {
+    if (!writer_) return;
+    writer_->set_listener(nullptr);
+    p_->publisher->delete_datawriter(writer_);
+    writer_ = nullptr;
   }
-  bool write(const void* sample) override { return writer_->write(const_cast<void*>(sample)); }
+  bool write(const void* sample) override {
+    return writer_ && writer_->write(const_cast<void*>(sample));
+  }
   bool waitForAcknowledgments(int64_t timeout_ns) override {
+    if (!writer_) return true;
     const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(timeout_ns / 1000000000),
                                            static_cast<uint32_t>(timeout_ns % 1000000000));
     return writer_->wait_for_acknowledgments(d) ==
@@ -286,6 +290,13 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
   udp->interfaceWhiteList = transport.interfaces;
   udp->maxInitialPeersRange = static_cast<uint32_t>(transport.max_initial_peers_range);
   qos.transport().user_transports.push_back(udp);
+  // Send buffers may grow. Within one process Fast DDS delivers inside write(): a writing thread
+  // holds a send buffer while the reader's callback runs on it, and a component that publishes
+  // from that callback needs a second one. With the fixed pool (the default, sized from the
+  // number of threads) the driver threads of a vehicle each held one and waited for another:
+  // every thread in SendBuffersManager::get_buffer, nothing streamed (demo.yaml with nav_now,
+  // 2026-12-16). A few extra buffers cost nothing; a deadlock costs the run.
+  qos.allocation().send_buffers.dynamic = true;
 
   auto& builtin = qos.wire_protocol().builtin;
   // No multicast anywhere: discovery goes to the named unicast peers (or the server).

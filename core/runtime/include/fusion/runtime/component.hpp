@@ -67,6 +67,14 @@ class Publisher {
   }
   /// Waits for the acknowledgment of everything written (end of a stream).
   bool drain(int64_t timeout_ns) { return writer_ && writer_->waitForAcknowledgments(timeout_ns); }
+  /// The end of the stream: drains (up to timeout_ns), then deletes the DDS writer, so that its
+  /// readers see it unmatched and stop waiting for it. publish() fails afterwards.
+  bool close(int64_t timeout_ns) {
+    if (!writer_) return false;
+    const bool drained = writer_->waitForAcknowledgments(timeout_ns);
+    writer_->close();
+    return drained;
+  }
   /// Waits that ran into their timeout (a reader that stopped acknowledging).
   uint64_t flowTimeouts() const { return flow_timeouts_; }
   int matched() const { return writer_ ? writer_->matchedReaders() : 0; }

@@ -22,6 +22,12 @@
 // - silent:      a source that delivered nothing for silence_timeout_ns of *arrival* time (the
 //                runtime clock) stops holding the others back (except by silent_holdback_ns);
 //                it rejoins with its next sample, whose earlier-than-released part counts as late.
+//                A source set to be held while its writer is alive (setHeld, a data-paced
+//                replay) is never silent while that writer is alive: arrival time then plays no
+//                part and the output is a function of the samples alone, whatever the load.
+// - ended:       a source whose writer is gone (writerGone: end of its stream, or its process
+//                ended) is not waited for, and without holdback; a later sample (a new writer)
+//                reopens it.
 // Pure and single-threaded: the synchronizer component calls it from its strand.
 
 #include <algorithm>
@@ -49,6 +55,7 @@ struct SourceCounters {
   uint64_t accepted = 0, released = 0, duplicate = 0, reordered = 0, late = 0, far_future = 0,
            backwards = 0;
   bool silent = false;
+  bool ended = false;  // its writer is gone
 };
 
 template <class T>
@@ -77,12 +84,30 @@ class WatermarkMerger {
     return static_cast<int>(sources_.size()) - 1;
   }
 
+  /// Whether `source` is waited for whatever the arrival time while its writer is alive (a
+  /// data-paced source: replay as fast as possible); default false.
+  void setHeld(int source, bool held) { sources_.at(static_cast<std::size_t>(source)).held = held; }
+  bool held(int source) const { return sources_.at(static_cast<std::size_t>(source)).held; }
+  /// The source's writer is alive (DDS matched it): a held source is waited for from now on.
+  void writerAlive(int source) {
+    Source& s = sources_.at(static_cast<std::size_t>(source));
+    s.alive = true;
+    s.counters.ended = false;
+  }
+  /// The source's writer is gone: its stream ended (or its process did); no longer waited for.
+  void writerGone(int source) {
+    Source& s = sources_.at(static_cast<std::size_t>(source));
+    s.alive = false;
+    s.counters.ended = true;
+  }
+
   /// A sample of `source` with sample time t_ns, arriving at now_ns (runtime clock).
   Verdict push(int source, int64_t t_ns, T value, int64_t now_ns) {
     Source& s = sources_.at(static_cast<std::size_t>(source));
     s.last_arrival_ns = now_ns;
     s.ever_arrived = true;
     s.counters.silent = false;
+    s.counters.ended = false;
     const int64_t ref = s.has_watermark ? s.watermark_ns : released_any_ ? released_ns_ : kNone;
     // Unsigned difference: exact for t_ns > ref, and cannot overflow.
     if (ref != kNone && t_ns > ref &&
@@ -118,7 +143,8 @@ class WatermarkMerger {
   }
 
   /// Releases, in order, every pending sample that no active source can precede any more.
-  /// A source unheard for silence_timeout_ns (arrival time) is no longer waited for.
+  /// A source unheard for silence_timeout_ns (arrival time) is no longer waited for, unless it
+  /// is held and its writer alive; an ended source is not waited for.
   std::vector<Item> release(int64_t now_ns) {
     if (!started_) {  // a source not heard from yet counts as heard at the first release
       started_ = true;
@@ -128,9 +154,13 @@ class WatermarkMerger {
     int64_t newest = kNone;
     bool any_silent = false;
     for (auto& s : sources_) {
-      const int64_t heard = s.ever_arrived ? s.last_arrival_ns : start_ns_;
-      s.counters.silent = now_ns - heard >= config_.silence_timeout_ns;
       if (s.has_watermark) newest = std::max(newest, s.watermark_ns);
+      if (s.counters.ended) {
+        s.counters.silent = false;
+        continue;
+      }
+      const int64_t heard = s.ever_arrived ? s.last_arrival_ns : start_ns_;
+      s.counters.silent = !(s.held && s.alive) && now_ns - heard >= config_.silence_timeout_ns;
       if (s.counters.silent) {
         any_silent = true;
         continue;
@@ -170,7 +200,7 @@ class WatermarkMerger {
   };
   struct Source {
     std::string name;
-    bool has_watermark = false, ever_arrived = false;
+    bool has_watermark = false, ever_arrived = false, held = false, alive = false;
     int64_t watermark_ns = 0, last_arrival_ns = 0;
     uint64_t next_order = 0;
     std::multiset<int64_t> times;  // accepted, not yet released (duplicate detection)

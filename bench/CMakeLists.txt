@@ -24,3 +24,11 @@ fusion_warnings(bench_sync_replay)
 add_executable(bench_ins bench_ins.cpp)
 target_link_libraries(bench_ins PRIVATE fusion::nav benchmark::benchmark)
 fusion_warnings(bench_ins)
+
+# nav_now latency at 1 kHz, one process and three (a harness that prints figures; spawns `fusion`):
+#   build/bin/bench_nav_now [--seconds S] [--rate-hz R]
+add_executable(bench_nav_now bench_nav_now.cpp)
+target_link_libraries(bench_nav_now PRIVATE fusion::runtime fastrtps)
+target_compile_definitions(bench_nav_now PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
+                                                 FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fusion_warnings(bench_nav_now)

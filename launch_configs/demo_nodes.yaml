@@ -1,5 +1,5 @@
 # The default vehicle split into processes (sensors, each local filter, the master with the
-# centralized baseline and the recorder): `fusion launch launch_configs/demo_nodes.yaml` runs one
+# centralized baseline, nav_now and the recorder): `fusion launch launch_configs/demo_nodes.yaml` runs one
 # process per node here; `--node NAME` runs one node, e.g. on its own host (give each node the
 # `transport` of its host, see tests/launch/two_hosts.yaml).
 # The sensors stream at real time (speed: 1), as on a vehicle: lossless replay as fast as
@@ -40,9 +40,11 @@ components:
   master:
     type: integration_filter
     parameters: {locals: "local_gnss,local_mag", betas: [0.5, 0.5], mode: no_reset, rate_hz: 1}
-  recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo_nodes}}
+  now: {type: nav_now}
+  recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo_nodes,
+             record_period_s: {now/nav: 0.1}}}
 nodes:
   sensors: {components: [imu, mag, gnss, sync]}
   local_gnss: {components: [local_gnss]}
   local_mag: {components: [local_mag]}
-  master: {components: [master, centralized, recorder]}
+  master: {components: [master, centralized, now, recorder]}

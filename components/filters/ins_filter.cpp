@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include "../common/nav_state.hpp"
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/compass.hpp"
@@ -21,7 +22,6 @@
 #include "fusion/nav/ins_timeline.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "nav_state.hpp"
 
 namespace fusion::components {
 namespace {

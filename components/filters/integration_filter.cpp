@@ -11,11 +11,11 @@
 #include <cmath>
 #include <optional>
 
+#include "../common/nav_state.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/federated_master.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "nav_state.hpp"
 
 namespace fusion::components {
 namespace {
@@ -285,6 +285,11 @@ class IntegrationFilter : public runtime::Component {
       if (first_fused_ == INT64_MIN) first_fused_ = d.t_ns;
       warnUnused(d);
     } else {
+      // A decided grid time without an estimate: a "no estimate" marker, so that a consumer
+      // (nav_now) knows from the stream alone that none will come for it.
+      msg::NavState out;
+      fillNoEstimate(out, d.t_ns, name());
+      nav_.publish(out);
       ++counter(d.detail.rfind("fusion failed", 0) == 0 ? "fusion_failed"
                                                         : "fusion_skipped_no_local");
     }

@@ -15,9 +15,12 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <memory>
 #include <sstream>
 
+#include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/scenario.hpp"
@@ -154,6 +157,10 @@ class Recorder : public runtime::Component {
             .range(0.01, 3600)
             .withUnit("s")
             .doc("how often files are flushed to disk"),
+        ParamSpec::Map("record_period_s")
+            .doc("per topic (as in record), the period of sample time at which it is recorded: "
+                 "the first sample at or after each multiple (e.g. {now/nav: 0.1} records the "
+                 "IMU-rate nav_now at 10 Hz); topics not listed: every sample"),
         ParamSpec::Double("truth_rate_hz", 100)
             .range(0, 100000)
             .withUnit("Hz")
@@ -198,6 +205,25 @@ class Recorder : public runtime::Component {
       for (const auto& t : runtime::splitList(want))
         topics.push_back(runtime::resolveTopic(t, vehicle(), name()));
     }
+    for (const auto& [t, v] : p.getMap("record_period_s")) {
+      const std::string topic = runtime::resolveTopic(t, vehicle(), name());
+      double period = 0;
+      try {
+        std::size_t used = 0;
+        period = std::stod(v, &used);
+        if (used != v.size()) period = 0;
+      } catch (const std::exception&) {
+      }
+      if (!(period > 0) || !std::isfinite(period))
+        throw estimation::ConfigError(name() + ".parameters.record_period_s." + t,
+                                      "must be a period in seconds > 0", v);
+      // A topic nobody publishes is a typo; one published but not recorded (record narrowed
+      // with --set) simply has nothing to thin.
+      if (!published.count(topic))
+        throw estimation::ConfigError(name() + ".parameters.record_period_s." + t,
+                                      "no component of this launch file publishes this topic", v);
+      period_ns_[topic] = std::llround(period * 1e9);
+    }
     for (const auto& topic : topics) {
       const auto it = published.find(topic);
       if (it == published.end()) {
@@ -226,12 +252,36 @@ class Recorder : public runtime::Component {
   }
 
  private:
+  // record_period_s: the first sample at or after each multiple of the period (sample time, so
+  // the same samples are kept whatever the delivery timing).
+  struct Thin {
+    int64_t period_ns;
+    int64_t next_ns = std::numeric_limits<int64_t>::min();
+    bool keep(int64_t t) {
+      if (t < next_ns) return false;
+      const int64_t q = t >= 0 ? t / period_ns : (t - period_ns + 1) / period_ns;
+      next_ns = (q + 1) * period_ns;
+      return true;
+    }
+  };
+  Thin* thinner(const std::string& topic) {
+    const auto it = period_ns_.find(topic);
+    if (it == period_ns_.end()) return nullptr;
+    thins_.push_back(std::make_unique<Thin>(Thin{it->second}));
+    return thins_.back().get();
+  }
+  std::map<std::string, int64_t> period_ns_;
+  std::vector<std::unique_ptr<Thin>> thins_;
+
   template <class T, class RowFn>
   void add(const std::string& topic, const runtime::QosSettings& qos, const std::string& file,
            const std::vector<std::string>& cols, RowFn fn) {
     CsvWriter* w = open(file, cols);
-    subscribeTopic<T>(topic, qos,
-                      [this, w, fn](const T& m) { write(*w, m.header().stamp_ns(), fn(m)); });
+    Thin* thin = thinner(topic);
+    subscribeTopic<T>(topic, qos, [this, w, fn, thin](const T& m) {
+      if (thin && !thin->keep(m.header().stamp_ns())) return;
+      write(*w, m.header().stamp_ns(), fn(m));
+    });
     ++streams_;
   }
 
@@ -255,8 +305,10 @@ class Recorder : public runtime::Component {
       CsvWriter* w = open(file, navColumns(true));
       navs_.push_back({file, topic, 0});
       const std::size_t k = navs_.size() - 1;
-      subscribeTopic<msg::NavState>(topic, b.qos, [this, w, k](const msg::NavState& m) {
+      Thin* thin = thinner(topic);
+      subscribeTopic<msg::NavState>(topic, b.qos, [this, w, k, thin](const msg::NavState& m) {
         if (m.status() != 0) return;
+        if (thin && !thin->keep(m.header().stamp_ns())) return;
         ++navs_[k].rows;
         write(*w, m.header().stamp_ns(), row(m, true));
       });

@@ -40,3 +40,6 @@ fusion_integration_test(test_report TIMEOUT 180)
 # The time contract end to end: offset clocks, byte-identical runs in one and four processes in
 # both modes, and runs that produce nothing end with exit code 3 (about 3 min per mode).
 fusion_integration_test(test_time_contract TIMEOUT 900)
+# nav_now end to end: as good as the master at IMU rate, byte-identical in replay, across four
+# processes at 5x real time, and loud when no fused estimate comes.
+fusion_integration_test(test_nav_now TIMEOUT 300)

@@ -26,6 +26,7 @@ const std::string kFusion = FUSION_CLI;
 const std::string kSource = FUSION_SOURCE_DIR;
 
 struct Row {
+  long epochs = 0;
   double hor = 0, vert = 0, vel = 0, att = 0, yaw = 0, nees = 0;
 };
 
@@ -40,9 +41,9 @@ std::map<std::string, Row> evaluate(const std::string& run, double skip) {
   while (std::getline(in, line)) {
     std::istringstream ls(line);
     std::string name;
-    long epochs = 0;
     Row r;
-    if (ls >> name >> epochs >> r.hor >> r.vert >> r.vel >> r.att >> r.yaw >> r.nees) out[name] = r;
+    if (ls >> name >> r.epochs >> r.hor >> r.vert >> r.vel >> r.att >> r.yaw >> r.nees)
+      out[name] = r;
   }
   return out;
 }
@@ -66,7 +67,7 @@ TEST(Federated, DefaultVehicleMasterIsNoWorseThanTheBestLocalAndCloseToCentraliz
   fusion::test::launchToEnd(kSource + "/launch_configs/demo.yaml", root);
   if (HasFailure()) return;
   const auto t = evaluate(root + "/demo", 10);
-  ASSERT_EQ(t.size(), 4u) << "estimators in the table";
+  ASSERT_EQ(t.size(), 5u) << "estimators in the table";
   const Row& m = t.at("master");
   const Row& g = t.at("local_gnss");
   const Row& c = t.at("centralized");
@@ -75,6 +76,15 @@ TEST(Federated, DefaultVehicleMasterIsNoWorseThanTheBestLocalAndCloseToCentraliz
   EXPECT_LE(m.hor, std::min(g.hor, t.at("local_mag").hor) * 1.02);  // no worse than the best local
   EXPECT_LE(m.hor, 1.5 * c.hor);                                    // stated factor: 1.5
   EXPECT_LE(m.yaw, std::min(g.yaw, t.at("local_mag").yaw) * 1.02);
+  // nav_now: the master's estimate carried to every IMU sample (100 Hz, recorded at 10 Hz): scored
+  // at 10x the epochs, as accurate as the master to what 1 s of dead reckoning adds. Measured
+  // 2026-12-16: 0.206 m against the master's 0.186 m, NEES 7.68 against 7.56.
+  const Row& now = t.at("now");
+  std::printf("nav_now: %ld epochs, %.3f m, NEES %.2f (master %ld epochs)\n", now.epochs, now.hor,
+              now.nees, m.epochs);
+  EXPECT_GT(now.epochs, 9 * m.epochs);  // recorded at 10 Hz (record_period_s), the master at 1 Hz
+  EXPECT_LE(now.hor, 1.25 * m.hor);
+  EXPECT_LE(now.yaw, 1.25 * m.yaw);
   for (const auto& [name, r] :
        t) {  // consistent (9) or conservative (beta < 1), never overconfident
     EXPECT_GT(r.nees, 1.0) << name;
@@ -91,7 +101,7 @@ TEST(Federated, FusionResetModeFeedsTheMasterBackAndStaysConsistent) {
                             {"components.master.parameters.mode=fusion_reset"});
   if (HasFailure()) return;
   const auto t = evaluate(root + "/demo", 10);
-  ASSERT_EQ(t.size(), 4u);
+  ASSERT_EQ(t.size(), 5u);
   std::printf(
       "fusion reset, horizontal RMSE: master %.3f, local_gnss %.3f, local_mag %.3f, "
       "centralized %.3f m\n",

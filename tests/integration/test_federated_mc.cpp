@@ -70,7 +70,7 @@ std::map<std::string, Row> runSeed(const std::string& root, const std::string& m
     Row r;
     if (ls >> name >> epochs >> r.hor >> vert >> vel >> att >> yaw >> r.nees) t[name] = r;
   }
-  EXPECT_EQ(t.size(), 4u) << ev.log();
+  EXPECT_EQ(t.size(), 5u) << ev.log();
   fsys::remove_all(out);
   return t;
 }
@@ -145,8 +145,8 @@ TEST(FederatedMonteCarlo, NoResetLocalsAndMasterAreConservativeOver20SeedsOnAnyC
   const auto mc = monteCarlo("no_reset");
   report("no_reset", mc);
   for (const auto* m : {&mc.clocks, &mc.grid}) {
-    ASSERT_EQ(m->size(), 4u);
-    for (const char* n : {"local_gnss", "local_mag", "master"})
+    ASSERT_EQ(m->size(), 5u);
+    for (const char* n : {"local_gnss", "local_mag", "master", "now"})
       EXPECT_LT(m->at(n).nees, b.upper) << n << " overconfident";
     // RMSE: the master no worse than the best local, within 1.5x of the centralized baseline.
     EXPECT_LE(m->at("master").hor,
@@ -163,9 +163,12 @@ TEST(FederatedMonteCarlo, FusionResetMasterIsConsistentOver20SeedsOnAnyClock) {
   const auto mc = monteCarlo("fusion_reset");
   report("fusion_reset", mc);
   for (const auto* m : {&mc.clocks, &mc.grid}) {
-    ASSERT_EQ(m->size(), 4u);
+    ASSERT_EQ(m->size(), 5u);
     EXPECT_GT(m->at("master").nees, b.lower) << "master conservative";
     EXPECT_LT(m->at("master").nees, b.upper) << "master overconfident";
+    // nav_now carries the master's covariance forward with the IMU noise: as consistent.
+    EXPECT_GT(m->at("now").nees, b.lower) << "nav_now conservative";
+    EXPECT_LT(m->at("now").nees, b.upper) << "nav_now overconfident";
     for (const char* n : {"local_gnss", "local_mag"})
       EXPECT_LT(m->at(n).nees, b.upper) << n << " overconfident";
     EXPECT_LE(m->at("master").hor, 1.5 * m->at("centralized").hor);

@@ -1,8 +1,9 @@
-// NavState <-> INS estimate, shared by the filters of this folder.
+// NavState <-> INS estimate, shared by the components that read or write NavState.
 #include <cmath>
 
-#include "../common/wire_eigen.hpp"
 #include "nav_state.hpp"
+
+#include "wire_eigen.hpp"
 
 namespace fusion::components {
 

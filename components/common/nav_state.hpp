@@ -1,5 +1,6 @@
 #pragma once
-// NavState <-> INS state and covariance, shared by the filters of this folder.
+// NavState <-> INS state and covariance, shared by the components that read or write NavState
+// (filters, nav_now): the library fusion_component_common.
 #include <time.h>
 
 #include "fusion/nav/federated.hpp"

@@ -1,0 +1,281 @@
+// nav_now latency (a harness that prints figures; never a timed test): the default vehicle
+// (demo.yaml's sensors, synchronizer, two locals, master) with its IMU at 1 kHz streaming at real
+// time, plus a nav_now component, in one process and in three (sensors | locals + master |
+// nav_now). A probe participant in this process reads every IMU sample and every nav_now state:
+// latency = nav_now state received here - the IMU sample of the same stamp published by its
+// driver (DDS source timestamp: the driver's write() on this host's clock).
+//
+//   bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH]
+//     S: measured data after the first nav_now state (default 30); R: IMU rate (default 1000).
+// Targets (issue 14): p99 <= 2 ms in one process, <= 5 ms across three.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fusion_msgsPubSubTypes.h"
+
+namespace fdds = eprosima::fastdds::dds;
+namespace fsys = std::filesystem;
+
+namespace {
+
+int64_t realtimeNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+int64_t ns(const eprosima::fastrtps::rtps::Time_t& t) {
+  return static_cast<int64_t>(t.seconds()) * 1'000'000'000 + static_cast<int64_t>(t.nanosec());
+}
+
+// The probe: IMU publish times by stamp, nav_now latencies.
+struct Probe : fdds::DataReaderListener {
+  std::mutex mutex;
+  std::map<int64_t, int64_t> imu_published;  // stamp -> driver's write time
+  // States that came before their IMU sample (in one process the driver's write() delivers to
+  // nav_now, and nav_now's state to us, before it sends the sample itself): stamp -> arrival.
+  std::map<int64_t, int64_t> early_states;
+  std::vector<double> latency_us;
+  long states = 0, markers = 0, unmatched = 0;
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Subscriber* sub = nullptr;
+  fdds::DataReader* imu_reader = nullptr;
+  fdds::DataReader* now_reader = nullptr;
+
+  Probe(int domain, const std::string& vehicle) {
+    fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
+    q.transport().use_builtin_transports = false;
+    q.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList = {"127.0.0.1"};
+    udp->maxInitialPeersRange = 32;
+    q.transport().user_transports.push_back(udp);
+    auto& b = q.wire_protocol().builtin;
+    b.metatrafficMulticastLocatorList.clear();
+    eprosima::fastrtps::rtps::Locator_t peer, meta, user;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(meta, "127.0.0.1");
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
+    b.initialPeersList.push_back(peer);
+    b.metatrafficUnicastLocatorList.push_back(meta);
+    q.wire_protocol().default_unicast_locator_list.push_back(user);
+    participant = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, q);
+    if (!participant) throw std::runtime_error("probe: no participant");
+    fdds::TypeSupport imu_t(new fusion::msg::ImuPubSubType());
+    fdds::TypeSupport nav_t(new fusion::msg::NavStatePubSubType());
+    imu_t.register_type(participant);
+    nav_t.register_type(participant);
+    sub = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+    rq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;  // never slows a writer down
+    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = 100;
+    auto* ti =
+        participant->create_topic(vehicle + "/imu", imu_t.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* tn = participant->create_topic(vehicle + "/now/nav", nav_t.get_type_name(),
+                                         fdds::TOPIC_QOS_DEFAULT);
+    imu_reader = sub->create_datareader(ti, rq, this);
+    now_reader = sub->create_datareader(tn, rq, this);
+  }
+  ~Probe() override {
+    participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    fdds::SampleInfo info;
+    if (r == imu_reader) {
+      fusion::msg::Imu m;
+      while (r->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) {
+          std::lock_guard<std::mutex> lock(mutex);
+          const int64_t stamp = m.header().stamp_ns(), written = ns(info.source_timestamp);
+          const auto e = early_states.find(stamp);
+          if (e != early_states.end()) {
+            latency_us.push_back(static_cast<double>(e->second - written) * 1e-3);
+            early_states.erase(early_states.begin(), std::next(e));
+          } else {
+            imu_published[stamp] = written;
+          }
+        }
+      return;
+    }
+    fusion::msg::NavState m;
+    while (r->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const int64_t now = realtimeNs();
+      std::lock_guard<std::mutex> lock(mutex);
+      if (m.status() != 0) {
+        ++markers;
+        continue;
+      }
+      ++states;
+      const auto it = imu_published.find(m.header().stamp_ns());
+      if (it == imu_published.end()) {
+        early_states[m.header().stamp_ns()] = now;
+        if (early_states.size() > 10000) {  // the probe lost those IMU samples (best effort)
+          unmatched += static_cast<long>(early_states.size());
+          early_states.clear();
+        }
+        continue;
+      }
+      latency_us.push_back(static_cast<double>(now - it->second) * 1e-3);
+      imu_published.erase(imu_published.begin(), it);
+    }
+  }
+};
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p);
+  if (!f) throw std::runtime_error("cannot read " + p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    std::vector<char*> a;
+    for (const auto& s : argv)
+      a.push_back(const_cast<char*>(s.c_str()));
+    a.push_back(nullptr);
+    execv(a[0], a.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = 30, rate = 1000;
+  std::string fusion = FUSION_CLI;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--seconds" && i + 1 < argc)
+      seconds = std::stod(argv[++i]);
+    else if (a == "--rate-hz" && i + 1 < argc)
+      rate = std::stod(argv[++i]);
+    else if (a == "--fusion" && i + 1 < argc)
+      fusion = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH]\n");
+      return 2;
+    }
+  }
+  const std::string src = FUSION_SOURCE_DIR;
+  const fsys::path work =
+      fsys::temp_directory_path() / ("bench-nav-now-" + std::to_string(getpid()));
+  fsys::create_directories(work);
+  // The default scenario with the IMU at `rate` (the first rate_hz after `imu:`), 10 s still.
+  std::string scen = slurp(src + "/launch_configs/scenarios/ground_drive.yaml");
+  scen = std::regex_replace(scen, std::regex("duration_s: 60\\}"), "duration_s: 10}",
+                            std::regex_constants::format_first_only);
+  const auto imu_at = scen.find("\nimu:");
+  const auto rate_at = scen.find("rate_hz:", imu_at);
+  const auto eol = scen.find('\n', rate_at);
+  scen.replace(rate_at, eol - rate_at, "rate_hz: " + std::to_string(static_cast<int>(rate)));
+  std::ofstream(work / "scenario.yaml") << scen;
+  const std::string sc = (work / "scenario.yaml").string();
+  const int domain = 150 + static_cast<int>(getpid() % 60);
+  setenv("FUSION_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  setenv("FUSION_LOG_LEVEL", "warn", 1);
+  const double duration = 10 + 8 + seconds;  // still (alignment) + the master's first states
+
+  std::printf(
+      "nav_now latency: IMU %.0f Hz at real time, driver write -> nav_now state received "
+      "(same stamp), %.0f s measured after the first state\n",
+      rate, seconds);
+  std::printf("%-16s %8s %10s %10s %10s %10s %8s\n", "layout", "states", "median_ms", "p90_ms",
+              "p99_ms", "max_ms", "missed");
+  for (const int processes : {1, 3}) {
+    std::ostringstream y;
+    y << "vehicle: navnow\n"
+      << "qos:\n  imu: {history_depth: 5000}\n  sync: {history_depth: 10000}\n"
+      << "components:\n"
+      << "  imu: {type: imu, parameters: {source: sim, scenario: " << sc << ", speed: 1}}\n"
+      << "  mag: {type: magnetometer, parameters: {source: sim, scenario: " << sc
+      << ", speed: 1, iron_bias_uT: [3.0, -2.0, 1.5], noise_std_uT: 0.35}}\n"
+      << "  gnss: {type: gnss, parameters: {source: sim, scenario: " << sc << ", speed: 1}}\n"
+      << "  sync: {type: synchronizer, parameters: {max_wait_ms: 1000}}\n"
+      << "  local_gnss: {type: ins_filter, parameters: {aiding: gnss, beta: 0.5, lever_arm_m: "
+         "[0.5, 0.0, -1.2], declination_deg: 2.8, alignment_s: 5}}\n"
+      << "  local_mag: {type: ins_filter, parameters: {aiding: \"mag,nhc\", beta: 0.5, "
+         "declination_deg: 2.8, alignment_s: 5}}\n"
+      << "  master: {type: integration_filter, parameters: {locals: \"local_gnss,local_mag\", "
+         "betas: [0.5, 0.5], mode: no_reset, rate_hz: 1}}\n"
+      << "  now: {type: nav_now}\n"
+      << "nodes:\n";
+    if (processes == 1)
+      y << "  all: {components: [imu, mag, gnss, sync, local_gnss, local_mag, master, now]}\n";
+    else
+      y << "  sensors: {components: [imu, mag, gnss, sync]}\n"
+        << "  filters: {components: [local_gnss, local_mag, master]}\n"
+        << "  now: {components: [now]}\n";
+    const std::string file = (work / ("p" + std::to_string(processes) + ".yaml")).string();
+    std::ofstream(file) << y.str();
+    Probe probe(domain, "navnow");
+    const pid_t pid =
+        spawn({fusion, "launch", file, "--duration", std::to_string(static_cast<int>(duration))},
+              (work / ("p" + std::to_string(processes) + ".log")).string());
+    // Measure only after the first state (the output's warm-up: alignment, first fused one).
+    bool measuring = false;
+    std::size_t skip = 0;
+    int status = 0;
+    while (waitpid(pid, &status, WNOHANG) == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      std::lock_guard<std::mutex> lock(probe.mutex);
+      if (!measuring && !probe.latency_us.empty()) {
+        measuring = true;
+        skip = probe.latency_us.size() + static_cast<std::size_t>(rate);  // and 1 s more
+      }
+    }
+    std::vector<double> v;
+    {
+      std::lock_guard<std::mutex> lock(probe.mutex);
+      if (probe.latency_us.size() > skip)
+        v.assign(probe.latency_us.begin() + static_cast<long>(skip), probe.latency_us.end());
+    }
+    std::sort(v.begin(), v.end());
+    auto q = [&](double p) {
+      return v.empty() ? NAN
+                       : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))] * 1e-3;
+    };
+    const std::string layout = processes == 1 ? "1 process" : "3 processes";
+    std::printf("%-16s %8zu %10.3f %10.3f %10.3f %10.3f %8ld\n", layout.c_str(), v.size(), q(0.5),
+                q(0.9), q(0.99), v.empty() ? NAN : v.back() * 1e-3, probe.unmatched);
+    if (!WIFEXITED(status) || v.empty())
+      std::printf("  (launch ended abnormally or no state measured: see %s)\n",
+                  (work / ("p" + std::to_string(processes) + ".log")).c_str());
+  }
+  return 0;
+}

@@ -1,0 +1,373 @@
+// nav_now: the fused navigation state at IMU rate and IMU latency (core/nav OutputPredictor).
+// Every IMU sample, straight from the driver (no synchronizer in between, so no waiting for the
+// GNSS watermark), advances the latest fused estimate (the master's, delayed) to the sample's
+// time; every new fused estimate is re-propagated from its own stamp through the buffered IMU
+// samples. Publishes one NavState per IMU sample: an estimate with its covariance, or, before
+// the first fused estimate, a "no estimate" marker (status 1).
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <limits>
+#include <optional>
+
+#include "../common/nav_state.hpp"
+#include "../common/wire_eigen.hpp"
+#include "fusion/estimation/status.hpp"
+#include "fusion/nav/output_predictor.hpp"
+#include "fusion/runtime/component.hpp"
+#include "fusion/runtime/launch.hpp"
+
+namespace fusion::components {
+namespace {
+
+using runtime::ComponentSpec;
+using runtime::Direction;
+using runtime::ParamSpec;
+using runtime::QosRole;
+constexpr double kDeg = nav::kDegToRad;
+
+// The IMU noise parameters, with the names and units of ins_filter's: left at their defaults,
+// they are taken from the filter behind the fused estimate (see describe()).
+const char* kNoise[] = {"gyro_noise_density_dps_rthz",
+                        "accel_noise_density_mps2_rthz",
+                        "gyro_bias_random_walk_dps_per_s_rthz",
+                        "accel_bias_random_walk_mps2_per_s_rthz",
+                        "gyro_bias_instability_dps",
+                        "accel_bias_instability_mps2",
+                        "bias_tau_s"};
+
+class NavNow : public runtime::Component {
+ public:
+  static ComponentSpec describe() {
+    ComponentSpec s;
+    s.summary =
+        "the fused state at IMU rate and latency: the delayed fused estimate carried to "
+        "every IMU sample (output predictor)";
+    s.params = {
+        ParamSpec::Double("buffer_s", 5)
+            .range(0.01, 600)
+            .withUnit("s")
+            .doc("IMU history kept: a fused estimate older than this (behind the newest IMU "
+                 "sample) cannot be used (counted, warned)"),
+        ParamSpec::Double("smoothing_tau_s", 0.2)
+            .range(0, 60)
+            .withUnit("s")
+            .doc("time constant over which a new fused estimate's correction is blended in (0: "
+                 "the output steps by it at once); the remaining offset is added to the "
+                 "covariance"),
+        ParamSpec::Double("max_gap_ms", 50)
+            .range(0.1, 1e6)
+            .withUnit("ms")
+            .doc("a longer interval between IMU samples is crossed holding the earlier sample "
+                 "(counted as a gap)"),
+        ParamSpec::Double("imu_clock_offset_s", 0)
+            .withUnit("s")
+            .doc("added to the IMU's sample times; left at 0, the imu_clock_offset_s of the "
+                 "synchronizer that merges the same IMU topic (so the output is on the fused "
+                 "estimate's time base)"),
+        ParamSpec::Double("replay_latency_s", 0.2)
+            .range(0, 60)
+            .withUnit("s")
+            .doc("in a data-paced replay (every IMU publisher a driver at speed 0), the fused "
+                 "estimate stamped T is applied at IMU time T + this, so the output does not "
+                 "depend on how far the replay's threads run ahead; in real time it is applied "
+                 "when it arrives"),
+        ParamSpec::Double("no_fused_warning_s", 60)
+            .range(0.1, 1e6)
+            .withUnit("s")
+            .doc("IMU data time without any fused estimate after which it is a problem (warned "
+                 "while it lasts; still so at the end: exit 3)"),
+        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
+            .range(0, 10)
+            .withUnit("deg/s/rtHz")
+            .doc("angle random walk for the covariance (default: the fused filter's)"),
+        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0006)
+            .range(0, 10)
+            .withUnit("m/s^2/rtHz")
+            .doc("velocity random walk for the covariance (default: the fused filter's)"),
+        ParamSpec::Double("gyro_bias_random_walk_dps_per_s_rthz", 1e-5)
+            .range(0, 1)
+            .withUnit("deg/s/s/rtHz")
+            .doc("gyro bias random walk (default: the fused filter's)"),
+        ParamSpec::Double("accel_bias_random_walk_mps2_per_s_rthz", 1e-5)
+            .range(0, 1)
+            .withUnit("m/s^2/s/rtHz")
+            .doc("accelerometer bias random walk (default: the fused filter's)"),
+        ParamSpec::Double("gyro_bias_instability_dps", 0.002)
+            .range(0, 10)
+            .withUnit("deg/s")
+            .doc("gyro bias Gauss-Markov sigma, 0 = random walk (default: the fused filter's)"),
+        ParamSpec::Double("accel_bias_instability_mps2", 0.001)
+            .range(0, 10)
+            .withUnit("m/s^2")
+            .doc("accelerometer bias Gauss-Markov sigma (default: the fused filter's)"),
+        ParamSpec::Double("bias_tau_s", 300)
+            .range(1, 1e6)
+            .withUnit("s")
+            .doc("bias correlation time (default: the fused filter's)"),
+    };
+    s.topics = {
+        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
+         "IMU samples, straight from the driver"},
+        {"fused", Direction::kSubscribe, runtime::WireTraits<msg::NavState>::name, "master/nav",
+         QosRole::kEstimate,
+         "the fused (delayed) estimate: the integration filter's or a "
+         "filter's"},
+        {"nav", Direction::kPublish, runtime::WireTraits<msg::NavState>::name, "{instance}/nav",
+         QosRole::kSensor, "the current state, one per IMU sample"},
+    };
+    return s;
+  }
+
+  void configure() override {
+    const auto& p = params();
+    const runtime::Params* filter = fusedFilterParams();
+    auto noise = [&](const char* key) {
+      const auto& self = launchConfig().components.at(name());
+      const bool dflt = self.param_is_default.count(key) && self.param_is_default.at(key);
+      return dflt && filter ? filter->getDouble(key) : p.getDouble(key);
+    };
+    nav::OutputPredictorConfig c;
+    c.ekf.noise.gyro_noise_density = noise(kNoise[0]) * kDeg;
+    c.ekf.noise.accel_noise_density = noise(kNoise[1]);
+    c.ekf.noise.gyro_bias_random_walk = noise(kNoise[2]) * kDeg;
+    c.ekf.noise.accel_bias_random_walk = noise(kNoise[3]);
+    c.ekf.noise.gyro_bias_sigma = noise(kNoise[4]) * kDeg;
+    c.ekf.noise.accel_bias_sigma = noise(kNoise[5]);
+    c.ekf.noise.gyro_bias_tau_s = c.ekf.noise.gyro_bias_sigma > 0 ? noise(kNoise[6]) : 0;
+    c.ekf.noise.accel_bias_tau_s = c.ekf.noise.accel_bias_sigma > 0 ? noise(kNoise[6]) : 0;
+    c.buffer_s = p.getDouble("buffer_s");
+    c.smoothing_tau_s = p.getDouble("smoothing_tau_s");
+    c.max_gap_s = p.getDouble("max_gap_ms") * 1e-3;
+    predictor_.emplace(c);
+    offset_ns_ = std::llround(imuClockOffset() * 1e9);
+    no_fused_ns_ = std::llround(p.getDouble("no_fused_warning_s") * 1e9);
+    paced_ = dataPaced();
+    latency_ns_ = std::llround(p.getDouble("replay_latency_s") * 1e9);
+    if (paced_)
+      log().info("data-paced replay: a fused estimate stamped T is applied at IMU time T + ",
+                 p.getDouble("replay_latency_s"), " s");
+    if (filter) log().info("IMU noise of ", filter_name_, " (parameters left at their defaults)");
+    out_ = advertise<msg::NavState>("nav");
+    subscribe<msg::Imu>("imu", [this](const msg::Imu& m) { onImu(m); });
+    subscribe<msg::NavState>("fused", [this](const msg::NavState& m) { onFused(m); });
+    every(1.0, [this] { report(); });
+  }
+
+  void start() override { ran_ = true; }
+  void stop() override {
+    report();
+    if (!ran_) return;
+    if (counter("published") == 0 && counter("imu") > 0)
+      setProblem("no fused estimate",
+                 "never published a state: no usable fused estimate arrived (is `fused` the "
+                 "master's nav topic, and did the master publish?)");
+  }
+
+ private:
+  // The ins_filter whose noise model the fused covariance has: the publisher of `fused` if it is
+  // an ins_filter, or the first local of the integration_filter that publishes it.
+  const runtime::Params* fusedFilterParams() {
+    const auto& cfg = launchConfig();
+    const auto* in = cfg.components.at(name()).topic("fused");
+    if (!in) return nullptr;
+    for (const auto& [inst, cc] : cfg.components)
+      for (const auto& b : cc.topics) {
+        if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
+        if (cc.type == "ins_filter") {
+          filter_name_ = inst;
+          return &cc.params;
+        }
+        if (cc.type == "integration_filter") {
+          const auto locals = runtime::splitList(cc.params.getString("locals"));
+          const auto it = locals.empty() ? cfg.components.end() : cfg.components.find(locals[0]);
+          if (it != cfg.components.end() && it->second.type == "ins_filter") {
+            filter_name_ = it->first;
+            return &it->second.params;
+          }
+        }
+      }
+    return nullptr;
+  }
+
+  double imuClockOffset() const {
+    const auto& cfg = launchConfig();
+    const auto& self = cfg.components.at(name());
+    if (!(self.param_is_default.count("imu_clock_offset_s") &&
+          self.param_is_default.at("imu_clock_offset_s")))
+      return params().getDouble("imu_clock_offset_s");
+    const auto* in = self.topic("imu");
+    for (const auto& [inst, cc] : cfg.components) {
+      if (cc.type != "synchronizer") continue;
+      const auto* b = cc.topic("imu");
+      if (b && in && b->topic == in->topic) return cc.params.getDouble("imu_clock_offset_s");
+    }
+    return 0;
+  }
+
+  // True when every publisher of the IMU topic in the launch file is a driver replaying as fast
+  // as possible (speed 0): then the fused stream's lag behind the IMU is a matter of threads.
+  bool dataPaced() const {
+    const auto* in = launchConfig().components.at(name()).topic("imu");
+    if (!in) return false;
+    int publishers = 0;
+    for (const auto& [inst, cc] : launchConfig().components)
+      for (const auto& b : cc.topics) {
+        if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
+        ++publishers;
+        if (!cc.params.all().count("speed") || cc.params.getDouble("speed") != 0) return false;
+      }
+    return publishers > 0;
+  }
+
+  // The end of the fused stream (its writer is gone): the held IMU samples go on without it.
+  void onTopicEvent(const std::string& role, const runtime::TopicEvent& e) override {
+    Component::onTopicEvent(role, e);
+    if (role == "fused" && e.kind == runtime::TopicEvent::Kind::kUnmatched && e.total == 0) {
+      fused_ended_ = true;
+      drain();
+    }
+  }
+
+  void onFused(const msg::NavState& m) {
+    const int64_t stamp = m.header().stamp_ns();
+    if (fused_wm_ == kNone || stamp > fused_wm_) fused_wm_ = stamp;
+    fused_ended_ = false;
+    if (m.status() != 0) {  // a "no estimate" marker: only the watermark moves
+      drain();
+      return;
+    }
+    nav::NavEstimate e;
+    if (!readNavState(m, &e)) {
+      ++counter("fused_invalid");
+      return;
+    }
+    e.t_ns = stamp;
+    if (paced_) {
+      fused_.push_back(e);
+      drain();
+      return;
+    }
+    take(e);
+  }
+
+  // Data-paced: an IMU sample at t is used once the fused stream has passed t - latency (so
+  // every fused estimate to be applied before it is known), the fused estimates stamped
+  // T <= t - latency being applied first.
+  void drain() {
+    while (!held_.empty() &&
+           (fused_ended_ || (fused_wm_ != kNone && held_.front().t - latency_ns_ <= fused_wm_))) {
+      const Held h = held_.front();
+      held_.pop_front();
+      while (!fused_.empty() && fused_.front().t_ns + latency_ns_ <= h.t) {
+        take(fused_.front());
+        fused_.pop_front();
+      }
+      process(h.t, h.s);
+    }
+    counter("imu_held") = static_cast<int64_t>(held_.size());
+  }
+
+  void take(const nav::NavEstimate& e) {
+    using T = nav::OutputPredictor::Take;
+    const T r = predictor_->pushFused(e);
+    if (r == T::kTooOld && ++too_old_logged_ <= 10)
+      log().warn("fused estimate t = ", std::to_string(e.t_ns * 1e-9), " s is older than the ",
+                 params().getDouble("buffer_s"),
+                 " s of IMU kept (newest IMU t = ", std::to_string(predictor_->imuTime() * 1e-9),
+                 " s): not used; raise buffer_s");
+  }
+
+  void onImu(const msg::Imu& m) {
+    const nav::InertialSample s{vec(m.angular_rate_radps()), vec(m.specific_force_mps2())};
+    if (!s.w_ib_b.allFinite() || !s.f_b.allFinite()) {
+      ++counter("imu_rejected");
+      return;
+    }
+    const int64_t t = m.header().stamp_ns() + offset_ns_;
+    ++counter("imu");
+    if (paced_) {
+      held_.push_back({t, s});
+      drain();
+      // Waiting for a fused stream that does not come: a problem while it lasts.
+      if (!had_output_ && !held_.empty() && held_.back().t - held_.front().t >= no_fused_ns_)
+        setProblem("no fused estimate", noFusedText());
+      return;
+    }
+    process(t, s);
+  }
+
+  void process(int64_t t, const nav::InertialSample& s) {
+    if (first_imu_ns_ == kNone) first_imu_ns_ = t;
+    msg::NavState out;
+    if (predictor_->pushImu(t, s)) {
+      const nav::NavEstimate e = predictor_->output();
+      fillNavState(out, t, name(), 0, e.s, e.bg, e.ba, e.P);
+      ++counter("published");
+      if (!had_output_) {
+        had_output_ = true;
+        clearProblem("no fused estimate");
+        log().info("first state at t = ", std::to_string(t * 1e-9),
+                   " s (fused estimate of t = ", std::to_string(predictor_->fusedTime() * 1e-9),
+                   " s)");
+      }
+    } else {
+      if (t <= last_t_) return;  // out of order: counted by the predictor, nothing to say
+      fillNoEstimate(out, t, name());
+      ++counter("markers");
+      if (!had_output_ && t - first_imu_ns_ >= no_fused_ns_)
+        setProblem("no fused estimate", noFusedText());
+    }
+    last_t_ = t;
+    out_.publish(out);
+  }
+
+  std::string noFusedText() const {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "no usable fused estimate within no_fused_warning_s = %g s of IMU data: only "
+                  "\"no estimate\" markers are published",
+                  params().getDouble("no_fused_warning_s"));
+    return buf;
+  }
+
+  void report() {
+    const auto& c = predictor_->counters();
+    counter("fused_applied") = static_cast<int64_t>(c.fused_applied);
+    counter("fused_pending") = static_cast<int64_t>(c.fused_pending);
+    counter("fused_too_old") = static_cast<int64_t>(c.fused_too_old);
+    counter("fused_backwards") = static_cast<int64_t>(c.fused_backwards);
+    counter("imu_out_of_order") = static_cast<int64_t>(c.imu_out_of_order);
+    counter("imu_gaps") = static_cast<int64_t>(c.imu_gaps);
+    counter("propagation_failures") = static_cast<int64_t>(c.propagation_failures);
+    counter("fused_invalid") += static_cast<int64_t>(c.fused_invalid) - invalid_seen_;
+    invalid_seen_ = static_cast<int64_t>(c.fused_invalid);
+    if (!had_output_)
+      setHealth(runtime::HealthStatus::kDegraded, "no fused estimate yet");
+    else
+      setHealth(runtime::HealthStatus::kOk);
+  }
+
+  static constexpr int64_t kNone = std::numeric_limits<int64_t>::min();
+  struct Held {
+    int64_t t;
+    nav::InertialSample s;
+  };
+  std::deque<Held> held_;               // data-paced: IMU samples waiting for the fused stream
+  std::deque<nav::NavEstimate> fused_;  // data-paced: fused estimates waiting for their time
+  int64_t fused_wm_ = kNone, latency_ns_ = 0;
+  bool paced_ = false, fused_ended_ = false;
+  std::optional<nav::OutputPredictor> predictor_;
+  runtime::Publisher<msg::NavState> out_;
+  std::string filter_name_;
+  int64_t offset_ns_ = 0, no_fused_ns_ = 0, first_imu_ns_ = kNone, last_t_ = kNone;
+  int64_t invalid_seen_ = 0;
+  int too_old_logged_ = 0;
+  bool had_output_ = false, ran_ = false;
+};
+
+}  // namespace
+}  // namespace fusion::components
+
+using fusion::components::NavNow;
+FUSION_REGISTER_COMPONENT("nav_now", NavNow)

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "fusion/estimation/consistency.hpp"
 #include "fusion/nav/rotation.hpp"
 #include "fusion/nav/wgs84.hpp"
+#include "fusion/runtime/launch.hpp"
 #include "fusion/sensorlog/csv.hpp"
 
 namespace fusion::app {
@@ -208,7 +210,7 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
 }
 
 std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& reference_csv,
-                                 const std::string& used_csv) {
+                                 const std::string& used_csv, const std::vector<double>* lever) {
   const fs::path dir(run_dir);
   auto readFixes = [](const fs::path& p) {
     CsvReader r(p.string(), {"lat_deg", "lon_deg", "alt_m"});
@@ -222,50 +224,108 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
   const auto ref = readFixes(dir / reference_csv);
   const auto used = readFixes(dir / used_csv);
   if (ref.empty() || used.empty()) throw std::runtime_error(run_dir + ": no fixes");
+  if (lever && lever->size() != 3)
+    throw std::invalid_argument("--lever-arm needs three numbers x,y,z (m, body frame)");
   std::vector<std::pair<int64_t, int64_t>> gaps;  // (last fix before, first fix after)
   for (std::size_t i = 1; i < used.size(); ++i)
     if (used[i].first - used[i - 1].first > 5'000'000'000)
       gaps.push_back({used[i - 1].first, used[i].first});
-  auto nearestRef = [&](int64_t t) -> const nav::wgs84::Geodetic* {
-    auto it = std::lower_bound(ref.begin(), ref.end(), t,
-                               [](const auto& a, int64_t x) { return a.first < x; });
-    const nav::wgs84::Geodetic* best = nullptr;
-    int64_t bd = 130'000'000;  // within 0.13 s (the fixes come at 4 Hz)
-    for (auto j : {it, it == ref.begin() ? it : it - 1})
-      if (j != ref.end() && std::llabs(j->first - t) <= bd) {
-        bd = std::llabs(j->first - t);
-        best = &j->second;
-      }
-    return best;
+
+  // The antenna's offset from the IMU, per estimator: --lever-arm, or the estimator's own
+  // lever_arm_m in the run's launch.yaml (an integration filter or nav_now: its first local's).
+  std::map<std::string, runtime::RecordedComponent> recorded;
+  if (!lever && fs::exists(dir / "launch.yaml"))
+    recorded = runtime::readRecordedComponents((dir / "launch.yaml").string());
+  auto leverOf = [&](const std::string& name) -> std::pair<Vec3, std::string> {
+    if (lever) return {Vec3((*lever)[0], (*lever)[1], (*lever)[2]), "--lever-arm"};
+    auto own = [&](const std::string& c) -> const std::vector<double>* {
+      const auto it = recorded.find(c);
+      if (it == recorded.end()) return nullptr;
+      const auto l = it->second.number_lists.find("lever_arm_m");
+      return l != it->second.number_lists.end() && l->second.size() == 3 ? &l->second : nullptr;
+    };
+    auto firstLocal = [&](const std::string& master) -> std::string {
+      const auto it = recorded.find(master);
+      if (it == recorded.end() || !it->second.scalars.count("locals")) return "";
+      const std::string& l = it->second.scalars.at("locals");
+      std::string first = l.substr(0, l.find(','));
+      first.erase(0, first.find_first_not_of(' '));
+      first.erase(first.find_last_not_of(' ') + 1);
+      return first;
+    };
+    std::string from = name;
+    const auto it = recorded.find(name);
+    if (it != recorded.end() && it->second.type == "nav_now")
+      for (const auto& [n, c] : recorded)
+        if (c.type == "integration_filter") {
+          from = n;
+          break;
+        }
+    if (recorded.count(from) && recorded.at(from).type == "integration_filter")
+      from = firstLocal(from);
+    if (const auto* l = own(from))
+      return {Vec3((*l)[0], (*l)[1], (*l)[2]), "lever_arm_m of " + from};
+    return {Vec3::Zero(), recorded.empty() ? "none (no launch.yaml)" : "none (" + name + ")"};
   };
+
   std::ostringstream os;
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%s: horizontal position against %s; %zu GNSS gaps > 5 s in %s\n",
-                run_dir.c_str(), reference_csv.c_str(), gaps.size(), used_csv.c_str());
+  std::snprintf(buf, sizeof buf,
+                "%s: horizontal position at the antenna against %s, the estimate interpolated at "
+                "each of its %zu fixes; %zu GNSS gaps > 5 s in %s (drift: at the last withheld "
+                "fix of each)\n",
+                run_dir.c_str(), reference_csv.c_str(), ref.size(), gaps.size(), used_csv.c_str());
   os << buf;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
     if (n.rfind("nav_", 0) != 0 || e.path().extension() != ".csv") continue;
-    CsvReader r(e.path().string(), {"lat_deg", "lon_deg", "alt_m"});
-    Row row;
+    const std::string name = e.path().stem().string().substr(4);
+    struct Est {
+      int64_t t;
+      nav::wgs84::Geodetic p;
+      Quat q;
+    };
+    std::vector<Est> est;
+    {
+      CsvReader r(e.path().string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz"});
+      Row row;
+      while (r.next(row)) {
+        const auto& v = row.values;
+        est.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]),
+                       Quat(v[3], v[4], v[5], v[6]).normalized()});
+      }
+    }
+    const auto [l_b, l_from] = leverOf(name);
     double se = 0;
-    long cnt = 0;
+    long cnt = 0, unbracketed = 0;
     std::vector<double> drift(gaps.size(), NAN);
     std::vector<int64_t> drift_t(gaps.size(), 0);
-    while (r.next(row)) {
-      const auto* g = nearestRef(row.t_ns);
-      if (!g) continue;
-      const nav::wgs84::Geodetic est =
-          nav::wgs84::fromDegrees(row.values[0], row.values[1], row.values[2]);
-      const double h = nav::wgs84::geodeticToNed(est, *g).head<2>().norm();
+    std::size_t j = 0;
+    for (const auto& [t, g] : ref) {
+      if (est.empty() || t < est.front().t || t > est.back().t) continue;
+      while (j + 1 < est.size() && est[j + 1].t <= t)
+        ++j;
+      const Est& a = est[j];
+      const Est& b = j + 1 < est.size() ? est[j + 1] : est[j];
+      // No interpolation across a hole in the estimate (more than 2 s between its epochs).
+      if (b.t - a.t > 2'000'000'000) {
+        ++unbracketed;
+        continue;
+      }
+      const double f =
+          b.t > a.t ? static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t) : 0;
+      const Vec3 d = nav::wgs84::geodeticToNed(b.p, a.p);
+      const nav::wgs84::Geodetic p = nav::wgs84::nedToGeodetic(f * d, a.p);
+      const Quat q = a.q.slerp(f, b.q);
+      const nav::wgs84::Geodetic ant =
+          nav::wgs84::nedToGeodetic(nav::dcmFromQuaternion(q) * l_b, p);
+      const double h = nav::wgs84::geodeticToNed(ant, g).head<2>().norm();
       bool in_gap = false;
       for (std::size_t k = 0; k < gaps.size(); ++k)
-        if (row.t_ns > gaps[k].first && row.t_ns < gaps[k].second) {
+        if (t > gaps[k].first && t < gaps[k].second) {
           in_gap = true;
-          if (row.t_ns >= drift_t[k]) {  // the last epoch before the fixes come back
-            drift_t[k] = row.t_ns;
-            drift[k] = h;
-          }
+          drift_t[k] = t;  // the reference is in time order: the last one wins
+          drift[k] = h;
         }
       if (!in_gap) {
         se += h * h;
@@ -273,13 +333,18 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
       }
     }
     std::snprintf(buf, sizeof buf,
-                  "%-14s with GNSS: RMSE %.3f m over %ld epochs; drift at the end of each gap:",
-                  e.path().stem().string().substr(4).c_str(),
-                  cnt ? std::sqrt(se / static_cast<double>(cnt)) : NAN, cnt);
+                  "%-14s with GNSS: RMSE %.3f m over %ld epochs (lever arm [%.3g, %.3g, %.3g] m, "
+                  "%s%s); drift at the end of each gap:",
+                  name.c_str(), cnt ? std::sqrt(se / static_cast<double>(cnt)) : NAN, cnt, l_b.x(),
+                  l_b.y(), l_b.z(), l_from.c_str(),
+                  unbracketed ? (", " + std::to_string(unbracketed) +
+                                 " fixes inside a hole of the estimate skipped")
+                                    .c_str()
+                              : "");
     os << buf;
     for (std::size_t k = 0; k < gaps.size(); ++k) {
       std::snprintf(buf, sizeof buf, " %.1f s gap: %.2f m;",
-                    (gaps[k].second - gaps[k].first) * 1e-9, drift[k]);
+                    static_cast<double>(gaps[k].second - gaps[k].first) * 1e-9, drift[k]);
       os << buf;
     }
     os << "\n";

@@ -13,10 +13,14 @@ namespace fusion::app {
 std::string evaluateRun(const std::string& run_dir, double skip_s,
                         std::vector<std::string>* no_epochs = nullptr);
 
-/// A replayed run without truth: every estimator's horizontal position against reference fixes
-/// (a recorded GNSS stream, e.g. RTK), overall while the filter had GNSS, and the drift at the
-/// end of every gap longer than 5 s in the fixes the filter was given (`gnss.csv` of the run).
-/// Writes RUN_DIR/evaluation.txt too.
+/// A replayed run without truth: every estimator's horizontal position at the GNSS antenna
+/// against reference fixes (a recorded GNSS stream, e.g. RTK), the estimate interpolated at each
+/// reference fix's time: overall while the filter had GNSS, and the drift at the last withheld
+/// reference fix of every gap longer than 5 s in the fixes the filter was given (`gnss.csv` of
+/// the run). The antenna is the estimate plus C_nb * lever arm: `lever` (x, y, z in m, body
+/// frame) when given, else the estimator's lever_arm_m in the run's launch.yaml (an integration
+/// filter or nav_now: its first local's). Writes RUN_DIR/evaluation.txt too.
 std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& reference_csv,
-                                 const std::string& used_csv);
+                                 const std::string& used_csv,
+                                 const std::vector<double>* lever = nullptr);
 }  // namespace fusion::app

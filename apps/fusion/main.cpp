@@ -2,6 +2,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -39,7 +40,7 @@ commands:
                         the topics seen on a DDS domain, with types and endpoint counts
   echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
                         print the samples published on a topic
-  evaluate RUN_DIR [--skip S] [--reference FIXES.csv]
+  evaluate RUN_DIR [--skip S] [--reference FIXES.csv [--lever-arm X,Y,Z]]
                         every estimator against the truth (simulated run) or reference fixes
   calibrate gyro|accel|mag LOG --out FILE [--temperature] [--field-ut B]
                         a calibration file the drivers read (calibration_file)
@@ -124,10 +125,14 @@ attitude) and the share of epochs inside its 95 % chi-square interval, the aidin
 accepted and rejected, and the CPU time of each estimator per second of data. --skip S leaves
 out the first S seconds of each estimator (default 0). Prints the table and writes it to
 RUN_DIR/evaluation.txt.
-  --reference F   a replayed run without truth: the horizontal position of every estimator
-                  against the fixes in RUN_DIR/F (e.g. the untouched RTK stream), overall while
-                  the filter had GNSS and the drift at the end of every gap longer than 5 s in
-                  RUN_DIR/gnss.csv (the fixes the filter was given, with the injected outages).
+  --reference F   a replayed run without truth: the horizontal position of every estimator at
+                  the GNSS antenna against the fixes in RUN_DIR/F (e.g. the untouched RTK
+                  stream), the estimate interpolated at each fix's time: overall while the
+                  filter had GNSS, and the drift at the last withheld fix of every gap longer
+                  than 5 s in RUN_DIR/gnss.csv (the fixes the filter was given, with the
+                  injected outages). The antenna: the estimator's lever_arm_m in the run's
+                  launch.yaml (master, nav_now: their first local's), or
+  --lever-arm X,Y,Z  (m, body frame) for every estimator.
 )"},
     {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
 
@@ -400,7 +405,7 @@ int main(int argc, char** argv) {
       {"components", {}},
       {"topics", {"domain", "duration"}},
       {"echo", {"domain", "count", "duration", "wait"}},
-      {"evaluate", {"skip", "reference"}},
+      {"evaluate", {"skip", "reference", "lever-arm"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
       {"allan", {"out"}},
       {"report", {"out"}},
@@ -457,8 +462,21 @@ int main(int argc, char** argv) {
     if (cmd == "evaluate") {
       if (a.positional.size() != 1) throw std::invalid_argument("needs one RUN_DIR");
       if (a.options.count("reference")) {
-        std::fputs(fusion::app::evaluateAgainstFixes(a.positional[0], a.options.at("reference"),
-                                                     "gnss.csv")
+        std::vector<double> lever;
+        if (a.options.count("lever-arm")) {
+          std::string v = a.options.at("lever-arm");
+          std::replace(v.begin(), v.end(), ',', ' ');
+          std::istringstream ls(v);
+          double x = 0;
+          while (ls >> x)
+            lever.push_back(x);
+          if (lever.size() != 3 || !ls.eof())
+            throw std::invalid_argument("--lever-arm needs x,y,z in m (body frame), got '" +
+                                        a.options.at("lever-arm") + "'");
+        }
+        std::fputs(fusion::app::evaluateAgainstFixes(
+                       a.positional[0], a.options.at("reference"), "gnss.csv",
+                       a.options.count("lever-arm") ? &lever : nullptr)
                        .c_str(),
                    stdout);
         return 0;

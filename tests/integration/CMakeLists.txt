@@ -43,3 +43,5 @@ fusion_integration_test(test_time_contract TIMEOUT 900)
 # nav_now end to end: as good as the master at IMU rate, byte-identical in replay, across four
 # processes at 5x real time, and loud when no fused estimate comes.
 fusion_integration_test(test_nav_now TIMEOUT 300)
+# fusion evaluate --reference on a synthetic run: every printed figure against its closed form.
+fusion_integration_test(test_evaluate_reference TIMEOUT 60 LIBS fusion::nav)

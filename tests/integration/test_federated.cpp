@@ -227,8 +227,9 @@ TEST(Federated, AMagnetometerStepASilentMagnetometerAndAnImuGapCorruptNoEstimate
 }
 
 // INS/GNSS on the real rtklibexplorer drive with four injected 15 s GNSS outages, against the
-// untouched RTK fixes. Measured 2026-12-14: 0.75 m horizontal RMSE with GNSS; drift at the end
-// of the outages 3.3, 5.7, 1.2 and 4.8 m.
+// untouched RTK fixes, at the antenna, the estimate interpolated at each fix's time. Measured
+// 2026-12-16: 0.292 m horizontal RMSE with GNSS; drift at the last withheld fix 3.17, 4.78, 1.16
+// and 3.66 m (scored the old way, nearest fix within 0.13 s at the IMU: 0.732 m; 3.2-5.6 m).
 TEST(Federated, RtklibexplorerDriveDriftsAFewMetresIn15sGnssOutages) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-drive-" + std::to_string(getpid());
@@ -246,11 +247,11 @@ TEST(Federated, RtklibexplorerDriveDriftsAFewMetresIn15sGnssOutages) {
   const std::regex rmse("RMSE ([0-9.]+) m"), drift("gap: ([0-9.na]+) m");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(out, m, rmse)) << out;
-  EXPECT_LT(std::stod(m[1]), 2.0);
+  EXPECT_LT(std::stod(m[1]), 0.5);
   int gaps = 0;
   for (auto it = std::sregex_iterator(out.begin(), out.end(), drift); it != std::sregex_iterator();
        ++it, ++gaps)
-    EXPECT_LT(std::stod((*it)[1]), 20.0) << out;
+    EXPECT_LT(std::stod((*it)[1]), 10.0) << out;
   EXPECT_EQ(gaps, 4) << out;
   fsys::remove_all(root);
 }

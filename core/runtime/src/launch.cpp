@@ -883,4 +883,44 @@ std::string LaunchConfig::describe() const {
   return os.str();
 }
 
+std::map<std::string, RecordedComponent> readRecordedComponents(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  const YAML::Node comps = root["components"];
+  if (!comps || !comps.IsMap()) throw std::runtime_error(path + ": no `components` map");
+  std::map<std::string, RecordedComponent> out;
+  for (const auto& c : comps) {
+    RecordedComponent rc;
+    const YAML::Node body = c.second;
+    if (!body.IsMap()) continue;
+    if (body["type"] && body["type"].IsScalar()) rc.type = body["type"].Scalar();
+    const YAML::Node params = body["parameters"];
+    if (params && params.IsMap())
+      for (const auto& p : params) {
+        const std::string key = p.first.Scalar();
+        if (p.second.IsScalar()) {
+          rc.scalars[key] = p.second.Scalar();
+        } else if (p.second.IsSequence()) {
+          std::vector<double> v;
+          bool numbers = true;
+          for (const auto& e : p.second) {
+            try {
+              v.push_back(e.as<double>());
+            } catch (const YAML::Exception&) {
+              numbers = false;
+              break;
+            }
+          }
+          if (numbers) rc.number_lists[key] = v;
+        }
+      }
+    out[c.first.Scalar()] = rc;
+  }
+  return out;
+}
+
 }  // namespace fusion::runtime

@@ -110,6 +110,17 @@ LaunchConfig loadLaunchFile(const std::string& path, const std::vector<std::stri
 LaunchConfig loadLaunchString(const std::string& yaml, const std::string& name,
                               const std::vector<std::string>& sets = {});
 
+/// A component as a run folder's launch.yaml recorded it, read without validation (its files may
+/// be gone, its types unknown to this build): for tools that interpret a finished run.
+struct RecordedComponent {
+  std::string type;
+  std::map<std::string, std::string> scalars;               // parameter -> its text
+  std::map<std::string, std::vector<double>> number_lists;  // parameters that are number lists
+};
+/// Every component of a recorded launch.yaml; throws std::runtime_error naming the file when it
+/// cannot be read or has no `components` map.
+std::map<std::string, RecordedComponent> readRecordedComponents(const std::string& path);
+
 /// "imu" -> "<vehicle>/imu"; "/x/imu" -> "x/imu"; "{instance}" -> the instance name.
 std::string resolveTopic(const std::string& name, const std::string& vehicle,
                          const std::string& instance);

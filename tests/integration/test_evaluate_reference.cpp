@@ -1,0 +1,144 @@
+// `fusion evaluate RUN --reference FIXES` on a synthetic run with known answers: a vehicle driving
+// east at 10 m/s (heading 90 deg), its estimate 0.3 m north of the truth while it has GNSS, and
+// drifting north at 0.2 m/s through a 15 s gap in the fixes it was given; the reference fixes at
+// 4 Hz, a quarter period off the estimate's 10 Hz grid, at an antenna 1.5 m forward and 1 m above
+// the IMU. Every figure the command prints is checked against its closed form:
+// - with GNSS: 0.300 m (the estimate interpolated at the fix times; the antenna through the
+//   attitude: without the lever arm it would be hypot(0.3, 1.5) = 1.530 m);
+// - the drift at the last withheld fix (34.875 s): 0.3 + 0.2 * 14.875 = 3.275 m;
+// - the master takes its first local's lever arm from the run's launch.yaml; --lever-arm wins.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include "fusion/nav/wgs84.hpp"
+#include "process.hpp"
+
+using namespace std::chrono_literals;
+using fusion::test::Process;
+namespace fsys = std::filesystem;
+namespace wgs = fusion::nav::wgs84;
+using fusion::nav::Vec3;
+
+namespace {
+
+const std::string kFusion = FUSION_CLI;
+const wgs::Geodetic kOrigin = wgs::fromDegrees(40.1, -105.15, 1600.0);
+
+// IMU truth at t (s): east at 10 m/s.
+Vec3 truthNed(double t) {
+  return Vec3(0, 10.0 * t, 0);
+}
+// The estimate's error (north, m).
+double errorNorth(double t) {
+  return t > 20.0 && t < 35.0 ? 0.3 + 0.2 * (t - 20.0) : 0.3;
+}
+
+void writeFix(std::ofstream& f, double t, const Vec3& ned) {
+  const wgs::Geodetic g = wgs::nedToGeodetic(ned, kOrigin);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%lld,%.12f,%.12f,%.6f\n", std::llround(t * 1e9),
+                g.lat_rad * 180 / M_PI, g.lon_rad * 180 / M_PI, g.h_m);
+  f << buf;
+}
+
+std::string makeRun(const std::string& dir) {
+  fsys::remove_all(dir);
+  fsys::create_directories(dir);
+  const double c = std::cos(M_PI / 4), s = std::sin(M_PI / 4);  // yaw 90 deg
+  for (const char* name : {"nav_local.csv", "nav_master.csv"}) {
+    std::ofstream f(dir + "/" + name);
+    f << "t_ns,lat_deg,lon_deg,alt_m,qw,qx,qy,qz\n";
+    for (int k = 0; k <= 600; ++k) {
+      const double t = 0.1 * k;
+      const wgs::Geodetic g = wgs::nedToGeodetic(truthNed(t) + Vec3(errorNorth(t), 0, 0), kOrigin);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%lld,%.12f,%.12f,%.6f,%.12f,0,0,%.12f\n",
+                    std::llround(t * 1e9), g.lat_rad * 180 / M_PI, g.lon_rad * 180 / M_PI, g.h_m, c,
+                    s);
+      f << buf;
+    }
+  }
+  // Antenna: 1.5 m forward (east at heading 90 deg) and 1 m up.
+  const Vec3 antenna(0, 1.5, -1.0);
+  std::ofstream used(dir + "/gnss.csv"), ref(dir + "/gnss_ref.csv");
+  used << "t_ns,lat_deg,lon_deg,alt_m\n";
+  ref << "t_ns,lat_deg,lon_deg,alt_m\n";
+  for (int k = 0; k <= 240; ++k) {
+    const double t = 0.25 * k;
+    if (t <= 20.0 || t >= 35.0) writeFix(used, t, truthNed(t) + antenna);
+  }
+  for (int k = 0; k < 240; ++k) {
+    const double t = 0.125 + 0.25 * k;
+    writeFix(ref, t, truthNed(t) + antenna);
+  }
+  std::ofstream(dir + "/launch.yaml")
+      << "vehicle: synthetic\ncomponents:\n"
+      << "  local: {type: ins_filter, parameters: {lever_arm_m: [1.5, 0.0, -1.0]}}\n"
+      << "  master: {type: integration_filter, parameters: {locals: \"local\"}}\n";
+  return dir;
+}
+
+struct Figures {
+  double rmse = NAN, drift = NAN;
+  long epochs = 0;
+  int gaps = 0;
+};
+Figures figures(const std::string& out, const std::string& name) {
+  Figures f;
+  std::smatch m;
+  const std::regex line(name + R"( +with GNSS: RMSE ([0-9.]+) m over ([0-9]+) epochs[^\n]*)");
+  if (!std::regex_search(out, m, line)) return f;
+  f.rmse = std::stod(m[1]);
+  f.epochs = std::stol(m[2]);
+  const std::string l = m[0];
+  const std::regex gap(R"(gap: ([0-9.]+) m)");
+  for (auto it = std::sregex_iterator(l.begin(), l.end(), gap); it != std::sregex_iterator();
+       ++it, ++f.gaps)
+    f.drift = std::stod((*it)[1]);
+  return f;
+}
+
+std::string evaluate(const std::string& dir, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {kFusion, "evaluate", dir, "--reference", "gnss_ref.csv"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  Process p(args, dir + "-evaluate.log");
+  const auto st = p.wait(30s);
+  EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
+  return p.log();
+}
+
+}  // namespace
+
+TEST(EvaluateReference, EveryFigureIsItsClosedFormOnASyntheticRun) {
+  const std::string dir = makeRun("/tmp/fusion-eval-ref-" + std::to_string(getpid()));
+  const std::string out = evaluate(dir);
+  std::printf("%s", out.c_str());
+  EXPECT_NE(out.find("1 GNSS gaps > 5 s"), std::string::npos) << out;
+  for (const char* name : {"local", "master"}) {
+    const Figures f = figures(out, name);
+    EXPECT_NEAR(f.rmse, 0.300, 0.0015) << name;
+    EXPECT_EQ(f.epochs, 180) << name << ": 240 fixes, 60 of them inside the gap";
+    EXPECT_EQ(f.gaps, 1) << name;
+    EXPECT_NEAR(f.drift, 3.275, 0.006) << name << ": at the last withheld fix, 34.875 s";
+  }
+  // --lever-arm 0,0,0: the IMU's position against the antenna's fixes, 1.5 m behind.
+  const Figures none = figures(evaluate(dir, {"--lever-arm", "0,0,0"}), "local");
+  EXPECT_NEAR(none.rmse, std::hypot(0.3, 1.5), 0.002);
+  fsys::remove_all(dir);
+}
+
+TEST(EvaluateReference, ABadLeverArmIsRefused) {
+  const std::string dir = makeRun("/tmp/fusion-eval-ref-bad-" + std::to_string(getpid()));
+  Process p({kFusion, "evaluate", dir, "--reference", "gnss_ref.csv", "--lever-arm", "1,2"},
+            dir + "-evaluate.log");
+  const auto st = p.wait(30s);
+  ASSERT_TRUE(st && WIFEXITED(*st));
+  EXPECT_NE(WEXITSTATUS(*st), 0);
+  EXPECT_NE(p.log().find("--lever-arm needs x,y,z"), std::string::npos) << p.log();
+  fsys::remove_all(dir);
+}

@@ -124,7 +124,7 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
                "      rate_hz: fast\n      count: 1.5\n      angular_rate_radps: [1, 2]\n"
                "      noise_variance: -1\n"),
        {},
-       {"car.yaml:1:10: vehicle: must match [a-z][a-z0-9_]* (got 'Car-1')",
+       {"car.yaml:1:10: vehicle: must match [a-z][a-z0-9_]* (at most 64 characters) (got 'Car-1')",
         "car.yaml:2:9: domain: must be an integer (got 'abc')",
         "car.yaml:3:12: log_level: must be one of: debug, info, warn, error (got 'loud')",
         "car.yaml:8:16: components.t.parameters.rate_hz: must be a number (got 'fast')",
@@ -321,4 +321,34 @@ nodes:
   EXPECT_NE(got[0].find("components.m.parameters.max_age_s: removed: "), std::string::npos)
       << got[0];
   EXPECT_NE(got[0].find("dead_after_s"), std::string::npos) << got[0];
+}
+
+// Hostile names (issue 16): a 50,000-character vehicle name crashed `fusion check` (std::regex
+// recursion); over-long names and topics are refused with the value shown cut, never a crash.
+TEST(LaunchValidation, HugeNamesAreRefusedReadablyNotCrashed) {
+  const std::string huge(50'000, 'a');
+  const auto v = problems(replace(kValid, "vehicle: car", "vehicle: " + huge));
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0],
+            "car.yaml:1:10: vehicle: must match [a-z][a-z0-9_]* (at most 64 characters) (got '" +
+                std::string(60, 'a') + "...' (50000 characters))");
+  // (A YAML implicit key is at most 1024 characters: 500 for an instance name.)
+  const auto c = problems(replace(kValid, "  r:\n", "  " + std::string(500, 'a') + ":\n"));
+  ASSERT_FALSE(c.empty());
+  EXPECT_NE(c[0].find("components: instance name must match [a-z][a-z0-9_]* (at most 64 "
+                      "characters) (got '" +
+                      std::string(60, 'a') + "...' (500 characters))"),
+            std::string::npos)
+      << c[0];
+  for (const auto& m : c)
+    EXPECT_LT(m.size(), 400u) << "a message carries the whole name: " << m;
+  const auto t = problems(replace(kValid, "    type: example_relay\n",
+                                  "    type: example_relay\n    topics: {in: " + huge + "}\n"));
+  ASSERT_FALSE(t.empty());
+  EXPECT_NE(t[0].find("must be a topic name"), std::string::npos) << t[0];
+  // The limits themselves: 64 characters is a name, 65 is not.
+  EXPECT_TRUE(
+      problems(replace(kValid, "vehicle: car", "vehicle: " + std::string(64, 'v'))).empty());
+  EXPECT_EQ(problems(replace(kValid, "vehicle: car", "vehicle: " + std::string(65, 'v'))).size(),
+            1u);
 }

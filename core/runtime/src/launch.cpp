@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -59,8 +58,43 @@ std::string resolveTopic(const std::string& name, const std::string& vehicle,
 
 namespace {
 
-const std::regex kIdentifier("[a-z][a-z0-9_]*");
-const std::regex kTopicName("/?[A-Za-z0-9_{}]+(/[A-Za-z0-9_{}]+)*");
+// Names are checked by hand, not with std::regex: libstdc++'s regex recurses per character and a
+// 50,000-character vehicle name overflowed the stack (SIGSEGV in `fusion check`, issue 16).
+constexpr std::size_t kMaxIdentifier = 64, kMaxTopic = 200;
+const char* const kIdentifierRule = "must match [a-z][a-z0-9_]* (at most 64 characters)";
+
+bool isIdentifier(const std::string& s) {
+  if (s.empty() || s.size() > kMaxIdentifier || s[0] < 'a' || s[0] > 'z') return false;
+  for (char ch : s)
+    if (!((ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_')) return false;
+  return true;
+}
+
+// /?seg(/seg)*, seg = [A-Za-z0-9_{}]+, at most kMaxTopic characters.
+bool isTopicName(const std::string& s) {
+  if (s.empty() || s.size() > kMaxTopic) return false;
+  std::size_t i = s[0] == '/' ? 1 : 0;
+  bool seg = false;
+  for (; i < s.size(); ++i) {
+    const char ch = s[i];
+    if (ch == '/') {
+      if (!seg) return false;
+      seg = false;
+    } else if ((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+               ch == '_' || ch == '{' || ch == '}') {
+      seg = true;
+    } else {
+      return false;
+    }
+  }
+  return seg;
+}
+
+// A value as a message shows it: quoted, long ones cut (a message must stay readable).
+std::string quoted(const std::string& v) {
+  if (v.size() <= 80) return "'" + v + "'";
+  return "'" + v.substr(0, 60) + "...' (" + std::to_string(v.size()) + " characters)";
+}
 
 std::string show(const YAML::Node& n) {
   if (!n.IsDefined()) return "";
@@ -68,7 +102,7 @@ std::string show(const YAML::Node& n) {
     case YAML::NodeType::Null:
       return "null";
     case YAML::NodeType::Scalar:
-      return "'" + n.Scalar() + "'";
+      return quoted(n.Scalar());
     case YAML::NodeType::Sequence:
       return "a list";
     case YAML::NodeType::Map:
@@ -466,8 +500,8 @@ LaunchConfig load(const std::string& text, const std::string& name,
   if (!root["vehicle"]) {
     c.add(root, "vehicle", "required key missing", "");
   } else if (auto v = c.string(root["vehicle"], "vehicle")) {
-    if (!std::regex_match(*v, kIdentifier))
-      c.add(root["vehicle"], "vehicle", "must match [a-z][a-z0-9_]*", show(root["vehicle"]));
+    if (!isIdentifier(*v))
+      c.add(root["vehicle"], "vehicle", kIdentifierRule, show(root["vehicle"]));
     cfg.vehicle = *v;
   }
   if (root["domain"])
@@ -489,8 +523,8 @@ LaunchConfig load(const std::string& text, const std::string& name,
     for (const auto& kv : root["qos"]) {
       const std::string topic = kv.first.Scalar();
       const std::string path = "qos." + topic;
-      if (!std::regex_match(topic, kTopicName)) {
-        c.add(kv.first, path, "must be a topic name", "'" + topic + "'");
+      if (!isTopicName(topic)) {
+        c.add(kv.first, "qos", "must be a topic name (at most 200 characters)", quoted(topic));
         continue;
       }
       qos_overrides[resolveTopic(topic, cfg.vehicle, "")] = parseQos(c, kv.second, path);
@@ -508,8 +542,11 @@ LaunchConfig load(const std::string& text, const std::string& name,
       const std::string inst = kv.first.Scalar();
       const std::string path = "components." + inst;
       const YAML::Node n = kv.second;
-      if (!std::regex_match(inst, kIdentifier))
-        c.add(kv.first, path, "instance name must match [a-z][a-z0-9_]*", "'" + inst + "'");
+      if (!isIdentifier(inst)) {  // not checked further: every message would carry the name
+        c.add(kv.first, "components", std::string("instance name ") + kIdentifierRule,
+              quoted(inst));
+        continue;
+      }
       if (!c.map(n, path, {"type", "parameters", "topics", "heartbeat_period_s"})) continue;
       ComponentConfig cc;
       cc.name = inst;
@@ -631,8 +668,9 @@ LaunchConfig load(const std::string& text, const std::string& name,
           }
           auto t = c.string(tkv.second, tpath);
           if (!t) continue;
-          if (!std::regex_match(*t, kTopicName)) {
-            c.add(tkv.second, tpath, "must be a topic name (letters, digits, _ and /)",
+          if (!isTopicName(*t)) {
+            c.add(tkv.second, tpath,
+                  "must be a topic name (letters, digits, _ and /, at most 200 characters)",
                   show(tkv.second));
             continue;
           }
@@ -669,8 +707,10 @@ LaunchConfig load(const std::string& text, const std::string& name,
     for (const auto& kv : root["nodes"]) {
       const std::string nname = kv.first.Scalar();
       const std::string path = "nodes." + nname;
-      if (!std::regex_match(nname, kIdentifier))
-        c.add(kv.first, path, "node name must match [a-z][a-z0-9_]*", "'" + nname + "'");
+      if (!isIdentifier(nname)) {
+        c.add(kv.first, "nodes", std::string("node name ") + kIdentifierRule, quoted(nname));
+        continue;
+      }
       const YAML::Node n = kv.second;
       if (!c.map(n, path, {"components", "respawn", "max_respawns", "transport"})) continue;
       NodeConfig nc;
@@ -710,6 +750,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
   if (root["components"] && root["components"].IsMap() && root["nodes"] && root["nodes"].IsMap()) {
     for (const auto& kv : root["components"]) {
       const std::string inst = kv.first.Scalar();
+      if (!isIdentifier(inst)) continue;  // refused above, not placed
       const auto it = placed.find(inst);
       if (it == placed.end())
         c.add(kv.first, "components." + inst,

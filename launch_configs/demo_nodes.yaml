@@ -12,13 +12,16 @@
 vehicle: demo
 # Deep histories across processes: a reader that falls behind gets retransmissions instead of
 # losing samples (keep-last 100 / 10 by default), so the estimates do not depend on timing.
+# transient_local: a reader in a process that started later (its node took longer to come up)
+# still gets the stream from its first sample. Volatile, the centralized filter of the master's
+# process once missed the first synchronized samples and aligned on others (a CI run, 1 of 10).
 qos:
-  imu: {history_depth: 5000}
-  mag: {history_depth: 5000}
-  gnss: {history_depth: 1000}
-  sync: {history_depth: 10000}
-  local_gnss/nav: {history_depth: 1000}
-  local_mag/nav: {history_depth: 1000}
+  imu: {history_depth: 5000, durability: transient_local}
+  mag: {history_depth: 5000, durability: transient_local}
+  gnss: {history_depth: 1000, durability: transient_local}
+  sync: {history_depth: 10000, durability: transient_local}
+  local_gnss/nav: {history_depth: 1000, durability: transient_local}
+  local_mag/nav: {history_depth: 1000, durability: transient_local}
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}

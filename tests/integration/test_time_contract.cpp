@@ -10,6 +10,9 @@
 //   and `fusion evaluate` exits 3 for an estimator with no epoch.
 #include <gtest/gtest.h>
 
+#include <memory>
+#include <thread>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,17 +36,23 @@ struct Launch {
   std::string log;
 };
 
-// One run of the default vehicle on the clocked short drive; `four` splits it over four processes.
-Launch run(const std::string& out, const std::string& mode, bool four,
-           const std::vector<std::string>& extra = {}) {
+// The command line of one run of the default vehicle on the clocked short drive; `four` splits it
+// over four processes; `node` starts one node of that split only.
+std::vector<std::string> launchArgs(const std::string& out, const std::string& mode, bool four,
+                                    const std::vector<std::string>& extra = {},
+                                    const std::string& node = "") {
   std::vector<std::string> args = {
       kFusion,
       "launch",
       kSource + (four ? "/launch_configs/demo_nodes.yaml" : "/launch_configs/demo.yaml"),
       "--duration",
-      "120",
+      node.empty() ? "120" : "40",
       "--idle",
       "2"};
+  if (!node.empty()) {
+    args.push_back("--node");
+    args.push_back(node);
+  }
   // Only what is compared is recorded: the raw and synchronized streams at 160 Hz were the largest
   // load on the master's process, where a loaded machine made four-process runs lose samples.
   std::vector<std::string> sets = {"components.recorder.parameters.output_dir=" + out,
@@ -66,7 +75,12 @@ Launch run(const std::string& out, const std::string& mode, bool four,
     args.push_back("--set");
     args.push_back(s);
   }
-  Process p(args, out + ".log");
+  return args;
+}
+
+Launch run(const std::string& out, const std::string& mode, bool four,
+           const std::vector<std::string>& extra = {}) {
+  Process p(launchArgs(out, mode, four, extra), out + ".log");
   const auto st = p.wait(180s);
   Launch l;
   l.log = p.log();
@@ -122,6 +136,33 @@ TEST(TimeContract, NoResetRunsAreByteIdenticalInOneAndFourProcessesWithOffsetClo
 
 TEST(TimeContract, FusionResetRunsAreByteIdenticalInOneAndFourProcessesWithOffsetClocks) {
   repeatedRunsAreByteIdentical("fusion_reset");
+}
+
+// The master's process (master, centralized, nav_now, recorder) comes up 3 s after the others,
+// which already stream at 5x: its readers still get every stream from its first sample
+// (transient_local in demo_nodes.yaml), so its estimates are those of the one-process run.
+// Volatile, the centralized filter missed the first 15 s of data and never aligned (a CI run
+// once saw it miss fewer and align on other samples).
+TEST(TimeContract, AProcessThatStartsLateStillGetsEveryStreamFromItsStart) {
+  fusion::test::testDomain();
+  const std::string root = "/tmp/fusion-late-" + std::to_string(getpid());
+  fsys::remove_all(root);
+  const Launch one = run(root + "/one", "no_reset", false);
+  ASSERT_EQ(one.code, 0) << one.log;
+  std::vector<std::unique_ptr<Process>> early;
+  for (const char* n : {"sensors", "local_gnss", "local_mag"})
+    early.push_back(std::make_unique<Process>(launchArgs(root + "/late", "no_reset", true, {}, n),
+                                              root + "/late-" + n + ".log"));
+  std::this_thread::sleep_for(3s);
+  Process master(launchArgs(root + "/late", "no_reset", true, {}, "master"),
+                 root + "/late-master.log");
+  const auto st = master.wait(90s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << master.log();
+  for (auto& p : early)
+    EXPECT_TRUE(p->wait(60s).has_value()) << p->log();
+  EXPECT_EQ(outputs(root + "/late/run"), outputs(root + "/one/run"))
+      << "a late process's estimates differ from the one-process run";
+  fsys::remove_all(root);
 }
 
 TEST(TimeContract, ALocalThatNeverAlignsEndsTheRunLoudly) {

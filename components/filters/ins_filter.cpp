@@ -13,6 +13,7 @@
 #include <memory>
 #include <sstream>
 
+#include "../common/imu_noise.hpp"
 #include "../common/nav_state.hpp"
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
@@ -103,30 +104,6 @@ class InsFilter : public runtime::Component {
             .mergesParameters()
             .doc("a file of this filter's IMU noise parameters (`fusion allan`): each key as if "
                  "set here; a key set in both places is an error"),
-        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
-            .range(1e-9, 10)
-            .withUnit("deg/s/sqrt(Hz)")
-            .doc("angle random walk N_g"),
-        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0006)
-            .range(1e-9, 10)
-            .withUnit("m/s^2/sqrt(Hz)")
-            .doc("velocity random walk N_a"),
-        ParamSpec::Double("gyro_bias_random_walk_dps_per_s_rthz", 1e-5)
-            .range(0, 10)
-            .doc("gyro bias random walk K_g"),
-        ParamSpec::Double("accel_bias_random_walk_mps2_per_s_rthz", 1e-5)
-            .range(0, 10)
-            .doc("accelerometer bias random walk K_a"),
-        ParamSpec::Double("gyro_bias_instability_dps", 0.002)
-            .range(0, 10)
-            .doc("Gauss-Markov gyro bias sigma (0 = none)"),
-        ParamSpec::Double("accel_bias_instability_mps2", 0.001)
-            .range(0, 10)
-            .doc("Gauss-Markov accelerometer bias sigma"),
-        ParamSpec::Double("bias_tau_s", 300)
-            .range(1, 1e6)
-            .withUnit("s")
-            .doc("Gauss-Markov correlation time"),
         ParamSpec::DoubleList("initial_sigma", {5, 0.5, 0.02, 0.2, 0.05, 0.1})
             .size(6)
             .doc("initial standard deviations: position m, velocity m/s, tilt rad, heading rad, "
@@ -196,6 +173,8 @@ class InsFilter : public runtime::Component {
             .doc("lat_deg, lon_deg, alt_m when no GNSS fix initializes the filter (empty: the "
                  "first fix)"),
     };
+    for (auto& n : imuNoiseParams())
+      s.params.push_back(std::move(n));
     s.topics = {
         {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
          QosRole::kSensor, "ordered sensor stream"},
@@ -224,14 +203,7 @@ class InsFilter : public runtime::Component {
     }
     nav::InsEkfConfig c;
     c.beta = p.getDouble("beta");
-    c.noise.gyro_noise_density = p.getDouble("gyro_noise_density_dps_rthz") * kDeg;
-    c.noise.accel_noise_density = p.getDouble("accel_noise_density_mps2_rthz");
-    c.noise.gyro_bias_random_walk = p.getDouble("gyro_bias_random_walk_dps_per_s_rthz") * kDeg;
-    c.noise.accel_bias_random_walk = p.getDouble("accel_bias_random_walk_mps2_per_s_rthz");
-    c.noise.gyro_bias_sigma = p.getDouble("gyro_bias_instability_dps") * kDeg;
-    c.noise.accel_bias_sigma = p.getDouble("accel_bias_instability_mps2");
-    c.noise.gyro_bias_tau_s = c.noise.gyro_bias_sigma > 0 ? p.getDouble("bias_tau_s") : 0;
-    c.noise.accel_bias_tau_s = c.noise.accel_bias_sigma > 0 ? p.getDouble("bias_tau_s") : 0;
+    c.noise = imuNoise([&](const char* k) { return p.getDouble(k); });
     const auto& is = p.getDoubleList("initial_sigma");
     c.initial = {is[0], is[1], is[2], is[3], is[4] * kDeg, is[5]};
     const auto& l = p.getDoubleList("lever_arm_m");

@@ -10,6 +10,7 @@
 #include <limits>
 #include <optional>
 
+#include "../common/imu_noise.hpp"
 #include "../common/nav_state.hpp"
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
@@ -24,17 +25,6 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::ParamSpec;
 using runtime::QosRole;
-constexpr double kDeg = nav::kDegToRad;
-
-// The IMU noise parameters, with the names and units of ins_filter's: left at their defaults,
-// they are taken from the filter behind the fused estimate (see describe()).
-const char* kNoise[] = {"gyro_noise_density_dps_rthz",
-                        "accel_noise_density_mps2_rthz",
-                        "gyro_bias_random_walk_dps_per_s_rthz",
-                        "accel_bias_random_walk_mps2_per_s_rthz",
-                        "gyro_bias_instability_dps",
-                        "accel_bias_instability_mps2",
-                        "bias_tau_s"};
 
 class NavNow : public runtime::Component {
  public:
@@ -44,7 +34,7 @@ class NavNow : public runtime::Component {
         "the fused state at IMU rate and latency: the delayed fused estimate carried to "
         "every IMU sample (output predictor)";
     s.params = {
-        ParamSpec::Double("buffer_s", 5)
+        ParamSpec::Double("buffer_s", 20)
             .range(0.01, 600)
             .withUnit("s")
             .doc("IMU history kept: a fused estimate older than this (behind the newest IMU "
@@ -77,35 +67,9 @@ class NavNow : public runtime::Component {
             .withUnit("s")
             .doc("IMU data time without any fused estimate after which it is a problem (warned "
                  "while it lasts; still so at the end: exit 3)"),
-        ParamSpec::Double("gyro_noise_density_dps_rthz", 0.005)
-            .range(0, 10)
-            .withUnit("deg/s/rtHz")
-            .doc("angle random walk for the covariance (default: the fused filter's)"),
-        ParamSpec::Double("accel_noise_density_mps2_rthz", 0.0006)
-            .range(0, 10)
-            .withUnit("m/s^2/rtHz")
-            .doc("velocity random walk for the covariance (default: the fused filter's)"),
-        ParamSpec::Double("gyro_bias_random_walk_dps_per_s_rthz", 1e-5)
-            .range(0, 1)
-            .withUnit("deg/s/s/rtHz")
-            .doc("gyro bias random walk (default: the fused filter's)"),
-        ParamSpec::Double("accel_bias_random_walk_mps2_per_s_rthz", 1e-5)
-            .range(0, 1)
-            .withUnit("m/s^2/s/rtHz")
-            .doc("accelerometer bias random walk (default: the fused filter's)"),
-        ParamSpec::Double("gyro_bias_instability_dps", 0.002)
-            .range(0, 10)
-            .withUnit("deg/s")
-            .doc("gyro bias Gauss-Markov sigma, 0 = random walk (default: the fused filter's)"),
-        ParamSpec::Double("accel_bias_instability_mps2", 0.001)
-            .range(0, 10)
-            .withUnit("m/s^2")
-            .doc("accelerometer bias Gauss-Markov sigma (default: the fused filter's)"),
-        ParamSpec::Double("bias_tau_s", 300)
-            .range(1, 1e6)
-            .withUnit("s")
-            .doc("bias correlation time (default: the fused filter's)"),
     };
+    for (auto& n : imuNoiseParams(" (default: the fused filter's)"))
+      s.params.push_back(std::move(n));
     s.topics = {
         {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
          "IMU samples, straight from the driver"},
@@ -122,27 +86,21 @@ class NavNow : public runtime::Component {
   void configure() override {
     const auto& p = params();
     const runtime::Params* filter = fusedFilterParams();
-    auto noise = [&](const char* key) {
+    auto noise = [&](const char* key) -> double {
       const auto& self = launchConfig().components.at(name());
       const bool dflt = self.param_is_default.count(key) && self.param_is_default.at(key);
       return dflt && filter ? filter->getDouble(key) : p.getDouble(key);
     };
     nav::OutputPredictorConfig c;
-    c.ekf.noise.gyro_noise_density = noise(kNoise[0]) * kDeg;
-    c.ekf.noise.accel_noise_density = noise(kNoise[1]);
-    c.ekf.noise.gyro_bias_random_walk = noise(kNoise[2]) * kDeg;
-    c.ekf.noise.accel_bias_random_walk = noise(kNoise[3]);
-    c.ekf.noise.gyro_bias_sigma = noise(kNoise[4]) * kDeg;
-    c.ekf.noise.accel_bias_sigma = noise(kNoise[5]);
-    c.ekf.noise.gyro_bias_tau_s = c.ekf.noise.gyro_bias_sigma > 0 ? noise(kNoise[6]) : 0;
-    c.ekf.noise.accel_bias_tau_s = c.ekf.noise.accel_bias_sigma > 0 ? noise(kNoise[6]) : 0;
+    c.ekf.noise = imuNoise(noise);
     c.buffer_s = p.getDouble("buffer_s");
     c.smoothing_tau_s = p.getDouble("smoothing_tau_s");
     c.max_gap_s = p.getDouble("max_gap_ms") * 1e-3;
     predictor_.emplace(c);
     offset_ns_ = std::llround(imuClockOffset() * 1e9);
     no_fused_ns_ = std::llround(p.getDouble("no_fused_warning_s") * 1e9);
-    paced_ = dataPaced();
+    const auto* imu_in = launchConfig().components.at(name()).topic("imu");
+    paced_ = imu_in && runtime::dataPaced(launchConfig(), imu_in->topic);
     latency_ns_ = std::llround(p.getDouble("replay_latency_s") * 1e9);
     if (paced_)
       log().info("data-paced replay: a fused estimate stamped T is applied at IMU time T + ",
@@ -203,21 +161,6 @@ class NavNow : public runtime::Component {
       if (b && in && b->topic == in->topic) return cc.params.getDouble("imu_clock_offset_s");
     }
     return 0;
-  }
-
-  // True when every publisher of the IMU topic in the launch file is a driver replaying as fast
-  // as possible (speed 0): then the fused stream's lag behind the IMU is a matter of threads.
-  bool dataPaced() const {
-    const auto* in = launchConfig().components.at(name()).topic("imu");
-    if (!in) return false;
-    int publishers = 0;
-    for (const auto& [inst, cc] : launchConfig().components)
-      for (const auto& b : cc.topics) {
-        if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
-        ++publishers;
-        if (!cc.params.all().count("speed") || cc.params.getDouble("speed") != 0) return false;
-      }
-    return publishers > 0;
   }
 
   // The end of the fused stream (its writer is gone): the held IMU samples go on without it.

@@ -222,20 +222,10 @@ class Synchronizer : public runtime::Component {
   }
 
  private:
-  // True when every publisher of the stream's topic in the launch file is a driver replaying as
-  // fast as possible (speed 0): it is paced by the data, not by a clock.
+  // The stream's topic is published only by drivers replaying as fast as possible.
   bool dataPaced(const std::string& role) const {
     const auto* in = launchConfig().components.at(name()).topic(role);
-    if (!in) return false;
-    int publishers = 0;
-    for (const auto& [inst, cc] : launchConfig().components)
-      for (const auto& b : cc.topics) {
-        if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
-        ++publishers;
-        const auto& all = cc.params.all();
-        if (!all.count("speed") || cc.params.getDouble("speed") != 0) return false;
-      }
-    return publishers > 0;
+    return in && runtime::dataPaced(launchConfig(), in->topic);
   }
 
   int index(const std::string& s, const char* key) const {

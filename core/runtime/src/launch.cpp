@@ -924,6 +924,18 @@ std::string LaunchConfig::describe() const {
   return os.str();
 }
 
+bool dataPaced(const LaunchConfig& cfg, const std::string& topic) {
+  int publishers = 0;
+  for (const auto& [inst, cc] : cfg.components)
+    for (const auto& b : cc.topics) {
+      if (b.direction != Direction::kPublish || b.topic != topic) continue;
+      ++publishers;
+      const auto& all = cc.params.all();
+      if (!all.count("speed") || cc.params.getDouble("speed") != 0) return false;
+    }
+  return publishers > 0;
+}
+
 std::map<std::string, RecordedComponent> readRecordedComponents(const std::string& path) {
   YAML::Node root;
   try {

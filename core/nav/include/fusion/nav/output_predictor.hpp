@@ -27,7 +27,7 @@ namespace fusion::nav {
 
 struct OutputPredictorConfig {
   InsEkfConfig ekf;              // IMU noise of the covariance propagation
-  double buffer_s = 5.0;         // IMU history kept: the oldest fused estimate that can be used
+  double buffer_s = 20.0;        // IMU history kept: the oldest fused estimate that can be used
   double smoothing_tau_s = 0.0;  // time constant of a correction's blend (0: step at once)
   double max_gap_s = 0.05;       // a longer IMU gap is crossed holding the previous sample
 };

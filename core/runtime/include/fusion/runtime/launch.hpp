@@ -110,6 +110,12 @@ LaunchConfig loadLaunchFile(const std::string& path, const std::vector<std::stri
 LaunchConfig loadLaunchString(const std::string& yaml, const std::string& name,
                               const std::vector<std::string>& sets = {});
 
+/// True when every component of `cfg` that publishes `topic` is a driver replaying as fast as
+/// possible (a `speed` parameter of 0), and there is one: the stream is paced by the data, not by
+/// a clock, so how far it runs ahead of other streams is a matter of threads (the synchronizer
+/// waits for it while its writer lives; nav_now applies fused estimates at a fixed data lag).
+bool dataPaced(const LaunchConfig& cfg, const std::string& topic);
+
 /// A component as a run folder's launch.yaml recorded it, read without validation (its files may
 /// be gone, its types unknown to this build): for tools that interpret a finished run.
 struct RecordedComponent {

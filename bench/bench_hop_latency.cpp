@@ -12,9 +12,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -38,6 +35,7 @@
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/node.hpp"
 #include "fusion_msgsPubSubTypes.h"
+#include "loopback_participant.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 namespace rt = fusion::runtime;
@@ -90,24 +88,7 @@ struct RawEndpoints : fdds::DataReaderListener {
   fdds::DataReader* reader = nullptr;
 
   explicit RawEndpoints(int domain) {
-    fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
-    q.transport().use_builtin_transports = false;
-    q.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList = {"127.0.0.1"};
-    udp->maxInitialPeersRange = 32;
-    q.transport().user_transports.push_back(udp);
-    auto& b = q.wire_protocol().builtin;
-    b.metatrafficMulticastLocatorList.clear();
-    eprosima::fastrtps::rtps::Locator_t peer, meta, user;
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(meta, "127.0.0.1");
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
-    b.initialPeersList.push_back(peer);
-    b.metatrafficUnicastLocatorList.push_back(meta);
-    q.wire_protocol().default_unicast_locator_list.push_back(user);
-    participant = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, q);
+    participant = fusion::bench::createLoopbackParticipant(domain);
     fdds::TypeSupport ts(new fusion::msg::ImuPubSubType());
     ts.register_type(participant);
     topic = participant->create_topic("bench/raw", ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);

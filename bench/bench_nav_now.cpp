@@ -13,9 +13,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -38,6 +35,7 @@
 #include <vector>
 
 #include "fusion_msgsPubSubTypes.h"
+#include "loopback_participant.hpp"
 
 namespace fdds = eprosima::fastdds::dds;
 namespace fsys = std::filesystem;
@@ -68,24 +66,7 @@ struct Probe : fdds::DataReaderListener {
   fdds::DataReader* now_reader = nullptr;
 
   Probe(int domain, const std::string& vehicle) {
-    fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
-    q.transport().use_builtin_transports = false;
-    q.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList = {"127.0.0.1"};
-    udp->maxInitialPeersRange = 32;
-    q.transport().user_transports.push_back(udp);
-    auto& b = q.wire_protocol().builtin;
-    b.metatrafficMulticastLocatorList.clear();
-    eprosima::fastrtps::rtps::Locator_t peer, meta, user;
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(meta, "127.0.0.1");
-    eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
-    b.initialPeersList.push_back(peer);
-    b.metatrafficUnicastLocatorList.push_back(meta);
-    q.wire_protocol().default_unicast_locator_list.push_back(user);
-    participant = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, q);
+    participant = fusion::bench::createLoopbackParticipant(domain);
     if (!participant) throw std::runtime_error("probe: no participant");
     fdds::TypeSupport imu_t(new fusion::msg::ImuPubSubType());
     fdds::TypeSupport nav_t(new fusion::msg::NavStatePubSubType());

@@ -11,6 +11,7 @@
 #include <regex>
 #include <sstream>
 
+#include "evaluate_table.hpp"
 #include "launch_to_end.hpp"
 #include "process.hpp"
 #include "read_file.hpp"
@@ -25,27 +26,14 @@ namespace {
 const std::string kFusion = FUSION_CLI;
 const std::string kSource = FUSION_SOURCE_DIR;
 
-struct Row {
-  long epochs = 0;
-  double hor = 0, vert = 0, vel = 0, att = 0, yaw = 0, nees = 0;
-};
+using Row = fusion::test::EvaluateRow;
 
 // The table of `fusion evaluate`, by estimator.
 std::map<std::string, Row> evaluate(const std::string& run, double skip) {
   Process p({kFusion, "evaluate", run, "--skip", std::to_string(skip)}, run + "/evaluate.log");
   const auto st = p.wait(60s);
   EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
-  std::map<std::string, Row> out;
-  std::istringstream in(p.log());
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string name;
-    Row r;
-    if (ls >> name >> r.epochs >> r.hor >> r.vert >> r.vel >> r.att >> r.yaw >> r.nees)
-      out[name] = r;
-  }
-  return out;
+  return fusion::test::parseEvaluateTable(p.log());
 }
 
 std::vector<int64_t> stamps(const fsys::path& csv) {

@@ -14,7 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "evaluate_table.hpp"
 #include "process.hpp"
+#include "read_file.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -63,31 +65,11 @@ Launch run(const std::string& out, bool four, const std::vector<std::string>& ex
   return l;
 }
 
-struct Row {
-  long epochs = 0;
-  double hor = 0, vert = 0, vel = 0, att = 0, yaw = 0, nees = 0;
-};
+using Row = fusion::test::EvaluateRow;
 std::map<std::string, Row> evaluate(const std::string& run) {
   Process p({kFusion, "evaluate", run, "--skip", "5"}, run + "-evaluate.log");
   EXPECT_TRUE(p.wait(60s).has_value());
-  std::map<std::string, Row> out;
-  std::istringstream in(p.log());
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string name;
-    Row r;
-    if (ls >> name >> r.epochs >> r.hor >> r.vert >> r.vel >> r.att >> r.yaw >> r.nees)
-      out[name] = r;
-  }
-  return out;
-}
-
-std::string slurp(const fsys::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
+  return fusion::test::parseEvaluateTable(p.log());
 }
 
 void expectFollowsTheMaster(const std::map<std::string, Row>& t, const std::string& what) {
@@ -114,7 +96,7 @@ TEST(NavNow, InAOneProcessReplayItIsAsGoodAsTheMasterAndByteIdentical) {
     const std::string out = root + "/one" + std::to_string(k);
     const Launch l = run(out, false);
     ASSERT_EQ(l.code, 0) << l.log;
-    const std::string now = slurp(out + "/run/nav_now.csv");
+    const std::string now = fusion::test::readFile(out + "/run/nav_now.csv");
     ASSERT_GT(now.size(), 1000u);
     if (k == 0) {
       first = now;

@@ -1,6 +1,7 @@
-# INS/GNSS on the rtklibexplorer car drive with four injected 15 s GNSS outages: the horizontal
-# drift at the end of each against the RTK fixes (`fusion evaluate runs/drive_ins --reference
-# gnss_ref.csv`). Drivers as in replay_rtklibexplorer.yaml; the fixes go twice: with the outages to
+# INS/GNSS on the rtklibexplorer car drive with eleven injected 14.75 s GNSS outages: the
+# horizontal drift at the end of each against the RTK fixes (`fusion evaluate runs/drive_ins
+# --reference gnss_ref.csv`). The filter aligns on the GNSS course as the car drives off (its
+# engine idling before: block means, not samples, judge stillness), 2 s before the first outage. Drivers as in replay_rtklibexplorer.yaml; the fixes go twice: with the outages to
 # the filter, untouched to the recorder as the reference.
 # Replays the rtklibexplorer car drive (../tests/data/gnss_imu_drive_rtklibexplorer, see its
 # SOURCES.md) without conversion: the headerless IMU CSV by column index (accel in g, gyro in
@@ -26,7 +27,8 @@ components:
       time_offset_s: 1752002999.7366078
       # drive_config imu_misalign is [180, -6.79, 185.35]; its pitch sign is the opposite of this
       # driver's convention (v_b = R_bs v_s, R_bs from Euler ZYX): with -6.79 the accelerometer
-      # at rest reads 0.24 g forward, with +6.79 it is level. The yaw sign is not verified yet.
+      # at rest reads 0.24 g forward, with +6.79 it is level. Yaw: 185.35 measured against
+      # 174.65 and 180 on this drive (with-GNSS RMSE 1.05 / 4.34 / 2.39 m, resets 2 / 15 / 8).
       mounting_rpy_deg: [180, 6.79, 185.35]
       speed: 0
   gnss:
@@ -46,7 +48,10 @@ components:
       geoid_height_m: -17.0      # approximate EGM96 undulation near 40.10 N, 105.15 W
       rtklib_quality: true
       speed: 0
-      outages_s: [250, 15, 310, 15, 390, 15, 470, 15]   # s after the first fix (the car starts at ~212 s)
+      # Eleven 14.75 s outages, at first fix + 40 s + 45 k s (k = 0..10): the car starts at
+      # 38 s and parks again at 200-212 s; the first outage begins 2 s after it starts moving.
+      outages_s: [40, 14.75, 85, 14.75, 130, 14.75, 175, 14.75, 220, 14.75, 265, 14.75,
+                  310, 14.75, 355, 14.75, 400, 14.75, 445, 14.75, 490, 14.75]
   gnss_ref:
     type: gnss
     parameters:

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -226,6 +227,9 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
   if (ref.empty() || used.empty()) throw std::runtime_error(run_dir + ": no fixes");
   if (lever && lever->size() != 3)
     throw std::invalid_argument("--lever-arm needs three numbers x,y,z (m, body frame)");
+  std::set<int64_t> used_t;  // the stamps of the fixes the estimators had
+  for (const auto& u : used)
+    used_t.insert(u.first);
   std::vector<std::pair<int64_t, int64_t>> gaps;  // (last fix before, first fix after)
   for (std::size_t i = 1; i < used.size(); ++i)
     if (used[i].first - used[i - 1].first > 5'000'000'000)
@@ -272,8 +276,9 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "%s: horizontal position at the antenna against %s, the estimate interpolated at "
-                "each of its %zu fixes; %zu GNSS gaps > 5 s in %s (drift: at the last withheld "
-                "fix of each)\n",
+                "each of its %zu fixes (at a fix the estimators had, the first estimate after it "
+                "moved back by its velocity: the update's jump is not interpolated); %zu GNSS "
+                "gaps > 5 s in %s (drift: at the last withheld fix of each)\n",
                 run_dir.c_str(), reference_csv.c_str(), ref.size(), gaps.size(), used_csv.c_str());
   os << buf;
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -284,15 +289,17 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
       int64_t t;
       nav::wgs84::Geodetic p;
       Quat q;
+      Vec3 v;
     };
     std::vector<Est> est;
     {
-      CsvReader r(e.path().string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz"});
+      CsvReader r(e.path().string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz"},
+                  {"vel_n_mps", "vel_e_mps", "vel_d_mps"});
       Row row;
       while (r.next(row)) {
         const auto& v = row.values;
         est.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]),
-                       Quat(v[3], v[4], v[5], v[6]).normalized()});
+                       Quat(v[3], v[4], v[5], v[6]).normalized(), Vec3(v[7], v[8], v[9])});
       }
     }
     const auto [l_b, l_from] = leverOf(name);
@@ -315,8 +322,14 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
       const double f =
           b.t > a.t ? static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t) : 0;
       const Vec3 d = nav::wgs84::geodeticToNed(b.p, a.p);
-      const nav::wgs84::Geodetic p = nav::wgs84::nedToGeodetic(f * d, a.p);
-      const Quat q = a.q.slerp(f, b.q);
+      nav::wgs84::Geodetic p = nav::wgs84::nedToGeodetic(f * d, a.p);
+      Quat q = a.q.slerp(f, b.q);
+      // A fix the estimator fused at t makes its estimate jump there: the filtered estimate at t
+      // is the one after the jump, so the next epoch moved back by its own velocity.
+      if (t > a.t && t < b.t && used_t.count(t) && b.v.allFinite()) {
+        p = nav::wgs84::nedToGeodetic(-b.v * (static_cast<double>(b.t - t) * 1e-9), b.p);
+        q = b.q;
+      }
       const nav::wgs84::Geodetic ant =
           nav::wgs84::nedToGeodetic(nav::dcmFromQuaternion(q) * l_b, p);
       const double h = nav::wgs84::geodeticToNed(ant, g).head<2>().norm();
@@ -342,9 +355,22 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
                                     .c_str()
                               : "");
     os << buf;
+    double sum = 0, worst = 0;
+    long covered = 0;
     for (std::size_t k = 0; k < gaps.size(); ++k) {
       std::snprintf(buf, sizeof buf, " %.1f s gap: %.2f m;",
                     static_cast<double>(gaps[k].second - gaps[k].first) * 1e-9, drift[k]);
+      os << buf;
+      if (std::isfinite(drift[k])) {
+        sum += drift[k];
+        worst = std::max(worst, drift[k]);
+        ++covered;
+      }
+    }
+    if (!gaps.empty()) {
+      std::snprintf(buf, sizeof buf, " gaps covered %ld of %zu, drift mean %.2f m, worst %.2f m",
+                    covered, gaps.size(), covered ? sum / static_cast<double>(covered) : NAN,
+                    worst);
       os << buf;
     }
     os << "\n";

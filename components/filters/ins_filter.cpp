@@ -17,6 +17,7 @@
 #include "../common/nav_state.hpp"
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
+#include "fusion/nav/alignment.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/ins_smoother.hpp"
@@ -62,20 +63,44 @@ class InsFilter : public runtime::Component {
         ParamSpec::Double("alignment_s", 10.0)
             .range(0.1, 3600)
             .withUnit("s")
-            .doc("stationary segment for coarse alignment, from the first IMU sample"),
-        ParamSpec::DoubleList("stationary_limits", {0.3, 0.02})
-            .size(2)
+            .doc("heading_source mag or param: align at rest after a still run this long"),
+        ParamSpec::Double("still_block_s", 1.0)
+            .range(0.05, 60)
+            .withUnit("s")
+            .doc("stillness is judged on blocks of IMU data this long (means and spreads), so "
+                 "that engine vibration does not hide a parked vehicle"),
+        ParamSpec::Double("still_max_mean_rate_radps", 0.02)
+            .range(0, 10)
+            .withUnit("rad/s")
+            .doc("a still block's mean angular rate is below this"),
+        ParamSpec::Double("still_max_gravity_offset_mps2", 0.3)
             .range(0, 100)
-            .doc("alignment needs | |f| - g | below the first (m/s^2) and |w| below the second "
-                 "(rad/s) for every sample"),
+            .withUnit("m/s^2")
+            .doc("a still block's mean specific force is within this of gravity"),
+        ParamSpec::Double("still_max_accel_spread_mps2", 3.0)
+            .range(0, 1000)
+            .withUnit("m/s^2")
+            .doc("a still block's specific force varies (RMS about its mean) less than this: "
+                 "vibration up to it is still"),
+        ParamSpec::Double("still_max_rate_spread_radps", 0.5)
+            .range(0, 100)
+            .withUnit("rad/s")
+            .doc("a still block's angular rate varies (RMS about its mean) less than this"),
+        ParamSpec::Double("still_max_gnss_speed_mps", 0.5)
+            .range(0, 100)
+            .withUnit("m/s")
+            .doc("a block with a GNSS fix faster than this is not still (an IMU cannot tell rest "
+                 "from constant velocity)"),
         ParamSpec::String("heading_source", "mag")
             .oneOf({"mag", "param", "gnss_course"})
             .doc("initial heading: tilt-compensated magnetometer, initial_heading_deg, or the GNSS "
                  "course once moving (a ground vehicle without a magnetometer)"),
-        ParamSpec::Double("course_speed_mps", 3.0)
-            .range(0.5, 100)
+        ParamSpec::Double("course_speed_mps", 1.0)
+            .range(0.1, 100)
             .withUnit("m/s")
-            .doc("gnss_course: align at the first fix this fast (tilt from the last still window)"),
+            .doc("gnss_course: align at the first fix this fast, heading = course (sigma: the "
+                 "fix's velocity sigma / speed); tilt from the last still run carried by the "
+                 "gyros, or in motion from the GNSS acceleration, whichever is more certain"),
         ParamSpec::Double("initial_heading_deg", 0.0)
             .range(-360, 360)
             .withUnit("deg")
@@ -175,6 +200,10 @@ class InsFilter : public runtime::Component {
     };
     for (auto& n : imuNoiseParams())
       s.params.push_back(std::move(n));
+    s.removed = {{"stationary_limits",
+                  "replaced by still_max_gravity_offset_mps2 (its first element) and "
+                  "still_max_mean_rate_radps (its second), now tested on the mean of each "
+                  "still_block_s block rather than on every sample"}};
     s.topics = {
         {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
          QosRole::kSensor, "ordered sensor stream"},
@@ -214,14 +243,10 @@ class InsFilter : public runtime::Component {
     ekf_.emplace(c);
     alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
     frozen_speed_ = p.getDouble("frozen_speed_mps");
-    still_accel_ = p.getDoubleList("stationary_limits")[0];
-    still_rate_ = p.getDoubleList("stationary_limits")[1];
     nhc_sigma_ = p.getDouble("nhc_sigma_mps");
     nhc_ns_ = std::llround(1e9 / p.getDouble("nhc_rate_hz"));
     publish_ns_ = std::llround(1e9 / p.getDouble("publish_rate_hz"));
     heading_from_mag_ = p.getString("heading_source") == "mag";
-    course_ = p.getString("heading_source") == "gnss_course";
-    course_speed_ = p.getDouble("course_speed_mps");
     pos_floor_ = p.getDoubleList("gnss_std_floor")[0];
     vel_floor_ = p.getDoubleList("gnss_std_floor")[1];
     declination_ = p.getDouble("declination_deg") * kDeg;
@@ -233,10 +258,28 @@ class InsFilter : public runtime::Component {
     const auto& mb = p.getDoubleList("mag_field_bounds_uT");
     mag_min_ = mb[0];
     mag_max_ = mb[1];
+    nav::AlignmentConfig ac;
+    const std::string hs = p.getString("heading_source");
+    ac.heading_source = hs == "mag"     ? nav::HeadingSource::kMagnetometer
+                        : hs == "param" ? nav::HeadingSource::kGiven
+                                        : nav::HeadingSource::kGnssCourse;
+    ac.given_heading_rad = p.getDouble("initial_heading_deg") * kDeg;
+    ac.declination_rad = declination_;
+    ac.still_s = p.getDouble("alignment_s");
+    ac.block_s = p.getDouble("still_block_s");
+    ac.still_max_mean_rate_radps = p.getDouble("still_max_mean_rate_radps");
+    ac.still_max_gravity_offset_mps2 = p.getDouble("still_max_gravity_offset_mps2");
+    ac.still_max_accel_spread_mps2 = p.getDouble("still_max_accel_spread_mps2");
+    ac.still_max_rate_spread_radps = p.getDouble("still_max_rate_spread_radps");
+    ac.moving_speed_mps = p.getDouble("still_max_gnss_speed_mps");
+    ac.course_speed_mps = p.getDouble("course_speed_mps");
+    ac.tilt_sigma_rad = c.initial.tilt_rad;
+    ac.heading_sigma_rad = c.initial.heading_rad;
+    ac.lever_arm_b = c.lever_arm_b;
+    align_.emplace(ac);
     const auto& ip = p.getDoubleList("initial_position");
     if (ip.size() == 3) {
-      init_pos_ = nav::wgs84::fromDegrees(ip[0], ip[1], ip[2]);
-      have_pos_ = true;
+      align_->setPosition(nav::wgs84::fromDegrees(ip[0], ip[1], ip[2]));
     } else if (!ip.empty()) {
       throw estimation::ConfigError(name() + ".parameters.initial_position",
                                     "must be [] or [lat_deg, lon_deg, alt_m]", "");
@@ -294,7 +337,7 @@ class InsFilter : public runtime::Component {
                  first_imu_t_ == kNone
                      ? "never aligned: no IMU sample arrived (is the synchronizer's `sync` "
                        "topic published?)"
-                     : "never aligned: " + notAlignedWhy());
+                     : "never aligned: " + align_->whyNot());
       return;
     }
     auto unused = [&](bool used, const char* what) {
@@ -439,31 +482,31 @@ class InsFilter : public runtime::Component {
     if (tl_.propagate(*ekf_, t) != estimation::Status::kOk) ++counter("predict_failed");
   }
 
-  // Before alignment: markers on the publication grid, and the stationary window.
+  // Before alignment: markers on the publication grid, and the alignment (core/nav/alignment).
+  // Aligned at rest at this sample: the timeline starts at it (the next sample is the first one
+  // propagated).
   void align(int64_t t, const nav::InertialSample& s) {
     publishMarkersUpTo(t);
+    if (align_->addImu(t, s))
+      startFromAlignment(s);
+    else
+      warnNotAligned(t);
     prev_ = s;
-    // Coarse alignment needs the vehicle at rest: a sample that moves (specific force off
-    // gravity, or turning) starts the window again (gnss_course keeps the still mean for its tilt).
-    const double g = nav::wgs84::normalGravity(have_pos_ ? init_pos_.lat_rad : 0.8, 0);
-    if (std::abs(s.f_b.norm() - g) > still_accel_ || s.w_ib_b.norm() > still_rate_) {
-      restartAlignment();
-      warnNotAligned(t);
-      return;
-    }
-    if (first_t_ < 0) first_t_ = t;
-    sum_f_ += s.f_b;
-    sum_w_ += s.w_ib_b;
-    ++n_imu_;
-    longest_still_ns_ = std::max(longest_still_ns_, t - first_t_);
-    if (t - first_t_ >= alignment_ns_) tryAlign(t);
-    if (ekf_->initialized()) {
-      tl_.start(t, s);
-      next_nhc_ = nav::gridCeil(t + 1, nhc_ns_);
-      clearProblem("not aligned");
-    } else {
-      warnNotAligned(t);
-    }
+  }
+  // The filter starts from the alignment's state, at its instant, with `held` the IMU sample the
+  // interval from there begins with.
+  void startFromAlignment(const nav::InertialSample& held) {
+    const nav::AlignmentResult& r = align_->result();
+    nav::InsInitialSigma sd = ekf_->config().initial;
+    sd.tilt_rad = r.tilt_sigma_rad;
+    sd.heading_rad = r.heading_sigma_rad;
+    ekf_->initialize(r.state, r.gyro_bias, Vec3::Zero(), sd);
+    if (r.mag) setMagReference(*r.mag);
+    log().info("aligned at t = ", std::to_string(r.t_ns * 1e-9), " s ", r.how);
+    publishMarkersUpTo(r.t_ns);
+    tl_.start(r.t_ns, held);
+    next_nhc_ = nav::gridCeil(r.t_ns + 1, nhc_ns_);
+    clearProblem("not aligned");
   }
 
   // Markers for the grid times before t (one at t waits, as an estimate would, for the stream to
@@ -483,35 +526,8 @@ class InsFilter : public runtime::Component {
     next_align_warn_ns_ += 60'000'000'000;
     setProblem("not aligned",
                "not aligned after " + std::to_string(std::llround((t - first_imu_t_) * 1e-9)) +
-                   " s of IMU data: " + notAlignedWhy() + "; no estimate is published until then");
+                   " s of IMU data: " + align_->whyNot() + "; no estimate is published until then");
   }
-  std::string notAlignedWhy() const {
-    char b[512];
-    if (course_ && !have_still_)
-      return "heading_source gnss_course: no still stretch of 1 s yet to take the tilt from "
-             "(stationary_limits " +
-             limitsText() + ")";
-    if (course_) return "heading_source gnss_course: no GNSS fix at course_speed_mps yet";
-    if (longest_still_ns_ < alignment_ns_) {
-      std::snprintf(b, sizeof b,
-                    "longest still stretch %.1f s of the %.1f s alignment_s needs (%lld restarts "
-                    "by motion; limits %s, see stationary_limits)",
-                    static_cast<double>(longest_still_ns_) * 1e-9,
-                    static_cast<double>(alignment_ns_) * 1e-9,
-                    static_cast<long long>(restarts_by_motion_), limitsText().c_str());
-      return b;
-    }
-    if (!have_pos_) return "still long enough, waiting for a first GNSS fix (or initial_position)";
-    if (heading_from_mag_)
-      return "still long enough, waiting for the magnetometer (heading_source mag)";
-    return "the coarse alignment failed (no gravity in the mean specific force?)";
-  }
-  std::string limitsText() const {
-    char b[96];
-    std::snprintf(b, sizeof b, "%g m/s^2, %g rad/s", still_accel_, still_rate_);
-    return b;
-  }
-
   // Fusion-reset mode: after publishing a master grid time the filter waits for the master's
   // command for it, so a reset is applied at the instant it was computed for, and every later
   // output contains it whatever the delivery timing. True: now waiting.
@@ -576,73 +592,6 @@ class InsFilter : public runtime::Component {
     drain();
   }
 
-  // The vehicle moved: the stationary window starts again (its mean is kept for gnss_course).
-  void restartAlignment() {
-    if (n_imu_ == 0) return;
-    ++counter("alignment_restarted_moving");
-    ++restarts_by_motion_;
-    keepStillMean();
-    first_t_ = -1;
-    sum_f_.setZero();
-    sum_w_.setZero();
-    sum_m_.setZero();
-    n_imu_ = n_mag_ = 0;
-  }
-
-  // The mean of a stationary window that motion ended (at least 1 s of samples): the tilt a
-  // gnss_course alignment starts from.
-  void keepStillMean() {
-    if (n_imu_ >= 100) {
-      still_f_ = sum_f_ / static_cast<double>(n_imu_);
-      still_w_ = sum_w_ / static_cast<double>(n_imu_);
-      have_still_ = true;
-    }
-  }
-
-  // Ground vehicle without a magnetometer: heading from the GNSS course over ground once it
-  // moves, velocity from the fix, tilt from the last stationary window.
-  void alignOnCourse(int64_t t, const nav::wgs84::Geodetic& pos, const Vec3& v) {
-    const double heading = std::atan2(v.y(), v.x());
-    nav::Quat q;
-    if (nav::coarseAlignment(still_f_, heading, &q) != estimation::Status::kOk) return;
-    nav::InsState s{pos, v, q};
-    const Vec3 w_ie_b = q.toRotationMatrix().transpose() * nav::earthRateNed(pos.lat_rad);
-    ekf_->initialize(s, still_w_ - w_ie_b, Vec3::Zero());
-    log().info("aligned at t = ", std::to_string(t * 1e-9), " s on the GNSS course: heading ",
-               heading / kDeg, " deg at ", v.norm(), " m/s");
-    // The state is for the fix's instant; the IMU interval from there begins with the last sample.
-    publishMarkersUpTo(t);
-    tl_.start(t, prev_);
-    clearProblem("not aligned");
-    next_nhc_ = nav::gridCeil(t + 1, nhc_ns_);
-  }
-
-  void tryAlign(int64_t t) {
-    if (course_) return;     // aligns on the GNSS course (onGnss)
-    if (!have_pos_) return;  // waits for the first GNSS fix (or initial_position)
-    const Vec3 f = sum_f_ / static_cast<double>(n_imu_);
-    double heading = params().getDouble("initial_heading_deg") * kDeg;
-    if (heading_from_mag_) {
-      if (n_mag_ == 0) return;  // waits for the magnetometer
-      nav::CompassSolution cs;
-      if (nav::tiltCompensatedHeading(f, sum_m_ / static_cast<double>(n_mag_), declination_, cs) !=
-          estimation::Status::kOk)
-        return;
-      heading = cs.heading_rad;
-      setMagReference(cs);
-    }
-    nav::Quat q;
-    if (nav::coarseAlignment(f, heading, &q) != estimation::Status::kOk) return;
-    nav::InsState s{init_pos_, Vec3::Zero(), q};
-    // Gyro bias: what the stationary gyro read beyond the Earth's rate.
-    const Vec3 w_ie_b = q.toRotationMatrix().transpose() * nav::earthRateNed(init_pos_.lat_rad);
-    ekf_->initialize(s, sum_w_ / static_cast<double>(n_imu_) - w_ie_b, Vec3::Zero());
-    log().info("aligned at t = ", std::to_string(t * 1e-9), " s: roll ",
-               nav::eulerFromQuaternion(q).roll / kDeg, " deg, pitch ",
-               nav::eulerFromQuaternion(q).pitch / kDeg, " deg, heading ", heading / kDeg, " deg (",
-               heading_from_mag_ ? "magnetometer" : "given", ")");
-  }
-
   void onMag(int64_t t, const Vec3& m_b) {
     const double norm = m_b.norm();
     if (!m_b.allFinite() || norm < mag_min_ || norm > mag_max_) {
@@ -650,8 +599,7 @@ class InsFilter : public runtime::Component {
       return;
     }
     if (!ekf_->initialized()) {
-      sum_m_ += m_b;
-      ++n_mag_;
+      align_->addMag(t, m_b);
       return;
     }
     if (!use_mag_) return;
@@ -703,18 +651,11 @@ class InsFilter : public runtime::Component {
       return;
     }
     if (!ekf_->initialized()) {
-      // A receiver that sees the vehicle move stops a coarse alignment (an IMU cannot tell
-      // rest from constant velocity).
-      const Vec3 gv = vec(g.velocity_ned_mps());
-      if (course_ && gv.allFinite() && gv.norm() >= course_speed_ && have_still_) {
-        alignOnCourse(t, pos, gv);
-        return;
-      }
-      if (gv.allFinite() && gv.norm() > frozen_speed_) restartAlignment();
-      if (!have_pos_) {
-        init_pos_ = pos;  // the antenna; the lever arm is below a metre, within the initial sigma
-        have_pos_ = true;
-      }
+      // Position, and motion: a moving fix is not still; gnss_course aligns on a fast one.
+      Mat3 Rv = mat(g.velocity_covariance_ned());
+      for (int i = 0; i < 3; ++i)
+        Rv(i, i) = std::max(Rv(i, i), vel_floor_ * vel_floor_);
+      if (align_->addGnss(t, pos, vec(g.velocity_ned_mps()), Rv)) startFromAlignment(prev_);
       return;
     }
     if (!use_gnss_) return;
@@ -759,6 +700,12 @@ class InsFilter : public runtime::Component {
       ++accepted_;
     else
       ++rejected_;
+    if (r.faded > 0) {
+      ++counter(what + "_reacquired_faded");
+      log().info(what, " re-acquired at t = ", std::to_string(t * 1e-9),
+                 " s: innovation beyond the dead-reckoned covariance, covariance scaled by ",
+                 r.faded, " and the fix taken");
+    }
     if (r.reset) {
       ++recentred_;
       ++counter(what + "_resets");
@@ -801,6 +748,7 @@ class InsFilter : public runtime::Component {
       if (last < 0) last = t;  // the clock starts at the first aided IMU sample
       if (t - last <= aiding_timeout_ns_) return;
       silent = true;
+      if (std::string(what) == "gnss") ekf_->armReacquisition();
       ++counter(std::string(what) + "_silent");
       const std::string m = std::string(what) +
                             " silent: no usable sample since t = " + std::to_string(last * 1e-9) +
@@ -875,18 +823,16 @@ class InsFilter : public runtime::Component {
   nav::SmootherRecord rec_;
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;
-  bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true, have_pos_ = false;
-  nav::wgs84::Geodetic init_pos_;
-  int64_t alignment_ns_ = 0, publish_ns_ = 0, next_publish_ = 0, first_t_ = -1;
-  Vec3 sum_f_ = Vec3::Zero(), sum_w_ = Vec3::Zero(), sum_m_ = Vec3::Zero();
-  long n_imu_ = 0, n_mag_ = 0;
+  bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true;
+  std::optional<nav::Alignment> align_;
+  int64_t alignment_ns_ = 0, publish_ns_ = 0, next_publish_ = 0;
   nav::InertialSample prev_;             // the last IMU sample before alignment
   nav::InsTimeline tl_;                  // after alignment: the state's instant between IMU samples
   std::deque<Pending> pending_;          // aiding samples ahead of the state, in stamp order
   std::deque<msg::SyncedSample> inbox_;  // input held while waiting for the master
   static constexpr int64_t kNone = INT64_MIN, kNever = INT64_MAX;
   int64_t first_imu_t_ = kNone, awaiting_ = kNone, master_period_ns_ = 0;
-  int64_t longest_still_ns_ = 0, restarts_by_motion_ = 0, next_align_warn_ns_ = 0;
+  int64_t next_align_warn_ns_ = 0;
   std::chrono::steady_clock::time_point wait_started_;
   double reset_timeout_s_ = 5;
   bool master_presumed_dead_ = false;
@@ -899,10 +845,9 @@ class InsFilter : public runtime::Component {
   bool ran_ = false;  // start() was called: the node started
   bool have_last_fix_ = false;
   std::array<double, 3> last_fix_{};
-  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1, still_accel_ = 0.3, still_rate_ = 0.02;
-  bool use_nhc_ = false, course_ = false, have_still_ = false;
-  double course_speed_ = 3.0, pos_floor_ = 0, vel_floor_ = 0;
-  Vec3 still_f_ = Vec3::Zero(), still_w_ = Vec3::Zero();
+  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1;
+  bool use_nhc_ = false;
+  double pos_floor_ = 0, vel_floor_ = 0;
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
   int64_t aiding_timeout_ns_ = 0, last_gnss_t_ = -1, last_mag_t_ = -1;
   bool silent_gnss_ = false, silent_mag_ = false, have_mag_ref_ = false;

@@ -6,7 +6,9 @@
 // - with GNSS: 0.300 m (the estimate interpolated at the fix times; the antenna through the
 //   attitude: without the lever arm it would be hypot(0.3, 1.5) = 1.530 m);
 // - the drift at the last withheld fix (34.875 s): 0.3 + 0.2 * 14.875 = 3.275 m;
-// - the master takes its first local's lever arm from the run's launch.yaml; --lever-arm wins.
+// - the master takes its first local's lever arm from the run's launch.yaml; --lever-arm wins;
+// - at a fix the estimator fused, its estimate jumps: the figure takes the estimate after the
+//   jump (the next epoch moved back by its velocity), not an interpolation across the jump.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -112,7 +114,50 @@ std::string evaluate(const std::string& dir, const std::vector<std::string>& ext
   return p.log();
 }
 
+// A run whose reference fixes are the very fixes the estimator fused (0.05 s off its 10 Hz grid):
+// 0.3 m north of the truth with GNSS, drifting 0.2 m/s north through a gap, and back to 0.3 m by
+// the update at the first fix after it (35.05 s), with velocities in the estimate.
+std::string makeJumpRun(const std::string& dir) {
+  fsys::remove_all(dir);
+  fsys::create_directories(dir);
+  auto err = [](double t) { return t > 20.05 && t < 35.05 ? 0.3 + 0.2 * (t - 20.05) : 0.3; };
+  {
+    std::ofstream f(dir + "/nav_local.csv");
+    f << "t_ns,lat_deg,lon_deg,alt_m,qw,qx,qy,qz,vel_n_mps,vel_e_mps,vel_d_mps\n";
+    for (int k = 0; k <= 600; ++k) {
+      const double t = 0.1 * k;
+      const wgs::Geodetic g = wgs::nedToGeodetic(truthNed(t) + Vec3(err(t), 0, 0), kOrigin);
+      char buf[240];
+      std::snprintf(buf, sizeof buf, "%lld,%.12f,%.12f,%.6f,1,0,0,0,%.3f,10,0\n",
+                    std::llround(t * 1e9), g.lat_rad * 180 / M_PI, g.lon_rad * 180 / M_PI, g.h_m,
+                    t > 20.05 && t < 35.05 ? 0.2 : 0.0);
+      f << buf;
+    }
+  }
+  std::ofstream used(dir + "/gnss.csv"), ref(dir + "/gnss_ref.csv");
+  used << "t_ns,lat_deg,lon_deg,alt_m\n";
+  ref << "t_ns,lat_deg,lon_deg,alt_m\n";
+  for (int k = 0; k < 236; ++k) {
+    const double t = 0.05 + 0.25 * k;
+    if (t <= 20.05 || t >= 35.05) writeFix(used, t, truthNed(t));
+    writeFix(ref, t, truthNed(t));
+  }
+  return dir;
+}
+
 }  // namespace
+
+TEST(EvaluateReference, AFixTheEstimatorFusedIsScoredAfterItsJumpNotAcrossIt) {
+  const std::string dir = makeJumpRun("/tmp/fusion-evaluate-jump-" + std::to_string(getpid()));
+  const std::string out = evaluate(dir);
+  const Figures f = figures(out, "local");
+  // Interpolating across the 3.0 m jump at 35.05 s would give 1.8 m there and an RMSE of 0.33 m.
+  EXPECT_NEAR(f.rmse, 0.300, 0.0015) << out;
+  EXPECT_EQ(f.gaps, 1) << out;
+  EXPECT_NEAR(f.drift, 0.3 + 0.2 * 14.75, 0.006) << out << ": at the last withheld fix, 34.8 s";
+  EXPECT_NE(out.find("gaps covered 1 of 1, drift mean 3.25 m"), std::string::npos) << out;
+  fsys::remove_all(dir);
+}
 
 TEST(EvaluateReference, EveryFigureIsItsClosedFormOnASyntheticRun) {
   const std::string dir = makeRun("/tmp/fusion-eval-ref-" + std::to_string(getpid()));

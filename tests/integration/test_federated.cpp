@@ -214,17 +214,21 @@ TEST(Federated, AMagnetometerStepASilentMagnetometerAndAnImuGapCorruptNoEstimate
   fsys::remove_all(root);
 }
 
-// INS/GNSS on the real rtklibexplorer drive with four injected 15 s GNSS outages, against the
-// untouched RTK fixes, at the antenna, the estimate interpolated at each fix's time. Measured
-// 2026-12-16: 0.292 m horizontal RMSE with GNSS; drift at the last withheld fix 3.17, 4.78, 1.16
-// and 3.66 m (scored the old way, nearest fix within 0.13 s at the IMU: 0.732 m; 3.2-5.6 m).
-TEST(Federated, RtklibexplorerDriveDriftsAFewMetresIn15sGnssOutages) {
+// INS/GNSS on the real rtklibexplorer drive with eleven injected 14.75 s GNSS outages (first fix
+// + 40 s + 45 k s; the car starts moving at 38 s, with its engine idling before), against the
+// untouched RTK fixes, at the antenna, the estimate interpolated at each fix's time (after the
+// update's jump at a fused fix). Every outage must be covered: the filter aligns on the GNSS
+// course under engine vibration before the first one (the per-sample stillness test of before
+// aligned only at 212 s). Measured 2026-12-16: with GNSS 0.271 m; drift at the last withheld fix
+// mean 3.27 m, worst 11.8 m (issue 15's targets, 0.08 m and 2.0 m, are not reached yet).
+TEST(Federated, RtklibexplorerDriveAlignsUnderVibrationAndCoversElevenGnssOutages) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-drive-" + std::to_string(getpid());
   fsys::remove_all(root);
-  Process launch({kFusion, "launch", kSource + "/launch_configs/replay_rtklibexplorer_ins.yaml",
-                  "--duration", "12", "--set", "components.recorder.parameters.output_dir=" + root},
-                 root + ".log");
+  Process launch(
+      {kFusion, "launch", kSource + "/launch_configs/replay_rtklibexplorer_ins.yaml", "--duration",
+       "12", "--idle", "2", "--set", "components.recorder.parameters.output_dir=" + root},
+      root + ".log");
   const auto st = launch.wait(60s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
   Process ev({kFusion, "evaluate", root + "/drive_ins", "--reference", "gnss_ref.csv"},
@@ -232,15 +236,26 @@ TEST(Federated, RtklibexplorerDriveDriftsAFewMetresIn15sGnssOutages) {
   ASSERT_TRUE(ev.wait(60s).has_value());
   const std::string out = ev.log();
   std::printf("%s", out.c_str());
-  const std::regex rmse("RMSE ([0-9.]+) m"), drift("gap: ([0-9.na]+) m");
+  const std::regex rmse("RMSE ([0-9.]+) m"), drift("gap: ([0-9.na]+) m"),
+      summary("gaps covered ([0-9]+) of ([0-9]+), drift mean ([0-9.]+) m, worst ([0-9.]+) m");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(out, m, rmse)) << out;
-  EXPECT_LT(std::stod(m[1]), 0.5);
+  EXPECT_LT(std::stod(m[1]), 0.4);
   int gaps = 0;
   for (auto it = std::sregex_iterator(out.begin(), out.end(), drift); it != std::sregex_iterator();
        ++it, ++gaps)
-    EXPECT_LT(std::stod((*it)[1]), 10.0) << out;
-  EXPECT_EQ(gaps, 4) << out;
+    EXPECT_LT(std::stod((*it)[1]), 20.0) << out;
+  EXPECT_EQ(gaps, 11) << out;
+  ASSERT_TRUE(std::regex_search(out, m, summary)) << out;
+  EXPECT_EQ(m[1], "11") << "every outage covered: aligned before the first\n" << out;
+  EXPECT_LT(std::stod(m[3]), 4.5) << out;
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("aligned at t = 1752003298"), std::string::npos)
+      << "on the GNSS course 39.75 s after the first fix\n"
+      << log;
+  EXPECT_EQ(log.find("rejections in a row"), std::string::npos)
+      << "a re-acquisition after an outage must not need the reset rule\n"
+      << log;
   fsys::remove_all(root);
 }
 

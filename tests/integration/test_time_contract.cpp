@@ -170,14 +170,14 @@ TEST(TimeContract, ALocalThatNeverAlignsEndsTheRunLoudly) {
   const std::string root = "/tmp/fusion-silent-" + std::to_string(getpid());
   fsys::remove_all(root);
   fsys::create_directories(root);
-  // local_mag's stillness limit on the gyro is below the IMU's noise: it can never align.
+  // local_mag's stillness limit on the mean rate is below the Earth's rate: it can never align.
   const Launch l = run(root + "/a", "no_reset", false,
-                       {"components.local_mag.parameters.stationary_limits=[0.3, 0.000001]"});
+                       {"components.local_mag.parameters.still_max_mean_rate_radps=0.000001"});
   EXPECT_EQ(l.code, 3) << l.log;
-  EXPECT_NE(l.log.find("problem: local_mag: never aligned: longest still stretch"),
+  EXPECT_NE(l.log.find("problem: local_mag: never aligned: longest still run 0.0 s"),
             std::string::npos)
       << l.log;
-  EXPECT_NE(l.log.find("see stationary_limits"), std::string::npos);
+  EXPECT_NE(l.log.find("still_max_mean_rate_radps 1e-06"), std::string::npos);
   EXPECT_NE(l.log.find("problem: master: local_mag was never fused: no estimate"),
             std::string::npos)
       << l.log;

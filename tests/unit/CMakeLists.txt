@@ -12,7 +12,8 @@ endfunction()
 foreach(t test_estimate_fusion test_least_squares test_kalman test_kf_robot_golden
           test_steady_state test_digital_filters test_consistency test_rotation test_wgs84
           test_compass test_time test_sensorlog test_sensors test_sim test_ins_ekf test_federated_fusion
-          test_calibration test_ins_timeline test_federated_master test_output_predictor)
+          test_calibration test_ins_timeline test_federated_master test_output_predictor
+          test_alignment)
   fusion_unit_test(${t})
 endforeach()
 

@@ -274,6 +274,38 @@ TEST(InsEkf, MagneticHeadingVarianceCarriesTheTiltErrorThroughTheVerticalField) 
   EXPECT_NEAR(y * y / r.nis, S_expected, 1e-3 * S_expected);
 }
 
+// Re-acquisition after an outage: a fix far outside the dead-reckoned covariance is rejected by
+// the gate, unless the filter was armed for a re-acquisition: then the whole covariance is scaled
+// by NIS / dof (correlations kept) and the fix taken; one position update disarms it.
+TEST(InsEkf, AReacquisitionScalesTheCovarianceInsteadOfRejectingTheReturningFix) {
+  fn::InsEkfConfig c;
+  c.initial.position_m = 0.1;
+  fn::InsEkf armed(c);
+  fn::InsState s{fn::wgs84::fromDegrees(47, 8, 400), Vec3(10, 0, 0), fn::Quat::Identity()};
+  armed.initialize(s, Vec3::Zero(), Vec3::Zero());
+  const fn::InertialSample level{Vec3::Zero(), Vec3(0, 0, -9.807)};
+  for (int k = 0; k < 100; ++k)
+    ASSERT_EQ(armed.predict(level, level, 0.01), fusion::estimation::Status::kOk);
+  fn::InsEkf plain = armed;
+  const fn::InsEkf::Cov P0 = armed.covariance();
+  const fn::wgs84::Geodetic off = fn::wgs84::nedToGeodetic(Vec3(8, -3, 0), armed.state().pos);
+  const fn::Mat3 R = fn::Mat3::Identity() * 1e-4;
+  const auto rp = plain.updatePosition(off, R);
+  EXPECT_FALSE(rp.accepted);
+  EXPECT_EQ(rp.status, fusion::estimation::Status::kRejectedByGate);
+  armed.armReacquisition();
+  const auto ra = armed.updatePosition(off, R);
+  ASSERT_TRUE(ra.accepted);
+  EXPECT_NEAR(ra.faded, rp.nis / 3, 1e-6 * ra.faded);
+  EXPECT_EQ(armed.fadings(), 1);
+  EXPECT_LT(fn::wgs84::geodeticToNed(armed.state().pos, off).norm(), 0.05) << "on the fix";
+  // Disarmed: the next fix as far off is gated again.
+  const fn::wgs84::Geodetic again = fn::wgs84::nedToGeodetic(Vec3(-30, 0, 0), armed.state().pos);
+  EXPECT_FALSE(armed.updatePosition(again, R).accepted);
+  EXPECT_EQ(armed.fadings(), 1);
+  EXPECT_GT(P0(0, 0), 0);
+}
+
 // An IMU gap: the covariance grows by the unmeasured motion the stated bounds allow.
 TEST(InsEkf, BridgingAnImuGapOpensTheCovarianceForTheUnmeasuredMotion) {
   fn::InsEkf f(fn::InsEkfConfig{});

@@ -25,10 +25,14 @@ InsEkf::InsEkf(const InsEkfConfig& c) : c_(c) {
 }
 
 void InsEkf::initialize(const InsState& state, const Vec3& bg, const Vec3& ba) {
+  initialize(state, bg, ba, c_.initial);
+}
+
+void InsEkf::initialize(const InsState& state, const Vec3& bg, const Vec3& ba,
+                        const InsInitialSigma& i) {
   s_ = state;
   bg_ = bg;
   ba_ = ba;
-  const auto& i = c_.initial;
   Vec<N> sd;
   sd << Vec3::Constant(i.position_m), Vec3::Constant(i.velocity_mps), i.tilt_rad, i.tilt_rad,
       i.heading_rad, Vec3::Constant(i.gyro_bias_radps), Vec3::Constant(i.accel_bias_mps2);
@@ -171,6 +175,18 @@ MeasurementResult InsEkf::update(const Vec<M>& y, const Mat<M, N>& H, const Mat<
   r.status =
       estimation::josephUpdate<N, M>(dx, P_, y, H, R, force ? estimation::kNoGate : gate_[M], &rep);
   r.nis = rep.nis;
+  if (r.status == Status::kRejectedByGate && kind == kPosition && reacquiring_) {
+    // Re-acquisition after an outage: the dead-reckoned covariance was too small for the drift.
+    // It is scaled as a whole (correlations kept, so the position innovation also corrects the
+    // heading and velocity that caused the drift) until the innovation is typical (NIS = dof),
+    // and the fix is taken.
+    const double lambda = std::max(1.0, rep.nis / M);
+    P_ *= lambda;
+    ++fadings_;
+    r.status = estimation::josephUpdate<N, M>(dx, P_, y, H, R, estimation::kNoGate, &rep);
+    r.faded = lambda;
+  }
+  if (kind == kPosition) reacquiring_ = false;
   if (r.status == Status::kRejectedByGate) {
     ++rejections_[kind];
     return r;

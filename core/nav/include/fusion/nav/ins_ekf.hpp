@@ -70,6 +70,7 @@ struct MeasurementResult {
   int dof = 0;
   bool accepted = false;
   bool reset = false;  // the reset rule re-centred the filter on this measurement
+  double faded = 0;    // re-acquisition: the covariance was scaled by this first (0: not)
 };
 
 class InsEkf {
@@ -80,6 +81,9 @@ class InsEkf {
 
   /// Starts from a state (biases included) with the configured initial covariance / beta.
   void initialize(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias);
+  /// The same with these initial standard deviations (an alignment that knows its own, / beta).
+  void initialize(const InsState& state, const Vec3& gyro_bias, const Vec3& accel_bias,
+                  const InsInitialSigma& sigma);
   bool initialized() const { return initialized_; }
 
   /// Propagates from IMU sample a to b (raw: bias correction is applied here); dt > 0.
@@ -99,6 +103,15 @@ class InsEkf {
   /// why as noise and not in the Jacobian). kRankDeficient when the horizontal field is too weak.
   MeasurementResult updateMagneticHeading(double heading_rad, double variance_rad2,
                                           const Vec3& field_n);
+  /// Arms re-acquisition for the next position update (call when the position aiding returns
+  /// after an outage): if its innovation fails the gate, the whole covariance is scaled by
+  /// lambda = NIS / dof (>= 1) and the fix is fused, instead of rejecting fixes until the reset
+  /// rule. A dead-reckoned covariance that did not grow with the drift is the likely cause of such
+  /// a rejection, one outlier on re-acquisition the unlikely one.
+  void armReacquisition() { reacquiring_ = true; }
+  /// How many re-acquisitions scaled the covariance.
+  int64_t fadings() const { return fadings_; }
+
   /// Non-holonomic constraint of a ground vehicle: no lateral and no vertical velocity in the
   /// body frame (v_b,y = v_b,z = 0), each with standard deviation sigma_mps.
   MeasurementResult updateNonHolonomic(double sigma_mps);
@@ -143,7 +156,9 @@ class InsEkf {
   bool track_transition_ = false;
   bool initialized_ = false;
   int rejections_[4] = {0, 0, 0, 0};  // position, velocity, heading, non-holonomic
-  double gate_[4] = {0, 0, 0, 0};     // by dof 1..3
+  bool reacquiring_ = false;
+  int64_t fadings_ = 0;
+  double gate_[4] = {0, 0, 0, 0};  // by dof 1..3
 };
 
 /// Coarse alignment from a stationary segment: roll and pitch from the mean specific force,

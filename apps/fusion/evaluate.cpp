@@ -49,15 +49,155 @@ std::vector<std::string> navColumns() {
   return c;
 }
 
+// A reference trajectory in a world frame of its own (motion capture): body position and attitude.
+struct LocalRef {
+  int64_t t;
+  Vec3 p;
+  Quat q;
+};
+
+std::vector<LocalRef> readLocalReference(const std::string& path) {
+  CsvReader r(path, {"x_m", "y_m", "z_m", "qw", "qx", "qy", "qz"});
+  std::vector<LocalRef> out;
+  Row row;
+  while (r.next(row)) {
+    const auto& v = row.values;
+    out.push_back({row.t_ns, Vec3(v[0], v[1], v[2]), Quat(v[3], v[4], v[5], v[6]).normalized()});
+  }
+  if (out.size() < 3) throw std::runtime_error(path + ": fewer than three reference samples");
+  return out;
+}
+
+// The reference as a geodetic truth for one estimator: its world frame rotated and moved onto
+// the estimator's NED (origin: the estimator's first epoch in the window) by the mean over the
+// window of C_nb(est) C_wb(ref)' and of the position difference. Velocity: central differences.
+std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::path& nav_csv,
+                                  const TruthSource& ts, std::string* report) {
+  struct Est {
+    int64_t t;
+    nav::wgs84::Geodetic p;
+    Quat q;
+  };
+  std::vector<Est> est;
+  {
+    CsvReader r(nav_csv.string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz"});
+    Row row;
+    while (r.next(row)) {
+      const auto& v = row.values;
+      if (!std::isfinite(v[0])) continue;
+      est.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]),
+                     Quat(v[3], v[4], v[5], v[6]).normalized()});
+    }
+  }
+  auto refAt = [&](int64_t t, LocalRef* o) {
+    auto it = std::lower_bound(ref.begin(), ref.end(), t,
+                               [](const LocalRef& a, int64_t x) { return a.t < x; });
+    if (it == ref.end() || (it == ref.begin() && it->t != t)) return false;
+    if (it->t == t) {
+      *o = *it;
+      return true;
+    }
+    const LocalRef& b = *it;
+    const LocalRef& a = *(it - 1);
+    const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+    *o = {t, a.p + f * (b.p - a.p), a.q.slerp(f, b.q)};
+    return true;
+  };
+  // The window, from the first shared epoch.
+  int64_t t0 = -1;
+  for (const auto& e : est) {
+    LocalRef r;
+    if (refAt(e.t, &r)) {
+      t0 = e.t;
+      break;
+    }
+  }
+  if (t0 < 0) throw std::runtime_error(nav_csv.string() + ": no epoch inside the reference's span");
+  const double from = std::isfinite(ts.align_from_s) ? ts.align_from_s : 0.0;
+  const double to = std::isfinite(ts.align_to_s) ? ts.align_to_s : from + 10.0;
+  const int64_t a_ns = t0 + std::llround(from * 1e9), b_ns = t0 + std::llround(to * 1e9);
+  std::vector<std::pair<Est, LocalRef>> win;
+  for (const auto& e : est) {
+    LocalRef r;
+    if (e.t >= a_ns && e.t <= b_ns && refAt(e.t, &r)) win.emplace_back(e, r);
+  }
+  if (win.size() < 2)
+    throw std::runtime_error(nav_csv.string() + ": fewer than two epochs in the alignment window " +
+                             std::to_string(from) + ".." + std::to_string(to) + " s (see --align)");
+  // Rotation world -> NED: the mean of the per-epoch rotations (quaternions on one hemisphere).
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+  const Quat first = win.front().first.q * win.front().second.q.conjugate();
+  for (const auto& [e, r] : win) {
+    Quat k = e.q * r.q.conjugate();
+    if (k.coeffs().dot(first.coeffs()) < 0) k.coeffs() *= -1;
+    sum += k.coeffs();
+  }
+  Quat R_nw;
+  R_nw.coeffs() = sum.normalized();
+  const nav::wgs84::Geodetic origin = win.front().first.p;
+  Vec3 d = Vec3::Zero();
+  for (const auto& [e, r] : win)
+    d += nav::wgs84::geodeticToNed(e.p, origin) - R_nw * r.p;
+  d /= static_cast<double>(win.size());
+  double se_p = 0, se_a = 0;
+  for (const auto& [e, r] : win) {
+    se_p += (nav::wgs84::geodeticToNed(e.p, origin) - (R_nw * r.p + d)).squaredNorm();
+    se_a += std::pow(Eigen::AngleAxisd(e.q * (R_nw * r.q).conjugate()).angle(), 2);
+  }
+  const nav::EulerZYX eu = nav::eulerFromQuaternion(R_nw);
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "world frame -> NED for %s: roll %.3f pitch %.3f yaw %.3f deg, offset [%.3f, %.3f, "
+                "%.3f] m, from %zu epochs in %.1f..%.1f s (residual RMS %.3f m, %.3f deg)\n",
+                nav_csv.stem().string().substr(4).c_str(), eu.roll * nav::kRadToDeg,
+                eu.pitch * nav::kRadToDeg, eu.yaw * nav::kRadToDeg, d.x(), d.y(), d.z(), win.size(),
+                from, to, std::sqrt(se_p / static_cast<double>(win.size())),
+                std::sqrt(se_a / static_cast<double>(win.size())) * nav::kRadToDeg);
+  *report += buf;
+  std::vector<Truth> out;
+  out.reserve(ref.size());
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 < ref.size() ? i + 1 : i;
+    const double dt = static_cast<double>(ref[b].t - ref[a].t) * 1e-9;
+    const Vec3 v_w = dt > 0 ? Vec3((ref[b].p - ref[a].p) / dt) : Vec3::Zero();
+    out.push_back({ref[i].t, nav::wgs84::nedToGeodetic(R_nw * ref[i].p + d, origin), R_nw * v_w,
+                   (R_nw * ref[i].q).normalized()});
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string evaluateRun(const std::string& run_dir, double skip_s,
-                        std::vector<std::string>* no_epochs) {
+                        std::vector<std::string>* no_epochs, const TruthSource& source) {
+  const TruthSource& ts = source;
   const fs::path dir(run_dir);
   if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
-  if (!fs::exists(dir / "truth.csv"))
-    throw std::runtime_error(run_dir + ": no truth.csv (only simulated runs have a truth)");
-  const auto truth = readTruth(dir / "truth.csv");
+  const fs::path truth_file = ts.file.empty() ? dir / "truth.csv" : fs::path(ts.file);
+  if (!fs::exists(truth_file))
+    throw std::runtime_error(ts.file.empty()
+                                 ? run_dir +
+                                       ": no truth.csv (only simulated runs have a truth; give "
+                                       "--truth FILE for a reference trajectory, --reference for "
+                                       "GNSS fixes)"
+                                 : ts.file + ": cannot open");
+  // A geodetic truth (truth.csv's columns), or a local reference aligned per estimator.
+  bool local = false;
+  {
+    CsvReader probe(truth_file.string(), {}, {"lat_deg", "x_m"});
+    local = !probe.has("lat_deg");
+    if (local && !probe.has("x_m"))
+      throw std::runtime_error(truth_file.string() +
+                               ": neither a geodetic truth (lat_deg, lon_deg, alt_m, vel_*_mps, "
+                               "qw..qz) nor a local reference (x_m, y_m, z_m, qw..qz)");
+  }
+  std::vector<Truth> truth;
+  std::vector<LocalRef> local_ref;
+  if (local)
+    local_ref = readLocalReference(truth_file.string());
+  else
+    truth = readTruth(truth_file);
+  std::string align_report;
   const auto bounds = estimation::averageChiSquareBounds(9, 1, 0.95);
   std::vector<fs::path> navs;
   for (const auto& e : fs::directory_iterator(dir)) {
@@ -70,19 +210,20 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
   for (const auto& p : navs) {
     Stats s;
     s.name = p.stem().string().substr(4);
+    if (local) truth = alignReference(local_ref, p, ts, &align_report);
     CsvReader r(p.string(), navColumns());
     Row row;
     bool first = true;
     while (r.next(row)) {
       Truth t;
       if (!truthAt(truth, row.t_ns, &t)) continue;
-      const double ts = static_cast<double>(row.t_ns) * 1e-9;
+      const double t_s = static_cast<double>(row.t_ns) * 1e-9;
       if (first) {
-        s.first_t = ts;
+        s.first_t = t_s;
         first = false;
       }
-      s.last_t = ts;
-      if (ts - s.first_t < skip_s) continue;
+      s.last_t = t_s;
+      if (t_s - s.first_t < skip_s) continue;
       const auto& v = row.values;
       const nav::wgs84::Geodetic est = nav::wgs84::fromDegrees(v[0], v[1], v[2]);
       const Quat q = Quat(v[6], v[7], v[8], v[9]).normalized();
@@ -135,10 +276,10 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
   }
   std::ostringstream os;
   char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "%s: %zu estimator(s) against truth.csv (first %.0f s of each skipped)\n",
-                run_dir.c_str(), all.size(), skip_s);
-  os << buf;
+  std::snprintf(buf, sizeof buf, "%s: %zu estimator(s) against %s (first %.0f s of each skipped)\n",
+                run_dir.c_str(), all.size(),
+                ts.file.empty() ? "truth.csv" : truth_file.string().c_str(), skip_s);
+  os << buf << align_report;
   std::snprintf(buf, sizeof buf,
                 "%-20s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
                 "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",

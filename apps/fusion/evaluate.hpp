@@ -3,6 +3,7 @@
 // run's truth.csv: position, velocity and attitude RMSE, NEES (9 dof: position, velocity,
 // attitude) with its 95 % chi-square interval, samples rejected and CPU per second of data (from
 // health_<estimator>.csv). Prints a table and writes it to RUN_DIR/evaluation.txt.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -10,8 +11,21 @@ namespace fusion::app {
 /// Returns the table; throws std::runtime_error naming a missing or malformed file. The names of
 /// estimators with no epoch to score (an empty nav file, or none inside the truth's span after
 /// the skip) go to *no_epochs: the CLI then exits 3.
+struct TruthSource {
+  /// Empty: RUN_DIR/truth.csv. Else a file: geodetic like truth.csv (lat_deg, lon_deg, alt_m,
+  /// vel_n/e/d_mps, qw..qz), or a local reference trajectory (x_m, y_m, z_m, qw..qz of the body in
+  /// a world frame of its own, e.g. motion capture; velocity by central differences), whose world
+  /// frame is aligned to each estimator's NED over a window (see align_*).
+  std::string file;
+  /// The alignment window, seconds after the first epoch the estimator and the reference share
+  /// (NaN: the first 10 s). Rotation: the mean over the window of C_nb(estimate) C_wb(reference)';
+  /// offset: the mean position difference; both reported with the residuals inside the window.
+  double align_from_s = NAN, align_to_s = NAN;
+};
+
 std::string evaluateRun(const std::string& run_dir, double skip_s,
-                        std::vector<std::string>* no_epochs = nullptr);
+                        std::vector<std::string>* no_epochs = nullptr,
+                        const TruthSource& truth = {});
 
 /// A replayed run without truth: every estimator's horizontal position at the GNSS antenna
 /// against reference fixes (a recorded GNSS stream, e.g. RTK), the estimate interpolated at each

@@ -40,7 +40,8 @@ commands:
                         the topics seen on a DDS domain, with types and endpoint counts
   echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
                         print the samples published on a topic
-  evaluate RUN_DIR [--skip S] [--reference FIXES.csv [--lever-arm X,Y,Z]]
+  evaluate RUN_DIR [--skip S] [--truth FILE [--align FROM,TO]]
+                   [--reference FIXES.csv [--lever-arm X,Y,Z]]
                         every estimator against the truth (simulated run) or reference fixes
   calibrate gyro|accel|mag LOG --out FILE [--temperature] [--field-ut B]
                         a calibration file the drivers read (calibration_file)
@@ -133,6 +134,16 @@ RUN_DIR/evaluation.txt.
                   injected outages). The antenna: the estimator's lever_arm_m in the run's
                   launch.yaml (master, nav_now: their first local's), or
   --lever-arm X,Y,Z  (m, body frame) for every estimator.
+  --truth FILE    score against FILE instead of RUN_DIR/truth.csv (any run, replayed ones too):
+                  a geodetic truth with truth.csv's columns, or a local reference trajectory
+                  (t_ns, x_m, y_m, z_m, qw, qx, qy, qz: the body in a world frame of its own,
+                  e.g. motion capture; its body frame taken as the estimator's, velocity by
+                  central differences). A local reference's world frame is aligned to each
+                  estimator's NED: rotation the mean of C_nb(estimate) C_wb(reference)', offset
+                  the mean position difference, over
+  --align FROM,TO  seconds after the first epoch they share (default 0,10); the alignment and
+                  its residuals are printed per estimator. Errors inside the window are small by
+                  construction: score after it with --skip.
 )"},
     {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
 
@@ -405,7 +416,7 @@ int main(int argc, char** argv) {
       {"components", {}},
       {"topics", {"domain", "duration"}},
       {"echo", {"domain", "count", "duration", "wait"}},
-      {"evaluate", {"skip", "reference", "lever-arm"}},
+      {"evaluate", {"skip", "reference", "lever-arm", "truth", "align"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
       {"allan", {"out"}},
       {"report", {"out"}},
@@ -481,10 +492,22 @@ int main(int argc, char** argv) {
                    stdout);
         return 0;
       }
+      fusion::app::TruthSource ts;
+      if (a.options.count("truth")) ts.file = a.options.at("truth");
+      if (a.options.count("align")) {
+        if (ts.file.empty()) throw std::invalid_argument("--align needs --truth FILE");
+        std::string v = a.options.at("align");
+        std::replace(v.begin(), v.end(), ',', ' ');
+        std::istringstream ls(v);
+        if (!(ls >> ts.align_from_s >> ts.align_to_s) || !ls.eof() ||
+            !(ts.align_to_s > ts.align_from_s) || ts.align_from_s < 0)
+          throw std::invalid_argument("--align needs FROM,TO in s with 0 <= FROM < TO, got '" +
+                                      a.options.at("align") + "'");
+      }
       std::vector<std::string> empty;
       std::fputs(fusion::app::evaluateRun(
                      a.positional[0],
-                     a.options.count("skip") ? std::stod(a.options.at("skip")) : 0.0, &empty)
+                     a.options.count("skip") ? std::stod(a.options.at("skip")) : 0.0, &empty, ts)
                      .c_str(),
                  stdout);
       for (const auto& n : empty)

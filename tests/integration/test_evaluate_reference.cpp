@@ -17,6 +17,8 @@
 #include <regex>
 #include <string>
 
+#include "evaluate_table.hpp"
+#include "fusion/nav/rotation.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "process.hpp"
 
@@ -185,5 +187,109 @@ TEST(EvaluateReference, ABadLeverArmIsRefused) {
   ASSERT_TRUE(st && WIFEXITED(*st));
   EXPECT_NE(WEXITSTATUS(*st), 0);
   EXPECT_NE(p.log().find("--lever-arm needs x,y,z"), std::string::npos) << p.log();
+  fsys::remove_all(dir);
+}
+
+// `fusion evaluate RUN --truth FILE` with a local reference (motion capture style): a vehicle on a
+// 20 m circle at 2 m/s, its attitude the path's heading; the reference is the truth in a world
+// frame of its own (world -> NED: roll 1, pitch -2, yaw 30 deg, offset [5, -3, 1] m) at 100 Hz,
+// the estimate at 10 Hz. The estimate equals the truth for the first 10 s (the default window)
+// and is 0.4 m north of it afterwards: the alignment is recovered exactly, and after --skip 10
+// the horizontal RMSE is 0.4 m, velocity and attitude errors zero.
+TEST(EvaluateTruth, ALocalReferenceIsAlignedOverItsWindowAndScoredAfterIt) {
+  namespace fn = fusion::nav;
+  const std::string dir = "/tmp/fusion-evaluate-truth-" + std::to_string(getpid());
+  fsys::remove_all(dir);
+  fsys::create_directories(dir);
+  auto pos = [](double t) { return Vec3(20 * std::sin(0.1 * t), 20 * (1 - std::cos(0.1 * t)), 0); };
+  auto vel = [](double t) { return Vec3(2 * std::cos(0.1 * t), 2 * std::sin(0.1 * t), 0); };
+  auto att = [](double t) { return fn::quaternionFromEuler({0.1 * t, 0, 0}); };
+  {
+    std::ofstream f(dir + "/nav_est.csv");
+    f << "t_ns,lat_deg,lon_deg,alt_m,vel_n_mps,vel_e_mps,vel_d_mps,qw,qx,qy,qz";
+    for (int i = 0; i < 9; ++i)
+      for (int j = i; j < 9; ++j)
+        f << ",cov_" << i << "_" << j;
+    f << "\n";
+    for (int k = 0; k <= 400; ++k) {
+      const double t = 0.1 * k;
+      const Vec3 e = t > 10.0 ? Vec3(0.4, 0, 0) : Vec3::Zero();
+      const wgs::Geodetic g = wgs::nedToGeodetic(pos(t) + e, kOrigin);
+      const fn::Quat q = att(t);
+      char buf[320];
+      std::snprintf(buf, sizeof buf, "%lld,%.12f,%.12f,%.6f,%.9f,%.9f,0,%.12f,%.12f,%.12f,%.12f",
+                    std::llround(t * 1e9), g.lat_rad * 180 / M_PI, g.lon_rad * 180 / M_PI, g.h_m,
+                    vel(t).x(), vel(t).y(), q.w(), q.x(), q.y(), q.z());
+      f << buf;
+      for (int i = 0; i < 9; ++i)
+        for (int j = i; j < 9; ++j)
+          f << (i == j ? ",0.01" : ",0");
+      f << "\n";
+    }
+  }
+  const fn::Quat R_nw = fn::quaternionFromEuler({30 * M_PI / 180, -2 * M_PI / 180, M_PI / 180});
+  const Vec3 d(5, -3, 1);
+  {
+    std::ofstream f(dir + "/mocap.csv");
+    f << "t_ns,x_m,y_m,z_m,qw,qx,qy,qz\n";
+    for (int k = 0; k <= 4000; ++k) {
+      const double t = 0.01 * k - 0.0037;  // its own clock, off the estimate's grid
+      const Vec3 p = R_nw.conjugate() * (pos(t) - d);
+      const fn::Quat q = (R_nw.conjugate() * att(t)).normalized();
+      char buf[240];
+      std::snprintf(buf, sizeof buf, "%lld,%.9f,%.9f,%.9f,%.12f,%.12f,%.12f,%.12f\n",
+                    std::llround(t * 1e9), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
+      f << buf;
+    }
+  }
+  Process p({kFusion, "evaluate", dir, "--skip", "10", "--truth", dir + "/mocap.csv"},
+            dir + "-evaluate.log");
+  const auto st = p.wait(30s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
+  const std::string out = p.log();
+  std::printf("%s", out.c_str());
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      out, m,
+      std::regex(R"(world frame -> NED for est: roll ([-0-9.]+) pitch ([-0-9.]+) yaw ([-0-9.]+) )"
+                 R"(deg, offset \[([-0-9.]+), ([-0-9.]+), ([-0-9.]+)\] m, from ([0-9]+) epochs)")))
+      << out;
+  EXPECT_NEAR(std::stod(m[1]), 1.0, 0.002);
+  EXPECT_NEAR(std::stod(m[2]), -2.0, 0.002);
+  EXPECT_NEAR(std::stod(m[3]), 30.0, 0.002);
+  // The offset puts the world origin in NED at the estimate's first epoch (the origin itself).
+  EXPECT_NEAR(std::stod(m[4]), 5.0, 0.002);
+  EXPECT_NEAR(std::stod(m[5]), -3.0, 0.002);
+  EXPECT_NEAR(std::stod(m[6]), 1.0, 0.002);
+  EXPECT_EQ(m[7], "101") << "epochs 0 .. 10 s at 10 Hz";
+  const auto table = fusion::test::parseEvaluateTable(out);
+  ASSERT_TRUE(table.count("est")) << out;
+  EXPECT_NEAR(table.at("est").hor, 0.4, 0.002);
+  EXPECT_LT(table.at("est").vert, 0.002);
+  EXPECT_LT(table.at("est").vel, 0.002);
+  EXPECT_LT(table.at("est").att, 0.01);
+  EXPECT_EQ(table.at("est").epochs, 300);
+  // A stated window: 0..8 s, 81 epochs, the same alignment.
+  Process w(
+      {kFusion, "evaluate", dir, "--skip", "10", "--truth", dir + "/mocap.csv", "--align", "0,8"},
+      dir + "-evaluate-window.log");
+  ASSERT_TRUE(w.wait(30s).has_value());
+  EXPECT_NE(w.log().find("yaw 30.000 deg, offset [5.000, -3.000, 1.000] m, from 81 epochs in "
+                         "0.0..8.0 s"),
+            std::string::npos)
+      << w.log();
+  fsys::remove_all(dir);
+}
+
+TEST(EvaluateTruth, ATruthFileWithNeitherLayoutIsRefusedByName) {
+  const std::string dir = "/tmp/fusion-evaluate-truth-bad-" + std::to_string(getpid());
+  fsys::create_directories(dir);
+  std::ofstream(dir + "/nav_est.csv") << "t_ns,lat_deg\n";
+  std::ofstream(dir + "/ref.csv") << "t_ns,north_m\n0,1\n";
+  Process p({kFusion, "evaluate", dir, "--truth", dir + "/ref.csv"}, dir + "-evaluate.log");
+  const auto st = p.wait(30s);
+  ASSERT_TRUE(st && WIFEXITED(*st));
+  EXPECT_NE(WEXITSTATUS(*st), 0);
+  EXPECT_NE(p.log().find("neither a geodetic truth"), std::string::npos) << p.log();
   fsys::remove_all(dir);
 }

@@ -112,6 +112,27 @@ TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
   EXPECT_EQ(newZombies(zombies_before_), std::vector<std::string>{});
 }
 
+// A node that does not stop (here: stopped with SIGSTOP, so SIGTERM waits) is killed after the
+// grace period, and the run says so and does not exit 0.
+TEST_F(LaunchProcesses, ANodeKilledBecauseItHungInStopIsAProblem) {
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process launch({kFusion, "launch", kTwoNodes, "--duration", "60"}, logPath("hung"));
+  const auto sink = launch.waitForLog("started node sink \\(pid ([0-9]+)\\)", 10s);
+  ASSERT_TRUE(sink) << launch.log();
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << launch.log();
+  ASSERT_EQ(kill(std::stoi(*sink), SIGSTOP), 0);
+  launch.signal(SIGTERM);
+  const auto status = launch.wait(30s);
+  ASSERT_TRUE(status.has_value()) << launch.log();
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 3) << launch.log();
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("problem: node sink did not stop within 5 s of SIGTERM and was killed"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
+  EXPECT_FALSE(fusion::test::processAlive(std::stoi(*sink)));
+}
+
 TEST_F(LaunchProcesses, SigtermStopsEveryNode) {
   Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
   Process launch({kFusion, "launch", kTwoNodes}, logPath("sigterm"));

@@ -167,6 +167,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
   }
   const auto t0 = Steady::now();
   bool stopping = false, failed = false, killed = false, problems = false;
+  std::vector<std::string> hung;  // nodes that did not stop within the grace and were killed
   Steady::time_point stop_started;
   auto beginStop = [&](const std::string& why) {
     if (stopping) return;
@@ -228,11 +229,19 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
         if (c.running) {
           log.warn("node ", c.node->name, " did not stop within ", opt.grace_s, " s: SIGKILL");
           kill(c.pid, SIGKILL);
+          hung.push_back(c.node->name);
         }
       stop_started = Steady::now() + std::chrono::hours(1);  // once
     }
   }
   if (killed) cleanSharedMemory(log);
+  // A node killed because it did not stop is not a clean run: its end-of-run verdicts, its last
+  // records and its files may be missing.
+  for (const auto& n : hung)
+    log.error("problem: node ", n, " did not stop within ", opt.grace_s,
+              " s of SIGTERM and was killed (SIGKILL): its end-of-run checks did not run and its "
+              "output may be incomplete");
+  if (!hung.empty()) problems = true;
   if (failed) {
     log.info("done, a node failed");
     return 1;

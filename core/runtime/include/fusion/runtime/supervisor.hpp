@@ -9,7 +9,8 @@
 // supervise(): starts every node of the file as its own process (this program re-executed with
 // `launch FILE --node NAME` and the same --set overrides) and watches them:
 // - SIGINT/SIGTERM, or the duration ending: SIGTERM to every node, SIGKILL after a grace
-//   period; exit 0.
+//   period; exit 0, or 3 (kExitProblems) with a `problem:` line for each node that had to be
+//   killed (it hung in stop: its end-of-run checks did not run, its output may be incomplete).
 // - a node that exits 0 by itself is done; when all are done, exit 0.
 // - a node that dies (non-zero exit or a signal) is reported with its cause; a node marked
 //   `respawn` is started again (up to max_respawns); otherwise the others are stopped and the

@@ -88,6 +88,12 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
           .range(0, 3600)
           .withUnit("s")
           .doc("stream anyway after this wait"),
+      ParamSpec::Double("max_time_jump_s", 3600)
+          .range(1e-3, 1e9)
+          .withUnit("s")
+          .doc("replay: a row stamped more than this after the previous accepted row is "
+               "rejected (time_jump): one corrupt stamp a year ahead must not make every later "
+               "row go backwards"),
       ParamSpec::Double("progress_period_s", 5.0)
           .range(0, 3600)
           .withUnit("s")
@@ -107,6 +113,7 @@ void StreamDriver::configureCommon(const std::string& stream) {
   wait_for_ = static_cast<int>(p.getInt("wait_for_subscribers"));
   match_timeout_s_ = p.getDouble("match_timeout_s");
   progress_period_s_ = p.getDouble("progress_period_s");
+  max_jump_ns_ = std::llround(p.getDouble("max_time_jump_s") * 1e9);
   const auto& m = p.getDoubleList("mounting_rpy_deg");
   R_bs_ = nav::dcmFromEuler(
       nav::EulerZYX{m[2] * nav::kDegToRad, m[1] * nav::kDegToRad, m[0] * nav::kDegToRad});
@@ -180,6 +187,12 @@ bool StreamDriver::nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector
                                    std::to_string(last_row_t_) + " ns)");
       continue;
     }
+    if (have_last_row_ && t_ns - last_row_t_ > max_jump_ns_) {
+      reject("time_jump", t.path() + ":" + std::to_string(t.line()) + ": time jumps " +
+                              std::to_string(static_cast<double>(t_ns - last_row_t_) * 1e-9) +
+                              " s ahead of the previous row (max_time_jump_s)");
+      continue;
+    }
     have_last_row_ = true;
     last_row_t_ = t_ns;
     return true;
@@ -217,6 +230,14 @@ void StreamDriver::stop() {
   }
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
+  // A replay that ended without publishing anything (a header-only file, every row rejected).
+  if (started_ && finished_ && published_.load() == 0 && source_ != "sim" && !verdict_given_) {
+    verdict_given_ = true;
+    copyCounters();
+    setProblem("empty stream", stream_ + ": the replay ended without publishing a sample (" +
+                                   std::to_string(counter("rejected")) +
+                                   " rows rejected; see the warnings above)");
+  }
 }
 
 StreamDriver::~StreamDriver() {

@@ -105,7 +105,8 @@ class StreamDriver : public runtime::Component {
   std::atomic<bool> finished_{false}, started_{false};
   std::atomic<int64_t> last_t_ns_{INT64_MIN};
   bool have_last_row_ = false;
-  int64_t last_row_t_ = 0;
+  int64_t last_row_t_ = 0, max_jump_ns_ = 0;
+  bool verdict_given_ = false;  // the end-of-run check ran (stop() again from the destructor)
 };
 
 /// A driver of one output stream of type Msg: owns the publisher behind the StreamDriver hooks.

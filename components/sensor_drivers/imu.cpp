@@ -45,6 +45,16 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
             .range(0.1, 100000)
             .withUnit("Hz")
             .doc("sample rate for the covariance (variance = density^2 * rate)"),
+        ParamSpec::Double("max_rate_radps", 100)
+            .range(1e-3, 1e9)
+            .withUnit("rad/s")
+            .doc("replay: a row with an angular rate beyond this on any axis is rejected "
+                 "(implausible; 100 rad/s is 5700 deg/s, above any MEMS full scale)"),
+        ParamSpec::Double("max_specific_force_mps2", 2000)
+            .range(1e-3, 1e9)
+            .withUnit("m/s^2")
+            .doc("replay: a row with a specific force beyond this on any axis is rejected "
+                 "(implausible; 2000 m/s^2 is 200 g)"),
         ParamSpec::Int("adc_bits", 16).range(1, 32).doc("raw: converter resolution n"),
         ParamSpec::Double("adc_vref_v", 5.0)
             .range(1e-6, 1e3)
@@ -79,6 +89,8 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     out_ = advertise<msg::Imu>("out");
     gyro_.configure(p, "gyro", "dps", M_PI / 180);
     accel_.configure(p, "accel", "mps2", 1.0);
+    max_rate_ = p.getDouble("max_rate_radps");
+    max_force_ = p.getDouble("max_specific_force_mps2");
     const double rate = p.getDouble("nominal_rate_hz");
     const double ng = p.getDouble("gyro_noise_density_dps_rthz") * M_PI / 180;
     const double na = p.getDouble("accel_noise_density_mps2_rthz");
@@ -131,6 +143,37 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
   }
 
  private:
+  // The next finite row of the file, in SI units before calibration; false at its end.
+  bool readRow(Eigen::Vector3d* w, Eigen::Vector3d* f, double* temp) {
+    for (;;) {
+      if (!nextRow(*table_, t_ns_, row_)) return false;
+      bool finite = true;
+      for (std::size_t i = 0; i + 1 < row_.size(); ++i)
+        if (!std::isfinite(row_[i])) {
+          reject("non_finite", table_->path() + ":" + std::to_string(table_->line()) + ": " +
+                                   (source() == "raw" ? kRawFields[i] : kFields[i]) +
+                                   " is not finite");
+          finite = false;
+          break;
+        }
+      if (finite) break;
+    }
+    *temp = row_[6];
+    if (source() == "raw") {
+      double v[6];
+      for (int i = 0; i < 6; ++i)
+        v[i] = adc_[i].toPhysical(std::llround(row_[static_cast<std::size_t>(i)]),
+                                  std::isfinite(*temp) ? *temp : 25.0) *
+               adc_si_[i];
+      *w = Eigen::Vector3d(v[0], v[1], v[2]);
+      *f = Eigen::Vector3d(v[3], v[4], v[5]);
+    } else {
+      *w = Eigen::Vector3d(row_[0], row_[1], row_[2]);
+      *f = Eigen::Vector3d(row_[3], row_[4], row_[5]);
+    }
+    return true;
+  }
+
   bool produce(int64_t* available_ns) override {
     Eigen::Vector3d w, f;
     double temp = NAN;
@@ -143,30 +186,11 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       temp = s.temperature_c;
     } else {
       for (;;) {
-        if (!nextRow(*table_, t_ns_, row_)) return false;
-        bool finite = true;
-        for (std::size_t i = 0; i + 1 < row_.size(); ++i)
-          if (!std::isfinite(row_[i])) {
-            reject("non_finite", table_->path() + ":" + std::to_string(table_->line()) + ": " +
-                                     (source() == "raw" ? kRawFields[i] : kFields[i]) +
-                                     " is not finite");
-            finite = false;
-            break;
-          }
-        if (finite) break;
-      }
-      temp = row_[6];
-      if (source() == "raw") {
-        double v[6];
-        for (int i = 0; i < 6; ++i)
-          v[i] = adc_[i].toPhysical(std::llround(row_[static_cast<std::size_t>(i)]),
-                                    std::isfinite(temp) ? temp : 25.0) *
-                 adc_si_[i];
-        w = Eigen::Vector3d(v[0], v[1], v[2]);
-        f = Eigen::Vector3d(v[3], v[4], v[5]);
-      } else {
-        w = Eigen::Vector3d(row_[0], row_[1], row_[2]);
-        f = Eigen::Vector3d(row_[3], row_[4], row_[5]);
+        if (!readRow(&w, &f, &temp)) return false;
+        if (w.cwiseAbs().maxCoeff() <= max_rate_ && f.cwiseAbs().maxCoeff() <= max_force_) break;
+        reject("implausible", table_->path() + ":" + std::to_string(table_->line()) +
+                                  ": angular rate or specific force beyond max_rate_radps / "
+                                  "max_specific_force_mps2");
       }
     }
     w_b_ = mounting() * gyro_.apply(w, temp);
@@ -206,6 +230,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
   int64_t t_ns_ = 0;
   Eigen::Vector3d w_b_, f_b_;
   double temp_ = NAN;
+  double max_rate_ = 100, max_force_ = 2000;
 };
 
 }  // namespace

@@ -27,6 +27,11 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
                            .range(1e-6, 1e3)
                            .withUnit("uT")
                            .doc("per-sample standard deviation for the covariance"));
+    s.params.push_back(ParamSpec::Double("max_field_uT", 10000)
+                           .range(1e-3, 1e9)
+                           .withUnit("uT")
+                           .doc("replay: a row with a field beyond this on any axis is rejected "
+                                "(implausible; the Earth's is below 70 uT)"));
     s.params.push_back(ParamSpec::Bool("skip_repeated", false)
                            .doc("drop a sample equal to the previous one (a slower sensor sampled "
                                 "in a faster log)"));
@@ -40,6 +45,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
     const auto& p = params();
     out_ = advertise<msg::MagneticField>("out");
     iron_.configure(p, "iron", "uT", 1.0);
+    max_field_ = p.getDouble("max_field_uT");
     var_ = std::pow(p.getDouble("noise_std_uT"), 2);
     skip_repeated_ = p.getBool("skip_repeated");
     const auto& units = p.getMap("units");
@@ -74,6 +80,11 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
                table_->path() + ":" + std::to_string(table_->line()) + ": field not finite");
         continue;
       }
+      if (m.cwiseAbs().maxCoeff() > max_field_) {
+        reject("implausible", table_->path() + ":" + std::to_string(table_->line()) +
+                                  ": field beyond max_field_uT");
+        continue;
+      }
       if (skip_repeated_ && have_prev_ && m == prev_raw_) {
         ++repeated_;
         continue;
@@ -101,6 +112,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
   TriadCalibrationBlock iron_;
   double var_ = 0;
   bool skip_repeated_ = false, have_prev_ = false;
+  double max_field_ = 10000;
   int64_t repeated_ = 0;
   Eigen::Vector3d prev_raw_, field_b_;
   std::optional<sim::MagSim> sim_;

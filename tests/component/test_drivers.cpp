@@ -189,7 +189,10 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
       << "40,0,0,0,0,0,-9.8\n"
       << "35,0,0,0,0,0,-9.8\n"    // time backwards
       << "50,0,0,inf,0,0,-9.8\n"  // infinite
-      << "60,0,0,0,0,0,-9.8\n";
+      << "60,0,0,0,0,0,-9.8\n"
+      << "65,1e10,0,0,0,0,-9.8\n"              // finite but implausible: 1e10 rad/s
+      << "31536000000000070,0,0,0,0,0,-9.8\n"  // a year ahead: would make the rest go back
+      << "80,0,0,0,0,0,-9.8\n";
   }
   std::map<std::string, int64_t> counters;
   fusion::test::testDomain();
@@ -200,7 +203,7 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
       "{source: replay, file: " +
           d.path.string() + ", speed: 0}}\n" + recorder(d, "imu") +
           "nodes:\n  all: {components: [imu, rec]}\n",
-      {{d.path / "run/imu.csv", 4}}, [&] {
+      {{d.path / "run/imu.csv", 5}}, [&] {
         // the heartbeat reports the rejections by reason, with degraded health
         waitFor(
             [&] {
@@ -210,19 +213,44 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
               counters.clear();
               for (std::size_t i = 0; i < m.counter_names().size(); ++i)
                 counters[m.counter_names()[i]] = m.counter_values()[i];
-              return counters["rejected"] == 5 && m.status() == 1;
+              return counters["rejected"] == 7 && m.status() == 1;
             },
             std::chrono::seconds(5));
       });
   EXPECT_EQ(counters["rejected_malformed"], 2);   // "abc", the short line
   EXPECT_EQ(counters["rejected_non_finite"], 2);  // nan, inf
   EXPECT_EQ(counters["rejected_time_backwards"], 1);
-  EXPECT_EQ(counters["published"], 3);
+  EXPECT_EQ(counters["rejected_implausible"], 1);
+  EXPECT_EQ(counters["rejected_time_jump"], 1);
+  EXPECT_EQ(counters["published"], 4);
   const auto r = readCsv(d.path / "run/imu.csv");
-  ASSERT_EQ(r.size(), 3u);
+  ASSERT_EQ(r.size(), 4u);
   EXPECT_EQ(r[0][0], 0);
   EXPECT_EQ(r[1][0], 40);
   EXPECT_EQ(r[2][0], 60);
+  EXPECT_EQ(r[3][0], 80) << "the row after the year-ahead stamp is still taken";
+}
+
+// A replay that publishes nothing (a header-only file) is a lasting problem of the run, not a
+// quiet end of stream.
+TEST(Drivers, AReplayThatPublishesNothingIsAProblem) {
+  TempDir d;
+  std::ofstream(d.path / "mag.csv") << "t_ns,mag_x_uT,mag_y_uT,mag_z_uT\n";
+  fusion::test::testDomain();
+  Node node(loadLaunchString("vehicle: empty\ncomponents:\n  mag: {type: magnetometer, "
+                             "parameters: {source: replay, file: " +
+                                 d.path.string() +
+                                 ", speed: 0}}\nnodes:\n  all: {components: "
+                                 "[mag]}\n",
+                             "drivers-test.yaml"),
+            "all");
+  node.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  node.stop();
+  ASSERT_EQ(node.problems().size(), 1u);
+  EXPECT_NE(node.problems()[0].find("mag: the replay ended without publishing a sample"),
+            std::string::npos)
+      << node.problems()[0];
 }
 
 TEST(Drivers, AMissingColumnIsRefusedAtStartNamingFileAndColumn) {

@@ -2,6 +2,8 @@
 // every problem reported at once, each naming file:line:column, key path, rule and value.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "fusion/runtime/launch.hpp"
 
 using namespace fusion::runtime;
@@ -351,4 +353,43 @@ TEST(LaunchValidation, HugeNamesAreRefusedReadablyNotCrashed) {
       problems(replace(kValid, "vehicle: car", "vehicle: " + std::string(64, 'v'))).empty());
   EXPECT_EQ(problems(replace(kValid, "vehicle: car", "vehicle: " + std::string(65, 'v'))).size(),
             1u);
+}
+
+// What YAML accepts but a launch file cannot mean (issue 16): a key given twice (one value would
+// be ignored), a second document (ignored), an explicit tag; and a directory as the file. Each
+// refused at its line and column.
+TEST(LaunchValidation, DuplicateKeysSecondDocumentsAndTagsAreRefusedWhereTheyAre) {
+  const auto p =
+      problems(replace(kValid, "      rate_hz: 20\n", "      rate_hz: 20\n      rate_hz: 5\n"));
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0],
+            "car.yaml:7:7: (document): duplicate key (first at line 6): one of them would "
+            "be ignored (got 'rate_hz')");
+  const auto c =
+      problems(replace(kValid, "  r:\n    type: example_relay\n",
+                       "  r:\n    type: example_relay\n  t:\n    type: example_relay\n"));
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_NE(c[0].find("car.yaml:9:3: (document): duplicate key (first at line 3)"),
+            std::string::npos)
+      << c[0];
+  const auto top = problems(std::string(kValid) + "vehicle: other\n");
+  ASSERT_EQ(top.size(), 1u);
+  EXPECT_NE(top[0].find("duplicate key (first at line 1)"), std::string::npos) << top[0];
+  const auto d = problems(std::string(kValid) + "---\nvehicle: second\n");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].find("car.yaml:15:1: (document): a second YAML document"), std::string::npos)
+      << d[0];
+  const auto t = problems(replace(kValid, "rate_hz: 20", "rate_hz: !custom 20"));
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_NE(t[0].find("a YAML tag is not part of a launch file (got !custom)"), std::string::npos)
+      << t[0];
+  try {
+    fusion::runtime::loadLaunchFile(std::filesystem::temp_directory_path().string());
+    ADD_FAILURE() << "a directory was loaded as a launch file";
+  } catch (const LaunchError& e) {
+    ASSERT_EQ(e.issues().size(), 1u);
+    EXPECT_NE(e.issues()[0].str().find("is not a regular file (a directory?)"), std::string::npos)
+        << e.issues()[0].str();
+  }
+  EXPECT_TRUE(problems(kValid).empty());
 }

@@ -473,6 +473,72 @@ void applyOverride(Ctx& c, YAML::Node& root, const std::string& arg) {
 const std::vector<std::string> kRootKeys = {"vehicle", "domain",     "log_level", "transport",
                                             "qos",     "components", "nodes"};
 
+// Problems YAML itself lets through, which would change a launch file's meaning silently:
+// a key given twice in one mapping (yaml-cpp keeps the first for a lookup, so a later value would
+// be ignored), an explicit tag (`!custom`: no launch value has one), and (parseLaunchYaml) a
+// second document.
+void strictYaml(const YAML::Node& n, const std::string& file, std::vector<ConfigIssue>& out) {
+  if (out.size() >= 100) return;
+  const std::string& tag = n.Tag();
+  if (!tag.empty() && tag != "?" && tag != "!" && tag.rfind("tag:yaml.org,2002:", 0) != 0)
+    out.push_back({file, n.Mark().line + 1, n.Mark().column + 1, "",
+                   "a YAML tag is not part of a launch file", tag});
+  if (n.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : n) {
+      const YAML::Node& k = kv.first;
+      if (k.IsScalar()) {
+        const auto [it, fresh] = seen.emplace(k.Scalar(), k.Mark().line + 1);
+        if (!fresh)
+          out.push_back({file, k.Mark().line + 1, k.Mark().column + 1, "",
+                         "duplicate key (first at line " + std::to_string(it->second) +
+                             "): one of them would be ignored",
+                         quoted(k.Scalar())});
+      }
+      strictYaml(kv.second, file, out);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n)
+      strictYaml(e, file, out);
+  }
+}
+
+// One YAML document from a file or a string, refused as a LaunchError when YAML alone would
+// accept what the launch file cannot mean.
+YAML::Node parseLaunchYaml(const std::string& text, const std::string& name, bool is_file) {
+  std::vector<YAML::Node> docs;
+  try {
+    if (is_file) {
+      std::error_code ec;
+      const auto st = std::filesystem::status(text, ec);
+      if (ec || !std::filesystem::exists(st))
+        throw LaunchError({{name, 0, 0, "", "cannot read the file", ""}});
+      if (!std::filesystem::is_regular_file(st))
+        throw LaunchError({{name, 0, 0, "", "is not a regular file (a directory?)", ""}});
+      constexpr std::uintmax_t kMaxBytes = 16u << 20;
+      if (std::filesystem::file_size(text, ec) > kMaxBytes)
+        throw LaunchError({{name, 0, 0, "", "larger than 16 MiB: not a launch file",
+                            std::to_string(std::filesystem::file_size(text, ec)) + " bytes"}});
+      docs = YAML::LoadAllFromFile(text);
+    } else {
+      docs = YAML::LoadAll(text);
+    }
+  } catch (const YAML::BadFile&) {
+    throw LaunchError({{name, 0, 0, "", "cannot read the file", ""}});
+  } catch (const YAML::ParserException& e) {
+    throw LaunchError(
+        {{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg, ""}});
+  }
+  std::vector<ConfigIssue> issues;
+  if (docs.size() > 1)
+    issues.push_back({name, docs[1].Mark().line + 1, docs[1].Mark().column + 1, "",
+                      "a second YAML document: a launch file has one (it would be ignored)", ""});
+  if (docs.empty()) return YAML::Node();
+  strictYaml(docs[0], name, issues);
+  if (!issues.empty()) throw LaunchError(issues);
+  return docs[0];
+}
+
 LaunchConfig load(const std::string& text, const std::string& name,
                   const std::vector<std::string>& sets, bool is_file) {
   Ctx c;
@@ -483,15 +549,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
   LaunchConfig cfg;
   cfg.file = name;
   cfg.overrides = sets;
-  YAML::Node root;
-  try {
-    root = is_file ? YAML::LoadFile(text) : YAML::Load(text);
-  } catch (const YAML::BadFile&) {
-    throw LaunchError({{name, 0, 0, "", "cannot read the file", ""}});
-  } catch (const YAML::ParserException& e) {
-    throw LaunchError(
-        {{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg, ""}});
-  }
+  YAML::Node root = parseLaunchYaml(text, name, is_file);
   for (const auto& s : sets)
     applyOverride(c, root, s);
   if (!c.map(root, "", kRootKeys)) throw LaunchError(c.issues);
@@ -607,7 +665,11 @@ LaunchConfig load(const std::string& text, const std::string& name,
         if (!file || file->empty()) continue;
         YAML::Node doc;
         try {
-          doc = YAML::LoadFile(*file);
+          doc = parseLaunchYaml(*file, *file, true);
+        } catch (const LaunchError& e) {
+          for (const auto& i : e.issues())
+            c.issues.push_back(i);
+          continue;
         } catch (const std::exception& e) {
           c.add(n["parameters"][p.name], path + ".parameters." + p.name,
                 "cannot read the parameter file", e.what());

@@ -6,6 +6,8 @@
 
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/rotation.hpp"
+#include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/scenario.hpp"
 
 namespace fusion::components {
 
@@ -39,6 +41,17 @@ double unitFactor(const std::string& quantity, const std::string& unit) {
   return u->second;
 }
 
+std::vector<std::pair<std::string, std::string>> StreamDriver::checkSource(
+    const runtime::LaunchConfig& cfg, const std::string& instance) {
+  const auto& p = cfg.components.at(instance).params;
+  const std::string& source = p.getString("source");
+  if (source == "sim" && p.getString("scenario").empty())
+    return {{"parameters.scenario", "required with source sim"}};
+  if (source != "sim" && p.getString("file").empty())
+    return {{"parameters.file", "required with source " + source}};
+  return {};
+}
+
 std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
                                                   const std::vector<std::string>& sources,
                                                   const std::vector<std::string>& fields) {
@@ -49,7 +62,23 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
     quantities.push_back(k);
   return {
       ParamSpec::String("source", sources[0]).oneOf(sources).doc("where samples come from"),
-      ParamSpec::String("scenario", "").inputPath().doc("scenario YAML file (source sim)"),
+      ParamSpec::String("scenario", "")
+          .validatedBy([](const std::string& p) -> std::string {
+            if (!std::filesystem::is_regular_file(p))
+              return "must be a scenario file, not a folder";
+            try {
+              runtime::loadScenarioFile(p);
+              return "";
+            } catch (const runtime::LaunchError& e) {
+              std::string all = "the scenario file is refused:";
+              for (const auto& i : e.issues())
+                all += " " + i.str() + ";";
+              return all;
+            } catch (const std::exception& e) {
+              return std::string("the scenario file is refused: ") + e.what();
+            }
+          })
+          .doc("scenario YAML file (source sim)"),
       ParamSpec::String("calibration_file", "")
           .mergesParameters()
           .doc("a file of this driver's calibration parameters (`fusion calibrate`, `fusion "

@@ -45,6 +45,9 @@ class StreamDriver : public runtime::Component {
 
  protected:
   /// Parameters every driver has (source, file, mapping, speed, mounting ...).
+  /// The launch-time rule of every driver: source sim needs a scenario, the others a file.
+  static std::vector<std::pair<std::string, std::string>> checkSource(
+      const runtime::LaunchConfig& cfg, const std::string& instance);
   static std::vector<ParamSpec> commonParams(const std::string& stream,
                                              const std::vector<std::string>& sources,
                                              const std::vector<std::string>& fields);

@@ -23,6 +23,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     ComponentSpec s;
     s.summary = "GNSS driver: simulated or replayed fixes -> GnssFix with covariance";
     s.params = commonParams("gnss", {"sim", "replay"}, kFields);
+    s.check = checkSource;
     auto more = std::vector<ParamSpec>{
         ParamSpec::DoubleList("pos_std_m", {2, 2, 4})
             .size(3)

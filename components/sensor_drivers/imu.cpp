@@ -28,6 +28,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     std::vector<std::string> keys = kFields;
     keys.insert(keys.end(), kRawFields.begin(), kRawFields.end() - 1);
     s.params = commonParams("imu", {"sim", "replay", "raw"}, keys);
+    s.check = checkSource;
     for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro"))
       s.params.push_back(p);
     for (auto& p : TriadCalibrationBlock::params("accel", "mps2", "accelerometer"))

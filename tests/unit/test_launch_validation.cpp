@@ -2,7 +2,10 @@
 // every problem reported at once, each naming file:line:column, key path, rule and value.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 
 #include "fusion/runtime/launch.hpp"
 
@@ -392,4 +395,37 @@ TEST(LaunchValidation, DuplicateKeysSecondDocumentsAndTagsAreRefusedWhereTheyAre
         << e.issues()[0].str();
   }
   EXPECT_TRUE(problems(kValid).empty());
+}
+
+// `fusion check` finds what a driver would refuse only at start (issue 16): a sim source without
+// a scenario, a scenario that is a folder, a scenario file with its own problems (each of them
+// located in the scenario file).
+TEST(LaunchValidation, ScenarioFilesAreCheckedWithTheLaunchFile) {
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("fusion-scenario-check-" + std::to_string(getpid())))
+                              .string();
+  std::filesystem::create_directories(dir);
+  const std::string base = "vehicle: car\ncomponents:\n  imu:\n    type: imu\n    parameters:\n";
+  const std::string tail = "nodes:\n  a:\n    components: [imu]\n";
+  auto with = [&](const std::string& params) { return problems(base + params + tail); };
+  const auto none = with("      source: sim\n");
+  ASSERT_EQ(none.size(), 1u);
+  EXPECT_NE(none[0].find("imu.parameters.scenario: required with source sim"), std::string::npos)
+      << none[0];
+  const auto folder = with("      source: sim\n      scenario: " + dir + "\n");
+  ASSERT_EQ(folder.size(), 1u);
+  EXPECT_NE(folder[0].find("must be a scenario file, not a folder"), std::string::npos)
+      << folder[0];
+  std::ofstream(dir + "/bad.yaml") << "seed: 1\nrate: -5\n";
+  const auto bad = with("      source: sim\n      scenario: " + dir + "/bad.yaml\n");
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_NE(
+      bad[0].find("the scenario file is refused: " + dir + "/bad.yaml:2:1: rate: unknown key"),
+      std::string::npos)
+      << bad[0];
+  const auto nofile = with("      source: replay\n");
+  ASSERT_EQ(nofile.size(), 1u);
+  EXPECT_NE(nofile[0].find("imu.parameters.file: required with source replay"), std::string::npos)
+      << nofile[0];
+  std::filesystem::remove_all(dir);
 }

@@ -388,6 +388,13 @@ std::optional<ParamValue> parseParam(Ctx& c, const YAML::Node& n, const std::str
           c.add(n, path, "file or folder not found: " + fp.string(), show(n));
           return std::nullopt;
         }
+        if (spec.validator) {
+          const std::string why = spec.validator(fp.string());
+          if (!why.empty()) {
+            c.add(n, path, why, show(n));
+            return std::nullopt;
+          }
+        }
         return ParamValue(fp.string());
       }
       if (!spec.choices.empty() &&

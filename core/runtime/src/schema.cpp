@@ -104,6 +104,11 @@ ParamSpec& ParamSpec::mergesParameters() {
   return inputPath();
 }
 
+ParamSpec& ParamSpec::validatedBy(std::function<std::string(const std::string& path)> v) {
+  validator = std::move(v);
+  return inputPath();
+}
+
 ParamSpec& ParamSpec::inputPath() {
   path = Path::kInput;
   return *this;

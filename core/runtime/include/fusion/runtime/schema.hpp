@@ -41,6 +41,9 @@ struct ParamSpec {
   // of `fusion calibrate`): the loader checks each key against this schema, as if it were in the
   // launch file (a key set in both is an error; a top-level `report` is ignored).
   bool merges_parameters = false;
+  // An input file whose contents the loader checks too (`fusion check` finds what the component
+  // would refuse at start): returns "" when the file is good, else the problem.
+  std::function<std::string(const std::string& path)> validator;
 
   static ParamSpec Bool(std::string name, bool def);
   static ParamSpec Int(std::string name, int64_t def);
@@ -58,6 +61,8 @@ struct ParamSpec {
   ParamSpec& inputPath();         // a file or folder that must exist
   ParamSpec& outputPath();        // a file or folder to create
   ParamSpec& mergesParameters();  // an input file of more parameters (implies inputPath)
+  /// An input file checked by `v` at load time (implies inputPath).
+  ParamSpec& validatedBy(std::function<std::string(const std::string& path)> v);
 };
 
 /// Validated parameter values of one component instance.

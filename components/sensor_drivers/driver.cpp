@@ -84,7 +84,13 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
           .doc("a file of this driver's calibration parameters (`fusion calibrate`, `fusion "
                "allan`): each key as if set here; a key set in both places is an error"),
       ParamSpec::String("file", "")
-          .inputPath()
+          .validatedBy([stream](const std::string& p) -> std::string {
+            if (!std::filesystem::is_directory(p)) return "";
+            // A sensor-log folder: it must hold this stream's file (raw_imu.csv for source raw).
+            for (const std::string& f : {stream + ".csv", "raw_" + stream + ".csv"})
+              if (std::filesystem::exists(std::filesystem::path(p) / f)) return "";
+            return "a sensor-log folder without " + stream + ".csv";
+          })
           .doc("sensor-log folder (uses " + stream +
                ".csv) or any delimited file with `columns` (source replay or raw)"),
       ParamSpec::String("format", "csv")

@@ -423,6 +423,11 @@ TEST(LaunchValidation, ScenarioFilesAreCheckedWithTheLaunchFile) {
       bad[0].find("the scenario file is refused: " + dir + "/bad.yaml:2:1: rate: unknown key"),
       std::string::npos)
       << bad[0];
+  const auto nocsv = with("      source: replay\n      file: " + dir + "\n");
+  ASSERT_EQ(nocsv.size(), 1u);
+  EXPECT_NE(nocsv[0].find("imu.parameters.file: a sensor-log folder without imu.csv"),
+            std::string::npos)
+      << nocsv[0];
   const auto nofile = with("      source: replay\n");
   ASSERT_EQ(nofile.size(), 1u);
   EXPECT_NE(nofile[0].find("imu.parameters.file: required with source replay"), std::string::npos)

@@ -195,3 +195,26 @@ TEST(Alignment, SaysWhatItWaitsFor) {
   course.addGnss(1, kPos, Vec3(0.3, 0, 0), fn::Mat3::Identity() * 0.01);
   EXPECT_NE(course.whyNot().find("course_speed_mps"), std::string::npos) << course.whyNot();
 }
+
+// Vibration that averages out only over a whole block (a rate of +3 rad/s for half a block, -3
+// for the other half, within a raised spread bound): no partial block is still (its mean is at
+// least 3/99 rad/s), every whole block is. The run aligns at the last sample of the block that
+// completes alignment_s: the open block is judged whole there.
+TEST(Alignment, AtRestWhenOnlyWholeBlocksAreStill) {
+  auto c = config(fn::HeadingSource::kGiven);
+  c.still_s = 2.5;
+  c.still_max_rate_spread_radps = 5;
+  fn::Alignment a(c);
+  a.setPosition(kPos);
+  Quat q = Quat::Identity();
+  int k = 0;
+  for (; k < 1000 && !a.done(); ++k) {
+    const Vec3 w(0, 0, (k % 100) < 50 ? 3.0 : -3.0);
+    q = (q * fn::quaternionFromRotationVector(w * 0.01)).normalized();
+    a.addImu(ns(imuTime(k)), sample(q, Vec3::Zero(), w, Vec3::Zero()));
+  }
+  ASSERT_TRUE(a.done()) << a.whyNot();
+  // Blocks of 100 samples from 0.00037 s: the third is whole at sample 299, 2.99037 s.
+  EXPECT_EQ(a.result().t_ns, ns(imuTime(299)));
+  EXPECT_EQ(k, 300);
+}

@@ -1,0 +1,720 @@
+#include "fusion/gnss/rinex.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace fusion::gnss {
+namespace {
+
+constexpr std::size_t kMaxFileBytes = std::size_t{1} << 30;  // 1 GiB: a day at 1 Hz is far less
+
+/// The text of a file split into lines (CR stripped), with the name for messages.
+class Lines {
+ public:
+  Lines(const std::string& text, std::string name) : name_(std::move(name)) {
+    std::size_t start = 0;
+    while (start < text.size()) {
+      std::size_t end = text.find('\n', start);
+      if (end == std::string::npos) end = text.size();
+      std::string line = text.substr(start, end - start);
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      lines_.push_back(std::move(line));
+      start = end + 1;
+    }
+  }
+  std::size_t size() const { return lines_.size(); }
+  const std::string& operator[](std::size_t i) const { return lines_[i]; }
+  const std::string& name() const { return name_; }
+
+  [[noreturn]] void fail(std::size_t index, std::size_t col, const std::string& what) const {
+    throw RinexError(name_ + ":" + std::to_string(index + 1) + ":" + std::to_string(col + 1) +
+                     ": " + what);
+  }
+
+  /// Columns [col, col + width) of a line, blank-padded when the line is shorter.
+  std::string field(std::size_t index, std::size_t col, std::size_t width) const {
+    const std::string& l = lines_[index];
+    std::string f = col < l.size() ? l.substr(col, width) : std::string();
+    f.resize(width, ' ');
+    return f;
+  }
+
+  static std::string trim(const std::string& s) {
+    const auto b = s.find_first_not_of(' ');
+    if (b == std::string::npos) return {};
+    const auto e = s.find_last_not_of(' ');
+    return s.substr(b, e - b + 1);
+  }
+
+  /// A floating-point field ('D' exponents allowed); blank gives `blank`.
+  double number(std::size_t index, std::size_t col, std::size_t width, const char* what,
+                double blank = kNaN) const {
+    std::string t = trim(field(index, col, width));
+    if (t.empty()) return blank;
+    for (char& c : t)
+      if (c == 'D' || c == 'd') c = 'E';
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size() || !std::isfinite(v)) {
+      const std::string raw = field(index, col, width);
+      fail(index, col + raw.find_first_not_of(' '),
+           std::string("expected ") + what + " (a number in columns " + std::to_string(col + 1) +
+               "-" + std::to_string(col + width) + "), found \"" + trim(raw) + "\"");
+    }
+    return v;
+  }
+
+  /// An integer field; blank is an error unless a default is given.
+  long integer(std::size_t index, std::size_t col, std::size_t width, const char* what,
+               std::optional<long> blank = std::nullopt) const {
+    const std::string raw = field(index, col, width);
+    const std::string t = trim(raw);
+    if (t.empty()) {
+      if (blank) return *blank;
+      fail(index, col,
+           std::string("expected ") + what + " in columns " + std::to_string(col + 1) + "-" +
+               std::to_string(col + width) + ", found blanks");
+    }
+    char* end = nullptr;
+    const long v = std::strtol(t.c_str(), &end, 10);
+    if (end != t.c_str() + t.size())
+      fail(index, col + raw.find_first_not_of(' '),
+           std::string("expected ") + what + " (an integer in columns " + std::to_string(col + 1) +
+               "-" + std::to_string(col + width) + "), found \"" + t + "\"");
+    return v;
+  }
+
+  std::string label(std::size_t index) const { return trim(field(index, 60, 20)); }
+
+ private:
+  std::string name_;
+  std::vector<std::string> lines_;
+};
+
+std::string readWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RinexError(path + ": cannot open the file");
+  in.seekg(0, std::ios::end);
+  const auto size = in.tellg();
+  if (size < 0) throw RinexError(path + ": cannot read the file (is it a directory?)");
+  if (static_cast<std::size_t>(size) > kMaxFileBytes)
+    throw RinexError(path + ": " + std::to_string(static_cast<long long>(size)) +
+                     " bytes is larger than the 1 GiB a RINEX file may have here");
+  in.seekg(0);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), size);
+  if (!in) throw RinexError(path + ": cannot read the file");
+  return text;
+}
+
+int fullYear(long yy) {
+  return static_cast<int>(yy < 80 ? 2000 + yy : (yy < 100 ? 1900 + yy : yy));
+}
+
+GpsTime epochTime(const Lines& L, std::size_t i, long year, long month, long day, long hour,
+                  long minute, double second, std::size_t col) {
+  if (month < 1 || month > 12 || day < 1 || day > 31 || hour < 0 || hour > 23 || minute < 0 ||
+      minute > 59 || !(second >= 0 && second < 61))
+    L.fail(i, col,
+           "not a valid date and time: " + std::to_string(year) + "-" + std::to_string(month) +
+               "-" + std::to_string(day) + " " + std::to_string(hour) + ":" +
+               std::to_string(minute) + ":" + std::to_string(second));
+  return GpsTime::fromCalendar(fullYear(year), static_cast<int>(month), static_cast<int>(day),
+                               static_cast<int>(hour), static_cast<int>(minute), second);
+}
+
+/// Common first header line: version, file type letter, system letter.
+struct FirstLine {
+  double version;
+  char type;
+  char system;
+};
+
+FirstLine firstLine(const Lines& L, const char* expected_label) {
+  if (L.size() == 0) throw RinexError(L.name() + ":1:1: the file is empty");
+  if (L.label(0) != "RINEX VERSION / TYPE")
+    L.fail(0, 60,
+           std::string("expected the header label \"RINEX VERSION / TYPE\" (this is not a "
+                       "RINEX ") +
+               expected_label + " file)");
+  FirstLine f{};
+  f.version = L.number(0, 0, 9, "the RINEX version");
+  if (!(f.version >= 2.0 && f.version < 4.0))
+    L.fail(
+        0, 0,
+        "RINEX version " + Lines::trim(L.field(0, 0, 9)) + " is not supported (2.xx and 3.0x are)");
+  f.type = L.field(0, 20, 1)[0];
+  f.system = L.field(0, 40, 1)[0];
+  if (f.system == ' ') f.system = 'G';
+  return f;
+}
+
+// ---- observation files -------------------------------------------------------------------------
+
+enum class Kind { kCode, kPhase, kDoppler, kCn0 };
+
+/// Where an observable code goes: band, kind and preference rank (lower is better); nullopt for
+/// observables this reader does not use.
+struct Slot {
+  int band;
+  Kind kind;
+  int rank;
+};
+
+std::optional<Slot> slotOf(const std::string& code) {
+  if (code.size() != 2 && code.size() != 3) return std::nullopt;
+  const bool v2 = code.size() == 2;
+  Kind kind;
+  switch (code[0]) {
+    case 'C':
+      kind = Kind::kCode;
+      break;
+    case 'P':  // RINEX 2 only
+      if (!v2) return std::nullopt;
+      kind = Kind::kCode;
+      break;
+    case 'L':
+      kind = Kind::kPhase;
+      break;
+    case 'D':
+      kind = Kind::kDoppler;
+      break;
+    case 'S':
+      kind = Kind::kCn0;
+      break;
+    default:
+      return std::nullopt;
+  }
+  int band;
+  switch (code[1]) {
+    case '1':
+      band = 0;
+      break;
+    case '2':
+      band = 1;
+      break;
+    case '5':
+      band = 2;
+      break;
+    default:
+      return std::nullopt;
+  }
+  if (v2) {
+    // C1 before P1 on L1 (the civil code the single-frequency TGD applies to); P2 before C2.
+    int rank = 0;
+    if (kind == Kind::kCode) rank = (code[0] == 'P') == (band == 0) ? 1 : 0;
+    return Slot{band, kind, rank};
+  }
+  // RINEX 3 tracking modes, preferred first: C/A on L1, semi-codeless P(Y) (W) on L2 (the pair
+  // the broadcast TGD and the dual-frequency combination are defined for), then the others.
+  static const std::string l1 = "CWPYXSLMN", l2 = "WPYCDLSXMN", l5 = "QIX";
+  const std::string& order = band == 0 ? l1 : band == 1 ? l2 : l5;
+  const auto pos = order.find(code[2]);
+  if (pos == std::string::npos) return std::nullopt;
+  return Slot{band, kind, static_cast<int>(pos)};
+}
+
+struct ObsReader {
+  const Lines& L;
+  RinexObs out;
+  std::vector<std::optional<Slot>> slots;  // per GPS observable
+  std::size_t i = 0;
+
+  explicit ObsReader(const Lines& lines) : L(lines) {}
+
+  void header() {
+    const FirstLine f = firstLine(L, "observation");
+    if (f.type != 'O')
+      L.fail(0, 20,
+             std::string("file type '") + f.type +
+                 "' is not an observation file ('O'); is this a navigation file?");
+    out.header.version = f.version;
+    out.header.system = f.system;
+    bool end = false;
+    std::vector<std::string> v2_types;
+    long v2_count = -1;
+    std::vector<std::string> v3_gps;
+    long v3_gps_count = -1;
+    char v3_sys = 0;
+    long v3_count = 0, v3_seen = 0;
+    for (i = 1; i < L.size(); ++i) {
+      const std::string label = L.label(i);
+      if (label == "END OF HEADER") {
+        end = true;
+        ++i;
+        break;
+      }
+      if (label == "MARKER NAME") {
+        out.header.marker_name = Lines::trim(L.field(i, 0, 60));
+      } else if (label == "REC # / TYPE / VERS") {
+        out.header.receiver_type = Lines::trim(L.field(i, 20, 20));
+      } else if (label == "ANT # / TYPE") {
+        out.header.antenna_type = Lines::trim(L.field(i, 20, 20));
+      } else if (label == "APPROX POSITION XYZ") {
+        for (int k = 0; k < 3; ++k)
+          out.header.approx_position_ecef_m[k] =
+              L.number(i, static_cast<std::size_t>(14 * k), 14, "an approximate ECEF coordinate");
+      } else if (label == "ANTENNA: DELTA H/E/N") {
+        for (int k = 0; k < 3; ++k)
+          out.header.antenna_delta_hen_m[k] =
+              L.number(i, static_cast<std::size_t>(14 * k), 14, "an antenna offset", 0.0);
+      } else if (label == "INTERVAL") {
+        out.header.interval_s = L.number(i, 0, 10, "the observation interval");
+      } else if (label == "# / TYPES OF OBSERV" && f.version < 3) {
+        if (v2_count < 0) v2_count = L.integer(i, 0, 6, "the number of observation types");
+        for (int k = 0; k < 9 && static_cast<long>(v2_types.size()) < v2_count; ++k) {
+          const std::string t = Lines::trim(L.field(i, static_cast<std::size_t>(6 + 6 * k), 6));
+          if (t.empty())
+            L.fail(i, static_cast<std::size_t>(6 + 6 * k), "expected an observation type");
+          v2_types.push_back(t);
+        }
+      } else if (label == "SYS / # / OBS TYPES" && f.version >= 3) {
+        const char sys = L.field(i, 0, 1)[0];
+        if (sys != ' ') {
+          v3_sys = sys;
+          v3_count = L.integer(i, 3, 3, "the number of observation types");
+          v3_seen = 0;
+          if (sys == 'G') v3_gps_count = v3_count;
+        } else if (v3_sys == 0) {
+          L.fail(i, 0, "a continuation of SYS / # / OBS TYPES without a system letter before it");
+        }
+        for (int k = 0; k < 13 && v3_seen < v3_count; ++k, ++v3_seen) {
+          const std::string t = Lines::trim(L.field(i, static_cast<std::size_t>(7 + 4 * k), 3));
+          if (t.size() != 3)
+            L.fail(i, static_cast<std::size_t>(7 + 4 * k),
+                   "expected a 3-character observation code");
+          if (v3_sys == 'G') v3_gps.push_back(t);
+        }
+      }
+    }
+    if (!end) L.fail(L.size() - 1, 60, "no \"END OF HEADER\" line: the header never ends");
+    if (f.version < 3) {
+      if (v2_count < 0) L.fail(i - 1, 60, "the header has no \"# / TYPES OF OBSERV\" line");
+      if (static_cast<long>(v2_types.size()) != v2_count)
+        L.fail(i - 1, 0,
+               "\"# / TYPES OF OBSERV\" announces " + std::to_string(v2_count) +
+                   " types but lists " + std::to_string(v2_types.size()));
+      out.header.gps_observables = v2_types;
+    } else {
+      if (v3_gps_count < 0)
+        L.fail(i - 1, 60, "the header has no \"SYS / # / OBS TYPES\" line for GPS ('G')");
+      out.header.gps_observables = v3_gps;
+    }
+    for (const auto& code : out.header.gps_observables)
+      slots.push_back(slotOf(code));
+  }
+
+  void store(SatObservation& s, std::array<std::array<int, 4>, kBandCount>& ranks, std::size_t k,
+             double value, int lli) {
+    const std::string& code = out.header.gps_observables[k];
+    if (!slots[k]) {
+      if (std::isfinite(value)) ++out.skipped.observables[code];
+      return;
+    }
+    if (!std::isfinite(value) || (value == 0.0 && slots[k]->kind != Kind::kDoppler)) return;
+    const Slot& sl = *slots[k];
+    int& rank = ranks[sl.band][static_cast<int>(sl.kind)];
+    if (rank <= sl.rank) {
+      ++out.skipped.duplicate_codes;
+      return;
+    }
+    if (rank < 100) ++out.skipped.duplicate_codes;
+    rank = sl.rank;
+    Signal& sig = s.band[sl.band];
+    switch (sl.kind) {
+      case Kind::kCode:
+        sig.code_m = value;
+        sig.code_type = code;
+        break;
+      case Kind::kPhase:
+        sig.phase_cycles = value;
+        sig.phase_lli = lli;
+        break;
+      case Kind::kDoppler:
+        sig.doppler_hz = value;
+        break;
+      case Kind::kCn0:
+        sig.cn0_dbhz = value;
+        break;
+    }
+  }
+
+  /// Values of one satellite: `count` fields of 16 columns from column `col` of line `line`,
+  /// wrapping every `per_line` fields (RINEX 2) or on one line (RINEX 3, per_line = 0).
+  SatObservation values(int prn, std::size_t& line, std::size_t col, std::size_t per_line) {
+    SatObservation s;
+    s.prn = prn;
+    std::array<std::array<int, 4>, kBandCount> ranks;
+    for (auto& r : ranks)
+      r.fill(1000);
+    const std::size_t n = out.header.gps_observables.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (per_line && k > 0 && k % per_line == 0) {
+        ++line;
+        if (line >= L.size()) L.fail(line - 1, 0, "the file ends inside an observation record");
+      }
+      const std::size_t c = per_line ? col + 16 * (k % per_line) : col + 16 * k;
+      const double v = L.number(line, c, 14, "an observation value");
+      const std::string lli_s = L.field(line, c + 14, 1);
+      int lli = 0;
+      if (lli_s[0] != ' ') {
+        if (!std::isdigit(static_cast<unsigned char>(lli_s[0])))
+          L.fail(line, c + 14, "expected a loss-of-lock digit or a blank, found '" + lli_s + "'");
+        lli = lli_s[0] - '0';
+      }
+      store(s, ranks, k, v, lli);
+    }
+    return s;
+  }
+
+  static int prnOf(const std::string& id, char default_system, char* system) {
+    *system = id[0] == ' ' ? default_system : id[0];
+    return std::atoi(id.c_str() + 1);
+  }
+
+  void epochsV2() {
+    const std::size_t n_types = out.header.gps_observables.size();
+    const std::size_t lines_per_sat = (n_types + 4) / 5;
+    const char default_system = out.header.system == 'M' ? 'G' : out.header.system;
+    while (i < L.size()) {
+      if (Lines::trim(L[i]).empty()) {
+        ++i;
+        continue;
+      }
+      const std::size_t epoch_line = i;
+      const long flag = L.integer(i, 28, 1, "the epoch flag", 0);
+      const long count = L.integer(i, 29, 3, "the number of satellites (or special records)");
+      if (flag >= 2 && flag <= 5) {  // events and header records: `count` lines follow
+        ++out.skipped.event_records;
+        i += 1 + static_cast<std::size_t>(count);
+        continue;
+      }
+      if (flag < 0 || flag > 6) L.fail(i, 28, "epoch flag " + std::to_string(flag) + " is not 0-6");
+      ObsEpoch e;
+      e.line = static_cast<int>(epoch_line + 1);
+      e.flag = static_cast<int>(flag);
+      const long yy = L.integer(i, 1, 2, "the year");
+      e.time = epochTime(L, i, yy, L.integer(i, 4, 2, "the month"), L.integer(i, 7, 2, "the day"),
+                         L.integer(i, 10, 2, "the hour"), L.integer(i, 13, 2, "the minute"),
+                         L.number(i, 15, 11, "the seconds"), 1);
+      e.receiver_clock_offset_s = L.number(i, 68, 12, "the receiver clock offset");
+      std::vector<std::string> ids;
+      std::size_t line = i;
+      for (long k = 0; k < count; ++k) {
+        if (k > 0 && k % 12 == 0) {
+          ++line;
+          if (line >= L.size()) L.fail(line - 1, 0, "the file ends inside a satellite list");
+        }
+        const std::string id = L.field(line, static_cast<std::size_t>(32 + 3 * (k % 12)), 3);
+        if (Lines::trim(id).empty() || !std::isdigit(static_cast<unsigned char>(id[2])))
+          L.fail(line, static_cast<std::size_t>(32 + 3 * (k % 12)),
+                 "expected satellite " + std::to_string(k + 1) + " of " + std::to_string(count) +
+                     " (a system letter and a 2-digit number), found \"" + id + "\"");
+        ids.push_back(id);
+      }
+      line += 1;
+      for (const auto& id : ids) {
+        if (line + lines_per_sat > L.size())
+          L.fail(L.size() - 1, 0,
+                 "the file ends inside the epoch record of line " + std::to_string(epoch_line + 1));
+        char sys = 0;
+        const int prn = prnOf(id, default_system, &sys);
+        std::size_t l = line;
+        if (sys == 'G' && flag != 6) {
+          SatObservation s = values(prn, l, 0, 5);
+          e.sats.push_back(std::move(s));
+        } else if (sys != 'G') {
+          ++out.skipped.other_system_satellites;
+        }
+        line += lines_per_sat;
+      }
+      i = line;
+      if (flag == 6) {
+        ++out.skipped.event_records;
+        continue;
+      }
+      out.epochs.push_back(std::move(e));
+    }
+  }
+
+  void epochsV3() {
+    while (i < L.size()) {
+      if (Lines::trim(L[i]).empty()) {
+        ++i;
+        continue;
+      }
+      if (L[i][0] != '>')
+        L.fail(i, 0,
+               "expected an epoch record starting with '>', found \"" +
+                   Lines::trim(L.field(i, 0, 20)) + "\"");
+      const std::size_t epoch_line = i;
+      const long flag = L.integer(i, 31, 1, "the epoch flag", 0);
+      const long count = L.integer(i, 32, 3, "the number of satellites (or special records)");
+      if (flag >= 2 && flag <= 5) {
+        ++out.skipped.event_records;
+        i += 1 + static_cast<std::size_t>(count);
+        continue;
+      }
+      if (flag < 0 || flag > 6) L.fail(i, 31, "epoch flag " + std::to_string(flag) + " is not 0-6");
+      ObsEpoch e;
+      e.line = static_cast<int>(epoch_line + 1);
+      e.flag = static_cast<int>(flag);
+      e.time = epochTime(L, i, L.integer(i, 2, 4, "the year"), L.integer(i, 7, 2, "the month"),
+                         L.integer(i, 10, 2, "the day"), L.integer(i, 13, 2, "the hour"),
+                         L.integer(i, 16, 2, "the minute"), L.number(i, 18, 11, "the seconds"), 2);
+      e.receiver_clock_offset_s = L.number(i, 41, 15, "the receiver clock offset");
+      ++i;
+      for (long k = 0; k < count; ++k, ++i) {
+        if (i >= L.size())
+          L.fail(L.size() - 1, 0,
+                 "the file ends inside the epoch record of line " + std::to_string(epoch_line + 1));
+        const std::string id = L.field(i, 0, 3);
+        if (!std::isalpha(static_cast<unsigned char>(id[0])) ||
+            !std::isdigit(static_cast<unsigned char>(id[2])))
+          L.fail(
+              i, 0,
+              "expected a satellite (a system letter and a 2-digit number), found \"" + id + "\"");
+        if (id[0] != 'G') {
+          ++out.skipped.other_system_satellites;
+          continue;
+        }
+        if (flag == 6) continue;
+        std::size_t l = i;
+        e.sats.push_back(values(std::atoi(id.c_str() + 1), l, 3, 0));
+      }
+      if (flag == 6) {
+        ++out.skipped.event_records;
+        continue;
+      }
+      out.epochs.push_back(std::move(e));
+    }
+  }
+};
+
+// ---- navigation files --------------------------------------------------------------------------
+
+struct NavReader {
+  const Lines& L;
+  RinexNav out;
+  std::size_t i = 0;
+  explicit NavReader(const Lines& lines) : L(lines) {}
+
+  void header() {
+    const FirstLine f = firstLine(L, "navigation");
+    out.version = f.version;
+    if (f.version < 3 && f.type != 'N')
+      L.fail(0, 20,
+             std::string("file type '") + f.type +
+                 "' is not a GPS navigation file ('N'; GLONASS 'G' files are not read)");
+    if (f.version >= 3 && f.type != 'N')
+      L.fail(0, 20, std::string("file type '") + f.type + "' is not a navigation file ('N')");
+    bool end = false;
+    for (i = 1; i < L.size(); ++i) {
+      const std::string label = L.label(i);
+      if (label == "END OF HEADER") {
+        end = true;
+        ++i;
+        break;
+      }
+      if (label == "ION ALPHA" || label == "ION BETA") {
+        auto& a = label == "ION ALPHA" ? out.klobuchar.alpha : out.klobuchar.beta;
+        for (int k = 0; k < 4; ++k)
+          a[k] = L.number(i, static_cast<std::size_t>(2 + 12 * k), 12, "a Klobuchar coefficient");
+        out.klobuchar.valid = true;
+      } else if (label == "IONOSPHERIC CORR") {
+        const std::string which = L.field(i, 0, 4);
+        if (which == "GPSA" || which == "GPSB") {
+          auto& a = which == "GPSA" ? out.klobuchar.alpha : out.klobuchar.beta;
+          for (int k = 0; k < 4; ++k)
+            a[k] = L.number(i, static_cast<std::size_t>(5 + 12 * k), 12, "a Klobuchar coefficient");
+          out.klobuchar.valid = true;
+        }
+      } else if (label == "LEAP SECONDS") {
+        out.leap_seconds = static_cast<int>(L.integer(i, 0, 6, "the leap seconds"));
+      }
+    }
+    if (!end) L.fail(L.size() - 1, 60, "no \"END OF HEADER\" line: the header never ends");
+  }
+
+  void records() {
+    const bool v3 = out.version >= 3;
+    const std::size_t cont_col = v3 ? 4 : 3;
+    while (i < L.size()) {
+      if (Lines::trim(L[i]).empty()) {
+        ++i;
+        continue;
+      }
+      const std::size_t start = i;
+      char sys = 'G';
+      if (v3) {
+        sys = L[i][0];
+        std::size_t lines = 0;
+        switch (sys) {
+          case 'G':
+          case 'E':
+          case 'C':
+          case 'J':
+          case 'I':
+            lines = 8;
+            break;
+          case 'R':
+          case 'S':
+            lines = 4;
+            break;
+          default:
+            L.fail(i, 0,
+                   std::string("expected a navigation record starting with a system letter "
+                               "(G, R, E, C, J, I, S), found '") +
+                       sys + "'");
+        }
+        if (sys != 'G') {
+          ++out.other_system_records;
+          i += lines;
+          continue;
+        }
+      }
+      if (i + 8 > L.size())
+        L.fail(L.size() - 1, 0,
+               "the file ends inside the navigation record of line " + std::to_string(start + 1));
+      GpsEphemeris e;
+      e.line = static_cast<int>(start + 1);
+      std::size_t col0;
+      if (v3) {
+        e.prn = static_cast<int>(L.integer(i, 1, 2, "the satellite number"));
+        e.toc = epochTime(L, i, L.integer(i, 4, 4, "the year"), L.integer(i, 9, 2, "the month"),
+                          L.integer(i, 12, 2, "the day"), L.integer(i, 15, 2, "the hour"),
+                          L.integer(i, 18, 2, "the minute"),
+                          static_cast<double>(L.integer(i, 21, 2, "the seconds")), 4);
+        col0 = 23;
+      } else {
+        e.prn = static_cast<int>(L.integer(i, 0, 2, "the satellite number"));
+        e.toc = epochTime(L, i, L.integer(i, 3, 2, "the year"), L.integer(i, 6, 2, "the month"),
+                          L.integer(i, 9, 2, "the day"), L.integer(i, 12, 2, "the hour"),
+                          L.integer(i, 15, 2, "the minute"), L.number(i, 17, 5, "the seconds"), 3);
+        col0 = 22;
+      }
+      if (e.prn < 1 || e.prn > 63)
+        L.fail(i, 0, "GPS satellite number " + std::to_string(e.prn) + " is not 1-63");
+      double v[32];
+      for (int k = 0; k < 3; ++k)
+        v[k] = L.number(i, col0 + 19 * static_cast<std::size_t>(k), 19, "a clock coefficient");
+      static const char* names[29] = {"IODE",
+                                      "Crs",
+                                      "Delta n",
+                                      "M0",
+                                      "Cuc",
+                                      "e",
+                                      "Cus",
+                                      "sqrt(A)",
+                                      "Toe",
+                                      "Cic",
+                                      "OMEGA0",
+                                      "Cis",
+                                      "i0",
+                                      "Crc",
+                                      "omega",
+                                      "OMEGA DOT",
+                                      "IDOT",
+                                      "codes on L2",
+                                      "GPS week",
+                                      "L2 P flag",
+                                      "SV accuracy",
+                                      "SV health",
+                                      "TGD",
+                                      "IODC",
+                                      "transmission time",
+                                      "fit interval",
+                                      "spare",
+                                      "spare",
+                                      "spare"};
+      for (int k = 0; k < 28; ++k) {
+        const std::size_t line = i + 1 + static_cast<std::size_t>(k / 4);
+        // The last orbit line may end early (fit interval and spares blank).
+        const bool optional = k >= 24;
+        const double x = L.number(line, cont_col + 19 * static_cast<std::size_t>(k % 4), 19,
+                                  names[k], optional ? 0.0 : kNaN);
+        if (!std::isfinite(x))
+          L.fail(line, cont_col + 19 * static_cast<std::size_t>(k % 4),
+                 std::string("expected ") + names[k] + ", found blanks");
+        v[3 + k] = x;
+      }
+      e.af0_s = v[0];
+      e.af1_sps = v[1];
+      e.af2_sps2 = v[2];
+      e.iode = v[3];
+      e.crs_m = v[4];
+      e.delta_n_radps = v[5];
+      e.m0_rad = v[6];
+      e.cuc_rad = v[7];
+      e.e = v[8];
+      e.cus_rad = v[9];
+      e.sqrt_a_sqrtm = v[10];
+      const double toe_s = v[11];
+      e.cic_rad = v[12];
+      e.omega0_rad = v[13];
+      e.cis_rad = v[14];
+      e.i0_rad = v[15];
+      e.crc_m = v[16];
+      e.omega_rad = v[17];
+      e.omega_dot_radps = v[18];
+      e.idot_radps = v[19];
+      const double week = v[21];
+      e.sv_accuracy_m = v[23];
+      e.health = static_cast<int>(v[24]);
+      e.tgd_s = v[25];
+      e.iodc = v[26];
+      e.transmission_tow_s = v[27];
+      e.fit_interval_h = v[28];
+      if (!(e.sqrt_a_sqrtm > 1000.0))
+        L.fail(i + 2, cont_col + 57,
+               "sqrt(A) " + std::to_string(e.sqrt_a_sqrtm) +
+                   " is not a GPS orbit's (about 5153.7 sqrt(m))");
+      if (!(e.e >= 0 && e.e < 0.1))
+        L.fail(i + 2, cont_col + 19, "eccentricity " + std::to_string(e.e) + " is not 0-0.1");
+      if (!(toe_s >= 0 && toe_s < kSecondsPerWeek))
+        L.fail(i + 3, cont_col, "Toe " + std::to_string(toe_s) + " s is not a time of week");
+      // The week field is the toe's (continuous); a toe near the week's end may belong to the
+      // week before the toc's.
+      e.toe = GpsTime{static_cast<int>(week), toe_s};
+      const double d = e.toe.minus(e.toc);
+      if (d > kSecondsPerWeek / 2) e.toe.week -= 1;
+      if (d < -kSecondsPerWeek / 2) e.toe.week += 1;
+      out.gps.push_back(e);
+      i += 8;
+    }
+  }
+};
+
+}  // namespace
+
+RinexObs parseRinexObs(const std::string& text, const std::string& name) {
+  const Lines lines(text, name);
+  ObsReader r(lines);
+  r.header();
+  if (r.out.header.version < 3)
+    r.epochsV2();
+  else
+    r.epochsV3();
+  return std::move(r.out);
+}
+
+RinexObs readRinexObs(const std::string& path) {
+  return parseRinexObs(readWholeFile(path), path);
+}
+
+RinexNav parseRinexNav(const std::string& text, const std::string& name) {
+  const Lines lines(text, name);
+  NavReader r(lines);
+  r.header();
+  r.records();
+  return std::move(r.out);
+}
+
+RinexNav readRinexNav(const std::string& path) {
+  return parseRinexNav(readWholeFile(path), path);
+}
+
+}  // namespace fusion::gnss

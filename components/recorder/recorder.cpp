@@ -9,6 +9,7 @@
 //                   (t_ns, stream 0 imu / 1 mag / 2 gnss, interpolated 0/1): the merged order
 //   NavState -> nav_<publisher>.csv, Heading -> heading_<publisher>.csv,
 //   FilterHealth -> health_<publisher>.csv
+//   GnssRaw -> <name>.csv, one row per satellite of each epoch (t_ns repeats)
 // Numbers are written in their shortest exact form, so the same samples give the same bytes.
 #include <algorithm>
 #include <cmath>
@@ -72,6 +73,53 @@ std::vector<double> row(const msg::GnssFix& m) {
           std::sqrt(v[8]),
           double(m.fix_type()),
           double(m.num_sats())};
+}
+
+const std::vector<std::string> kGnssRawCols = {"gps_week",
+                                               "gps_tow_s",
+                                               "prn",
+                                               "pseudorange_m",
+                                               "pseudorange_var_m2",
+                                               "range_rate_mps",
+                                               "range_rate_var_m2ps2",
+                                               "cn0_dbhz",
+                                               "sat_x_m",
+                                               "sat_y_m",
+                                               "sat_z_m",
+                                               "sat_vx_mps",
+                                               "sat_vy_mps",
+                                               "sat_vz_mps",
+                                               "sat_clock_m",
+                                               "sat_clock_drift_mps",
+                                               "group_delay_m",
+                                               "ionosphere_m",
+                                               "troposphere_m",
+                                               "elevation_deg",
+                                               "azimuth_deg",
+                                               "used_in_fix"};
+std::vector<double> row(const msg::GnssRaw& m, const msg::GnssSatellite& s) {
+  return {double(m.gps_week()),
+          m.gps_tow_s(),
+          double(s.prn()),
+          s.pseudorange_m(),
+          s.pseudorange_variance_m2(),
+          s.range_rate_mps(),
+          s.range_rate_variance_m2ps2(),
+          s.cn0_dbhz(),
+          s.sat_position_ecef_m().x(),
+          s.sat_position_ecef_m().y(),
+          s.sat_position_ecef_m().z(),
+          s.sat_velocity_ecef_mps().x(),
+          s.sat_velocity_ecef_mps().y(),
+          s.sat_velocity_ecef_mps().z(),
+          s.sat_clock_bias_m(),
+          s.sat_clock_drift_mps(),
+          s.group_delay_m(),
+          s.ionosphere_m(),
+          s.troposphere_m(),
+          s.elevation_deg(),
+          s.azimuth_deg(),
+          s.used_in_fix() ? 1.0 : 0.0};
 }
 
 std::vector<std::string> navColumns(bool biases) {
@@ -296,6 +344,15 @@ class Recorder : public runtime::Component {
     } else if (type == WireTraits<msg::MagneticField>::name) {
       add<msg::MagneticField>(topic, b.qos, stem + ".csv", kMagCols,
                               [](const msg::MagneticField& m) { return row(m); });
+    } else if (type == WireTraits<msg::GnssRaw>::name) {
+      CsvWriter* w = open(stem + ".csv", kGnssRawCols);
+      Thin* thin = thinner(topic);
+      subscribeTopic<msg::GnssRaw>(topic, b.qos, [this, w, thin](const msg::GnssRaw& m) {
+        if (thin && !thin->keep(m.header().stamp_ns())) return;
+        for (const auto& sat : m.satellites())
+          write(*w, m.header().stamp_ns(), row(m, sat));
+      });
+      ++streams_;
     } else if (type == WireTraits<msg::GnssFix>::name) {
       add<msg::GnssFix>(topic, b.qos, stem + ".csv", kGnssCols,
                         [](const msg::GnssFix& m) { return row(m); });

@@ -1,9 +1,15 @@
 // gnss: the GNSS receiver driver. Sources: sim (a scenario's receiver, with latency, outages and
-// injected faults, each logged when it starts) or replay (a sensor-log folder's gnss.csv, or any
-// table such as RTKLIB's .pos through a column mapping). Publishes GnssFix with covariance.
+// injected faults, each logged when it starts), replay (a sensor-log folder's gnss.csv, or any
+// table such as RTKLIB's .pos through a column mapping) or rinex (a RINEX observation file and a
+// GPS navigation file: its own single-point solution, core/gnss). Publishes GnssFix with
+// covariance; with rinex also GnssRaw, the raw measurements per satellite.
 #include <cmath>
+#include <filesystem>
 
 #include "driver.hpp"
+#include "fusion/gnss/spp.hpp"
+#include "fusion/nav/wgs84.hpp"
+#include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/scenario.hpp"
 
 namespace fusion::components {
@@ -22,8 +28,14 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   static ComponentSpec describe() {
     ComponentSpec s;
     s.summary = "GNSS driver: simulated or replayed fixes -> GnssFix with covariance";
-    s.params = commonParams("gnss", {"sim", "replay"}, kFields);
-    s.check = checkSource;
+    s.params = commonParams("gnss", {"sim", "replay", "rinex"}, kFields);
+    s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
+      auto problems = checkSource(cfg, instance);
+      const auto& p = cfg.components.at(instance).params;
+      if (p.getString("source") == "rinex" && p.getString("navigation_file").empty())
+        problems.push_back({"parameters.navigation_file", "required with source rinex"});
+      return problems;
+    };
     auto more = std::vector<ParamSpec>{
         ParamSpec::DoubleList("pos_std_m", {2, 2, 4})
             .size(3)
@@ -49,11 +61,68 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
             .doc("fix_type column holds RTKLIB Q (1 fix, 2 float, 5 single)"),
         ParamSpec::DoubleList("outages_s", {})
             .range(0, 1e9)
-            .doc("replay: injected outages as start, duration pairs in s after the first fix"),
+            .doc("replay, rinex: injected outages as start, duration pairs in s after the first "
+                 "epoch"),
+        ParamSpec::String("navigation_file", "")
+            .validatedBy([](const std::string& path) -> std::string {
+              if (!std::filesystem::is_regular_file(path)) return "is not a file";
+              try {
+                const auto nav = gnss::readRinexNav(path);
+                if (nav.gps.empty()) return "holds no GPS ephemeris";
+              } catch (const std::exception& e) {
+                return e.what();
+              }
+              return "";
+            })
+            .doc("rinex: RINEX 2.xx/3.0x GPS (or mixed) navigation file with the broadcast "
+                 "ephemerides"),
+        ParamSpec::String("ionosphere", "klobuchar")
+            .oneOf({"klobuchar", "dual_frequency", "none"})
+            .doc("rinex: broadcast Klobuchar model on L1, or the ionosphere-free L1/L2 "
+                 "combination (needs both pseudoranges)"),
+        ParamSpec::String("troposphere", "saastamoinen")
+            .oneOf({"saastamoinen", "none"})
+            .doc("rinex: troposphere model (Saastamoinen, standard atmosphere)"),
+        ParamSpec::Double("elevation_mask_deg", 15.0)
+            .range(0, 90)
+            .withUnit("deg")
+            .doc("rinex: satellites below are not used"),
+        ParamSpec::Double("code_sigma_floor_m", 0.3)
+            .range(1e-3, 100)
+            .withUnit("m")
+            .doc("rinex: pseudorange noise, sigma(el)^2 = floor^2 + elevation_term^2 / sin(el)"),
+        ParamSpec::Double("code_sigma_elevation_m", 0.3)
+            .range(0, 100)
+            .withUnit("m")
+            .doc("rinex: elevation term of the pseudorange noise"),
+        ParamSpec::Double("range_rate_sigma_mps", 0.1)
+            .range(1e-4, 100)
+            .withUnit("m/s")
+            .doc("rinex: Doppler range-rate noise at zenith (scales with elevation as the "
+                 "pseudorange's)"),
+        ParamSpec::Bool("raim", true)
+            .doc("rinex: chi-square residual test with exclusion of one satellite"),
+        ParamSpec::Double("raim_false_alarm_probability", 1e-3)
+            .range(1e-9, 0.5)
+            .doc("rinex: per-epoch false-alarm probability of the residual test"),
+        ParamSpec::Double("max_gdop", 30.0)
+            .range(1, 1e6)
+            .doc("rinex: epochs with a larger GDOP give no fix"),
+        ParamSpec::Int("leap_seconds", -1)
+            .range(-1, 100)
+            .withUnit("s")
+            .doc("rinex: GPST - UTC for the stamps on the common (UTC) time base; -1 = the "
+                 "navigation file's LEAP SECONDS"),
+        ParamSpec::String("time_base", "utc")
+            .oneOf({"utc", "gpst"})
+            .doc("rinex: stamps in ns since 1970 on UTC (GPST minus the leap seconds) or on GPST"),
     };
     s.params.insert(s.params.end(), more.begin(), more.end());
-    s.topics = {{"out", Direction::kPublish, runtime::WireTraits<msg::GnssFix>::name, "gnss",
-                 QosRole::kSensor, "GNSS fixes (antenna position, NED velocity)"}};
+    s.topics = {
+        {"out", Direction::kPublish, runtime::WireTraits<msg::GnssFix>::name, "gnss",
+         QosRole::kSensor, "GNSS fixes (antenna position, NED velocity)"},
+        {"raw", Direction::kPublish, runtime::WireTraits<msg::GnssRaw>::name, "gnss_raw",
+         QosRole::kSensor, "rinex: raw measurements per satellite with the satellites' states"}};
     return s;
   }
 
@@ -74,7 +143,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
                                     std::to_string(o.size()) + " values");
     for (std::size_t i = 0; i + 1 < o.size(); i += 2)
       outages_.push_back({std::llround(o[i] * 1e9), std::llround((o[i] + o[i + 1]) * 1e9)});
-    if (source() == "sim") {
+    if (source() == "rinex") {
+      configureRinex();
+    } else if (source() == "sim") {
       const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
@@ -102,7 +173,186 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   }
 
  private:
+  void configureRinex() {
+    const auto& p = params();
+    raw_ = advertise<msg::GnssRaw>("raw");
+    const std::string obs_path = p.getString("file"), nav_path = p.getString("navigation_file");
+    try {
+      obs_ = gnss::readRinexObs(obs_path);
+      nav_ = gnss::readRinexNav(nav_path);
+    } catch (const gnss::RinexError& e) {
+      throw estimation::ConfigError(name() + ".parameters.file", e.what(), obs_path);
+    }
+    if (nav_.gps.empty())
+      throw estimation::ConfigError(name() + ".parameters.navigation_file",
+                                    "holds no GPS ephemeris", nav_path);
+    const auto leap = p.getInt("leap_seconds");
+    if (p.getString("time_base") == "gpst") {
+      leap_ = 0;
+    } else if (leap >= 0) {
+      leap_ = static_cast<int>(leap);
+    } else if (nav_.leap_seconds) {
+      leap_ = *nav_.leap_seconds;
+    } else {
+      throw estimation::ConfigError(name() + ".parameters.leap_seconds",
+                                    "the navigation file has no LEAP SECONDS line: set "
+                                    "leap_seconds (GPST - UTC, 18 since 2017) or time_base gpst",
+                                    nav_path);
+    }
+    time_offset_ns_ = std::llround(p.getDouble("time_offset_s") * 1e9);
+    const std::string iono = p.getString("ionosphere");
+    spp_.ionosphere = iono == "klobuchar"        ? gnss::IonosphereModel::kKlobuchar
+                      : iono == "dual_frequency" ? gnss::IonosphereModel::kDualFrequency
+                                                 : gnss::IonosphereModel::kNone;
+    if (spp_.ionosphere == gnss::IonosphereModel::kKlobuchar && !nav_.klobuchar.valid)
+      throw estimation::ConfigError(name() + ".parameters.ionosphere",
+                                    "klobuchar needs the navigation file's ION ALPHA/BETA (or "
+                                    "GPSA/GPSB) lines, which it has not: use dual_frequency or "
+                                    "none",
+                                    nav_path);
+    spp_.troposphere = p.getString("troposphere") == "saastamoinen"
+                           ? gnss::TroposphereModel::kSaastamoinen
+                           : gnss::TroposphereModel::kNone;
+    spp_.elevation_mask_rad = p.getDouble("elevation_mask_deg") * M_PI / 180.0;
+    spp_.code_sigma_floor_m = p.getDouble("code_sigma_floor_m");
+    spp_.code_sigma_elevation_m = p.getDouble("code_sigma_elevation_m");
+    spp_.range_rate_sigma_mps = p.getDouble("range_rate_sigma_mps");
+    spp_.raim = p.getBool("raim");
+    spp_.raim_false_alarm_probability = p.getDouble("raim_false_alarm_probability");
+    spp_.max_gdop = p.getDouble("max_gdop");
+    const auto& a = obs_.header.approx_position_ecef_m;
+    if (std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]))
+      seed_ = Eigen::Vector3d(a[0], a[1], a[2]);
+    if (obs_.epochs.size() >= 2)
+      length_ns_ = std::llround(obs_.epochs.back().time.minus(obs_.epochs.front().time) * 1e9);
+    std::string skipped;
+    for (const auto& [code, n] : obs_.skipped.observables)
+      skipped += " " + code + " (" + std::to_string(n) + ")";
+    log().info("rinex: ", obs_.epochs.size(), " epochs of ", obs_.header.marker_name, " (RINEX ",
+               obs_.header.version, "), ", nav_.gps.size(),
+               " GPS ephemerides; skipped: ", obs_.skipped.other_system_satellites,
+               " satellite records of other systems, ", obs_.skipped.event_records,
+               " event records, ", nav_.other_system_records,
+               " navigation records of other systems, observables not used:",
+               skipped.empty() ? std::string(" none") : skipped);
+    every(0.25, [this] {
+      counter("fixes") = fixes_.load();
+      counter("epochs_without_fix") = no_fix_.load();
+      counter("raim_excluded") = raim_excluded_.load();
+      counter("raim_failed") = raim_failed_.load();
+      counter("raim_unavailable") = raim_unavailable_.load();
+    });
+  }
+
+  bool produceRinex(int64_t* available_ns) {
+    for (;;) {
+      if (next_epoch_ >= obs_.epochs.size()) return false;
+      const gnss::ObsEpoch& e = obs_.epochs[next_epoch_++];
+      const int64_t rx_ns = e.time.unixUtcNs(leap_) + time_offset_ns_;
+      if (first_fix_ns_ < 0) first_fix_ns_ = rx_ns;
+      bool out = false;
+      for (const auto& [a, b] : outages_)
+        out = out || (rx_ns - first_fix_ns_ >= a && rx_ns - first_fix_ns_ < b);
+      if (out != in_outage_) {
+        in_outage_ = out;
+        log().info(out ? "injected outage: epochs dropped from t = " : "outage over at t = ",
+                   std::to_string(rx_ns * 1e-9), " s");
+      }
+      if (out) {
+        ++dropped_outage_;
+        continue;
+      }
+      sol_ = gnss::solveSpp(e, nav_, spp_, seed_);
+      raw_week_ = e.time.week;
+      raw_tow_ = e.time.tow_s;
+      raw_stamp_ns_ = rx_ns;
+      if (sol_.raim == gnss::RaimResult::kExcluded) {
+        ++raim_excluded_;
+        log().info("rinex: RAIM excluded G", sol_.excluded_prn, " at GPST ", e.time.tow_s,
+                   " s (chi-square ", sol_.raim_chi_square_before, " over ",
+                   sol_.chi_square_threshold, ")");
+      }
+      if (sol_.raim == gnss::RaimResult::kFailed) ++raim_failed_;
+      if (sol_.raim == gnss::RaimResult::kUnavailable) ++raim_unavailable_;
+      if (sol_.valid) {
+        seed_ = sol_.position_ecef_m;
+        ++fixes_;
+        // The fix is at the true reception time: the receiver's stamp minus its clock bias.
+        t_ns_ = rx_ns - std::llround(sol_.clock_bias_m / gnss::kSpeedOfLight_mps * 1e9);
+        const auto g = nav::wgs84::ecefToGeodetic(sol_.position_ecef_m);
+        lat_ = g.lat_rad * 180 / M_PI;
+        lon_ = g.lon_rad * 180 / M_PI;
+        alt_ = g.h_m;
+        full_pos_cov_ = sol_.positionCovarianceNed();
+        if (sol_.velocity_valid) {
+          vel_ = sol_.velocityNed();
+          full_vel_cov_ = sol_.velocityCovarianceNed();
+        } else {
+          vel_.setConstant(NAN);
+          full_vel_cov_.setZero();
+        }
+        fix_ = 1;
+        sats_ = sol_.satellites_used;
+      } else {
+        const auto n = ++no_fix_;
+        if (n <= 20 || n % 100 == 0)
+          log().warn("rinex: no fix at GPST week ", e.time.week, " ", e.time.tow_s, " s (",
+                     obs_path_line(e), "): ", sol_.problem,
+                     n == 20 ? " (further epochs without a fix are counted in epochs_without_fix, "
+                               "every 100th logged)"
+                             : "");
+      }
+      *available_ns = rx_ns;
+      return true;
+    }
+  }
+
+  std::string obs_path_line(const gnss::ObsEpoch& e) const {
+    return params().getString("file") + ":" + std::to_string(e.line);
+  }
+
+  void publishRinex() {
+    raw_msg_.header().stamp_ns(raw_stamp_ns_);
+    raw_msg_.header().frame_id("antenna");
+    raw_msg_.gps_week(static_cast<uint32_t>(raw_week_));
+    raw_msg_.gps_tow_s(raw_tow_);
+    auto& sats = raw_msg_.satellites();
+    sats.clear();
+    for (const auto& s : sol_.satellites) {
+      if (s.use == gnss::SatelliteUse::kNoEphemeris || s.use == gnss::SatelliteUse::kUnhealthy ||
+          s.use == gnss::SatelliteUse::kNoPseudorange)
+        continue;
+      msg::GnssSatellite m;
+      m.system('G');
+      m.prn(static_cast<uint8_t>(s.prn));
+      m.pseudorange_m(s.pseudorange_m);
+      m.pseudorange_variance_m2(s.sigma_m * s.sigma_m);
+      m.range_rate_mps(s.range_rate_mps);
+      const double rr_sigma = spp_.range_rate_sigma_mps;
+      m.range_rate_variance_m2ps2(rr_sigma * rr_sigma);
+      m.cn0_dbhz(NAN);
+      m.sat_position_ecef_m().x(s.state.position_ecef_m.x());
+      m.sat_position_ecef_m().y(s.state.position_ecef_m.y());
+      m.sat_position_ecef_m().z(s.state.position_ecef_m.z());
+      m.sat_velocity_ecef_mps().x(s.state.velocity_ecef_mps.x());
+      m.sat_velocity_ecef_mps().y(s.state.velocity_ecef_mps.y());
+      m.sat_velocity_ecef_mps().z(s.state.velocity_ecef_mps.z());
+      m.sat_clock_bias_m(s.state.clock_bias_s * gnss::kSpeedOfLight_mps);
+      m.sat_clock_drift_mps(s.state.clock_drift_sps * gnss::kSpeedOfLight_mps);
+      m.group_delay_m(s.group_delay_m);
+      m.ionosphere_m(s.ionosphere_m);
+      m.troposphere_m(s.troposphere_m);
+      m.elevation_deg(s.elevation_rad * 180 / M_PI);
+      m.azimuth_deg(s.azimuth_rad * 180 / M_PI);
+      m.used_in_fix(sol_.valid && s.use == gnss::SatelliteUse::kUsed);
+      sats.push_back(m);
+    }
+    raw_.publish(raw_msg_);
+    if (sol_.valid) publishFix(&full_pos_cov_, &full_vel_cov_);
+  }
+
   bool produce(int64_t* available_ns) override {
+    if (source() == "rinex") return produceRinex(available_ns);
     for (;;) {
       if (sim_) {
         sim::GnssSample s;
@@ -175,6 +425,18 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     }
   }
   void publishPrepared() override {
+    if (source() == "rinex") {
+      publishRinex();
+      return;
+    }
+    publishFix(nullptr, nullptr);
+  }
+  bool closePublisher(int64_t timeout_ns) override {
+    const bool raw_drained = source() == "rinex" ? raw_.close(timeout_ns) : true;
+    return out_.close(timeout_ns) && raw_drained;
+  }
+  /// Publishes the prepared fix; full covariances when given, else the diagonal of the stds.
+  void publishFix(const Eigen::Matrix3d* pos_cov, const Eigen::Matrix3d* vel_cov) {
     msg_.header().stamp_ns(t_ns_);
     msg_.header().frame_id("antenna");
     msg_.lat_deg(lat_);
@@ -188,6 +450,12 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       cp[static_cast<std::size_t>(4 * i)] = pstd_[i] * pstd_[i];
       cv[static_cast<std::size_t>(4 * i)] = vstd_[i] * vstd_[i];
     }
+    if (pos_cov && vel_cov)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          cp[static_cast<std::size_t>(3 * r + c)] = (*pos_cov)(r, c);
+          cv[static_cast<std::size_t>(3 * r + c)] = (*vel_cov)(r, c);
+        }
     msg_.position_covariance_ned(cp);
     msg_.velocity_covariance_ned(cv);
     msg_.fix_type(static_cast<uint8_t>(fix_));
@@ -207,6 +475,36 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;
   int64_t t_ns_ = 0;
+  // source rinex
+  runtime::Publisher<msg::GnssRaw> raw_;
+  msg::GnssRaw raw_msg_;
+  gnss::RinexObs obs_;
+  gnss::RinexNav nav_;
+  gnss::SppConfig spp_;
+  gnss::SppSolution sol_;
+  Eigen::Vector3d seed_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d full_pos_cov_ = Eigen::Matrix3d::Zero(), full_vel_cov_ = Eigen::Matrix3d::Zero();
+  std::size_t next_epoch_ = 0;
+  int leap_ = 0, raw_week_ = 0;
+  double raw_tow_ = 0;
+  int64_t raw_stamp_ns_ = 0, time_offset_ns_ = 0;
+  std::atomic<int64_t> fixes_{0}, no_fix_{0}, raim_excluded_{0}, raim_failed_{0},
+      raim_unavailable_{0};
+
+ public:
+  void stop() override {
+    StreamDriver::stop();
+    if (source() == "rinex" && !streaming() && next_epoch_ > 0 && fixes_.load() == 0 &&
+        !no_fix_reported_) {
+      no_fix_reported_ = true;
+      setProblem("no fix", "gnss: the RINEX replay ended without a single fix (" +
+                               std::to_string(no_fix_.load()) +
+                               " epochs without one; see the warnings above)");
+    }
+  }
+
+ private:
+  bool no_fix_reported_ = false;
 };
 
 }  // namespace

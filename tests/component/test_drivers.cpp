@@ -464,3 +464,137 @@ nodes:
   const auto est = fusion::nav::wgs84::fromDegrees(last.lat_deg(), last.lon_deg(), last.alt_m());
   EXPECT_LT(fusion::nav::wgs84::geodeticToNed(est, truth.pos).head<2>().norm(), 3.0);
 }
+
+namespace {
+
+const std::string kGeonet = kData + "/rtklib_geonet_0759_3040/";
+
+std::string rinexLaunch(const std::string& obs, const std::string& out_dir,
+                        const std::string& extra = "") {
+  return "vehicle: rx\ncomponents:\n  gnss:\n    type: gnss\n    parameters: {source: rinex, "
+         "file: " +
+         obs + ", navigation_file: " + kGeonet + "07590920.05n, speed: 0" + extra +
+         "}\n  recorder: {type: recorder, parameters: {record: \"gnss,gnss_raw\", output_dir: " +
+         out_dir + ", run_name: r}}\nnodes:\n  all: {components: [gnss, recorder]}\n";
+}
+
+std::vector<std::vector<double>> csvRows(const fsys::path& p) {
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(fusion::test::readFile(p));
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::istringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');)
+      r.push_back(std::stod(f));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(Drivers, RinexSourceSolvesEveryEpochAsRtklibAndPublishesTheRawMeasurements) {
+  TempDir d;
+  const fsys::path run = d.path / "r";
+  runUntil(rinexLaunch(kGeonet + "07590920.05o", d.path.string()),
+           {{run / "gnss.csv", 116}, {run / "gnss_raw.csv", 949}});
+  const auto fixes = csvRows(run / "gnss.csv");
+  ASSERT_EQ(fixes.size(), 115u);  // RTKLIB has 115 too: the last 5 epochs' geometry is too poor
+  // RTKLIB's brdc+saas solutions, in the same order.
+  std::vector<Eigen::Vector3d> rtk;
+  std::istringstream in(fusion::test::readFile(kGeonet + "spp_0759_ecef_iono_tropo.pos"));
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '%') continue;
+    std::istringstream ls(line);
+    std::string day, time;
+    Eigen::Vector3d x;
+    ls >> day >> time >> x.x() >> x.y() >> x.z();
+    rtk.push_back(x);
+  }
+  ASSERT_EQ(rtk.size(), fixes.size());
+  double worst = 0;
+  for (std::size_t k = 0; k < fixes.size(); ++k) {
+    const auto& f = fixes[k];
+    const Eigen::Vector3d x =
+        fusion::nav::wgs84::geodeticToEcef(fusion::nav::wgs84::fromDegrees(f[1], f[2], f[3]));
+    worst = std::max(worst, (x - rtk[k]).norm());
+    // Stamped at the true reception time on UTC: the 30-s grid (GPST - 13 s) moved by the
+    // receiver clock's bias (under a millisecond for this steered clock), never by more.
+    const double t_s = static_cast<double>(f[0]) * 1e-9;
+    const double off = std::fmod(t_s + 13.0, 30.0);
+    EXPECT_LT(std::min(off, 30.0 - off), 2e-3) << "fix " << k;
+    EXPECT_GT(f[7], 0.5);   // std_n_m: the solution's own covariance, not a default
+    EXPECT_GE(f[14], 4.0);  // satellites used
+  }
+  EXPECT_LT(worst, 0.01) << "the driver's fixes against RTKLIB's";
+  // The raw stream: every satellite with an ephemeris at every epoch, its state and weights.
+  const auto raw = csvRows(run / "gnss_raw.csv");
+  ASSERT_EQ(raw.size(), 948u);
+  int used = 0;
+  for (const auto& r : raw) {
+    const Eigen::Vector3d sat(r[9], r[10], r[11]);
+    EXPECT_GT(sat.norm(), 2.5e7);
+    EXPECT_LT(sat.norm(), 2.7e7);
+    if (r[22] == 1.0) {
+      ++used;
+      EXPECT_GT(r[5], 0.0);    // pseudorange variance
+      EXPECT_GE(r[20], 15.0);  // elevation above the mask
+    }
+  }
+  EXPECT_GT(used, 700);
+}
+
+TEST(Drivers, ABrokenRinexFileIsRefusedAtStartWithItsLineAndColumn) {
+  TempDir d;
+  std::string text = fusion::test::readFile(kGeonet + "07590920.05o");
+  std::size_t pos = 0;
+  for (int line = 1; line < 19; ++line)
+    pos = text.find('\n', pos) + 1;
+  text[pos + 20] = 'x';  // inside G03's C1 value of the first epoch
+  std::ofstream(d.path / "bad.05o") << text;
+  fusion::test::testDomain();
+  Node node(
+      loadLaunchString(rinexLaunch((d.path / "bad.05o").string(), d.path.string()), "rx.yaml"),
+      "all");
+  try {
+    node.start();
+    FAIL() << "a malformed RINEX file must refuse the start";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.05o:19:"), std::string::npos) << e.what();
+  }
+  // A navigation file that is not one is a load-time (fusion check) error.
+  try {
+    loadLaunchString(
+        "vehicle: rx\ncomponents:\n  gnss: {type: gnss, parameters: {source: rinex, file: " +
+            kGeonet + "07590920.05o, navigation_file: " + kGeonet +
+            "07590920.05o}}\nnodes:\n  all: {components: [gnss]}\n",
+        "rx.yaml");
+    FAIL();
+  } catch (const LaunchError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("07590920.05o:1:21: file type 'O' is not a GPS navigation file"),
+        std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Drivers, ARinexReplayWithoutASingleFixIsAProblem) {
+  TempDir d;
+  fusion::test::testDomain();
+  Node node(loadLaunchString(
+                rinexLaunch(kGeonet + "07590920.05o", d.path.string(), ", max_gdop: 1"), "rx.yaml"),
+            "all");
+  node.start();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < end && !(fsys::exists(d.path / "r" / "gnss_raw.csv") &&
+                                                     lines(d.path / "r" / "gnss_raw.csv") >= 949))
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  node.stop();
+  bool found = false;
+  for (const auto& p : node.problems())
+    found = found || p.find("gnss: the RINEX replay ended without a single fix (120 epochs") !=
+                         std::string::npos;
+  EXPECT_TRUE(found) << (node.problems().empty() ? std::string("no problem") : node.problems()[0]);
+}

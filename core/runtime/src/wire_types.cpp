@@ -62,6 +62,17 @@ std::string print(const msg::GnssFix& m) {
      << " sats=" << int(m.num_sats());
   return os.str();
 }
+std::string print(const msg::GnssRaw& m) {
+  std::ostringstream os;
+  os.precision(12);
+  os << head(m.header()) << " week=" << m.gps_week() << " tow_s=" << m.gps_tow_s()
+     << " sats=" << m.satellites().size();
+  os.precision(6);
+  for (const auto& s : m.satellites())
+    os << ' ' << s.system() << (s.prn() < 10 ? "0" : "") << int(s.prn())
+       << (s.used_in_fix() ? "" : "(unused)") << " el=" << s.elevation_deg();
+  return os.str();
+}
 std::string print(const msg::RawSensorSample& m) {
   std::ostringstream os;
   os << head(m.header()) << " dl=[";
@@ -139,6 +150,7 @@ const std::map<std::string, Entry>& table() {
       {WireTraits<msg::MagneticField>::name,
        entry<msg::MagneticField, msg::MagneticFieldPubSubType>()},
       {WireTraits<msg::GnssFix>::name, entry<msg::GnssFix, msg::GnssFixPubSubType>()},
+      {WireTraits<msg::GnssRaw>::name, entry<msg::GnssRaw, msg::GnssRawPubSubType>()},
       {WireTraits<msg::RawSensorSample>::name,
        entry<msg::RawSensorSample, msg::RawSensorSamplePubSubType>()},
       {WireTraits<msg::SyncedSample>::name,

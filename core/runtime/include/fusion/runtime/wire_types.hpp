@@ -20,6 +20,7 @@ struct WireTraits;  // specialized for every type of the contract
 FUSION_WIRE_TYPE(Imu)
 FUSION_WIRE_TYPE(MagneticField)
 FUSION_WIRE_TYPE(GnssFix)
+FUSION_WIRE_TYPE(GnssRaw)
 FUSION_WIRE_TYPE(RawSensorSample)
 FUSION_WIRE_TYPE(SyncedSample)
 FUSION_WIRE_TYPE(NavState)

@@ -32,3 +32,8 @@ target_link_libraries(bench_nav_now PRIVATE fusion::runtime fastrtps)
 target_compile_definitions(bench_nav_now PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
                                                  FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 fusion_warnings(bench_nav_now)
+
+# Raw GNSS: single-point solution and one tightly coupled epoch of 8 satellites.
+add_executable(bench_gnss bench_gnss.cpp)
+target_link_libraries(bench_gnss PRIVATE fusion::gnss benchmark::benchmark)
+fusion_warnings(bench_gnss)

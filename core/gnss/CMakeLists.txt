@@ -4,4 +4,5 @@
 fusion_library(
   NAME gnss
   SOURCES src/gps_time.cpp src/rinex.cpp src/ephemeris.cpp src/atmosphere.cpp src/spp.cpp
+          src/tight_coupling.cpp src/constellation.cpp
   PUBLIC_DEPS fusion::nav fusion::estimation Eigen3::Eigen)

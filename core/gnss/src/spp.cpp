@@ -187,7 +187,8 @@ class Solver {
                                             std::pow(cfg_.code_sigma_elevation_m, 2)) *
                                   shape *
                                   (cfg_.ionosphere == IonosphereModel::kDualFrequency ? 2.98 : 1.0);
-        const double var = code_sigma * code_sigma + var_model + s.state.position_variance_m2 +
+        const double var = code_sigma * code_sigma + var_model +
+                           (cfg_.ura_in_weights ? s.state.position_variance_m2 : 0.0) +
                            (cfg_.ionosphere == IonosphereModel::kDualFrequency
                                 ? 0.0
                                 : cfg_.code_bias_sigma_m * cfg_.code_bias_sigma_m);

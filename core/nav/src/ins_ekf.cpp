@@ -10,7 +10,23 @@ namespace fusion::nav {
 
 namespace {
 constexpr int kP = 0, kV = 3, kA = 6, kG = 9, kB = 12;
-enum Kind { kPosition = 0, kVelocity = 1, kHeading = 2, kNonHolonomic = 3 };
+enum Kind { kPosition = 0, kVelocity = 1, kHeading = 2, kNonHolonomic = 3, kRange = 4 };
+
+// A * M for the sparse error dynamics A = F dt (its eight non-zero 3x3 blocks) and any 15-row M.
+template <class M>
+M errorDynamicsTimes(const M& X, double dt, const Mat3& Avv, const Mat3& Ava, const Mat3& Avb,
+                     const Mat3& Aaa, double ag, double ab) {
+  M AM(X.rows(), X.cols());
+  AM.template middleRows<3>(kP) = dt * X.template middleRows<3>(kV);
+  AM.template middleRows<3>(kV) = Avv * X.template middleRows<3>(kV) +
+                                  Ava * X.template middleRows<3>(kA) +
+                                  Avb * X.template middleRows<3>(kB);
+  AM.template middleRows<3>(kA) =
+      Aaa * X.template middleRows<3>(kA) + Avb * X.template middleRows<3>(kG);
+  AM.template middleRows<3>(kG) = ag * X.template middleRows<3>(kG);
+  AM.template middleRows<3>(kB) = ab * X.template middleRows<3>(kB);
+  return AM;
+}
 }  // namespace
 
 InsEkf::InsEkf(const InsEkfConfig& c) : c_(c) {
@@ -48,8 +64,74 @@ Status InsEkf::reset(const InsState& state, const Vec3& bg, const Vec3& ba, cons
   bg_ = bg;
   ba_ = ba;
   P_ = 0.5 * (P + P.transpose());
+  P_xc_.setZero();  // the master's state says nothing about this receiver's clock
   initialized_ = true;
   return Status::kOk;
+}
+
+void InsEkf::setReceiverClock(double bias_m, double drift_mps, double bias_sigma_m,
+                              double drift_sigma_mps, const ReceiverClockNoise& noise) {
+  clock_on_ = true;
+  clk_ << bias_m, drift_mps;
+  P_cc_.setZero();
+  P_cc_(0, 0) = bias_sigma_m * bias_sigma_m;
+  P_cc_(1, 1) = drift_sigma_mps * drift_sigma_mps;
+  P_xc_.setZero();
+  clock_noise_ = noise;
+  clock_sigma_[0] = bias_sigma_m;
+  clock_sigma_[1] = drift_sigma_mps;
+}
+
+MeasurementResult InsEkf::updateWithReceiverClock(double y, const Vec<N>& h, const Vec<2>& hc,
+                                                  double r) {
+  MeasurementResult res;
+  res.dof = 1;
+  if (!initialized_ || !clock_on_) {
+    res.status = Status::kNotInitialized;
+    return res;
+  }
+  constexpr int J = N + 2;
+  Mat<J, J> Pj;
+  Pj.topLeftCorner<N, N>() = P_;
+  Pj.topRightCorner<N, 2>() = P_xc_;
+  Pj.bottomLeftCorner<2, N>() = P_xc_.transpose();
+  Pj.bottomRightCorner<2, 2>() = P_cc_;
+  Mat<1, J> H;
+  H.leftCols<N>() = h.transpose();
+  H.rightCols<2>() = hc.transpose();
+  Vec<1> yv;
+  yv << y;
+  Mat<1, 1> R;
+  R << r;
+  const bool force = rejections_[kRange] >= c_.max_consecutive_rejections;
+  if (force) {
+    openUp(kPosition, std::abs(y));
+    Pj.topLeftCorner<N, N>() = P_;
+    Pj.topRightCorner<N, 2>().setZero();
+    Pj.bottomLeftCorner<2, N>().setZero();
+    Pj.bottomRightCorner<2, 2>().setZero();
+    Pj(N, N) = std::max(clock_sigma_[0] * clock_sigma_[0], y * y);
+    Pj(N + 1, N + 1) = clock_sigma_[1] * clock_sigma_[1];
+  }
+  Vec<J> dx = Vec<J>::Zero();
+  estimation::UpdateReport<1> rep;
+  res.status = estimation::josephUpdate<J, 1>(dx, Pj, yv, H, R,
+                                              force ? estimation::kNoGate : gate_[1], &rep);
+  res.nis = rep.nis;
+  if (res.status == Status::kRejectedByGate) {
+    ++rejections_[kRange];
+    return res;
+  }
+  if (res.status != Status::kOk) return res;
+  P_ = Pj.topLeftCorner<N, N>();
+  P_xc_ = Pj.topRightCorner<N, 2>();
+  P_cc_ = Pj.bottomRightCorner<2, 2>();
+  inject(dx.head<N>());
+  clk_ += dx.tail<2>();
+  res.accepted = true;
+  res.reset = force;
+  rejections_[kRange] = 0;
+  return res;
 }
 
 InsEkf::Cov InsEkf::takeTransition() {
@@ -105,16 +187,9 @@ Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double 
   const Mat3 Aaa = -skew(w_ie + w_en) * dt;
   const double ag = n.gyro_bias_tau_s > 0 ? -dt / n.gyro_bias_tau_s : 0.0;
   const double ab = n.accel_bias_tau_s > 0 ? -dt / n.accel_bias_tau_s : 0.0;
-  // A * M for any 15x15 M, row block by row block.
-  auto timesA = [&](const Cov& M) {
-    Cov AM;
-    AM.middleRows<3>(kP) = dt * M.middleRows<3>(kV);
-    AM.middleRows<3>(kV) =
-        Avv * M.middleRows<3>(kV) + Ava * M.middleRows<3>(kA) + Avb * M.middleRows<3>(kB);
-    AM.middleRows<3>(kA) = Aaa * M.middleRows<3>(kA) + Avb * M.middleRows<3>(kG);
-    AM.middleRows<3>(kG) = ag * M.middleRows<3>(kG);
-    AM.middleRows<3>(kB) = ab * M.middleRows<3>(kB);
-    return AM;
+  // A * M for any 15-row M, row block by row block.
+  auto timesA = [&](const auto& M) {
+    return errorDynamicsTimes(M, dt, Avv, Ava, Avb, Aaa, ag, ab);
   };
   const Cov AP = timesA(P_);
   // APA' = (AP) A', column block by column block (A' column block j = A row block j).
@@ -153,6 +228,22 @@ Status InsEkf::predict(const InertialSample& a, const InertialSample& b, double 
   if (!std::isfinite(next.sum())) return Status::kNonFinite;
   P_ = 0.5 * (next + next.transpose());
   if (track_transition_) phi_ += timesA(phi_);  // Phi <- (I + A) Phi
+  if (clock_on_) {
+    // Clock: x_c <- Phi_c x_c, Phi_c = [1 dt; 0 1]; P_cc <- Phi_c P_cc Phi_c' + Q_c; the
+    // cross-covariance P_xc <- (I + A) P_xc Phi_c' (the 15's and the clock's noises are
+    // independent).
+    Mat<2, 2> Pc;
+    Pc << 1.0, dt, 0.0, 1.0;
+    const double sp = clock_noise_.phase_psd_m2ps / c_.beta;
+    const double sf = clock_noise_.frequency_psd_m2ps3 / c_.beta;
+    Mat<2, 2> Qc;
+    Qc << sp * dt + sf * dt * dt * dt / 3.0, sf * dt * dt / 2.0, sf * dt * dt / 2.0, sf * dt;
+    clk_ = Pc * clk_;
+    P_cc_ = Pc * P_cc_ * Pc.transpose() + Qc;
+    P_cc_ = (0.5 * (P_cc_ + P_cc_.transpose())).eval();
+    const Mat<N, 2> AX = timesA(P_xc_);
+    P_xc_ = (P_xc_ + AX) * Pc.transpose();
+  }
   strapdownStep(s_, ca, cb, dt);
   w_ib_b_ = cb.w_ib_b;
   return Status::kOk;

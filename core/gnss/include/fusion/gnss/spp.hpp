@@ -38,6 +38,9 @@ struct SppConfig {
   double ionosphere_model_error_fraction = 0.5;
   double troposphere_model_sigma_m = 0.3;
   double code_bias_sigma_m = 0.3;
+  // The broadcast URA in every pseudorange's variance (the orbit and clock error); false only
+  // where they are exact (a simulated constellation).
+  bool ura_in_weights = true;
   // Range-rate (Doppler) noise at zenith; other elevations scale as the pseudorange's.
   double range_rate_sigma_mps = 0.1;
   bool raim = true;

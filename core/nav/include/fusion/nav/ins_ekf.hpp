@@ -54,6 +54,15 @@ struct InsInitialSigma {
   double gyro_bias_radps = 1e-3, accel_bias_mps2 = 0.05;
 };
 
+/// Receiver clock of a tightly coupled GNSS (two extra states beside the 15, off until enabled):
+/// bias b (m: c times the clock offset) and drift d (m/s), b' = d + w_phi, d' = w_f, with the
+/// white phase and white frequency-rate spectral densities below (Groves 14.2.7: a TCXO about
+/// S_phi 0.01 m^2/s, S_f 0.04 m^2/s^3).
+struct ReceiverClockNoise {
+  double phase_psd_m2ps = 0.01;
+  double frequency_psd_m2ps3 = 0.04;
+};
+
 struct InsEkfConfig {
   InsNoise noise;
   InsInitialSigma initial;
@@ -112,6 +121,24 @@ class InsEkf {
   /// How many re-acquisitions scaled the covariance.
   int64_t fadings() const { return fadings_; }
 
+  /// Tightly coupled GNSS: switches the receiver clock states on (bias, drift and their standard
+  /// deviations; no correlation with the 15). Again later: a receiver clock jump, the clock
+  /// re-started, its correlations dropped.
+  void setReceiverClock(double bias_m, double drift_mps, double bias_sigma_m,
+                        double drift_sigma_mps, const ReceiverClockNoise& noise);
+  bool receiverClockEnabled() const { return clock_on_; }
+  const Vec<2>& receiverClock() const { return clk_; }
+  const Mat<2, 2>& receiverClockCovariance() const { return P_cc_; }
+  /// Cross-covariance of the 15 states with the clock's (15 x 2).
+  const Mat<N, 2>& receiverClockCrossCovariance() const { return P_xc_; }
+  /// One scalar measurement on the 15 states and the receiver clock (a pseudorange or a range
+  /// rate): innovation y = z - h(x), row h over the 15, h_clock over (bias, drift), variance r.
+  /// Gated with 1 dof like the others; the reset rule counts these in a row of their own and, at
+  /// its limit, gives position, velocity and the clock their initial uncertainty back before an
+  /// ungated update. kNotInitialized without setReceiverClock.
+  MeasurementResult updateWithReceiverClock(double y, const Vec<N>& h, const Vec<2>& h_clock,
+                                            double r);
+
   /// Non-holonomic constraint of a ground vehicle: no lateral and no vertical velocity in the
   /// body frame (v_b,y = v_b,z = 0), each with standard deviation sigma_mps.
   MeasurementResult updateNonHolonomic(double sigma_mps);
@@ -138,6 +165,8 @@ class InsEkf {
   const Vec3& gyroBias() const { return bg_; }
   const Vec3& accelBias() const { return ba_; }
   const Cov& covariance() const { return P_; }
+  /// The last bias-corrected gyro sample (the antenna's lever-arm velocity needs it).
+  const Vec3& lastAngularRateBody() const { return w_ib_b_; }
   const InsEkfConfig& config() const { return c_; }
   double beta() const { return c_.beta; }
 
@@ -155,7 +184,13 @@ class InsEkf {
   Cov phi_ = Cov::Identity();
   bool track_transition_ = false;
   bool initialized_ = false;
-  int rejections_[4] = {0, 0, 0, 0};  // position, velocity, heading, non-holonomic
+  int rejections_[5] = {0, 0, 0, 0, 0};  // position, velocity, heading, non-holonomic, range
+  bool clock_on_ = false;
+  Vec<2> clk_ = Vec<2>::Zero();
+  Mat<2, 2> P_cc_ = Mat<2, 2>::Zero();
+  Mat<N, 2> P_xc_ = Mat<N, 2>::Zero();
+  ReceiverClockNoise clock_noise_;
+  double clock_sigma_[2] = {0, 0};  // initial, for the reset rule
   bool reacquiring_ = false;
   int64_t fadings_ = 0;
   double gate_[4] = {0, 0, 0, 0};  // by dof 1..3

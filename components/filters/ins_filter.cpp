@@ -17,6 +17,7 @@
 #include "../common/nav_state.hpp"
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
+#include "fusion/gnss/tight_coupling.hpp"
 #include "fusion/nav/alignment.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
@@ -47,8 +48,28 @@ class InsFilter : public runtime::Component {
     s.summary = "strapdown INS + error-state EKF aided by GNSS and/or magnetometer heading";
     s.params = {
         ParamSpec::String("aiding", "gnss")
-            .doc("comma-separated aiding: gnss, mag (heading), nhc (ground vehicle: no sideways or "
-                 "vertical body velocity)"),
+            .doc("comma-separated aiding: gnss (fixes), gnss_raw (tightly coupled: pseudoranges "
+                 "and range rates, with the receiver clock as two more states), mag (heading), "
+                 "nhc (ground vehicle: no sideways or vertical body velocity)"),
+        ParamSpec::Double("raw_elevation_mask_deg", 10.0)
+            .range(0, 90)
+            .withUnit("deg")
+            .doc("gnss_raw: satellites below this elevation (at the filter's position) are not "
+                 "fused"),
+        ParamSpec::Bool("raw_range_rates", true)
+            .doc("gnss_raw: fuse the Doppler range rates too (velocity and clock drift)"),
+        ParamSpec::Double("clock_phase_psd_m2ps", 0.01)
+            .range(1e-9, 1e6)
+            .withUnit("m^2/s")
+            .doc("gnss_raw: receiver clock white phase noise density S_phi (TCXO about 0.01)"),
+        ParamSpec::Double("clock_frequency_psd_m2ps3", 0.04)
+            .range(1e-9, 1e6)
+            .withUnit("m^2/s^3")
+            .doc("gnss_raw: receiver clock frequency random walk density S_f (TCXO about 0.04)"),
+        ParamSpec::Double("raw_variance_scale", 1.0)
+            .range(1e-4, 1e4)
+            .doc("gnss_raw: factor on the driver's a-priori pseudorange and range-rate variances "
+                 "(the rinex driver's include the broadcast URA, a bound)"),
         ParamSpec::Double("nhc_sigma_mps", 0.1)
             .range(1e-4, 100)
             .withUnit("m/s")
@@ -222,14 +243,26 @@ class InsFilter : public runtime::Component {
     for (const auto& a : runtime::splitList(p.getString("aiding"))) {
       if (a == "gnss")
         use_gnss_ = true;
+      else if (a == "gnss_raw")
+        use_raw_ = true;
       else if (a == "mag")
         use_mag_ = true;
       else if (a == "nhc")
         use_nhc_ = true;
       else if (!a.empty())
         throw estimation::ConfigError(name() + ".parameters.aiding",
-                                      "unknown aiding (known: gnss, mag, nhc)", a);
+                                      "unknown aiding (known: gnss, gnss_raw, mag, nhc)", a);
     }
+    if (use_gnss_ && use_raw_)
+      throw estimation::ConfigError(name() + ".parameters.aiding",
+                                    "gnss and gnss_raw are the same receiver's information twice "
+                                    "(its fixes are made from its raw measurements): choose one",
+                                    p.getString("aiding"));
+    tc_.elevation_mask_rad = p.getDouble("raw_elevation_mask_deg") * kDeg;
+    tc_.use_range_rates = p.getBool("raw_range_rates");
+    tc_.clock_noise.phase_psd_m2ps = p.getDouble("clock_phase_psd_m2ps");
+    tc_.clock_noise.frequency_psd_m2ps3 = p.getDouble("clock_frequency_psd_m2ps3");
+    raw_scale_ = p.getDouble("raw_variance_scale");
     nav::InsEkfConfig c;
     c.beta = p.getDouble("beta");
     c.noise = imuNoise([&](const char* k) { return p.getDouble(k); });
@@ -313,6 +346,7 @@ class InsFilter : public runtime::Component {
     bool is_mag;
     Vec3 m;
     msg::GnssFix g;
+    std::shared_ptr<const msg::GnssRaw> raw = nullptr;  // a raw epoch (then neither of the others)
   };
 
   // The period of the integration_filter in fusion_reset mode that lists this filter (0: none).
@@ -349,6 +383,7 @@ class InsFilter : public runtime::Component {
                      "checks)");
     };
     unused(use_gnss_, "gnss_pos");
+    unused(use_raw_, "gnss_raw_pseudorange");
     unused(use_mag_, "mag");
   }
 
@@ -376,6 +411,11 @@ class InsFilter : public runtime::Component {
       onMeasurement(t, Pending{t, true, vec(m.mag()[0].field_uT()), {}});
     else if (!m.gnss().empty())
       onMeasurement(t, Pending{t, false, Vec3::Zero(), m.gnss()[0]});
+    else if (!m.gnss_raw().empty())
+      onMeasurement(
+          t,
+          Pending{
+              t, false, Vec3::Zero(), {}, std::make_shared<const msg::GnssRaw>(m.gnss_raw()[0])});
     return true;
   }
 
@@ -384,7 +424,7 @@ class InsFilter : public runtime::Component {
   void onMeasurement(int64_t t, Pending p) {
     // Before alignment, and for a sensor this filter does not fuse (only checked and counted),
     // nothing depends on the state's instant: no interval is split for it.
-    if (!ekf_->initialized() || !(p.is_mag ? use_mag_ : use_gnss_)) {
+    if (!ekf_->initialized() || !(p.is_mag ? use_mag_ : p.raw ? use_raw_ : use_gnss_)) {
       apply(p);
       return;
     }
@@ -405,6 +445,8 @@ class InsFilter : public runtime::Component {
   void apply(const Pending& p) {
     if (p.is_mag)
       onMag(p.t, p.m);
+    else if (p.raw)
+      onGnssRaw(p.t, *p.raw);
     else
       onGnss(p.t, p.g);
   }
@@ -681,6 +723,60 @@ class InsFilter : public runtime::Component {
     recordEnd(t, false);
   }
 
+  // Tightly coupled: every satellite with a pseudorange and a variance, corrected with the
+  // satellite's clock, TGD and the driver's modelled atmosphere, fused one by one with the
+  // receiver clock (core/gnss/tight_coupling). Before alignment raw epochs are not used (the
+  // alignment takes fixes: give the synchronizer the receiver's gnss stream too).
+  void onGnssRaw(int64_t t, const msg::GnssRaw& raw) {
+    if (!ekf_->initialized() || !use_raw_) return;
+    std::vector<gnss::RangeObservation> obs;
+    for (const auto& sat : raw.satellites()) {
+      if (!std::isfinite(sat.pseudorange_m()) || !(sat.pseudorange_variance_m2() > 0)) continue;
+      obs.push_back(gnss::correctedObservation(
+          sat.prn(), sat.pseudorange_m(), sat.pseudorange_variance_m2() * raw_scale_,
+          sat.range_rate_mps(), sat.range_rate_variance_m2ps2() * raw_scale_,
+          vec(sat.sat_position_ecef_m()), vec(sat.sat_velocity_ecef_mps()), sat.sat_clock_bias_m(),
+          sat.sat_clock_drift_mps(), sat.group_delay_m(), sat.ionosphere_m(), sat.troposphere_m()));
+    }
+    ++counter("gnss_raw_epochs");
+    recordBegin(t);
+    const gnss::TightCouplingResult r = gnss::fuseRanges(*ekf_, obs, tc_);
+    recordEnd(t, false);
+    counter("gnss_raw_pseudorange_accepted") += r.pseudoranges_used;
+    counter("gnss_raw_pseudorange_rejected") += r.pseudoranges_rejected;
+    counter("gnss_raw_range_rate_accepted") += r.range_rates_used;
+    counter("gnss_raw_range_rate_rejected") += r.range_rates_rejected;
+    counter("gnss_raw_below_mask") += r.below_mask;
+    accepted_ += static_cast<uint64_t>(r.pseudoranges_used + r.range_rates_used);
+    rejected_ += static_cast<uint64_t>(r.pseudoranges_rejected + r.range_rates_rejected);
+    if (r.clock_started)
+      log().info("gnss_raw: receiver clock started at t = ", std::to_string(t * 1e-9), " s: bias ",
+                 ekf_->receiverClock()(0), " m, drift ", ekf_->receiverClock()(1), " m/s");
+    if (r.clock_jump) {
+      ++counter("gnss_raw_clock_jumps");
+      log().warn("gnss_raw: receiver clock jump at t = ", std::to_string(t * 1e-9),
+                 " s: every residual agreed on one offset; clock re-started at ",
+                 ekf_->receiverClock()(0), " m");
+    }
+    if (r.reset) {
+      ++recentred_;
+      ++counter("gnss_raw_resets");
+      log().warn("gnss_raw: ", ekf_->config().max_consecutive_rejections,
+                 " rejections in a row at t = ", std::to_string(t * 1e-9),
+                 " s: re-centred on the measurement");
+    }
+    if (r.pseudoranges_used > 0) aidingHeard(t, silent_raw_, last_raw_t_, "gnss_raw");
+    nav::MeasurementResult summary;
+    summary.accepted = r.pseudoranges_used > 0;
+    summary.nis = r.max_nis;
+    summary.dof = 1;
+    std::ostringstream d;
+    d << "gnss_raw: " << r.pseudoranges_used << " pseudoranges and " << r.range_rates_used
+      << " range rates fused, " << r.pseudoranges_rejected + r.range_rates_rejected << " rejected, "
+      << r.below_mask << " below the mask (largest NIS " << r.max_nis << ")";
+    publishStatus(t, summary.accepted ? 0 : 1, d.str(), &summary);
+  }
+
   // Smoother records (smoother_file): the estimate before and after an epoch's updates, and the
   // transition since the previous record.
   void recordBegin(int64_t t) {
@@ -758,6 +854,7 @@ class InsFilter : public runtime::Component {
       updateHeartbeatHealth();
     };
     check(use_gnss_, silent_gnss_, last_gnss_t_, "gnss");
+    check(use_raw_, silent_raw_, last_raw_t_, "gnss_raw");
     check(use_mag_, silent_mag_, last_mag_t_, "mag");
   }
   void aidingHeard(int64_t t, bool& silent, int64_t& last, const char* what) {
@@ -773,6 +870,7 @@ class InsFilter : public runtime::Component {
   void updateHeartbeatHealth() {
     std::string m;
     if (silent_gnss_) m += "gnss silent ";
+    if (silent_raw_) m += "gnss_raw silent ";
     if (silent_mag_) m += "mag silent ";
     if (m.empty())
       setHealth(runtime::HealthStatus::kOk, "");
@@ -824,6 +922,10 @@ class InsFilter : public runtime::Component {
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;
   bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true;
+  bool use_raw_ = false, silent_raw_ = false;
+  int64_t last_raw_t_ = -1;
+  gnss::TightCouplingConfig tc_;
+  double raw_scale_ = 1.0;
   std::optional<nav::Alignment> align_;
   int64_t alignment_ns_ = 0, publish_ns_ = 0, next_publish_ = 0;
   nav::InertialSample prev_;             // the last IMU sample before alignment

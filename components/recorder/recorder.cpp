@@ -6,7 +6,8 @@
 // Files by the topic's wire type (<name>: the topic below the vehicle, '/' -> '_'):
 //   Imu, MagneticField, GnssFix -> <name>.csv (imu.csv, mag.csv, gnss.csv: replayable as they are)
 //   SyncedSample -> <name>_imu.csv, <name>_mag.csv, <name>_gnss.csv and <name>_order.csv
-//                   (t_ns, stream 0 imu / 1 mag / 2 gnss, interpolated 0/1): the merged order
+//                   (t_ns, stream 0 imu / 1 mag / 2 gnss / 3 gnss_raw, interpolated 0/1): the
+//                   merged order; <name>_gnss_raw.csv once a raw epoch passes
 //   NavState -> nav_<publisher>.csv, Heading -> heading_<publisher>.csv,
 //   FilterHealth -> health_<publisher>.csv
 //   GnssRaw -> <name>.csv, one row per satellite of each epoch (t_ns repeats)
@@ -377,11 +378,11 @@ class Recorder : public runtime::Component {
       add<msg::FilterHealth>(topic, b.qos, "health_" + pub + ".csv", kHealthCols,
                              [](const msg::FilterHealth& m) { return row(m); });
     } else if (type == WireTraits<msg::SyncedSample>::name) {
-      Sync s{open(stem + "_order.csv", {"stream", "interpolated"}),
-             open(stem + "_imu.csv", kImuCols), open(stem + "_mag.csv", kMagCols),
-             open(stem + "_gnss.csv", kGnssCols)};
+      auto s = std::make_shared<Sync>(Sync{
+          open(stem + "_order.csv", {"stream", "interpolated"}), open(stem + "_imu.csv", kImuCols),
+          open(stem + "_mag.csv", kMagCols), open(stem + "_gnss.csv", kGnssCols), nullptr, stem});
       subscribeTopic<msg::SyncedSample>(topic, b.qos,
-                                        [this, s](const msg::SyncedSample& m) { onSync(s, m); });
+                                        [this, s](const msg::SyncedSample& m) { onSync(*s, m); });
       ++streams_;
     } else if (type == WireTraits<msg::FusionCommand>::name) {
       return;  // commands are not data (their effect is in the locals' estimates)
@@ -460,9 +461,10 @@ class Recorder : public runtime::Component {
     }
   }
   struct Sync {
-    CsvWriter *order, *imu, *mag, *gnss;
+    CsvWriter *order, *imu, *mag, *gnss, *gnss_raw;  // gnss_raw opened with its first epoch
+    std::string stem;
   };
-  void onSync(const Sync& s, const msg::SyncedSample& m) {
+  void onSync(Sync& s, const msg::SyncedSample& m) {
     const int64_t t = m.header().stamp_ns();
     double stream = -1;
     if (!m.imu().empty()) {
@@ -474,6 +476,11 @@ class Recorder : public runtime::Component {
     } else if (!m.gnss().empty()) {
       stream = 2;
       write(*s.gnss, t, row(m.gnss()[0]));
+    } else if (!m.gnss_raw().empty()) {
+      stream = 3;
+      if (!s.gnss_raw) s.gnss_raw = open(s.stem + "_gnss_raw.csv", kGnssRawCols);
+      for (const auto& sat : m.gnss_raw()[0].satellites())
+        write(*s.gnss_raw, t, row(m.gnss_raw()[0], sat));
     }
     write(*s.order, t, {stream, m.interpolated() ? 1.0 : 0.0});
   }

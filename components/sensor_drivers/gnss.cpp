@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "driver.hpp"
+#include "fusion/gnss/constellation.hpp"
 #include "fusion/gnss/spp.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -148,8 +149,10 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     } else if (source() == "sim") {
       const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
+      sim_trajectory_ = sc.trajectory;
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
       logFaults(sim_->faults());
+      if (sc.gnss.constellation.enabled) configureConstellation(sc.gnss);
     } else {
       const auto& units = p.getMap("units");
       auto unit = [&](const char* q, const char* def) {
@@ -244,6 +247,47 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     });
   }
 
+  void configureConstellation(const sim::GnssSimConfig& g) {
+    sc_gnss_ = g;
+    const auto& k = g.constellation;
+    gnss::ConstellationConfig cc;
+    cc.reference = gnss::GpsTime{k.gps_week, k.gps_tow_s};
+    cc.phase_rad = k.phase_rad;
+    cc.elevation_mask_rad = k.elevation_mask_rad;
+    cc.code_sigma_m = k.code_sigma_m;
+    cc.range_rate_sigma_mps = k.range_rate_sigma_mps;
+    cc.clock_bias_m = k.clock_bias_m;
+    cc.clock_drift_mps = k.clock_drift_mps;
+    cc.clock_noise.phase_psd_m2ps = k.clock_phase_psd_m2ps;
+    cc.clock_noise.frequency_psd_m2ps3 = k.clock_frequency_psd_m2ps3;
+    cc.seed = g.seed;
+    sky_.emplace(cc);
+    nav_ = sky_->navigation();
+    raw_ = advertise<msg::GnssRaw>("raw");
+    // The simulated measurements have no atmosphere and exact orbits and clocks: the solver's
+    // weights are the simulated noise.
+    spp_.ionosphere = gnss::IonosphereModel::kNone;
+    spp_.troposphere = gnss::TroposphereModel::kNone;
+    spp_.ura_in_weights = false;
+    spp_.code_sigma_floor_m = k.code_sigma_m;
+    spp_.code_sigma_elevation_m = 0.0;
+    spp_.code_bias_sigma_m = 0.0;
+    spp_.range_rate_sigma_mps = k.range_rate_sigma_mps;
+    spp_.elevation_mask_rad = k.elevation_mask_rad;
+    seed_ = nav::wgs84::geodeticToEcef(sim::Trajectory(sim_trajectory_).at(0).pos);
+    log().info("constellation: ", nav_.gps.size(),
+               " satellites (Walker 24/6/1), pseudorange sigma ", k.code_sigma_m, " m, range rate ",
+               k.range_rate_sigma_mps, " m/s; ", k.few_satellites.size(),
+               " window(s) of few satellites");
+    every(0.25, [this] {
+      counter("fixes") = fixes_.load();
+      counter("epochs_without_fix") = no_fix_.load();
+      counter("raim_excluded") = raim_excluded_.load();
+      counter("raim_failed") = raim_failed_.load();
+      counter("raim_unavailable") = raim_unavailable_.load();
+    });
+  }
+
   bool produceRinex(int64_t* available_ns) {
     for (;;) {
       if (next_epoch_ >= obs_.epochs.size()) return false;
@@ -262,49 +306,83 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
         ++dropped_outage_;
         continue;
       }
-      sol_ = gnss::solveSpp(e, nav_, spp_, seed_);
-      raw_week_ = e.time.week;
-      raw_tow_ = e.time.tow_s;
-      raw_stamp_ns_ = rx_ns;
-      if (sol_.raim == gnss::RaimResult::kExcluded) {
-        ++raim_excluded_;
-        log().info("rinex: RAIM excluded G", sol_.excluded_prn, " at GPST ", e.time.tow_s,
-                   " s (chi-square ", sol_.raim_chi_square_before, " over ",
-                   sol_.chi_square_threshold, ")");
-      }
-      if (sol_.raim == gnss::RaimResult::kFailed) ++raim_failed_;
-      if (sol_.raim == gnss::RaimResult::kUnavailable) ++raim_unavailable_;
-      if (sol_.valid) {
-        seed_ = sol_.position_ecef_m;
-        ++fixes_;
-        // The fix is at the true reception time: the receiver's stamp minus its clock bias.
-        t_ns_ = rx_ns - std::llround(sol_.clock_bias_m / gnss::kSpeedOfLight_mps * 1e9);
-        const auto g = nav::wgs84::ecefToGeodetic(sol_.position_ecef_m);
-        lat_ = g.lat_rad * 180 / M_PI;
-        lon_ = g.lon_rad * 180 / M_PI;
-        alt_ = g.h_m;
-        full_pos_cov_ = sol_.positionCovarianceNed();
-        if (sol_.velocity_valid) {
-          vel_ = sol_.velocityNed();
-          full_vel_cov_ = sol_.velocityCovarianceNed();
-        } else {
-          vel_.setConstant(NAN);
-          full_vel_cov_.setZero();
-        }
-        fix_ = 1;
-        sats_ = sol_.satellites_used;
-      } else {
-        const auto n = ++no_fix_;
-        if (n <= 20 || n % 100 == 0)
-          log().warn("rinex: no fix at GPST week ", e.time.week, " ", e.time.tow_s, " s (",
-                     obs_path_line(e), "): ", sol_.problem,
-                     n == 20 ? " (further epochs without a fix are counted in epochs_without_fix, "
-                               "every 100th logged)"
-                             : "");
-      }
+      solveEpoch(e, rx_ns, obs_path_line(e));
       *available_ns = rx_ns;
       return true;
     }
+  }
+
+  // One receiver epoch: the single-point solution (the fix, when valid) and the raw record.
+  // rx_ns: the epoch on the common time base as the receiver's clock stamped it.
+  void solveEpoch(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where) {
+    sol_ = gnss::solveSpp(e, nav_, spp_, seed_);
+    raw_week_ = e.time.week;
+    raw_tow_ = e.time.tow_s;
+    raw_stamp_ns_ = rx_ns;
+    if (sol_.raim == gnss::RaimResult::kExcluded) {
+      ++raim_excluded_;
+      log().info("RAIM excluded G", sol_.excluded_prn, " at GPST ", e.time.tow_s, " s (chi-square ",
+                 sol_.raim_chi_square_before, " over ", sol_.chi_square_threshold, ")");
+    }
+    if (sol_.raim == gnss::RaimResult::kFailed) ++raim_failed_;
+    if (sol_.raim == gnss::RaimResult::kUnavailable) ++raim_unavailable_;
+    if (sol_.valid) {
+      seed_ = sol_.position_ecef_m;
+      ++fixes_;
+      // The fix is at the true reception time: the receiver's stamp minus its clock bias.
+      t_ns_ = rx_ns - std::llround(sol_.clock_bias_m / gnss::kSpeedOfLight_mps * 1e9);
+      const auto g = nav::wgs84::ecefToGeodetic(sol_.position_ecef_m);
+      lat_ = g.lat_rad * 180 / M_PI;
+      lon_ = g.lon_rad * 180 / M_PI;
+      alt_ = g.h_m;
+      full_pos_cov_ = sol_.positionCovarianceNed();
+      if (sol_.velocity_valid) {
+        vel_ = sol_.velocityNed();
+        full_vel_cov_ = sol_.velocityCovarianceNed();
+      } else {
+        vel_.setConstant(NAN);
+        full_vel_cov_.setZero();
+      }
+      fix_ = 1;
+      sats_ = sol_.satellites_used;
+    } else {
+      const auto n = ++no_fix_;
+      if (n <= 20 || n % 100 == 0)
+        log().warn("no fix at GPST week ", e.time.week, " ", e.time.tow_s, " s (", where,
+                   "): ", sol_.problem,
+                   n == 20 ? " (further epochs without a fix are counted in epochs_without_fix, "
+                             "every 100th logged)"
+                           : "");
+    }
+  }
+
+  // A scenario with a constellation: the receiver's epochs along the true trajectory (its sample
+  // times, latency and outages from the scenario), solved like a RINEX epoch.
+  bool produceConstellation(int64_t* available_ns) {
+    sim::GnssSample s;
+    sim::TruthState truth;
+    if (!sim_->next(s, &truth)) return false;
+    const Eigen::Matrix3d C = truth.q_nb.toRotationMatrix();
+    const Eigen::Vector3d lever = sc_gnss_.lever_arm_b_m;
+    const auto ant = nav::wgs84::nedToGeodetic(C * lever, truth.pos);
+    const Eigen::Vector3d r_e = nav::wgs84::geodeticToEcef(ant);
+    const Eigen::Matrix3d C_en =
+        nav::wgs84::nedFromEcefRotation(ant.lat_rad, ant.lon_rad).transpose();
+    const Eigen::Vector3d v_e = C_en * (truth.v_n + C * truth.w_nb_b.cross(lever));
+    const double t_s = static_cast<double>(s.t_ns) * 1e-9;
+    const int limit = sc_gnss_.constellation.limitAt(t_s);
+    if (limit != last_limit_) {
+      log().info(limit < 0 ? std::string("all satellites in view again")
+                           : "only the " + std::to_string(limit) + " highest satellites in view",
+                 " from t = ", t_s, " s");
+      last_limit_ = limit;
+    }
+    const gnss::ObsEpoch e = sky_->measure(t_s, r_e, v_e, limit);
+    const int64_t rx_ns =
+        s.t_ns + std::llround(sky_->clockBias_m() / gnss::kSpeedOfLight_mps * 1e9);
+    solveEpoch(e, rx_ns, "scenario t = " + std::to_string(t_s) + " s");
+    *available_ns = s.available_ns + (rx_ns - s.t_ns);
+    return true;
   }
 
   std::string obs_path_line(const gnss::ObsEpoch& e) const {
@@ -353,6 +431,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
 
   bool produce(int64_t* available_ns) override {
     if (source() == "rinex") return produceRinex(available_ns);
+    if (sky_) return produceConstellation(available_ns);
     for (;;) {
       if (sim_) {
         sim::GnssSample s;
@@ -425,14 +504,14 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     }
   }
   void publishPrepared() override {
-    if (source() == "rinex") {
+    if (source() == "rinex" || sky_) {
       publishRinex();
       return;
     }
     publishFix(nullptr, nullptr);
   }
   bool closePublisher(int64_t timeout_ns) override {
-    const bool raw_drained = source() == "rinex" ? raw_.close(timeout_ns) : true;
+    const bool raw_drained = source() == "rinex" || sky_ ? raw_.close(timeout_ns) : true;
     return out_.close(timeout_ns) && raw_drained;
   }
   /// Publishes the prepared fix; full covariances when given, else the diagonal of the stds.
@@ -475,6 +554,11 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;
   int64_t t_ns_ = 0;
+  // source sim with a constellation
+  std::optional<gnss::ConstellationSim> sky_;
+  sim::GnssSimConfig sc_gnss_;
+  sim::TrajectoryConfig sim_trajectory_;
+  int last_limit_ = -1;
   // source rinex
   runtime::Publisher<msg::GnssRaw> raw_;
   msg::GnssRaw raw_msg_;
@@ -494,11 +578,12 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
  public:
   void stop() override {
     StreamDriver::stop();
-    if (source() == "rinex" && !streaming() && next_epoch_ > 0 && fixes_.load() == 0 &&
+    if ((source() == "rinex" || sky_) && !streaming() && no_fix_.load() > 0 && fixes_.load() == 0 &&
         !no_fix_reported_) {
       no_fix_reported_ = true;
-      setProblem("no fix", "gnss: the RINEX replay ended without a single fix (" +
-                               std::to_string(no_fix_.load()) +
+      setProblem("no fix", std::string("gnss: the ") +
+                               (sky_ ? "simulated receiver" : "RINEX replay") +
+                               " ended without a single fix (" + std::to_string(no_fix_.load()) +
                                " epochs without one; see the warnings above)");
     }
   }

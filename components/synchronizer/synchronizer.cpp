@@ -1,10 +1,10 @@
-// synchronizer: merges the imu, mag and gnss streams into one topic ordered by sample time
-// (core/time WatermarkMerger), optionally aligns streams to a reference stream by interpolation
-// (core/time Aligner), applies per-source clock offsets, and rejects bad samples. Its output is
-// a function of the input samples alone: the same log gives the same output in one process,
-// across processes and at any replay speed (when no source is given up on, see max_wait_ms).
-// A data-paced source (a replay driver at speed 0, `lossless`) is never given up on while its
-// writer lives, so there the output does not depend on the machine's load either.
+// synchronizer: merges the imu, mag, gnss and gnss_raw streams into one topic ordered by sample
+// time (core/time WatermarkMerger), optionally aligns streams to a reference stream by
+// interpolation (core/time Aligner), applies per-source clock offsets, and rejects bad samples. Its
+// output is a function of the input samples alone: the same log gives the same output in one
+// process, across processes and at any replay speed (when no source is given up on, see
+// max_wait_ms). A data-paced source (a replay driver at speed 0, `lossless`) is never given up on
+// while its writer lives, so there the output does not depend on the machine's load either.
 #include <cmath>
 #include <sstream>
 
@@ -22,7 +22,8 @@ using runtime::Direction;
 using runtime::ParamSpec;
 using runtime::QosRole;
 
-const char* kStreams[] = {"imu", "mag", "gnss"};
+const char* kStreams[] = {"imu", "mag", "gnss", "gnss_raw"};
+constexpr int kStreamCount = 4;
 
 bool finiteCov(const std::array<double, 9>& c) {
   for (int i = 0; i < 9; ++i)
@@ -47,7 +48,7 @@ class Synchronizer : public runtime::Component {
     s.summary = "merges sensor streams by sample time (watermarks), aligns, offsets, rejects";
     s.params = {
         ParamSpec::String("streams", "imu,mag,gnss")
-            .doc("comma-separated inputs to merge (of imu, mag, gnss)"),
+            .doc("comma-separated inputs to merge (of imu, mag, gnss, gnss_raw)"),
         ParamSpec::Double("reorder_window_ms", 0)
             .range(0, 60000)
             .withUnit("ms")
@@ -82,6 +83,9 @@ class Synchronizer : public runtime::Component {
         ParamSpec::Double("gnss_clock_offset_s", 0)
             .withUnit("s")
             .doc("added to the gnss's sample times"),
+        ParamSpec::Double("gnss_raw_clock_offset_s", 0)
+            .withUnit("s")
+            .doc("added to the gnss_raw's sample times"),
         ParamSpec::String("reference", "")
             .oneOf({"", "imu", "mag", "gnss"})
             .doc("stream the aligned streams are interpolated to (\"\": none)"),
@@ -102,6 +106,8 @@ class Synchronizer : public runtime::Component {
          QosRole::kSensor, "magnetometer input"},
         {"gnss", Direction::kSubscribe, runtime::WireTraits<msg::GnssFix>::name, "gnss",
          QosRole::kSensor, "GNSS input"},
+        {"gnss_raw", Direction::kSubscribe, runtime::WireTraits<msg::GnssRaw>::name, "gnss_raw",
+         QosRole::kSensor, "raw GNSS measurements (tightly coupled filters)"},
         {"out", Direction::kPublish, runtime::WireTraits<msg::SyncedSample>::name, "sync",
          QosRole::kSensor, "the merged, ordered stream"},
     };
@@ -117,7 +123,7 @@ class Synchronizer : public runtime::Component {
     mc.silent_holdback_ns = std::llround(p.getDouble("silent_holdback_ms") * 1e6);
     merger_.emplace(mc);
     const std::vector<std::string> streams = runtime::splitList(p.getString("streams"));
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < kStreamCount; ++k)
       id_[k] = -1;
     const std::string lossless = p.getString("lossless");
     for (const auto& s : streams) {
@@ -135,6 +141,11 @@ class Synchronizer : public runtime::Component {
     std::vector<int> aligned;
     for (const auto& s : runtime::splitList(p.getString("align"))) {
       const int k = index(s, "align");
+      if (k == 3)
+        throw estimation::ConfigError(name() + ".parameters.align",
+                                      "raw GNSS measurements are not interpolated (each epoch is "
+                                      "fused at its own stamp)",
+                                      s);
       if (id_[k] < 0 || s == ref || ref.empty())
         throw estimation::ConfigError(
             name() + ".parameters.align",
@@ -185,6 +196,23 @@ class Synchronizer : public runtime::Component {
         s.gnss().push_back(m);
         accept(2, m.header(), std::move(s), bad);
       });
+    if (id_[3] >= 0)
+      subscribe<msg::GnssRaw>("gnss_raw", [this](const msg::GnssRaw& m) {
+        std::string bad;
+        for (const auto& sat : m.satellites()) {
+          if (!std::isfinite(sat.pseudorange_m())) continue;  // no pseudorange: nothing to fuse
+          if (!finite(sat.sat_position_ecef_m()) || !finite(sat.sat_velocity_ecef_mps()) ||
+              !std::isfinite(sat.sat_clock_bias_m()))
+            bad = "satellites[G" + std::to_string(int(sat.prn())) + "] state";
+          else if (!(sat.pseudorange_variance_m2() > 0) &&
+                   !std::isnan(sat.pseudorange_variance_m2()))
+            bad = "satellites[G" + std::to_string(int(sat.prn())) + "].pseudorange_variance_m2";
+          if (!bad.empty()) break;
+        }
+        msg::SyncedSample s;
+        s.gnss_raw().push_back(m);
+        accept(3, m.header(), std::move(s), bad);
+      });
     every(0.05, [this] { release(); });
     every(0.25, [this] { report(); });
   }
@@ -194,7 +222,7 @@ class Synchronizer : public runtime::Component {
     report();
     if (!ran_) return;
     // A lossless source lost samples: the run's output depended on timing.
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < kStreamCount; ++k)
       if (id_[k] >= 0 && merger_->held(id_[k]) && merger_->counters(id_[k]).late > 0)
         setProblem(std::string(kStreams[k]) + " late",
                    std::to_string(merger_->counters(id_[k]).late) + " " + kStreams[k] +
@@ -208,7 +236,7 @@ class Synchronizer : public runtime::Component {
   void onTopicEvent(const std::string& role, const runtime::TopicEvent& e) override {
     Component::onTopicEvent(role, e);
     using K = runtime::TopicEvent::Kind;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < kStreamCount; ++k) {
       if (role != kStreams[k] || id_[k] < 0) continue;
       if (e.kind == K::kMatched) merger_->writerAlive(id_[k]);
       if (e.kind == K::kUnmatched && e.total == 0) {
@@ -229,10 +257,10 @@ class Synchronizer : public runtime::Component {
   }
 
   int index(const std::string& s, const char* key) const {
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < kStreamCount; ++k)
       if (s == kStreams[k]) return k;
     throw estimation::ConfigError(name() + ".parameters." + key,
-                                  "unknown stream (known: imu, mag, gnss)", s);
+                                  "unknown stream (known: imu, mag, gnss, gnss_raw)", s);
   }
   static msg::SyncedSample interpolate(const msg::SyncedSample& a, const msg::SyncedSample& b,
                                        double f) {
@@ -299,6 +327,8 @@ class Synchronizer : public runtime::Component {
       m.header().stamp_ns(a.t_ns);
     for (auto& m : s.gnss())
       m.header().stamp_ns(a.t_ns);
+    for (auto& m : s.gnss_raw())
+      m.header().stamp_ns(a.t_ns);
     out_.publish(s);
     ++counter("published");
   }
@@ -306,7 +336,7 @@ class Synchronizer : public runtime::Component {
   void report() {
     bool silent = false;
     std::string which;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < kStreamCount; ++k) {
       if (id_[k] < 0) continue;
       const auto& c = merger_->counters(id_[k]);
       const std::string n = kStreams[k];
@@ -315,6 +345,7 @@ class Synchronizer : public runtime::Component {
       counter(n + "_duplicate") = static_cast<int64_t>(c.duplicate);
       counter(n + "_late") = static_cast<int64_t>(c.late);
       counter(n + "_far_future") = static_cast<int64_t>(c.far_future);
+      counter(n + "_forward_jumps") = static_cast<int64_t>(c.forward_jumps);
       counter(n + "_backwards") = static_cast<int64_t>(c.backwards);
       counter(n + "_silent") = c.silent ? 1 : 0;
       counter(n + "_ended") = c.ended ? 1 : 0;
@@ -337,8 +368,8 @@ class Synchronizer : public runtime::Component {
   std::optional<time::WatermarkMerger<msg::SyncedSample>> merger_;
   std::optional<time::Aligner<msg::SyncedSample>> aligner_;
   runtime::Publisher<msg::SyncedSample> out_;
-  int id_[3] = {-1, -1, -1};
-  int64_t offset_ns_[3] = {0, 0, 0};
+  int id_[kStreamCount] = {-1, -1, -1, -1};
+  int64_t offset_ns_[kStreamCount] = {0, 0, 0, 0};
   int invalid_logged_ = 0, timing_logged_ = 0;
   std::string held_;
   bool ran_ = false;

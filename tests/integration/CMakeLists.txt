@@ -45,3 +45,5 @@ fusion_integration_test(test_time_contract TIMEOUT 900)
 fusion_integration_test(test_nav_now TIMEOUT 300)
 # fusion evaluate --reference on a synthetic run: every printed figure against its closed form.
 fusion_integration_test(test_evaluate_reference TIMEOUT 60 LIBS fusion::nav)
+# Raw GNSS: a simulated constellation, tightly against loosely coupled ins_filters.
+fusion_integration_test(test_gnss_raw TIMEOUT 240)

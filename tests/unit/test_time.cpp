@@ -149,6 +149,29 @@ TEST(WatermarkMerge, DuplicateLateBackwardsAndFarFutureAreCountedAndDropped) {
   EXPECT_EQ(m.flush().size(), 1u);
 }
 
+// A GNSS outage longer than max_future_ns: the first fix after it is dropped as far future, the
+// second confirms that the receiver's time moved on and is accepted, and so are the rest; a lone
+// corrupt stamp between normal ones stays dropped and the stream goes on.
+TEST(WatermarkMerge, ASourceBackFromALongGapIsAcceptedFromItsSecondSample) {
+  MergeConfig cfg;
+  cfg.max_future_ns = 60;
+  WatermarkMerger<int> m(cfg);
+  const int g = m.addSource("gnss");
+  using V = WatermarkMerger<int>::Verdict;
+  for (int k = 0; k <= 10; ++k)
+    EXPECT_EQ(m.push(g, k * 10, k, 0), V::kAccepted);
+  EXPECT_EQ(m.push(g, 1000, 11, 0), V::kFarFuture);  // 900 after its watermark: maybe corrupt
+  EXPECT_EQ(m.push(g, 1010, 12, 0), V::kAccepted);   // follows it: the time moved on
+  EXPECT_EQ(m.push(g, 1020, 13, 0), V::kAccepted);
+  EXPECT_EQ(m.counters(g).forward_jumps, 1u);
+  EXPECT_EQ(m.push(g, 999999, 14, 0), V::kFarFuture);  // a lone corrupt stamp
+  EXPECT_EQ(m.push(g, 1030, 15, 0), V::kAccepted);     // the stream goes on
+  EXPECT_EQ(m.push(g, 1040, 16, 0), V::kAccepted);
+  EXPECT_EQ(m.counters(g).far_future, 2u);
+  EXPECT_EQ(m.counters(g).forward_jumps, 1u);
+  EXPECT_EQ(m.flush().size(), 15u);
+}
+
 TEST(WatermarkMerge, SilentSourceStopsHoldingTheOthersAndRejoinsLate) {
   MergeConfig cfg;
   cfg.silence_timeout_ns = 100;

@@ -179,6 +179,43 @@ std::vector<sim::FaultWindow> windows(Check& c, const YAML::Node& n, const std::
   return out;
 }
 
+// gnss.constellation: a simulated GPS constellation (sim::ConstellationScenario).
+void constellation(Check& c, const YAML::Node& n, sim::ConstellationScenario& k) {
+  const std::string p = "gnss.constellation";
+  if (!c.keys(n, p,
+              {"gps_week", "gps_tow_s", "phase_deg", "elevation_mask_deg", "code_sigma_m",
+               "range_rate_sigma_mps", "clock_bias_m", "clock_drift_mps", "clock_phase_psd_m2ps",
+               "clock_frequency_psd_m2ps3", "few_satellites"}))
+    return;
+  k.enabled = true;
+  k.gps_week = static_cast<int>(c.num(n, p, "gps_week", 2300, 0, 10000));
+  k.gps_tow_s = c.num(n, p, "gps_tow_s", 0, 0, 604799);
+  k.phase_rad = c.num(n, p, "phase_deg", 0, -360, 360) * kDegToRad;
+  k.elevation_mask_rad = c.num(n, p, "elevation_mask_deg", 10, 0, 90) * kDegToRad;
+  k.code_sigma_m = c.num(n, p, "code_sigma_m", 1.0, 1e-3, 1e3);
+  k.range_rate_sigma_mps = c.num(n, p, "range_rate_sigma_mps", 0.05, 1e-4, 100);
+  k.clock_bias_m = c.num(n, p, "clock_bias_m", 3e4, -3e5, 3e5);
+  k.clock_drift_mps = c.num(n, p, "clock_drift_mps", 1.5, -1e3, 1e3);
+  k.clock_phase_psd_m2ps = c.num(n, p, "clock_phase_psd_m2ps", 0.01, 0, 1e6);
+  k.clock_frequency_psd_m2ps3 = c.num(n, p, "clock_frequency_psd_m2ps3", 0.04, 0, 1e6);
+  if (const YAML::Node l = n["few_satellites"]) {
+    const std::string q = p + ".few_satellites";
+    if (!l.IsSequence()) {
+      c.add(l, q, "must be a list of {start_s, duration_s, count}", Check::show(l));
+      return;
+    }
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      const std::string e = q + "[" + std::to_string(i) + "]";
+      if (!c.keys(l[i], e, {"start_s", "duration_s", "count"})) continue;
+      if (!l[i]["start_s"] || !l[i]["duration_s"] || !l[i]["count"])
+        c.add(l[i], e, "needs start_s, duration_s and count", Check::show(l[i]));
+      k.few_satellites.push_back({c.num(l[i], e, "start_s", 0, 0),
+                                  c.num(l[i], e, "duration_s", 0, 0),
+                                  static_cast<int>(c.num(l[i], e, "count", 0, 0, 64))});
+    }
+  }
+}
+
 Scenario parse(const YAML::Node& root, Check& c) {
   Scenario s;
   if (!c.keys(root, "", {"name", "vehicle", "seed", "start", "segments", "imu", "mag", "gnss"}))
@@ -279,7 +316,7 @@ Scenario parse(const YAML::Node& root, Check& c) {
   if (const YAML::Node n = root["gnss"]) {
     if (c.keys(n, "gnss",
                {"rate_hz", "latency_s", "pos_std_m", "vel_std_mps", "lever_arm_m", "outages",
-                "jumps", "freezes", "clock_offset_s", "clock_jitter_s"})) {
+                "jumps", "freezes", "clock_offset_s", "clock_jitter_s", "constellation"})) {
       s.gnss.rate_hz = c.num(n, "gnss", "rate_hz", 10, 0.01, 100);
       s.gnss.latency_s = c.num(n, "gnss", "latency_s", 0, 0, 10);
       s.gnss.clock = sampleClock(c, n, "gnss", s.gnss.rate_hz);
@@ -292,6 +329,7 @@ Scenario parse(const YAML::Node& root, Check& c) {
       s.gnss.outages = windows(c, n, "gnss", "outages", nullptr);
       s.gnss.jumps = windows(c, n, "gnss", "jumps", "offset_ned_m");
       s.gnss.freezes = windows(c, n, "gnss", "freezes", nullptr);
+      if (const YAML::Node k = n["constellation"]) constellation(c, k, s.gnss.constellation);
     }
   }
   s.imu.seed = s.mag.seed = s.gnss.seed = seed;

@@ -37,7 +37,14 @@
 //          lever_arm_m: [0, 0, -1],
 //          outages: [{start_s: 120, duration_s: 15}],
 //          jumps:   [{start_s: 200, duration_s: 1, offset_ned_m: [20, 0, 0]}],
-//          freezes: [{start_s: 250, duration_s: 5}]}
+//          freezes: [{start_s: 250, duration_s: 5}],
+//          constellation: {             # optional: a simulated GPS constellation (Walker
+//            gps_week: 2300, gps_tow_s: 0, phase_deg: 0,   # 24/6/1); the gnss driver then
+//            elevation_mask_deg: 10,                       # publishes raw epochs (GnssRaw) and
+//            code_sigma_m: 1.0, range_rate_sigma_mps: 0.05,  # fixes solved from them instead
+//            clock_bias_m: 3e4, clock_drift_mps: 1.5,        # of pos_std_m / jumps / freezes
+//            clock_phase_psd_m2ps: 0.01, clock_frequency_psd_m2ps3: 0.04,   # receiver clock
+//            few_satellites: [{start_s: 70, duration_s: 60, count: 3}]}}   # only the highest
 // Every sensor block is optional (its defaults: error-free, the rates above). Fault windows are
 // [start_s, start_s + duration_s) of scenario time; they go to the run's faults.csv.
 

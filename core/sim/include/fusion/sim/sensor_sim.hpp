@@ -166,6 +166,31 @@ class MagSim {
   TriadSimulator triad_;
 };
 
+/// A simulated satellite constellation for the gnss driver (scenario `gnss.constellation`): the
+/// driver then publishes raw measurements at the receiver's epochs and fixes solved from them
+/// (core/gnss ConstellationSim and single-point positioning) instead of this file's fix model.
+struct ConstellationScenario {
+  bool enabled = false;
+  int gps_week = 2300;  // GPS time of the scenario start
+  double gps_tow_s = 0;
+  double phase_rad = 0;  // rotates the constellation (another sky)
+  double elevation_mask_rad = 10.0 * nav::kDegToRad;
+  double code_sigma_m = 1.0, range_rate_sigma_mps = 0.05;
+  double clock_bias_m = 3.0e4, clock_drift_mps = 1.5;
+  double clock_phase_psd_m2ps = 0.01, clock_frequency_psd_m2ps3 = 0.04;
+  struct Limit {  // at most `count` satellites (the highest) in [start_s, start_s + duration_s)
+    double start_s = 0, duration_s = 0;
+    int count = 0;
+  };
+  std::vector<Limit> few_satellites;
+  /// The satellite limit at t_s, or -1 (all in view).
+  int limitAt(double t_s) const {
+    for (const auto& l : few_satellites)
+      if (t_s >= l.start_s && t_s < l.start_s + l.duration_s) return l.count;
+    return -1;
+  }
+};
+
 struct GnssSimConfig {
   SampleClock clock;  // sample times (default: exactly k / rate_hz)
   double rate_hz = 10;
@@ -176,6 +201,7 @@ struct GnssSimConfig {
   std::vector<FaultWindow> outages;
   std::vector<FaultWindow> jumps;  // offset: NED metres
   std::vector<FaultWindow> freezes;
+  ConstellationScenario constellation;
   uint64_t seed = 1;
 };
 

@@ -18,7 +18,12 @@
 // - far future:  more than max_future_ns after the source's own watermark (or, for its first
 //                sample, after what was already released) -> dropped (a corrupt stamp, a clock
 //                that jumped forward). Judged per source, so it does not depend on how the
-//                deliveries of different sources interleave.
+//                deliveries of different sources interleave. A source that resumes after a gap
+//                longer than that (a GNSS outage of minutes) is not dropped for ever: when the
+//                sample after a far-future one follows it (at or after it, within
+//                max_future_ns), the two agree that the source's time moved on, and that one is
+//                accepted (counted in forward_jumps); a lone corrupt stamp is followed by a normal
+//                one and stays dropped.
 // - silent:      a source that delivered nothing for silence_timeout_ns of *arrival* time (the
 //                runtime clock) stops holding the others back (except by silent_holdback_ns);
 //                it rejoins with its next sample, whose earlier-than-released part counts as late.
@@ -53,7 +58,7 @@ struct MergeConfig {
 
 struct SourceCounters {
   uint64_t accepted = 0, released = 0, duplicate = 0, reordered = 0, late = 0, far_future = 0,
-           backwards = 0;
+           backwards = 0, forward_jumps = 0;
   bool silent = false;
   bool ended = false;  // its writer is gone
 };
@@ -113,9 +118,18 @@ class WatermarkMerger {
     if (ref != kNone && t_ns > ref &&
         static_cast<uint64_t>(t_ns) - static_cast<uint64_t>(ref) >
             static_cast<uint64_t>(config_.max_future_ns)) {
-      ++s.counters.far_future;
-      return Verdict::kFarFuture;
+      const int64_t c = s.jump_candidate_ns;
+      const bool confirmed = c != kNone && t_ns >= c &&
+                             static_cast<uint64_t>(t_ns) - static_cast<uint64_t>(c) <=
+                                 static_cast<uint64_t>(config_.max_future_ns);
+      if (!confirmed) {
+        s.jump_candidate_ns = t_ns;
+        ++s.counters.far_future;
+        return Verdict::kFarFuture;
+      }
+      ++s.counters.forward_jumps;  // the source's time moved on: accepted from here
     }
+    s.jump_candidate_ns = kNone;
     if (s.has_watermark && t_ns < s.watermark_ns &&
         s.watermark_ns - t_ns > config_.reorder_window_ns) {
       ++s.counters.backwards;
@@ -202,6 +216,7 @@ class WatermarkMerger {
     std::string name;
     bool has_watermark = false, ever_arrived = false, held = false, alive = false;
     int64_t watermark_ns = 0, last_arrival_ns = 0;
+    int64_t jump_candidate_ns = kNone;  // the last far-future sample, if the one before
     uint64_t next_order = 0;
     std::multiset<int64_t> times;  // accepted, not yet released (duplicate detection)
     SourceCounters counters;

@@ -408,7 +408,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       m.range_rate_mps(s.range_rate_mps);
       const double rr_sigma = spp_.range_rate_sigma_mps;
       m.range_rate_variance_m2ps2(rr_sigma * rr_sigma);
-      m.cn0_dbhz(NAN);
+      m.cn0_dbhz(s.cn0_dbhz);
+      m.sat_range_variance_m2(s.state.position_variance_m2);
       m.sat_position_ecef_m().x(s.state.position_ecef_m.x());
       m.sat_position_ecef_m().y(s.state.position_ecef_m.y());
       m.sat_position_ecef_m().z(s.state.position_ecef_m.z());

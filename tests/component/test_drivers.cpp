@@ -537,10 +537,11 @@ TEST(Drivers, RinexSourceSolvesEveryEpochAsRtklibAndPublishesTheRawMeasurements)
     const Eigen::Vector3d sat(r[9], r[10], r[11]);
     EXPECT_GT(sat.norm(), 2.5e7);
     EXPECT_LT(sat.norm(), 2.7e7);
-    if (r[22] == 1.0) {
+    if (r[23] == 1.0) {
       ++used;
       EXPECT_GT(r[5], 0.0);    // pseudorange variance
-      EXPECT_GE(r[20], 15.0);  // elevation above the mask
+      EXPECT_GE(r[21], 15.0);  // elevation above the mask
+      EXPECT_DOUBLE_EQ(r[17], 2.4 * 2.4);  // URA of the broadcast accuracy
     }
   }
   EXPECT_GT(used, 700);

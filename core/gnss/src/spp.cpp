@@ -105,6 +105,7 @@ class Solver {
     for (const auto& so : epoch_.sats) {
       SppSatellite s;
       s.prn = so.prn;
+      s.cn0_dbhz = so.l1().cn0_dbhz;
       const double p1 = so.l1().code_m, p2 = so.l2().code_m;
       const bool dual = cfg_.ionosphere == IonosphereModel::kDualFrequency;
       if (!std::isfinite(p1) || (dual && !std::isfinite(p2))) {

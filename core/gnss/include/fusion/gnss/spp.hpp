@@ -79,6 +79,7 @@ struct SppSatellite {
   double group_delay_m = 0;                    // c * TGD applied (single frequency)
   SatelliteState state;                        // at transmission, in ECEF at transmission
   double range_rate_mps = kNaN;                // -lambda * Doppler
+  double cn0_dbhz = kNaN;                      // L1 carrier-to-noise density, if the file has it
   double range_rate_residual_mps = kNaN;
   bool range_rate_used = false;
 };

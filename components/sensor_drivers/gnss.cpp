@@ -35,6 +35,17 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       const auto& p = cfg.components.at(instance).params;
       if (p.getString("source") == "rinex" && p.getString("navigation_file").empty())
         problems.push_back({"parameters.navigation_file", "required with source rinex"});
+      // The observation file is read at check time too: a malformed field is found by `fusion
+      // check`, with its own file:line:column, before anything starts.
+      const std::string& obs = p.getString("file");
+      if (p.getString("source") == "rinex" && std::filesystem::is_regular_file(obs)) {
+        try {
+          const auto o = gnss::readRinexObs(obs);
+          if (o.epochs.empty()) problems.push_back({"parameters.file", obs + ": no epochs"});
+        } catch (const std::exception& e) {
+          problems.push_back({"parameters.file", e.what()});
+        }
+      }
       return problems;
     };
     auto more = std::vector<ParamSpec>{

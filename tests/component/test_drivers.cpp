@@ -539,15 +539,15 @@ TEST(Drivers, RinexSourceSolvesEveryEpochAsRtklibAndPublishesTheRawMeasurements)
     EXPECT_LT(sat.norm(), 2.7e7);
     if (r[23] == 1.0) {
       ++used;
-      EXPECT_GT(r[5], 0.0);    // pseudorange variance
-      EXPECT_GE(r[21], 15.0);  // elevation above the mask
+      EXPECT_GT(r[5], 0.0);                // pseudorange variance
+      EXPECT_GE(r[21], 15.0);              // elevation above the mask
       EXPECT_DOUBLE_EQ(r[17], 2.4 * 2.4);  // URA of the broadcast accuracy
     }
   }
   EXPECT_GT(used, 700);
 }
 
-TEST(Drivers, ABrokenRinexFileIsRefusedAtStartWithItsLineAndColumn) {
+TEST(Drivers, ABrokenRinexFileIsALaunchFileProblemWithItsLineAndColumn) {
   TempDir d;
   std::string text = fusion::test::readFile(kGeonet + "07590920.05o");
   std::size_t pos = 0;
@@ -556,14 +556,16 @@ TEST(Drivers, ABrokenRinexFileIsRefusedAtStartWithItsLineAndColumn) {
   text[pos + 20] = 'x';  // inside G03's C1 value of the first epoch
   std::ofstream(d.path / "bad.05o") << text;
   fusion::test::testDomain();
-  Node node(
-      loadLaunchString(rinexLaunch((d.path / "bad.05o").string(), d.path.string()), "rx.yaml"),
-      "all");
+  // Found by `fusion check` (the launch loader), in the RINEX file's own line and column.
   try {
-    node.start();
-    FAIL() << "a malformed RINEX file must refuse the start";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.05o:19:"), std::string::npos) << e.what();
+    loadLaunchString(rinexLaunch((d.path / "bad.05o").string(), d.path.string()), "rx.yaml");
+    FAIL() << "a malformed RINEX file must be a launch-file problem";
+  } catch (const LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("components.gnss.parameters.file"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.05o:19:19: expected an observation value"),
+              std::string::npos)
+        << e.what();
   }
   // A navigation file that is not one is a load-time (fusion check) error.
   try {

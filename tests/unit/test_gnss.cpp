@@ -292,6 +292,36 @@ TEST(Rinex, UnknownObservablesOtherSystemsAndEventsAreSkippedAndCounted) {
   EXPECT_DOUBLE_EQ(o.epochs[1].sats[0].l1().cn0_dbhz, 44.0);
 }
 
+TEST(Rinex, AMixedVersion3NavigationFileKeepsGpsAndCountsTheOthers) {
+  // The GPS records of the converted 0759 file, with a GLONASS (4 lines) and a Galileo (8 lines)
+  // record between them.
+  const std::string gps = slurp(kDir + "0759_rinex303.nav");
+  const auto end = gps.find("END OF HEADER");
+  ASSERT_NE(end, std::string::npos);
+  const auto body = gps.find('\n', end) + 1;
+  std::string glonass =
+      "R05 2005 04 02 00 15 00 1.234567890123D-05 0.000000000000D+00 5.184000000000D+05\n";
+  for (int k = 0; k < 3; ++k)
+    glonass += "     1.000000000000D+04 1.000000000000D+00 0.000000000000D+00 0.000000000000D+00\n";
+  std::string galileo =
+      "E11 2005 04 02 00 10 00 1.234567890123D-05 0.000000000000D+00 0.000000000000D+00\n";
+  for (int k = 0; k < 7; ++k)
+    galileo += "     1.000000000000D+00 1.000000000000D+00 0.000000000000D+00 0.000000000000D+00\n";
+  std::size_t first_end = body;  // after the first GPS record's 8 lines
+  for (int k = 0; k < 8; ++k)
+    first_end = gps.find('\n', first_end) + 1;
+  const std::string mixed = gps.substr(0, body) + glonass + gps.substr(body, first_end - body) +
+                            galileo + gps.substr(first_end);
+  const RinexNav a = parseRinexNav(gps, "gps.nav");
+  const RinexNav b = parseRinexNav(mixed, "mixed.nav");
+  EXPECT_EQ(b.other_system_records, 2u);
+  ASSERT_EQ(b.gps.size(), a.gps.size());
+  for (std::size_t k = 0; k < a.gps.size(); ++k) {
+    EXPECT_EQ(b.gps[k].prn, a.gps[k].prn);
+    EXPECT_DOUBLE_EQ(b.gps[k].m0_rad, a.gps[k].m0_rad);
+  }
+}
+
 // ---- broadcast ephemeris ------------------------------------------------------------------------
 
 TEST(Ephemeris, SatellitePositionsAndClocksMatchRtklibToAMillimetre) {

@@ -16,6 +16,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(FUSION_BUILD_TESTS "Build the tests" ON)
 option(FUSION_BUILD_EXAMPLES "Build the examples" ON)
 option(FUSION_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ON)
+# Warnings are errors in project code: on by default and in CI (scripts/dev test sets it); off
+# for a consumer whose compiler warns where GCC 12 does not.
+option(FUSION_WERROR "Treat warnings in project code as errors" ON)
 # Target CPU for the maths. Fixed-size Eigen code needs AVX2/FMA to meet the benchmark targets
 # (the 16-state covariance predict is 1.8 us with SSE2 only, 0.64 us with -march=native here).
 # It is a PUBLIC compile option of the core libraries, so every target and every installed

@@ -1,9 +1,10 @@
 # Helpers shared by every project target.
 
-# Warnings are errors in project code (never in generated or third-party code).
+# Warnings are errors in project code (never in generated or third-party code), unless
+# FUSION_WERROR is off (a consumer building with another compiler than CI's).
 function(fusion_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor
-                                           -Wold-style-cast -Wpedantic)
+  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<BOOL:${FUSION_WERROR}>:-Werror>
+                                           -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wpedantic)
   # GCC 12 reports -W(maybe-)uninitialized inside its own AVX-512 intrinsic headers (the
   # deliberate `__m512d __Y = __Y;` of _mm512_undefined_pd) whenever Eigen vectorizes with
   # AVX-512: GCC bug 105593, fixed in GCC 13. Only those diagnostics, only there; a portable

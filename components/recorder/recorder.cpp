@@ -22,6 +22,8 @@
 #include <memory>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -201,6 +203,21 @@ class Recorder : public runtime::Component {
                  "this launch file's components, or all"),
         ParamSpec::String("output_dir", "runs")
             .outputPath()
+            .validatedBy([](const std::string& p) -> std::string {
+              // Found by `fusion check`, not after the vehicle started: the nearest existing
+              // part of the path must be a writable folder.
+              namespace fs = std::filesystem;
+              fs::path q = p;
+              while (!q.empty() && !fs::exists(q))
+                q = q.parent_path();
+              if (q.empty()) return "";
+              if (!fs::is_directory(q))
+                return q == fs::path(p) ? "is a file, not a folder"
+                                        : "cannot be made: " + q.string() + " is a file";
+              if (::access(q.c_str(), W_OK) != 0)
+                return "cannot be written: " + q.string() + " is not writable";
+              return "";
+            })
             .doc("folder that holds the run folders"),
         ParamSpec::String("run_name", "")
             .doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),

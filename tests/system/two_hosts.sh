@@ -28,6 +28,12 @@ if ! ip netns add "$ns_a" 2>/dev/null; then
   exit 77
 fi
 ip netns add "$ns_b" || { echo "SKIP: second namespace refused"; exit 77; }
+# Creating a namespace can work where entering one cannot (a chroot, some containers): that is
+# the environment, not a fault of the project.
+if ! ip netns exec "$ns_a" true 2>/dev/null; then
+  echo "SKIP: namespaces can be created but not entered here (ip netns exec fails: a chroot or container?)"
+  exit 77
+fi
 if ! ip link add "$veth_a" type veth peer name "$veth_b" 2>/dev/null; then
   echo "SKIP: cannot create a veth pair here"
   exit 77

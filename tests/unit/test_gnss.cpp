@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -320,6 +321,57 @@ TEST(Rinex, AMixedVersion3NavigationFileKeepsGpsAndCountsTheOthers) {
     EXPECT_EQ(b.gps[k].prn, a.gps[k].prn);
     EXPECT_DOUBLE_EQ(b.gps[k].m0_rad, a.gps[k].m0_rad);
   }
+}
+
+// Hostile input: random byte mutations, truncations and line duplications of the real files.
+// Each either parses or throws RinexError naming a place in the file; none crashes, hangs or
+// throws anything else, and a parsed file's epochs keep their order of lines.
+TEST(Rinex, MutatedFilesParseOrFailWithAPlaceNeverCrash) {
+  const std::string obs = slurp(kDir + "07590920.05o");
+  const std::string nav = slurp(kDir + "07590920.05n");
+  std::mt19937_64 rng(13);
+  const std::string junk = " 0123456789.-+DEe\n\r\t>GRxyz\x01\xff";
+  int parsed = 0, refused = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const bool is_obs = trial % 2 == 0;
+    std::string t = is_obs ? obs : nav;
+    const int edits = 1 + static_cast<int>(rng() % 8);
+    for (int k = 0; k < edits; ++k) {
+      const std::size_t at = rng() % t.size();
+      switch (rng() % 4) {
+        case 0:
+          t[at] = junk[rng() % junk.size()];
+          break;  // a byte
+        case 1:
+          t.erase(at, std::min<std::size_t>(1 + rng() % 200, t.size() - at));
+          break;
+        case 2:
+          t.insert(at, t.substr(at, std::min<std::size_t>(rng() % 300, t.size() - at)));
+          break;
+        case 3:
+          t.resize(at);
+          break;  // truncated
+      }
+      if (t.empty()) t = "x";
+    }
+    try {
+      if (is_obs) {
+        const RinexObs o = parseRinexObs(t, "m.o");
+        for (std::size_t e = 1; e < o.epochs.size(); ++e)
+          EXPECT_GT(o.epochs[e].line, o.epochs[e - 1].line);
+      } else {
+        parseRinexNav(t, "m.n");
+      }
+      ++parsed;
+    } catch (const RinexError& e) {
+      const std::string w = e.what();
+      EXPECT_TRUE(w.rfind(is_obs ? "m.o:" : "m.n:", 0) == 0) << w;
+      ++refused;
+    }
+  }
+  std::printf("400 mutated RINEX files: %d parsed, %d refused with file:line:column\n", parsed,
+              refused);
+  EXPECT_GT(refused, 100);
 }
 
 // ---- broadcast ephemeris ------------------------------------------------------------------------

@@ -434,3 +434,50 @@ TEST(LaunchValidation, ScenarioFilesAreCheckedWithTheLaunchFile) {
       << nofile[0];
   std::filesystem::remove_all(dir);
 }
+
+TEST(LaunchValidation, ARecorderOutputDirThatIsAFileIsFoundAtCheckTime) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("fusion-outdir-check-" + std::to_string(getpid())))
+          .string();
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/runs") << "a file where the runs folder should be\n";
+  auto with = [&](const std::string& out) {
+    return problems("vehicle: car\ncomponents:\n  rec: {type: recorder, parameters: {output_dir: " +
+                    out + "}}\nnodes:\n  a: {components: [rec]}\n");
+  };
+  const auto file = with(dir + "/runs");
+  ASSERT_EQ(file.size(), 1u);
+  EXPECT_NE(file[0].find("rec.parameters.output_dir: is a file, not a folder"), std::string::npos)
+      << file[0];
+  const auto below = with(dir + "/runs/today");
+  ASSERT_EQ(below.size(), 1u);
+  EXPECT_NE(below[0].find("cannot be made: " + dir + "/runs is a file"), std::string::npos)
+      << below[0];
+  EXPECT_TRUE(with(dir + "/new/runs").empty());  // to be created: fine
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LaunchValidation, AFileOfManyProblemsPrintsTheFirstHundredAndAHugeValueItsStart) {
+  std::string yaml = "vehicle: car\ncomponents:\n  t:\n    type: example_ticker\n    parameters:\n";
+  for (int k = 0; k < 250; ++k)
+    yaml += "      no_such_key_" + std::to_string(k) + ": 1\n";
+  yaml += "nodes:\n  a: {components: [t]}\n";
+  try {
+    loadLaunchString(yaml, "many.yaml");
+    FAIL();
+  } catch (const LaunchError& e) {
+    EXPECT_EQ(e.issues().size(), 250u);  // every one is kept
+    const std::string w = e.what();
+    EXPECT_NE(w.find("250 problems in the launch configuration"), std::string::npos);
+    EXPECT_NE(w.find("... and 150 more (the first 100 are shown"), std::string::npos) << w;
+    EXPECT_EQ(w.find("no_such_key_100"), std::string::npos);
+  }
+  const std::string huge(50000, 'v');
+  const auto p = problems(
+      "vehicle: car\ncomponents:\n  t: {type: example_ticker, parameters: "
+      "{rate_hz: " +
+      huge + "}}\nnodes:\n  a: {components: [t]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_LT(p[0].size(), 400u) << p[0].size();
+  EXPECT_NE(p[0].find("(50000 characters)"), std::string::npos) << p[0];
+}

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "fusion/sensorlog/csv.hpp"
+#include "fusion/sensorlog/table.hpp"
 
 using namespace fusion::sensorlog;
 
@@ -129,4 +130,38 @@ TEST(SensorLog, WriterRoundTripsBitIdenticalAndIsByteStable) {
   EXPECT_THROW(CsvWriter("/nonexistent/dir/x.csv", {"a"}), std::runtime_error);
   EXPECT_EQ(formatDouble(0.1), "0.1");
   EXPECT_EQ(formatDouble(-9.80665), "-9.80665");
+}
+
+// A 10 MB line between good ones: refused whole with its length (not echoed into the message),
+// and the reader goes on with the next line.
+TEST(SensorLog, AHugeLineIsRefusedByItsLengthAndTheReaderGoesOn) {
+  const std::string huge(10'000'000, '7');
+  const std::string path = tempFile("huge.csv", "t_ns,x\n1,1.5\n" + huge + ",2\n3,3.5\n");
+  TableReader r(path, TableFormat{}, TimeMap{}, {FieldMap{"x", "x", 1.0, 0.0, false}});
+  int64_t t = 0;
+  std::vector<double> v;
+  ASSERT_TRUE(r.next(t, v));
+  EXPECT_EQ(t, 1);
+  try {
+    r.next(t, v);
+    FAIL() << "a 10 MB line was read";
+  } catch (const LogFormatError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find(":3"), std::string::npos) << w.substr(0, 200);
+    EXPECT_NE(w.find("a line of 10000002 characters"), std::string::npos) << w.substr(0, 200);
+    EXPECT_LT(w.size(), 400u);
+  }
+  ASSERT_TRUE(r.next(t, v));
+  EXPECT_EQ(t, 3);
+  EXPECT_DOUBLE_EQ(v[0], 3.5);
+  std::remove(path.c_str());
+}
+
+TEST(SensorLog, CalendarTimesOutsideTheNanosecondRangeAreRefusedNotOverflowed) {
+  int64_t ns = 0;
+  ASSERT_TRUE(parseCalendarTime("2025/07/08 19:34:18.499", &ns));
+  EXPECT_EQ(ns, 1752003258499000000LL);
+  EXPECT_FALSE(parseCalendarTime("99999999/01/01 00:00:00", &ns));
+  EXPECT_FALSE(parseCalendarTime("1600/01/01 00:00:00", &ns));
+  EXPECT_TRUE(parseCalendarTime("2261/12/31 23:59:59", &ns));
 }

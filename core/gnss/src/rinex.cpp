@@ -387,6 +387,7 @@ struct ObsReader {
       const std::size_t epoch_line = i;
       const long flag = L.integer(i, 28, 1, "the epoch flag", 0);
       const long count = L.integer(i, 29, 3, "the number of satellites (or special records)");
+      if (count < 0) L.fail(i, 29, "a negative number of satellites or records");
       if (flag >= 2 && flag <= 5) {  // events and header records: `count` lines follow
         ++out.skipped.event_records;
         i += 1 + static_cast<std::size_t>(count);
@@ -453,6 +454,7 @@ struct ObsReader {
       const std::size_t epoch_line = i;
       const long flag = L.integer(i, 31, 1, "the epoch flag", 0);
       const long count = L.integer(i, 32, 3, "the number of satellites (or special records)");
+      if (count < 0) L.fail(i, 32, "a negative number of satellites or records");
       if (flag >= 2 && flag <= 5) {
         ++out.skipped.event_records;
         i += 1 + static_cast<std::size_t>(count);

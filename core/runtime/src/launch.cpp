@@ -19,16 +19,28 @@ std::string ConfigIssue::str() const {
   os << file;
   if (line > 0) os << ':' << line << ':' << column;
   os << ": " << (path.empty() ? "(document)" : path) << ": " << rule;
-  if (!value.empty()) os << " (got " << value << ")";
+  // A 50,000-character value is shown by its start and its length, not whole.
+  constexpr std::size_t kShown = 120;
+  if (value.size() > kShown)
+    os << " (got " << value.substr(0, kShown) << "... " << value.size() << " characters)";
+  else if (!value.empty())
+    os << " (got " << value << ")";
   return os.str();
 }
+
+// At most this many problems are printed (all are kept in issues()): a file with 200,000 of
+// them is a wrong file, and printing them all took longer than reading it.
+static constexpr std::size_t kIssuesPrinted = 100;
 
 static std::string joinIssues(const std::vector<ConfigIssue>& issues) {
   std::ostringstream os;
   os << issues.size() << (issues.size() == 1 ? " problem" : " problems")
      << " in the launch configuration:";
-  for (const auto& i : issues)
-    os << "\n  " << i.str();
+  for (std::size_t k = 0; k < issues.size() && k < kIssuesPrinted; ++k)
+    os << "\n  " << issues[k].str();
+  if (issues.size() > kIssuesPrinted)
+    os << "\n  ... and " << issues.size() - kIssuesPrinted << " more (the first " << kIssuesPrinted
+       << " are shown; fix those and check again)";
   return os.str();
 }
 

@@ -106,6 +106,7 @@ ParamSpec& ParamSpec::mergesParameters() {
 
 ParamSpec& ParamSpec::validatedBy(std::function<std::string(const std::string& path)> v) {
   validator = std::move(v);
+  if (path == Path::kOutput) return *this;  // an output path: checked, need not exist yet
   return inputPath();
 }
 

@@ -10,6 +10,17 @@ namespace fusion::sensorlog {
 
 namespace {
 
+// A line longer than this is refused whole (a corrupt file, not a sample): it would be split,
+// parsed and echoed into the log.
+constexpr std::size_t kMaxLineChars = 65536;
+
+// A cell as a message shows it: its start and its length when it is long.
+std::string clip(const std::string& cell) {
+  constexpr std::size_t kShown = 60;
+  if (cell.size() <= kShown) return cell;
+  return cell.substr(0, kShown) + "... (" + std::to_string(cell.size()) + " characters)";
+}
+
 void splitLine(const std::string& line, bool whitespace, std::vector<std::string>& out) {
   out.clear();
   if (whitespace) {
@@ -73,6 +84,8 @@ bool parseCalendarTime(const std::string& text, int64_t* ns) {
   if (mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 || mi > 59 || sec < 0 ||
       sec >= 61)
     return false;
+  // int64 nanoseconds since 1970 reach from 1677 to 2262: beyond, the arithmetic would overflow.
+  if (y < 1678 || y > 2261) return false;
   const int64_t days = daysFromCivil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d));
   *ns = (days * 86400 + h * 3600 + mi * 60) * 1'000'000'000LL + std::llround(sec * 1e9);
   return true;
@@ -154,6 +167,11 @@ bool TableReader::readLine() {
   std::string line;
   while (std::getline(in_, line)) {
     ++line_;
+    if (line.size() > kMaxLineChars)
+      throw LogFormatError(path_, line_, 0, "",
+                           "a line of " + std::to_string(line.size()) +
+                               " characters: longer than the " + std::to_string(kMaxLineChars) +
+                               " a sensor-log line may have (a corrupt file?)");
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (!format_.comment.empty() && line.compare(0, format_.comment.size(), format_.comment) == 0)
       continue;
@@ -179,7 +197,7 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
     const auto r = std::from_chars(first.data(), first.data() + first.size(), t);
     if (first.empty() || r.ec != std::errc() || r.ptr != first.data() + first.size())
       throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column,
-                           "not an integer number of nanoseconds: '" + first + "'");
+                           "not an integer number of nanoseconds: '" + clip(first) + "'");
     t_ns = t + std::llround(time_.offset_s * 1e9);
   } else if (time_.unit == "datetime") {
     std::string text;
@@ -188,7 +206,7 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
     int64_t t = 0;
     if (!parseCalendarTime(text, &t))
       throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column,
-                           "not a date and time (YYYY/MM/DD hh:mm:ss.sss): '" + text + "'");
+                           "not a date and time (YYYY/MM/DD hh:mm:ss.sss): '" + clip(text) + "'");
     // Exact integer nanoseconds unless a clock scale is asked for.
     t_ns = time_.scale == 1.0
                ? t + std::llround(time_.offset_s * 1e9)
@@ -197,7 +215,7 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
     double v = 0;
     if (!parseNumber(first, &v) || !std::isfinite(v))
       throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column,
-                           "not a number: '" + first + "'");
+                           "not a number: '" + clip(first) + "'");
     const double to_s = time_.unit == "s"    ? 1.0
                         : time_.unit == "ms" ? 1e-3
                         : time_.unit == "us" ? 1e-6
@@ -214,7 +232,7 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
     double v = 0;
     if (!parseNumber(s, &v))
       throw LogFormatError(path_, line_, field_col_[i] + 1, fields_[i].column,
-                           "not a number: '" + s + "'");
+                           "not a number: '" + clip(s) + "'");
     values[i] = v * fields_[i].scale + fields_[i].offset;
   }
   return true;

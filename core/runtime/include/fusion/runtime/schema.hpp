@@ -61,7 +61,8 @@ struct ParamSpec {
   ParamSpec& inputPath();         // a file or folder that must exist
   ParamSpec& outputPath();        // a file or folder to create
   ParamSpec& mergesParameters();  // an input file of more parameters (implies inputPath)
-  /// An input file checked by `v` at load time (implies inputPath).
+  /// A path checked by `v` at load time ("" = fine, else the problem). Implies inputPath,
+  /// unless outputPath() came first: then it is checked but need not exist.
   ParamSpec& validatedBy(std::function<std::string(const std::string& path)> v);
 };
 

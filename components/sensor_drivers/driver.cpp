@@ -265,6 +265,7 @@ void StreamDriver::stop() {
   }
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
+  if (started_) copyCounters();  // the final counts, for the heartbeat and the run's summary
   // A replay that ended without publishing anything (a header-only file, every row rejected).
   if (started_ && finished_ && published_.load() == 0 && source_ != "sim" && !verdict_given_) {
     verdict_given_ = true;

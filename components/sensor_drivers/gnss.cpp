@@ -590,6 +590,13 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
  public:
   void stop() override {
     StreamDriver::stop();
+    if (source() == "rinex" || sky_) {
+      counter("fixes") = fixes_.load();
+      counter("epochs_without_fix") = no_fix_.load();
+      counter("raim_excluded") = raim_excluded_.load();
+      counter("raim_failed") = raim_failed_.load();
+      counter("raim_unavailable") = raim_unavailable_.load();
+    }
     if ((source() == "rinex" || sky_) && !streaming() && no_fix_.load() > 0 && fixes_.load() == 0 &&
         !no_fix_reported_) {
       no_fix_reported_ = true;

@@ -40,9 +40,10 @@ struct TempDir {
 };
 
 // Runs the launch text's node `all` until every file has the expected line count (header
-// included) or 30 s passed, then stops it.
-void runUntil(const std::string& yaml, const std::map<fsys::path, long>& expected,
-              const std::function<void()>& before_stop = {}) {
+// included) or 30 s passed, then stops it. Returns the node's end-of-run rejection summary.
+std::vector<std::string> runUntil(const std::string& yaml,
+                                  const std::map<fsys::path, long>& expected,
+                                  const std::function<void()>& before_stop = {}) {
   fusion::test::testDomain();
   Node node(loadLaunchString(yaml, "drivers-test.yaml"), "all");
   node.start();
@@ -56,6 +57,7 @@ void runUntil(const std::string& yaml, const std::map<fsys::path, long>& expecte
   }
   if (before_stop) before_stop();
   node.stop();
+  return node.rejections();
 }
 
 std::string recorder(const TempDir& d, const std::string& record) {
@@ -198,7 +200,7 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
   fusion::test::testDomain();
   fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "bad/imu/heartbeat",
                                                      defaultQos(QosRole::kHealth));
-  runUntil(
+  const auto summary = runUntil(
       "vehicle: bad\ncomponents:\n  imu: {type: imu, heartbeat_period_s: 0.2, parameters: "
       "{source: replay, file: " +
           d.path.string() + ", speed: 0}}\n" + recorder(d, "imu") +
@@ -229,6 +231,11 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
   EXPECT_EQ(r[1][0], 40);
   EXPECT_EQ(r[2][0], 60);
   EXPECT_EQ(r[3][0], 80) << "the row after the year-ahead stamp is still taken";
+  // The end-of-run summary names every refused input by reason.
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0],
+            "imu: rejected 7, rejected_implausible 1, rejected_malformed 2, rejected_non_finite 2, "
+            "rejected_time_backwards 1, rejected_time_jump 1");
 }
 
 // A replay that publishes nothing (a header-only file) is a lasting problem of the run, not a

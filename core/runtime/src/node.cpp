@@ -166,6 +166,23 @@ class ComponentHost {
     return out;
   }
 
+  /// The inputs this component refused or dropped over the run, from its counters (every
+  /// counter named *rejected*, *_late, *_far_future, *_backwards, *_duplicate, *_invalid,
+  /// epochs_without_fix, raim_failed with a non-zero value): "instance: name N, name N", or "".
+  std::string rejectionSummary() const {
+    static const char* kMarks[] = {"rejected",   "_late",    "_far_future",        "_backwards",
+                                   "_duplicate", "_invalid", "epochs_without_fix", "raim_failed"};
+    std::string line;
+    for (const auto& [k, v] : counters_) {
+      if (v <= 0) continue;
+      bool match = false;
+      for (const char* m : kMarks)
+        match = match || k.find(m) != std::string::npos;
+      if (match) line += (line.empty() ? "" : ", ") + k + " " + std::to_string(v);
+    }
+    return line.empty() ? line : config_.name + ": " + line;
+  }
+
  private:
   const TopicBinding& binding(const std::string& role, const char* type_name, Direction dir) {
     const TopicBinding* b = config_.topic(role);
@@ -378,6 +395,13 @@ void Node::stop() {
   for (auto& h : hosts_)
     for (auto& p : h->problems())
       problems_.push_back(std::move(p));
+  // End-of-run summary: every input refused or dropped, by component and reason.
+  rejections_.clear();
+  for (auto& h : hosts_)
+    if (std::string r = h->rejectionSummary(); !r.empty()) rejections_.push_back(std::move(r));
+  const Logger log(config_.vehicle + "/" + name_);
+  for (const auto& r : rejections_)
+    log.warn("inputs refused or dropped over the run: ", r);
   hosts_.clear();  // readers, writers and components go before the participant
   timers_.reset();
   participant_.reset();

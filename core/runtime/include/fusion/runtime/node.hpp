@@ -55,6 +55,9 @@ class Node {
   /// After stop(): the lasting problems its components still had ("instance: text"), each one
   /// summary line (Component::setProblem). runNode() exits with kExitProblems when there is one.
   const std::vector<std::string>& problems() const { return problems_; }
+  /// After stop(): per component, the inputs it refused or dropped over the run by reason
+  /// ("gnss: rejected_implausible 3, rejected_time_jump 1"); also logged as warnings.
+  const std::vector<std::string>& rejections() const { return rejections_; }
 
  private:
   LaunchConfig config_;
@@ -67,6 +70,7 @@ class Node {
   bool started_ = false;
   std::atomic<int64_t> activity_{0};
   std::vector<std::string> problems_;
+  std::vector<std::string> rejections_;
 };
 
 }  // namespace fusion::runtime

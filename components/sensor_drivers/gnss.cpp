@@ -75,6 +75,15 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
             .range(0, 1e9)
             .doc("replay, rinex: injected outages as start, duration pairs in s after the first "
                  "epoch"),
+        ParamSpec::Double("max_altitude_m", 1e5)
+            .range(1, 1e8)
+            .withUnit("m")
+            .doc("replay: a fix higher or deeper than this (ellipsoidal) is rejected as "
+                 "implausible"),
+        ParamSpec::Double("max_speed_mps", 2000)
+            .range(1, 1e5)
+            .withUnit("m/s")
+            .doc("replay: a fix faster than this is rejected as implausible"),
         ParamSpec::String("navigation_file", "")
             .validatedBy([](const std::string& path) -> std::string {
               if (!std::filesystem::is_regular_file(path)) return "is not a file";
@@ -149,6 +158,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     up_ = p.getString("vertical_velocity") == "up";
     alt_offset_ = p.getString("altitude") == "msl" ? p.getDouble("geoid_height_m") : 0.0;
     rtklib_q_ = p.getBool("rtklib_quality");
+    max_alt_ = p.getDouble("max_altitude_m");
+    max_speed_ = p.getDouble("max_speed_mps");
     const auto& o = p.getDoubleList("outages_s");
     if (o.size() % 2)
       throw estimation::ConfigError(name() + ".parameters.outages_s", "needs start, duration pairs",
@@ -490,6 +501,12 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       }
       vel_ = Eigen::Vector3d(row_[3], row_[4], up_ ? -row_[5] : row_[5]);
       if (!vel_.allFinite()) vel_.setConstant(NAN);  // no velocity in this fix
+      if (std::abs(alt_) > max_alt_ || (vel_.allFinite() && vel_.norm() > max_speed_)) {
+        reject("implausible", where + ": height " + std::to_string(alt_) + " m or speed " +
+                                  std::to_string(vel_.allFinite() ? vel_.norm() : 0.0) +
+                                  " m/s beyond max_altitude_m / max_speed_mps");
+        continue;
+      }
       bool bad_std = false;
       for (int i = 0; i < 3; ++i) {
         const double sp = row_[static_cast<std::size_t>(6 + i)];
@@ -556,7 +573,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   msg::GnssFix msg_;
   Eigen::Vector3d pos_std_, vel_std_, vel_, pstd_, vstd_;
   bool up_ = false, rtklib_q_ = false;
-  double alt_offset_ = 0, lat_ = 0, lon_ = 0, alt_ = 0;
+  double alt_offset_ = 0, lat_ = 0, lon_ = 0, alt_ = 0, max_alt_ = 1e5, max_speed_ = 2000;
   int fix_ = 0, sats_ = 0;
   std::string last_fault_;
   std::vector<std::pair<int64_t, int64_t>> outages_;  // [start, end) after the first fix, ns

@@ -238,6 +238,30 @@ TEST(Drivers, BadLinesAreRejectedCountedAndNeverPublished) {
             "rejected_time_backwards 1, rejected_time_jump 1");
 }
 
+TEST(Drivers, AGnssFixAtAnImplausibleHeightOrSpeedIsRejected) {
+  TempDir d;
+  {
+    std::ofstream f(d.path / "gnss.csv");
+    f << "t_ns,lat_deg,lon_deg,alt_m,vel_n_mps,vel_e_mps,vel_d_mps\n"
+      << "0,47.4,8.5,400,1,0,0\n"
+      << "100,47.4,8.5,4e6,1,0,0\n"  // 4000 km up
+      << "200,47.4,8.5,400,1,0,0\n"
+      << "300,47.4,8.5,400,9e4,0,0\n"  // 90 km/s
+      << "400,47.4,8.5,400,1,0,0\n";
+  }
+  fusion::test::testDomain();
+  const auto summary = runUntil(
+      "vehicle: bad\ncomponents:\n  gnss: {type: gnss, parameters: {source: replay, file: " +
+          d.path.string() + ", speed: 0}}\n" + recorder(d, "gnss") +
+          "nodes:\n  all: {components: [gnss, rec]}\n",
+      {{d.path / "run/gnss.csv", 4}});
+  const auto r = readCsv(d.path / "run/gnss.csv");
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[1][0], 200);
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0], "gnss: rejected 2, rejected_implausible 2");
+}
+
 // A replay that publishes nothing (a header-only file) is a lasting problem of the run, not a
 // quiet end of stream.
 TEST(Drivers, AReplayThatPublishesNothingIsAProblem) {

@@ -310,24 +310,28 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     });
   }
 
+  // The injected outages (outages_s, after the first epoch): true when t_ns falls in one (the
+  // epoch is dropped and counted); logs where each starts and ends.
+  bool droppedByOutage(int64_t t_ns) {
+    if (first_fix_ns_ < 0) first_fix_ns_ = t_ns;
+    bool out = false;
+    for (const auto& [a, b] : outages_)
+      out = out || (t_ns - first_fix_ns_ >= a && t_ns - first_fix_ns_ < b);
+    if (out != in_outage_) {
+      in_outage_ = out;
+      log().info(out ? "injected outage: fixes dropped from t = " : "outage over at t = ",
+                 std::to_string(t_ns * 1e-9), " s");
+    }
+    if (out) ++dropped_outage_;
+    return out;
+  }
+
   bool produceRinex(int64_t* available_ns) {
     for (;;) {
       if (next_epoch_ >= obs_.epochs.size()) return false;
       const gnss::ObsEpoch& e = obs_.epochs[next_epoch_++];
       const int64_t rx_ns = e.time.unixUtcNs(leap_) + time_offset_ns_;
-      if (first_fix_ns_ < 0) first_fix_ns_ = rx_ns;
-      bool out = false;
-      for (const auto& [a, b] : outages_)
-        out = out || (rx_ns - first_fix_ns_ >= a && rx_ns - first_fix_ns_ < b);
-      if (out != in_outage_) {
-        in_outage_ = out;
-        log().info(out ? "injected outage: epochs dropped from t = " : "outage over at t = ",
-                   std::to_string(rx_ns * 1e-9), " s");
-      }
-      if (out) {
-        ++dropped_outage_;
-        continue;
-      }
+      if (droppedByOutage(rx_ns)) continue;
       solveEpoch(e, rx_ns, obs_path_line(e));
       *available_ns = rx_ns;
       return true;
@@ -477,19 +481,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
         return true;
       }
       if (!nextRow(*table_, t_ns_, row_)) return false;
-      if (first_fix_ns_ < 0) first_fix_ns_ = t_ns_;
-      bool out = false;
-      for (const auto& [a, b] : outages_)
-        out = out || (t_ns_ - first_fix_ns_ >= a && t_ns_ - first_fix_ns_ < b);
-      if (out != in_outage_) {
-        in_outage_ = out;
-        log().info(out ? "injected outage: fixes dropped from t = " : "outage over at t = ",
-                   std::to_string(t_ns_ * 1e-9), " s");
-      }
-      if (out) {
-        ++dropped_outage_;
-        continue;
-      }
+      if (droppedByOutage(t_ns_)) continue;
       const std::string where = table_->path() + ":" + std::to_string(table_->line());
       lat_ = row_[0];
       lon_ = row_[1];

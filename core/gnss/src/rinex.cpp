@@ -375,6 +375,22 @@ struct ObsReader {
     return std::atoi(id.c_str() + 1);
   }
 
+  /// The epoch record's flag and count (in columns flag_col and count_col of line i); true when
+  /// it is an event or header record (flags 2-5), which is skipped with its `count` lines.
+  bool skipEvent(std::size_t flag_col, std::size_t count_col, long* flag, long* count) {
+    *flag = L.integer(i, flag_col, 1, "the epoch flag", 0);
+    *count = L.integer(i, count_col, 3, "the number of satellites (or special records)");
+    if (*count < 0) L.fail(i, count_col, "a negative number of satellites or records");
+    if (*flag >= 2 && *flag <= 5) {
+      ++out.skipped.event_records;
+      i += 1 + static_cast<std::size_t>(*count);
+      return true;
+    }
+    if (*flag < 0 || *flag > 6)
+      L.fail(i, flag_col, "epoch flag " + std::to_string(*flag) + " is not 0-6");
+    return false;
+  }
+
   void epochsV2() {
     const std::size_t n_types = out.header.gps_observables.size();
     const std::size_t lines_per_sat = (n_types + 4) / 5;
@@ -385,15 +401,8 @@ struct ObsReader {
         continue;
       }
       const std::size_t epoch_line = i;
-      const long flag = L.integer(i, 28, 1, "the epoch flag", 0);
-      const long count = L.integer(i, 29, 3, "the number of satellites (or special records)");
-      if (count < 0) L.fail(i, 29, "a negative number of satellites or records");
-      if (flag >= 2 && flag <= 5) {  // events and header records: `count` lines follow
-        ++out.skipped.event_records;
-        i += 1 + static_cast<std::size_t>(count);
-        continue;
-      }
-      if (flag < 0 || flag > 6) L.fail(i, 28, "epoch flag " + std::to_string(flag) + " is not 0-6");
+      long flag = 0, count = 0;
+      if (skipEvent(28, 29, &flag, &count)) continue;
       ObsEpoch e;
       e.line = static_cast<int>(epoch_line + 1);
       e.flag = static_cast<int>(flag);
@@ -452,15 +461,8 @@ struct ObsReader {
                "expected an epoch record starting with '>', found \"" +
                    Lines::trim(L.field(i, 0, 20)) + "\"");
       const std::size_t epoch_line = i;
-      const long flag = L.integer(i, 31, 1, "the epoch flag", 0);
-      const long count = L.integer(i, 32, 3, "the number of satellites (or special records)");
-      if (count < 0) L.fail(i, 32, "a negative number of satellites or records");
-      if (flag >= 2 && flag <= 5) {
-        ++out.skipped.event_records;
-        i += 1 + static_cast<std::size_t>(count);
-        continue;
-      }
-      if (flag < 0 || flag > 6) L.fail(i, 31, "epoch flag " + std::to_string(flag) + " is not 0-6");
+      long flag = 0, count = 0;
+      if (skipEvent(31, 32, &flag, &count)) continue;
       ObsEpoch e;
       e.line = static_cast<int>(epoch_line + 1);
       e.flag = static_cast<int>(flag);

@@ -3,6 +3,7 @@
 // table such as RTKLIB's .pos through a column mapping) or rinex (a RINEX observation file and a
 // GPS navigation file: its own single-point solution, core/gnss). Publishes GnssFix with
 // covariance; with rinex also GnssRaw, the raw measurements per satellite.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -201,6 +202,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   void configureRinex() {
     const auto& p = params();
     raw_ = advertise<msg::GnssRaw>("raw");
+    raw_readers_expected_ = rawReadersExpected();
     const std::string obs_path = p.getString("file"), nav_path = p.getString("navigation_file");
     try {
       obs_ = gnss::readRinexObs(obs_path);
@@ -286,6 +288,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     sky_.emplace(cc);
     nav_ = sky_->navigation();
     raw_ = advertise<msg::GnssRaw>("raw");
+    raw_readers_expected_ = rawReadersExpected();
     // The simulated measurements have no atmosphere and exact orbits and clocks: the solver's
     // weights are the simulated noise.
     spp_.ionosphere = gnss::IonosphereModel::kNone;
@@ -535,6 +538,50 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     const bool raw_drained = source() == "rinex" || sky_ ? raw_.close(timeout_ns) : true;
     return out_.close(timeout_ns) && raw_drained;
   }
+  // A data-paced replay is lossless on both of its topics: without flow control on the raw one
+  // its epochs outran a reader in another process (a recorder there lost 72 % of them).
+  void setFlowControl(int every) override {
+    out_.flowControl(every);
+    if (source() == "rinex" || sky_) raw_.flowControl(every);
+  }
+  // Streaming starts when the fixes' readers matched; the raw topic's readers must have matched
+  // too when the launch file has any (else a reader in another process misses the first epochs
+  // of a fast replay: a recorder there lost 64 % of them).
+  int publisherMatched() const override {
+    if (!(source() == "rinex" || sky_) || raw_readers_expected_ == 0) return out_.matched();
+    return raw_.matched() >= raw_readers_expected_ ? out_.matched() : 0;
+  }
+  // How many components of the launch file read the raw topic: those that subscribe to it (a
+  // synchronizer only when its `streams` name gnss_raw) and the recorders recording it.
+  int rawReadersExpected() const {
+    const auto* b = launchConfig().components.at(name()).topic("raw");
+    if (!b) return 0;
+    int n = 0;
+    for (const auto& [inst, cc] : launchConfig().components) {
+      if (inst == name()) continue;
+      if (cc.type == "recorder") {
+        const std::string rec = cc.params.getString("record");
+        bool records = rec == "all";
+        for (const auto& t : runtime::splitList(rec))
+          records = records || runtime::resolveTopic(t, launchConfig().vehicle, inst) == b->topic;
+        n += records;
+        continue;
+      }
+      for (const auto& t : cc.topics) {
+        if (t.direction != Direction::kSubscribe || t.topic != b->topic) continue;
+        if (cc.type == "synchronizer") {
+          const auto st = runtime::splitList(cc.params.getString("streams"));
+          if (std::find(st.begin(), st.end(), "gnss_raw") == st.end()) continue;
+        }
+        ++n;
+        break;
+      }
+    }
+    return n;
+  }
+  uint64_t flowTimeouts() const override {
+    return out_.flowTimeouts() + (source() == "rinex" || sky_ ? raw_.flowTimeouts() : 0);
+  }
   /// Publishes the prepared fix; full covariances when given, else the diagonal of the stds.
   void publishFix(const Eigen::Matrix3d* pos_cov, const Eigen::Matrix3d* vel_cov) {
     msg_.header().stamp_ns(t_ns_);
@@ -580,6 +627,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   sim::GnssSimConfig sc_gnss_;
   sim::TrajectoryConfig sim_trajectory_;
   int last_limit_ = -1;
+  int raw_readers_expected_ = 0;
   // source rinex
   runtime::Publisher<msg::GnssRaw> raw_;
   msg::GnssRaw raw_msg_;

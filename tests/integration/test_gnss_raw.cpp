@@ -99,3 +99,26 @@ TEST(GnssRaw, TightlyCoupledKeepsNavigatingOnThreeSatellitesWhereTheLooseFilterD
   EXPECT_LT(table.at("tight").nees, 19.0) << ev.log();
   fsys::remove_all(out);
 }
+
+// The same vehicle in two processes (sensors apart from the synchronizer and the filters): the
+// raw epochs cross processes, and the estimates are byte-identical to the one-process run's.
+TEST(GnssRaw, TwoProcessesGiveByteIdenticalTightlyCoupledEstimates) {
+  fusion::test::testDomain();
+  const std::string base =
+      (fsys::temp_directory_path() / ("fusion-gnss-raw-split-" + std::to_string(getpid())))
+          .string();
+  fsys::remove_all(base);
+  fusion::test::launchToEnd(kLaunch + "/tight_coupling.yaml", base + "-one", {}, 180);
+  const std::string log =
+      fusion::test::launchToEnd(kLaunch + "/tight_coupling_nodes.yaml", base + "-two", {}, 180);
+  for (const char* f : {"nav_tight.csv", "nav_loose.csv", "gnss_raw.csv"}) {
+    const fsys::path one = fsys::path(base + "-one") / "tight_coupling" / f;
+    const fsys::path two = fsys::path(base + "-two") / "tight_coupling" / f;
+    ASSERT_TRUE(fsys::exists(two)) << log;
+    const std::string a = fusion::test::readFile(one), b = fusion::test::readFile(two);
+    EXPECT_GT(a.size(), 1000u) << f;
+    EXPECT_TRUE(a == b) << f << " differs between one and two processes";
+  }
+  fsys::remove_all(base + "-one");
+  fsys::remove_all(base + "-two");
+}

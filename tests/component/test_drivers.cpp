@@ -509,21 +509,6 @@ std::string rinexLaunch(const std::string& obs, const std::string& out_dir,
          out_dir + ", run_name: r}}\nnodes:\n  all: {components: [gnss, recorder]}\n";
 }
 
-std::vector<std::vector<double>> csvRows(const fsys::path& p) {
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(fusion::test::readFile(p));
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::istringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');)
-      r.push_back(std::stod(f));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
 }  // namespace
 
 TEST(Drivers, RinexSourceSolvesEveryEpochAsRtklibAndPublishesTheRawMeasurements) {
@@ -531,7 +516,7 @@ TEST(Drivers, RinexSourceSolvesEveryEpochAsRtklibAndPublishesTheRawMeasurements)
   const fsys::path run = d.path / "r";
   runUntil(rinexLaunch(kGeonet + "07590920.05o", d.path.string()),
            {{run / "gnss.csv", 116}, {run / "gnss_raw.csv", 949}});
-  const auto fixes = csvRows(run / "gnss.csv");
+  const auto fixes = readCsv(run / "gnss.csv");
   ASSERT_EQ(fixes.size(), 115u);  // RTKLIB has 115 too: the last 5 epochs' geometry is too poor
   // RTKLIB's brdc+saas solutions, in the same order.
   std::vector<Eigen::Vector3d> rtk;
@@ -561,7 +546,7 @@ TEST(Drivers, RinexSourceSolvesEveryEpochAsRtklibAndPublishesTheRawMeasurements)
   }
   EXPECT_LT(worst, 0.01) << "the driver's fixes against RTKLIB's";
   // The raw stream: every satellite with an ephemeris at every epoch, its state and weights.
-  const auto raw = csvRows(run / "gnss_raw.csv");
+  const auto raw = readCsv(run / "gnss_raw.csv");
   ASSERT_EQ(raw.size(), 948u);
   int used = 0;
   for (const auto& r : raw) {

@@ -37,3 +37,10 @@ fusion_warnings(bench_nav_now)
 add_executable(bench_gnss bench_gnss.cpp)
 target_link_libraries(bench_gnss PRIVATE fusion::gnss benchmark::benchmark)
 fusion_warnings(bench_gnss)
+
+# The AHRS core per sample on x-io's recording, beside the seed compass's maths:
+#   build/bin/bench_ahrs --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+add_executable(bench_ahrs bench_ahrs.cpp)
+target_link_libraries(bench_ahrs PRIVATE fusion::nav benchmark::benchmark)
+target_compile_definitions(bench_ahrs PRIVATE FUSION_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+fusion_warnings(bench_ahrs)

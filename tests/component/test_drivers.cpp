@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "dds_probe.hpp"
+#include "fusion/nav/rotation.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/node.hpp"
@@ -386,6 +387,64 @@ TEST(Compass, AgreesWithTheXioReferenceAhrsOnItsRecording) {
   EXPECT_LT(std::sqrt(sp / n), 3.0);
   EXPECT_LT(dh[dh.size() / 2], 3.0);
   EXPECT_GT(within5, 0.7);
+}
+
+// The ahrs component on x-io's recording (launch_configs/ahrs_xio.yaml, defaults only) against
+// x-io Fusion's AHRS, with the criteria: outside 95-135 s and after 5 s, heading within
+// 5 deg of Fusion's >= 95 % of the time; during 100-135 s (a magnetic disturbance, which pulls
+// Fusion's own output off) no excursion over 10 deg from the gyro-held heading (the published
+// attitude at 100 s carried by the recording's raw gyro). tests/unit/test_ahrs.cpp checks the
+// core alone with its own bias; this runs the driver -> synchronizer -> ahrs -> recorder chain.
+TEST(Ahrs, HoldsThroughTheDisturbanceOnTheXioRecording) {
+  TempDir d;
+  std::string yaml = fusion::test::readFile(kLaunch + "/../../launch_configs/ahrs_xio.yaml");
+  yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
+  yaml = std::regex_replace(yaml, std::regex("output_dir: \\.\\./runs"),
+                            "output_dir: " + d.path.string());
+  yaml = std::regex_replace(yaml, std::regex("run_name: ahrs_xio"), "run_name: run");
+  runUntil(yaml, {{d.path / "run/heading_ahrs.csv", 13000}});
+  const auto ours = readCsv(d.path / "run/heading_ahrs.csv");
+  const auto ref = readCsv(kData + "/fusion_ahrs_xio/fusion_reference_output.csv");
+  const auto raw = readCsv(kData + "/fusion_ahrs_xio/sensor_data.csv");
+  ASSERT_GT(ours.size(), 13000u);
+  std::vector<double> dh;
+  std::size_t j = 0, k = 0;
+  double hold_max = 0, t_held = 0;
+  bool holding = false;
+  fusion::nav::Quat held;
+  constexpr double kD = M_PI / 180;
+  for (const auto& o : ours) {
+    const double t = o[0] * 1e-9;
+    while (j + 1 < ref.size() && std::abs(ref[j + 1][0] - t) < std::abs(ref[j][0] - t))
+      ++j;
+    if (t >= 5 && (t < 95 || t > 135))
+      dh.push_back(std::abs(std::remainder(o[1] / kD + ref[j][3], 360.0)));
+    if (!holding && t >= 100) {
+      holding = true;
+      held = fusion::nav::quaternionFromEuler({o[1], o[4], o[3]});
+      t_held = t;
+      while (k < raw.size() && raw[k][0] <= t + 1e-6)
+        ++k;
+    }
+    if (holding && t <= 135) {
+      for (; k < raw.size() && raw[k][0] <= t + 1e-6; ++k) {  // sensor z-up -> FRD
+        held = fusion::nav::integrateQuaternion(
+            held, fusion::nav::Vec3(raw[k][1], -raw[k][2], -raw[k][3]) * kD, raw[k][0] - t_held);
+        t_held = raw[k][0];
+      }
+      const double gyro = fusion::nav::eulerFromQuaternion(held).yaw;
+      hold_max = std::max(hold_max, std::abs(std::remainder(o[1] - gyro, 2 * M_PI)) / kD);
+    }
+  }
+  const double within5 =
+      static_cast<double>(std::count_if(dh.begin(), dh.end(), [](double x) { return x < 5; })) /
+      static_cast<double>(dh.size());
+  std::printf(
+      "ahrs component vs x-io Fusion: %.1f %% within 5 deg outside 95-135 s; 100-135 s: "
+      "max %.2f deg from the gyro-held heading\n",
+      100 * within5, hold_max);
+  EXPECT_GE(within5, 0.95);
+  EXPECT_LT(hold_max, 10);
 }
 
 namespace {

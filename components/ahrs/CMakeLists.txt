@@ -1,0 +1,1 @@
+fusion_component(ahrs ahrs.cpp)

@@ -1,0 +1,307 @@
+#include "fusion/nav/ahrs.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fusion/nav/compass.hpp"
+
+namespace fusion::nav {
+namespace {
+
+constexpr double kRateLowPassS = 0.25;  // the rate low-pass of the stillness test
+
+// q (x) exp(v): a body-frame rotation by the rotation vector v, to third order in |v|, then
+// normalized (|v| is at most a few hundredths of a radian per sample in normal use).
+Quat rotateBody(const Quat& q, const Vec3& v) {
+  const double n2 = v.squaredNorm();
+  const double s = 0.5 * (1.0 - n2 / 24.0);
+  const Quat d(1.0 - n2 / 8.0, s * v.x(), s * v.y(), s * v.z());
+  Quat r = q * d;
+  r.normalize();
+  return r;
+}
+
+// The body's up direction, R_bn (0, 0, -1): minus the third row of R_nb.
+Vec3 upBody(const Quat& q) {
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  return Vec3(-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -(1.0 - 2.0 * (x * x + y * y)));
+}
+
+double clampBias(double b, double m) {
+  return std::clamp(b, -m, m);
+}
+
+}  // namespace
+
+Ahrs::Ahrs(const AhrsConfig& c) : cfg_(c) {
+  const double rthz = cfg_.gyro_noise_dps_per_rthz * kDegToRad;
+  q_arw_ = rthz * rthz;
+  const double b = cfg_.gyro_bias_std_dps * kDegToRad;
+  pb_floor_ = b * b;
+  r_tilt_ = std::pow(cfg_.accel_noise_mps2 / cfg_.gravity_mps2, 2);
+  accel_gate_ = cfg_.accel_rejection_deg * kDegToRad;
+  cos_accel_gate_ = std::cos(std::min(accel_gate_, kPi));
+  mag_gate_ = cfg_.mag_rejection_deg * kDegToRad;
+  max_bias_ = cfg_.max_bias_dps * kDegToRad;
+  stationary_rate_ = cfg_.stationary_rate_dps * kDegToRad;
+  cos_still_turn_ =
+      std::cos(std::min(kPi, stationary_rate_ * std::max(1.0, cfg_.stationary_time_s)));
+  reset();
+}
+
+void Ahrs::reset() {
+  state_ = AhrsState{};
+  p_tilt_ = p_heading_ = 0;
+  pb_tilt_ = pb_heading_ = std::pow(cfg_.gyro_bias_initial_std_dps * kDegToRad, 2);
+  last_imu_ns_ = last_mag_ns_ = last_tilt_fix_ns_ = last_heading_fix_ns_ = 0;
+  accel_rejected_since_ns_ = mag_innovation_since_ns_ = still_since_ns_ = learn_start_ns_ = -1;
+  have_imu_ = have_tilt_ = have_heading_ = have_reference_ = tilt_recovering_ = false;
+  learn_sum_field_ = learn_sum_incl_ = 0;
+  learn_n_ = 0;
+  tan2_inclination_ = 0;
+  w_lp_ = w_anchor_ = m_anchor_ = Vec3::Zero();
+  m_anchor_valid_ = bias_from_rest_ = false;
+  w_sum_ = Vec3::Zero();
+  w_n_ = 0;
+  if (cfg_.field_reference_uT > 0) {
+    state_.field_uT = cfg_.field_reference_uT;
+    setReference(cfg_.field_reference_uT, cfg_.inclination_reference_deg * kDegToRad);
+  }
+}
+
+void Ahrs::setReference(double field, double inclination_rad) {
+  state_.field_uT = field;
+  state_.inclination_rad = inclination_rad;
+  const double t = std::tan(inclination_rad);
+  tan2_inclination_ = cfg_.use_magnetometer ? t * t : 0.0;
+  have_reference_ = true;
+}
+
+void Ahrs::initializeTilt(const Vec3& f, double) {
+  Tilt tilt;
+  tiltFromAccelerometer(f, tilt);
+  EulerZYX e;
+  e.roll = tilt.roll_rad;
+  e.pitch = tilt.pitch_rad;
+  e.yaw = cfg_.use_magnetometer ? 0.0 : cfg_.initial_heading_rad;
+  state_.q_nb = quaternionFromEuler(e);
+  p_tilt_ = r_tilt_;
+  have_tilt_ = state_.tilt_known = true;
+  if (!cfg_.use_magnetometer) {
+    have_heading_ = true;
+    p_heading_ = 0;
+  }
+}
+
+void Ahrs::grow(double dt, double since_tilt, double since_heading) {
+  p_tilt_ += (q_arw_ + 2.0 * pb_tilt_ * since_tilt) * dt;
+  p_heading_ += (q_arw_ + 2.0 * pb_heading_ * since_heading) * dt;
+}
+
+void Ahrs::publishVariances() {
+  const double tt = cfg_.tilt_time_constant_s, th = cfg_.heading_time_constant_s;
+  state_.tilt_variance_rad2 = p_tilt_ + pb_tilt_ * tt * tt;
+  state_.heading_variance_rad2 =
+      p_heading_ + pb_heading_ * th * th + tan2_inclination_ * state_.tilt_variance_rad2;
+  state_.gyro_bias_std_radps = std::sqrt(std::max(pb_tilt_, pb_heading_));
+}
+
+double Ahrs::headingMeasurementVariance(double b_horizontal) const {
+  const double s = cfg_.mag_noise_uT / std::max(b_horizontal, 1e-9);
+  return s * s;
+}
+
+AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
+  if (!w_raw.allFinite() || !f.allFinite()) return AhrsEvent::kNonFinite;
+  const double dt =
+      have_imu_ ? std::clamp(static_cast<double>(t - last_imu_ns_) * 1e-9, 0.0, 1.0) : 0.0;
+  last_imu_ns_ = t;
+  have_imu_ = true;
+  const double g = cfg_.gravity_mps2;
+  const double fn = f.norm();
+  const bool magnitude_ok = std::abs(fn - g) <= cfg_.accel_magnitude_tolerance_mps2;
+  if (!have_tilt_) {
+    if (!magnitude_ok) return AhrsEvent::kNotInitialized;
+    initializeTilt(f, fn);
+    last_tilt_fix_ns_ = t;
+    state_.initialized = have_heading_;
+    return AhrsEvent::kNotInitialized;
+  }
+
+  // Gyro bias at rest. Stillness does not assume a known bias: the low-passed rate must stay
+  // within stationary_rate_dps of its value when the still run began (a bias is constant, a
+  // motion is not), be a plausible bias, and |f| be near g; with a magnetometer, the field must
+  // also keep its direction in the body (updateMag), which a slow steady turn does not.
+  Vec3& b = state_.gyro_bias_radps;
+  w_lp_ += (w_raw - w_lp_) * std::min(1.0, dt / kRateLowPassS);
+  if (magnitude_ok && w_lp_.cwiseAbs().maxCoeff() <= max_bias_ &&
+      (still_since_ns_ < 0 ||
+       (w_lp_ - w_anchor_).squaredNorm() < stationary_rate_ * stationary_rate_)) {
+    if (still_since_ns_ < 0) {
+      still_since_ns_ = t;
+      w_anchor_ = w_lp_;
+      m_anchor_valid_ = false;
+      w_sum_ = Vec3::Zero();
+      w_n_ = 0;
+    }
+    w_sum_ += w_raw;
+    ++w_n_;
+    state_.stationary = static_cast<double>(t - still_since_ns_) * 1e-9 >= cfg_.stationary_time_s;
+    if (state_.stationary && !bias_from_rest_) {  // the first rest: the run's mean rate
+      b = w_sum_ / w_n_;
+      bias_from_rest_ = true;
+    } else if (state_.stationary) {
+      b += (w_lp_ - b) * std::min(1.0, dt / cfg_.stationary_bias_time_constant_s);
+    }
+    if (state_.stationary) pb_tilt_ = pb_heading_ = pb_floor_;
+  } else {
+    still_since_ns_ = -1;
+    state_.stationary = false;
+  }
+
+  grow(dt, static_cast<double>(t - last_tilt_fix_ns_) * 1e-9,
+       static_cast<double>(t - last_heading_fix_ns_) * 1e-9);
+
+  Vec3 v = (w_raw - b) * dt;  // the body rotation of this sample
+  AhrsEvent ev = AhrsEvent::kUsed;
+  const Vec3 up = upBody(state_.q_nb);
+  const Vec3 u = f / fn;
+  const Vec3 c = u.cross(up);  // |c| = sin(angle); turning by c brings up onto u
+  const double cosang = u.dot(up);
+  const double s =
+      p_tilt_ + pb_tilt_ * cfg_.tilt_time_constant_s * cfg_.tilt_time_constant_s + r_tilt_;
+  // angle > max(accel_rejection_deg, 3 sqrt(s)), without trigonometry in the usual case.
+  const double cos_gate = 9.0 * s > accel_gate_ * accel_gate_
+                              ? std::cos(std::min(3.0 * std::sqrt(s), kPi))
+                              : cos_accel_gate_;
+  const bool recovering =
+      std::abs(fn - g) <= cfg_.accel_recovery_tolerance_mps2 &&
+      (tilt_recovering_ ||
+       (accel_rejected_since_ns_ >= 0 &&
+        static_cast<double>(t - accel_rejected_since_ns_) * 1e-9 >= cfg_.accel_recovery_s));
+  if (!magnitude_ok) {
+    ev = AhrsEvent::kAccelMagnitude;
+  } else if (cosang < cos_gate && !recovering) {
+    ev = AhrsEvent::kAccelAngle;
+  } else {
+    if (recovering) ev = AhrsEvent::kAccelRecovered;
+    const double sn = c.norm();
+    // The error as a rotation vector (|e| = the angle); c itself for small angles.
+    const Vec3 e = sn > 0.1 ? c * (std::atan2(sn, cosang) / sn) : c;
+    if (recovering) {
+      // The innovation shows how far off the tilt is: take it as the variance, so the gain
+      // brings the tilt back in a few samples; recovering until a sample is inside the gate.
+      p_tilt_ = std::max(p_tilt_, e.squaredNorm());
+      tilt_recovering_ = cosang < cos_gate;
+    }
+    const double k =
+        std::min(1.0, std::max(dt / cfg_.tilt_time_constant_s, p_tilt_ / (p_tilt_ + r_tilt_)));
+    v += k * e;
+    p_tilt_ = (1 - k) * (1 - k) * p_tilt_ + k * k * r_tilt_;
+    pb_tilt_ += (pb_floor_ - pb_tilt_) * std::min(1.0, 2 * dt / cfg_.bias_time_constant_s);
+    last_tilt_fix_ns_ = t;
+    accel_rejected_since_ns_ = -1;
+    // Integral: the bias that the corrections keep undoing (not a recovery's offset).
+    if (!recovering) b -= e * (dt / (cfg_.tilt_time_constant_s * cfg_.bias_time_constant_s));
+  }
+  if (ev == AhrsEvent::kAccelMagnitude || ev == AhrsEvent::kAccelAngle) {
+    if (accel_rejected_since_ns_ < 0) accel_rejected_since_ns_ = t;
+  }
+  for (int i = 0; i < 3; ++i)
+    b[i] = clampBias(b[i], max_bias_);
+  state_.accel_rejected = ev == AhrsEvent::kAccelMagnitude || ev == AhrsEvent::kAccelAngle;
+  state_.q_nb = rotateBody(state_.q_nb, v);
+  publishVariances();
+  return ev;
+}
+
+AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
+  if (!m_b.allFinite()) return AhrsEvent::kNonFinite;
+  if (!cfg_.use_magnetometer) return AhrsEvent::kMagIgnored;
+  if (!have_tilt_) return AhrsEvent::kNotInitialized;
+  const Vec3 m = state_.q_nb * m_b;  // the field in NED
+  const double bh = std::sqrt(m.x() * m.x() + m.y() * m.y());
+  const double norm = m_b.norm();
+  if (!(bh > 1e-9 * norm) || norm == 0) return AhrsEvent::kFieldDisturbed;
+  if (still_since_ns_ >= 0) {  // a still body sees a fixed field direction
+    if (!m_anchor_valid_) {
+      m_anchor_ = m_b / norm;
+      m_anchor_valid_ = true;
+    } else if (m_anchor_.dot(m_b / norm) < cos_still_turn_) {
+      still_since_ns_ = -1;
+      state_.stationary = false;
+    }
+  }
+  const double incl = std::atan2(m.z(), bh);
+  const double nu = wrapAngle(std::atan2(m.y(), m.x()) - cfg_.declination_rad);
+  const double r = headingMeasurementVariance(bh);
+  const double dt_mag =
+      last_mag_ns_ > 0 ? std::clamp(static_cast<double>(t - last_mag_ns_) * 1e-9, 0.0, 1.0) : 0.0;
+  last_mag_ns_ = t;
+  // Turns the attitude about the navigation down axis by a (the heading grows by a).
+  auto turn = [this](double a) {
+    const double h = 0.5 * a;
+    const Quat qz = std::abs(a) < 0.1 ? Quat(1 - 0.5 * h * h, 0, 0, h * (1 - h * h / 6))
+                                      : Quat(std::cos(h), 0, 0, std::sin(h));
+    state_.q_nb = (qz * state_.q_nb).normalized();
+  };
+  if (!have_heading_) {
+    turn(-nu);
+    p_heading_ = r;
+    have_heading_ = true;
+    state_.initialized = true;
+    last_heading_fix_ns_ = t;
+    learn_start_ns_ = t;
+  }
+  AhrsEvent ev = AhrsEvent::kUsed;
+  if (!have_reference_) {
+    if (learn_start_ns_ < 0) learn_start_ns_ = t;
+    learn_sum_field_ += norm;
+    learn_sum_incl_ += incl;
+    ++learn_n_;
+    if (static_cast<double>(t - learn_start_ns_) * 1e-9 >= cfg_.field_learning_s) {
+      setReference(learn_sum_field_ / learn_n_, learn_sum_incl_ / learn_n_);
+    }
+    ev = AhrsEvent::kFieldLearning;
+  } else {
+    const bool disturbed =
+        std::abs(norm - state_.field_uT) >
+            0.01 * cfg_.field_magnitude_tolerance_percent * state_.field_uT ||
+        std::abs(incl - state_.inclination_rad) > cfg_.field_inclination_tolerance_deg * kDegToRad;
+    state_.field_disturbed = disturbed;
+    if (disturbed) {
+      mag_innovation_since_ns_ = -1;
+      return AhrsEvent::kFieldDisturbed;
+    }
+    const double th = cfg_.heading_time_constant_s;
+    const double s = p_heading_ + pb_heading_ * th * th + r;
+    if (std::abs(nu) > std::max(mag_gate_, 3.0 * std::sqrt(s))) {
+      if (mag_innovation_since_ns_ < 0) mag_innovation_since_ns_ = t;
+      if (static_cast<double>(t - mag_innovation_since_ns_) * 1e-9 < cfg_.mag_recovery_s)
+        return AhrsEvent::kMagInnovation;
+      turn(-nu);
+      p_heading_ = r;
+      last_heading_fix_ns_ = t;
+      mag_innovation_since_ns_ = -1;
+      return AhrsEvent::kMagRecovered;
+    }
+  }
+  mag_innovation_since_ns_ = -1;
+  const double k =
+      std::min(1.0, std::max(dt_mag / cfg_.heading_time_constant_s, p_heading_ / (p_heading_ + r)));
+  turn(-k * nu);
+  p_heading_ = (1 - k) * (1 - k) * p_heading_ + k * k * r;
+  if (ev == AhrsEvent::kUsed)
+    pb_heading_ +=
+        (pb_floor_ - pb_heading_) * std::min(1.0, 2 * dt_mag / cfg_.bias_time_constant_s);
+  last_heading_fix_ns_ = t;
+  // Integral on the heading axis: the rotation -nu about down, in body axes, is nu * up_b.
+  Vec3& b = state_.gyro_bias_radps;
+  b -= upBody(state_.q_nb) *
+       (nu * dt_mag / (cfg_.heading_time_constant_s * cfg_.bias_time_constant_s));
+  for (int i = 0; i < 3; ++i)
+    b[i] = clampBias(b[i], max_bias_);
+  return ev;
+}
+
+}  // namespace fusion::nav

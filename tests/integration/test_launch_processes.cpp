@@ -112,6 +112,28 @@ TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
   EXPECT_EQ(newZombies(zombies_before_), std::vector<std::string>{});
 }
 
+// A node stopped by a SIGTERM that fusion launch did not send (an operator's kill, another
+// program) is not a normal end: the node stops cleanly but says so, and the launch stops the
+// others and exits 1, instead of logging "finished" and exiting 0.
+TEST_F(LaunchProcesses, ANodeStoppedFromOutsideFailsTheLaunch) {
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process launch({kFusion, "launch", kTwoNodes, "--duration", "60"}, logPath("outside"));
+  const auto sink = launch.waitForLog("started node sink \\(pid ([0-9]+)\\)", 10s);
+  ASSERT_TRUE(sink) << launch.log();
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << launch.log();
+  ASSERT_EQ(kill(std::stoi(*sink), SIGTERM), 0);
+  const auto status = launch.wait(20s);
+  ASSERT_TRUE(status.has_value()) << launch.log();
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 1) << launch.log();
+  const std::string log = launch.log();
+  EXPECT_NE(log.find("not from fusion launch"), std::string::npos) << log;
+  EXPECT_NE(log.find("node sink was stopped by a signal from outside the launch"),
+            std::string::npos)
+      << log;
+  EXPECT_EQ(log.find("node sink finished"), std::string::npos) << log;
+  EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
+}
+
 // A node that does not stop (here: stopped with SIGSTOP, so SIGTERM waits) is killed after the
 // grace period, and the run says so and does not exit 0.
 TEST_F(LaunchProcesses, ANodeKilledBecauseItHungInStopIsAProblem) {

@@ -63,6 +63,9 @@ pid_t spawn(const LaunchOptions& opt, const std::string& node) {
   if (pid == 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(1);  // the supervisor died before prctl
+    // A process group of its own: a terminal's Ctrl-C reaches the supervisor only, which stops
+    // the nodes; a signal that reaches a node otherwise was sent from outside the launch.
+    setpgid(0, 0);
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
@@ -112,6 +115,10 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   log.info("running ", config.node(node_name)->components.size(), " component(s) on domain ",
            config.domain, duration_s > 0 ? " for " + std::to_string(duration_s) + " s" : "");
   const sigset_t set = terminationSet(false);
+  // Started by `fusion launch` (spawn): a stop signal from anyone else is not a normal end.
+  const char* sup = std::getenv("FUSION_SUPERVISOR_PID");
+  const pid_t supervisor = sup ? static_cast<pid_t>(std::atol(sup)) : 0;
+  int outside_signal = 0;
   const auto t0 = Steady::now();
   int64_t last_activity = 0;
   auto last_change = t0;
@@ -134,9 +141,18 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
     }
     timespec ts{static_cast<time_t>(wait),
                 static_cast<long>((wait - static_cast<long>(wait)) * 1e9)};
-    const int sig = sigtimedwait(&set, nullptr, &ts);
+    siginfo_t info{};
+    const int sig = sigtimedwait(&set, &info, &ts);
     if (sig > 0) {
-      log.info("received ", strsignal(sig), ", stopping");
+      if (supervisor > 0 && info.si_pid != supervisor) {
+        outside_signal = sig;
+        log.warn("received ", strsignal(sig), " from pid ", info.si_pid,
+                 ", not from fusion launch (pid ", supervisor,
+                 "): stopping, and exiting with code ", kExitStoppedFromOutside,
+                 " so that the launch reports it");
+      } else {
+        log.info("received ", strsignal(sig), ", stopping");
+      }
       break;
     }
   }
@@ -148,6 +164,11 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
               kExitProblems, ")");
     return kExitProblems;
   }
+  if (outside_signal) {
+    log.warn("stopped cleanly, but by ", strsignal(outside_signal),
+             " from outside the launch (exit code ", kExitStoppedFromOutside, ")");
+    return kExitStoppedFromOutside;
+  }
   log.info("stopped cleanly");
   return 0;
 }
@@ -156,6 +177,8 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
   const Logger log(config.vehicle + "/launch");
   sigset_t set = terminationSet(true);
   sigprocmask(SIG_BLOCK, &set, nullptr);
+  // The nodes inherit it: a stop signal from anyone else is reported (runNode).
+  setenv("FUSION_SUPERVISOR_PID", std::to_string(getpid()).c_str(), 1);
   std::map<pid_t, Child*> by_pid;
   std::vector<Child> children(config.nodes.size());
   for (std::size_t i = 0; i < config.nodes.size(); ++i) {
@@ -204,7 +227,12 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
         problems = true;
         continue;
       }
-      log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
+      if (WIFEXITED(status) && WEXITSTATUS(status) == kExitStoppedFromOutside)
+        log.error("node ", c.node->name,
+                  " was stopped by a signal from outside the launch (not the end of its data): "
+                  "treated as a failure");
+      else
+        log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
       if (WIFSIGNALED(status)) cleanSharedMemory(log);
       if (c.node->respawn && c.respawns < c.node->max_respawns) {
         ++c.respawns;

@@ -12,6 +12,10 @@
 //   period; exit 0, or 3 (kExitProblems) with a `problem:` line for each node that had to be
 //   killed (it hung in stop: its end-of-run checks did not run, its output may be incomplete).
 // - a node that exits 0 by itself is done; when all are done, exit 0.
+// - a node stopped by a SIGTERM/SIGINT that fusion launch did not send (another program, an
+//   operator's kill) stops cleanly but exits kExitStoppedFromOutside: treated as a death below.
+//   Nodes run in a process group of their own, so a terminal's Ctrl-C reaches the supervisor,
+//   which stops them. (A node started alone with --node exits 0 on any such signal.)
 // - a node that dies (non-zero exit or a signal) is reported with its cause; a node marked
 //   `respawn` is started again (up to max_respawns); otherwise the others are stopped and the
 //   exit code is 1. Shared-memory segments a killed node left are removed with
@@ -24,6 +28,9 @@
 #include "fusion/runtime/launch.hpp"
 
 namespace fusion::runtime {
+
+/// Exit code of a supervised node stopped by a signal that its `fusion launch` did not send.
+constexpr int kExitStoppedFromOutside = 4;
 
 struct LaunchOptions {
   std::string file;               // the launch file, as given

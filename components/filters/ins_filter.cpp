@@ -669,7 +669,12 @@ class InsFilter : public runtime::Component {
       return;  // not heard: a lasting disturbance is reported like a silent sensor
     }
     recordBegin(t);
-    const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, ekf_->state().q_nb * m_b);
+    // The Jacobian's field is the reference (its inclination learnt at alignment), not the
+    // sample: see InsEkf::updateMagneticHeading.
+    const double ci = std::cos(ref_incl_);
+    const Vec3 field_n = ref_norm_ * Vec3(ci * std::cos(declination_), ci * std::sin(declination_),
+                                          std::sin(ref_incl_));
+    const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, field_n);
     recordEnd(t, false);
     if (r.accepted) aidingHeard(t, silent_mag_, last_mag_t_, "mag");
     report(t, "mag", r);

@@ -47,3 +47,6 @@ fusion_integration_test(test_nav_now TIMEOUT 300)
 fusion_integration_test(test_evaluate_reference TIMEOUT 60 LIBS fusion::nav)
 # Raw GNSS: a simulated constellation, tightly against loosely coupled ins_filters.
 fusion_integration_test(test_gnss_raw TIMEOUT 240)
+# Monte Carlo of the air vehicle (launch_configs/multicopter.yaml): 6 seeds, no NHC, offset
+# clocks (about 2.5 min).
+fusion_integration_test(test_multicopter_mc TIMEOUT 900 LIBS fusion::estimation)

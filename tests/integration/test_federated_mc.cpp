@@ -34,7 +34,7 @@ const std::string kSource = FUSION_SOURCE_DIR;
 constexpr int kSeeds = 20;
 
 struct Row {
-  double hor = 0, nees = 0;
+  double hor = 0, nees = 0, n_pos = 0, n_vel = 0, n_att = 0;  // n_*: 3-dof blocks
 };
 
 // One seed of the default vehicle: estimator -> (horizontal RMSE, mean NEES). on_grid: the
@@ -68,7 +68,11 @@ std::map<std::string, Row> runSeed(const std::string& root, const std::string& m
     long epochs = 0;
     double vert, vel, att, yaw;
     Row r;
-    if (ls >> name >> epochs >> r.hor >> vert >> vel >> att >> yaw >> r.nees) t[name] = r;
+    std::string in95, accepted, rejected, cpu;
+    if (ls >> name >> epochs >> r.hor >> vert >> vel >> att >> yaw >> r.nees) {
+      ls >> in95 >> accepted >> rejected >> cpu >> r.n_pos >> r.n_vel >> r.n_att;
+      t[name] = r;
+    }
   }
   EXPECT_EQ(t.size(), 5u) << ev.log();
   fsys::remove_all(out);
@@ -95,9 +99,15 @@ MonteCarlo monteCarlo(const std::string& mode) {
     for (const auto& [name, r] : c) {
       mc.clocks[name].hor += r.hor / kSeeds;
       mc.clocks[name].nees += r.nees / kSeeds;
+      mc.clocks[name].n_pos += r.n_pos / kSeeds;
+      mc.clocks[name].n_vel += r.n_vel / kSeeds;
+      mc.clocks[name].n_att += r.n_att / kSeeds;
       if (g.count(name)) {
         mc.grid[name].hor += g.at(name).hor / kSeeds;
         mc.grid[name].nees += g.at(name).nees / kSeeds;
+        mc.grid[name].n_pos += g.at(name).n_pos / kSeeds;
+        mc.grid[name].n_vel += g.at(name).n_vel / kSeeds;
+        mc.grid[name].n_att += g.at(name).n_att / kSeeds;
         diffs[name].push_back(r.nees - g.at(name).nees);
       }
       std::printf("  %s %.3f m NEES %.2f (grid %.2f)", name.c_str(), r.hor, r.nees,
@@ -123,9 +133,10 @@ void report(const std::string& mode, const MonteCarlo& mc) {
   for (const auto& [name, r] : mc.clocks)
     std::printf(
         "%s, %d seeds: %-12s mean NEES offset clocks %.2f, one grid %.2f (paired SE %.2f; "
-        "bounds %.2f..%.2f), hor. RMSE %.3f m / %.3f m\n",
+        "bounds %.2f..%.2f), hor. RMSE %.3f m / %.3f m; per 3-dof block (offset clocks) "
+        "pos %.2f vel %.2f att %.2f\n",
         mode.c_str(), kSeeds, name.c_str(), r.nees, mc.grid.at(name).nees, mc.diff_se.at(name),
-        b.lower, b.upper, r.hor, mc.grid.at(name).hor);
+        b.lower, b.upper, r.hor, mc.grid.at(name).hor, r.n_pos, r.n_vel, r.n_att);
   std::fflush(stdout);
 }
 
@@ -154,8 +165,13 @@ TEST(FederatedMonteCarlo, NoResetLocalsAndMasterAreConservativeOver20SeedsOnAnyC
     EXPECT_LE(m->at("master").hor, 1.5 * m->at("centralized").hor);
   }
   expectClocksChangeNothing(mc);
-  // The centralized baseline (beta = 1) should be inside both bounds; measured 11.3, somewhat
-  // overconfident in heading (issue 5 notes): reported here, not asserted.
+  // The centralized baseline (beta = 1, every sensor) is inside both bounds: since the
+  // magnetometer heading's tilt leak is in its Jacobian (it was added to R as white noise, and
+  // the mean was 11.3 > 10.95, all of it heading).
+  for (const auto* m : {&mc.clocks, &mc.grid}) {
+    EXPECT_GT(m->at("centralized").nees, b.lower) << "centralized conservative";
+    EXPECT_LT(m->at("centralized").nees, b.upper) << "centralized overconfident";
+  }
 }
 
 TEST(FederatedMonteCarlo, FusionResetMasterIsConsistentOver20SeedsOnAnyClock) {

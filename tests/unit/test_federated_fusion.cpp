@@ -106,8 +106,9 @@ Errors run(uint64_t seed, bool fusion_reset) {
       fn::CompassSolution cs;
       if (fn::headingFromTilt({att.roll, att.pitch}, m.field_uT, 0.0, cs) ==
           fusion::estimation::Status::kOk)
-        local_mag.updateMagneticHeading(cs.heading_rad, heading_var,
-                                        local_mag.state().q_nb * m.field_uT);
+        local_mag.updateMagneticHeading(
+            cs.heading_rad, heading_var,
+            fs::magneticFieldNed(mc.intensity_uT, mc.inclination_rad, mc.declination_rad));
       local_mag.updateNonHolonomic(0.1);
       have_m = mag.next(m);
     }

@@ -387,3 +387,44 @@ TEST(InsSmoother, RecordsRoundTripAndAnUninformativeChainSmoothsToItself) {
   std::stringstream foreign("t_ns,lat_deg\n1,2\n");
   EXPECT_THROW(fn::readRecords(foreign, "csv"), std::runtime_error);
 }
+
+// A magnetometer-only filter at rest (no position or velocity aiding: its tilt and forward
+// velocity are unobservable) fed noisy headings from its own tilt keeps its tilt: the Jacobian's
+// field is the reference, not the noisy sample (which biased K y by the noise squared and drove
+// the tilt 9 deg off in 20 s, 6 sigma, before the fix), and the errors stay inside 3 sigma.
+TEST(InsEkf, MagnetometerHeadingsFromItsOwnTiltDoNotDriveTheTiltAtRest) {
+  const auto pos = fn::wgs84::fromDegrees(47.4, 8.5, 490);
+  const fn::Quat q =
+      fn::quaternionFromEuler({30 * fn::kDegToRad, 0.5 * fn::kDegToRad, -0.3 * fn::kDegToRad});
+  const double incl = 63.5 * fn::kDegToRad, decl = 2.8 * fn::kDegToRad;
+  const Vec3 m_n =
+      48 * Vec3(std::cos(incl) * std::cos(decl), std::cos(incl) * std::sin(decl), std::sin(incl));
+  const fn::Mat3 C_bn = q.toRotationMatrix().transpose();
+  const fn::InertialSample s{C_bn * fn::earthRateNed(pos.lat_rad),
+                             C_bn * (-fn::wgs84::gravityNed(pos.lat_rad, pos.h_m))};
+  fn::InsEkfConfig c;
+  c.noise.gyro_noise_density = 0.005 * fn::kDegToRad;
+  fn::InsEkf f(c);
+  f.initialize({pos, Vec3::Zero(), q}, Vec3::Zero(), Vec3::Zero());
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n(0, 0.35);  // uT per sample, 50 Hz
+  double worst_sigmas = 0, worst_deg = 0;
+  for (int k = 1; k <= 3000; ++k) {
+    ASSERT_EQ(f.predict(s, s, 0.01), fusion::estimation::Status::kOk);
+    if (k % 2) continue;
+    const Vec3 m_b = C_bn * m_n + Vec3(n(rng), n(rng), n(rng));
+    const fn::EulerZYX e = fn::eulerFromQuaternion(f.state().q_nb);
+    fn::CompassSolution cs;
+    ASSERT_EQ(fn::headingFromTilt({e.roll, e.pitch}, m_b, decl, cs),
+              fusion::estimation::Status::kOk);
+    f.updateMagneticHeading(cs.heading_rad, std::pow(2 * fn::kDegToRad, 2), m_n);
+    const Vec3 err = fn::rotationVectorFromQuaternion(q * f.state().q_nb.conjugate());
+    for (int i = 0; i < 3; ++i) {
+      worst_sigmas =
+          std::max(worst_sigmas, std::abs(err(i)) / std::sqrt(f.covariance()(6 + i, 6 + i)));
+      if (i < 2) worst_deg = std::max(worst_deg, std::abs(err(i)) / fn::kDegToRad);  // tilt
+    }
+  }
+  EXPECT_LT(worst_sigmas, 3.0);
+  EXPECT_LT(worst_deg, 0.5);
+}

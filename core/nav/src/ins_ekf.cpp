@@ -373,18 +373,19 @@ MeasurementResult InsEkf::updateMagneticHeading(double heading, double variance,
   // The heading was levelled with this filter's own tilt, so the tilt error leaks into it
   // through the vertical field: with m_b = C_nb' m_n and C_nb = (I + [psi x]) C_hat, the
   // levelled field is R_z(yaw)' (m_n + m_n x psi), so h - yaw = psi_d - c' psi_ne with
-  // c = B_d (B_n, B_e) / B_h^2 (tan(inclination) ~ 2 at 63 deg). Used as the Jacobian (full
-  // gain, or with the tilt as a Schmidt consider state) that term made a magnetometer-only
-  // filter, whose tilt is weakly observable at rest, run away in pitch within seconds (63 m and
-  // 45 m against 10 m RMSE over 20 seeds; not understood). It is used as noise instead: the
-  // tilt's share c' P_ne c is added to R, so a heading is never over-weighted by one sample.
-  // Left: the tilt error common to successive samples still averages away (the centralized
-  // filter's heading is somewhat overconfident, see the notes of issue 5).
+  // c = B_d (B_n, B_e) / B_h^2 (tan(inclination) ~ 2 at 63 deg; checked numerically in
+  // test_ins_ekf). That is the Jacobian: the filter knows that a heading from its own tilt
+  // carries its tilt error, so successive samples do not average a common tilt error away.
+  // c must come from a reference field, not from the sample: the sample's noise moves c and
+  // the innovation together, and the product K y then has a non-zero mean (the noise squared)
+  // that drove a magnetometer-only filter's tilt off by several degrees in seconds.
   const Eigen::Vector2d c = field_n.z() * field_n.head<2>() / h2;
   Mat<1, N> H = Mat<1, N>::Zero();
+  H(0, kA) = -c.x();
+  H(0, kA + 1) = -c.y();
   H(0, kA + 2) = 1.0;
   Mat<1, 1> R;
-  R(0, 0) = variance + c.dot(P_.block<2, 2>(kA, kA) * c);
+  R(0, 0) = variance;
   return update<1>(y, H, R, kHeading);
 }
 

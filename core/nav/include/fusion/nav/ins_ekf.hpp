@@ -106,10 +106,11 @@ class InsEkf {
   /// does not depend on this filter's attitude (a dual-antenna GNSS, an external AHRS).
   MeasurementResult updateHeading(double heading_rad, double variance_rad2);
   /// True heading from a magnetometer sample levelled with this filter's own roll and pitch
-  /// (nav::headingFromTilt), with the Earth field in NED (field_n, any unit; C_nb m_b serves).
-  /// The filter's tilt error enters such a heading through the field's vertical component
-  /// (tan(inclination) ~ 2 at 63 deg): its share is added to the variance (see ins_ekf.cpp for
-  /// why as noise and not in the Jacobian). kRankDeficient when the horizontal field is too weak.
+  /// (nav::headingFromTilt), with the reference Earth field in NED (field_n, any unit: the
+  /// undisturbed field's magnitude, inclination and declination, never the sample itself
+  /// rotated by the state, see ins_ekf.cpp). The filter's tilt error enters such a heading
+  /// through the field's vertical component (tan(inclination) ~ 2 at 63 deg): that is in the
+  /// Jacobian. kRankDeficient when the horizontal field is too weak.
   MeasurementResult updateMagneticHeading(double heading_rad, double variance_rad2,
                                           const Vec3& field_n);
   /// Arms re-acquisition for the next position update (call when the position aiding returns

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "fusion/estimation/consistency.hpp"
+#include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/rotation.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -227,10 +228,11 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
       const auto& v = row.values;
       const nav::wgs84::Geodetic est = nav::wgs84::fromDegrees(v[0], v[1], v[2]);
       const Quat q = Quat(v[6], v[7], v[8], v[9]).normalized();
-      Eigen::Matrix<double, 9, 1> e;
-      e.segment<3>(0) = nav::wgs84::geodeticToNed(t.pos, est);
-      e.segment<3>(3) = t.v - Vec3(v[3], v[4], v[5]);
-      e.segment<3>(6) = nav::rotationVectorFromQuaternion(t.q * q.conjugate());
+      namespace es = nav::error_state;
+      Eigen::Matrix<double, es::kNavStates, 1> e;
+      e.segment<3>(es::kPosition) = nav::wgs84::geodeticToNed(t.pos, est);
+      e.segment<3>(es::kVelocity) = t.v - Vec3(v[3], v[4], v[5]);
+      e.segment<3>(es::kAttitude) = nav::rotationVectorFromQuaternion(t.q * q.conjugate());
       Eigen::Matrix<double, 9, 9> P;
       std::size_t k = 10;
       for (int i = 0; i < 9; ++i)
@@ -240,8 +242,8 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
       s.se_h += e.segment<2>(0).squaredNorm();
       s.hor2.emplace_back(row.t_ns, e.segment<2>(0).squaredNorm());
       s.se_v += e(2) * e(2);
-      s.se_vel += e.segment<3>(3).squaredNorm();
-      s.se_att += e.segment<3>(6).squaredNorm();
+      s.se_vel += e.segment<3>(es::kVelocity).squaredNorm();
+      s.se_att += e.segment<3>(es::kAttitude).squaredNorm();
       const double yaw_err =
           nav::wrapAngle(nav::eulerFromQuaternion(t.q).yaw - nav::eulerFromQuaternion(q).yaw);
       s.se_yaw += yaw_err * yaw_err;

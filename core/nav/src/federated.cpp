@@ -3,24 +3,29 @@
 #include <Eigen/Cholesky>
 
 namespace fusion::nav {
+namespace {
+constexpr int kPos = error_state::kPosition, kVel = error_state::kVelocity,
+              kAtt = error_state::kAttitude, kBg = error_state::kGyroBias,
+              kBa = error_state::kAccelBias, kNav = error_state::kNavStates;
+}  // namespace
 
 ErrorVector errorDifference(const NavEstimate& a, const NavEstimate& ref) {
   ErrorVector d;
-  d.segment<3>(0) = wgs84::geodeticToNed(a.s.pos, ref.s.pos);
-  d.segment<3>(3) = a.s.v_n - ref.s.v_n;
-  d.segment<3>(6) = rotationVectorFromQuaternion(a.s.q_nb * ref.s.q_nb.conjugate());
-  d.segment<3>(9) = a.bg - ref.bg;
-  d.segment<3>(12) = a.ba - ref.ba;
+  d.segment<3>(kPos) = wgs84::geodeticToNed(a.s.pos, ref.s.pos);
+  d.segment<3>(kVel) = a.s.v_n - ref.s.v_n;
+  d.segment<3>(kAtt) = rotationVectorFromQuaternion(a.s.q_nb * ref.s.q_nb.conjugate());
+  d.segment<3>(kBg) = a.bg - ref.bg;
+  d.segment<3>(kBa) = a.ba - ref.ba;
   return d;
 }
 
 NavEstimate applyError(const NavEstimate& ref, const ErrorVector& d) {
   NavEstimate e = ref;
-  e.s.pos = wgs84::nedToGeodetic(d.segment<3>(0), ref.s.pos);
-  e.s.v_n = ref.s.v_n + d.segment<3>(3);
-  e.s.q_nb = (quaternionFromRotationVector(d.segment<3>(6)) * ref.s.q_nb).normalized();
-  e.bg = ref.bg + d.segment<3>(9);
-  e.ba = ref.ba + d.segment<3>(12);
+  e.s.pos = wgs84::nedToGeodetic(d.segment<3>(kPos), ref.s.pos);
+  e.s.v_n = ref.s.v_n + d.segment<3>(kVel);
+  e.s.q_nb = (quaternionFromRotationVector(d.segment<3>(kAtt)) * ref.s.q_nb).normalized();
+  e.bg = ref.bg + d.segment<3>(kBg);
+  e.ba = ref.ba + d.segment<3>(kBa);
   return e;
 }
 
@@ -49,8 +54,8 @@ Status fuseEstimates(const std::vector<const NavEstimate*>& in, NavEstimate* out
 }
 
 double consistencyStatistic(const NavEstimate& local, const NavEstimate& fused) {
-  const Vec<9> d = errorDifference(local, fused).head<9>();
-  const Mat<9, 9> P = local.P.topLeftCorner<9, 9>();
+  const Vec<kNav> d = errorDifference(local, fused).head<kNav>();
+  const Mat<kNav, kNav> P = local.P.topLeftCorner<kNav, kNav>();
   return d.dot(P.ldlt().solve(d));
 }
 

@@ -9,7 +9,8 @@
 namespace fusion::nav {
 
 namespace {
-constexpr int kP = 0, kV = 3, kA = 6, kG = 9, kB = 12;
+constexpr int kP = error_state::kPosition, kV = error_state::kVelocity, kA = error_state::kAttitude,
+              kG = error_state::kGyroBias, kB = error_state::kAccelBias;
 enum Kind { kPosition = 0, kVelocity = 1, kHeading = 2, kNonHolonomic = 3, kRange = 4 };
 
 // A * M for the sparse error dynamics A = F dt (its eight non-zero 3x3 blocks) and any 15-row M.

@@ -36,6 +36,16 @@
 
 namespace fusion::nav {
 
+/// The error state's layout, shared by the EKF, the federated fusion, the recorder's NavState
+/// covariance and `fusion evaluate`: position (NED, m), velocity (NED, m/s), attitude (rotation
+/// vector psi with C_nb = (I + [psi x]) C_hat, rad), gyro bias (rad/s), accelerometer bias
+/// (m/s^2); 3 each. The first kNavStates (position, velocity, attitude) are what a NavState's
+/// covariance carries.
+namespace error_state {
+inline constexpr int kPosition = 0, kVelocity = 3, kAttitude = 6, kGyroBias = 9, kAccelBias = 12;
+inline constexpr int kNavStates = 9;
+}  // namespace error_state
+
 using estimation::Mat;
 using estimation::Status;
 using estimation::Vec;

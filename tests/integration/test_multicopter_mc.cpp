@@ -17,6 +17,7 @@
 #include <regex>
 #include <sstream>
 
+#include "evaluate_table.hpp"
 #include "fusion/estimation/consistency.hpp"
 #include "launch_to_end.hpp"
 #include "process.hpp"
@@ -52,19 +53,8 @@ std::map<std::string, Row> runSeed(const std::string& root, int seed) {
   Process ev({kFusion, "evaluate", out + "/multicopter", "--skip", "10"}, out + "-evaluate.log");
   EXPECT_TRUE(ev.wait(60s).has_value());
   std::map<std::string, Row> t;
-  std::istringstream lines(ev.log());
-  std::string line;
-  while (std::getline(lines, line)) {
-    std::istringstream ls(line);
-    std::string name, in95, accepted, rejected, cpu;
-    long epochs = 0;
-    double vert, vel, att, yaw;
-    Row r;
-    if (ls >> name >> epochs >> r.hor >> vert >> vel >> att >> yaw >> r.nees) {
-      ls >> in95 >> accepted >> rejected >> cpu >> r.n_pos >> r.n_vel >> r.n_att;
-      t[name] = r;
-    }
-  }
+  for (const auto& [name, e] : fusion::test::parseEvaluateTable(ev.log()))
+    t[name] = Row{e.hor, e.nees, e.n_pos, e.n_vel, e.n_att};
   EXPECT_EQ(t.size(), 5u) << ev.log();
   fsys::remove_all(out);
   return t;

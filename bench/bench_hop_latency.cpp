@@ -8,6 +8,11 @@
 //   bench_hop_latency [--samples N] [--rate-hz R]      (defaults 5000 at 1000 Hz per case)
 // Targets: ours / raw <= 1.2 at the median and <= 1.5 at p99. A harness that prints figures,
 // not a test: these machines are shared and noisy.
+// Then the cost of DDS-Security on the same hop across two processes, in alternating blocks:
+// unsecured; authenticated and access-controlled in clear; every message encrypted (rtps:
+// encrypt, the default); every message signed; each sample encrypted per topic (protection and
+// discovery: encrypt, rtps none). Each a launch file with a `security:` block and credentials
+// made by runtime::initSecurity (the code of `fusion security init`; needs the openssl command).
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,7 +31,10 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -34,6 +42,7 @@
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/node.hpp"
+#include "fusion/runtime/security.hpp"
 #include "fusion_msgsPubSubTypes.h"
 #include "loopback_participant.hpp"
 
@@ -185,6 +194,21 @@ std::string yaml(int domain, double rate, bool pinger, bool sink) {
   return y + "nodes:\n  n: {components: [" + list + "]}\n";
 }
 
+// The same hop as a launch file of two nodes (p: the pinger, s: the sink), secured (unless `rtps`
+// is empty) with `rtps` for whole messages and `topic` for discovery and every topic class.
+std::string twoNodes(int domain, double rate, const std::string& sec_dir, const std::string& rtps,
+                     const std::string& topic) {
+  std::string y = "vehicle: bench\ndomain: " + std::to_string(domain) + "\n";
+  if (!rtps.empty())
+    y += "security:\n  directory: " + sec_dir + "\n  rtps: " + rtps + "\n  discovery: " + topic +
+         "\n  protection: {sensor: " + topic + ", estimate: " + topic + ", command: " + topic +
+         ", health: " + topic + "}\n";
+  return y +
+         "components:\n  ping: {type: bench_pinger, parameters: {rate_hz: " + std::to_string(rate) +
+         "}, heartbeat_period_s: 0}\n  sink: {type: bench_sink, heartbeat_period_s: 0}\n"
+         "nodes:\n  p: {components: [ping]}\n  s: {components: [sink]}\n";
+}
+
 bool waitReceived(long n, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (g_received < n) {
@@ -211,6 +235,11 @@ int child(const std::string& kind, int domain, long total, long warmup) {
     raw.makeReader();
     waitReceived(total, 60);
     raw.reader->set_listener(nullptr);
+  } else if (kind.rfind("file:", 0) == 0) {  // node s of a two-node launch file
+    rt::Node node(rt::loadLaunchFile(kind.substr(5)), "s");
+    node.start();
+    waitReceived(total, 60);
+    node.stop();
   } else {
     rt::Node node(rt::loadLaunchString(yaml(domain, 1, false, true), "bench"), "n");
     node.start();
@@ -387,5 +416,52 @@ int main(int argc, char** argv) {
               ours_in.p99 / raw_in.p99);
   std::printf("  two processes       %6.2f %6.2f\n", ours_x.median / raw_x.median,
               ours_x.p99 / raw_x.p99);
+
+  // DDS-Security: the component hop across two processes, unsecured and secured three ways.
+  const std::string dir = "/tmp/fusion-bench-security-" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  struct Kind {
+    std::string name, rtps, topic;
+  };
+  const std::vector<Kind> kinds = {{"unsecured", "", ""},
+                                   {"auth + access control, clear", "none", "none"},
+                                   {"rtps: encrypt (the default)", "encrypt", "none"},
+                                   {"rtps: sign", "sign", "none"},
+                                   {"per topic: encrypt", "none", "encrypt"}};
+  std::vector<std::string> files;
+  for (std::size_t k = 0; k < kinds.size(); ++k) {
+    const std::string file = dir + "/" + std::to_string(k) + ".yaml";
+    const std::string creds = dir + "/" + std::to_string(k);
+    std::ofstream(file) << twoNodes(domain, rate, creds, kinds[k].rtps, kinds[k].topic);
+    if (!kinds[k].rtps.empty()) {
+      std::ostringstream quiet;
+      rt::initSecurity(rt::loadLaunchFile(file), {creds, 30}, quiet);
+    }
+    files.push_back(file);
+  }
+  const int blocks = 5;
+  const long per_block = samples / blocks, block_warmup = 100, n = per_block + block_warmup;
+  std::vector<Stats> sec(kinds.size());
+  for (int b = 0; b < blocks; ++b)
+    for (std::size_t k = 0; k < kinds.size(); ++k) {
+      ChildProc c = spawnChild(argv[0], "file:" + files[k], domain, n, block_warmup);
+      rt::Node node(rt::loadLaunchFile(files[k]), "p");
+      node.start();
+      const Stats st = readChild(c);
+      node.stop();
+      sec[k].median += st.median / blocks;
+      sec[k].p90 += st.p90 / blocks;
+      sec[k].p99 += st.p99 / blocks;
+      sec[k].n += st.n;
+    }
+  std::filesystem::remove_all(dir);
+  std::printf("\nDDS-Security, component hop across two processes (means over %d blocks)\n",
+              blocks);
+  std::printf("%-34s %9s %9s %9s %7s %13s\n", "latency, us", "median", "p90", "p99", "n",
+              "x unsecured");
+  for (std::size_t k = 0; k < kinds.size(); ++k)
+    std::printf("%-34s %9.1f %9.1f %9.1f %7zu %6.2f %6.2f\n", kinds[k].name.c_str(), sec[k].median,
+                sec[k].p90, sec[k].p99, sec[k].n, sec[k].median / sec[0].median,
+                sec[k].p99 / sec[0].p99);
   return 0;
 }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -19,6 +20,7 @@
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
+#include "fusion/runtime/security.hpp"
 #include "fusion/runtime/supervisor.hpp"
 #include "fusion/runtime/wire_types.hpp"
 #include "report.hpp"
@@ -36,9 +38,12 @@ commands:
   check FILE [--set KEY=VALUE]...
                         validate a launch file and print the effective configuration
   components [TYPE]     the component types, or one type's parameters and topics
-  topics [--domain D] [--duration S]
+  security init FILE --out DIR [--days N] [--set KEY=VALUE]...
+                        DDS-Security credentials for a launch file: CA, one identity per
+                        node, governance and permissions from its topic graph
+  topics [--domain D] [--duration S] [--launch FILE]
                         the topics seen on a DDS domain, with types and endpoint counts
-  echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
+  echo TOPIC [--domain D] [--count N] [--duration S] [--wait S] [--launch FILE]
                         print the samples published on a topic
   evaluate RUN_DIR [--skip S] [--truth FILE [--align FROM,TO]]
                    [--reference FIXES.csv [--lever-arm X,Y,Z]]
@@ -147,10 +152,13 @@ RUN_DIR/evaluation.txt.
 )"},
     {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
 
-Validates FILE against the registered component schemas and prints the effective
-configuration: nodes, components, every parameter (* = set in the file), every topic with its
-resolved name, type and QoS. All problems are reported at once, as FILE:LINE:COL: KEY: RULE.
-Exit code 0 when valid, 2 otherwise.
+Validates FILE against the registered component schemas and, when it has a `security:` block,
+its security folder (files present, certificates valid and signed by its CA, keys matching,
+signatures verified, one identity per node and none for a node the file lacks, permissions
+granting every topic each node uses), and prints the effective configuration: nodes,
+components, every parameter (* = set in the file), every topic with its resolved name, type and
+QoS. All problems are reported at once, as FILE:LINE:COL: KEY: RULE. Exit code 0 when valid,
+2 otherwise.
 )"},
     {"components", R"(usage: fusion components [TYPE]
 
@@ -158,19 +166,39 @@ Without TYPE: every registered component type with its summary. With TYPE: its p
 (type, default, bounds, unit, description) and topics (role, direction, type, default topic,
 QoS role).
 )"},
-    {"topics", R"(usage: fusion topics [--domain D] [--duration S]
+    {"topics", R"(usage: fusion topics [--domain D] [--duration S] [--launch FILE]
 
 Listens to DDS discovery on domain D (default: FUSION_DOMAIN_ID or 0) for S seconds
 (default 4: longer than Fast DDS's 3 s participant re-announcement period, so a participant
 that missed the first announcements is still seen) over the loopback transport and prints
 every topic with its type and its writer and reader counts.
+--launch FILE [--set KEY=VALUE]...: the domain and transport of that launch file and, when it
+has a `security:` block, the inspecting identity of its security folder (tools/inspect): a
+secured vehicle shows nothing to a participant without credentials.
 )"},
     {"echo", R"(usage: fusion echo TOPIC [--domain D] [--count N] [--duration S] [--wait S]
+                  [--launch FILE]
 
 Waits up to --wait seconds (default 5) for a writer on TOPIC (e.g. demo/imu), learns its type
 from discovery, and prints each sample on one line until N samples (default: no limit), S
 seconds (default: no limit) or SIGINT. Works for every wire type of fusion.
+--launch FILE: as for `fusion topics` (credentials of a secured vehicle).
 )"},
+    {"security", R"(usage: fusion security init FILE --out DIR [--days N] [--set KEY=VALUE]...
+
+Makes the DDS-Security folder of launch file FILE in DIR: a CA (EC P-256; kept when DIR
+already has one), one identity per node (certificate CN=<vehicle>.<node>, private key), the
+governance signed by the CA (no unauthenticated participant; read and write access control on
+every topic; each topic class protected as the file's security.protection says, default
+encrypt) and each node's permissions signed by the CA: it may publish exactly the topics its
+components publish (and their heartbeats) and subscribe to exactly what they subscribe to. Also
+an identity for `fusion topics/echo --launch FILE` that may subscribe to every topic and publish
+none. Certificates and permissions are valid for N days (default 3650). Uses the `openssl`
+command line (Debian package openssl). Re-run it after changing the file's components, topics
+or nodes: `fusion check` says when the folder no longer matches the file.
+Point the file at DIR with `security: {directory: DIR}` (relative to the file).
+)"},
+
 };
 
 struct Args {
@@ -245,7 +273,10 @@ int cmdLaunch(const Args& a) {
   const rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[0], a.sets);
   const double duration = number(a, "duration", 0);
   const double idle = number(a, "idle", 0);
+  // One node (maybe on its own host, with only its own identity) checks its own credentials
+  // when it creates its participant; the whole vehicle checks every node's first.
   if (a.options.count("node")) return rt::runNode(cfg, a.options.at("node"), duration, idle);
+  if (auto issues = rt::checkSecurity(cfg); !issues.empty()) throw rt::LaunchError(issues);
   rt::LaunchOptions opt;
   opt.file = a.positional[0];
   opt.sets = a.sets;
@@ -258,6 +289,7 @@ int cmdLaunch(const Args& a) {
 int cmdCheck(const Args& a) {
   if (a.positional.size() != 1) throw std::invalid_argument("check needs exactly one FILE");
   const rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[0], a.sets);
+  if (auto issues = rt::checkSecurity(cfg); !issues.empty()) throw rt::LaunchError(issues);
   std::cout << cfg.describe() << "OK: " << cfg.components.size() << " component(s) in "
             << cfg.nodes.size() << " node(s)\n";
   return 0;
@@ -318,6 +350,48 @@ int cmdComponents(const Args& a) {
   return 0;
 }
 
+int cmdSecurity(const Args& a) {
+  if (a.positional.size() != 2 || a.positional[0] != "init" || !a.options.count("out"))
+    throw std::invalid_argument("security needs: init FILE --out DIR");
+  rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[1], a.sets);
+  rt::SecurityInitOptions o;
+  o.out_dir = std::filesystem::absolute(a.options.at("out")).lexically_normal().string();
+  o.days = static_cast<int>(number(a, "days", 3650));
+  rt::initSecurity(cfg, o, std::cout);
+  if (!cfg.security.enabled) {
+    std::cout << "note: " << cfg.file
+              << " has no security block; add\n  security: {directory: " << o.out_dir
+              << "}\nto run it secured\n";
+    return 0;
+  }
+  if (std::filesystem::path(cfg.security.directory) != std::filesystem::path(o.out_dir))
+    std::cout << "note: " << cfg.file << " names security.directory " << cfg.security.directory
+              << "; this made " << o.out_dir << " (use --set security.directory=" << o.out_dir
+              << ")\n";
+  cfg.security.directory = o.out_dir;
+  if (auto issues = rt::checkSecurity(cfg); !issues.empty()) throw rt::LaunchError(issues);
+  std::cout << "OK: " << cfg.nodes.size() << " node identities in " << o.out_dir << "\n";
+  return 0;
+}
+
+// Domain and transport for the inspecting commands: --launch FILE (with its inspecting identity
+// when the vehicle is secured), else loopback on --domain / FUSION_DOMAIN_ID.
+struct Where {
+  int domain = 0;
+  rt::TransportConfig transport;
+};
+Where inspectFrom(const Args& a) {
+  Where w;
+  w.domain = defaultDomain(a);
+  if (!a.options.count("launch")) return w;
+  const rt::LaunchConfig cfg = rt::loadLaunchFile(a.options.at("launch"), a.sets);
+  if (!a.options.count("domain")) w.domain = cfg.domain;
+  w.transport = cfg.transport;
+  if (cfg.security.enabled)
+    w.transport.security = rt::securityFiles(cfg.security.directory, "tools", "inspect");
+  return w;
+}
+
 struct TopicInfo {
   std::set<std::string> types;
   int writers = 0, readers = 0;
@@ -326,10 +400,11 @@ struct TopicInfo {
 int cmdTopics(const Args& a) {
   rt::blockTerminationSignals();
   const double duration = number(a, "duration", 4.0);
+  const Where where = inspectFrom(a);
   std::mutex m;
   std::map<std::string, TopicInfo> topics;
   {
-    rt::Participant p(defaultDomain(a), rt::TransportConfig{}, "fusion-topics");
+    rt::Participant p(where.domain, where.transport, "fusion-topics");
     p.onDiscovery([&](const rt::DiscoveredEndpoint& e) {
       std::lock_guard<std::mutex> lock(m);
       auto& t = topics[e.topic];
@@ -346,7 +421,7 @@ int cmdTopics(const Args& a) {
     std::printf("%-40s %-28s %7d %7d\n", name.c_str(), types.c_str(), t.writers, t.readers);
   }
   if (topics.empty())
-    std::printf("(no topics seen on domain %d in %.1f s)\n", defaultDomain(a), duration);
+    std::printf("(no topics seen on domain %d in %.1f s)\n", where.domain, duration);
   return 0;
 }
 
@@ -356,7 +431,8 @@ int cmdEcho(const Args& a) {
   const std::string topic = a.positional[0];
   const double wait = number(a, "wait", 5.0), duration = number(a, "duration", 0);
   const long count = static_cast<long>(number(a, "count", 0));
-  rt::Participant p(defaultDomain(a), rt::TransportConfig{}, "fusion-echo");
+  const Where where = inspectFrom(a);
+  rt::Participant p(where.domain, where.transport, "fusion-echo");
   std::mutex m;
   std::string type;
   p.onDiscovery([&](const rt::DiscoveredEndpoint& e) {
@@ -414,8 +490,9 @@ int main(int argc, char** argv) {
       {"launch", {"node", "duration", "idle"}},
       {"check", {}},
       {"components", {}},
-      {"topics", {"domain", "duration"}},
-      {"echo", {"domain", "count", "duration", "wait"}},
+      {"security", {"out", "days"}},
+      {"topics", {"domain", "duration", "launch"}},
+      {"echo", {"domain", "count", "duration", "wait", "launch"}},
       {"evaluate", {"skip", "reference", "lever-arm", "truth", "align"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
       {"allan", {"out"}},
@@ -432,12 +509,15 @@ int main(int argc, char** argv) {
       std::fputs(kHelp.at(cmd).c_str(), stdout);
       return 0;
     }
-    if (!a.sets.empty() && cmd != "launch" && cmd != "check")
-      throw std::invalid_argument("--set only applies to launch and check");
+    if (!a.sets.empty() && cmd != "launch" && cmd != "check" && cmd != "security" &&
+        !a.options.count("launch"))
+      throw std::invalid_argument("--set only applies to a launch file (launch, check, security, "
+                                  "--launch FILE)");
     if (cmd == "launch") return cmdLaunch(a);
     if (cmd == "check") return cmdCheck(a);
     if (cmd == "components") return cmdComponents(a);
     if (cmd == "topics") return cmdTopics(a);
+    if (cmd == "security") return cmdSecurity(a);
     if (cmd == "calibrate") {
       if (a.positional.size() != 2 || !a.options.count("out"))
         throw std::invalid_argument("calibrate needs gyro|accel|mag, LOG and --out FILE");

@@ -98,6 +98,14 @@ class IntegrationFilter : public runtime::Component {
         {"reset", Direction::kPublish, runtime::WireTraits<msg::FusionCommand>::name,
          "{instance}/reset", QosRole::kCommand, "fusion resets (fusion_reset mode)"},
     };
+    s.subscribes_by_name = [](const runtime::LaunchConfig& cfg, const std::string& inst) {
+      std::vector<std::string> topics;
+      for (const auto& local :
+           runtime::splitList(cfg.components.at(inst).params.getString("locals")))
+        if (const auto it = cfg.components.find(local); it != cfg.components.end())
+          if (const runtime::TopicBinding* b = it->second.topic("nav")) topics.push_back(b->topic);
+      return topics;
+    };
     s.check = [](const runtime::LaunchConfig& cfg, const std::string& inst) {
       std::vector<std::pair<std::string, std::string>> out;
       const auto& p = cfg.components.at(inst).params;

@@ -20,6 +20,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include <unistd.h>
@@ -192,10 +193,28 @@ std::vector<double> row(const msg::FilterHealth& m) {
           double(m.isolated()), m.cpu_s()};
 }
 
+// The topics `record` names (resolved), or every published topic for "all".
+std::vector<std::string> recordedTopics(const runtime::LaunchConfig& cfg, const std::string& inst) {
+  std::vector<std::string> topics;
+  const std::string want = cfg.components.at(inst).params.getString("record");
+  if (want == "all") {
+    std::set<std::string> published;
+    for (const auto& [name, cc] : cfg.components)
+      for (const auto& b : cc.topics)
+        if (b.direction == Direction::kPublish) published.insert(b.topic);
+    topics.assign(published.begin(), published.end());
+  } else {
+    for (const auto& t : runtime::splitList(want))
+      topics.push_back(runtime::resolveTopic(t, cfg.vehicle, inst));
+  }
+  return topics;
+}
+
 class Recorder : public runtime::Component {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
+    s.subscribes_by_name = recordedTopics;
     s.summary = "records topics into a run folder in the sensor-log format, with the launch config";
     s.params = {
         ParamSpec::String("record", "all")
@@ -264,15 +283,7 @@ class Recorder : public runtime::Component {
           published[b.topic] = &b;
           publisher[b.topic] = inst;
         }
-    std::vector<std::string> topics;
-    const std::string want = p.getString("record");
-    if (want == "all") {
-      for (const auto& [t, b] : published)
-        topics.push_back(t);
-    } else {
-      for (const auto& t : runtime::splitList(want))
-        topics.push_back(runtime::resolveTopic(t, vehicle(), name()));
-    }
+    const std::vector<std::string> topics = recordedTopics(launchConfig(), name());
     for (const auto& [t, v] : p.getMap("record_period_s")) {
       const std::string topic = runtime::resolveTopic(t, vehicle(), name());
       double period = 0;

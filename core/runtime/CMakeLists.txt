@@ -3,11 +3,12 @@
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(OpenSSL REQUIRED)  # DDS-Security checks (security.cpp); Fast DDS needs it anyway
 
 fusion_library(
   NAME runtime
   SOURCES src/log.cpp src/clock.cpp src/strand.cpp src/timer.cpp src/schema.cpp
           src/participant.cpp src/wire_types.cpp src/launch.cpp src/node.cpp
-          src/supervisor.cpp src/scenario.cpp
+          src/supervisor.cpp src/scenario.cpp src/security.cpp
   PUBLIC_DEPS fusion::msgs fusion::sim
-  PRIVATE_DEPS fastrtps yaml-cpp)
+  PRIVATE_DEPS fastrtps yaml-cpp OpenSSL::Crypto)

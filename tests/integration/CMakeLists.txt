@@ -50,3 +50,7 @@ fusion_integration_test(test_gnss_raw TIMEOUT 240)
 # Monte Carlo of the air vehicle (launch_configs/multicopter.yaml): 6 seeds, no NHC, offset
 # clocks (about 2.5 min).
 fusion_integration_test(test_multicopter_mc TIMEOUT 900 LIBS fusion::estimation)
+# DDS-Security: init, check on broken credentials, outsiders and unpermitted insiders on a
+# running secured vehicle, estimates identical to the unsecured vehicle's.
+find_package(OpenSSL REQUIRED)
+fusion_integration_test(test_security TIMEOUT 300 LIBS fusion::runtime OpenSSL::Crypto)

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/security.hpp"
 
 using namespace fusion::runtime;
 
@@ -117,8 +118,8 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
                        "    parameters:\n", "    paramters:\n"),
                "    components: [r]\n", "    components: [r]\n    host: x\n"),
        {},
-       {"car.yaml:2:1: colour: unknown key (allowed: vehicle, domain, log_level, transport, qos, "
-        "components, nodes)",
+       {"car.yaml:2:1: colour: unknown key (allowed: vehicle, domain, log_level, transport, "
+        "security, qos, components, nodes)",
         "car.yaml:6:5: components.t.paramters: unknown key (allowed: type, parameters, topics, "
         "heartbeat_period_s)",
         "car.yaml:15:5: nodes.b.host: unknown key (allowed: components, respawn, max_respawns, "
@@ -225,6 +226,20 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
        replace(kValid, "rate_hz: 20", "rate_hz: 50000"),
        {"components.t.parameters.rate_hz=100"},
        {}},
+      {"security block",
+       replace(kValid, "vehicle: car\n",
+               "vehicle: car\nsecurity:\n  protection: {sensor: secret, video: none}\n"
+               "  discovery: 3\n  keys: x\n"),
+       {},
+       {"car.yaml:5:3: security.keys: unknown key (allowed: directory, protection, discovery, "
+        "rtps)",
+        "car.yaml:3:3: security.directory: required key missing (the folder `fusion security "
+        "init FILE --out DIR` made)",
+        "car.yaml:3:32: security.protection.video: unknown key (allowed: sensor, estimate, "
+        "command, health)",
+        "car.yaml:3:24: security.protection.sensor: must be one of: none, sign, encrypt (got "
+        "'secret')",
+        "car.yaml:4:14: security.discovery: must be one of: none, sign, encrypt (got '3')"}},
   };
   unsetenv("FUSION_DOMAIN_ID");
   for (const auto& c : cases) {
@@ -480,4 +495,45 @@ TEST(LaunchValidation, AFileOfManyProblemsPrintsTheFirstHundredAndAHugeValueItsS
   ASSERT_EQ(p.size(), 1u);
   EXPECT_LT(p[0].size(), 400u) << p[0].size();
   EXPECT_NE(p[0].find("(50000 characters)"), std::string::npos) << p[0];
+}
+
+// The topic graph DDS-Security permissions are made from: each node publishes what its
+// components publish (and their heartbeats) and subscribes to what they subscribe to; a missing
+// security folder is a located problem that says how to make it.
+TEST(LaunchValidation, SecurityTopicGraphAndMissingFolder) {
+  unsetenv("FUSION_DOMAIN_ID");
+  const LaunchConfig cfg =
+      loadLaunchString(replace(kValid, "vehicle: car\n",
+                               "vehicle: car\nsecurity:\n  directory: /nonexistent/sec\n"
+                               "  protection: {health: sign}\n"),
+                       "car.yaml");
+  ASSERT_TRUE(cfg.security.enabled);
+  EXPECT_EQ(cfg.security.protection.at(QosRole::kHealth), Protection::kSign);
+  EXPECT_EQ(cfg.security.protection.at(QosRole::kSensor), Protection::kNone);
+  EXPECT_EQ(cfg.security.rtps, Protection::kEncrypt);
+  EXPECT_EQ(cfg.node("a")->transport.security.certificate, "/nonexistent/sec/nodes/a/cert.pem");
+  const auto g = topicGraph(cfg);
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g.at("a").publish, (std::set<std::string>{"car/imu", "car/t/heartbeat"}));
+  EXPECT_TRUE(g.at("a").subscribe.empty());
+  EXPECT_EQ(g.at("b").subscribe, (std::set<std::string>{"car/imu"}));
+  EXPECT_EQ(g.at("b").publish, (std::set<std::string>{"car/imu_relayed", "car/r/heartbeat"}));
+  const auto issues = checkSecurity(cfg);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].str(),
+            "car.yaml:3:14: security.directory: no such folder (make it with `fusion security "
+            "init car.yaml --out /nonexistent/sec`) (got /nonexistent/sec)");
+  // The governance: whole messages encrypted, the health class signed per sample on top, the
+  // sensor class (the ticks) only access-controlled.
+  const std::string gov = governanceXml(cfg);
+  EXPECT_NE(gov.find("<rtps_protection_kind>ENCRYPT</rtps_protection_kind>"), std::string::npos);
+  EXPECT_NE(gov.find("<allow_unauthenticated_participants>false"), std::string::npos);
+  const auto rule = [&](const std::string& topic) {
+    const auto at = gov.find("<topic_expression>" + topic + "</topic_expression>");
+    return at == std::string::npos ? std::string()
+                                   : gov.substr(at, gov.find("</topic_rule>", at) - at);
+  };
+  EXPECT_NE(rule("car/t/heartbeat").find("<data_protection_kind>SIGN"), std::string::npos);
+  EXPECT_NE(rule("car/imu").find("<data_protection_kind>NONE"), std::string::npos);
+  EXPECT_NE(rule("car/imu").find("<enable_write_access_control>true"), std::string::npos);
 }

@@ -1,4 +1,5 @@
 #include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/security.hpp"
 #include "fusion/runtime/wire_types.hpp"
 
 #include <arpa/inet.h>
@@ -292,6 +293,50 @@ void parseTransport(Ctx& c, const YAML::Node& n, const std::string& path, Transp
   }
 }
 
+std::optional<Protection> parseProtection(Ctx& c, const YAML::Node& n, const std::string& path) {
+  auto s = c.string(n, path);
+  if (!s) return std::nullopt;
+  if (*s == "none") return Protection::kNone;
+  if (*s == "sign") return Protection::kSign;
+  if (*s == "encrypt") return Protection::kEncrypt;
+  c.add(n, path, "must be one of: none, sign, encrypt", show(n));
+  return std::nullopt;
+}
+
+void parseSecurity(Ctx& c, const YAML::Node& n, SecurityConfig& sec) {
+  if (!c.map(n, "security", {"directory", "protection", "discovery", "rtps"})) return;
+  if (!n["directory"]) {
+    c.add(n, "security.directory",
+          "required key missing (the folder `fusion security init FILE --out DIR` made)", "");
+  } else if (auto d = c.string(n["directory"], "security.directory")) {
+    if (d->empty() || d->find('\0') != std::string::npos) {
+      c.add(n["directory"], "security.directory", "must be a folder path", show(n["directory"]));
+    } else {
+      std::filesystem::path dp(*d);
+      if (dp.is_relative()) dp = std::filesystem::path(c.base_dir) / dp;
+      sec.directory = dp.lexically_normal().string();
+      sec.enabled = true;
+      sec.line = n["directory"].Mark().line + 1;
+      sec.column = n["directory"].Mark().column + 1;
+    }
+  }
+  if (n["protection"] &&
+      c.map(n["protection"], "security.protection", {"sensor", "estimate", "command", "health"})) {
+    for (const auto& [key, role] :
+         std::vector<std::pair<std::string, QosRole>>{{"sensor", QosRole::kSensor},
+                                                      {"estimate", QosRole::kEstimate},
+                                                      {"command", QosRole::kCommand},
+                                                      {"health", QosRole::kHealth}})
+      if (n["protection"][key])
+        if (auto p = parseProtection(c, n["protection"][key], "security.protection." + key))
+          sec.protection[role] = *p;
+  }
+  if (n["discovery"])
+    if (auto p = parseProtection(c, n["discovery"], "security.discovery")) sec.discovery = *p;
+  if (n["rtps"])
+    if (auto p = parseProtection(c, n["rtps"], "security.rtps")) sec.rtps = *p;
+}
+
 struct QosOverride {
   YAML::Node node;
   std::string path;
@@ -489,8 +534,8 @@ void applyOverride(Ctx& c, YAML::Node& root, const std::string& arg) {
   c.overridden.push_back(path);
 }
 
-const std::vector<std::string> kRootKeys = {"vehicle", "domain",     "log_level", "transport",
-                                            "qos",     "components", "nodes"};
+const std::vector<std::string> kRootKeys = {"vehicle",  "domain", "log_level",  "transport",
+                                            "security", "qos",    "components", "nodes"};
 
 // Problems YAML itself lets through, which would change a launch file's meaning silently:
 // a key given twice in one mapping (yaml-cpp keeps the first for a lookup, so a later value would
@@ -594,6 +639,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
               show(root["log_level"]));
     }
   if (root["transport"]) parseTransport(c, root["transport"], "transport", cfg.transport);
+  if (root["security"]) parseSecurity(c, root["security"], cfg.security);
 
   std::map<std::string, QosOverride> qos_overrides;  // by resolved topic
   if (root["qos"] && c.anyMap(root["qos"], "qos")) {
@@ -767,6 +813,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
         const bool remapped = remap.count(ts.role) > 0;
         b.topic = resolveTopic(remapped ? remap[ts.role] : ts.default_topic, cfg.vehicle, inst);
         b.qos = defaultQos(ts.qos);
+        b.topic_class = ts.qos;
         cc.topics.push_back(b);
       }
       if (n["heartbeat_period_s"])
@@ -852,8 +899,9 @@ LaunchConfig load(const std::string& text, const std::string& name,
   heartbeats.reserve(cfg.components.size());
   for (auto& [inst, cc] : cfg.components)
     if (cc.heartbeat_period_s > 0) {
-      heartbeats.push_back({"heartbeat", cc.heartbeat_topic, WireTraits<msg::Heartbeat>::name,
-                            Direction::kPublish, defaultQos(QosRole::kHealth)});
+      heartbeats.push_back({"heartbeat", QosRole::kHealth, cc.heartbeat_topic,
+                            WireTraits<msg::Heartbeat>::name, Direction::kPublish,
+                            defaultQos(QosRole::kHealth)});
       by_topic[cc.heartbeat_topic].push_back({inst + ".heartbeat", &heartbeats.back()});
     }
   for (auto& [inst, cc] : cfg.components)
@@ -924,6 +972,11 @@ LaunchConfig load(const std::string& text, const std::string& name,
           c.add(n, "components." + inst + "." + path, rule, "");
         }
 
+  if (c.issues.empty())
+    for (auto& [inst, cc] : cfg.components)
+      if (const ComponentSpec* spec = registry.find(cc.type); spec && spec->subscribes_by_name)
+        cc.by_name_subscriptions = spec->subscribes_by_name(cfg, inst);
+
   // The test harness gives every test process its own domain.
   if (const char* env = std::getenv("FUSION_DOMAIN_ID")) {
     char* end = nullptr;
@@ -935,6 +988,9 @@ LaunchConfig load(const std::string& text, const std::string& name,
   }
 
   if (!c.issues.empty()) throw LaunchError(c.issues);
+  if (cfg.security.enabled)
+    for (auto& n : cfg.nodes)
+      n.transport.security = securityFiles(cfg.security.directory, "nodes", n.name);
   YAML::Emitter out;
   out << root;
   cfg.effective_yaml = out.c_str();
@@ -971,6 +1027,13 @@ std::string LaunchConfig::describe() const {
     os << "  --set " << o << "\n";
   os << "vehicle " << vehicle << ", domain " << domain << ", log level " << log_level << "\n";
   os << "transport " << transportLine(transport) << "\n";
+  if (security.enabled) {
+    os << "security " << security.directory << ": rtps " << toString(security.rtps)
+       << ", discovery " << toString(security.discovery);
+    for (const auto& [role, p] : security.protection)
+      os << ", " << toString(role) << " " << toString(p);
+    os << "\n";
+  }
   for (const auto& n : nodes) {
     os << "node " << n.name
        << (n.respawn ? " (respawn, max " + std::to_string(n.max_respawns) + ")" : "");

@@ -1,5 +1,6 @@
 #include "fusion/runtime/node.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -330,6 +331,11 @@ void Component::makeReader(const std::string& role, const char* type,
 }
 void Component::makeTopicReader(const std::string& topic, const char* type, const QosSettings& qos,
                                 std::function<void(const void*)> cb) {
+  const auto& declared = launchConfig().components.at(name()).by_name_subscriptions;
+  if (std::find(declared.begin(), declared.end(), topic) == declared.end())
+    throw std::logic_error("component '" + name() + "' subscribes to '" + topic +
+                           "' by name, but its type's subscribes_by_name does not list it (the "
+                           "topic graph, and a secured vehicle's permissions, would miss it)");
   host_->topicReader(topic, topic, type, qos, std::move(cb));
 }
 

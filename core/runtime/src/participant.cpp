@@ -23,6 +23,7 @@
 #include <mutex>
 #include <thread>
 
+#include "fusion/runtime/security.hpp"
 #include "wire_support.hpp"
 
 namespace fusion::runtime {
@@ -339,12 +340,36 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
     builtin.initialPeersList.clear();
   }
 
+  if (transport.security.enabled()) {
+    // Fast DDS reports bad credentials as a bare "initialization error": name the file first.
+    if (const std::string why = checkIdentity(transport.security); !why.empty())
+      throw DdsError("DDS-Security credentials of participant '" + name + "' refused: " + why);
+    const SecurityFiles& f = transport.security;
+    auto& props = qos.properties().properties();
+    const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
+    const std::string ac = "dds.sec.access.builtin.Access-Permissions.";
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back(pki + "identity_ca", "file://" + f.identity_ca);
+    props.emplace_back(pki + "identity_certificate", "file://" + f.certificate);
+    props.emplace_back(pki + "private_key", "file://" + f.private_key);
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back(ac + "permissions_ca", "file://" + f.permissions_ca);
+    props.emplace_back(ac + "governance", "file://" + f.governance);
+    props.emplace_back(ac + "permissions", "file://" + f.permissions);
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
+
   fdds::StatusMask mask = fdds::StatusMask::none();  // discovery callbacks only
   impl_->participant = fdds::DomainParticipantFactory::get_instance()->create_participant(
       static_cast<fdds::DomainId_t>(domain_id), qos, impl_.get(), mask);
   if (!impl_->participant)
     throw DdsError("Fast DDS refused to create the participant '" + name + "' on domain " +
-                   std::to_string(domain_id) + " (check the transport addresses)");
+                   std::to_string(domain_id) +
+                   (transport.security.enabled()
+                        ? " (check the transport addresses and the security files: " +
+                              transport.security.certificate + ", " +
+                              transport.security.permissions + ")"
+                        : " (check the transport addresses)"));
   impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!impl_->publisher || !impl_->subscriber) {

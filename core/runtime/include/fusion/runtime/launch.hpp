@@ -28,6 +28,11 @@
 //       respawn: false             # restart when it dies (up to max_respawns times)
 //       max_respawns: 3
 //       transport: {...}           # per-node override, e.g. this host's interface
+//   security:                      # DDS-Security for every node (security.hpp, README)
+//     directory: ../security/demo  # what `fusion security init FILE --out DIR` made
+//     rtps: encrypt                # every message: none | sign | encrypt
+//     protection: {sensor: none, estimate: none, command: none, health: none}  # per topic class
+//     discovery: none              # per-endpoint discovery protection
 //
 // `--set key.path=value` (any number) overrides or adds a value before validation; the value is
 // YAML (`--set components.ticker.parameters.rate_hz=50`, `--set nodes.a.respawn=true`).
@@ -64,7 +69,8 @@ class LaunchError : public std::runtime_error {
 
 struct TopicBinding {
   std::string role;
-  std::string topic;  // resolved, e.g. "demo/imu"
+  QosRole topic_class = QosRole::kSensor;  // the schema's QoS role: sensor, estimate, ...
+  std::string topic;                       // resolved, e.g. "demo/imu"
   std::string type_name;
   Direction direction = Direction::kPublish;
   QosSettings qos;
@@ -76,7 +82,8 @@ struct ComponentConfig {
   std::map<std::string, bool> param_is_default;
   std::vector<TopicBinding> topics;
   double heartbeat_period_s = 1.0;
-  std::string heartbeat_topic;  // "<vehicle>/<name>/heartbeat"
+  std::string heartbeat_topic;                     // "<vehicle>/<name>/heartbeat"
+  std::vector<std::string> by_name_subscriptions;  // ComponentSpec::subscribes_by_name
   const TopicBinding* topic(const std::string& role) const;
 };
 
@@ -88,12 +95,36 @@ struct NodeConfig {
   TransportConfig transport;
 };
 
+/// How a topic class's samples travel in a secured vehicle (the governance's data protection).
+enum class Protection { kNone, kSign, kEncrypt };
+const char* toString(Protection p);
+
+/// The launch file's `security:` block (security.hpp checks its files and makes them).
+struct SecurityConfig {
+  bool enabled = false;
+  std::string directory;     // absolute: the block's `directory`, relative to the launch file
+  int line = 0, column = 0;  // of `security.directory`, for messages
+  /// Every whole RTPS message between two participants (user data, discovery, liveliness): sign
+  /// = tamper-proof (GMAC), encrypt = also secret (AES-GCM). The default, encrypt, protects
+  /// everything; see docs/runtime.md for why per-topic protection is not the default.
+  Protection rtps = Protection::kEncrypt;
+  /// Per topic class (sensor, estimate, command, health), on top of `rtps`: each sample's
+  /// submessage and payload signed or encrypted with its writer's own keys. none: authenticated
+  /// and access-controlled, protected by `rtps` only.
+  std::map<QosRole, Protection> protection = {{QosRole::kSensor, Protection::kNone},
+                                              {QosRole::kEstimate, Protection::kNone},
+                                              {QosRole::kCommand, Protection::kNone},
+                                              {QosRole::kHealth, Protection::kNone}};
+  Protection discovery = Protection::kNone;  // endpoint discovery and liveliness, per endpoint
+};
+
 struct LaunchConfig {
   std::string file;
   std::string vehicle;
   int domain = 0;
   std::string log_level = "info";
   TransportConfig transport;
+  SecurityConfig security;
   std::map<std::string, ComponentConfig> components;
   std::vector<NodeConfig> nodes;
   std::vector<std::string> overrides;  // the --set arguments applied

@@ -19,12 +19,27 @@
 
 namespace fusion::runtime {
 
+/// One participant's DDS-Security credentials (the builtin PKI-DH authentication,
+/// Access-Permissions and AES-GCM-GMAC plugins of Fast DDS). All empty: an unsecured participant.
+/// Files are PEM (certificates, unencrypted private key) and S/MIME-signed XML (.p7s); see
+/// security.hpp for the layout `fusion security init` writes.
+struct SecurityFiles {
+  std::string identity_ca;     // CA certificate that signed every identity of the vehicle
+  std::string certificate;     // this participant's identity certificate
+  std::string private_key;     // its private key
+  std::string permissions_ca;  // CA that signed the governance and the permissions
+  std::string governance;      // which topics are access-controlled and how they are protected
+  std::string permissions;     // what this identity may publish and subscribe
+  bool enabled() const { return !certificate.empty(); }
+};
+
 struct TransportConfig {
   bool shared_memory = true;
   std::vector<std::string> interfaces = {"127.0.0.1"};     // UDPv4 interface whitelist
   std::vector<std::string> initial_peers = {"127.0.0.1"};  // unicast discovery peers
   std::string discovery_server;      // "ip:port": use that Fast DDS discovery server (CLIENT mode)
   int max_initial_peers_range = 32;  // participants reached per peer address
+  SecurityFiles security;            // set from the launch file's `security:` block, per node
 };
 
 /// Thrown when a DDS entity cannot be created; says which entity and why.

@@ -117,6 +117,12 @@ struct ComponentSpec {
   std::function<std::vector<std::pair<std::string, std::string>>(const struct LaunchConfig&,
                                                                  const std::string& instance)>
       check;
+  /// Topics a component subscribes to by resolved name (Component::subscribeTopic), computed
+  /// from its parameters: a master's locals, what a recorder records. Part of the launch file's
+  /// topic graph, from which DDS-Security permissions are made; the runtime refuses a
+  /// subscribeTopic to a topic outside the list (the permissions would not grant it).
+  std::function<std::vector<std::string>(const struct LaunchConfig&, const std::string& instance)>
+      subscribes_by_name;
 
   const ParamSpec* findParam(const std::string& name) const;
   const TopicSpec* findTopic(const std::string& role) const;

@@ -2,10 +2,15 @@
 # Two hosts in network namespaces joined by a veth pair, created and removed by this test.
 # Node `source` (ticker) runs on host A, node `sink` (relay) on host B; a `fusion echo` on host B
 # must see relayed samples, which can only have crossed the veth link.
-# Usage: two_hosts.sh FUSION_CLI LAUNCH_FILE. Exit 77 (CTest: skipped) without namespace rights.
+# With `secure` as third argument the vehicle runs with DDS-Security (credentials made here by
+# `fusion security init`): the echo on host B reads with the inspecting identity, and a
+# participant there without credentials must receive nothing.
+# Usage: two_hosts.sh FUSION_CLI LAUNCH_FILE [secure]. Exit 77 (CTest: skipped) without namespace
+# rights.
 set -u
 fusion=$1
 launch=$2
+secure=${3:-}
 id=$$
 ns_a=fusion_a_$id
 ns_b=fusion_b_$id
@@ -19,7 +24,7 @@ cleanup() {
   for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
   ip netns del "$ns_a" 2>/dev/null
   ip netns del "$ns_b" 2>/dev/null
-  rm -f "$log".*
+  rm -rf "$log".*
 }
 trap cleanup EXIT
 
@@ -56,12 +61,33 @@ done
 [ -n "${FUSION_DOMAIN_ID:-}" ] || { echo "FAIL: no free test domain"; exit 1; }
 echo "hosts: A=$ns_a (10.200.0.1) B=$ns_b (10.200.0.2), domain $FUSION_DOMAIN_ID"
 
-ip netns exec "$ns_b" "$fusion" launch "$launch" --node sink --duration 40 >"$log.sink" 2>&1 &
+sets=()
+echo_creds=()
+if [ "$secure" = secure ]; then
+  "$fusion" security init "$launch" --out "$log.sec" >"$log.init" 2>&1 ||
+    { echo "FAIL: security init"; cat "$log.init"; exit 1; }
+  sets=(--set "security.directory=$log.sec")
+  echo_creds=(--launch "$launch" "${sets[@]}")
+fi
+ip netns exec "$ns_b" "$fusion" launch "$launch" --node sink --duration 40 "${sets[@]}" \
+  >"$log.sink" 2>&1 &
 pids+=($!)
-ip netns exec "$ns_a" "$fusion" launch "$launch" --node source --duration 40 >"$log.source" 2>&1 &
+ip netns exec "$ns_a" "$fusion" launch "$launch" --node source --duration 40 "${sets[@]}" \
+  >"$log.source" 2>&1 &
 pids+=($!)
 
-out=$(ip netns exec "$ns_b" timeout 30 "$fusion" echo testcar/imu_relayed --count 5 --wait 20 2>&1)
+if [ "$secure" = secure ]; then
+  # An outsider on host B, on the sink's loopback interface, without credentials.
+  intruder=$(ip netns exec "$ns_b" timeout 30 "$fusion" echo testcar/imu_relayed --wait 8 \
+    --duration 4 2>&1)
+  if printf '%s\n' "$intruder" | grep -q 'src='; then
+    echo "FAIL: a participant without credentials received samples of the secured vehicle"
+    exit 1
+  fi
+  echo "outsider on host B: $(printf '%s\n' "$intruder" | tail -1)"
+fi
+out=$(ip netns exec "$ns_b" timeout 30 "$fusion" echo testcar/imu_relayed --count 5 --wait 20 \
+  "${echo_creds[@]}" 2>&1)
 n=$(printf '%s\n' "$out" | grep -c 'src=relay frame=relayed')
 echo "$out" | head -2
 if [ "$n" -lt 5 ]; then
@@ -80,4 +106,4 @@ if [ $rc -ne 0 ]; then
   cat "$log.source" "$log.sink"
   exit 1
 fi
-echo "PASS: $n samples crossed from host A to host B; both nodes stopped cleanly"
+echo "PASS: $n samples crossed from host A to host B${secure:+ (secured)}; both nodes stopped cleanly"

@@ -1032,7 +1032,7 @@ std::string LaunchConfig::describe() const {
        << ", discovery " << toString(security.discovery);
     for (const auto& [role, p] : security.protection)
       os << ", " << toString(role) << " " << toString(p);
-    os << "\n";
+    os << " (shared memory off: UDP only)\n";
   }
   for (const auto& n : nodes) {
     os << "node " << n.name

@@ -140,6 +140,16 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
     return t;
   }
 
+  std::function<void(const std::string&)> dropped;  // guarded by discovery_mutex
+
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT)
+      return;
+    std::lock_guard<std::mutex> lock(discovery_mutex);
+    if (dropped) dropped(info.info.m_participantName.to_string());
+  }
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     report(info.info.topicName().to_string(), info.info.typeName().to_string(), true,
@@ -284,7 +294,9 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
   fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
   qos.name(name);
   qos.transport().use_builtin_transports = false;
-  if (transport.shared_memory)
+  // No shared memory with DDS-Security: on Fast DDS 2.9.1 the secured shared-memory path stalls
+  // streams for good and aborts in add_statistics_submessage (docs/runtime.md, "Security").
+  if (transport.shared_memory && !transport.security.enabled())
     qos.transport().user_transports.push_back(
         std::make_shared<frtps::SharedMemTransportDescriptor>());
   auto udp = std::make_shared<frtps::UDPv4TransportDescriptor>();
@@ -383,6 +395,7 @@ Participant::~Participant() {
   {
     std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
     impl_->discovery = nullptr;
+    impl_->dropped = nullptr;
   }
   impl_->participant->set_listener(nullptr);
   impl_->participant->delete_contained_entities();
@@ -421,6 +434,14 @@ std::unique_ptr<TopicReader> Participant::createReader(
   r->reader_ = impl_->subscriber->create_datareader(t, rq, r.get(), fdds::StatusMask::all());
   if (!r->reader_) throw DdsError("cannot create a reader on topic '" + topic + "'");
   return r;
+}
+
+void Participant::onParticipantDropped(std::function<void(const std::string&)> callback) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->discovery_mutex);
+    impl_->dropped = std::move(callback);
+  }
+  impl_->participant->set_listener(impl_.get(), fdds::StatusMask::none());
 }
 
 void Participant::onDiscovery(std::function<void(const DiscoveredEndpoint&)> callback) {

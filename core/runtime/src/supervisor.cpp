@@ -9,6 +9,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <map>
+#include <mutex>
+#include <string>
+#include <vector>
 
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/log.hpp"
@@ -80,16 +83,17 @@ pid_t spawn(const LaunchOptions& opt, const std::string& node) {
   return pid;
 }
 
-void cleanSharedMemory(const Logger& log) {
+// `who`: what died, for the messages ("the killed node", "participant demo/x").
+void cleanSharedMemory(const Logger& log, const std::string& who) {
   if (std::system("command -v fastdds >/dev/null 2>&1") != 0) {
-    log.warn(
-        "a node was killed; install fastdds-tools so `fastdds shm clean` can remove the "
-        "shared-memory segments it left in /dev/shm");
+    log.warn(who,
+             " died; install fastdds-tools so `fastdds shm clean` can remove the shared-memory "
+             "segments it left in /dev/shm");
     return;
   }
   const int rc = std::system("fastdds shm clean >/dev/null 2>&1");
   if (rc == 0)
-    log.info("removed the shared-memory segments left by the killed node (fastdds shm clean)");
+    log.info("removed the shared-memory segments left by ", who, " (fastdds shm clean)");
   else
     log.warn("`fastdds shm clean` failed (", rc, ")");
 }
@@ -118,11 +122,32 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   // Started by `fusion launch` (spawn): a stop signal from anyone else is not a normal end.
   const char* sup = std::getenv("FUSION_SUPERVISOR_PID");
   const pid_t supervisor = sup ? static_cast<pid_t>(std::atol(sup)) : 0;
+  // Started alone (`--node`, one node per host or per service): no supervisor removes what a
+  // crashed peer on this host left in /dev/shm, so this node does, once the peer is dropped.
+  std::mutex dropped_mutex;
+  std::vector<std::string> dropped;
+  if (supervisor == 0)
+    node.participant().onParticipantDropped([&](const std::string& name) {
+      std::lock_guard<std::mutex> lock(dropped_mutex);
+      dropped.push_back(name);
+    });
   int outside_signal = 0;
   const auto t0 = Steady::now();
   int64_t last_activity = 0;
   auto last_change = t0;
   for (;;) {
+    {
+      std::vector<std::string> gone;
+      {
+        std::lock_guard<std::mutex> lock(dropped_mutex);
+        gone.swap(dropped);
+      }
+      for (const auto& name : gone) {
+        log.warn("participant ", name.empty() ? "(unnamed)" : name,
+                 " was dropped (its lease expired: crashed or cut off)");
+        cleanSharedMemory(log, "participant " + (name.empty() ? "(unnamed)" : name));
+      }
+    }
     if (idle_s > 0) {
       const int64_t a = node.activity();
       if (a != last_activity || node.streaming()) {  // a source still producing or draining
@@ -156,6 +181,7 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
       break;
     }
   }
+  if (supervisor == 0) node.participant().onParticipantDropped(nullptr);
   node.stop();
   for (const auto& p : node.problems())
     log.error("problem: ", p);
@@ -233,7 +259,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
                   "treated as a failure");
       else
         log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
-      if (WIFSIGNALED(status)) cleanSharedMemory(log);
+      if (WIFSIGNALED(status)) cleanSharedMemory(log, "the killed node");
       if (c.node->respawn && c.respawns < c.node->max_respawns) {
         ++c.respawns;
         c.pid = spawn(opt, c.node->name);
@@ -262,7 +288,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       stop_started = Steady::now() + std::chrono::hours(1);  // once
     }
   }
-  if (killed) cleanSharedMemory(log);
+  if (killed) cleanSharedMemory(log, "the killed node");
   // A node killed because it did not stop is not a clean run: its end-of-run verdicts, its last
   // records and its files may be missing.
   for (const auto& n : hung)

@@ -39,7 +39,7 @@ struct TransportConfig {
   std::vector<std::string> initial_peers = {"127.0.0.1"};  // unicast discovery peers
   std::string discovery_server;      // "ip:port": use that Fast DDS discovery server (CLIENT mode)
   int max_initial_peers_range = 32;  // participants reached per peer address
-  SecurityFiles security;            // set from the launch file's `security:` block, per node
+  SecurityFiles security;  // from the launch file's `security:` block; set, shared memory is off
 };
 
 /// Thrown when a DDS entity cannot be created; says which entity and why.
@@ -111,6 +111,9 @@ class Participant {
 
   /// Reports every remote (and local) writer and reader discovered from now on.
   void onDiscovery(std::function<void(const DiscoveredEndpoint&)> callback);
+  /// Calls `callback(name)` on a Fast DDS thread when a remote participant is dropped: its lease
+  /// expired without it saying goodbye (its process crashed or was killed, or its host is gone).
+  void onParticipantDropped(std::function<void(const std::string& name)> callback);
 
   struct Impl;
 

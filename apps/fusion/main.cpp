@@ -511,8 +511,9 @@ int main(int argc, char** argv) {
     }
     if (!a.sets.empty() && cmd != "launch" && cmd != "check" && cmd != "security" &&
         !a.options.count("launch"))
-      throw std::invalid_argument("--set only applies to a launch file (launch, check, security, "
-                                  "--launch FILE)");
+      throw std::invalid_argument(
+          "--set only applies to a launch file (launch, check, security, "
+          "--launch FILE)");
     if (cmd == "launch") return cmdLaunch(a);
     if (cmd == "check") return cmdCheck(a);
     if (cmd == "components") return cmdComponents(a);

@@ -297,6 +297,12 @@ TEST_F(Security, OutsidersSeeNothingInsidersCannotWriteAndTheEstimatesAreUnchang
 
   Process secured(vehicle(kSecure, root_ + "/secured", dir()), root_ + "/secured.log");
   std::this_thread::sleep_for(2s);  // the nodes are up and streaming
+  // While the streams last (12 s at 5x): `fusion topics` without credentials (beside the
+  // outsider below), and `fusion echo` with the file's inspecting identity.
+  Process topics({kFusion, "topics", "--duration", "3"}, root_ + "/topics.log");
+  Process echo({kFusion, "echo", "demo/gnss", "--count", "2", "--wait", "8", "--launch", kSecure,
+                "--set", "security.directory=" + dir()},
+               root_ + "/echo.log");
   {
     // The outsider: no credentials, same domain, loopback.
     rt::Participant outsider(fusion::test::testDomain(), rt::TransportConfig{}, "outsider");
@@ -360,15 +366,17 @@ TEST_F(Security, OutsidersSeeNothingInsidersCannotWriteAndTheEstimatesAreUnchang
     EXPECT_FALSE(fake_nav.waitMatched(2, 10ms));
     EXPECT_FALSE(fake_reset.waitMatched(1, 10ms));
   }
-  // `fusion topics` without credentials sees nothing; `fusion echo --launch` has them.
-  const Result topics = run({kFusion, "topics", "--duration", "3"}, root_ + "/topics.log");
-  EXPECT_EQ(topics.code, 0) << topics.log;
-  EXPECT_NE(topics.log.find("(no topics seen"), std::string::npos) << topics.log;
-  const Result echo = run({kFusion, "echo", "demo/gnss", "--count", "2", "--launch", kSecure,
-                           "--set", "security.directory=" + dir()},
-                          root_ + "/echo.log");
-  EXPECT_EQ(echo.code, 0) << echo.log;
-  EXPECT_NE(echo.log.find("src=gnss"), std::string::npos) << echo.log;
+  // `fusion topics` without credentials saw nothing; `fusion echo --launch` had them.
+  const auto topics_st = topics.wait(30s);
+  ASSERT_TRUE(topics_st);
+  EXPECT_TRUE(WIFEXITED(*topics_st) && WEXITSTATUS(*topics_st) == 0) << topics.log();
+  // It sees the outsider's own endpoints (also without credentials), none of the vehicle's.
+  for (const char* t : {"demo/imu ", "demo/sync ", "demo/mag ", "heartbeat", "demo/master/nav "})
+    EXPECT_EQ(topics.log().find(t), std::string::npos) << t << " seen:\n" << topics.log();
+  const auto echo_st = echo.wait(30s);
+  ASSERT_TRUE(echo_st);
+  EXPECT_TRUE(WIFEXITED(*echo_st) && WEXITSTATUS(*echo_st) == 0) << echo.log();
+  EXPECT_NE(echo.log().find("src=gnss"), std::string::npos) << echo.log();
 
   const auto st = secured.wait(120s);
   ASSERT_TRUE(st) << "the secured vehicle did not end";

@@ -119,6 +119,14 @@ std::string readAll(int fd) {
 }
 
 void openssl(const std::vector<std::string>& args) {
+  // Everything the child needs is built before fork: a process with other threads (a benchmark
+  // that ran DDS) may only make async-signal-safe calls between fork and exec.
+  std::string prog = "openssl";
+  std::vector<char*> argv;
+  argv.push_back(prog.data());
+  for (const auto& a : args)
+    argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
   int pipefd[2];
   if (::pipe2(pipefd, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
   const pid_t pid = ::fork();
@@ -126,12 +134,6 @@ void openssl(const std::vector<std::string>& args) {
   if (pid == 0) {
     ::dup2(pipefd[1], 1);
     ::dup2(pipefd[1], 2);
-    std::vector<char*> argv;
-    std::string prog = "openssl";
-    argv.push_back(prog.data());
-    for (const auto& a : args)
-      argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
     ::execvp("openssl", argv.data());
     const char msg[] = "cannot run openssl: is Debian's openssl package installed?\n";
     (void)!::write(2, msg, sizeof msg - 1);

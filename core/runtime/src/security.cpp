@@ -386,8 +386,8 @@ void initSecurity(const LaunchConfig& cfg, const SecurityInitOptions& opts,
   openssl({"smime", "-sign", "-in", (out / "governance.xml").string(), "-text", "-out",
            (out / "governance.p7s").string(), "-signer", ca_cert.string(), "-inkey",
            ca_key.string()});
-  progress << "signed the governance (" << cfg.security.protection.size()
-           << " topic classes, discovery " << toString(cfg.security.discovery) << ")\n";
+  progress << "signed the governance (rtps " << toString(cfg.security.rtps) << ", discovery "
+           << toString(cfg.security.discovery) << ")\n";
   const auto graph = topicGraph(cfg);
   for (const auto& [node, topics] : graph) {
     makeIdentity(out / "nodes" / node, out, securitySubject(cfg.vehicle, node),
@@ -415,9 +415,10 @@ void initSecurity(const LaunchConfig& cfg, const SecurityInitOptions& opts,
 
 namespace {
 
-// The per-identity checks; `node` names it in messages, `expected_subject` "" skips that check.
+// The per-identity checks; `who` names it in messages, `expected_subject` "" skips that check.
+// When fine, `permissions` holds the verified content of the permissions document.
 std::string identityProblem(const SecurityFiles& f, const std::string& who,
-                            const std::string& expected_subject) {
+                            const std::string& expected_subject, std::string& permissions) {
   std::string why;
   Owned<X509> ca = readCertificate(f.identity_ca, why);
   if (!ca) return why;
@@ -445,8 +446,9 @@ std::string identityProblem(const SecurityFiles& f, const std::string& who,
   Owned<X509> pca = readCertificate(f.permissions_ca, why);
   if (!pca) return why;
   if (signedContent(f.governance, pca.get(), why); !why.empty()) return why;
-  const std::string perms = signedContent(f.permissions, pca.get(), why);
+  permissions = signedContent(f.permissions, pca.get(), why);
   if (!why.empty()) return who + ": " + why;
+  const std::string& perms = permissions;
   const auto subjects = elements(perms, "subject_name");
   if (subjects.empty() || subjects[0] != subject)
     return who + ": " + f.permissions + ": grants '" + (subjects.empty() ? "" : subjects[0]) +
@@ -460,7 +462,8 @@ std::string identityProblem(const SecurityFiles& f, const std::string& who,
 }  // namespace
 
 std::string checkIdentity(const SecurityFiles& files) {
-  return identityProblem(files, "identity", "");
+  std::string permissions;
+  return identityProblem(files, "identity", "", permissions);
 }
 
 std::vector<ConfigIssue> checkSecurity(const LaunchConfig& cfg) {
@@ -502,14 +505,12 @@ std::vector<ConfigIssue> checkSecurity(const LaunchConfig& cfg) {
           " is missing" + init);
       continue;
     }
-    if (const std::string why = identityProblem(f, who, securitySubject(cfg.vehicle, node));
+    std::string perms;
+    if (const std::string why = identityProblem(f, who, securitySubject(cfg.vehicle, node), perms);
         !why.empty()) {
       add(why);
       continue;
     }
-    std::string why;
-    Owned<X509> pca = readCertificate(f.permissions_ca, why);
-    const std::string perms = signedContent(f.permissions, pca.get(), why);
     for (const auto& [section, need] :
          {std::pair{std::string("publish"), &topics.publish}, {"subscribe", &topics.subscribe}}) {
       const auto granted = grantedTopics(perms, section);

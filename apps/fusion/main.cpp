@@ -33,7 +33,7 @@ namespace {
 const char* kUsage = R"(usage: fusion COMMAND [ARGS]
 
 commands:
-  launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S] [--idle S]
+  launch FILE [--node NAME [--rejoin]] [--set KEY=VALUE]... [--duration S] [--idle S]
                         run a launch file: every node as its own process, or one node here
   check FILE [--set KEY=VALUE]...
                         validate a launch file and print the effective configuration
@@ -63,7 +63,7 @@ left empty: one `problem:` line each), or `evaluate` found an estimator with no 
 
 const std::map<std::string, std::string> kHelp = {
     {"launch", R"(usage: fusion launch FILE [--node NAME] [--set KEY=VALUE]... [--duration S]
-                   [--idle S]
+                   [--idle S] [--rejoin]
 
 Validates FILE, then runs it.
   without --node   starts every node of the file as its own process on this machine and
@@ -72,6 +72,10 @@ Validates FILE, then runs it.
                    others are stopped and the exit code is 1. A run whose components
                    end with lasting problems exits 3, one `problem:` line each.
   --node NAME      runs that one node in this process (how a vehicle is spread over hosts).
+  --rejoin         with --node: the node joins a vehicle that is already running (after a
+                   crash): a local filter that cannot align at rest takes the master's
+                   fused state instead (ins_filter's rejoin_from_master). The supervisor
+                   passes it to every node it respawns.
   --set K=V        overrides a value of the file (YAML value), e.g.
                    --set components.imu.parameters.rate_hz=200 --set domain=5
   --duration S     stop by itself after S seconds (default: run until a signal).
@@ -218,7 +222,9 @@ Args parse(int argc, char** argv, int first, const std::set<std::string>& with_v
       if (i + 1 >= argc) throw std::invalid_argument("--set needs KEY=VALUE");
       a.sets.push_back(argv[++i]);
     } else if (s == "--temperature" && with_value.count("temperature")) {
-      a.options["temperature"] = "1";  // the one flag without a value
+      a.options["temperature"] = "1";  // the flags without a value
+    } else if (s == "--rejoin" && with_value.count("rejoin")) {
+      a.options["rejoin"] = "1";
     } else if (s.rfind("--", 0) == 0) {
       const std::string key = s.substr(2);
       if (!with_value.count(key)) throw std::invalid_argument("unknown option " + s);
@@ -275,7 +281,12 @@ int cmdLaunch(const Args& a) {
   const double idle = number(a, "idle", 0);
   // One node (maybe on its own host, with only its own identity) checks its own credentials
   // when it creates its participant; the whole vehicle checks every node's first.
-  if (a.options.count("node")) return rt::runNode(cfg, a.options.at("node"), duration, idle);
+  if (a.options.count("node"))
+    return rt::runNode(cfg, a.options.at("node"), duration, idle, a.options.count("rejoin") > 0);
+  if (a.options.count("rejoin"))
+    throw std::invalid_argument(
+        "--rejoin applies to one node (--node NAME): the supervisor passes "
+        "it to the nodes it respawns");
   if (auto issues = rt::checkSecurity(cfg); !issues.empty()) throw rt::LaunchError(issues);
   rt::LaunchOptions opt;
   opt.file = a.positional[0];
@@ -487,7 +498,7 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = argv[1];
   const std::map<std::string, std::set<std::string>> options = {
-      {"launch", {"node", "duration", "idle"}},
+      {"launch", {"node", "duration", "idle", "rejoin"}},
       {"check", {}},
       {"components", {}},
       {"security", {"out", "days"}},

@@ -218,6 +218,17 @@ class InsFilter : public runtime::Component {
         ParamSpec::DoubleList("initial_position", {})
             .doc("lat_deg, lon_deg, alt_m when no GNSS fix initializes the filter (empty: the "
                  "first fix)"),
+        ParamSpec::Bool("rejoin_from_master", true)
+            .doc("when its node rejoins a running vehicle (a respawn, or --node N --rejoin) and an "
+                 "integration_filter lists this filter: start from the master's fused state (the "
+                 "federated start x = x_f, P = P_f / beta) at that estimate's instant, then catch "
+                 "up on the sensor stream kept since, unless the filter aligns by itself first "
+                 "(a vehicle that moves cannot align at rest)"),
+        ParamSpec::Double("rejoin_window_s", 20.0)
+            .range(0.1, 600)
+            .withUnit("s")
+            .doc("rejoining: the sensor stream kept (newest minus oldest stamp) while waiting for "
+                 "a fused estimate inside it; an older fused estimate is not used"),
     };
     for (auto& n : imuNoiseParams())
       s.params.push_back(std::move(n));
@@ -235,7 +246,27 @@ class InsFilter : public runtime::Component {
         {"health", Direction::kPublish, runtime::WireTraits<msg::FilterHealth>::name,
          "{instance}/health", QosRole::kHealth, "innovations, NIS, gate decisions"},
     };
+    s.subscribes_by_name = [](const runtime::LaunchConfig& cfg, const std::string& inst) {
+      std::vector<std::string> topics;
+      if (!cfg.components.at(inst).params.getBool("rejoin_from_master")) return topics;
+      for (const std::string& m : mastersOf(cfg, inst))
+        if (const runtime::TopicBinding* b = cfg.components.at(m).topic("nav"))
+          topics.push_back(b->topic);
+      return topics;
+    };
     return s;
+  }
+
+  // The integration_filters that list this filter as a local.
+  static std::vector<std::string> mastersOf(const runtime::LaunchConfig& cfg,
+                                            const std::string& inst) {
+    std::vector<std::string> out;
+    for (const auto& [name, cc] : cfg.components) {
+      if (cc.type != "integration_filter") continue;
+      const auto locals = runtime::splitList(cc.params.getString("locals"));
+      if (std::find(locals.begin(), locals.end(), inst) != locals.end()) out.push_back(name);
+    }
+    return out;
   }
 
   void configure() override {
@@ -335,6 +366,22 @@ class InsFilter : public runtime::Component {
       reset_timeout_s_ = p.getDouble("master_timeout_s");
       if (master_period_ns_ > 0) every(0.1, [this] { checkWait(); });
     }
+    if (rejoining() && p.getBool("rejoin_from_master")) {
+      const auto masters = mastersOf(launchConfig(), name());
+      if (masters.empty()) {
+        log().info(
+            "rejoining the running vehicle, but no integration_filter lists this filter: "
+            "it aligns as at a start");
+      } else {
+        const runtime::TopicBinding* b = launchConfig().components.at(masters[0]).topic("nav");
+        rejoin_window_ns_ = std::llround(p.getDouble("rejoin_window_s") * 1e9);
+        rejoin_ = true;
+        subscribeTopic<msg::NavState>(b->topic, b->qos,
+                                      [this](const msg::NavState& m) { onFused(m); });
+        log().info("rejoining the running vehicle: starting from ", masters[0],
+                   "'s fused state on ", b->topic, " unless aligned first");
+      }
+    }
   }
 
  private:
@@ -389,13 +436,99 @@ class InsFilter : public runtime::Component {
 
   void onSample(const msg::SyncedSample& m) {
     const double c0 = threadCpuSeconds();
+    if (rejoin_ && !ekf_->initialized()) keepForRejoin(m);
     if (awaiting_ == kNone && inbox_.empty()) {
       if (!process(m)) inbox_.push_back(m);
     } else {
       inbox_.push_back(m);
       drain();
     }
+    if (rejoin_fused_) tryRejoin();
     cpu_s_ += threadCpuSeconds() - c0;
+  }
+
+  // Rejoining a running vehicle (Component::rejoining): until the filter is started, the sensor
+  // stream of the last rejoin_window_s is kept; the first fused estimate of the master inside it
+  // starts the filter at its instant with the federated start (x_f, P_f / beta), and the kept
+  // samples after it are processed again. The grid times before the newest sample already had
+  // their "no estimate" markers: the filter publishes from the next one on.
+  void keepForRejoin(const msg::SyncedSample& m) {
+    rejoin_buf_.push_back(m);
+    const int64_t newest = m.header().stamp_ns();
+    while (newest - rejoin_buf_.front().header().stamp_ns() > rejoin_window_ns_)
+      rejoin_buf_.pop_front();
+  }
+  void onFused(const msg::NavState& m) {
+    if (!rejoin_ || ekf_->initialized()) return;
+    NavEstimate e;
+    if (!readNavState(m, &e)) return;  // a marker: the master has fused nothing at that time
+    rejoin_fused_ = e;
+    tryRejoin();
+  }
+  void tryRejoin() {
+    if (ekf_->initialized()) {  // aligned by itself meanwhile
+      endRejoin();
+      return;
+    }
+    const NavEstimate& e = *rejoin_fused_;
+    // The IMU samples around the fused instant: t_a <= t_f < t_b.
+    const msg::SyncedSample *a = nullptr, *b = nullptr;
+    for (const auto& m : rejoin_buf_) {
+      if (m.imu().empty()) continue;
+      if (m.header().stamp_ns() > e.t_ns) {
+        b = &m;
+        break;
+      }
+      a = &m;
+    }
+    if (!b) return;  // the stream has not reached t_f yet: wait for it
+    if (!a) {
+      // The first ones may be for times before this process's stream began: expected. More
+      // than a few: the master lags this filter's stream by more than rejoin_window_s.
+      const int64_t n = ++counter("rejoin_fused_too_old");
+      const std::string what =
+          "rejoining: the master's fused estimate for t = " + std::to_string(e.t_ns * 1e-9) +
+          " s is older than the sensor stream kept (from t = " +
+          std::to_string(rejoin_buf_.front().header().stamp_ns() * 1e-9) +
+          " s); waiting for a newer one";
+      if (n == 1) log().info(what);
+      if (n == 5) log().warn(what, " (the 5th: raise rejoin_window_s?)");
+      rejoin_fused_.reset();
+      return;
+    }
+    const auto imuOf = [](const msg::SyncedSample& m) {
+      return nav::InertialSample{vec(m.imu()[0].angular_rate_radps()),
+                                 vec(m.imu()[0].specific_force_mps2())};
+    };
+    const int64_t t_b = b->header().stamp_ns();
+    if (ekf_->reset(e.s, e.bg, e.ba, e.P / ekf_->beta()) != estimation::Status::kOk ||
+        !tl_.startBetween(a->header().stamp_ns(), imuOf(*a), t_b, imuOf(*b), e.t_ns)) {
+      ++counter("rejoin_refused");
+      rejoin_fused_.reset();
+      return;
+    }
+    ++counter("rejoined_from_master");
+    log().info("started from the master's fused state at t = ", std::to_string(e.t_ns * 1e-9),
+               " s (rejoining the running vehicle: x = x_f, P = P_f / beta), catching up to t = ",
+               std::to_string(rejoin_buf_.back().header().stamp_ns() * 1e-9), " s");
+    clearProblem("not aligned");
+    next_nhc_ = nav::gridCeil(e.t_ns + 1, nhc_ns_);
+    // Again, in order: the aiding samples from t_f on, the IMU samples from t_b on (the one at t_b
+    // first, which takes the state from t_f to it).
+    std::deque<msg::SyncedSample> again;
+    for (auto& m : rejoin_buf_) {
+      const int64_t t = m.header().stamp_ns();
+      if (m.imu().empty() ? t >= e.t_ns : t >= t_b) again.push_back(std::move(m));
+    }
+    endRejoin();
+    inbox_.insert(inbox_.begin(), again.begin(), again.end());
+    drain();
+  }
+  void endRejoin() {
+    rejoin_ = false;
+    rejoin_fused_.reset();
+    rejoin_buf_.clear();
+    rejoin_buf_.shrink_to_fit();
   }
   void drain() {
     while (awaiting_ == kNone && !inbox_.empty()) {
@@ -944,6 +1077,10 @@ class InsFilter : public runtime::Component {
   double reset_timeout_s_ = 5;
   bool master_presumed_dead_ = false;
   std::optional<msg::FusionCommand> early_;
+  bool rejoin_ = false;  // rejoining a running vehicle, not started yet
+  int64_t rejoin_window_ns_ = 0;
+  std::deque<msg::SyncedSample> rejoin_buf_;  // the sensor stream kept while rejoining
+  std::optional<NavEstimate> rejoin_fused_;   // the newest fused estimate not used yet
   int late_logged_ = 0;
   double declination_ = 0, mag_var_ = 0, mag_min_ = 0, mag_max_ = 0;
   uint64_t accepted_ = 0, rejected_ = 0;

@@ -1,8 +1,9 @@
 // The federated vehicle end to end, through `fusion launch` and `fusion evaluate`:
 // - the default vehicle (launch_configs/demo.yaml): the master is no worse than the best local
 //   and close to the centralized baseline, every estimator's NEES is plausible;
-// - split over processes, one local filter's process killed mid-run: the master keeps
-//   publishing without a gap, reports the silent local, and stays consistent.
+// - split over processes, one local filter's process killed mid-run while the vehicle moves: the
+//   master keeps publishing without a gap; the respawned local rejoins from the master's fused
+//   state (it cannot align at rest), is re-admitted, and both stay consistent.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -104,7 +105,7 @@ TEST(Federated, FusionResetModeFeedsTheMasterBackAndStaysConsistent) {
   fsys::remove_all(root);
 }
 
-TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
+TEST(Federated, ALocalKilledWhileMovingRejoinsFromTheMasterAndIsReadmitted) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-federated-kill-" + std::to_string(getpid());
   fsys::remove_all(root);
@@ -124,17 +125,37 @@ TEST(Federated, MasterKeepsPublishingWhenALocalFilterProcessIsKilled) {
   EXPECT_GE(t.back(), 55'000'000'000) << "the master published to the end of the data";
   for (std::size_t i = 1; i < t.size(); ++i)
     EXPECT_LE(t[i] - t[i - 1], 2'000'000'000) << "gap longer than two master periods at " << t[i];
-  // The master's health says it runs without the silent local.
+  // The respawned local (its node `respawn: true`) could not align at rest while the vehicle
+  // moved: it started from the master's fused state at a grid time after the kill...
+  const auto start = launch.waitForLog(
+      "started from the master's fused state at t = ([0-9]+)\\.[0-9]+ s \\(rejoining", 0s);
+  ASSERT_TRUE(start) << launch.log();
+  const int64_t t_start = std::stoll(*start) * 1'000'000'000;
+  EXPECT_GT(t_start, 15'000'000'000);
+  EXPECT_EQ(launch.log().find("never aligned"), std::string::npos) << launch.log();
+  // ... published from there to the end of the data, every grid time ...
+  const auto tl = stamps(root + "/fed/nav_local_gnss.csv");
+  ASSERT_FALSE(tl.empty());
+  EXPECT_GE(tl.back(), 59'000'000'000);
+  long after = 0;
+  for (int64_t s : tl)
+    after += s > t_start + 3'000'000'000;
+  EXPECT_GE(after, (59'000'000'000 - t_start - 3'000'000'000) / 100'000'000 - 1);
+  // ... and the master re-admitted it: at the end it fuses every local again (status 0).
+  EXPECT_TRUE(launch.waitForLog("re-admitted local_gnss at t = ", 0s)) << launch.log();
   std::ifstream h(root + "/fed/health_master.csv");
   std::string line, last;
   while (std::getline(h, line))
     last = line;
-  EXPECT_EQ(last.substr(last.find(',') + 1, 1), "1") << "status degraded: " << last;
+  EXPECT_EQ(last.substr(last.find(',') + 1, 1), "0") << "status ok: " << last;
+  // Consistent: the rejoined local (beta 0.5: conservative, below the 9-dof mean) and the master.
   const auto e = evaluate(root + "/fed", 0);
-  ASSERT_TRUE(e.count("master"));
+  ASSERT_TRUE(e.count("master") && e.count("local_gnss"));
   EXPECT_LT(e.at("master").hor, 3.0);
   EXPECT_GT(e.at("master").nees, 0.5);
   EXPECT_LT(e.at("master").nees, 12.0);
+  EXPECT_LT(e.at("local_gnss").hor, 3.0);
+  EXPECT_LT(e.at("local_gnss").nees, 9.0);
   fsys::remove_all(root);
 }
 

@@ -118,3 +118,42 @@ TEST(InsTimeline, AGapHeldWithThePreviousSampleIsIntegratedInShortSteps) {
   ASSERT_TRUE(r.tl.pushImu(t0 + 510'000'000, {Vec3(1, 2, 3), Vec3(4, 5, 6)}));
   EXPECT_EQ(r.tl.sampleAt(t0 + 505'000'000).f_b, Vec3(4, 5, 6));
 }
+
+// A state from elsewhere at an instant between two samples (a local rejoining from the master's
+// fused state): started there, the timeline goes on exactly as one that reached the instant itself.
+TEST(InsTimeline, StartedBetweenSamplesGoesOnAsOneThatReachedTheInstant) {
+  Drive r(0.001);
+  for (int k = 0; k < 37; ++k) {
+    ASSERT_TRUE(r.next());
+    ASSERT_EQ(r.tl.propagate(r.ekf, r.tl.imuTime()), fn::Status::kOk);
+  }
+  const int64_t t_a = r.tl.stateTime();
+  const fn::InertialSample s_a = r.tl.sampleAt(t_a);
+  ASSERT_TRUE(r.next());
+  const int64_t t_b = r.tl.imuTime();
+  const fn::InertialSample s_b = r.tl.sampleAt(t_b);
+  const int64_t t_f = t_a + (t_b - t_a) * 2 / 5;
+  ASSERT_EQ(r.tl.propagate(r.ekf, t_f), fn::Status::kOk);
+  fn::InsEkf rejoined = r.ekf;  // the "fused" state at t_f
+  fn::InsTimeline tl;
+  EXPECT_FALSE(tl.startBetween(t_a, s_a, t_b, s_b, t_b + 1));
+  EXPECT_FALSE(tl.startBetween(t_b, s_b, t_b, s_b, t_b));
+  EXPECT_FALSE(tl.started());
+  ASSERT_TRUE(tl.startBetween(t_a, s_a, t_b, s_b, t_f));
+  EXPECT_EQ(tl.stateTime(), t_f);
+  EXPECT_EQ(tl.imuTime(), t_b);
+  EXPECT_FALSE(tl.pushImu(t_b + 10'000'000, s_b));  // the state has not reached t_b yet
+  ASSERT_EQ(tl.propagate(rejoined, t_b), fn::Status::kOk);
+  ASSERT_EQ(r.tl.propagate(r.ekf, t_b), fn::Status::kOk);
+  for (int k = 0; k < 50; ++k) {
+    fs::ImuSample s;
+    ASSERT_TRUE(r.imu.next(s));
+    ASSERT_TRUE(r.tl.pushImu(s.t_ns, {s.gyro_radps, s.accel_mps2}));
+    ASSERT_TRUE(tl.pushImu(s.t_ns, {s.gyro_radps, s.accel_mps2}));
+    ASSERT_EQ(r.tl.propagate(r.ekf, s.t_ns), fn::Status::kOk);
+    ASSERT_EQ(tl.propagate(rejoined, s.t_ns), fn::Status::kOk);
+  }
+  const auto d = fn::errorDifference(fn::estimateOf(rejoined, 0), fn::estimateOf(r.ekf, 0));
+  EXPECT_LT(d.norm(), 1e-15);  // the same steps (errorDifference itself rounds: ~1e-35)
+  EXPECT_EQ((rejoined.covariance() - r.ekf.covariance()).norm(), 0.0);
+}

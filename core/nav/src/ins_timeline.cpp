@@ -9,6 +9,20 @@ void InsTimeline::start(int64_t t_ns, const InertialSample& s) {
   s_prev_ = s_imu_ = s_state_ = s;
 }
 
+bool InsTimeline::startBetween(int64_t t_a, const InertialSample& s_a, int64_t t_b,
+                               const InertialSample& s_b, int64_t t_ns) {
+  if (!(t_a <= t_ns && t_ns <= t_b && t_a < t_b)) return false;
+  started_ = true;
+  hold_ = false;
+  t_prev_ = t_a;
+  s_prev_ = s_a;
+  t_imu_ = t_b;
+  s_imu_ = s_b;
+  t_state_ = t_ns;
+  s_state_ = sampleAt(t_ns);
+  return true;
+}
+
 bool InsTimeline::pushImu(int64_t t_ns, const InertialSample& s, bool hold_previous) {
   if (!started_ || t_ns <= t_imu_ || t_state_ != t_imu_) return false;
   t_prev_ = t_imu_;

@@ -38,7 +38,7 @@ class ComponentHost {
  public:
   ComponentHost(const ComponentConfig& config, const LaunchConfig& launch, const std::string& node,
                 Participant& participant, TimerService& timers, const Clock& clock,
-                std::atomic<int64_t>& activity)
+                std::atomic<int64_t>& activity, bool rejoining)
       : config_(config),
         launch_(launch),
         vehicle_(launch.vehicle),
@@ -46,6 +46,7 @@ class ComponentHost {
         timers_(timers),
         clock_(clock),
         activity_(activity),
+        rejoining_(rejoining),
         log_(node + "/" + config.name),
         strand_([this](const char* what) { onCallbackError(what); }, /*held=*/true) {}
 
@@ -141,6 +142,7 @@ class ComponentHost {
   }
   const ComponentConfig& config() const { return config_; }
   const LaunchConfig& launch() const { return launch_; }
+  bool rejoining() const { return rejoining_; }
   const std::string& vehicle() const { return vehicle_; }
   const Clock& clock() const { return clock_; }
   const Logger& log() const { return log_; }
@@ -242,6 +244,7 @@ class ComponentHost {
   TimerService& timers_;
   const Clock& clock_;
   std::atomic<int64_t>& activity_;
+  bool rejoining_;
   Logger log_;
   Strand strand_;
   std::unique_ptr<Component> component_;
@@ -298,6 +301,9 @@ const Params& Component::params() const {
 const LaunchConfig& Component::launchConfig() const {
   return host_->launch();
 }
+bool Component::rejoining() const {
+  return host_->rejoining();
+}
 const Clock& Component::clock() const {
   return host_->clock();
 }
@@ -344,7 +350,8 @@ void Component::makeTopicReader(const std::string& topic, const char* type, cons
 Node::Node(LaunchConfig config, std::string node_name, NodeOptions options)
     : config_(std::move(config)),
       name_(std::move(node_name)),
-      clock_(options.clock ? options.clock : &wall_clock_) {
+      clock_(options.clock ? options.clock : &wall_clock_),
+      rejoin_(options.rejoin) {
   if (!config_.node(name_)) {
     std::string known;
     for (const auto& n : config_.nodes)
@@ -370,7 +377,7 @@ void Node::start() {
   for (const auto& instance : nc.components) {
     hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
                                                      name_, *participant_, *timers_, *clock_,
-                                                     activity_));
+                                                     activity_, rejoin_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();

@@ -50,8 +50,10 @@ struct Child {
   bool running = false;
 };
 
-pid_t spawn(const LaunchOptions& opt, const std::string& node) {
+// rejoin: a respawn, which joins the running vehicle (`--rejoin`, NodeOptions::rejoin).
+pid_t spawn(const LaunchOptions& opt, const std::string& node, bool rejoin = false) {
   std::vector<std::string> args = {opt.executable, "launch", opt.file, "--node", node};
+  if (rejoin) args.push_back("--rejoin");
   for (const auto& s : opt.sets) {
     args.push_back("--set");
     args.push_back(s);
@@ -106,10 +108,13 @@ void blockTerminationSignals() {
 }
 
 int runNode(const LaunchConfig& config, const std::string& node_name, double duration_s,
-            double idle_s) {
+            double idle_s, bool rejoin) {
   blockTerminationSignals();
   const Logger log(config.vehicle + "/" + node_name);
-  Node node(config, node_name);
+  NodeOptions options;
+  options.rejoin = rejoin;
+  Node node(config, node_name, options);
+  if (rejoin) log.info("joining the running vehicle (--rejoin)");
   try {
     node.start();
   } catch (const std::exception& e) {
@@ -262,7 +267,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       if (WIFSIGNALED(status)) cleanSharedMemory(log, "the killed node");
       if (c.node->respawn && c.respawns < c.node->max_respawns) {
         ++c.respawns;
-        c.pid = spawn(opt, c.node->name);
+        c.pid = spawn(opt, c.node->name, /*rejoin=*/true);
         c.running = true;
         by_pid[c.pid] = &c;
         log.warn("respawned node ", c.node->name, " (pid ", c.pid, ", respawn ", c.respawns, " of ",

@@ -34,6 +34,12 @@ class InsTimeline {
 
   /// The filter's state is for t_ns, where the IMU read s.
   void start(int64_t t_ns, const InertialSample& s);
+  /// The filter's state is for t_ns, between the IMU samples (t_a, s_a) and (t_b, s_b),
+  /// t_a <= t_ns <= t_b: a state that came from elsewhere (a local rejoining from the master's
+  /// fused state). Propagating on to t_b is then the same as for a timeline that had reached
+  /// t_ns itself. False, and nothing changes, unless t_a <= t_ns <= t_b and t_a < t_b.
+  bool startBetween(int64_t t_a, const InertialSample& s_a, int64_t t_b, const InertialSample& s_b,
+                    int64_t t_ns);
   bool started() const { return started_; }
 
   /// The next IMU sample. hold_previous: a gap in the IMU stream, crossed with the previous sample

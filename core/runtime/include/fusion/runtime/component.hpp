@@ -118,6 +118,9 @@ class Component {
   const Params& params() const;
   /// The whole launch configuration this component was started from (the recorder stores it).
   const LaunchConfig& launchConfig() const;
+  /// True when this node joins a vehicle that is already running (NodeOptions::rejoin: a
+  /// respawn by `fusion launch`, or `--node NAME --rejoin`).
+  bool rejoining() const;
   const Clock& clock() const;
   const Logger& log() const;
 

@@ -23,6 +23,10 @@ namespace fusion::runtime {
 
 struct NodeOptions {
   const Clock* clock = nullptr;  // default: the wall clock
+  /// The node joins a vehicle that is already running (a respawn, or `fusion launch --node N
+  /// --rejoin` after a crash): components that need the vehicle's start (a filter's alignment at
+  /// rest) may take the running vehicle's state instead (Component::rejoining).
+  bool rejoin = false;
 };
 
 class Node {
@@ -64,6 +68,7 @@ class Node {
   std::string name_;
   WallClock wall_clock_;
   const Clock* clock_;
+  bool rejoin_ = false;
   std::unique_ptr<Participant> participant_;
   std::unique_ptr<TimerService> timers_;
   std::vector<std::unique_ptr<ComponentHost>> hosts_;

@@ -42,8 +42,9 @@ struct LaunchOptions {
 };
 
 /// Exit code: 0 after a clean stop, 2 when the node failed to start.
+/// rejoin: the node joins a vehicle that is already running (NodeOptions::rejoin).
 int runNode(const LaunchConfig& config, const std::string& node, double duration_s,
-            double idle_s = 0);
+            double idle_s = 0, bool rejoin = false);
 
 /// Exit code: 0 when every node stopped cleanly or finished, 1 when one died unexpectedly.
 int supervise(const LaunchConfig& config, const LaunchOptions& options);

@@ -1,1 +1,2 @@
 fusion_component(synchronizer synchronizer.cpp)
+target_link_libraries(fusion_component_synchronizer PUBLIC fusion::sensors)

@@ -11,6 +11,7 @@
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
+#include "fusion/sensors/sample_check.hpp"
 #include "fusion/time/align.hpp"
 #include "fusion/time/watermark_merge.hpp"
 
@@ -25,13 +26,8 @@ using runtime::QosRole;
 const char* kStreams[] = {"imu", "mag", "gnss", "gnss_raw"};
 constexpr int kStreamCount = 4;
 
-bool finiteCov(const std::array<double, 9>& c) {
-  for (int i = 0; i < 9; ++i)
-    if (!std::isfinite(c[static_cast<std::size_t>(i)])) return false;
-  return c[0] >= 0 && c[4] >= 0 && c[8] >= 0;
-}
-bool finite(const msg::Vector3& v) {
-  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+std::array<double, 3> arr(const msg::Vector3& v) {
+  return {v.x(), v.y(), v.z()};
 }
 msg::Vector3 lerp(const msg::Vector3& a, const msg::Vector3& b, double f) {
   msg::Vector3 r;
@@ -74,6 +70,37 @@ class Synchronizer : public runtime::Component {
             .range(1e-3, 1e9)
             .withUnit("s")
             .doc("a sample this far ahead of the other sources is rejected (far future)"),
+        ParamSpec::Double("max_rate_radps", 100)
+            .range(1e-3, 1e9)
+            .withUnit("rad/s")
+            .doc("an IMU sample with an angular rate beyond this on any axis is rejected "
+                 "(out_of_range; 100 rad/s is 5700 deg/s, above any MEMS full scale: set your "
+                 "gyro's)"),
+        ParamSpec::Double("max_specific_force_mps2", 2000)
+            .range(1e-3, 1e9)
+            .withUnit("m/s^2")
+            .doc("an IMU sample with a specific force beyond this on any axis is rejected "
+                 "(out_of_range; 2000 m/s^2 is 200 g)"),
+        ParamSpec::Double("max_field_uT", 10000)
+            .range(1e-3, 1e9)
+            .withUnit("uT")
+            .doc("a magnetometer sample beyond this on any axis is rejected (out_of_range)"),
+        ParamSpec::Double("max_altitude_m", 1e5)
+            .range(1, 1e9)
+            .withUnit("m")
+            .doc("a GNSS fix with a height beyond +-this is rejected (out_of_range)"),
+        ParamSpec::Double("max_speed_mps", 2000)
+            .range(1e-3, 1e9)
+            .withUnit("m/s")
+            .doc("a GNSS fix faster than this is rejected (out_of_range)"),
+        ParamSpec::Double("max_abs_temperature_c", 200)
+            .range(1, 1e6)
+            .withUnit("degC")
+            .doc("an IMU sample with a temperature beyond +-this is rejected (out_of_range; NaN: "
+                 "not measured)"),
+        ParamSpec::Int("max_satellites", 128)
+            .range(1, 100000)
+            .doc("a raw GNSS epoch with more satellites is rejected (out_of_range)"),
         ParamSpec::Double("imu_clock_offset_s", 0)
             .withUnit("s")
             .doc("added to the imu's sample times"),
@@ -122,6 +149,13 @@ class Synchronizer : public runtime::Component {
     mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
     mc.silent_holdback_ns = std::llround(p.getDouble("silent_holdback_ms") * 1e6);
     merger_.emplace(mc);
+    limits_.max_rate_radps = p.getDouble("max_rate_radps");
+    limits_.max_specific_force_mps2 = p.getDouble("max_specific_force_mps2");
+    limits_.max_field_uT = p.getDouble("max_field_uT");
+    limits_.max_altitude_m = p.getDouble("max_altitude_m");
+    limits_.max_speed_mps = p.getDouble("max_speed_mps");
+    limits_.max_abs_temperature_c = p.getDouble("max_abs_temperature_c");
+    limits_.max_satellites = static_cast<int>(p.getInt("max_satellites"));
     const std::vector<std::string> streams = runtime::splitList(p.getString("streams"));
     for (int k = 0; k < kStreamCount; ++k)
       id_[k] = -1;
@@ -161,57 +195,46 @@ class Synchronizer : public runtime::Component {
     if (p.getBool("flow_control")) out_.flowControl(48);
     if (id_[0] >= 0)
       subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
-        std::string bad;
-        if (!finite(m.angular_rate_radps()))
-          bad = "angular_rate_radps";
-        else if (!finite(m.specific_force_mps2()))
-          bad = "specific_force_mps2";
-        else if (!finiteCov(m.angular_rate_covariance()))
-          bad = "angular_rate_covariance";
-        else if (!finiteCov(m.specific_force_covariance()))
-          bad = "specific_force_covariance";
+        const auto v = sensors::checkImu(arr(m.angular_rate_radps()), arr(m.specific_force_mps2()),
+                                         m.angular_rate_covariance(), m.specific_force_covariance(),
+                                         m.temperature_c(), limits_);
         msg::SyncedSample s;
         s.imu().push_back(m);
-        accept(0, m.header(), std::move(s), bad);
+        accept(0, m.header(), std::move(s), v);
       });
     if (id_[1] >= 0)
       subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) {
-        std::string bad;
-        if (!finite(m.field_uT()))
-          bad = "field_uT";
-        else if (!finiteCov(m.covariance()))
-          bad = "covariance";
+        const auto v = sensors::checkMag(arr(m.field_uT()), m.covariance(), limits_);
         msg::SyncedSample s;
         s.mag().push_back(m);
-        accept(1, m.header(), std::move(s), bad);
+        accept(1, m.header(), std::move(s), v);
       });
     if (id_[2] >= 0)
       subscribe<msg::GnssFix>("gnss", [this](const msg::GnssFix& m) {
-        std::string bad;
-        if (!std::isfinite(m.lat_deg()) || !std::isfinite(m.lon_deg()) || !std::isfinite(m.alt_m()))
-          bad = "position";
-        else if (!finiteCov(m.position_covariance_ned()))
-          bad = "position_covariance_ned";
+        const auto v = sensors::checkGnssFix(m.lat_deg(), m.lon_deg(), m.alt_m(),
+                                             arr(m.velocity_ned_mps()), m.position_covariance_ned(),
+                                             m.velocity_covariance_ned(), limits_);
         msg::SyncedSample s;
         s.gnss().push_back(m);
-        accept(2, m.header(), std::move(s), bad);
+        accept(2, m.header(), std::move(s), v);
       });
     if (id_[3] >= 0)
       subscribe<msg::GnssRaw>("gnss_raw", [this](const msg::GnssRaw& m) {
-        std::string bad;
+        sensors::SampleVerdict v;
+        if (static_cast<long>(m.satellites().size()) > limits_.max_satellites)
+          v = {sensors::SampleFault::kOutOfRange,
+               "satellites (" + std::to_string(m.satellites().size()) + ")"};
         for (const auto& sat : m.satellites()) {
-          if (!std::isfinite(sat.pseudorange_m())) continue;  // no pseudorange: nothing to fuse
-          if (!finite(sat.sat_position_ecef_m()) || !finite(sat.sat_velocity_ecef_mps()) ||
-              !std::isfinite(sat.sat_clock_bias_m()))
-            bad = "satellites[G" + std::to_string(int(sat.prn())) + "] state";
-          else if (!(sat.pseudorange_variance_m2() > 0) &&
-                   !std::isnan(sat.pseudorange_variance_m2()))
-            bad = "satellites[G" + std::to_string(int(sat.prn())) + "].pseudorange_variance_m2";
-          if (!bad.empty()) break;
+          if (!v.ok()) break;
+          v = sensors::checkRawSatellite(
+              {sat.pseudorange_m(), sat.pseudorange_variance_m2(), sat.range_rate_mps(),
+               sat.range_rate_variance_m2ps2(), arr(sat.sat_position_ecef_m()),
+               arr(sat.sat_velocity_ecef_mps()), sat.sat_clock_bias_m()});
+          if (!v.ok()) v.field = "satellites[G" + std::to_string(int(sat.prn())) + "]." + v.field;
         }
         msg::SyncedSample s;
         s.gnss_raw().push_back(m);
-        accept(3, m.header(), std::move(s), bad);
+        accept(3, m.header(), std::move(s), v);
       });
     every(0.05, [this] { release(); });
     every(0.25, [this] { report(); });
@@ -286,12 +309,16 @@ class Synchronizer : public runtime::Component {
     return r;
   }
 
-  void accept(int k, const msg::Header& h, msg::SyncedSample s, const std::string& bad) {
-    if (!bad.empty()) {
-      ++counter(std::string(kStreams[k]) + "_rejected_invalid");
+  void accept(int k, const msg::Header& h, msg::SyncedSample s,
+              const sensors::SampleVerdict& check) {
+    if (!check.ok()) {
+      ++counter(std::string(kStreams[k]) + "_rejected_" + sensors::toString(check.fault));
       if (++invalid_logged_ <= 20)
         log().warn("rejected ", kStreams[k], " sample ", h.source(), "#", h.seq(),
-                   " t=", h.stamp_ns(), ": field ", bad, " is not finite or has negative variance");
+                   " t=", h.stamp_ns(), ": ", sensors::toString(check.fault), " in ", check.field,
+                   invalid_logged_ == 20 ? " (the 20th: no more of these are logged; the "
+                                           "heartbeat counts them)"
+                                         : "");
       return;
     }
     const int64_t t = h.stamp_ns() + offset_ns_[k];
@@ -370,6 +397,7 @@ class Synchronizer : public runtime::Component {
   runtime::Publisher<msg::SyncedSample> out_;
   int id_[kStreamCount] = {-1, -1, -1, -1};
   int64_t offset_ns_[kStreamCount] = {0, 0, 0, 0};
+  sensors::SampleLimits limits_;
   int invalid_logged_ = 0, timing_logged_ = 0;
   std::string held_;
   bool ran_ = false;

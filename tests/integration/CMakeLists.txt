@@ -54,3 +54,6 @@ fusion_integration_test(test_multicopter_mc TIMEOUT 900 LIBS fusion::estimation)
 # running secured vehicle, estimates identical to the unsecured vehicle's.
 find_package(OpenSSL REQUIRED)
 fusion_integration_test(test_security TIMEOUT 300 LIBS fusion::runtime OpenSSL::Crypto)
+# Hostile input at scale: 100,000 malformed samples of each sensor type published into a running
+# vehicle; refused by reason, no non-finite estimate, accuracy and consistency kept (about 40 s).
+fusion_integration_test(test_hostile_samples TIMEOUT 300 LIBS fusion::runtime)

@@ -49,6 +49,11 @@ class Injector {
   Injector(runtime::Participant& p, const std::string& topic, runtime::QosSettings qos = {})
       : writer_(p.createWriter(topic, runtime::WireTraits<T>::name, qos)) {}
   bool write(const T& s) { return writer_->write(&s); }
+  /// Flow control: true once every matched reader acknowledged every sample written so far.
+  bool waitAcknowledged(std::chrono::milliseconds timeout) {
+    return writer_->waitForAcknowledgments(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count());
+  }
   bool waitMatched(int n = 1, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     return runtime::waitFor([&] { return writer_->matchedReaders() >= n; }, timeout);
   }

@@ -1080,6 +1080,17 @@ bool dataPaced(const LaunchConfig& cfg, const std::string& topic) {
   return publishers > 0;
 }
 
+std::vector<std::string> publishersOf(const LaunchConfig& cfg, const std::string& topic) {
+  std::vector<std::string> out;
+  for (const auto& [inst, cc] : cfg.components)
+    for (const auto& b : cc.topics)
+      if (b.direction == Direction::kPublish && b.topic == topic) {
+        out.push_back(inst);
+        break;
+      }
+  return out;
+}
+
 std::map<std::string, RecordedComponent> readRecordedComponents(const std::string& path) {
   YAML::Node root;
   try {

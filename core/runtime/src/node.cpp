@@ -116,16 +116,52 @@ class ComponentHost {
   }
   void topicReader(const std::string& role, const std::string& topic, const std::string& type_name,
                    const QosSettings& qos, std::function<void(const void*)> callback) {
-    auto cb = std::make_shared<std::function<void(const void*)>>(std::move(callback));
+    // Only the launch file's publishers of the topic are listened to: a sample whose header names
+    // another source (another vehicle on the domain, a stray program, an intruder) is refused
+    // and counted. A topic no component of the file publishes is fed from outside: any source.
+    auto in = std::make_shared<Inbound>(Inbound{std::move(callback), publishersOf(launch_, topic),
+                                                headerAccessor(type_name), role, topic});
     readers_.push_back(participant_.createReader(
         topic, type_name, qos,
-        [this, cb](SampleHandle s) {
+        [this, in](SampleHandle s) {
           activity_.fetch_add(1, std::memory_order_relaxed);
-          strand_.dispatch([cb, s] { (*cb)(s.get()); });
+          strand_.dispatch([this, in, s] {
+            if (!in->from.empty()) {
+              const std::string& src = in->header(s.get()).source();
+              if (std::find(in->from.begin(), in->from.end(), src) == in->from.end()) {
+                refuseSource(*in, src);
+                return;
+              }
+            }
+            in->callback(s.get());
+          });
         },
         [this, role](const TopicEvent& e) { postEvent(role, e); }));
     TopicReader* r = readers_.back().get();
     matched_[role] = [r] { return r->matchedWriters(); };
+  }
+
+  // In the strand. Logged for the first 10 samples of each component, then counted only.
+  struct Inbound {
+    std::function<void(const void*)> callback;
+    std::vector<std::string> from;  // the launch file's publishers of the topic
+    HeaderAccessor header;
+    std::string role, topic;
+  };
+  void refuseSource(const Inbound& in, const std::string& src) {
+    ++counters_[in.role + "_rejected_unknown_source"];
+    if (++foreign_logged_ > 10) return;
+    std::string who;
+    for (const auto& f : in.from)
+      who += (who.empty() ? "" : ", ") + f;
+    log_.warn("refused a sample on ", in.topic, " from '", src, "': in ", launch_.file, " only ",
+              who, " publish", in.from.size() == 1 ? "es" : "",
+              " it (another vehicle or program on DDS "
+              "domain ",
+              participant_.domain(),
+              "? give each vehicle its own `domain`, or a "
+              "`security:` block)",
+              foreign_logged_ == 10 ? "; no more of these are logged" : "");
   }
 
   TimerService::Id every(double period_s, std::function<void()> cb) {
@@ -254,6 +290,7 @@ class ComponentHost {
   std::vector<TimerService::Id> timer_ids_;
   std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
+  int foreign_logged_ = 0;
   HealthStatus status_ = HealthStatus::kOk;
   std::string message_;
   struct Problem {

@@ -17,6 +17,7 @@ struct Entry {
   std::function<fdds_type*()> make;
   std::function<std::shared_ptr<void>()> sample;
   std::function<std::string(const void*)> print;
+  HeaderAccessor header;
 };
 
 std::ostream& operator<<(std::ostream& os, const msg::Vector3& v) {
@@ -141,7 +142,8 @@ Entry entry() {
   return Entry{
       [] { return new PubSub(); },
       [] { return std::shared_ptr<void>(new T(), [](void* p) { delete static_cast<T*>(p); }); },
-      [](const void* p) { return print(*static_cast<const T*>(p)); }};
+      [](const void* p) { return print(*static_cast<const T*>(p)); },
+      [](const void* p) -> const msg::Header& { return static_cast<const T*>(p)->header(); }};
 }
 
 const std::map<std::string, Entry>& table() {
@@ -190,6 +192,10 @@ bool isWireType(const std::string& name) {
 
 std::string formatSample(const std::string& type_name, const void* data) {
   return find(type_name).print(data);
+}
+
+HeaderAccessor headerAccessor(const std::string& type_name) {
+  return find(type_name).header;
 }
 
 eprosima::fastdds::dds::TopicDataType* makeTypeSupport(const std::string& type_name) {

@@ -146,6 +146,9 @@ LaunchConfig loadLaunchString(const std::string& yaml, const std::string& name,
 /// a clock, so how far it runs ahead of other streams is a matter of threads (the synchronizer
 /// waits for it while its writer lives; nav_now applies fused estimates at a fixed data lag).
 bool dataPaced(const LaunchConfig& cfg, const std::string& topic);
+/// The instances that publish `topic` (resolved) in the launch file; empty when none does (a
+/// topic fed from outside the file).
+std::vector<std::string> publishersOf(const LaunchConfig& cfg, const std::string& topic);
 
 /// A component as a run folder's launch.yaml recorded it, read without validation (its files may
 /// be gone, its types unknown to this build): for tools that interpret a finished run.

@@ -35,5 +35,9 @@ const std::vector<std::string>& wireTypeNames();
 bool isWireType(const std::string& name);
 /// One-line text of a sample of the named type (for `fusion echo`); data points to that type.
 std::string formatSample(const std::string& type_name, const void* data);
+/// Every wire type begins with a Header: its accessor for the named type (resolved once, then
+/// called per sample without a lookup).
+using HeaderAccessor = const msg::Header& (*)(const void* data);
+HeaderAccessor headerAccessor(const std::string& type_name);
 
 }  // namespace fusion::runtime

@@ -27,6 +27,19 @@ option(FUSION_WERROR "Treat warnings in project code as errors" ON)
 # (e.g. a distribution package), or to a named level such as x86-64-v3 for a fleet of machines.
 set(FUSION_MARCH "native" CACHE STRING "Value of -march for all project code (empty: compiler default)")
 
+# libFuzzer harnesses (tests/fuzz, run by tests/fuzz/run.sh): every project target instrumented
+# for coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer. Needs clang.
+option(FUSION_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+if(FUSION_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FUSION_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++ (tests/fuzz/run.sh does)")
+  endif()
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(GNUInstallDirs)
 include(cmake/FusionTargets.cmake)
 
@@ -49,6 +62,9 @@ if(FUSION_BUILD_TESTS)
 endif()
 if(FUSION_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(FUSION_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---- install and package config: find_package(fusion) from an install prefix ----

@@ -11,3 +11,11 @@ set_tests_properties(install_find_package PROPERTIES LABELS install TIMEOUT 300)
 add_subdirectory(component)
 add_subdirectory(integration)
 add_subdirectory(system)
+
+# The libFuzzer harnesses (tests/fuzz): a clang build of its own under <build>/fuzz (instrumented,
+# ASan + UBSan), then 20 s per harness from the committed corpus; a finding fails the test.
+# Skipped (77) where clang or libFuzzer is missing; the README's test command installs both.
+add_test(NAME fuzz_harnesses COMMAND ${CMAKE_COMMAND} -E env FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz
+                                     bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh 20)
+# COST: started first, so that its clang build overlaps the long tests instead of following them.
+set_tests_properties(fuzz_harnesses PROPERTIES LABELS fuzz TIMEOUT 1800 SKIP_RETURN_CODE 77 COST 10000)

@@ -2,12 +2,13 @@
 # One function for every integration test: a GoogleTest program that runs the `fusion` CLI
 # (FUSION_CLI), with the project's sources (FUSION_SOURCE_DIR) and test launch files
 # (FUSION_TEST_LAUNCH_DIR) at hand.
-#   fusion_integration_test(NAME TIMEOUT S [LOCK] [LIBS lib...])
+#   fusion_integration_test(NAME TIMEOUT S [LOCK] [COST C] [LIBS lib...])
 # LOCK: never concurrently with the other LOCK tests (they SIGKILL nodes and check /dev/shm for
-# segments nobody owns, a machine-wide check).
+# segments nobody owns, a machine-wide check). COST: CTest starts costlier tests first (the long
+# Monte Carlos, so that they do not run last and alone).
 get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
 function(fusion_integration_test name)
-  cmake_parse_arguments(T "LOCK" "TIMEOUT" "LIBS" ${ARGN})
+  cmake_parse_arguments(T "LOCK" "TIMEOUT;COST" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
@@ -17,6 +18,9 @@ function(fusion_integration_test name)
   add_dependencies(${name} fusion)
   fusion_warnings(${name})
   set(props LABELS integration TIMEOUT ${T_TIMEOUT})
+  if(T_COST)
+    list(APPEND props COST ${T_COST})
+  endif()
   if(T_LOCK)
     list(APPEND props RESOURCE_LOCK fusion_dds_processes)
   endif()
@@ -32,14 +36,14 @@ fusion_integration_test(test_sync_determinism TIMEOUT 180)
 fusion_integration_test(test_federated TIMEOUT 180 LOCK)
 # Monte Carlo through the components: the default vehicle over 20 seeds, no-reset and
 # fusion-reset, each seed on offset clocks and on one grid (about 4 min each).
-fusion_integration_test(test_federated_mc TIMEOUT 1500 LIBS fusion::estimation)
+fusion_integration_test(test_federated_mc TIMEOUT 1500 COST 20000 LIBS fusion::estimation)
 # fusion calibrate / allan: calibration files the drivers read, bad manoeuvres refused.
 fusion_integration_test(test_calibrate_cli TIMEOUT 180 LIBS fusion::sensors)
 # fusion report: the plots of a recorded run exist and are images (needs gnuplot-nox).
 fusion_integration_test(test_report TIMEOUT 180)
 # The time contract end to end: offset clocks, byte-identical runs in one and four processes in
 # both modes, and runs that produce nothing end with exit code 3 (about 3 min per mode).
-fusion_integration_test(test_time_contract TIMEOUT 900)
+fusion_integration_test(test_time_contract TIMEOUT 900 COST 3000)
 # nav_now end to end: as good as the master at IMU rate, byte-identical in replay, across four
 # processes at 5x real time, and loud when no fused estimate comes.
 fusion_integration_test(test_nav_now TIMEOUT 300)
@@ -49,7 +53,7 @@ fusion_integration_test(test_evaluate_reference TIMEOUT 60 LIBS fusion::nav)
 fusion_integration_test(test_gnss_raw TIMEOUT 240)
 # Monte Carlo of the air vehicle (launch_configs/multicopter.yaml): 6 seeds, no NHC, offset
 # clocks (about 2.5 min).
-fusion_integration_test(test_multicopter_mc TIMEOUT 900 LIBS fusion::estimation)
+fusion_integration_test(test_multicopter_mc TIMEOUT 900 COST 3000 LIBS fusion::estimation)
 # DDS-Security: init, check on broken credentials, outsiders and unpermitted insiders on a
 # running secured vehicle, estimates identical to the unsecured vehicle's.
 find_package(OpenSSL REQUIRED)

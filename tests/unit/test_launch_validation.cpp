@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/scenario.hpp"
 #include "fusion/runtime/security.hpp"
 
 using namespace fusion::runtime;
@@ -395,8 +396,14 @@ TEST(LaunchValidation, DuplicateKeysSecondDocumentsAndTagsAreRefusedWhereTheyAre
   EXPECT_NE(top[0].find("duplicate key (first at line 1)"), std::string::npos) << top[0];
   const auto d = problems(std::string(kValid) + "---\nvehicle: second\n");
   ASSERT_EQ(d.size(), 1u);
-  EXPECT_NE(d[0].find("car.yaml:15:1: (document): a second YAML document"), std::string::npos)
+  // At the `---` that begins it.
+  EXPECT_NE(d[0].find("car.yaml:14:1: (document): a second YAML document"), std::string::npos)
       << d[0];
+  // yaml-cpp 0.7's LoadAll loops for ever, allocating, on a lone comma (found by
+  // tests/fuzz/fuzz_launch): refused at once instead.
+  const auto comma = problems(",\n");
+  ASSERT_EQ(comma.size(), 1u);
+  EXPECT_NE(comma[0].find("a second YAML document"), std::string::npos) << comma[0];
   const auto t = problems(replace(kValid, "rate_hz: 20", "rate_hz: !custom 20"));
   ASSERT_EQ(t.size(), 1u);
   EXPECT_NE(t[0].find("a YAML tag is not part of a launch file (got !custom)"), std::string::npos)
@@ -536,4 +543,27 @@ TEST(LaunchValidation, SecurityTopicGraphAndMissingFolder) {
   EXPECT_NE(rule("car/t/heartbeat").find("<data_protection_kind>SIGN"), std::string::npos);
   EXPECT_NE(rule("car/imu").find("<data_protection_kind>NONE"), std::string::npos);
   EXPECT_NE(rule("car/imu").find("<enable_write_access_control>true"), std::string::npos);
+}
+
+// Shapes the checks did not expect (found by tests/fuzz/fuzz_scenario: a key looked up in a
+// scalar threw YAML::BadSubscript out of the loader) end as located errors, and a scenario
+// that is a device is not read for ever.
+TEST(LaunchValidation, AScenarioOfAnUnexpectedShapeOrADeviceIsALocatedError) {
+  try {
+    loadScenarioString(
+        "name: x\nsegments:\n  - {type: stationary, duration_s: 10}\nimu:\n"
+        "  rate_hz: 100\n  gyro: 5\n",
+        "s.yaml");
+    FAIL() << "accepted";
+  } catch (const LaunchError& e) {
+    ASSERT_FALSE(e.issues().empty());
+    EXPECT_NE(e.issues()[0].str().find("s.yaml:6:"), std::string::npos) << e.issues()[0].str();
+  }
+  try {
+    loadScenarioFile("/dev/zero");
+    FAIL() << "accepted";
+  } catch (const LaunchError& e) {
+    EXPECT_NE(e.issues()[0].str().find("not a regular file"), std::string::npos)
+        << e.issues()[0].str();
+  }
 }

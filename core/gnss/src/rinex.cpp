@@ -116,8 +116,9 @@ int fullYear(long yy) {
 
 GpsTime epochTime(const Lines& L, std::size_t i, long year, long month, long day, long hour,
                   long minute, double second, std::size_t col) {
-  if (month < 1 || month > 12 || day < 1 || day > 31 || hour < 0 || hour > 23 || minute < 0 ||
-      minute > 59 || !(second >= 0 && second < 61))
+  if (year < 0 || (year >= 100 && (year < 1980 || year > 2200)) || month < 1 || month > 12 ||
+      day < 1 || day > 31 || hour < 0 || hour > 23 || minute < 0 || minute > 59 ||
+      !(second >= 0 && second < 61))
     L.fail(i, col,
            "not a valid date and time: " + std::to_string(year) + "-" + std::to_string(month) +
                "-" + std::to_string(day) + " " + std::to_string(hour) + ":" +
@@ -667,6 +668,11 @@ struct NavReader {
       e.idot_radps = v[19];
       const double week = v[21];
       e.sv_accuracy_m = v[23];
+      // Cast to int only within range (fuzz_rinex: a week of 3e18 overflowed the cast).
+      if (!(week >= 0 && week < 100000))
+        L.fail(i + 5, cont_col + 38, "GPS week " + std::to_string(week) + " is not 0-99999");
+      if (!(v[24] >= 0 && v[24] < 1e6))
+        L.fail(i + 6, cont_col + 19, "SV health " + std::to_string(v[24]) + " is not 0-999999");
       e.health = static_cast<int>(v[24]);
       e.tgd_s = v[25];
       e.iodc = v[26];

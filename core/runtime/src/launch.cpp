@@ -3,12 +3,15 @@
 #include "fusion/runtime/wire_types.hpp"
 
 #include <arpa/inet.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -567,10 +570,35 @@ void strictYaml(const YAML::Node& n, const std::string& file, std::vector<Config
   }
 }
 
+// Where the second document of a YAML stream begins, if there is one. yaml-cpp 0.7's LoadAll
+// loops for ever, allocating, on some malformed input (a lone ",": jbeder/yaml-cpp#1040, fixed
+// upstream in 0.8.1 by #1319): the documents are counted here with a parser that is stopped
+// after the second one, and only the first is built.
+struct DocumentCounter : YAML::EventHandler {
+  int documents = 0;
+  YAML::Mark second;
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents == 2) second = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 // One YAML document from a file or a string, refused as a LaunchError when YAML alone would
 // accept what the launch file cannot mean.
 YAML::Node parseLaunchYaml(const std::string& text, const std::string& name, bool is_file) {
-  std::vector<YAML::Node> docs;
+  std::string content;
+  YAML::Node doc;
+  DocumentCounter counter;
   try {
     if (is_file) {
       std::error_code ec;
@@ -583,24 +611,32 @@ YAML::Node parseLaunchYaml(const std::string& text, const std::string& name, boo
       if (std::filesystem::file_size(text, ec) > kMaxBytes)
         throw LaunchError({{name, 0, 0, "", "larger than 16 MiB: not a launch file",
                             std::to_string(std::filesystem::file_size(text, ec)) + " bytes"}});
-      docs = YAML::LoadAllFromFile(text);
-    } else {
-      docs = YAML::LoadAll(text);
+      std::ifstream in(text, std::ios::binary);
+      if (!in) throw LaunchError({{name, 0, 0, "", "cannot read the file", ""}});
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      content = ss.str();
     }
-  } catch (const YAML::BadFile&) {
-    throw LaunchError({{name, 0, 0, "", "cannot read the file", ""}});
+    const std::string& yaml = is_file ? content : text;
+    {
+      std::istringstream in(yaml);
+      YAML::Parser parser(in);
+      for (int k = 0; k < 2 && parser.HandleNextDocument(counter); ++k) {
+      }
+    }
+    if (counter.documents > 0) doc = YAML::Load(yaml);
   } catch (const YAML::ParserException& e) {
     throw LaunchError(
         {{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg, ""}});
   }
   std::vector<ConfigIssue> issues;
-  if (docs.size() > 1)
-    issues.push_back({name, docs[1].Mark().line + 1, docs[1].Mark().column + 1, "",
+  if (counter.documents > 1)
+    issues.push_back({name, counter.second.line + 1, counter.second.column + 1, "",
                       "a second YAML document: a launch file has one (it would be ignored)", ""});
-  if (docs.empty()) return YAML::Node();
-  strictYaml(docs[0], name, issues);
+  if (counter.documents == 0) return YAML::Node();
+  strictYaml(doc, name, issues);
   if (!issues.empty()) throw LaunchError(issues);
-  return docs[0];
+  return doc;
 }
 
 LaunchConfig load(const std::string& text, const std::string& name,
@@ -916,7 +952,8 @@ LaunchConfig load(const std::string& text, const std::string& name,
   // Where to point at for an endpoint: its remap entry when it has one, else the component.
   auto endpointNode = [&](const std::string& inst, const std::string& role) {
     const YAML::Node comp = root["components"][inst];
-    return comp["topics"] && comp["topics"][role] ? comp["topics"][role] : comp;
+    return comp["topics"] && comp["topics"].IsMap() && comp["topics"][role] ? comp["topics"][role]
+                                                                            : comp;
   };
   for (const auto& [topic, ends] : by_topic) {
     const End* pub = nullptr;
@@ -999,13 +1036,26 @@ LaunchConfig load(const std::string& text, const std::string& name,
 
 }  // namespace
 
+// Every shape problem is meant to be reported by the checks; one they miss (found by
+// tests/fuzz/fuzz_launch: a topic looked up in a `topics:` that is a scalar) still ends as a
+// located error instead of an exception nobody expects.
+static LaunchConfig loadGuarded(const std::string& text, const std::string& name,
+                                const std::vector<std::string>& sets, bool is_file) {
+  try {
+    return load(text, name, sets, is_file);
+  } catch (const YAML::Exception& e) {
+    throw LaunchError({{name, e.mark.line + 1, e.mark.column + 1, "",
+                        "not a launch file of this shape: " + e.msg, ""}});
+  }
+}
+
 LaunchConfig loadLaunchFile(const std::string& path, const std::vector<std::string>& sets) {
-  return load(path, path, sets, true);
+  return loadGuarded(path, path, sets, true);
 }
 
 LaunchConfig loadLaunchString(const std::string& yaml, const std::string& name,
                               const std::vector<std::string>& sets) {
-  return load(yaml, name, sets, false);
+  return loadGuarded(yaml, name, sets, false);
 }
 
 std::string LaunchConfig::describe() const {

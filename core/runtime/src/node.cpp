@@ -238,6 +238,16 @@ class ComponentHost {
   }
 
   void postEvent(const std::string& role, const TopicEvent& e) {
+    if (e.kind == TopicEvent::Kind::kUndecodable) {  // the runtime's, not the component's
+      strand_.post([this, role, e] {
+        ++counters_[role + "_rejected_undecodable"];
+        if (e.total <= 5 || e.total % 10000 == 0)
+          log_.warn("dropped an undecodable sample on ", role, " (", e.total,
+                    " so far): its payload is not a well-formed ", config_.name,
+                    " input (a foreign program, a different IDL version, or an attack)");
+      });
+      return;
+    }
     strand_.post([this, role, e] { component_->onTopicEvent(role, e); });
   }
 
@@ -322,6 +332,8 @@ void Component::onTopicEvent(const std::string& role, const TopicEvent& e) {
       break;
     case TopicEvent::Kind::kLivelinessRegained:
       log().info(role, ": writer alive again");
+      break;
+    case TopicEvent::Kind::kUndecodable:  // counted by the runtime, never forwarded
       break;
   }
 }

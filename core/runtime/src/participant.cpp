@@ -46,6 +46,8 @@ const char* toString(TopicEvent::Kind k) {
       return "liveliness lost";
     case TopicEvent::Kind::kLivelinessRegained:
       return "liveliness regained";
+    case TopicEvent::Kind::kUndecodable:
+      return "undecodable sample";
   }
   return "?";
 }
@@ -251,9 +253,14 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
     fdds::SampleInfo info;
     for (;;) {
       std::shared_ptr<void> data = makeSample(type_);
+      (void)takeUndecodable();
       if (reader->take_next_sample(data.get(), &info) !=
           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
         break;
+      if (takeUndecodable()) {
+        emit(TopicEvent::Kind::kUndecodable, ++undecodable_);
+        continue;
+      }
       if (info.valid_data && on_sample_) on_sample_(std::move(data));
     }
   }
@@ -275,6 +282,7 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_, type_;
   std::function<void(SampleHandle)> on_sample_;
+  int32_t undecodable_ = 0;
 };
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
@@ -350,6 +351,19 @@ Scenario load(const std::string& text, const std::string& name, bool is_file) {
   c.file = name;
   YAML::Node root;
   try {
+    if (is_file) {
+      // A device or a huge file would be read for ever (`scenario: /dev/zero`).
+      std::error_code ec;
+      const auto st = std::filesystem::status(text, ec);
+      if (ec || !std::filesystem::exists(st))
+        throw LaunchError({{name, 0, 0, "", "cannot read the scenario file", ""}});
+      if (!std::filesystem::is_regular_file(st))
+        throw LaunchError({{name, 0, 0, "", "the scenario is not a regular file", ""}});
+      constexpr std::uintmax_t kMaxBytes = 16u << 20;
+      if (std::filesystem::file_size(text, ec) > kMaxBytes)
+        throw LaunchError({{name, 0, 0, "", "larger than 16 MiB: not a scenario file",
+                            std::to_string(std::filesystem::file_size(text, ec)) + " bytes"}});
+    }
     root = is_file ? YAML::LoadFile(text) : YAML::Load(text);
   } catch (const YAML::BadFile&) {
     throw LaunchError({{name, 0, 0, "", "cannot read the scenario file", ""}});
@@ -357,9 +371,16 @@ Scenario load(const std::string& text, const std::string& name, bool is_file) {
     throw LaunchError(
         {{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg, ""}});
   }
-  Scenario s = parse(root, c);
-  s.file = name;
-  return s;
+  // Every shape problem is meant to be reported by the checks; one they miss (found by
+  // tests/fuzz/fuzz_scenario: a key looked up in a scalar) still ends as a located error.
+  try {
+    Scenario s = parse(root, c);
+    s.file = name;
+    return s;
+  } catch (const YAML::Exception& e) {
+    throw LaunchError({{name, e.mark.line + 1, e.mark.column + 1, "",
+                        "not a scenario of this shape: " + e.msg, ""}});
+  }
 }
 
 }  // namespace

@@ -10,5 +10,8 @@ namespace fusion::runtime {
 eprosima::fastdds::dds::TopicDataType* makeTypeSupport(const std::string& type_name);
 /// A default-constructed sample of the named type, deleted by the type's own deleter.
 std::shared_ptr<void> makeSample(const std::string& type_name);
+/// True (once) when a sample taken on this thread since the last call did not decode: its
+/// payload was malformed, and the sample Fast DDS handed out is not to be used.
+bool takeUndecodable();
 
 }  // namespace fusion::runtime

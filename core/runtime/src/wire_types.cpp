@@ -137,10 +137,31 @@ std::string print(const msg::Heartbeat& m) {
   return os.str();
 }
 
+// A sample that does not decode (a malformed or hostile payload) must not take its reader's
+// process down: the generated deserialize() lets some of fastcdr's exceptions escape (a bad
+// encapsulation byte throws BadParamException, found by tests/fuzz/fuzz_wire), and Fast DDS 2.9
+// neither catches them nor looks at deserialize()'s result. So every exception ends here, and
+// the reader that is taking the sample on this thread is told to drop it (takeUndecodable).
+thread_local bool t_undecodable = false;
+
+template <class PubSub>
+struct GuardedType : PubSub {
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
+    try {
+      ok = PubSub::deserialize(payload, data);
+    } catch (...) {
+      ok = false;
+    }
+    if (!ok) t_undecodable = true;
+    return ok;
+  }
+};
+
 template <class T, class PubSub>
 Entry entry() {
   return Entry{
-      [] { return new PubSub(); },
+      [] { return new GuardedType<PubSub>(); },
       [] { return std::shared_ptr<void>(new T(), [](void* p) { delete static_cast<T*>(p); }); },
       [](const void* p) { return print(*static_cast<const T*>(p)); },
       [](const void* p) -> const msg::Header& { return static_cast<const T*>(p)->header(); }};
@@ -204,6 +225,12 @@ eprosima::fastdds::dds::TopicDataType* makeTypeSupport(const std::string& type_n
 
 std::shared_ptr<void> makeSample(const std::string& type_name) {
   return find(type_name).sample();
+}
+
+bool takeUndecodable() {
+  const bool u = t_undecodable;
+  t_undecodable = false;
+  return u;
 }
 
 }  // namespace fusion::runtime

@@ -50,7 +50,14 @@ class DdsError : public std::runtime_error {
 
 /// Something that happened to a topic endpoint, reported to its component.
 struct TopicEvent {
-  enum class Kind { kMatched, kUnmatched, kDeadlineMissed, kLivelinessLost, kLivelinessRegained };
+  enum class Kind {
+    kMatched,
+    kUnmatched,
+    kDeadlineMissed,
+    kLivelinessLost,
+    kLivelinessRegained,
+    kUndecodable  // a sample whose payload did not decode: dropped
+  };
   Kind kind;
   int32_t total = 0;  // running total of this kind (matched: current count)
 };

@@ -1,0 +1,35 @@
+# The AHRS on x-io's recording (../tests/data/fusion_ahrs_xio): imu and magnetometer replayed
+# through their column mappings -> synchronizer -> ahrs -> recorder (heading_ahrs.csv). The AHRS
+# runs on its defaults: no parameter is tuned to this recording.
+# tests/component compares it with fusion_reference_output.csv (x-io Fusion's AHRS).
+vehicle: xio
+components:
+  imu:
+    type: imu
+    parameters:
+      source: replay
+      file: ../tests/data/fusion_ahrs_xio/sensor_data.csv
+      columns: {time: "Time (s)", gyro_x: "Gyroscope X (deg/s)", gyro_y: "Gyroscope Y (deg/s)",
+                gyro_z: "Gyroscope Z (deg/s)", accel_x: "Accelerometer X (g)",
+                accel_y: "Accelerometer Y (g)", accel_z: "Accelerometer Z (g)"}
+      units: {gyro: deg/s, accel: g}
+      time_unit: s
+      mounting_rpy_deg: [180, 0, 0]
+      speed: 0
+  mag:
+    type: magnetometer
+    parameters:
+      source: replay
+      file: ../tests/data/fusion_ahrs_xio/sensor_data.csv
+      columns: {time: "Time (s)", mag_x: "Magnetometer X (uT)", mag_y: "Magnetometer Y (uT)",
+                mag_z: "Magnetometer Z (uT)"}
+      units: {mag: uT}
+      time_unit: s
+      mounting_rpy_deg: [180, 0, 0]
+      skip_repeated: true
+      speed: 0
+  sync: {type: synchronizer, parameters: {streams: "imu,mag", max_wait_ms: 3000, flow_control: true}}
+  ahrs: {type: ahrs}
+  recorder: {type: recorder, parameters: {record: ahrs/heading, output_dir: ../runs, run_name: ahrs_xio}}
+nodes:
+  all: {components: [imu, mag, sync, ahrs, recorder]}

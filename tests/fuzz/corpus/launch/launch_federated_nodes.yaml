@@ -1,0 +1,32 @@
+# The federated vehicle split into processes for the fault test: sensors + synchronizer, each
+# local filter on its own, the master with the recorder. The short scenario (60 s, 10 s
+# stationary) at 2x real time, so killing a local mid-run leaves the master running.
+vehicle: fed
+# Deep histories: a reader that falls behind (a loaded machine) gets the samples retransmitted
+# instead of losing them, so the estimates do not depend on timing (no flow control at 2x).
+qos:
+  imu: {history_depth: 5000}
+  mag: {history_depth: 5000}
+  gnss: {history_depth: 1000}
+  sync: {history_depth: 10000}
+  local_gnss/nav: {history_depth: 1000}
+  local_mag/nav: {history_depth: 1000}
+components:
+  imu: {type: imu, parameters: {source: sim, scenario: scenarios/short_drive.yaml, speed: 2}}
+  mag: {type: magnetometer, parameters: {source: sim, scenario: scenarios/short_drive.yaml, speed: 2,
+        noise_std_uT: 0.35}}
+  gnss: {type: gnss, parameters: {source: sim, scenario: scenarios/short_drive.yaml, speed: 2}}
+  sync: {type: synchronizer, parameters: {max_wait_ms: 1000}}
+  local_gnss: {type: ins_filter, parameters: {aiding: gnss, beta: 0.5, alignment_s: 8,
+               declination_deg: 2.8}}
+  local_mag: {type: ins_filter, parameters: {aiding: "mag,nhc", beta: 0.5, alignment_s: 8,
+              declination_deg: 2.8}}
+  master: {type: integration_filter, parameters: {locals: "local_gnss,local_mag", betas: [0.5, 0.5],
+           rate_hz: 1}}
+  recorder: {type: recorder, parameters: {record: "master/nav,master/health,local_gnss/nav", output_dir: /tmp/fusion-runs,
+             run_name: fed}}
+nodes:
+  sensors: {components: [imu, mag, gnss, sync]}
+  gnss_filter: {components: [local_gnss], respawn: true}
+  mag_filter: {components: [local_mag]}
+  master: {components: [master, recorder]}

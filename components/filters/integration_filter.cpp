@@ -247,6 +247,24 @@ class IntegrationFilter : public runtime::Component {
   // master waits on it (counted from when the waiting began, not from the start).
   void checkDead() {
     const auto now = Clock::now();
+    // Checked every 0.1 s: a longer gap means the master itself did not run (its process was
+    // stopped or starved), and the locals' silence over that gap says nothing about them (found
+    // by tests/system/network_faults.sh: after a 5 s SIGSTOP the master took a healthy local as
+    // dead before its queued states were read). Their clocks start again from now.
+    if (last_check_ != Clock::time_point{}) {
+      const double gap = std::chrono::duration<double>(now - last_check_).count();
+      if (gap > 1.0) {
+        ++counter("master_paused");
+        log().warn("the master did not run for ", gap,
+                   " s of wall time (its process stopped or starved): the locals' silence in "
+                   "that time is not held against them");
+        for (std::size_t i = 0; i < names_.size(); ++i) {
+          if (last_heard_[i] != Clock::time_point{}) last_heard_[i] = now;
+          if (waiting_since_[i] != Clock::time_point{}) waiting_since_[i] = now;
+        }
+      }
+    }
+    last_check_ = now;
     bool changed = false;
     for (std::size_t i = 0; i < names_.size(); ++i) {
       if (!master_->waitingFor(i)) {
@@ -365,6 +383,7 @@ class IntegrationFilter : public runtime::Component {
   std::vector<std::string> names_;
   std::vector<std::string> topics_;  // each local's NavState topic
   std::vector<Clock::time_point> last_heard_, waiting_since_;
+  Clock::time_point last_check_{};  // the last checkDead(): a long gap is a pause of the master
   std::vector<bool> unused_warned_;
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;

@@ -1,8 +1,10 @@
 #include "driver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/rotation.hpp"
@@ -129,6 +131,12 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
           .doc("replay: a row stamped more than this after the previous accepted row is "
                "rejected (time_jump): one corrupt stamp a year ahead must not make every later "
                "row go backwards"),
+      ParamSpec::Double("rejoin_listen_s", 3.0)
+          .range(0.1, 600)
+          .withUnit("s")
+          .doc("rejoining a running vehicle (a respawn, or --node N --rejoin) with speed > 0: "
+               "how long to listen to the heartbeats of the other nodes' components for the data "
+               "time they are at; the stream resumes there instead of at its start"),
       ParamSpec::Double("progress_period_s", 5.0)
           .range(0, 3600)
           .withUnit("s")
@@ -158,6 +166,70 @@ void StreamDriver::configureCommon(const std::string& stream) {
     throw estimation::ConfigError(name() + ".parameters.file", "required with source " + source_,
                                   "");
   every(0.25, [this] { copyCounters(); });
+  // A paced stream that restarts in a running vehicle resumes at the vehicle's data time: the
+  // newest stamp on the launch file's estimate topics (published by other nodes) plus the wall
+  // time since, times the speed. A data-paced replay (speed 0) starts at its beginning: its
+  // consumers wait for it.
+  rejoin_ = rejoining() && speed_ > 0;
+  rejoin_listen_s_ = p.getDouble("rejoin_listen_s");
+  if (rejoin_)
+    for (const std::string& topic : vehicleTimeTopics(launchConfig(), name()))
+      subscribeTopic<msg::Heartbeat>(
+          topic, runtime::defaultQos(runtime::QosRole::kHealth), [this](const msg::Heartbeat& hb) {
+            for (std::size_t i = 0; i < hb.counter_names().size(); ++i)
+              if (hb.counter_names()[i] == "data_time_ns" && i < hb.counter_values().size()) {
+                std::lock_guard<std::mutex> lock(mutex_);
+                const int64_t t = hb.counter_values()[i];
+                if (t > heard_t_ns_) {
+                  heard_t_ns_ = t;
+                  heard_at_ = std::chrono::steady_clock::now();
+                }
+              }
+          });
+}
+
+// The heartbeats of the components of the other nodes: each reports the newest sample time it
+// published (`data_time_ns`), and they are transient local, so a driver restarting in a running
+// vehicle hears the last one of every live component at once, even while the vehicle waits
+// for its data.
+std::vector<std::string> StreamDriver::vehicleTimeTopics(const runtime::LaunchConfig& cfg,
+                                                         const std::string& instance) {
+  std::set<std::string> own;
+  for (const auto& n : cfg.nodes)
+    if (std::find(n.components.begin(), n.components.end(), instance) != n.components.end())
+      own.insert(n.components.begin(), n.components.end());
+  std::vector<std::string> topics;
+  for (const auto& [inst, cc] : cfg.components)
+    if (!own.count(inst) && cc.heartbeat_period_s > 0) topics.push_back(cc.heartbeat_topic);
+  return topics;
+}
+
+// On the streaming thread: the data time to resume at, or INT64_MIN (from the start).
+int64_t StreamDriver::resumeTime() {
+  using Clock = std::chrono::steady_clock;
+  const auto end = Clock::now() + std::chrono::duration<double>(rejoin_listen_s_);
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (heard_t_ns_ == INT64_MIN && !stopping_ && Clock::now() < end)
+    wake_.wait_for(lock, std::chrono::milliseconds(20));
+  // The other components' last heartbeats arrive together: a moment for all of them.
+  const Clock::time_point soon = Clock::now() + std::chrono::milliseconds(300);
+  const Clock::time_point settle =
+      std::min(std::chrono::time_point_cast<Clock::duration>(end), soon);
+  while (heard_t_ns_ != INT64_MIN && !stopping_ && Clock::now() < settle)
+    wake_.wait_for(lock, std::chrono::milliseconds(20));
+  if (heard_t_ns_ == INT64_MIN) {
+    log().warn(stream_,
+               ": rejoining, but no component of the running vehicle reported its data "
+               "time in ",
+               rejoin_listen_s_, " s: streaming from the start of the data");
+    return INT64_MIN;
+  }
+  const double since_s = std::chrono::duration<double>(Clock::now() - heard_at_).count();
+  const int64_t t = heard_t_ns_ + static_cast<int64_t>(since_s * speed_ * 1e9);
+  log().info(stream_, ": rejoining the running vehicle at t = ", std::to_string(t * 1e-9),
+             " s of data (the newest sample time its components report: t = ",
+             std::to_string(heard_t_ns_ * 1e-9), " s); the samples before are skipped");
+  return t;
 }
 
 std::unique_ptr<sensorlog::TableReader> StreamDriver::openTable(
@@ -236,6 +308,7 @@ bool StreamDriver::nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector
 
 void StreamDriver::copyCounters() {
   counter("published") = published_.load();
+  if (skipped_rejoining_.load() > 0) counter("skipped_rejoining") = skipped_rejoining_.load();
   std::map<std::string, int64_t> r;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -300,14 +373,19 @@ void StreamDriver::run() {
       log().warn("streaming with ", publisherMatched(), " of ", wait_for_,
                  " expected subscribers after ", match_timeout_s_, " s");
     if (speed_ == 0) setFlowControl(48);
+    const int64_t resume = rejoin_ ? resumeTime() : INT64_MIN;
     const auto wall0 = Clock::now();
     auto next_progress = wall0 + std::chrono::duration<double>(progress_period_s_);
     bool have_first = false;
     int64_t first = 0, avail = 0;
     while (!stopped() && produce(&avail)) {
+      if (avail < resume) {  // rejoining: the sensor was down then
+        ++skipped_rejoining_;
+        continue;
+      }
       if (!have_first) {
         have_first = true;
-        first = avail;
+        first = resume == INT64_MIN ? avail : resume;
       }
       if (speed_ > 0) {
         const auto due = wall0 + std::chrono::nanoseconds(static_cast<int64_t>(

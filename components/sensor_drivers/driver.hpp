@@ -13,6 +13,7 @@
 // logged with its file, line and column, counted by reason (`rejected_<reason>`), never published.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <map>
 #include <memory>
@@ -48,6 +49,10 @@ class StreamDriver : public runtime::Component {
   /// The launch-time rule of every driver: source sim needs a scenario, the others a file.
   static std::vector<std::pair<std::string, std::string>> checkSource(
       const runtime::LaunchConfig& cfg, const std::string& instance);
+  /// The heartbeat topics of the other nodes' components: a driver rejoining a running vehicle
+  /// reads the vehicle's data time from them (ComponentSpec::subscribes_by_name).
+  static std::vector<std::string> vehicleTimeTopics(const runtime::LaunchConfig& cfg,
+                                                    const std::string& instance);
   static std::vector<ParamSpec> commonParams(const std::string& stream,
                                              const std::vector<std::string>& sources,
                                              const std::vector<std::string>& fields);
@@ -92,6 +97,7 @@ class StreamDriver : public runtime::Component {
   Eigen::Matrix3d mounting() const { return R_bs_; }
   const std::string& source() const { return source_; }
   std::atomic<int64_t> published_{0};
+  std::atomic<int64_t> skipped_rejoining_{0};  // samples of the time the driver was down
 
  private:
   void run();
@@ -107,6 +113,12 @@ class StreamDriver : public runtime::Component {
   std::map<std::string, int64_t> rejected_;  // under mutex_
   std::atomic<bool> finished_{false}, started_{false};
   std::atomic<int64_t> last_t_ns_{INT64_MIN};
+  // Rejoining: the newest data time heard from the running vehicle, and when (under mutex_).
+  bool rejoin_ = false;
+  double rejoin_listen_s_ = 3.0;
+  int64_t heard_t_ns_ = INT64_MIN;
+  std::chrono::steady_clock::time_point heard_at_;
+  int64_t resumeTime();
   bool have_last_row_ = false;
   int64_t last_row_t_ = 0, max_jump_ns_ = 0;
   bool verdict_given_ = false;  // the end-of-run check ran (stop() again from the destructor)

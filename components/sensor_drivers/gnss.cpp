@@ -31,6 +31,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     ComponentSpec s;
     s.summary = "GNSS driver: simulated or replayed fixes -> GnssFix with covariance";
     s.params = commonParams("gnss", {"sim", "replay", "rinex"}, kFields);
+    s.subscribes_by_name = vehicleTimeTopics;
     s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
       auto problems = checkSource(cfg, instance);
       const auto& p = cfg.components.at(instance).params;

@@ -29,6 +29,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     keys.insert(keys.end(), kRawFields.begin(), kRawFields.end() - 1);
     s.params = commonParams("imu", {"sim", "replay", "raw"}, keys);
     s.check = checkSource;
+    s.subscribes_by_name = vehicleTimeTopics;
     for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro"))
       s.params.push_back(p);
     for (auto& p : TriadCalibrationBlock::params("accel", "mps2", "accelerometer"))

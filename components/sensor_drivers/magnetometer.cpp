@@ -22,6 +22,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
     s.summary = "magnetometer driver: simulated or replayed field -> calibrated body-frame field";
     s.params = commonParams("mag", {"sim", "replay"}, kFields);
     s.check = checkSource;
+    s.subscribes_by_name = vehicleTimeTopics;
     for (auto& p : TriadCalibrationBlock::params("iron", "uT", "hard iron (bias) / soft iron (S)"))
       s.params.push_back(p);
     s.params.push_back(ParamSpec::Double("noise_std_uT", 0.1)

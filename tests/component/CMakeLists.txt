@@ -15,3 +15,13 @@ target_compile_definitions(test_drivers PRIVATE FUSION_TEST_DATA_DIR="${PROJECT_
                            FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
 fusion_warnings(test_drivers)
 gtest_discover_tests(test_drivers DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component TIMEOUT 120)
+
+# A malformed payload on a reader's topic (a participant of the test's own, Fast DDS directly).
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+add_executable(test_undecodable test_undecodable.cpp)
+target_link_libraries(test_undecodable PRIVATE fusion::runtime ${fusion_components} fastrtps
+                                               GTest::gtest_main)
+target_include_directories(test_undecodable PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+fusion_warnings(test_undecodable)
+gtest_discover_tests(test_undecodable DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component TIMEOUT 120)

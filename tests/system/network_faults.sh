@@ -7,6 +7,8 @@
 #   25-55 s   10 % of the packets in and out of local_mag's host dropped (nftables)
 #   65-75 s   local_gnss's host cut off (its link down, then up)
 #   90-95 s   the master's process stopped (SIGSTOP, then SIGCONT)
+#   112 s     the sensors node killed (SIGKILL) and restarted 1 s later with --rejoin: its
+#             drivers resume at the vehicle's data time, as real sensors' clocks would
 # Checked: no node crashes and every node ends cleanly (exit 0, no lasting problem); the master
 # fuses both locals outside the faults, goes on with local_mag alone while local_gnss is cut off
 # (naming it) and fuses it again after; every estimator stays within its consistency bound
@@ -151,6 +153,17 @@ done
 catchup=$(awk -v a="$(date +%s.%N)" -v b="$t_cont" 'BEGIN { printf "%.2f", a - b }')
 echo "t = $(data_t) s: master resumed and caught up in $(printf '%.2f' "$catchup") s of wall time"
 
+wait_data 112
+echo "t = $(data_t) s: sensors node killed (SIGKILL), restarted 1 s later with --rejoin"
+kill -KILL "${pid_of[sensors]}"
+wait "${pid_of[sensors]}" 2>/dev/null
+sleep 1
+ip netns exec "$(ns 1)" "$fusion" launch "$launch" --node sensors --rejoin --duration 200 \
+  --idle 20 --set "components.recorder.parameters.output_dir=$out" >"$out/sensors2.log" 2>&1 &
+pid_of[sensors]=$!
+pids+=($!)
+restart_t=$(data_t)
+
 # The end of the data, then every node finishes by itself (--idle).
 rc=0
 for n in "${order[@]}"; do
@@ -163,9 +176,12 @@ kill "$sampler" 2>/dev/null
 wait "$sampler" 2>/dev/null
 pids=()
 [ $rc -eq 0 ] || fail "a node did not end cleanly"
-for n in "${hosts[@]}"; do
+for n in gnss_filter mag_filter master sensors2; do
   grep -q "stopped cleanly" "$out/$n.log" || fail "node $n did not stop cleanly"
 done
+resumed=$(grep -o "imu: rejoining the running vehicle at t = [0-9.]*" "$out/sensors2.log" |
+  awk '{print $NF}')
+[ -n "$resumed" ] || fail "the restarted sensors node did not resume at the vehicle's time"
 
 # The master's decisions, from its health (t_ns, status: 0 every local fused, 1 some not).
 health=$out/fed/health_master.csv
@@ -180,7 +196,8 @@ first_ok_after() {
 read -r ok_before n_before <<<"$(status_between 15 25)"
 read -r ok_loss n_loss <<<"$(status_between 25 55)"
 read -r ok_part n_part <<<"$(status_between 65 75)"
-read -r ok_after n_after <<<"$(status_between 110 150)"
+read -r ok_after n_after <<<"$(status_between 125 150)"
+read -r ok_restart n_restart <<<"$(status_between 112 125)"
 echo
 echo "| fault | grid times with both locals fused | recovery |"
 echo "|---|---|---|"
@@ -188,9 +205,10 @@ echo "| none (15-25 s) | $ok_before of $n_before | - |"
 echo "| 10 % loss, local_mag's host (25-55 s) | $ok_loss of $n_loss | $(first_ok_after 55) s after it ended |"
 echo "| local_gnss's host cut off 10 s (65-75 s) | $ok_part of $n_part | fused again $(first_ok_after 75) s (data) after the link came back |"
 echo "| master stopped 5 s (90-95 s) | - | caught up $(printf '%.2f' "$catchup") s (wall) after SIGCONT |"
-echo "| none (110-150 s) | $ok_after of $n_after | - |"
+echo "| sensors node killed and restarted (--rejoin) at ${restart_t} s; it resumed at ${resumed} s | $ok_restart of $n_restart (112-125 s) | both fused again $(first_ok_after "$restart_t") s (data) after the restart |"
+echo "| none (125-150 s) | $ok_after of $n_after | - |"
 m=$out/master.log
-grep -E "taken as dead|sending again|fused again|isolated|re-admitted" "$m" | sed 's/^[^]]*] /  master: /' | head -12
+grep -E "taken as dead|sending again|fused again|isolated|re-admitted" "$m" "$out/gnss_filter.log" "$out/mag_filter.log" | sed 's/^[^]]*] /  master: /' | head -12
 
 # Peak memory and its growth while local_gnss's host was cut off.
 echo
@@ -203,10 +221,10 @@ awk -v a="$part_wall" -v b="$part_end_wall" '
 
 # Checks.
 [ "$ok_before" -eq "$n_before" ] && [ "$n_before" -ge 8 ] || fail "both locals not fused before the faults"
-[ "$ok_after" -eq "$n_after" ] && [ "$n_after" -ge 35 ] || fail "both locals not fused after the faults"
+[ "$ok_after" -eq "$n_after" ] && [ "$n_after" -ge 22 ] || fail "both locals not fused after the faults"
 [ "$ok_loss" -ge $((n_loss * 9 / 10)) ] || fail "10 % loss on local_mag's link cost more than 10 % of the fused epochs"
 grep -q "local_gnss taken as dead" "$m" || fail "the master did not name local_gnss while its host was cut off"
-grep -q "local_mag taken as dead" "$m" && fail "the master took local_mag as dead (it was local_gnss's host that was cut)"
+grep -q "local_mag taken as dead: nothing received" "$m" && fail "the master took local_mag as dead while it was fine (it was local_gnss's host that was cut)"
 [ -n "$(first_ok_after 75)" ] || fail "local_gnss was not fused again after its host came back"
 growth=$(awk -v a="$part_wall" -v b="$part_end_wall" '
   { if ($1 < a) before[$2] = $3; if ($1 >= a && $1 <= b + 2 && $3 - before[$2] > g) g = $3 - before[$2] }

@@ -11,12 +11,20 @@ namespace fusion::runtime {
 namespace {
 
 // Counts every sample a component writes into the node's activity counter (Node::activity()).
+// Counts the component's writes (activity, for --idle) and keeps the newest sample time it
+// published: the heartbeat reports it as `data_time_ns`, the data time the component is at
+// (how a restarted driver finds where the running vehicle is, StreamDriver).
 class CountingWriter : public TopicWriter {
  public:
-  CountingWriter(std::unique_ptr<TopicWriter> w, std::atomic<int64_t>& activity)
-      : w_(std::move(w)), activity_(activity) {}
+  CountingWriter(std::unique_ptr<TopicWriter> w, std::atomic<int64_t>& activity,
+                 HeaderAccessor header, std::atomic<int64_t>& newest)
+      : w_(std::move(w)), activity_(activity), header_(header), newest_(newest) {}
   bool write(const void* sample) override {
     activity_.fetch_add(1, std::memory_order_relaxed);
+    const int64_t t = header_(sample).stamp_ns();
+    int64_t cur = newest_.load(std::memory_order_relaxed);
+    while (t > cur && !newest_.compare_exchange_weak(cur, t, std::memory_order_relaxed)) {
+    }
     return w_->write(sample);
   }
   bool waitForAcknowledgments(int64_t timeout_ns) override {
@@ -29,6 +37,8 @@ class CountingWriter : public TopicWriter {
  private:
   std::unique_ptr<TopicWriter> w_;
   std::atomic<int64_t>& activity_;
+  HeaderAccessor header_;
+  std::atomic<int64_t>& newest_;
 };
 
 }  // namespace
@@ -103,7 +113,7 @@ class ComponentHost {
     auto w = std::make_shared<CountingWriter>(
         participant_.createWriter(b.topic, b.type_name, b.qos,
                                   [this, role](const TopicEvent& e) { postEvent(role, e); }),
-        activity_);
+        activity_, headerAccessor(b.type_name), newest_published_);
     writers_.push_back(w);
     matched_[role] = [w] { return w->matchedReaders(); };
     return w;
@@ -280,6 +290,10 @@ class ComponentHost {
       hb.counter_names().push_back(k);
       hb.counter_values().push_back(v);
     }
+    if (const int64_t t = newest_published_.load(std::memory_order_relaxed); t != INT64_MIN) {
+      hb.counter_names().push_back("data_time_ns");
+      hb.counter_values().push_back(t);
+    }
     heartbeat_->write(&hb);
   }
 
@@ -301,6 +315,7 @@ class ComponentHost {
   std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
   int foreign_logged_ = 0;
+  std::atomic<int64_t> newest_published_{INT64_MIN};  // the newest sample time written
   HealthStatus status_ = HealthStatus::kOk;
   std::string message_;
   struct Problem {

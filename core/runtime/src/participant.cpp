@@ -254,13 +254,14 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
     for (;;) {
       std::shared_ptr<void> data = makeSample(type_);
       (void)takeUndecodable();
-      if (reader->take_next_sample(data.get(), &info) !=
-          eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-        break;
+      const auto rc = reader->take_next_sample(data.get(), &info);
+      // A payload that did not decode: Fast DDS 2.9.1 removes it and answers NO_DATA, whatever
+      // may follow it in the history, so look again.
       if (takeUndecodable()) {
         emit(TopicEvent::Kind::kUndecodable, ++undecodable_);
         continue;
       }
+      if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) break;
       if (info.valid_data && on_sample_) on_sample_(std::move(data));
     }
   }

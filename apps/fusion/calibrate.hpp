@@ -1,5 +1,6 @@
 #pragma once
-// `fusion calibrate gyro|accel|mag LOG --out FILE` and `fusion allan LOG --out FILE`: sensor-log
+// `fusion calibrate gyro|accel|mag LOG --out FILE`, `fusion allan LOG --out FILE` and
+// `fusion timing LOG`: sensor-log
 // folders in, calibration / noise parameter files out, in the parameter names the drivers and
 // filters read (docs/formats/sensor-log.md, "Calibration input").
 //
@@ -33,5 +34,12 @@ std::string calibrate(const CalibrateOptions& o);
 
 /// Returns a summary; writes `out` (noise parameters) and LOG/allan.csv.
 std::string allan(const std::string& log_dir, const std::string& out);
+
+/// `fusion timing LOG`: the GNSS receiver's velocity lag and the IMU's time offset against the
+/// receiver's positions (nav::estimateGnssTiming) from LOG/<imu_file> and LOG/<gnss_file> of a
+/// moving vehicle, with the launch-file settings that compensate them. *ok is false when either
+/// could not be determined (the summary says why).
+std::string timing(const std::string& log_dir, const std::string& imu_file,
+                   const std::string& gnss_file, bool* ok);
 
 }  // namespace fusion::app

@@ -51,6 +51,8 @@ commands:
   calibrate gyro|accel|mag LOG --out FILE [--temperature] [--field-ut B]
                         a calibration file the drivers read (calibration_file)
   allan LOG --out FILE  noise parameters of a static IMU log, by Allan variance
+  timing LOG [--imu FILE] [--gnss FILE]
+                        a GNSS receiver's velocity lag and the IMU's time offset, from a drive
   report RUN_DIR [--out DIR]
                         plots (PNG) and an HTML page of a recorded run (needs gnuplot)
   smooth RUN_DIR        RTS smoothing of the recorded forward passes (nav_*_smoothed.csv)
@@ -119,6 +121,22 @@ nis_<estimator>.png (NIS of every update against the chi-square 95 % bounds of i
 freedom), health.png (status of every component over time), and report.html showing them with
 the accuracy table of `fusion evaluate`. The data behind each plot is in DIR/data, the gnuplot
 script in DIR/report.gp.
+)"},
+    {"timing", R"(usage: fusion timing LOG [--imu FILE] [--gnss FILE]
+
+Measures, on a sensor-log folder LOG of a vehicle that drives and turns (a run recorded with the
+imu and gnss topics), what the filter needs to know about time and no datasheet states
+(core/nav/gnss_timing.hpp):
+  - how much the GNSS receiver's velocity lags its own positions (a velocity filter inside the
+    receiver): the velocity stamped t + lag against the differences of the positions around t;
+    compensate with the ins_filter's gnss_velocity_delay_s;
+  - how late the IMU's stamps are against the positions: the course change between fixes
+    against the gyro integrated about the vertical (the mean specific force's direction, so no
+    mounting is needed); compensate with the imu driver's time_offset_s (or the gnss driver's).
+Prints each with the residual before and after the shift, the gyro's bias and scale about the
+vertical, and the settings to make. Reads LOG/imu.csv and LOG/gnss.csv unless --imu/--gnss name
+other files of LOG. Exit 3 when either lag cannot be determined (too few moving fixes, no turns,
+the best shift at the edge of +-0.4 s), with the reason.
 )"},
     {"allan", R"(usage: fusion allan LOG --out FILE
 
@@ -507,6 +525,7 @@ int main(int argc, char** argv) {
       {"evaluate", {"skip", "reference", "lever-arm", "truth", "align"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
       {"allan", {"out"}},
+      {"timing", {"imu", "gnss"}},
       {"report", {"out"}},
       {"smooth", {}}};
   auto it = options.find(cmd);
@@ -542,6 +561,16 @@ int main(int argc, char** argv) {
       o.field_uT = number(a, "field-ut", 0.0);
       std::fputs(fusion::app::calibrate(o).c_str(), stdout);
       return 0;
+    }
+    if (cmd == "timing") {
+      if (a.positional.size() != 1) throw std::invalid_argument("timing needs one LOG folder");
+      bool ok = false;
+      std::fputs(fusion::app::timing(
+                     a.positional[0], a.options.count("imu") ? a.options.at("imu") : "imu.csv",
+                     a.options.count("gnss") ? a.options.at("gnss") : "gnss.csv", &ok)
+                     .c_str(),
+                 stdout);
+      return ok ? 0 : 3;
     }
     if (cmd == "smooth") {
       if (a.positional.size() != 1) throw std::invalid_argument("smooth needs one RUN_DIR");

@@ -23,6 +23,7 @@
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/ins_smoother.hpp"
 #include "fusion/nav/ins_timeline.hpp"
+#include "fusion/nav/motion_history.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 
@@ -73,7 +74,15 @@ class InsFilter : public runtime::Component {
         ParamSpec::Double("nhc_sigma_mps", 0.1)
             .range(1e-4, 100)
             .withUnit("m/s")
-            .doc("standard deviation of the non-holonomic constraint"),
+            .doc("standard deviation of the non-holonomic constraint: the body's sideways "
+                 "velocity, and its vertical one unless nhc_vertical_sigma_mps is set"),
+        ParamSpec::Double("nhc_vertical_sigma_mps", 0)
+            .range(0, 100)
+            .withUnit("m/s")
+            .doc("standard deviation of the constraint on the body's vertical velocity, when it "
+                 "differs from the sideways one (a roof-mounted IMU sways sideways in turns; its "
+                 "vertical velocity stays small, and constrains the pitch in a GNSS outage); 0 = "
+                 "nhc_sigma_mps"),
         ParamSpec::Double("nhc_rate_hz", 10)
             .range(0.1, 1000)
             .withUnit("Hz")
@@ -172,12 +181,23 @@ class InsFilter : public runtime::Component {
             .range(0.1, 1000)
             .withUnit("Hz")
             .doc("NavState rate, on a sample-time grid"),
-        ParamSpec::DoubleList("gnss_std_floor", {0, 0})
-            .size(2)
+        ParamSpec::Double("gnss_position_std_floor_m", 0)
             .range(0, 1e3)
-            .doc(
-                "lower bounds of the GNSS position (m) and velocity (m/s) standard deviations: the "
-                "receiver's own can be optimistic for this filter (time tags, lever arm)"),
+            .withUnit("m")
+            .doc("lower bound of a fix's position standard deviation (each axis): the receiver's "
+                 "own can be optimistic for this filter (residual time-tag error times the speed, "
+                 "the lever arm's uncertainty)"),
+        ParamSpec::Double("gnss_velocity_std_floor_mps", 0)
+            .range(0, 1e3)
+            .withUnit("m/s")
+            .doc("lower bound of a fix's velocity standard deviation (each axis)"),
+        ParamSpec::Double("gnss_velocity_delay_s", 0)
+            .range(0, 1)
+            .withUnit("s")
+            .doc("the receiver's velocity, stamped with its fix, is the velocity this long before "
+                 "(a velocity filter inside the receiver; `fusion timing` measures it): it is "
+                 "fused at the fix's stamp moved by the INS's own velocity change over the delay "
+                 "(core/nav/motion_history.hpp); 0 = the velocity is of the stamp"),
         ParamSpec::Bool("accept_resets", true)
             .doc("take the master's fusion resets (false for the centralized baseline). Only an "
                  "integration_filter in fusion_reset mode that lists this filter in the launch "
@@ -235,7 +255,10 @@ class InsFilter : public runtime::Component {
     s.removed = {{"stationary_limits",
                   "replaced by still_max_gravity_offset_mps2 (its first element) and "
                   "still_max_mean_rate_radps (its second), now tested on the mean of each "
-                  "still_block_s block rather than on every sample"}};
+                  "still_block_s block rather than on every sample"},
+                 {"gnss_std_floor",
+                  "replaced by gnss_position_std_floor_m (its first element) and "
+                  "gnss_velocity_std_floor_mps (its second)"}};
     s.topics = {
         {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
          QosRole::kSensor, "ordered sensor stream"},
@@ -308,11 +331,15 @@ class InsFilter : public runtime::Component {
     alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
     frozen_speed_ = p.getDouble("frozen_speed_mps");
     nhc_sigma_ = p.getDouble("nhc_sigma_mps");
+    nhc_vertical_sigma_ = p.getDouble("nhc_vertical_sigma_mps") > 0
+                              ? p.getDouble("nhc_vertical_sigma_mps")
+                              : nhc_sigma_;
     nhc_ns_ = std::llround(1e9 / p.getDouble("nhc_rate_hz"));
     publish_ns_ = std::llround(1e9 / p.getDouble("publish_rate_hz"));
     heading_from_mag_ = p.getString("heading_source") == "mag";
-    pos_floor_ = p.getDoubleList("gnss_std_floor")[0];
-    vel_floor_ = p.getDoubleList("gnss_std_floor")[1];
+    pos_floor_ = p.getDouble("gnss_position_std_floor_m");
+    vel_floor_ = p.getDouble("gnss_velocity_std_floor_mps");
+    vel_delay_ns_ = std::llround(p.getDouble("gnss_velocity_delay_s") * 1e9);
     declination_ = p.getDouble("declination_deg") * kDeg;
     mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
     aiding_timeout_ns_ = std::llround(p.getDouble("aiding_timeout_s") * 1e9);
@@ -640,7 +667,7 @@ class InsFilter : public runtime::Component {
       propagateTo(tg);
       if (use_nhc_ && next_nhc_ == tg) {
         recordBegin(tg);
-        report(tg, "nhc", ekf_->updateNonHolonomic(nhc_sigma_));
+        report(tg, "nhc", ekf_->updateNonHolonomic(nhc_sigma_, nhc_vertical_sigma_));
         recordEnd(tg, false);
         next_nhc_ += nhc_ns_;
       }
@@ -654,7 +681,9 @@ class InsFilter : public runtime::Component {
     return true;
   }
   void propagateTo(int64_t t) {
+    const Vec3 v0 = ekf_->state().v_n;
     if (tl_.propagate(*ekf_, t) != estimation::Status::kOk) ++counter("predict_failed");
+    if (vel_delay_ns_ > 0) motion_.add(t, ekf_->state().v_n - v0);  // propagation only
   }
 
   // Before alignment: markers on the publication grid, and the alignment (core/nav/alignment).
@@ -680,6 +709,7 @@ class InsFilter : public runtime::Component {
     log().info("aligned at t = ", std::to_string(r.t_ns * 1e-9), " s ", r.how);
     publishMarkersUpTo(r.t_ns);
     tl_.start(r.t_ns, held);
+    motion_.clear();
     next_nhc_ = nav::gridCeil(r.t_ns + 1, nhc_ns_);
     clearProblem("not aligned");
   }
@@ -853,11 +883,20 @@ class InsFilter : public runtime::Component {
     const auto rp = ekf_->updatePosition(pos, Rp);
     if (rp.accepted) aidingHeard(t, silent_gnss_, last_gnss_t_, "gnss");
     report(t, "gnss_pos", rp);
-    const Vec3 v = vec(g.velocity_ned_mps());
+    Vec3 v = vec(g.velocity_ned_mps());
     Mat3 Rv = mat(g.velocity_covariance_ned());
     for (int i = 0; i < 3; ++i)
       Rv(i, i) = std::max(Rv(i, i), vel_floor_ * vel_floor_);
-    if (v.allFinite()) report(t, "gnss_vel", ekf_->updateVelocity(v, Rv));
+    bool use_v = v.allFinite();
+    if (use_v && vel_delay_ns_ > 0) {  // the velocity of t - delay, moved to t by the INS
+      const auto dv = motion_.velocityChange(t - vel_delay_ns_, t);
+      if (dv)
+        v += *dv;
+      else
+        ++counter("gnss_vel_skipped_delay_unknown");  // the filter started less than a delay ago
+      use_v = dv.has_value();
+    }
+    if (use_v) report(t, "gnss_vel", ekf_->updateVelocity(v, Rv));
     recordEnd(t, false);
   }
 
@@ -1089,9 +1128,11 @@ class InsFilter : public runtime::Component {
   bool ran_ = false;  // start() was called: the node started
   bool have_last_fix_ = false;
   std::array<double, 3> last_fix_{};
-  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1;
+  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1, nhc_vertical_sigma_ = 0.1;
   bool use_nhc_ = false;
   double pos_floor_ = 0, vel_floor_ = 0;
+  int64_t vel_delay_ns_ = 0;
+  nav::MotionHistory motion_{2'000'000'000};  // > the largest gnss_velocity_delay_s
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
   int64_t aiding_timeout_ns_ = 0, last_gnss_t_ = -1, last_mag_t_ = -1;
   bool silent_gnss_ = false, silent_mag_ = false, have_mag_ref_ = false;

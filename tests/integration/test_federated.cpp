@@ -239,16 +239,19 @@ TEST(Federated, AMagnetometerStepASilentMagnetometerAndAnImuGapCorruptNoEstimate
 // + 40 s + 45 k s; the car starts moving at 38 s, with its engine idling before), against the
 // untouched RTK fixes, at the antenna, the estimate interpolated at each fix's time (after the
 // update's jump at a fused fix). Every outage must be covered: the filter aligns on the GNSS
-// course under engine vibration before the first one (the per-sample stillness test of before
-// aligned only at 212 s). Measured 2026-12-16: with GNSS 0.271 m; drift at the last withheld fix
-// mean 3.27 m, worst 11.8 m (issue 15's targets, 0.08 m and 2.0 m, are not reached yet).
-TEST(Federated, RtklibexplorerDriveAlignsUnderVibrationAndCoversElevenGnssOutages) {
+// course under engine vibration before the first one. Issue 15's targets are asserted: with
+// GNSS <= 0.08 m, mean drift at the last withheld fix <= 2.0 m. Measured 2026-12-19: 0.076 m and
+// 1.90 m (before the time alignment of `fusion timing`: 0.271 m and 3.27 m). The launch file's
+// timing is measured again here on the recorded imu and gnss topics, so that a change in a
+// driver's stamps shows up as a timing change rather than only as a worse score.
+TEST(Federated, RtklibexplorerDriveFollowsRtkAndDriftsLittleInElevenGnssOutages) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-drive-" + std::to_string(getpid());
   fsys::remove_all(root);
   Process launch(
       {kFusion, "launch", kSource + "/launch_configs/replay_rtklibexplorer_ins.yaml", "--duration",
-       "12", "--idle", "2", "--set", "components.recorder.parameters.output_dir=" + root},
+       "12", "--idle", "2", "--set", "components.recorder.parameters.output_dir=" + root, "--set",
+       "components.recorder.parameters.record=ins/nav,gnss,gnss_ref,imu"},
       root + ".log");
   const auto st = launch.wait(60s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << launch.log();
@@ -261,22 +264,37 @@ TEST(Federated, RtklibexplorerDriveAlignsUnderVibrationAndCoversElevenGnssOutage
       summary("gaps covered ([0-9]+) of ([0-9]+), drift mean ([0-9.]+) m, worst ([0-9.]+) m");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(out, m, rmse)) << out;
-  EXPECT_LT(std::stod(m[1]), 0.4);
+  EXPECT_LE(std::stod(m[1]), 0.08) << "following the RTK fixes (issue 15: <= 0.08 m)";
   int gaps = 0;
   for (auto it = std::sregex_iterator(out.begin(), out.end(), drift); it != std::sregex_iterator();
        ++it, ++gaps)
-    EXPECT_LT(std::stod((*it)[1]), 20.0) << out;
+    EXPECT_LT(std::stod((*it)[1]), 10.0) << out;
   EXPECT_EQ(gaps, 11) << out;
   ASSERT_TRUE(std::regex_search(out, m, summary)) << out;
   EXPECT_EQ(m[1], "11") << "every outage covered: aligned before the first\n" << out;
-  EXPECT_LT(std::stod(m[3]), 4.5) << out;
+  EXPECT_LE(std::stod(m[3]), 2.0) << "mean outage-end drift (issue 15: <= 2.0 m)\n" << out;
   const std::string log = launch.log();
   EXPECT_NE(log.find("aligned at t = 1752003298"), std::string::npos)
       << "on the GNSS course 39.75 s after the first fix\n"
       << log;
-  EXPECT_EQ(log.find("rejections in a row"), std::string::npos)
+  EXPECT_EQ(log.find("gnss_pos: 10 rejections in a row"), std::string::npos)
       << "a re-acquisition after an outage must not need the reset rule\n"
       << log;
+
+  // The timing the launch file compensates, measured again: the IMU now on the positions' time
+  // (within 10 ms), the receiver's velocity still 0.128 s behind its positions (a property of the
+  // receiver, compensated in the filter, not in the recorded fixes).
+  Process timing({kFusion, "timing", root + "/drive_ins"}, root + "-timing.log");
+  const auto ts = timing.wait(60s);
+  ASSERT_TRUE(ts && WIFEXITED(*ts) && WEXITSTATUS(*ts) == 0) << timing.log();
+  const std::string t = timing.log();
+  std::printf("%s", t.c_str());
+  const std::regex lag("velocity lags its positions by (-?[0-9.]+) s"),
+      imu("IMU stamps are ([0-9.]+) s ");
+  ASSERT_TRUE(std::regex_search(t, m, lag)) << t;
+  EXPECT_NEAR(std::stod(m[1]), 0.128, 0.01) << t;
+  ASSERT_TRUE(std::regex_search(t, m, imu)) << t;
+  EXPECT_LT(std::stod(m[1]), 0.01) << t;
   fsys::remove_all(root);
 }
 

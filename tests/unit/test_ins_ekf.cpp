@@ -428,3 +428,28 @@ TEST(InsEkf, MagnetometerHeadingsFromItsOwnTiltDoNotDriveTheTiltAtRest) {
   EXPECT_LT(worst_sigmas, 3.0);
   EXPECT_LT(worst_deg, 0.5);
 }
+
+// The non-holonomic constraint with its own sideways and vertical sigmas: each component is
+// corrected by its own weight (a Kalman gain of P / (P + R) per axis at this geometry), and the
+// one-sigma form is the two-sigma form with both equal.
+TEST(InsEkf, NonHolonomicSidewaysAndVerticalSigmasWeighTheirOwnAxis) {
+  fn::InsEkfConfig c;
+  c.initial.velocity_mps = 0.3;
+  c.initial.tilt_rad = c.initial.heading_rad = 1e-5;  // the velocity alone takes the correction
+  fn::InsEkf f(c);
+  // heading north at 10 m/s, but 0.2 m/s east and 0.2 m/s down: both violate the constraint
+  fn::InsState s{fn::wgs84::fromDegrees(47, 8, 400), Vec3(10, 0.2, 0.2), fn::Quat::Identity()};
+  fn::InsEkf same = f;
+  f.initialize(s, Vec3::Zero(), Vec3::Zero());
+  same.initialize(s, Vec3::Zero(), Vec3::Zero());
+  fn::InsEkf one = same;
+  ASSERT_TRUE(f.updateNonHolonomic(1.0, 0.03).accepted);
+  const Vec3 v = f.state().q_nb.toRotationMatrix().transpose() * f.state().v_n;
+  EXPECT_GT(std::abs(v.y()), 0.15)
+      << "a loose sideways constraint hardly moves the sideways velocity";
+  EXPECT_LT(std::abs(v.z()), 0.01) << "a tight vertical one brings the vertical velocity to ~0";
+  ASSERT_TRUE(same.updateNonHolonomic(0.1, 0.1).accepted);
+  ASSERT_TRUE(one.updateNonHolonomic(0.1).accepted);
+  EXPECT_EQ(same.state().v_n, one.state().v_n);
+  EXPECT_EQ(same.covariance(), one.covariance());
+}

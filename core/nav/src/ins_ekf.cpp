@@ -391,6 +391,10 @@ MeasurementResult InsEkf::updateMagneticHeading(double heading, double variance,
 }
 
 MeasurementResult InsEkf::updateNonHolonomic(double sigma) {
+  return updateNonHolonomic(sigma, sigma);
+}
+
+MeasurementResult InsEkf::updateNonHolonomic(double lateral_sigma, double vertical_sigma) {
   // v_b = C_bn v_n with C_nb = (I + [psi x]) C_hat: v_b = C_hat' v_hat + C_hat' dv + C_hat' [v x]
   // psi.
   const Mat3 Ct = s_.q_nb.toRotationMatrix().transpose();
@@ -400,7 +404,9 @@ MeasurementResult InsEkf::updateNonHolonomic(double sigma) {
   H.block<2, 3>(0, kV) = Hv.bottomRows<2>();
   H.block<2, 3>(0, kA) = Hpsi.bottomRows<2>();
   Vec<2> y(-v_b.y(), -v_b.z());
-  const Mat<2, 2> R = Mat<2, 2>::Identity() * sigma * sigma;
+  Mat<2, 2> R = Mat<2, 2>::Zero();
+  R(0, 0) = lateral_sigma * lateral_sigma;
+  R(1, 1) = vertical_sigma * vertical_sigma;
   return update<2>(y, H, R, kNonHolonomic);
 }
 

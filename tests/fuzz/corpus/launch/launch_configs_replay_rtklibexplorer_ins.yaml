@@ -1,6 +1,8 @@
 # INS/GNSS on the rtklibexplorer car drive with eleven injected 14.75 s GNSS outages: the
 # horizontal drift at the end of each against the RTK fixes (`fusion evaluate runs/drive_ins
-# --reference gnss_ref.csv`). The filter aligns on the GNSS course as the car drives off (its
+# --reference gnss_ref.csv`), and how closely the estimate follows the RTK fixes between them.
+# The time alignment below (IMU offset, the receiver's velocity lag) was measured with
+# `fusion timing` on a recording of this file's imu and gnss topics. The filter aligns on the GNSS course as the car drives off (its
 # engine idling before: block means, not samples, judge stillness), 2 s before the first outage. Drivers as in replay_rtklibexplorer.yaml; the fixes go twice: with the outages to
 # the filter, untouched to the recorder as the reference.
 # Replays the rtklibexplorer car drive (../tests/data/gnss_imu_drive_rtklibexplorer, see its
@@ -23,8 +25,12 @@ components:
       time_unit: ms
       time_scale: 1.000291667
       # GPST (calendar seconds since 1970) = tick_s * scale + offset, offset placing tick 261916 ms
-      # at 1752003261.854 s - 0.125 s: 1752003261.729 - 261.916 * 1.000291667
-      time_offset_s: 1752002999.7366078
+      # at 1752003261.854 s - 0.125 s (upstream's logging delay): 1752003261.729 - 261.916 *
+      # 1.000291667 = 1752002999.7366078; minus 0.081 s more, measured on this drive by
+      # `fusion timing` (the gyro's turn rate against the course of the RTK positions: 0.51 ->
+      # 0.32 deg RMS; gyro bias about the vertical -0.172 deg/s, as at rest, scale 1.0014).
+      # Upstream's 0.125 s is the lag of the receiver's velocity (below), not of the IMU.
+      time_offset_s: 1752002999.6556078
       # drive_config imu_misalign is [180, -6.79, 185.35]; its pitch sign is the opposite of this
       # driver's convention (v_b = R_bs v_s, R_bs from Euler ZYX): with -6.79 the accelerometer
       # at rest reads 0.24 g forward, with +6.79 it is level. Yaw: 185.35 measured against
@@ -79,13 +85,21 @@ components:
       lever_arm_m: [0.0, -0.05, 0.0]        # antenna relative to the IMU (drive_config)
       # drive_config gives 0.0038 deg/s/rtHz and 70 ug/rtHz for a still sensor; this unfiltered log
       # carries the car's vibration (upstream low-passes it at 10 Hz), so the filter takes more:
+      # the accelerometer's spread with the engine idling (first 30 s) is 0.10-0.14 m/s^2 per
+      # sample at 100 Hz, 0.01 m/s^2/rtHz.
       gyro_noise_density_dps_rthz: 0.02
-      accel_noise_density_mps2_rthz: 0.005
+      accel_noise_density_mps2_rthz: 0.01
       gyro_bias_instability_dps: 0.01
       accel_bias_instability_mps2: 0.01
       initial_sigma: [0.5, 0.5, 0.02, 0.1, 0.1, 0.1]
-      nhc_sigma_mps: 0.5                    # roof-mounted IMU: body roll in turns moves it sideways
-      gnss_std_floor: [0.3, 0.2]            # RTK says 1 cm; time tags and lever arm are not that good
+      # The receiver's velocity lags its own positions by 0.128 s (`fusion timing`: against the
+      # positions' differences 0.151 -> 0.024 m/s RMS); fused at the fix's stamp moved by the
+      # INS's own velocity change over that delay.
+      gnss_velocity_delay_s: 0.128
+      # RTK says 1 cm: what remains after the timing above is ~5 ms of stamp uncertainty at
+      # 7-16 m/s and the lever arm's; the velocity's residual against the positions is 0.024 m/s.
+      gnss_position_std_floor_m: 0.03
+      gnss_velocity_std_floor_mps: 0.03
   recorder: {type: recorder, parameters: {record: "ins/nav,gnss,gnss_ref", output_dir: ../runs, run_name: drive_ins}}
 nodes:
   all: {components: [imu, gnss, gnss_ref, sync, ins, recorder]}

@@ -153,6 +153,11 @@ class InsEkf {
   /// Non-holonomic constraint of a ground vehicle: no lateral and no vertical velocity in the
   /// body frame (v_b,y = v_b,z = 0), each with standard deviation sigma_mps.
   MeasurementResult updateNonHolonomic(double sigma_mps);
+  /// The same with a sideways and a vertical standard deviation of their own: a roof-mounted IMU
+  /// sways sideways with the body's roll in turns far more than it moves vertically, and the
+  /// vertical constraint is what keeps the pitch (gravity's leak into the forward acceleration)
+  /// observed in a GNSS outage.
+  MeasurementResult updateNonHolonomic(double lateral_sigma_mps, double vertical_sigma_mps);
 
   /// Crosses a gap in the IMU stream of gap_s seconds: predicts holding `held` (steps of at most
   /// 10 ms), then adds the covariance of the motion nobody measured: an unknown constant

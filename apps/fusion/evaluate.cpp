@@ -3,6 +3,7 @@
 #include "run_folder.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -69,6 +70,104 @@ std::vector<LocalRef> readLocalReference(const std::string& path) {
   return out;
 }
 
+// The mean of rotations (quaternions brought onto one hemisphere, averaged, normalized): the
+// rotation closest to all of them for small spreads.
+Quat meanRotation(const std::vector<Quat>& q) {
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+  for (const Quat& k : q)
+    sum += (k.coeffs().dot(q.front().coeffs()) < 0 ? -1.0 : 1.0) * k.coeffs();
+  Quat m;
+  m.coeffs() = sum.normalized();
+  return m;
+}
+
+// The world rotation R_nw (over the window's pairs) and, with body, the body rotation R_rb (from
+// the relative motions of every pair) of C_nb(est) = R_nw C_wb(ref) R_rb.
+struct RotationFit {
+  Quat R_nw = Quat::Identity(), R_rb = Quat::Identity();
+  double residual_deg = 0;  // RMS of the rotation left over every pair
+  double ref_span_deg = 0;  // the largest angle between the reference's attitudes
+};
+RotationFit fitRotations(const std::vector<std::pair<Quat, Quat>>& pairs,
+                         const std::vector<bool>& in_window, bool body) {
+  RotationFit f;
+  if (body && pairs.size() > 2) {
+    // The body rotation first, from relative motions, which the world rotation does not touch:
+    // C_e,i' C_e,j = R_rb' (C_r,i' C_r,j) R_rb, so each relative rotation's vector a_e (estimator
+    // body) is R_rb' a_r (reference body): R_rb by SVD over the pairs of epochs 1/50 of the run
+    // apart that turned by 2..120 deg by the same angle in both (Kabsch), then the world rotation
+    // over the window.
+    const std::size_t step = std::max<std::size_t>(1, pairs.size() / 50);
+    std::vector<std::pair<Vec3, Vec3>> motions;  // (a_e, a_r)
+    for (std::size_t i = 0; i + step < pairs.size(); ++i) {
+      const std::size_t j = i + step;
+      const Vec3 a_e =
+          nav::rotationVectorFromQuaternion(pairs[i].first.conjugate() * pairs[j].first);
+      const Vec3 a_r =
+          nav::rotationVectorFromQuaternion(pairs[i].second.conjugate() * pairs[j].second);
+      const double ang = a_r.norm() * nav::kRadToDeg;
+      if (ang < 2 || ang > 120) continue;
+      // a rotation's angle is the same in any frame: a pair where the two disagree (one of them
+      // wrong, e.g. a reference pulled by a disturbance) says nothing about the frames
+      if (std::abs(a_e.norm() - a_r.norm()) * nav::kRadToDeg > std::max(1.0, 0.05 * ang)) continue;
+      motions.emplace_back(a_e, a_r);
+    }
+    // Kabsch, then again without the motions that disagree by more than 3 times the median (a
+    // stretch where one of the two is wrong), twice.
+    std::vector<bool> use(motions.size(), true);
+    for (int pass = 0; pass < 3 && !motions.empty(); ++pass) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      for (std::size_t k = 0; k < motions.size(); ++k)
+        if (use[k]) H += motions[k].first * motions[k].second.transpose();
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+      f.R_rb = Quat(Eigen::Matrix3d(svd.matrixV() * D * svd.matrixU().transpose())).normalized();
+      std::vector<double> r(motions.size());
+      for (std::size_t k = 0; k < motions.size(); ++k)
+        r[k] = (motions[k].second - f.R_rb * motions[k].first).norm();
+      std::vector<double> sorted = r;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                       sorted.end());
+      const double limit = std::max(3 * sorted[sorted.size() / 2], 0.2 * nav::kDegToRad);
+      for (std::size_t k = 0; k < motions.size(); ++k)
+        use[k] = r[k] <= limit;
+    }
+  }
+  // The world rotation over the window, given the body rotation (identity without body_align).
+  std::vector<Quat> w;
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (in_window[k])
+      w.push_back(pairs[k].first * f.R_rb.conjugate() * pairs[k].second.conjugate());
+  f.R_nw = meanRotation(w);
+  double se = 0;
+  for (const auto& [e, r] : pairs) {
+    se += std::pow(Eigen::AngleAxisd(e * (f.R_nw * r * f.R_rb).conjugate()).angle(), 2);
+    f.ref_span_deg =
+        std::max(f.ref_span_deg,
+                 Eigen::AngleAxisd(pairs.front().second.conjugate() * r).angle() * nav::kRadToDeg);
+  }
+  f.residual_deg =
+      std::sqrt(se / static_cast<double>(std::max<std::size_t>(1, pairs.size()))) * nav::kRadToDeg;
+  return f;
+}
+
+std::string describeFit(const std::string& name, const RotationFit& f, bool body) {
+  const nav::EulerZYX w = nav::eulerFromQuaternion(f.R_nw), b = nav::eulerFromQuaternion(f.R_rb);
+  char buf[512];
+  if (!body) return "";
+  std::snprintf(buf, sizeof buf,
+                "reference body -> %s body: roll %.3f pitch %.3f yaw %.3f deg (world: roll %.3f "
+                "pitch %.3f yaw %.3f deg), from every shared epoch, residual RMS %.3f deg%s\n",
+                name.c_str(), b.roll * nav::kRadToDeg, b.pitch * nav::kRadToDeg,
+                b.yaw * nav::kRadToDeg, w.roll * nav::kRadToDeg, w.pitch * nav::kRadToDeg,
+                w.yaw * nav::kRadToDeg, f.residual_deg,
+                f.ref_span_deg < 30 ? "; WARNING: the reference turns by less than 30 deg in all, "
+                                      "so the body and world rotations are hardly separable"
+                                    : "");
+  return buf;
+}
+
 // The reference as a geodetic truth for one estimator: its world frame rotated and moved onto
 // the estimator's NED (origin: the estimator's first epoch in the window) by the mean over the
 // window of C_nb(est) C_wb(ref)' and of the position difference. Velocity: central differences.
@@ -125,16 +224,18 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
   if (win.size() < 2)
     throw std::runtime_error(nav_csv.string() + ": fewer than two epochs in the alignment window " +
                              std::to_string(from) + ".." + std::to_string(to) + " s (see --align)");
-  // Rotation world -> NED: the mean of the per-epoch rotations (quaternions on one hemisphere).
-  Eigen::Vector4d sum = Eigen::Vector4d::Zero();
-  const Quat first = win.front().first.q * win.front().second.q.conjugate();
-  for (const auto& [e, r] : win) {
-    Quat k = e.q * r.q.conjugate();
-    if (k.coeffs().dot(first.coeffs()) < 0) k.coeffs() *= -1;
-    sum += k.coeffs();
+  // Rotation world -> NED: the mean of the per-epoch rotations over the window; with
+  // body_align, also the reference body -> estimator body rotation over every shared epoch.
+  std::vector<std::pair<Quat, Quat>> pairs;
+  std::vector<bool> in_window;
+  for (const auto& e : est) {
+    LocalRef r;
+    if (!refAt(e.t, &r)) continue;
+    pairs.emplace_back(e.q, r.q);
+    in_window.push_back(e.t >= a_ns && e.t <= b_ns);
   }
-  Quat R_nw;
-  R_nw.coeffs() = sum.normalized();
+  const RotationFit fit = fitRotations(pairs, in_window, ts.body_align);
+  const Quat R_nw = fit.R_nw, R_rb = fit.R_rb;
   const nav::wgs84::Geodetic origin = win.front().first.p;
   Vec3 d = Vec3::Zero();
   for (const auto& [e, r] : win)
@@ -143,7 +244,7 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
   double se_p = 0, se_a = 0;
   for (const auto& [e, r] : win) {
     se_p += (nav::wgs84::geodeticToNed(e.p, origin) - (R_nw * r.p + d)).squaredNorm();
-    se_a += std::pow(Eigen::AngleAxisd(e.q * (R_nw * r.q).conjugate()).angle(), 2);
+    se_a += std::pow(Eigen::AngleAxisd(e.q * (R_nw * r.q * R_rb).conjugate()).angle(), 2);
   }
   const nav::EulerZYX eu = nav::eulerFromQuaternion(R_nw);
   char buf[512];
@@ -155,6 +256,7 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
                 from, to, std::sqrt(se_p / static_cast<double>(win.size())),
                 std::sqrt(se_a / static_cast<double>(win.size())) * nav::kRadToDeg);
   *report += buf;
+  *report += describeFit(nav_csv.stem().string().substr(4), fit, ts.body_align);
   std::vector<Truth> out;
   out.reserve(ref.size());
   for (std::size_t i = 0; i < ref.size(); ++i) {
@@ -162,9 +264,118 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
     const double dt = static_cast<double>(ref[b].t - ref[a].t) * 1e-9;
     const Vec3 v_w = dt > 0 ? Vec3((ref[b].p - ref[a].p) / dt) : Vec3::Zero();
     out.push_back({ref[i].t, nav::wgs84::nedToGeodetic(R_nw * ref[i].p + d, origin), R_nw * v_w,
-                   (R_nw * ref[i].q).normalized()});
+                   (R_nw * ref[i].q * R_rb).normalized()});
   }
   return out;
+}
+
+// One attitude estimator (heading_<name>.csv: heading, roll, pitch and their sigmas) against
+// the truth's attitude: geodetic truth as it is, a local reference through its world (and, with
+// body_align, body) rotation fitted to this estimator.
+struct AttitudeStats {
+  std::string name;
+  long epochs = 0, within5 = 0, nees_n = 0;
+  double se_roll = 0, se_pitch = 0, se_heading = 0, se_angle = 0, nees_heading = 0, nees_tilt = 0;
+};
+
+AttitudeStats scoreAttitude(const fs::path& csv, const std::vector<Truth>* truth,
+                            const std::vector<LocalRef>* local, const TruthSource& ts,
+                            double skip_s, std::string* report) {
+  AttitudeStats s;
+  s.name = csv.stem().string().substr(8);
+  struct Est {
+    int64_t t;
+    Quat q;
+    double std_h, std_t;
+  };
+  std::vector<Est> est;
+  {
+    CsvReader r(csv.string(), {"heading_rad", "roll_rad", "pitch_rad"},
+                {"std_heading_rad", "std_tilt_rad"});
+    Row row;
+    while (r.next(row)) {
+      const auto& v = row.values;
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) continue;
+      est.push_back(
+          {row.t_ns, nav::quaternionFromEuler(nav::EulerZYX{v[0], v[2], v[1]}), v[3], v[4]});
+    }
+  }
+  // The truth's attitude at t: a geodetic truth's, or the reference's through the fitted rotations.
+  std::vector<std::pair<int64_t, Quat>> ref_q;
+  RotationFit fit;
+  const auto refAt = [&](int64_t t, Quat* q) {
+    if (truth) {
+      Truth x;
+      if (!truthAt(*truth, t, &x)) return false;
+      *q = x.q;
+      return true;
+    }
+    auto it = std::lower_bound(local->begin(), local->end(), t,
+                               [](const LocalRef& a, int64_t x) { return a.t < x; });
+    if (it == local->end() || (it == local->begin() && it->t != t)) return false;
+    if (it->t == t) {
+      *q = it->q;
+      return true;
+    }
+    const LocalRef &b = *it, &a = *(it - 1);
+    *q = a.q.slerp(static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t), b.q);
+    return true;
+  };
+  if (local) {
+    std::vector<std::pair<Quat, Quat>> pairs;
+    std::vector<bool> in_window;
+    int64_t t0 = -1;
+    const double from = std::isfinite(ts.align_from_s) ? ts.align_from_s : 0.0;
+    const double to = std::isfinite(ts.align_to_s) ? ts.align_to_s : from + 10.0;
+    int n_window = 0;
+    for (const Est& e : est) {
+      Quat q;
+      if (!refAt(e.t, &q)) continue;
+      if (t0 < 0) t0 = e.t;
+      const double since = static_cast<double>(e.t - t0) * 1e-9;
+      pairs.emplace_back(e.q, q);
+      in_window.push_back(since >= from && since <= to);
+      n_window += in_window.back();
+    }
+    if (n_window < 2)
+      throw std::runtime_error(csv.string() + ": fewer than two epochs in the alignment window " +
+                               std::to_string(from) + ".." + std::to_string(to) +
+                               " s (see --align)");
+    fit = fitRotations(pairs, in_window, ts.body_align);
+    const nav::EulerZYX w = nav::eulerFromQuaternion(fit.R_nw);
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "world frame -> NED for %s: roll %.3f pitch %.3f yaw %.3f deg, from %d epochs "
+                  "in %.1f..%.1f s\n",
+                  s.name.c_str(), w.roll * nav::kRadToDeg, w.pitch * nav::kRadToDeg,
+                  w.yaw * nav::kRadToDeg, n_window, from, to);
+    *report += buf;
+    *report += describeFit(s.name, fit, ts.body_align);
+  }
+  double first_t = NAN;
+  for (const Est& e : est) {
+    Quat q;
+    if (!refAt(e.t, &q)) continue;
+    const double t_s = static_cast<double>(e.t) * 1e-9;
+    if (std::isnan(first_t)) first_t = t_s;
+    if (t_s - first_t < skip_s) continue;
+    if (local) q = fit.R_nw * q * fit.R_rb;
+    const nav::EulerZYX te = nav::eulerFromQuaternion(q), ee = nav::eulerFromQuaternion(e.q);
+    const double dr = nav::wrapAngle(te.roll - ee.roll), dp = te.pitch - ee.pitch,
+                 dh = nav::wrapAngle(te.yaw - ee.yaw);
+    ++s.epochs;
+    s.se_roll += dr * dr;
+    s.se_pitch += dp * dp;
+    s.se_heading += dh * dh;
+    s.se_angle += std::pow(Eigen::AngleAxisd(q * e.q.conjugate()).angle(), 2);
+    s.within5 += std::abs(dh) <= 5 * nav::kDegToRad;
+    if (e.std_h > 0 && e.std_t > 0) {
+      ++s.nees_n;
+      s.nees_heading += dh * dh / (e.std_h * e.std_h);
+      s.nees_tilt += (dr * dr + dp * dp) / (e.std_t * e.std_t);
+    }
+  }
+  return s;
 }
 
 }  // namespace
@@ -200,13 +411,21 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
     truth = readTruth(truth_file);
   std::string align_report;
   const auto bounds = estimation::averageChiSquareBounds(9, 1, 0.95);
-  std::vector<fs::path> navs;
+  std::vector<fs::path> navs, headings;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
-    if (n.rfind("nav_", 0) == 0 && e.path().extension() == ".csv") navs.push_back(e.path());
+    if (e.path().extension() != ".csv") continue;
+    if (n.rfind("nav_", 0) == 0) navs.push_back(e.path());
+    if (n.rfind("heading_", 0) == 0) headings.push_back(e.path());
   }
   std::sort(navs.begin(), navs.end());
-  if (navs.empty()) throw std::runtime_error(run_dir + ": no nav_<estimator>.csv");
+  std::sort(headings.begin(), headings.end());
+  if (navs.empty() && headings.empty())
+    throw std::runtime_error(run_dir + ": no nav_<estimator>.csv and no heading_<estimator>.csv");
+  std::vector<AttitudeStats> attitude;
+  for (const auto& p : headings)
+    attitude.push_back(scoreAttitude(p, local ? nullptr : &truth, local ? &local_ref : nullptr, ts,
+                                     skip_s, &align_report));
   std::vector<Stats> all;
   for (const auto& p : navs) {
     Stats s;
@@ -282,40 +501,65 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
                 run_dir.c_str(), all.size(),
                 ts.file.empty() ? "truth.csv" : truth_file.string().c_str(), skip_s);
   os << buf << align_report;
-  std::snprintf(buf, sizeof buf,
-                "%-20s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
-                "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",
-                "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
-  os << buf;
-  for (const auto& s : all) {
-    if (s.epochs == 0 && no_epochs) no_epochs->push_back(s.name);
-    const double n = static_cast<double>(std::max<long>(1, s.epochs));
-    const double span = s.last_t - s.first_t;
-    const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;
+  if (!all.empty()) {
+    std::snprintf(buf, sizeof buf,
+                  "%-20s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
+                  "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",
+                  "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
+    os << buf;
+    for (const auto& s : all) {
+      if (s.epochs == 0 && no_epochs) no_epochs->push_back(s.name);
+      const double n = static_cast<double>(std::max<long>(1, s.epochs));
+      const double span = s.last_t - s.first_t;
+      const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;
+      std::snprintf(
+          buf, sizeof buf,
+          "%-20s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
+          "%6.2f\n",
+          s.name.c_str(), s.epochs, std::sqrt(s.se_h / n), std::sqrt(s.se_v / n),
+          std::sqrt(s.se_vel / n), std::sqrt(s.se_att / n) * nav::kRadToDeg,
+          std::sqrt(s.se_yaw / n) * nav::kRadToDeg,
+          s.nees_n ? s.nees / static_cast<double>(s.nees_n) : NAN,
+          s.nees_n ? 100.0 * static_cast<double>(s.nees_inside) / static_cast<double>(s.nees_n)
+                   : NAN,
+          s.accepted, s.rejected, span > 0 ? s.cpu_s / span * 1e3 : NAN, s.nees_block[0] / nn,
+          s.nees_block[1] / nn, s.nees_block[2] / nn);
+      os << buf;
+    }
     std::snprintf(
         buf, sizeof buf,
-        "%-20s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
-        "%6.2f\n",
-        s.name.c_str(), s.epochs, std::sqrt(s.se_h / n), std::sqrt(s.se_v / n),
-        std::sqrt(s.se_vel / n), std::sqrt(s.se_att / n) * nav::kRadToDeg,
-        std::sqrt(s.se_yaw / n) * nav::kRadToDeg,
-        s.nees_n ? s.nees / static_cast<double>(s.nees_n) : NAN,
-        s.nees_n ? 100.0 * static_cast<double>(s.nees_inside) / static_cast<double>(s.nees_n) : NAN,
-        s.accepted, s.rejected, span > 0 ? s.cpu_s / span * 1e3 : NAN, s.nees_block[0] / nn,
-        s.nees_block[1] / nn, s.nees_block[2] / nn);
+        "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
+        "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
+        "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
+        "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
+        "cpu_ms/s: CPU of the estimator's callbacks per second of data. N_pos, N_vel, N_att: "
+        "mean NEES of the position, velocity and attitude blocks alone (3 dof each: a "
+        "consistent filter gives 3), which says where an overconfident filter is wrong.\n",
+        bounds.lower, bounds.upper);
     os << buf;
   }
-  std::snprintf(
-      buf, sizeof buf,
-      "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
-      "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
-      "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
-      "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
-      "cpu_ms/s: CPU of the estimator's callbacks per second of data. N_pos, N_vel, N_att: "
-      "mean NEES of the position, velocity and attitude blocks alone (3 dof each: a "
-      "consistent filter gives 3), which says where an overconfident filter is wrong.\n",
-      bounds.lower, bounds.upper);
-  os << buf;
+  if (!attitude.empty()) {
+    std::snprintf(buf, sizeof buf, "%-20s %7s %9s %9s %11s %9s %9s %9s %9s\n", "attitude", "epochs",
+                  "roll_deg", "pitch_deg", "heading_deg", "angle_deg", "head<=5", "NEES_h",
+                  "NEES_t");
+    os << buf;
+    for (const auto& a : attitude) {
+      if (a.epochs == 0 && no_epochs) no_epochs->push_back(a.name);
+      const double n = static_cast<double>(std::max<long>(1, a.epochs));
+      const double nn = a.nees_n ? static_cast<double>(a.nees_n) : NAN;
+      std::snprintf(
+          buf, sizeof buf, "%-20s %7ld %9.3f %9.3f %11.3f %9.3f %8.1f%% %9.2f %9.2f\n",
+          a.name.c_str(), a.epochs, std::sqrt(a.se_roll / n) * nav::kRadToDeg,
+          std::sqrt(a.se_pitch / n) * nav::kRadToDeg, std::sqrt(a.se_heading / n) * nav::kRadToDeg,
+          std::sqrt(a.se_angle / n) * nav::kRadToDeg, 100.0 * static_cast<double>(a.within5) / n,
+          a.nees_heading / nn, a.nees_tilt / nn / 2);
+      os << buf;
+    }
+    os << "attitude: RMSE of roll, pitch, heading and of the whole rotation angle; head<=5: share "
+          "of epochs with the heading within 5 deg; NEES_h: mean heading NEES (1 dof: a "
+          "consistent estimator gives 1), NEES_t: mean tilt NEES per axis (roll and pitch against "
+          "the one published tilt sigma: 1).\n";
+  }
   // Horizontal RMSE of every estimator inside each GNSS outage of the scenario (faults.csv).
   if (fs::exists(dir / "faults.csv")) {
     std::ifstream ff(dir / "faults.csv");

@@ -2,7 +2,10 @@
 // `fusion evaluate RUN_DIR`: every estimator of a recorded run (nav_<estimator>.csv) against the
 // run's truth.csv: position, velocity and attitude RMSE, NEES (9 dof: position, velocity,
 // attitude) with its 95 % chi-square interval, samples rejected and CPU per second of data (from
-// health_<estimator>.csv). Prints a table and writes it to RUN_DIR/evaluation.txt.
+// health_<estimator>.csv); and every attitude estimator (heading_<name>.csv: the ahrs, the
+// compass): roll, pitch and heading RMSE, the share of headings within 5 deg, and the heading and
+// tilt NEES against the sigmas it published. Prints the tables and writes them to
+// RUN_DIR/evaluation.txt.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -21,6 +24,11 @@ struct TruthSource {
   /// (NaN: the first 10 s). Rotation: the mean over the window of C_nb(estimate) C_wb(reference)';
   /// offset: the mean position difference; both reported with the residuals inside the window.
   double align_from_s = NAN, align_to_s = NAN;
+  /// A local reference only: also estimate the constant rotation between the reference's body
+  /// frame and the estimator's (a motion-capture rigid body is never the IMU's axes), C_nb(est) =
+  /// R_nw C_wb(ref) R_rb, by alternating means: R_nw over the window, R_rb over every shared epoch
+  /// (so the run must rotate the body; a warning says when it hardly does). Reported.
+  bool body_align = false;
 };
 
 std::string evaluateRun(const std::string& run_dir, double skip_s,

@@ -45,7 +45,7 @@ commands:
                         the topics seen on a DDS domain, with types and endpoint counts
   echo TOPIC [--domain D] [--count N] [--duration S] [--wait S] [--launch FILE]
                         print the samples published on a topic
-  evaluate RUN_DIR [--skip S] [--truth FILE [--align FROM,TO]]
+  evaluate RUN_DIR [--skip S] [--truth FILE [--align FROM,TO] [--body-align]]
                    [--reference FIXES.csv [--lever-arm X,Y,Z]]
                         every estimator against the truth (simulated run) or reference fixes
   calibrate gyro|accel|mag LOG --out FILE [--temperature] [--field-ut B]
@@ -152,7 +152,9 @@ vertical, velocity, attitude and heading RMSE, the mean 9-dof NEES (position, ve
 attitude) and the share of epochs inside its 95 % chi-square interval, the aiding updates
 accepted and rejected, and the CPU time of each estimator per second of data. --skip S leaves
 out the first S seconds of each estimator (default 0). Prints the table and writes it to
-RUN_DIR/evaluation.txt.
+RUN_DIR/evaluation.txt. Every attitude estimator (heading_<name>.csv: the ahrs, the compass)
+gets a second table: roll, pitch, heading and rotation-angle RMSE, the share of headings within
+5 deg, and the heading and tilt NEES against the sigmas it published.
   --reference F   a replayed run without truth: the horizontal position of every estimator at
                   the GNSS antenna against the fixes in RUN_DIR/F (e.g. the untouched RTK
                   stream), the estimate interpolated at each fix's time: overall while the
@@ -164,13 +166,19 @@ RUN_DIR/evaluation.txt.
   --truth FILE    score against FILE instead of RUN_DIR/truth.csv (any run, replayed ones too):
                   a geodetic truth with truth.csv's columns, or a local reference trajectory
                   (t_ns, x_m, y_m, z_m, qw, qx, qy, qz: the body in a world frame of its own,
-                  e.g. motion capture; its body frame taken as the estimator's, velocity by
-                  central differences). A local reference's world frame is aligned to each
+                  e.g. motion capture; its body frame taken as the estimator's unless
+                  --body-align; velocity by central differences). A local reference's world frame is aligned to each
                   estimator's NED: rotation the mean of C_nb(estimate) C_wb(reference)', offset
                   the mean position difference, over
   --align FROM,TO  seconds after the first epoch they share (default 0,10); the alignment and
                   its residuals are printed per estimator. Errors inside the window are small by
                   construction: score after it with --skip.
+  --body-align    a local reference's body frame is not the estimator's (a motion-capture rigid
+                  body): also estimate the constant rotation between them, from the relative
+                  rotations of epochs apart over the whole run (which the world frame does not
+                  touch; the two angles of one motion must agree, outliers are dropped), then
+                  the world rotation over the window; both printed. The run must rotate the body
+                  about more than one axis; under 30 deg of rotation in all it warns.
 )"},
     {"check", R"(usage: fusion check FILE [--set KEY=VALUE]...
 
@@ -243,6 +251,8 @@ Args parse(int argc, char** argv, int first, const std::set<std::string>& with_v
       a.options["temperature"] = "1";  // the flags without a value
     } else if (s == "--rejoin" && with_value.count("rejoin")) {
       a.options["rejoin"] = "1";
+    } else if (s == "--body-align" && with_value.count("body-align")) {
+      a.options["body-align"] = "1";
     } else if (s.rfind("--", 0) == 0) {
       const std::string key = s.substr(2);
       if (!with_value.count(key)) throw std::invalid_argument("unknown option " + s);
@@ -522,7 +532,7 @@ int main(int argc, char** argv) {
       {"security", {"out", "days"}},
       {"topics", {"domain", "duration", "launch"}},
       {"echo", {"domain", "count", "duration", "wait", "launch"}},
-      {"evaluate", {"skip", "reference", "lever-arm", "truth", "align"}},
+      {"evaluate", {"skip", "reference", "lever-arm", "truth", "align", "body-align"}},
       {"calibrate", {"out", "temperature", "reference-c", "field-ut"}},
       {"allan", {"out"}},
       {"timing", {"imu", "gnss"}},
@@ -615,6 +625,9 @@ int main(int argc, char** argv) {
       }
       fusion::app::TruthSource ts;
       if (a.options.count("truth")) ts.file = a.options.at("truth");
+      ts.body_align = a.options.count("body-align") > 0;
+      if (ts.body_align && ts.file.empty())
+        throw std::invalid_argument("--body-align needs --truth FILE");
       if (a.options.count("align")) {
         if (ts.file.empty()) throw std::invalid_argument("--align needs --truth FILE");
         std::string v = a.options.at("align");

@@ -293,3 +293,91 @@ TEST(EvaluateTruth, ATruthFileWithNeitherLayoutIsRefusedByName) {
   EXPECT_NE(p.log().find("neither a geodetic truth"), std::string::npos) << p.log();
   fsys::remove_all(dir);
 }
+
+// An attitude estimator (heading_<name>.csv, as the ahrs writes it) against a motion-capture
+// reference whose world frame and rigid-body frame both differ from the estimator's (world: yaw
+// 30, pitch -2, roll 1 deg; body: roll 180, pitch 5, yaw -90 deg, as a rigid body set up by hand
+// would be), on its own clock. The estimate is exact for 10 s, then 2 deg off in heading.
+// --body-align recovers both rotations (the body from the relative motions, the world over the
+// window) and scores exactly 2 deg of heading and nothing else; without it the body's rotation is
+// scored as the estimator's error.
+TEST(EvaluateTruth, AnAttitudeEstimatorIsScoredThroughTheWorldAndBodyRotationsOfAMocapReference) {
+  namespace fn = fusion::nav;
+  const std::string dir = "/tmp/fusion-evaluate-attitude-" + std::to_string(getpid());
+  fsys::remove_all(dir);
+  fsys::create_directories(dir);
+  constexpr double kD = M_PI / 180;
+  auto att = [](double t) {
+    return fn::quaternionFromEuler(
+        {0.3 * t, 0.2 * std::sin(0.45 * t + 1), 0.3 * std::sin(0.7 * t)});
+  };
+  {
+    std::ofstream f(dir + "/heading_ahrs.csv");
+    f << "t_ns,heading_rad,std_heading_rad,roll_rad,pitch_rad,std_tilt_rad\n";
+    for (int k = 0; k <= 6000; ++k) {
+      const double t = 0.01 * k;
+      fn::Quat q = att(t);
+      if (t > 10.0) q = fn::quaternionFromEuler({2 * kD, 0, 0}) * q;
+      const fn::EulerZYX e = fn::eulerFromQuaternion(q);
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%lld,%.12f,0.0349,%.12f,%.12f,0.01\n", std::llround(t * 1e9),
+                    e.yaw, e.roll, e.pitch);
+      f << buf;
+    }
+  }
+  const fn::Quat R_nw = fn::quaternionFromEuler({30 * kD, -2 * kD, 1 * kD});
+  const fn::Quat R_rb = fn::quaternionFromEuler({-90 * kD, 5 * kD, 180 * kD});
+  {
+    std::ofstream f(dir + "/mocap.csv");
+    f << "t_ns,x_m,y_m,z_m,qw,qx,qy,qz\n";
+    for (int k = 0; k <= 30000; ++k) {
+      const double t = 0.002 * k - 0.0007;  // 500 Hz on its own clock
+      const fn::Quat q = (R_nw.conjugate() * att(t) * R_rb.conjugate()).normalized();
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "%lld,0,0,0,%.12f,%.12f,%.12f,%.12f\n", std::llround(t * 1e9),
+                    q.w(), q.x(), q.y(), q.z());
+      f << buf;
+    }
+  }
+  const std::regex row(
+      R"(\nahrs +([0-9]+) +([0-9.]+) +([0-9.]+) +([0-9.]+) +([0-9.]+) +([0-9.]+)% +([0-9.]+))");
+  Process p(
+      {kFusion, "evaluate", dir, "--skip", "10", "--truth", dir + "/mocap.csv", "--body-align"},
+      dir + "-evaluate.log");
+  const auto st = p.wait(30s);
+  ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
+  const std::string out = p.log();
+  std::printf("%s", out.c_str());
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      out, m,
+      std::regex(R"(reference body -> ahrs body: roll ([-0-9.]+) pitch ([-0-9.]+) yaw ([-0-9.]+) )"
+                 R"(deg \(world: roll ([-0-9.]+) pitch ([-0-9.]+) yaw ([-0-9.]+) deg\))")))
+      << out;
+  // The rotation applied, whatever its Euler angles' wrap (roll 180 = -180).
+  const fn::Quat found =
+      fn::quaternionFromEuler({std::stod(m[3]) * kD, std::stod(m[2]) * kD, std::stod(m[1]) * kD});
+  EXPECT_LT(Eigen::AngleAxisd(found * R_rb.conjugate()).angle() / kD, 0.05);
+  EXPECT_NEAR(std::stod(m[4]), 1.0, 0.05);
+  EXPECT_NEAR(std::stod(m[5]), -2.0, 0.05);
+  EXPECT_NEAR(std::stod(m[6]), 30.0, 0.05);
+  ASSERT_TRUE(std::regex_search(out, m, row)) << out;
+  EXPECT_EQ(m[1], "5000") << "epochs after the 10 s skipped";
+  EXPECT_LT(std::stod(m[2]), 0.02) << "roll";
+  EXPECT_LT(std::stod(m[3]), 0.02) << "pitch";
+  EXPECT_NEAR(std::stod(m[4]), 2.0, 0.02) << "heading";
+  EXPECT_NEAR(std::stod(m[5]), 2.0, 0.02) << "rotation angle";
+  EXPECT_NEAR(std::stod(m[6]), 100.0, 0.01) << "every heading within 5 deg";
+  // NEES_h: (2 deg / 0.0349 rad)^2 = 1.0
+  EXPECT_NEAR(std::stod(m[7]), 1.0, 0.01);
+  // Without --body-align the rigid body's own rotation is scored as error.
+  Process q({kFusion, "evaluate", dir, "--skip", "10", "--truth", dir + "/mocap.csv"},
+            dir + "-evaluate-nobody.log");
+  ASSERT_TRUE(q.wait(30s).has_value());
+  const std::string qlog = q.log();
+  ASSERT_TRUE(std::regex_search(
+      qlog, m, std::regex(R"(\nahrs +[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +([0-9.]+))")))
+      << qlog;
+  EXPECT_GT(std::stod(m[1]), 10.0) << qlog;
+  fsys::remove_all(dir);
+}

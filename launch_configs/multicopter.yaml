@@ -13,8 +13,12 @@
 # tests/integration/test_multicopter_mc.cpp runs it over seeds.
 vehicle: copter
 components:
+  # The scenario's IMU noise, given to the driver (its published covariance, at the IMU's rate)
+  # and to every filter (their process noise): without it the filters ran the defaults (0.005,
+  # 0.0006), half and a third of the truth, and were overconfident (centralized NEES 10.7).
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/multicopter.yaml, speed: 0,
-        gyro_noise_density_dps_rthz: 0.01, accel_noise_density_mps2_rthz: 0.002}}
+        gyro_noise_density_dps_rthz: 0.01, accel_noise_density_mps2_rthz: 0.002,
+        nominal_rate_hz: 400}}
   mag: {type: magnetometer, parameters: {source: sim, scenario: scenarios/multicopter.yaml, speed: 0,
         noise_std_uT: 1.0}}
   gnss: {type: gnss, parameters: {source: sim, scenario: scenarios/multicopter.yaml, speed: 0}}
@@ -22,16 +26,18 @@ components:
   local_gnss:
     type: ins_filter
     parameters: {aiding: gnss, beta: 0.5, declination_deg: 1.9, alignment_s: 30,
-                 mag_heading_std_deg: 3}
+                 mag_heading_std_deg: 3, gyro_noise_density_dps_rthz: 0.01,
+                 accel_noise_density_mps2_rthz: 0.002}
   local_mag:
     type: ins_filter
     parameters: {aiding: mag, beta: 0.5, declination_deg: 1.9, alignment_s: 30,
-                 mag_heading_std_deg: 3}
+                 mag_heading_std_deg: 3, gyro_noise_density_dps_rthz: 0.01,
+                 accel_noise_density_mps2_rthz: 0.002}
   centralized:
     type: ins_filter
     parameters: {aiding: "gnss,mag", beta: 1.0, declination_deg: 1.9, alignment_s: 30,
-                 mag_heading_std_deg: 3,
-                 accept_resets: false}
+                 mag_heading_std_deg: 3, gyro_noise_density_dps_rthz: 0.01,
+                 accel_noise_density_mps2_rthz: 0.002, accept_resets: false}
   master:
     type: integration_filter
     parameters: {locals: "local_gnss,local_mag", betas: [0.5, 0.5], mode: no_reset, rate_hz: 1}

@@ -36,6 +36,9 @@ components:
       # at rest reads 0.24 g forward, with +6.79 it is level. Yaw: 185.35 measured against
       # 174.65 and 180 on this drive (with-GNSS RMSE 1.05 / 4.34 / 2.39 m, resets 2 / 15 / 8).
       mounting_rpy_deg: [180, 6.79, 185.35]
+      # the same noise the filter assumes (below), for the samples' published covariance
+      gyro_noise_density_dps_rthz: 0.02
+      accel_noise_density_mps2_rthz: 0.01
       speed: 0
   gnss:
     type: gnss

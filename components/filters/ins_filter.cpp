@@ -5,6 +5,7 @@
 // is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
 // any process layout gives the same estimates.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -611,12 +612,50 @@ class InsFilter : public runtime::Component {
       onGnss(p.t, p.g);
   }
 
+  // The IMU driver publishes each sample's covariance (its noise density squared times its
+  // rate); this filter's process noise comes from its own parameters. Two descriptions of one
+  // sensor that disagree by more than 2x mean one is wrong (the multicopter ran with the
+  // defaults, half and a third of its IMU's noise, and was overconfident): after 200 samples the
+  // density the driver implies at the measured rate is compared with this filter's, warned once.
+  void checkImuNoise(int64_t t, const msg::Imu& m) {
+    if (noise_checked_) return;
+    if (noise_n_++ == 0) {
+      noise_t0_ = t;
+      noise_var_ = {m.angular_rate_covariance()[0], m.specific_force_covariance()[0]};
+      return;
+    }
+    if (noise_n_ < 200) return;
+    noise_checked_ = true;
+    const double rate =
+        static_cast<double>(noise_n_ - 1) / (static_cast<double>(t - noise_t0_) * 1e-9);
+    const nav::InsNoise& own = ekf_->config().noise;
+    const double mine[2] = {own.gyro_noise_density, own.accel_noise_density};
+    const char* what[2] = {"gyro", "accelerometer"};
+    const char* param[2] = {"gyro_noise_density_dps_rthz", "accel_noise_density_mps2_rthz"};
+    const double unit[2] = {kDeg, 1.0};
+    const char* unit_name[2] = {"deg/s/rtHz", "m/s^2/rtHz"};
+    for (int i = 0; i < 2; ++i) {
+      if (!(noise_var_[i] > 0) || !std::isfinite(noise_var_[i]) || !(rate > 0)) continue;
+      const double implied = std::sqrt(noise_var_[i] / rate);
+      const double ratio = mine[i] / implied;
+      if (ratio >= 0.5 && ratio <= 2.0) continue;
+      ++counter("imu_noise_mismatch");
+      log().warn("the IMU's ", what[i], " noise: its samples' covariance says ", implied / unit[i],
+                 " ", unit_name[i], " at the measured ", rate, " Hz, this filter assumes ",
+                 mine[i] / unit[i], " (", ratio,
+                 "x): one of the two descriptions of the sensor is wrong; set ", param[i],
+                 " of the imu driver (with its nominal_rate_hz) and of this filter to the "
+                 "sensor's (`fusion allan` measures it)");
+    }
+  }
+
   bool onImu(int64_t t, const msg::Imu& m) {
     const nav::InertialSample s{vec(m.angular_rate_radps()), vec(m.specific_force_mps2())};
     if (!s.w_ib_b.allFinite() || !s.f_b.allFinite()) {
       ++counter("imu_rejected");
       return true;
     }
+    checkImuNoise(t, m);
     if (first_imu_t_ == kNone) {
       first_imu_t_ = t;
       next_publish_ = nav::gridCeil(t, publish_ns_);
@@ -1132,6 +1171,9 @@ class InsFilter : public runtime::Component {
   bool use_nhc_ = false;
   double pos_floor_ = 0, vel_floor_ = 0;
   int64_t vel_delay_ns_ = 0;
+  bool noise_checked_ = false;
+  int64_t noise_n_ = 0, noise_t0_ = 0;
+  std::array<double, 2> noise_var_{};
   nav::MotionHistory motion_{2'000'000'000};  // > the largest gnss_velocity_delay_s
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
   int64_t aiding_timeout_ns_ = 0, last_gnss_t_ = -1, last_mag_t_ = -1;

@@ -3,6 +3,8 @@
 // the ADC model, and bad input is rejected, counted and never published.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -448,12 +450,20 @@ TEST(Ahrs, HoldsThroughTheDisturbanceOnTheXioRecording) {
 }
 
 namespace {
-fusion::msg::SyncedSample syncedImu(int64_t t, const Eigen::Vector3d& w, const Eigen::Vector3d& f) {
+fusion::msg::SyncedSample syncedImu(int64_t t, const Eigen::Vector3d& w, const Eigen::Vector3d& f,
+                                    double var_gyro = 0, double var_accel = 0) {
   fusion::msg::SyncedSample s;
   s.header().stamp_ns(t);
   s.stream("imu");
   fusion::msg::Imu m;
   m.header().stamp_ns(t);
+  std::array<double, 9> cg{}, ca{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    cg[4 * i] = var_gyro;
+    ca[4 * i] = var_accel;
+  }
+  m.angular_rate_covariance(cg);
+  m.specific_force_covariance(ca);
   m.angular_rate_radps().x(w.x());
   m.angular_rate_radps().y(w.y());
   m.angular_rate_radps().z(w.z());
@@ -675,4 +685,50 @@ TEST(Drivers, ARinexReplayWithoutASingleFixIsAProblem) {
     found = found || p.find("gnss: the RINEX replay ended without a single fix (120 epochs") !=
                          std::string::npos;
   EXPECT_TRUE(found) << (node.problems().empty() ? std::string("no problem") : node.problems()[0]);
+}
+
+// Two descriptions of one IMU that disagree: the samples' covariance (the driver's noise density
+// squared times its rate) says 0.02 deg/s/rtHz of gyro noise at the 250 Hz the stamps show, the
+// filter's process noise assumes its default 0.005: warned once and counted; the accelerometer,
+// described alike on both sides, is not.
+TEST(InsFilter, WarnsWhenItsImuNoiseDisagreesWithTheSamplesCovariance) {
+  fusion::test::testDomain();
+  Node node(loadLaunchString(R"(vehicle: car
+components:
+  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
+      heading_source: param}}
+nodes:
+  n: {components: [f]}
+)",
+                             "f.yaml"),
+            "n");
+  node.start();
+  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
+                                                       defaultQos(QosRole::kSensor));
+  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
+                                                     defaultQos(QosRole::kHealth));
+  ASSERT_TRUE(in.waitMatched());
+  ASSERT_TRUE(waitFor([&] { return node.matched("f", "in") > 0 && hb.matched() > 0; },
+                      std::chrono::seconds(10)));
+  const double rate = 250, ng = 0.02 * M_PI / 180, na = 0.0006;
+  for (int k = 0; k < 400; ++k) {
+    const int64_t t = 1'000'000'000 + int64_t{k} * 4'000'000 + 370'000;  // 250 Hz, off the grid
+    in.write(syncedImu(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), ng * ng * rate,
+                       na * na * rate));
+    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::map<std::string, int64_t> c;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto h = hb.samples();
+        if (h.empty()) return false;
+        c.clear();
+        for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
+          c[h.back().counter_names()[i]] = h.back().counter_values()[i];
+        return c["imu_noise_mismatch"] >= 1;
+      },
+      std::chrono::seconds(10)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  node.stop();
+  EXPECT_EQ(c["imu_noise_mismatch"], 1) << "the gyro only, once";
 }

@@ -4,12 +4,14 @@
 // (about 2.5 min). Asserted: the magnetometer local, whose position and velocity are
 // unobservable without NHC, is honest (its covariance grows with its drift: mean NEES below the
 // upper 95 % bound of a 6-run mean of chi-square(9), position block below 3) instead of claiming
-// metres while it is kilometres off; the master keeps the GNSS local's accuracy. Reported, not
-// asserted (measured 2026-12-16 over 10 seeds, see the stop notes): the GNSS-aided filters are
-// overconfident on this flight (mean NEES local_gnss 10.6, centralized 13.4, master 14.4; the
-// attitude block 4-6 per 3 dof where 3 is consistent), not understood yet.
+// metres while it is kilometres off; the master keeps the GNSS local's accuracy; the GNSS-aided
+// filters (centralized, local_gnss, master) are consistent, inside the two-sided bound. Measured
+// 2026-12-19: mean NEES centralized 8.61, local_gnss 7.70, master 9.20 (bounds 5.93..12.70),
+// blocks 2.3-3.4; they were 13.4 / 10.6 / 14.4 while the filters ran the default IMU noise
+// instead of the scenario's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -95,4 +97,13 @@ TEST(MulticopterMonteCarlo, TheMagnetometerLocalIsHonestWithoutNhcAndTheMasterKe
   EXPECT_GT(mean.at("local_mag").hor, 10.0);
   EXPECT_LT(mean.at("local_mag").n_pos, 3.0);
   EXPECT_LE(mean.at("master").hor, 1.05 * mean.at("local_gnss").hor);
+  // The GNSS-aided filters consistent: inside the two-sided bound of a 6-run mean, and no 3-dof
+  // block above 4 (3 is consistent). Before the filters were given the scenario's IMU noise they
+  // ran the defaults and were overconfident (10 seeds: centralized 13.4, master 14.4).
+  for (const char* name : {"centralized", "local_gnss", "master"}) {
+    const Row& x = mean.at(name);
+    EXPECT_GT(x.nees, b.lower) << name << " too conservative";
+    EXPECT_LT(x.nees, b.upper) << name << " overconfident";
+    EXPECT_LT(std::max({x.n_pos, x.n_vel, x.n_att}), 4.0) << name << ": a block overconfident";
+  }
 }

@@ -240,8 +240,10 @@ TEST(Federated, AMagnetometerStepASilentMagnetometerAndAnImuGapCorruptNoEstimate
 // untouched RTK fixes, at the antenna, the estimate interpolated at each fix's time (after the
 // update's jump at a fused fix). Every outage must be covered: the filter aligns on the GNSS
 // course under engine vibration before the first one. Issue 15's targets are asserted: with
-// GNSS <= 0.08 m, mean drift at the last withheld fix <= 2.0 m. Measured 2026-12-19: 0.076 m and
-// 1.90 m (before the time alignment of `fusion timing`: 0.271 m and 3.27 m). The launch file's
+// GNSS <= 0.08 m, mean drift at the last withheld fix <= 2.0 m. Measured 2026-12-19: 0.011 m and
+// 1.96 m (before the time alignment of `fusion timing`: 0.271 m and 3.27 m); no reset rule, for
+// position or velocity (with the IMU noise below the engine's vibration the velocity was twice
+// rejected 10 times in a row). The launch file's
 // timing is measured again here on the recorded imu and gnss topics, so that a change in a
 // driver's stamps shows up as a timing change rather than only as a worse score.
 TEST(Federated, RtklibexplorerDriveFollowsRtkAndDriftsLittleInElevenGnssOutages) {
@@ -277,8 +279,8 @@ TEST(Federated, RtklibexplorerDriveFollowsRtkAndDriftsLittleInElevenGnssOutages)
   EXPECT_NE(log.find("aligned at t = 1752003298"), std::string::npos)
       << "on the GNSS course 39.75 s after the first fix\n"
       << log;
-  EXPECT_EQ(log.find("gnss_pos: 10 rejections in a row"), std::string::npos)
-      << "a re-acquisition after an outage must not need the reset rule\n"
+  EXPECT_EQ(log.find("rejections in a row"), std::string::npos)
+      << "neither a re-acquisition after an outage nor the fixes between need the reset rule\n"
       << log;
 
   // The timing the launch file compensates, measured again: the IMU now on the positions' time

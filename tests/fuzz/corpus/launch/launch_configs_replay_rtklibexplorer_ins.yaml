@@ -37,7 +37,7 @@ components:
       # 174.65 and 180 on this drive (with-GNSS RMSE 1.05 / 4.34 / 2.39 m, resets 2 / 15 / 8).
       mounting_rpy_deg: [180, 6.79, 185.35]
       # the same noise the filter assumes (below), for the samples' published covariance
-      gyro_noise_density_dps_rthz: 0.02
+      gyro_noise_density_dps_rthz: 0.12
       accel_noise_density_mps2_rthz: 0.01
       speed: 0
   gnss:
@@ -87,10 +87,13 @@ components:
       heading_source: gnss_course
       lever_arm_m: [0.0, -0.05, 0.0]        # antenna relative to the IMU (drive_config)
       # drive_config gives 0.0038 deg/s/rtHz and 70 ug/rtHz for a still sensor; this unfiltered log
-      # carries the car's vibration (upstream low-passes it at 10 Hz), so the filter takes more:
-      # the accelerometer's spread with the engine idling (first 30 s) is 0.10-0.14 m/s^2 per
-      # sample at 100 Hz, 0.01 m/s^2/rtHz.
-      gyro_noise_density_dps_rthz: 0.02
+      # carries the car's vibration (upstream low-passes it at 10 Hz), so the filter takes more,
+      # measured with the engine idling (5-35 s): the per-sample spread at 100 Hz is 0.10-0.14
+      # m/s^2 (0.01 m/s^2/rtHz) and 0.3-2.2 deg/s (0.06, 0.22, 0.03 deg/s/rtHz: 0.12-0.14 as the
+      # RMS over the axes, in the two still stretches). With 0.02 deg/s/rtHz the filter was too
+      # sure of its velocity: twice 10 velocity rejections in a row and a reset, 10 s after an
+      # outage.
+      gyro_noise_density_dps_rthz: 0.12
       accel_noise_density_mps2_rthz: 0.01
       gyro_bias_instability_dps: 0.01
       accel_bias_instability_mps2: 0.01

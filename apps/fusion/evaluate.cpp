@@ -70,6 +70,22 @@ std::vector<LocalRef> readLocalReference(const std::string& path) {
   return out;
 }
 
+// The reference at t: linear in position, slerp in attitude, between the samples around t.
+bool localRefAt(const std::vector<LocalRef>& ref, int64_t t, LocalRef* o) {
+  auto it = std::lower_bound(ref.begin(), ref.end(), t,
+                             [](const LocalRef& a, int64_t x) { return a.t < x; });
+  if (it == ref.end() || (it == ref.begin() && it->t != t)) return false;
+  if (it->t == t) {
+    *o = *it;
+    return true;
+  }
+  const LocalRef& b = *it;
+  const LocalRef& a = *(it - 1);
+  const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
+  *o = {t, a.p + f * (b.p - a.p), a.q.slerp(f, b.q)};
+  return true;
+}
+
 // The mean of rotations (quaternions brought onto one hemisphere, averaged, normalized): the
 // rotation closest to all of them for small spreads.
 Quat meanRotation(const std::vector<Quat>& q) {
@@ -189,20 +205,7 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
                      Quat(v[3], v[4], v[5], v[6]).normalized()});
     }
   }
-  auto refAt = [&](int64_t t, LocalRef* o) {
-    auto it = std::lower_bound(ref.begin(), ref.end(), t,
-                               [](const LocalRef& a, int64_t x) { return a.t < x; });
-    if (it == ref.end() || (it == ref.begin() && it->t != t)) return false;
-    if (it->t == t) {
-      *o = *it;
-      return true;
-    }
-    const LocalRef& b = *it;
-    const LocalRef& a = *(it - 1);
-    const double f = static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t);
-    *o = {t, a.p + f * (b.p - a.p), a.q.slerp(f, b.q)};
-    return true;
-  };
+  auto refAt = [&](int64_t t, LocalRef* o) { return localRefAt(ref, t, o); };
   // The window, from the first shared epoch.
   int64_t t0 = -1;
   for (const auto& e : est) {
@@ -310,15 +313,9 @@ AttitudeStats scoreAttitude(const fs::path& csv, const std::vector<Truth>* truth
       *q = x.q;
       return true;
     }
-    auto it = std::lower_bound(local->begin(), local->end(), t,
-                               [](const LocalRef& a, int64_t x) { return a.t < x; });
-    if (it == local->end() || (it == local->begin() && it->t != t)) return false;
-    if (it->t == t) {
-      *q = it->q;
-      return true;
-    }
-    const LocalRef &b = *it, &a = *(it - 1);
-    *q = a.q.slerp(static_cast<double>(t - a.t) / static_cast<double>(b.t - a.t), b.q);
+    LocalRef r;
+    if (!localRefAt(*local, t, &r)) return false;
+    *q = r.q;
     return true;
   };
   if (local) {

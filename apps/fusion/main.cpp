@@ -84,8 +84,9 @@ Validates FILE, then runs it.
   --idle S         each node finishes by itself once its components have written or
                    received no sample for S seconds after the first one: a replay or a
                    simulation that ran out of data ends the launch (heartbeats do not
-                   count; never while a driver still streams or waits for its readers'
-                   acknowledgments). Use with --duration as the upper bound. Default 0: off.
+                   count; never while a driver still streams, nor, for up to 60 s, while
+                   a reader has not acknowledged every sample the node wrote). Use with
+                   --duration as the upper bound. Default 0: off.
 The DDS domain is the file's `domain`, unless FUSION_DOMAIN_ID is set.
 )"},
     {"calibrate", R"(usage: fusion calibrate gyro|accel|mag LOG --out FILE [--temperature]

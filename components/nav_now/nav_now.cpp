@@ -116,10 +116,25 @@ class NavNow : public runtime::Component {
   void stop() override {
     report();
     if (!ran_) return;
-    if (counter("published") == 0 && counter("imu") > 0)
+    if (counter("published") == 0 && counter("imu") > 0) {
+      const auto& c = predictor_->counters();
+      char why[400];
+      std::snprintf(
+          why, sizeof why,
+          "%lld IMU sample(s) up to t = %.3f s; fused estimates: %lld received, %lld "
+          "applied, %lld newer than every IMU sample, %lld older than buffer_s, %lld "
+          "invalid, %lld no-estimate markers",
+          static_cast<long long>(counter("imu")),
+          last_t_ == kNone ? 0.0 : static_cast<double>(last_t_) * 1e-9,
+          static_cast<long long>(fused_received_), static_cast<long long>(c.fused_applied),
+          static_cast<long long>(c.fused_pending), static_cast<long long>(c.fused_too_old),
+          static_cast<long long>(c.fused_invalid + counter("fused_invalid")),
+          static_cast<long long>(fused_markers_));
       setProblem("no fused estimate",
-                 "never published a state: no usable fused estimate arrived (is `fused` the "
-                 "master's nav topic, and did the master publish?)");
+                 std::string("never published a state: no usable fused estimate arrived (is "
+                             "`fused` the master's nav topic, and did the master publish?): ") +
+                     why);
+    }
   }
 
  private:
@@ -176,7 +191,9 @@ class NavNow : public runtime::Component {
     const int64_t stamp = m.header().stamp_ns();
     if (fused_wm_ == kNone || stamp > fused_wm_) fused_wm_ = stamp;
     fused_ended_ = false;
+    ++fused_received_;
     if (m.status() != 0) {  // a "no estimate" marker: only the watermark moves
+      ++fused_markers_;
       drain();
       return;
     }
@@ -304,7 +321,7 @@ class NavNow : public runtime::Component {
   runtime::Publisher<msg::NavState> out_;
   std::string filter_name_;
   int64_t offset_ns_ = 0, no_fused_ns_ = 0, first_imu_ns_ = kNone, last_t_ = kNone;
-  int64_t invalid_seen_ = 0;
+  int64_t invalid_seen_ = 0, fused_received_ = 0, fused_markers_ = 0;
   int too_old_logged_ = 0;
   bool had_output_ = false, ran_ = false;
 };

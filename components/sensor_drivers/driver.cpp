@@ -15,6 +15,8 @@ namespace fusion::components {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// How long a driver at the end of its stream waits for its readers' acknowledgments.
+constexpr int kEndAckWaitS = 60;
 const std::map<std::string, std::map<std::string, double>>& unitTable() {
   static const std::map<std::string, std::map<std::string, double>> t = {
       {"gyro", {{"rad/s", 1.0}, {"deg/s", kPi / 180}, {"mrad/s", 1e-3}}},
@@ -411,14 +413,34 @@ void StreamDriver::run() {
         log().info(os.str());
       }
     }
-    const bool drained = closePublisher(5'000'000'000);
+    // Closing deletes the writer and, with it, every sample a reader has not acknowledged yet
+    // (a reader in a process that is behind, or started late and still gets the history): wait
+    // for them first, bounded, and say so while it lasts.
+    const auto drain0 = Clock::now();
+    bool drained = false;
+    bool said = false;
+    while (!(drained = drainPublisher(500'000'000)) && !stopped() &&
+           Clock::now() - drain0 < std::chrono::seconds(kEndAckWaitS)) {
+      if (!said && Clock::now() - drain0 >= std::chrono::seconds(5)) {
+        said = true;
+        log().info(stream_, ": end of stream, ", published_.load(),
+                   " published; a reader is still catching up: waiting up to ", kEndAckWaitS,
+                   " s for its acknowledgments before closing");
+      }
+    }
+    closePublisher(0);
     finished_ = true;
-    log().info(stream_, ": end of stream, ", published_.load(), " published",
-               flowTimeouts() ? ", " + std::to_string(flowTimeouts()) +
-                                    " flow-control waits timed out (2 s each)"
-                              : std::string(),
-               drained ? "" : "; not every reader acknowledged the last samples within 5 s",
-               "; writer closed");
+    const std::string flow = flowTimeouts() ? ", " + std::to_string(flowTimeouts()) +
+                                                  " flow-control waits timed out (2 s each)"
+                                            : std::string();
+    if (drained)
+      log().info(stream_, ": end of stream, ", published_.load(), " published", flow,
+                 "; writer closed");
+    else
+      log().warn(stream_, ": end of stream, ", published_.load(), " published", flow,
+                 "; writer closed although a reader had not acknowledged every sample (",
+                 stopped() ? "stopping" : "waited " + std::to_string(kEndAckWaitS) + " s",
+                 "): it may miss the last ones");
   } catch (const std::exception& e) {
     log().error(stream_, " stream failed: ", e.what());
     reject("source_error", e.what());

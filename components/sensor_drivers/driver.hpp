@@ -82,6 +82,8 @@ class StreamDriver : public runtime::Component {
   /// The end of the stream: waits for the readers' acknowledgments, then deletes the writer so
   /// that they see the stream end (a synchronizer stops waiting for it).
   virtual bool closePublisher(int64_t timeout_ns) = 0;
+  /// Waits up to timeout_ns for every matched reader to acknowledge every sample published.
+  virtual bool drainPublisher(int64_t timeout_ns) = 0;
   /// Flow-control waits that ran into their timeout (a reader that did not acknowledge in time).
   virtual uint64_t flowTimeouts() const = 0;
   virtual int publisherMatched() const = 0;
@@ -134,6 +136,7 @@ class PublishingDriver : public StreamDriver {
  private:
   void setFlowControl(int every) override { out_.flowControl(every); }
   bool closePublisher(int64_t timeout_ns) override { return out_.close(timeout_ns); }
+  bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
   uint64_t flowTimeouts() const override { return out_.flowTimeouts(); }
   int publisherMatched() const override { return out_.matched(); }
   int64_t lengthNs() const override { return length_ns_; }

@@ -539,6 +539,10 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     const bool raw_drained = source() == "rinex" || sky_ ? raw_.close(timeout_ns) : true;
     return out_.close(timeout_ns) && raw_drained;
   }
+  bool drainPublisher(int64_t timeout_ns) override {
+    const bool raw_drained = source() == "rinex" || sky_ ? raw_.drain(timeout_ns) : true;
+    return out_.drain(timeout_ns) && raw_drained;
+  }
   // A data-paced replay is lossless on both of its topics: without flow control on the raw one
   // its epochs outran a reader in another process (a recorder there lost 72 % of them).
   void setFlowControl(int every) override {

@@ -46,7 +46,7 @@ std::vector<std::string> launchArgs(const std::string& out, const std::string& m
       "launch",
       kSource + (four ? "/launch_configs/demo_nodes.yaml" : "/launch_configs/demo.yaml"),
       "--duration",
-      node.empty() ? "120" : "40",
+      node.empty() ? "120" : "150",  // a node alone: bounded, but a late one may need long
       "--idle",
       "2"};
   if (!node.empty()) {
@@ -142,7 +142,11 @@ TEST(TimeContract, FusionResetRunsAreByteIdenticalInOneAndFourProcessesWithOffse
 // which already stream at 5x: its readers still get every stream from its first sample
 // (transient_local in demo_nodes.yaml), so its estimates are those of the one-process run.
 // Volatile, the centralized filter missed the first 15 s of data and never aligned (a CI run
-// once saw it miss fewer and align on other samples).
+// once saw it miss fewer and align on other samples). On a loaded machine the late process
+// catches up slowly (DDS repairs its history in bursts): twice in CI the early processes ended
+// first and their writers, deleted, took the samples not yet acknowledged with them (the
+// centralized filter had 303 of 520 epochs; nav_now's IMU stopped at 12 s). A node now waits,
+// bounded, for its readers' acknowledgments before it finishes (Node::unacknowledged).
 TEST(TimeContract, AProcessThatStartsLateStillGetsEveryStreamFromItsStart) {
   fusion::test::testDomain();
   const std::string root = "/tmp/fusion-late-" + std::to_string(getpid());
@@ -156,10 +160,16 @@ TEST(TimeContract, AProcessThatStartsLateStillGetsEveryStreamFromItsStart) {
   std::this_thread::sleep_for(3s);
   Process master(launchArgs(root + "/late", "no_reset", true, {}, "master"),
                  root + "/late-master.log");
-  const auto st = master.wait(90s);
+  const auto st = master.wait(180s);
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << master.log();
-  for (auto& p : early)
-    EXPECT_TRUE(p->wait(60s).has_value()) << p->log();
+  // The early processes finished only once the late one had acknowledged all they wrote (a
+  // writer deleted earlier takes its unacknowledged samples with it): none lost any.
+  for (auto& p : early) {
+    const auto e = p->wait(60s);
+    EXPECT_TRUE(e && WIFEXITED(*e) && WEXITSTATUS(*e) == 0) << p->log();
+    EXPECT_EQ(p->log().find("had not acknowledged"), std::string::npos) << p->log();
+    EXPECT_EQ(p->log().find("never acknowledged"), std::string::npos) << p->log();
+  }
   EXPECT_EQ(outputs(root + "/late/run"), outputs(root + "/one/run"))
       << "a late process's estimates differ from the one-process run";
   fsys::remove_all(root);

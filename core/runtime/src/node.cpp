@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 
 namespace fusion::runtime {
@@ -103,7 +104,10 @@ class ComponentHost {
     stop();
     matched_.clear();
     readers_.clear();
-    writers_.clear();
+    {
+      std::lock_guard<std::mutex> lock(writers_mutex_);
+      writers_.clear();
+    }
     heartbeat_.reset();
     component_.reset();
   }
@@ -114,9 +118,21 @@ class ComponentHost {
         participant_.createWriter(b.topic, b.type_name, b.qos,
                                   [this, role](const TopicEvent& e) { postEvent(role, e); }),
         activity_, headerAccessor(b.type_name), newest_published_);
-    writers_.push_back(w);
+    {
+      std::lock_guard<std::mutex> lock(writers_mutex_);
+      writers_.push_back(w);
+    }
     matched_[role] = [w] { return w->matchedReaders(); };
     return w;
+  }
+
+  // Topics of this component's writers with samples a matched reader has not acknowledged.
+  std::vector<std::string> unacknowledged() const {
+    std::vector<std::string> out;
+    std::lock_guard<std::mutex> lock(writers_mutex_);
+    for (const auto& w : writers_)
+      if (w->matchedReaders() > 0 && !w->waitForAcknowledgments(0)) out.push_back(w->topic());
+    return out;
   }
 
   void reader(const std::string& role, const char* type_name,
@@ -308,6 +324,7 @@ class ComponentHost {
   Logger log_;
   Strand strand_;
   std::unique_ptr<Component> component_;
+  mutable std::mutex writers_mutex_;  // the supervisor's thread asks unacknowledged()
   std::vector<std::shared_ptr<TopicWriter>> writers_;
   std::vector<std::unique_ptr<TopicReader>> readers_;
   std::unique_ptr<TopicWriter> heartbeat_;
@@ -494,6 +511,14 @@ bool Node::streaming() const {
   for (const auto& h : hosts_)
     if (const Component* c = h->component(); c && c->streaming()) return true;
   return false;
+}
+
+std::vector<std::string> Node::unacknowledged() const {
+  std::vector<std::string> out;
+  for (const auto& h : hosts_)
+    for (const auto& t : h->unacknowledged())
+      if (std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+  return out;
 }
 
 Component* Node::component(const std::string& instance) {

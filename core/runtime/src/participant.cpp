@@ -195,6 +195,7 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
       : EndpointEvents(std::move(on_event)), p_(std::move(p)), topic_(std::move(topic)) {}
   ~WriterImpl() override { close(); }
   void close() override {
+    std::lock_guard<std::mutex> lock(close_mutex_);
     if (!writer_) return;
     writer_->set_listener(nullptr);
     p_->publisher->delete_datawriter(writer_);
@@ -203,7 +204,14 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   bool write(const void* sample) override {
     return writer_ && writer_->write(const_cast<void*>(sample));
   }
+  // Also asked from another thread (Node::unacknowledged) than the one that writes and closes.
+  // A zero-timeout query while the writer's own thread waits does not block: it is "not yet".
   bool waitForAcknowledgments(int64_t timeout_ns) override {
+    std::unique_lock<std::mutex> lock(close_mutex_, std::defer_lock);
+    if (timeout_ns > 0)
+      lock.lock();
+    else if (!lock.try_lock())
+      return false;
     if (!writer_) return true;
     const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(timeout_ns / 1000000000),
                                            static_cast<uint32_t>(timeout_ns % 1000000000));
@@ -226,6 +234,7 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   fdds::DataWriter* writer_ = nullptr;
 
  private:
+  std::mutex close_mutex_;
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_;
 };

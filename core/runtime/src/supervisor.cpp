@@ -22,6 +22,16 @@ namespace {
 
 using Steady = std::chrono::steady_clock;
 
+// How long an idle node waits for its readers' acknowledgments before it finishes anyway.
+constexpr double kIdleAckWaitS = 60;
+
+std::string join(const std::vector<std::string>& topics) {
+  std::string out;
+  for (const auto& t : topics)
+    out += (out.empty() ? "" : ", ") + t;
+  return out;
+}
+
 sigset_t terminationSet(bool with_child) {
   sigset_t set;
   sigemptyset(&set);
@@ -140,6 +150,8 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   const auto t0 = Steady::now();
   int64_t last_activity = 0;
   auto last_change = t0;
+  bool ack_wait_started = false;
+  auto ack_wait_t0 = t0;
   for (;;) {
     {
       std::vector<std::string> gone;
@@ -158,9 +170,26 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
       if (a != last_activity || node.streaming()) {  // a source still producing or draining
         last_activity = a;
         last_change = Steady::now();
+        ack_wait_started = false;
       } else if (a > 0 && elapsed(last_change) >= idle_s) {
-        log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
-        break;
+        // Idle, but a reader (in another process, a late one) has not acknowledged everything
+        // this node wrote: deleting the writers now would lose those samples. Wait, bounded.
+        const std::vector<std::string> behind = node.unacknowledged();
+        if (behind.empty()) {
+          log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
+          break;
+        }
+        if (!ack_wait_started) {
+          ack_wait_started = true;
+          ack_wait_t0 = Steady::now();
+          log.info("idle, but a reader has not acknowledged every sample yet on ", join(behind),
+                   ": waiting up to ", kIdleAckWaitS, " s for it before finishing");
+        } else if (elapsed(ack_wait_t0) >= kIdleAckWaitS) {
+          log.warn("finished with samples a reader never acknowledged on ", join(behind),
+                   " (waited ", kIdleAckWaitS,
+                   " s): that reader, in a process that is behind or gone, may miss them");
+          break;
+        }
       }
     }
     double wait = 0.2;

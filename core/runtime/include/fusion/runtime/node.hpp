@@ -56,6 +56,10 @@ class Node {
   int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
   /// True while a component still streams (Component::streaming): not idle, whatever activity().
   bool streaming() const;
+  /// The topics on which a writer of the node has samples some matched reliable reader has not
+  /// acknowledged yet (a reader in another process still catching up). Deleting such a writer
+  /// loses those samples: the idle end (`fusion launch --idle`) waits for this to be empty.
+  std::vector<std::string> unacknowledged() const;
   /// After stop(): the lasting problems its components still had ("instance: text"), each one
   /// summary line (Component::setProblem). runNode() exits with kExitProblems when there is one.
   const std::vector<std::string>& problems() const { return problems_; }

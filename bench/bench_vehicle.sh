@@ -3,7 +3,9 @@
 # filters, master, centralized baseline, recorder) with the IMU at 1 kHz, GNSS 10 Hz,
 # magnetometer 50 Hz. A harness that prints figures, never a test (shared, noisy machines):
 #
-#   bench/bench_vehicle.sh [--build DIR] [--seconds S] [--domain D]
+#   bench/bench_vehicle.sh [--build DIR] [--seconds S] [--domain D] [--fast-only]
+#
+# --fast-only runs case 3 alone (a few minutes less).
 #
 #   1. one process at real time: the steady-state CPU share of one core of the simulated sensors,
 #      the synchronizer, the filters (two locals, master, centralized) and the recorder, each
@@ -11,7 +13,9 @@
 #   2. the same vehicle split into four processes (launch_configs/demo_nodes.yaml): CPU of all
 #      processes together;
 #   3. one process, replay as fast as the pipeline takes it (speed 0, lossless flow control):
-#      x real time over the whole 300 s scenario, and CPU per second of data;
+#      x real time over the whole 300 s scenario, and CPU per second of data; and the same run
+#      again with the runtime's gettid cache off (FUSION_GETTID_CACHE=0, docs/runtime.md), side by
+#      side: what Fast DDS's assertions cost without it;
 # (Lossless replay as fast as possible across processes is not measured here: it slows to about
 # real time, see the notes of issue 4.)
 # CPU is user + system time of the launch and every node process it waited for (bash `times`
@@ -24,12 +28,14 @@ calc() { awk "BEGIN{print $1}"; }  # arithmetic without bc
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$here/build
 seconds=60
+fast_only=0
 domain=${FUSION_DOMAIN_ID:-91}
 while [ $# -gt 0 ]; do
   case $1 in
     --build) build=$2; shift 2 ;;
     --seconds) seconds=$2; shift 2 ;;
     --domain) domain=$2; shift 2 ;;
+    --fast-only) fast_only=1; shift ;;
     -h|--help) sed -n 2,20p "$0"; exit 0 ;;
     *) echo "bench_vehicle: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -97,6 +103,7 @@ demo=$here/launch_configs/demo.yaml
 part() {  # the components of node `vehicle`, the others in node `parked` (no spaces: word-split)
   echo --set "nodes.vehicle.components=[$1]" --set "nodes.parked.components=[$2]" --node vehicle
 }
+if [ "$fast_only" = 0 ]; then
 echo "1. one process at real time (steady state, from runs of 5 s and $((5 + seconds)) s)"
 # shellcheck disable=SC2046
 s1=$(share sensors "$demo" $(part "imu,mag,gnss" "sync,local_gnss,local_mag,master,centralized,recorder"))
@@ -115,6 +122,7 @@ echo "   target: the federated vehicle <= 10 % of one core"
 
 echo "2. four processes (demo_nodes.yaml), real time"
 printf "   all processes together: %.1f %% of one core\n" "$(share nodes "$here/launch_configs/demo_nodes.yaml")"
+fi
 
 echo "3. one process, replay as fast as possible (speed 0), whole scenario"
 read -r wall cpu < <(run fast1 "$demo" 0 600)
@@ -122,3 +130,9 @@ busy=$(calc "$wall - 2")  # --idle 2: the node waits 2 s after the last sample
 printf "   %.1f s of wall time for %s s of data: %.0fx real time; CPU %.2f s = %.2f ms per s of data\n" \
   "$busy" "$data_s" "$(calc "$data_s / $busy")" "$cpu" "$(calc "1000 * $cpu / $data_s")"
 estimators fast1
+read -r wall0 cpu0 < <(FUSION_GETTID_CACHE=0 run fast0 "$demo" 0 600)
+busy0=$(calc "$wall0 - 2")
+printf "   gettid cache off (FUSION_GETTID_CACHE=0): %.1f s: %.0fx real time; CPU %.2f s = %.2f ms per s of data\n" \
+  "$busy0" "$(calc "$data_s / $busy0")" "$cpu0" "$(calc "1000 * $cpu0 / $data_s")"
+printf "   the cache makes the replay %.2fx faster and takes %.2fx less CPU\n" \
+  "$(calc "$busy0 / $busy")" "$(calc "$cpu0 / $cpu")"

@@ -18,12 +18,14 @@ foreach(t test_estimate_fusion test_least_squares test_kalman test_kf_robot_gold
   fusion_unit_test(${t})
 endforeach()
 
-# Runtime unit tests (no DDS traffic): strand, timers, schema, launch-file validation.
+# Runtime unit tests (no DDS traffic): strand, timers, schema, launch-file validation, the
+# thread-id cache.
 get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
-foreach(t test_runtime_core test_launch_validation)
+foreach(t test_runtime_core test_launch_validation test_thread_id_cache)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE fusion::runtime ${fusion_components} GTest::gtest_main)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   fusion_warnings(${t})
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit TIMEOUT 120)
 endforeach()
+target_include_directories(test_thread_id_cache PRIVATE ${PROJECT_SOURCE_DIR}/core/runtime/src)

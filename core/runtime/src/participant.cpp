@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "fusion/runtime/security.hpp"
+#include "thread_id_cache.hpp"
 #include "wire_support.hpp"
 
 namespace fusion::runtime {
@@ -299,6 +300,8 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
 
 Participant::Participant(int domain_id, const TransportConfig& transport, const std::string& name)
     : impl_(std::make_shared<Impl>()) {
+  // Links the per-thread cache of Fast DDS's gettid calls into every program (see its file).
+  static_cast<void>(detail::threadIdCached());
   if (domain_id < 0 || domain_id > 232)
     throw DdsError("domain id must be in 0..232 (ports are 7400 + 250 * domain + ...), got " +
                    std::to_string(domain_id));

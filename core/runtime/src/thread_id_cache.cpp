@@ -60,7 +60,9 @@ bool cacheOn() {
 
 }  // namespace
 
-extern "C" long syscall(long number, ...) noexcept {
+// Not instrumented by AddressSanitizer: the sixth argument is read from the caller's stack
+// whether it passed one or not, exactly as libc's own syscall (in assembly) does.
+extern "C" __attribute__((no_sanitize_address)) long syscall(long number, ...) noexcept {
   SyscallFn real = libcSyscall();
   if (number == SYS_gettid && cacheOn()) {
     if (t_tid == 0) t_tid = real(SYS_gettid);

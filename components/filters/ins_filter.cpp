@@ -754,8 +754,20 @@ class InsFilter : public runtime::Component {
   }
 
   // Markers for the grid times before t (one at t waits, as an estimate would, for the stream to
-  // pass it: the filter may align at t).
+  // pass it: the filter may align at t). A hole in the stamps longer than kMaxMarkerHoleNs (a
+  // wrapped or corrupt clock, two logs replayed back to back) gets no marker per grid time -- at
+  // 10 Hz a jump of a day would be 864,000 of them, minutes of publishing -- but one count and a
+  // warning: a reader sees the stream pass the hole at once.
   void publishMarkersUpTo(int64_t t) {
+    if (t - next_publish_ > kMaxMarkerHoleNs) {
+      const int64_t skipped = (t - next_publish_) / publish_ns_;
+      counter("markers_skipped_time_jump") += skipped;
+      log().warn("IMU stamps jumped ", std::to_string((t - next_publish_) * 1e-9),
+                 " s ahead before alignment (t = ", std::to_string(next_publish_ * 1e-9), " -> ",
+                 std::to_string(t * 1e-9), " s): no \"no estimate\" marker for the ", skipped,
+                 " grid times in between (check the IMU's clock)");
+      next_publish_ = nav::gridCeil(t, publish_ns_);
+    }
     for (; next_publish_ < t; next_publish_ += publish_ns_) {
       msg::NavState m;
       fillNoEstimate(m, next_publish_, name());
@@ -1151,6 +1163,7 @@ class InsFilter : public runtime::Component {
   static constexpr int64_t kNone = INT64_MIN, kNever = INT64_MAX;
   int64_t first_imu_t_ = kNone, awaiting_ = kNone, master_period_ns_ = 0;
   int64_t next_align_warn_ns_ = 0;
+  static constexpr int64_t kMaxMarkerHoleNs = 60'000'000'000;  // publishMarkersUpTo
   std::chrono::steady_clock::time_point wait_started_;
   double reset_timeout_s_ = 5;
   bool master_presumed_dead_ = false;

@@ -732,3 +732,67 @@ nodes:
   node.stop();
   EXPECT_EQ(c["imu_noise_mismatch"], 1) << "the gyro only, once";
 }
+
+// Before alignment the filter publishes a "no estimate" marker at each grid time its IMU stream
+// passes. A jump of the stamps by a day (a corrupt clock the synchronizer let through) must not
+// become 864,000 markers published one by one: the hole is counted and warned, the markers go on
+// from the new time.
+TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
+  fusion::test::testDomain();
+  Node node(loadLaunchString(R"(vehicle: car
+components:
+  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
+      heading_source: param}}
+nodes:
+  n: {components: [f]}
+)",
+                             "f.yaml"),
+            "n");
+  node.start();
+  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
+                                                       defaultQos(QosRole::kSensor));
+  fusion::test::Collector<fusion::msg::NavState> nav(fusion::test::probe(), "car/f/nav",
+                                                     defaultQos(QosRole::kEstimate));
+  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
+                                                     defaultQos(QosRole::kHealth));
+  ASSERT_TRUE(in.waitMatched());
+  ASSERT_TRUE(
+      waitFor([&] { return node.matched("f", "in") > 0 && nav.matched() > 0 && hb.matched() > 0; },
+              std::chrono::seconds(10)));
+  const int64_t day = 86'400'000'000'000;
+  auto t_of = [&](int k) {  // 250 Hz, off the grid; the day's jump after sample 100
+    return 1'000'000'000 + int64_t{k} * 4'000'000 + 370'000 + (k >= 100 ? day : 0);
+  };
+  for (int k = 0; k < 200; ++k) {
+    in.write(syncedImu(t_of(k), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81)));
+    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::map<std::string, int64_t> c;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto h = hb.samples();
+        if (h.empty()) return false;
+        c.clear();
+        for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
+          c[h.back().counter_names()[i]] = h.back().counter_values()[i];
+        return c["markers_skipped_time_jump"] > 0;
+      },
+      std::chrono::seconds(10)))
+      << "no jump counted";
+  // The markers: 1.0 .. 1.3 s before the jump, then from the new time on (at most 20 in all).
+  ASSERT_TRUE(waitFor([&] { return nav.samples().size() >= 5; }, std::chrono::seconds(5)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  node.stop();
+  const auto m = nav.samples();
+  EXPECT_LE(m.size(), 20u);
+  EXPECT_EQ(c["markers_skipped_time_jump"], day / 100'000'000);  // the day at 10 Hz
+  int64_t prev = 0;
+  for (const auto& s : m) {
+    const int64_t t = s.header().stamp_ns();
+    EXPECT_NE(s.status(), 0) << "not aligned: markers only";
+    EXPECT_EQ(t % 100'000'000, 0) << "on the 10 Hz grid";
+    EXPECT_TRUE(t < t_of(100) - day + 100'000'000 || t >= t_of(100)) << t;
+    EXPECT_GT(t, prev);
+    prev = t;
+  }
+}

@@ -1,4 +1,7 @@
 // example_relay: IMU in, the same IMU out on another topic (see README.md).
+#include <chrono>
+#include <thread>
+
 #include "fusion/runtime/component.hpp"
 
 namespace {
@@ -14,7 +17,12 @@ class Relay : public fusion::runtime::Component {
     ComponentSpec s;
     s.summary = "republishes IMU samples on another topic (runtime example)";
     s.params = {
-        ParamSpec::String("frame_id", "").doc("rewrite the header's frame id; empty keeps it")};
+        ParamSpec::String("frame_id", "").doc("rewrite the header's frame id; empty keeps it"),
+        ParamSpec::Double("stop_delay_s", 0)
+            .range(0, 3600)
+            .withUnit("s")
+            .doc("stop() sleeps this long: a component slow to stop (tests of the runtime's stop "
+                 "watchdog)")};
     const char* imu = fusion::runtime::WireTraits<fusion::msg::Imu>::name;
     s.topics = {
         {"in", Direction::kSubscribe, imu, "imu", QosRole::kSensor, "samples to relay"},
@@ -24,8 +32,14 @@ class Relay : public fusion::runtime::Component {
 
   void configure() override {
     frame_ = params().getString("frame_id");
+    stop_delay_s_ = params().getDouble("stop_delay_s");
     out_ = advertise<fusion::msg::Imu>("out");
     subscribe<fusion::msg::Imu>("in", [this](const fusion::msg::Imu& m) { relay(m); });
+  }
+
+  void stop() override {
+    if (stop_delay_s_ > 0)
+      std::this_thread::sleep_for(std::chrono::duration<double>(stop_delay_s_));
   }
 
  private:
@@ -39,6 +53,7 @@ class Relay : public fusion::runtime::Component {
   }
 
   std::string frame_;
+  double stop_delay_s_ = 0;
   fusion::msg::Imu copy_;
   fusion::runtime::Publisher<fusion::msg::Imu> out_;
   int64_t last_stamp_ = std::numeric_limits<int64_t>::min();

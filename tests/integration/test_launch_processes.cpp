@@ -155,6 +155,29 @@ TEST_F(LaunchProcesses, ANodeKilledBecauseItHungInStopIsAProblem) {
   EXPECT_FALSE(fusion::test::processAlive(std::stoi(*sink)));
 }
 
+// A node started alone (--node, no supervisor to kill it) whose stop does not end exits by
+// itself after the runtime's stop watchdog (20 s), naming the problem, with exit code 3.
+TEST_F(LaunchProcesses, ANodeAloneWhoseStopHangsExitsAfterTheWatchdog) {
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process source({kFusion, "launch", kTwoNodes, "--node", "source", "--duration", "60"},
+                 logPath("watchdog-source"));
+  Process sink({kFusion, "launch", kTwoNodes, "--node", "sink", "--set",
+                "components.relay.parameters.stop_delay_s=600"},
+               logPath("watchdog-sink"));
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << sink.log();
+  sink.signal(SIGTERM);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto status = sink.wait(40s);
+  ASSERT_TRUE(status.has_value()) << "the hung node did not exit: " << sink.log();
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_GE(took, 19.0);
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 3) << sink.log();
+  EXPECT_NE(sink.log().find("problem: stopping did not end within 20 s"), std::string::npos)
+      << sink.log();
+  source.signal(SIGTERM);
+  EXPECT_TRUE(source.wait(20s).has_value());
+}
+
 TEST_F(LaunchProcesses, SigtermStopsEveryNode) {
   Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
   Process launch({kFusion, "launch", kTwoNodes}, logPath("sigterm"));

@@ -6,11 +6,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <cstring>
 #include <map>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fusion/runtime/component.hpp"
@@ -24,6 +26,8 @@ using Steady = std::chrono::steady_clock;
 
 // How long an idle node waits for its readers' acknowledgments before it finishes anyway.
 constexpr double kIdleAckWaitS = 60;
+// How long a node's stop may take before the node exits without a clean stop.
+constexpr int kStopWatchdogS = 20;
 
 std::string join(const std::vector<std::string>& topics) {
   std::string out;
@@ -216,7 +220,32 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
     }
   }
   if (supervisor == 0) node.participant().onParticipantDropped(nullptr);
+  // A stop that does not end (a component's stop() or a DDS thread stuck: Fast DDS 2.9 was once
+  // seen spinning in a writer's periodic heartbeat after a writer with unacknowledged samples was
+  // deleted) must not keep the process, and its CPU, forever: after kStopWatchdogS the node exits
+  // without a clean stop, naming it. (`fusion launch` kills a node that does not stop within 5 s
+  // of SIGTERM; a node started alone with --node has only this.)
+  std::mutex stop_mutex;
+  std::condition_variable stop_cv;
+  bool stop_done = false;
+  std::thread watchdog([&] {
+    std::unique_lock<std::mutex> lock(stop_mutex);
+    if (stop_cv.wait_for(lock, std::chrono::seconds(kStopWatchdogS), [&] { return stop_done; }))
+      return;
+    log.error("problem: stopping did not end within ", kStopWatchdogS,
+              " s (a component's stop() or a DDS thread is stuck): exiting without a clean stop "
+              "(exit code ",
+              kExitProblems, ")");
+    std::fflush(nullptr);
+    _exit(kExitProblems);
+  });
   node.stop();
+  {
+    std::lock_guard<std::mutex> lock(stop_mutex);
+    stop_done = true;
+  }
+  stop_cv.notify_all();
+  watchdog.join();
   for (const auto& p : node.problems())
     log.error("problem: ", p);
   if (!node.problems().empty()) {

@@ -103,8 +103,11 @@ nodes:
       [&] {
         fdds::PublicationMatchedStatus st;
         bad->get_publication_matched_status(st);
+        // Both ends of both hops: a relayed sample written before the relay's writer has
+        // matched the collector is lost (volatile), whatever the collector's side says (a CI
+        // run lost all 5 that way).
         return st.current_count > 0 && node.matched("r", "in") >= 2 && out.matched() > 0 &&
-               good.waitMatched(1, std::chrono::milliseconds(1));
+               node.matched("r", "out") > 0 && good.waitMatched(1, std::chrono::milliseconds(1));
       },
       std::chrono::seconds(15)));
 

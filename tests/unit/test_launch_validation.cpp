@@ -159,7 +159,7 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
        {"car.yaml:4:11: components.t.type: unknown component type (known: " + knownTypes() +
             ") (got 'lidar')",
         "car.yaml:9:18: components.r.parameters.gain: unknown parameter of example_relay (known: "
-        "frame_id)",
+        "frame_id, stop_delay_s)",
         "car.yaml:10:14: components.r.topics.input: unknown topic role of example_relay (known: "
         "in, out)"}},
       {"a driver's column map with an unknown key, a unit map that is a list, a missing file",

@@ -687,21 +687,40 @@ TEST(Drivers, ARinexReplayWithoutASingleFixIsAProblem) {
   EXPECT_TRUE(found) << (node.problems().empty() ? std::string("no problem") : node.problems()[0]);
 }
 
+namespace {
+
+// One GNSS-aided ins_filter `f` of vehicle `car`, heading from its parameters, heartbeat 5 Hz.
+const char* const kOneInsFilter = R"(vehicle: car
+components:
+  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
+      heading_source: param}}
+nodes:
+  n: {components: [f]}
+)";
+
+// The newest heartbeat's counter `name` once it reaches at_least (waited up to 10 s), else -1.
+int64_t awaitCounter(fusion::test::Collector<fusion::msg::Heartbeat>& hb, const std::string& name,
+                     int64_t at_least) {
+  int64_t v = -1;
+  const bool reached = waitFor(
+      [&] {
+        const auto h = hb.samples();
+        v = h.empty() ? -1 : fusion::test::counterOf(h.back(), name);
+        return v >= at_least;
+      },
+      std::chrono::seconds(10));
+  return reached ? v : -1;
+}
+
+}  // namespace
+
 // Two descriptions of one IMU that disagree: the samples' covariance (the driver's noise density
 // squared times its rate) says 0.02 deg/s/rtHz of gyro noise at the 250 Hz the stamps show, the
 // filter's process noise assumes its default 0.005: warned once and counted; the accelerometer,
 // described alike on both sides, is not.
 TEST(InsFilter, WarnsWhenItsImuNoiseDisagreesWithTheSamplesCovariance) {
   fusion::test::testDomain();
-  Node node(loadLaunchString(R"(vehicle: car
-components:
-  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
-      heading_source: param}}
-nodes:
-  n: {components: [f]}
-)",
-                             "f.yaml"),
-            "n");
+  Node node(loadLaunchString(kOneInsFilter, "f.yaml"), "n");
   node.start();
   fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
                                                        defaultQos(QosRole::kSensor));
@@ -717,20 +736,11 @@ nodes:
                        na * na * rate));
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  std::map<std::string, int64_t> c;
-  ASSERT_TRUE(waitFor(
-      [&] {
-        const auto h = hb.samples();
-        if (h.empty()) return false;
-        c.clear();
-        for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
-          c[h.back().counter_names()[i]] = h.back().counter_values()[i];
-        return c["imu_noise_mismatch"] >= 1;
-      },
-      std::chrono::seconds(10)));
+  ASSERT_GE(awaitCounter(hb, "imu_noise_mismatch", 1), 1);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   node.stop();
-  EXPECT_EQ(c["imu_noise_mismatch"], 1) << "the gyro only, once";
+  EXPECT_EQ(fusion::test::counterOf(hb.samples().back(), "imu_noise_mismatch"), 1)
+      << "the gyro only, once";
 }
 
 // Before alignment the filter publishes a "no estimate" marker at each grid time its IMU stream
@@ -739,15 +749,7 @@ nodes:
 // from the new time.
 TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
   fusion::test::testDomain();
-  Node node(loadLaunchString(R"(vehicle: car
-components:
-  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
-      heading_source: param}}
-nodes:
-  n: {components: [f]}
-)",
-                             "f.yaml"),
-            "n");
+  Node node(loadLaunchString(kOneInsFilter, "f.yaml"), "n");
   node.start();
   fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
                                                        defaultQos(QosRole::kSensor));
@@ -767,25 +769,15 @@ nodes:
     in.write(syncedImu(t_of(k), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81)));
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  std::map<std::string, int64_t> c;
-  ASSERT_TRUE(waitFor(
-      [&] {
-        const auto h = hb.samples();
-        if (h.empty()) return false;
-        c.clear();
-        for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
-          c[h.back().counter_names()[i]] = h.back().counter_values()[i];
-        return c["markers_skipped_time_jump"] > 0;
-      },
-      std::chrono::seconds(10)))
-      << "no jump counted";
+  const int64_t skipped = awaitCounter(hb, "markers_skipped_time_jump", 1);
+  ASSERT_GT(skipped, 0) << "no jump counted";
   // The markers: 1.0 .. 1.3 s before the jump, then from the new time on (at most 20 in all).
   ASSERT_TRUE(waitFor([&] { return nav.samples().size() >= 5; }, std::chrono::seconds(5)));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   node.stop();
   const auto m = nav.samples();
   EXPECT_LE(m.size(), 20u);
-  EXPECT_EQ(c["markers_skipped_time_jump"], day / 100'000'000);  // the day at 10 Hz
+  EXPECT_EQ(skipped, day / 100'000'000);  // the day at 10 Hz
   int64_t prev = 0;
   for (const auto& s : m) {
     const int64_t t = s.header().stamp_ns();

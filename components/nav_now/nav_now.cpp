@@ -128,7 +128,7 @@ class NavNow : public runtime::Component {
           last_t_ == kNone ? 0.0 : static_cast<double>(last_t_) * 1e-9,
           static_cast<long long>(fused_received_), static_cast<long long>(c.fused_applied),
           static_cast<long long>(c.fused_pending), static_cast<long long>(c.fused_too_old),
-          static_cast<long long>(c.fused_invalid + counter("fused_invalid")),
+          static_cast<long long>(counter("fused_invalid")),  // report() added c.fused_invalid
           static_cast<long long>(fused_markers_));
       setProblem("no fused estimate",
                  std::string("never published a state: no usable fused estimate arrived (is "

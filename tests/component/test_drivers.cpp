@@ -788,3 +788,41 @@ TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
     prev = t;
   }
 }
+
+// Backpressure in one process: two drivers replay the x-io recording as fast as they go
+// (13,514 IMU samples each) into one relay that takes 50 us per sample; while one driver's thread
+// runs the relay, the other's samples queue. With a queue of 16 the drivers wait for the relay:
+// the queue never holds more than the limit plus the sample of each write in flight, and
+// nothing is lost. Without a bound (queue_limit 1,000,000) the queue grows to hundreds: the
+// bound is what keeps the memory flat.
+TEST(Backpressure, FastDriversWaitForASlowConsumerAndLoseNothing) {
+  for (const int limit : {16, 1000000}) {
+    SCOPED_TRACE("queue_limit " + std::to_string(limit));
+    fusion::test::testDomain();
+    std::string yaml = fusion::test::readFile(kLaunch + "/../../launch_configs/replay_xio.yaml");
+    const auto imu_at = yaml.find("  imu:"), mag_at = yaml.find("  mag:");
+    const std::string imu = yaml.substr(imu_at, mag_at - imu_at);
+    yaml = yaml.substr(0, mag_at) + std::regex_replace(imu, std::regex("^  imu:"), "  imu2:") +
+           "  relay: {type: example_relay, heartbeat_period_s: 0.2, queue_limit: " +
+           std::to_string(limit) +
+           ", parameters: {work_us: 50}}\nnodes:\n  all: {components: [imu, imu2, relay]}\n";
+    yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
+    const LaunchConfig config = loadLaunchString(yaml, "backpressure.yaml");
+    Node node(config, "all");
+    fusion::test::Collector<fusion::msg::Heartbeat> hb(
+        fusion::test::probe(), config.vehicle + "/relay/heartbeat", defaultQos(QosRole::kHealth));
+    node.start();
+    const int64_t relayed = awaitCounter(hb, "relayed", 2 * 13514);
+    ASSERT_EQ(relayed, 2 * 13514) << "the relay lost samples";
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // one more heartbeat
+    const auto last = hb.samples().back();
+    const int64_t peak = fusion::test::counterOf(last, "queue_peak");
+    node.stop();
+    if (limit == 16) {
+      EXPECT_LE(peak, 18) << "the queue grew past its limit";
+      EXPECT_GT(fusion::test::counterOf(last, "queue_full_waits"), 0);
+    } else {
+      EXPECT_GT(peak, 100) << "without a bound the drivers outran the relay less than assumed";
+    }
+  }
+}

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fusion/runtime/clock.hpp"
+#include "fusion/runtime/flow.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/strand.hpp"
@@ -141,13 +142,19 @@ TEST(Strand, AFullQueueMakesTheProducerWaitAndLosesNothing) {
   EXPECT_EQ(st.over_limit, 0);
 }
 
+// Best-effort samples from another process: a DDS receive thread cannot wait for room, so a full
+// queue refuses them (counted). The same samples delivered in the process wait instead.
 TEST(Strand, AFullQueueDropsWhatItMayDropAndCountsIt) {
   Strand strand({}, false, /*limit=*/4);
   Occupier consumer(strand);  // holds the strand, so what follows queues
   int ran = 0, dropped = 0;
-  for (int i = 0; i < 10; ++i)
-    if (strand.dispatch([&] { ++ran; }, Strand::Overflow::kDrop) == Strand::Dispatched::kDropped)
-      ++dropped;
+  std::thread receive([&] {
+    const flow::ListenerScope listener;  // entered outside any write: a receive thread
+    for (int i = 0; i < 10; ++i)
+      if (strand.dispatch([&] { ++ran; }, Strand::Overflow::kDrop) == Strand::Dispatched::kDropped)
+        ++dropped;
+  });
+  receive.join();
   EXPECT_EQ(dropped, 6);
   consumer.release();
   EXPECT_EQ(ran, 4);

@@ -70,6 +70,10 @@ ListenerScope::~ListenerScope() {
   settle();
 }
 
+bool onReceiveThread() {
+  return tls_receive;
+}
+
 bool insideDds() {
   return tls_writes > 0 || tls_listeners > 0;
 }

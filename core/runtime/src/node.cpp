@@ -161,8 +161,8 @@ class ComponentHost {
     in->role = role;
     in->topic = topic;
     inbounds_.push_back(in);
-    // A full queue: a reliable topic's delivery waits (its writer's flow control then slows the
-    // source), a best-effort one's sample is dropped and counted (strand.hpp).
+    // A full queue: the delivering thread waits, except a receive thread (strand.hpp), which
+    // queues a reliable sample over the limit and drops a best-effort one, counted.
     const auto overflow = qos.reliable ? Strand::Overflow::kWait : Strand::Overflow::kDrop;
     readers_.push_back(participant_.createReader(
         topic, type_name, qos,

@@ -65,6 +65,9 @@ bool Strand::full(std::unique_lock<std::mutex>&) const {
 bool Strand::insideDds() {
   return flow::insideDds();
 }
+bool Strand::onReceiveThread() {
+  return flow::onReceiveThread();
+}
 void Strand::awaitRoomLater() {
   flow::awaitRoomLater(this);
 }

@@ -66,6 +66,9 @@ class ListenerScope {
 
 /// The calling thread is inside a DDS write (in-process delivery) or a reader listener.
 bool insideDds();
+/// The calling thread is one of Fast DDS's receive threads (it entered a listener outside any
+/// write): it never waits.
+bool onReceiveThread();
 /// Strand::awaitRoom() of `s` once the calling thread is out of every DDS call (Strand's
 /// backpressure: strand.hpp). Call only while insideDds().
 void awaitRoomLater(Strand* s);

@@ -83,8 +83,9 @@ struct ComponentConfig {
   std::map<std::string, bool> param_is_default;
   std::vector<TopicBinding> topics;
   double heartbeat_period_s = 1.0;
-  /// Samples that may wait for the component's strand: beyond it a reliable topic's delivery
-  /// waits (backpressure), a best-effort one's sample is dropped and counted (strand.hpp).
+  /// Samples that may wait for the component's strand: beyond it the delivering thread waits
+  /// (backpressure); a best-effort sample from another process is dropped and counted
+  /// (strand.hpp).
   int queue_limit = 1000;
   std::string heartbeat_topic;                     // "<vehicle>/<name>/heartbeat"
   std::vector<std::string> by_name_subscriptions;  // ComponentSpec::subscribes_by_name

@@ -10,21 +10,22 @@
 // caught, counted and reported through the error handler; they never escape into DDS threads.
 //
 // Backpressure. A strand's queue of samples is bounded (`limit`, 0 = unbounded): a sample
-// dispatched to a strand whose queue is full either waits for room (Overflow::kWait: the
-// delivering thread, a driver's or a DDS receive thread, stops taking samples, so a reliable
-// writer's flow control slows its source down instead of memory growing) or is refused
-// (Overflow::kDrop: the caller counts it). A thread that is itself running a strand's task never
-// waits (it is the one doing the work: waiting could close a cycle of strands, A's task feeding
-// B while B's feeds A), so its dispatches are queued over the limit; they are bounded by what
-// one task publishes. Neither does a thread wait for a held strand (nothing drains it before
-// start). A thread inside a DDS call (a write delivering to readers of its process, a reader's
-// listener) runs one task in place but drains the rest only once it is out of that call, and
-// queues a sample for a full strand and waits once it is out of that call (flow.hpp: waiting
-// inside, with DDS locks held, stalled a whole process's acknowledgments), so the queue can exceed
-// its limit by what one DDS call delivers (at most the reader's history depth). Waiting is bounded:
-// after `kMaxWaitMs` the sample is queued over the limit and counted, so a stall shows as a
-// counted, logged overflow, never as a hang. Tasks posted with
-// post() (events, timers: a few per second) are never refused.
+// dispatched to a strand whose queue is full makes the delivering thread (a driver's) wait for
+// room, so the source slows down instead of memory growing. A DDS receive thread (samples from
+// another process) cannot wait (flow.hpp): it queues a reliable sample over the limit (bounded
+// by the reader's history; the remote writer's flow control is the backpressure there) and
+// refuses a best-effort one (Overflow::kDrop: the caller counts it). A thread that is itself
+// running a strand's task never waits (it is the one doing the work: waiting could close a cycle of
+// strands, A's task feeding B while B's feeds A), so its dispatches are queued over the limit; they
+// are bounded by what one task publishes. Neither does a thread wait for a held strand (nothing
+// drains it before start). A thread inside a DDS call (a write delivering to readers of its
+// process, a reader's listener) runs one task in place but drains the rest only once it is out of
+// that call, and queues a sample for a full strand and waits once it is out of that call (flow.hpp:
+// waiting inside, with DDS locks held, stalled a whole process's acknowledgments), so the queue can
+// exceed its limit by what one DDS call delivers (at most the reader's history depth). Waiting is
+// bounded: after `kMaxWaitMs` the sample is queued over the limit and counted, so a stall shows as
+// a counted, logged overflow, never as a hang. Tasks posted with post() (events, timers: a few per
+// second) are never refused.
 
 #include <condition_variable>
 #include <cstddef>
@@ -54,14 +55,15 @@ class Strand {
   bool post(Task task);
   /// A sample's task: an idle strand runs `f` in place without wrapping it in a Task (no
   /// allocation on the hot path); a busy one queues it, or, when the queue is full, waits for
-  /// room or refuses it as `overflow` says (see the file comment).
+  /// room, or refuses it when `overflow` is kDrop and the caller is a DDS receive thread (a
+  /// sample from another process, which that thread cannot wait for; see the file comment).
   template <class F>
   Dispatched dispatch(F&& f, Overflow overflow = Overflow::kWait) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (closed_) return Dispatched::kClosed;
     if (running_ || !queue_.empty()) {
       if (full(lock)) {
-        if (overflow == Overflow::kDrop) {
+        if (overflow == Overflow::kDrop && onReceiveThread()) {
           ++dropped_;
           return Dispatched::kDropped;
         }
@@ -119,6 +121,7 @@ class Strand {
   void enqueue(Task t);
   bool full(std::unique_lock<std::mutex>& lock) const;  // a dispatch from this thread must wait
   static bool insideDds();
+  static bool onReceiveThread();
   void awaitRoomLater();
   void awaitDrainLater();
   bool waitForRoom(std::unique_lock<std::mutex>& lock);  // false: closed meanwhile

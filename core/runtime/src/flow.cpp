@@ -29,20 +29,22 @@ void waitNow(TopicWriter& w, int64_t timeout_ns, Stats& stats) {
   if (!w.waitForAcknowledgments(timeout_ns)) stats.timeouts.fetch_add(1, std::memory_order_relaxed);
 }
 
-// At the end of a scope: once the thread is out of every DDS call, the waits it owes.
+// At the end of a scope: once the thread is out of every DDS call, the work it owes: the strands
+// it left undrained, then the waits for room, then the acknowledgment waits. Each round takes its
+// lists whole first: this round's waits for room then never run inside its drains (a drained
+// task's own writes settle what they ask for at their end, as any write does).
 void settle() {
   if (tls_writes > 0 || tls_listeners > 0) return;
   while (!tls_drains.empty() || !tls_rooms.empty() || !tls_owed.empty()) {
-    std::vector<Strand*> drains;
+    std::vector<Strand*> drains, rooms;
+    std::vector<Owed> owed;
     drains.swap(tls_drains);
+    rooms.swap(tls_rooms);
+    owed.swap(tls_owed);
     for (Strand* s : drains)
       s->drainDeferred();
-    std::vector<Strand*> rooms;
-    rooms.swap(tls_rooms);
     for (Strand* s : rooms)
       s->awaitRoom();
-    std::vector<Owed> owed;
-    owed.swap(tls_owed);  // a wait's own delivery may ask for more: the loop takes them
     for (auto& o : owed) {
       o.stats->deferred.fetch_add(1, std::memory_order_relaxed);
       waitNow(*o.writer, o.timeout_ns, *o.stats);

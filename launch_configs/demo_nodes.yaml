@@ -2,11 +2,8 @@
 # centralized baseline, nav_now and the recorder): `fusion launch launch_configs/demo_nodes.yaml` runs one
 # process per node here; `--node NAME` runs one node, e.g. on its own host (give each node the
 # `transport` of its host, see tests/launch/two_hosts.yaml).
-# The sensors replay as fast as the pipeline takes it (speed: 0), losslessly: each driver waits for
-# its readers' acknowledgments every half its history depth, and so does the synchronizer
-# (flow_control), on the driver's thread (components/synchronizer/README.md); the output is
-# byte-identical to demo.yaml's one-process run. Set speed: 1 to stream at real time as on a
-# vehicle.
+# The sensors stream at real time (speed: 1), as on a vehicle: lossless replay as fast as
+# possible across processes is slow (see the notes of issue 4). 300 s of data take 300 s.
 # Otherwise as demo.yaml: the default vehicle, all simulated (scenarios/ground_drive.yaml): IMU, magnetometer and GNSS ->
 # synchronizer -> two local filters (GNSS-aided; magnetometer-aided with the ground vehicle's
 # non-holonomic constraint) -> integration filter, with
@@ -25,18 +22,13 @@ qos:
   sync: {history_depth: 10000, durability: transient_local}
   local_gnss/nav: {history_depth: 1000, durability: transient_local}
   local_mag/nav: {history_depth: 1000, durability: transient_local}
-  # The locals' per-update health (NIS, gate decisions) is recorded in the master's process: a
-  # health topic keeps only its last sample by default, which a recorder in another process
-  # would miss under a fast replay.
-  local_gnss/health: {history_depth: 1000}
-  local_mag/health: {history_depth: 1000}
 components:
-  imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 0,
+  imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}
-  mag: {type: magnetometer, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 0,
+  mag: {type: magnetometer, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         iron_bias_uT: [3.0, -2.0, 1.5], noise_std_uT: 0.35}}
-  gnss: {type: gnss, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 0}}
-  sync: {type: synchronizer, parameters: {flow_control: true}}
+  gnss: {type: gnss, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1}}
+  sync: {type: synchronizer, parameters: {max_wait_ms: 3000}}
   local_gnss:
     type: ins_filter
     parameters: {aiding: gnss, beta: 0.5, lever_arm_m: [0.5, 0.0, -1.2], declination_deg: 2.8,

@@ -22,12 +22,7 @@ class Relay : public fusion::runtime::Component {
             .range(0, 3600)
             .withUnit("s")
             .doc("stop() sleeps this long: a component slow to stop (tests of the runtime's stop "
-                 "watchdog)"),
-        ParamSpec::Double("work_us", 0)
-            .range(0, 1e6)
-            .withUnit("us")
-            .doc("each sample takes this long to relay: a slow consumer (tests of the runtime's "
-                 "backpressure)")};
+                 "watchdog)")};
     const char* imu = fusion::runtime::WireTraits<fusion::msg::Imu>::name;
     s.topics = {
         {"in", Direction::kSubscribe, imu, "imu", QosRole::kSensor, "samples to relay"},
@@ -38,7 +33,6 @@ class Relay : public fusion::runtime::Component {
   void configure() override {
     frame_ = params().getString("frame_id");
     stop_delay_s_ = params().getDouble("stop_delay_s");
-    work_us_ = params().getDouble("work_us");
     out_ = advertise<fusion::msg::Imu>("out");
     subscribe<fusion::msg::Imu>("in", [this](const fusion::msg::Imu& m) { relay(m); });
   }
@@ -52,8 +46,6 @@ class Relay : public fusion::runtime::Component {
   void relay(const fusion::msg::Imu& in) {
     if (in.header().stamp_ns() < last_stamp_) ++counter("stale_or_reordered");
     last_stamp_ = in.header().stamp_ns();
-    if (work_us_ > 0)
-      std::this_thread::sleep_for(std::chrono::duration<double, std::micro>(work_us_));
     copy_ = in;
     if (!frame_.empty()) copy_.header().frame_id(frame_);
     out_.publish(copy_);
@@ -61,7 +53,7 @@ class Relay : public fusion::runtime::Component {
   }
 
   std::string frame_;
-  double stop_delay_s_ = 0, work_us_ = 0;
+  double stop_delay_s_ = 0;
   fusion::msg::Imu copy_;
   fusion::runtime::Publisher<fusion::msg::Imu> out_;
   int64_t last_stamp_ = std::numeric_limits<int64_t>::min();

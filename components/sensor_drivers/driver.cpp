@@ -367,12 +367,6 @@ void StreamDriver::run() {
   };
   try {
     const auto wait_end = Clock::now() + std::chrono::duration<double>(match_timeout_s_);
-    // Every component of the node started first: a consumer whose strand is still held would
-    // queue the stream without bound (strand.hpp: no backpressure before start).
-    while (!nodeStarted()) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (wake_.wait_for(lock, std::chrono::milliseconds(1), [this] { return stopping_; })) return;
-    }
     while (publisherMatched() < wait_for_ && Clock::now() < wait_end) {
       std::unique_lock<std::mutex> lock(mutex_);
       if (wake_.wait_for(lock, std::chrono::milliseconds(5), [this] { return stopping_; })) return;

@@ -386,21 +386,6 @@ class Synchronizer : public runtime::Component {
       }
     }
     counter("pending") = static_cast<int64_t>(merger_->pending() + aligner_->waiting());
-    if (out_.flowTimeouts() > 0) counter("flow_timeouts") = out_.flowTimeouts();
-    if (const uint64_t sk = out_.flowWaitsSkipped(); sk > 0) {
-      counter("flow_waits_skipped") = static_cast<int64_t>(sk);
-      if (!skip_warned_) {
-        skip_warned_ = true;
-        log().warn(
-            "flow_control: fed from another process, the synchronizer runs on a DDS "
-            "receive thread, where it must not wait for its readers; only the history "
-            "depth of ",
-            out_.topic(),
-            " keeps the replay lossless now. Run the drivers in the synchronizer's "
-            "process, or give the topic a history deeper than a slow reader can fall "
-            "behind");
-      }
-    }
     if (silent)
       setHealth(runtime::HealthStatus::kDegraded, "silent: " + which);
     else
@@ -410,7 +395,6 @@ class Synchronizer : public runtime::Component {
   std::optional<time::WatermarkMerger<msg::SyncedSample>> merger_;
   std::optional<time::Aligner<msg::SyncedSample>> aligner_;
   runtime::Publisher<msg::SyncedSample> out_;
-  bool skip_warned_ = false;
   int id_[kStreamCount] = {-1, -1, -1, -1};
   int64_t offset_ns_[kStreamCount] = {0, 0, 0, 0};
   sensors::SampleLimits limits_;

@@ -7,7 +7,7 @@ find_package(OpenSSL REQUIRED)  # DDS-Security checks (security.cpp); Fast DDS n
 
 fusion_library(
   NAME runtime
-  SOURCES src/log.cpp src/clock.cpp src/strand.cpp src/flow.cpp src/timer.cpp src/schema.cpp
+  SOURCES src/log.cpp src/clock.cpp src/strand.cpp src/timer.cpp src/schema.cpp
           src/participant.cpp src/wire_types.cpp src/launch.cpp src/node.cpp
           src/supervisor.cpp src/scenario.cpp src/security.cpp src/thread_id_cache.cpp
   PUBLIC_DEPS fusion::msgs fusion::sim

@@ -788,39 +788,3 @@ TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
     prev = t;
   }
 }
-
-// Backpressure in one process: two drivers replay the x-io recording as fast as they go
-// (13,514 IMU samples each) into one relay that takes 50 us per sample; while one driver's thread
-// runs the relay, the other's samples queue. With a queue of 16 the drivers wait for the relay
-// and nothing is lost. On a quiet machine the queue then stays at the limit (peak 16-18); under
-// CPU load it was seen at thousands (some in-process deliveries are then repaired from Fast
-// DDS's own threads, which never wait: docs/runtime.md), so the peak is printed, not asserted.
-// Without a bound (queue_limit 1,000,000) the same run must lose nothing either.
-TEST(Backpressure, FastDriversWaitForASlowConsumerAndLoseNothing) {
-  for (const int limit : {16, 1000000}) {
-    SCOPED_TRACE("queue_limit " + std::to_string(limit));
-    fusion::test::testDomain();
-    std::string yaml = fusion::test::readFile(kLaunch + "/../../launch_configs/replay_xio.yaml");
-    const auto imu_at = yaml.find("  imu:"), mag_at = yaml.find("  mag:");
-    const std::string imu = yaml.substr(imu_at, mag_at - imu_at);
-    yaml = yaml.substr(0, mag_at) + std::regex_replace(imu, std::regex("^  imu:"), "  imu2:") +
-           "  relay: {type: example_relay, heartbeat_period_s: 0.2, queue_limit: " +
-           std::to_string(limit) +
-           ", parameters: {work_us: 50}}\nnodes:\n  all: {components: [imu, imu2, relay]}\n";
-    yaml = std::regex_replace(yaml, std::regex("\\.\\./tests/data"), kData);
-    const LaunchConfig config = loadLaunchString(yaml, "backpressure.yaml");
-    Node node(config, "all");
-    fusion::test::Collector<fusion::msg::Heartbeat> hb(
-        fusion::test::probe(), config.vehicle + "/relay/heartbeat", defaultQos(QosRole::kHealth));
-    node.start();
-    const int64_t relayed = awaitCounter(hb, "relayed", 2 * 13514);
-    ASSERT_EQ(relayed, 2 * 13514) << "the relay lost samples";
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // one more heartbeat
-    const auto last = hb.samples().back();
-    std::printf("queue_limit %d: queue_peak %lld, queue_full_waits %lld\n", limit,
-                static_cast<long long>(fusion::test::counterOf(last, "queue_peak")),
-                static_cast<long long>(fusion::test::counterOf(last, "queue_full_waits")));
-    node.stop();
-    EXPECT_LE(fusion::test::counterOf(last, "queue_over_limit"), 0) << "a 5 s stall";
-  }
-}

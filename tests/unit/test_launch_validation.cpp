@@ -122,7 +122,7 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
        {"car.yaml:2:1: colour: unknown key (allowed: vehicle, domain, log_level, transport, "
         "security, qos, components, nodes)",
         "car.yaml:6:5: components.t.paramters: unknown key (allowed: type, parameters, topics, "
-        "heartbeat_period_s, queue_limit)",
+        "heartbeat_period_s)",
         "car.yaml:15:5: nodes.b.host: unknown key (allowed: components, respawn, max_respawns, "
         "transport)"}},
       {"wrong types and ranges",
@@ -159,7 +159,7 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
        {"car.yaml:4:11: components.t.type: unknown component type (known: " + knownTypes() +
             ") (got 'lidar')",
         "car.yaml:9:18: components.r.parameters.gain: unknown parameter of example_relay (known: "
-        "frame_id, stop_delay_s, work_us)",
+        "frame_id, stop_delay_s)",
         "car.yaml:10:14: components.r.topics.input: unknown topic role of example_relay (known: "
         "in, out)"}},
       {"a driver's column map with an unknown key, a unit map that is a list, a missing file",
@@ -566,21 +566,4 @@ TEST(LaunchValidation, AScenarioOfAnUnexpectedShapeOrADeviceIsALocatedError) {
     EXPECT_NE(e.issues()[0].str().find("not a regular file"), std::string::npos)
         << e.issues()[0].str();
   }
-}
-
-TEST(LaunchValidation, QueueLimitIsAWholeNumberOfSamplesWithADefault) {
-  unsetenv("FUSION_DOMAIN_ID");
-  EXPECT_EQ(loadLaunchString(kValid, "car.yaml").components.at("t").queue_limit, 1000);
-  EXPECT_EQ(loadLaunchString(kValid, "car.yaml", {"components.t.queue_limit=8"})
-                .components.at("t")
-                .queue_limit,
-            8);
-  EXPECT_EQ(problems(kValid, {"components.t.queue_limit=0"}),
-            std::vector<std::string>{
-                "--set components.t.queue_limit: components.t.queue_limit: must be >= 1 samples "
-                "and <= 1000000 samples (got '0')"});
-  EXPECT_EQ(problems(kValid, {"components.t.queue_limit=1.5"}),
-            std::vector<std::string>{
-                "--set components.t.queue_limit: components.t.queue_limit: must be an integer "
-                "(got '1.5')"});
 }

@@ -2,13 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <chrono>
-#include <functional>
 #include <thread>
 #include <vector>
 
 #include "fusion/runtime/clock.hpp"
-#include "fusion/runtime/flow.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/strand.hpp"
@@ -90,131 +87,6 @@ TEST(Strand, ExceptionsAreCaughtAndReported) {
   EXPECT_EQ(seen, "boom");
   EXPECT_EQ(strand.failures(), 1);
   EXPECT_EQ(after, 1);
-}
-
-// Holds a strand busy from another thread (a consumer in a slow callback) until release().
-struct Occupier {
-  explicit Occupier(Strand& s)
-      : thread([&s, this] {
-          s.dispatch([this] {
-            running = true;
-            while (!go)
-              std::this_thread::yield();
-          });
-        }) {
-    while (!running)
-      std::this_thread::yield();
-  }
-  ~Occupier() { release(); }
-  void release() {
-    go = true;
-    if (thread.joinable()) thread.join();
-  }
-  std::atomic<bool> go{false}, running{false};
-  std::thread thread;
-};
-
-// A fast producer thread and a consumer that is busy on another thread: with a limit the queue
-// never grows past it; the producer waits (kWait) and nothing is lost, in order.
-TEST(Strand, AFullQueueMakesTheProducerWaitAndLosesNothing) {
-  Strand strand({}, false, /*limit=*/8);
-  std::vector<int> seen;
-  Occupier consumer(strand);  // holds the strand, so what follows queues
-  std::thread producer([&] {
-    for (int i = 0; i < 2000; ++i)
-      strand.dispatch([&seen, i] {
-        seen.push_back(i);
-        std::this_thread::sleep_for(std::chrono::microseconds(20));
-      });
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_LE(strand.stats().peak, 8u) << "the queue grew past its limit";
-  EXPECT_GE(strand.stats().waits, 1) << "the producer never waited for room";
-  consumer.release();
-  producer.join();
-  strand.close();
-  ASSERT_EQ(seen.size(), 2000u);
-  for (int i = 0; i < 2000; ++i)
-    ASSERT_EQ(seen[i], i) << "out of order at " << i;
-  const auto st = strand.stats();
-  EXPECT_LE(st.peak, 8u);
-  EXPECT_EQ(st.dropped, 0);
-  EXPECT_EQ(st.over_limit, 0);
-}
-
-// Best-effort samples from another process: a DDS receive thread cannot wait for room, so a full
-// queue refuses them (counted). The same samples delivered in the process wait instead.
-TEST(Strand, AFullQueueDropsWhatItMayDropAndCountsIt) {
-  Strand strand({}, false, /*limit=*/4);
-  Occupier consumer(strand);  // holds the strand, so what follows queues
-  int ran = 0, dropped = 0;
-  std::thread receive([&] {
-    const flow::ListenerScope listener;  // entered outside any write: a receive thread
-    for (int i = 0; i < 10; ++i)
-      if (strand.dispatch([&] { ++ran; }, Strand::Overflow::kDrop) == Strand::Dispatched::kDropped)
-        ++dropped;
-  });
-  receive.join();
-  EXPECT_EQ(dropped, 6);
-  consumer.release();
-  EXPECT_EQ(ran, 4);
-  EXPECT_EQ(strand.stats().dropped, 6);
-  EXPECT_EQ(strand.stats().peak, 4u);
-}
-
-// Two strands that feed each other from their own tasks (a filter publishing to the master that
-// publishes back to it): the thread running a task never waits, so the cycle cannot deadlock,
-// however small the limits.
-TEST(Strand, StrandsThatFeedEachOtherNeverDeadlock) {
-  Strand a({}, false, 1), b({}, false, 1);
-  std::atomic<int> in_a{0}, in_b{0};
-  std::function<void(int)> to_a, to_b;
-  to_a = [&](int n) {
-    a.dispatch([&, n] {
-      ++in_a;
-      if (n > 0) to_b(n - 1);
-    });
-  };
-  to_b = [&](int n) {
-    b.dispatch([&, n] {
-      ++in_b;
-      if (n > 0) to_a(n - 1);
-    });
-  };
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&] {
-      for (int i = 0; i < 500; ++i)
-        (i % 2 ? to_a : to_b)(6);
-    });
-  for (auto& th : threads)
-    th.join();
-  a.close();
-  b.close();
-  EXPECT_EQ(in_a + in_b, 4 * 500 * 7);
-  EXPECT_EQ(a.stats().over_limit + b.stats().over_limit, 0);
-}
-
-TEST(Strand, AHeldStrandQueuesPastItsLimitAndCloseWakesWaiters) {
-  Strand held({}, /*held=*/true, 2);
-  int runs = 0;
-  for (int i = 0; i < 5; ++i)  // before start: queued, never waited for (nothing drains yet)
-    EXPECT_EQ(held.dispatch([&] { ++runs; }), Strand::Dispatched::kQueued);
-  held.release();
-  EXPECT_EQ(runs, 5);
-  Strand busy({}, false, 1);
-  Occupier consumer(busy);  // holds the strand, so what follows queues
-  busy.dispatch([] {});     // fills the queue
-  std::atomic<int> result{-1};
-  std::thread waiter([&] { result = static_cast<int>(busy.dispatch([] {})); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_EQ(result.load(), -1) << "the waiter did not wait for room";
-  std::thread closer([&] { busy.close(); });  // close() wakes it; it then returns kClosed
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  consumer.release();
-  waiter.join();
-  closer.join();
-  EXPECT_EQ(result.load(), static_cast<int>(Strand::Dispatched::kClosed));
 }
 
 TEST(TimerService, SampleClockFiresEveryTickInOrder) {

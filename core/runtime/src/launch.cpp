@@ -706,8 +706,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
               quoted(inst));
         continue;
       }
-      if (!c.map(n, path, {"type", "parameters", "topics", "heartbeat_period_s", "queue_limit"}))
-        continue;
+      if (!c.map(n, path, {"type", "parameters", "topics", "heartbeat_period_s"})) continue;
       ComponentConfig cc;
       cc.name = inst;
       if (!n["type"]) {
@@ -858,11 +857,6 @@ LaunchConfig load(const std::string& text, const std::string& name,
           if (c.inRange(n["heartbeat_period_s"], path + ".heartbeat_period_s", *v, 0.0, 3600.0,
                         "s"))
             cc.heartbeat_period_s = *v;
-      if (n["queue_limit"])
-        if (auto v = c.integer(n["queue_limit"], path + ".queue_limit"))
-          if (c.inRange(n["queue_limit"], path + ".queue_limit", static_cast<double>(*v), 1,
-                        1000000, "samples"))
-            cc.queue_limit = static_cast<int>(*v);
       cc.heartbeat_topic = resolveTopic("{instance}/heartbeat", cfg.vehicle, inst);
       cfg.components[inst] = std::move(cc);
     }
@@ -1118,7 +1112,6 @@ std::string LaunchConfig::describe() const {
       if (cc.heartbeat_period_s > 0)
         os << "    pub heartbeat -> " << cc.heartbeat_topic << " every " << cc.heartbeat_period_s
            << " s\n";
-      os << "    queue limit " << cc.queue_limit << " samples\n";
     }
   }
   os << "(* = set in the launch file; others are defaults)\n";

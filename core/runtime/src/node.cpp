@@ -26,7 +26,6 @@ class CountingWriter : public TopicWriter {
     int64_t cur = newest_.load(std::memory_order_relaxed);
     while (t > cur && !newest_.compare_exchange_weak(cur, t, std::memory_order_relaxed)) {
     }
-    const flow::WriteScope scope;  // flow-control waits asked inside it run when it ends
     return w_->write(sample);
   }
   bool waitForAcknowledgments(int64_t timeout_ns) override {
@@ -50,8 +49,7 @@ class ComponentHost {
  public:
   ComponentHost(const ComponentConfig& config, const LaunchConfig& launch, const std::string& node,
                 Participant& participant, TimerService& timers, const Clock& clock,
-                std::atomic<int64_t>& activity, bool rejoining,
-                const std::atomic<bool>& node_started)
+                std::atomic<int64_t>& activity, bool rejoining)
       : config_(config),
         launch_(launch),
         vehicle_(launch.vehicle),
@@ -60,10 +58,8 @@ class ComponentHost {
         clock_(clock),
         activity_(activity),
         rejoining_(rejoining),
-        node_started_(node_started),
         log_(node + "/" + config.name),
-        strand_([this](const char* what) { onCallbackError(what); }, /*held=*/true,
-                static_cast<std::size_t>(config.queue_limit)) {}
+        strand_([this](const char* what) { onCallbackError(what); }, /*held=*/true) {}
 
   ~ComponentHost() { teardown(); }
 
@@ -96,11 +92,6 @@ class ComponentHost {
     strand_.close();
     if (component_ && !stopped_) {
       stopped_ = true;
-      foldQueueStats();  // the strand is closed: no task touches the counters any more
-      if (const Strand::Stats st = strand_.stats(); st.waits > 0)
-        log_.info("backpressure: its input queue was full ", st.waits, " time(s), ", st.waited_s,
-                  " s of waiting in all (queue_limit ", st.limit,
-                  "): the sources were slowed down to its pace");
       try {
         component_->stop();
       } catch (const std::exception& e) {
@@ -154,34 +145,22 @@ class ComponentHost {
     // Only the launch file's publishers of the topic are listened to: a sample whose header names
     // another source (another vehicle on the domain, a stray program, an intruder) is refused
     // and counted. A topic no component of the file publishes is fed from outside: any source.
-    auto in = std::make_shared<Inbound>();
-    in->callback = std::move(callback);
-    in->from = publishersOf(launch_, topic);
-    in->header = headerAccessor(type_name);
-    in->role = role;
-    in->topic = topic;
-    inbounds_.push_back(in);
-    // A full queue: the delivering thread waits, except a receive thread (strand.hpp), which
-    // queues a reliable sample over the limit and drops a best-effort one, counted.
-    const auto overflow = qos.reliable ? Strand::Overflow::kWait : Strand::Overflow::kDrop;
+    auto in = std::make_shared<Inbound>(Inbound{std::move(callback), publishersOf(launch_, topic),
+                                                headerAccessor(type_name), role, topic});
     readers_.push_back(participant_.createReader(
         topic, type_name, qos,
-        [this, in, overflow](SampleHandle s) {
+        [this, in](SampleHandle s) {
           activity_.fetch_add(1, std::memory_order_relaxed);
-          const auto r = strand_.dispatch(
-              [this, in, s] {
-                if (!in->from.empty()) {
-                  const std::string& src = in->header(s.get()).source();
-                  if (std::find(in->from.begin(), in->from.end(), src) == in->from.end()) {
-                    refuseSource(*in, src);
-                    return;
-                  }
-                }
-                in->callback(s.get());
-              },
-              overflow);
-          if (r == Strand::Dispatched::kDropped)
-            in->dropped_queue_full.fetch_add(1, std::memory_order_relaxed);
+          strand_.dispatch([this, in, s] {
+            if (!in->from.empty()) {
+              const std::string& src = in->header(s.get()).source();
+              if (std::find(in->from.begin(), in->from.end(), src) == in->from.end()) {
+                refuseSource(*in, src);
+                return;
+              }
+            }
+            in->callback(s.get());
+          });
         },
         [this, role](const TopicEvent& e) { postEvent(role, e); }));
     TopicReader* r = readers_.back().get();
@@ -194,43 +173,7 @@ class ComponentHost {
     std::vector<std::string> from;  // the launch file's publishers of the topic
     HeaderAccessor header;
     std::string role, topic;
-    std::atomic<int64_t> dropped_queue_full{0};  // counted on the delivering thread
   };
-
-  // The samples dropped because the component's queue was full, into its counters
-  // (`<role>_dropped_queue_full`), with a warning while it lasts (at most one per 10 s).
-  void foldQueueDrops() {
-    int64_t total = 0;
-    std::string roles;
-    for (const auto& in : inbounds_)
-      if (const int64_t d = in->dropped_queue_full.exchange(0, std::memory_order_relaxed)) {
-        counters_[in->role + "_dropped_queue_full"] += d;
-        total += d;
-        roles += (roles.empty() ? "" : ", ") + in->role;
-      }
-    if (total == 0) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - drop_logged_ < std::chrono::seconds(10)) return;
-    drop_logged_ = now;
-    log_.warn("dropped ", total, " best-effort sample(s) on ", roles, ": ", config_.name,
-              "'s queue was full (queue_limit ", config_.queue_limit,
-              "): it is slower than its input. Give it less to do, a faster host, or make the "
-              "topic reliable so that the source waits instead");
-  }
-  // Backpressure figures of the strand, as counters (the heartbeat's, the end-of-run summary).
-  void foldQueueStats() {
-    foldQueueDrops();
-    const Strand::Stats st = strand_.stats();
-    counters_["queue_peak"] = static_cast<int64_t>(st.peak);
-    if (st.waits > 0) counters_["queue_full_waits"] = st.waits;
-    if (st.over_limit > 0) counters_["queue_over_limit"] = st.over_limit;
-    if (st.over_limit > over_limit_logged_) {
-      over_limit_logged_ = st.over_limit;
-      log_.warn(st.over_limit, " sample(s) queued for ", config_.name, " over its queue_limit ",
-                config_.queue_limit, " after waiting ", Strand::kMaxWaitMs / 1000,
-                " s for room: the component made no progress for that long (a stalled callback?)");
-    }
-  }
   void refuseSource(const Inbound& in, const std::string& src) {
     ++counters_[in.role + "_rejected_unknown_source"];
     if (++foreign_logged_ > 10) return;
@@ -262,7 +205,6 @@ class ComponentHost {
   const ComponentConfig& config() const { return config_; }
   const LaunchConfig& launch() const { return launch_; }
   bool rejoining() const { return rejoining_; }
-  bool nodeStarted() const { return node_started_.load(); }
   const std::string& vehicle() const { return vehicle_; }
   const Clock& clock() const { return clock_; }
   const Logger& log() const { return log_; }
@@ -291,13 +233,10 @@ class ComponentHost {
 
   /// The inputs this component refused or dropped over the run, from its counters (every
   /// counter named *rejected*, *_late, *_far_future, *_backwards, *_duplicate, *_invalid,
-  /// *_dropped_queue_full, queue_over_limit, epochs_without_fix, raim_failed with a non-zero
-  /// value): "instance: name N, name N", or "".
+  /// epochs_without_fix, raim_failed with a non-zero value): "instance: name N, name N", or "".
   std::string rejectionSummary() const {
-    static const char* kMarks[] = {
-        "rejected",           "_late",      "_far_future",         "_backwards",
-        "_duplicate",         "_invalid",   "_dropped_queue_full", "queue_over_limit",
-        "epochs_without_fix", "raim_failed"};
+    static const char* kMarks[] = {"rejected",   "_late",    "_far_future",        "_backwards",
+                                   "_duplicate", "_invalid", "epochs_without_fix", "raim_failed"};
     std::string line;
     for (const auto& [k, v] : counters_) {
       if (v <= 0) continue;
@@ -352,7 +291,6 @@ class ComponentHost {
         p.logged = now;
         log_.warn("still: ", p.text);
       }
-    foldQueueStats();
     msg::Heartbeat hb;
     hb.header().stamp_ns(clock_.now_ns());
     hb.header().seq(heartbeat_seq_++);
@@ -383,7 +321,6 @@ class ComponentHost {
   const Clock& clock_;
   std::atomic<int64_t>& activity_;
   bool rejoining_;
-  const std::atomic<bool>& node_started_;
   Logger log_;
   Strand strand_;
   std::unique_ptr<Component> component_;
@@ -394,9 +331,6 @@ class ComponentHost {
   std::vector<TimerService::Id> timer_ids_;
   std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
-  std::vector<std::shared_ptr<Inbound>> inbounds_;
-  std::chrono::steady_clock::time_point drop_logged_{};
-  long over_limit_logged_ = 0;
   int foreign_logged_ = 0;
   std::atomic<int64_t> newest_published_{INT64_MIN};  // the newest sample time written
   HealthStatus status_ = HealthStatus::kOk;
@@ -447,9 +381,6 @@ const Params& Component::params() const {
 }
 const LaunchConfig& Component::launchConfig() const {
   return host_->launch();
-}
-bool Component::nodeStarted() const {
-  return host_->nodeStarted();
 }
 bool Component::rejoining() const {
   return host_->rejoining();
@@ -527,7 +458,7 @@ void Node::start() {
   for (const auto& instance : nc.components) {
     hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
                                                      name_, *participant_, *timers_, *clock_,
-                                                     activity_, rejoin_, all_started_));
+                                                     activity_, rejoin_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();
@@ -548,13 +479,11 @@ void Node::start() {
       throw std::runtime_error(what);
     }
   }
-  all_started_ = true;
 }
 
 void Node::stop() {
   if (!started_) return;
   started_ = false;
-  all_started_ = false;
   for (auto& h : hosts_)
     h->stop();
   for (auto& h : hosts_)

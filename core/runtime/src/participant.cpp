@@ -1,8 +1,6 @@
 // The one place that speaks Fast DDS (with wire_types.cpp for the type support).
 #include "fusion/runtime/participant.hpp"
 
-#include "fusion/runtime/flow.hpp"
-
 #include <arpa/inet.h>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
@@ -262,7 +260,6 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   const std::string& topic() const override { return topic_; }
 
   void on_data_available(fdds::DataReader* reader) override {
-    const flow::ListenerScope scope;  // no flow-control wait on this thread (flow.hpp)
     fdds::SampleInfo info;
     for (;;) {
       std::shared_ptr<void> data = makeSample(type_);

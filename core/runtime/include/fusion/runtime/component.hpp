@@ -24,7 +24,6 @@
 #include <string>
 
 #include "fusion/runtime/clock.hpp"
-#include "fusion/runtime/flow.hpp"
 #include "fusion/runtime/log.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/qos.hpp"
@@ -55,19 +54,16 @@ class Publisher {
     const bool ok = writer_->write(&sample);
     if (flow_every_ > 0 && ++since_wait_ >= flow_every_) {
       since_wait_ = 0;
-      flow::awaitAcknowledgments(writer_, flow_timeout_ns_, flow_);
+      if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;
     }
     return ok;
   }
   /// Lossless mode: after every `every` samples, wait (up to timeout_ns) until every matched
   /// reader acknowledged them. Use every <= half the topic's history depth. Blocks the caller,
-  /// and so pushes back on whoever feeds it: for replay as fast as the pipeline takes it. Called
-  /// from a task that runs inside another writer's in-process delivery, the wait is done when
-  /// that write returns; from a DDS receive thread, not at all (flow.hpp says why).
+  /// and so pushes back on whoever feeds it: for replay as fast as the pipeline takes it.
   void flowControl(int every, int64_t timeout_ns = 2'000'000'000) {
     flow_every_ = every;
     flow_timeout_ns_ = timeout_ns;
-    if (!flow_) flow_ = std::make_shared<flow::Stats>();
   }
   /// Waits for the acknowledgment of everything written (end of a stream).
   bool drain(int64_t timeout_ns) { return writer_ && writer_->waitForAcknowledgments(timeout_ns); }
@@ -80,9 +76,7 @@ class Publisher {
     return drained;
   }
   /// Waits that ran into their timeout (a reader that stopped acknowledging).
-  uint64_t flowTimeouts() const { return flow_ ? flow_->timeouts.load() : 0; }
-  /// Waits not done because they were asked on a DDS receive thread (flow.hpp).
-  uint64_t flowWaitsSkipped() const { return flow_ ? flow_->skipped.load() : 0; }
+  uint64_t flowTimeouts() const { return flow_timeouts_; }
   int matched() const { return writer_ ? writer_->matchedReaders() : 0; }
   const std::string& topic() const { return writer_->topic(); }
   explicit operator bool() const { return writer_ != nullptr; }
@@ -96,7 +90,7 @@ class Publisher {
   uint64_t seq_ = 0;
   int flow_every_ = 0, since_wait_ = 0;
   int64_t flow_timeout_ns_ = 0;
-  std::shared_ptr<flow::Stats> flow_;
+  uint64_t flow_timeouts_ = 0;
 };
 
 class Component {
@@ -127,10 +121,6 @@ class Component {
   /// True when this node joins a vehicle that is already running (NodeOptions::rejoin: a
   /// respawn by `fusion launch`, or `--node NAME --rejoin`).
   bool rejoining() const;
-  /// True once every component of the node has started (its strand takes samples): a source
-  /// that streams from a thread of its own waits for it, so that no sample piles up in a
-  /// consumer that has not started yet. Thread-safe.
-  bool nodeStarted() const;
   const Clock& clock() const;
   const Logger& log() const;
 

@@ -22,7 +22,6 @@
 //       parameters: {rate_hz: 100} # checked against the type's schema
 //       topics: {out: imu}         # role -> topic; relative to the vehicle, or /absolute
 //       heartbeat_period_s: 1.0    # 0 disables the heartbeat
-//       queue_limit: 1000          # samples waiting for the component (strand.hpp)
 //   nodes:
 //     sensors:                     # one OS process; may run on its own host
 //       components: [ticker]
@@ -83,10 +82,6 @@ struct ComponentConfig {
   std::map<std::string, bool> param_is_default;
   std::vector<TopicBinding> topics;
   double heartbeat_period_s = 1.0;
-  /// Samples that may wait for the component's strand: beyond it the delivering thread waits
-  /// (backpressure); a best-effort sample from another process is dropped and counted
-  /// (strand.hpp).
-  int queue_limit = 1000;
   std::string heartbeat_topic;                     // "<vehicle>/<name>/heartbeat"
   std::vector<std::string> by_name_subscriptions;  // ComponentSpec::subscribes_by_name
   const TopicBinding* topic(const std::string& role) const;

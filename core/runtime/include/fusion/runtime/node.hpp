@@ -78,7 +78,6 @@ class Node {
   std::vector<std::unique_ptr<ComponentHost>> hosts_;
   bool started_ = false;
   std::atomic<int64_t> activity_{0};
-  std::atomic<bool> all_started_{false};  // every component started (Component::nodeStarted)
   std::vector<std::string> problems_;
   std::vector<std::string> rejections_;
 };

@@ -25,7 +25,11 @@ option(FUSION_WERROR "Treat warnings in project code as errors" ON)
 # consumer that links them is compiled for the same vector width: Eigen's alignment of
 # fixed-size objects must agree across translation units. Set it empty for a portable build
 # (e.g. a distribution package), or to a named level such as x86-64-v3 for a fleet of machines.
-set(FUSION_MARCH "native" CACHE STRING "Value of -march for all project code (empty: compiler default)")
+# "native" is resolved at configure time to this CPU's x86-64 level (cmake/FusionMarch.cmake), so
+# the installed package names the level it was built for, never "native".
+set(FUSION_MARCH "native" CACHE STRING "Value of -march for all project code (empty: compiler default; native: this CPU's x86-64 level)")
+include(cmake/FusionMarch.cmake)
+fusion_resolve_march()
 
 # libFuzzer harnesses (tests/fuzz, run by tests/fuzz/run.sh): every project target instrumented
 # for coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer. Needs clang.

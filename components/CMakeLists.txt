@@ -1,4 +1,5 @@
-# One folder per component type; each is one OBJECT library with one registration, linked
+# One folder per component type, named as the type; each is one OBJECT library
+# (fusion_component_<type>) with one registration and its README, linked
 # whole into the programs that host components (the `fusion` CLI, tests), so the registration
 # object is never dropped by the linker.
 set_property(GLOBAL PROPERTY FUSION_COMPONENTS "")
@@ -13,10 +14,13 @@ endfunction()
 add_subdirectory(common)
 add_subdirectory(example_ticker)
 add_subdirectory(example_relay)
-add_subdirectory(sensor_drivers)
+add_subdirectory(imu)
+add_subdirectory(magnetometer)
+add_subdirectory(gnss)
 add_subdirectory(synchronizer)
 add_subdirectory(recorder)
-add_subdirectory(filters)
+add_subdirectory(ins_filter)
+add_subdirectory(integration_filter)
 add_subdirectory(compass)
 add_subdirectory(ahrs)
 add_subdirectory(nav_now)

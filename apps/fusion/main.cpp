@@ -191,11 +191,12 @@ components, every parameter (* = set in the file), every topic with its resolved
 QoS. All problems are reported at once, as FILE:LINE:COL: KEY: RULE. Exit code 0 when valid,
 2 otherwise.
 )"},
-    {"components", R"(usage: fusion components [TYPE]
+    {"components", R"(usage: fusion components [TYPE [--markdown]]
 
 Without TYPE: every registered component type with its summary. With TYPE: its parameters
 (type, default, bounds, unit, description) and topics (role, direction, type, default topic,
-QoS role).
+QoS role). --markdown prints them as the Markdown tables of the reference part of the type's
+README (components/TYPE/README.md; test_component_readmes keeps the two in sync).
 )"},
     {"topics", R"(usage: fusion topics [--domain D] [--duration S] [--launch FILE]
 
@@ -254,6 +255,8 @@ Args parse(int argc, char** argv, int first, const std::set<std::string>& with_v
       a.options["rejoin"] = "1";
     } else if (s == "--body-align" && with_value.count("body-align")) {
       a.options["body-align"] = "1";
+    } else if (s == "--markdown" && with_value.count("markdown")) {
+      a.options["markdown"] = "1";
     } else if (s.rfind("--", 0) == 0) {
       const std::string key = s.substr(2);
       if (!with_value.count(key)) throw std::invalid_argument("unknown option " + s);
@@ -350,33 +353,16 @@ int cmdComponents(const Args& a) {
     throw std::invalid_argument("unknown component type '" + a.positional[0] + "' (known:" + known +
                                 ")");
   }
+  if (a.options.count("markdown")) {
+    std::fputs(rt::describeMarkdown(*s).c_str(), stdout);
+    return 0;
+  }
   std::printf("%s — %s\n\nparameters:\n", s->type.c_str(), s->summary.c_str());
   for (const auto& p : s->params) {
-    std::ostringstream range;
-    range.precision(12);
-    if (p.min || p.max) {
-      range << '[';
-      if (p.min)
-        range << *p.min;
-      else
-        range << "-inf";
-      range << ", ";
-      if (p.max)
-        range << *p.max;
-      else
-        range << "inf";
-      range << ']';
-    }
-    if (!p.choices.empty()) {
-      range << '{';
-      for (std::size_t i = 0; i < p.choices.size(); ++i)
-        range << (i ? "," : "") << p.choices[i];
-      range << '}';
-    }
-    if (p.list_size >= 0) range << " size " << p.list_size;
+    const std::string range = rt::formatParamRange(p);
     std::printf("  %-24s %-14s default %-18s %-22s %-8s %s\n", p.name.c_str(), rt::toString(p.type),
                 p.required ? "(required)" : rt::formatParamValue(p.default_value).c_str(),
-                range.str().c_str(), p.unit.c_str(), p.description.c_str());
+                range.c_str(), p.unit.c_str(), p.description.c_str());
   }
   std::printf("\ntopics:\n");
   for (const auto& t : s->topics)
@@ -529,7 +515,7 @@ int main(int argc, char** argv) {
   const std::map<std::string, std::set<std::string>> options = {
       {"launch", {"node", "duration", "idle", "rejoin"}},
       {"check", {}},
-      {"components", {}},
+      {"components", {"markdown"}},
       {"security", {"out", "days"}},
       {"topics", {"domain", "duration", "launch"}},
       {"echo", {"domain", "count", "duration", "wait", "launch"}},

@@ -1,5 +1,12 @@
-# What several component types share (one library, linked by each): NavState <-> INS estimate,
-# the IMU noise parameters of an INS.
+# What several component types share; none of it registers a type.
+# fusion_component_common: NavState <-> INS estimate, the IMU noise parameters of an INS
+# (ins_filter, integration_filter, nav_now).
 add_library(fusion_component_common STATIC nav_state.cpp imu_noise.cpp)
 target_link_libraries(fusion_component_common PUBLIC fusion::runtime fusion::nav)
 fusion_warnings(fusion_component_common)
+# fusion_component_driver: the stream driver base of imu, magnetometer and gnss (sources, pacing,
+# progress, bad-input accounting; DRIVERS.md).
+add_library(fusion_component_driver STATIC driver.cpp)
+target_link_libraries(fusion_component_driver PUBLIC fusion::runtime fusion::sensorlog fusion::time
+                                                     fusion::sensors fusion::sim fusion::nav)
+fusion_warnings(fusion_component_driver)

@@ -25,3 +25,14 @@ target_link_libraries(test_undecodable PRIVATE fusion::runtime ${fusion_componen
 target_include_directories(test_undecodable PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 fusion_warnings(test_undecodable)
 gtest_discover_tests(test_undecodable DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component TIMEOUT 120)
+
+# Every component type has its own folder components/<type>/ whose README ends with the reference
+# that `fusion components <type> --markdown` prints (FUSION_README_REFRESH=1 rewrites it).
+add_executable(test_component_readmes test_component_readmes.cpp)
+target_link_libraries(test_component_readmes PRIVATE fusion::runtime ${fusion_components}
+                                                     GTest::gtest_main)
+target_compile_definitions(test_component_readmes
+                           PRIVATE FUSION_COMPONENTS_DIR="${PROJECT_SOURCE_DIR}/components")
+fusion_warnings(test_component_readmes)
+gtest_discover_tests(test_component_readmes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
+                     TIMEOUT 60)

@@ -3,6 +3,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fusion/runtime/wire_types.hpp"
+
 namespace fusion::runtime {
 
 const char* toString(ParamType t) {
@@ -216,6 +218,92 @@ std::vector<std::string> ComponentRegistry::types() const {
   for (const auto& [k, v] : specs_)
     out.push_back(k);
   return out;
+}
+
+std::string formatParamRange(const ParamSpec& p) {
+  std::ostringstream range;
+  range.precision(12);
+  if (p.min || p.max) {
+    range << '[';
+    if (p.min)
+      range << *p.min;
+    else
+      range << "-inf";
+    range << ", ";
+    if (p.max)
+      range << *p.max;
+    else
+      range << "inf";
+    range << ']';
+  }
+  if (!p.choices.empty()) {
+    range << '{';
+    for (std::size_t i = 0; i < p.choices.size(); ++i)
+      range << (i ? "," : "") << p.choices[i];
+    range << '}';
+  }
+  if (p.list_size >= 0) range << " size " << p.list_size;
+  return range.str();
+}
+
+namespace {
+
+// A table cell: one line, with the characters Markdown would read as table syntax escaped.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string code(const std::string& text) {
+  return text.empty() ? "" : "`" + text + "`";
+}
+
+}  // namespace
+
+std::string describeMarkdown(const ComponentSpec& spec) {
+  std::ostringstream md;
+  md << "### Parameters of `" << spec.type << "`\n\n";
+  if (spec.params.empty()) {
+    md << "None.\n";
+  } else {
+    md << "| parameter | type | default | range | unit | meaning |\n";
+    md << "|---|---|---|---|---|---|\n";
+    for (const auto& p : spec.params) {
+      std::string range = formatParamRange(p);
+      while (!range.empty() && range.front() == ' ')
+        range.erase(range.begin());
+      md << "| " << code(p.name) << " | " << toString(p.type) << " | "
+         << (p.required ? "(required)" : code(cell(formatParamValue(p.default_value)))) << " | "
+         << cell(range) << " | " << cell(p.unit) << " | " << cell(p.description) << " |\n";
+    }
+  }
+  if (!spec.removed.empty()) {
+    md << "\nRefused former parameters (a launch file that sets one is refused with this "
+          "text):\n\n";
+    md << "| former parameter | instead |\n|---|---|\n";
+    for (const auto& [name, instead] : spec.removed)
+      md << "| " << code(name) << " | " << cell(instead) << " |\n";
+  }
+  md << "\n### Topics of `" << spec.type << "`\n\n";
+  md << "| role | direction | type | default topic | QoS | meaning |\n";
+  md << "|---|---|---|---|---|---|\n";
+  for (const auto& t : spec.topics)
+    md << "| " << code(t.role) << " | "
+       << (t.direction == Direction::kPublish ? "publish" : "subscribe") << " | "
+       << code(t.type_name) << " | " << code("<vehicle>/" + t.default_topic) << " | "
+       << toString(t.qos) << " | " << cell(t.description) << " |\n";
+  md << "| `heartbeat` | publish | `" << WireTraits<::fusion::msg::Heartbeat>::name
+     << "` | `<vehicle>/{instance}/heartbeat` | health | liveness, health status and counters "
+        "(every `heartbeat_period_s`) |\n";
+  return md.str();
 }
 
 }  // namespace fusion::runtime

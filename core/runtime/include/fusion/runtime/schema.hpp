@@ -128,6 +128,17 @@ struct ComponentSpec {
   const TopicSpec* findTopic(const std::string& role) const;
 };
 
+/// A parameter's bounds, allowed values and list length as `fusion components TYPE` prints them
+/// ("[0, 60000]", "{auto,on,off}", " size 3"); "" when it has none.
+std::string formatParamRange(const ParamSpec& p);
+
+/// The reference part of a component's README, from its spec: the parameters (type, default,
+/// range, unit, meaning), the refused former parameters with their replacements, and the topics
+/// (role, direction, wire type, default topic, QoS role), heartbeat included. Markdown, one line
+/// per row, byte-stable: `fusion components TYPE --markdown` prints it, and a test compares it
+/// with the committed README of the type's folder.
+std::string describeMarkdown(const ComponentSpec& spec);
+
 /// Every registered component type of this program.
 class ComponentRegistry {
  public:

@@ -4,7 +4,7 @@
 // frame) and the mounting rotation into the body frame, and is published with its covariance.
 #include <cmath>
 
-#include "driver.hpp"
+#include "../common/driver.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/scenario.hpp"
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "driver.hpp"
+#include "../common/driver.hpp"
 #include "fusion/gnss/constellation.hpp"
 #include "fusion/gnss/spp.hpp"
 #include "fusion/nav/wgs84.hpp"

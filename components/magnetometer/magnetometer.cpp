@@ -3,7 +3,7 @@
 // (the triad calibration block: m = S m~ - b), the mounting rotation, and the covariance.
 #include <cmath>
 
-#include "driver.hpp"
+#include "../common/driver.hpp"
 #include "fusion/runtime/scenario.hpp"
 
 namespace fusion::components {

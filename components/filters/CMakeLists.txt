@@ -1,2 +1,0 @@
-fusion_component(filters ins_filter.cpp integration_filter.cpp)
-target_link_libraries(fusion_component_filters PUBLIC fusion_component_common fusion::gnss)

@@ -1,0 +1,2 @@
+fusion_component(imu imu.cpp)
+target_link_libraries(fusion_component_imu PUBLIC fusion_component_driver)

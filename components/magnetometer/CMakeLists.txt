@@ -1,0 +1,2 @@
+fusion_component(magnetometer magnetometer.cpp)
+target_link_libraries(fusion_component_magnetometer PUBLIC fusion_component_driver)

@@ -9,7 +9,7 @@
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/rotation.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 namespace fusion::components {
 
@@ -71,7 +71,7 @@ std::vector<ParamSpec> StreamDriver::commonParams(const std::string& stream,
             if (!std::filesystem::is_regular_file(p))
               return "must be a scenario file, not a folder";
             try {
-              runtime::loadScenarioFile(p);
+              scenario::loadScenarioFile(p);
               return "";
             } catch (const runtime::LaunchError& e) {
               std::string all = "the scenario file is refused:";

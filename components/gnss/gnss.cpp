@@ -12,7 +12,7 @@
 #include "fusion/gnss/spp.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 namespace fusion::components {
 namespace {
@@ -171,7 +171,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     if (source() == "rinex") {
       configureRinex();
     } else if (source() == "sim") {
-      const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
+      const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
       sim_trajectory_ = sc.trajectory;
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();

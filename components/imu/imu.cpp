@@ -6,7 +6,7 @@
 
 #include "../common/driver.hpp"
 #include "fusion/estimation/status.hpp"
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 namespace fusion::components {
 namespace {
@@ -104,7 +104,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     };
     const double fg = unit("gyro", "rad/s"), fa = unit("accel", "m/s2");
     if (source() == "sim") {
-      const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
+      const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.imu);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
       logFaults(sim_->faults());

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "../common/driver.hpp"
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 namespace fusion::components {
 namespace {
@@ -53,7 +53,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
     const auto& units = p.getMap("units");
     const double fm = unitFactor("mag", units.count("mag") ? units.at("mag") : "uT");
     if (source() == "sim") {
-      const runtime::Scenario sc = runtime::loadScenarioFile(p.getString("scenario"));
+      const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.mag);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
       logFaults(sim_->faults());

@@ -28,7 +28,7 @@
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 #include "fusion/sensorlog/csv.hpp"
 
 namespace fusion::components {
@@ -435,7 +435,7 @@ class Recorder : public runtime::Component {
       seen.push_back(*path);
       std::filesystem::copy_file(*path, dir_ / ("scenario_" + inst + ".yaml"),
                                  std::filesystem::copy_options::overwrite_existing);
-      const runtime::Scenario sc = runtime::loadScenarioFile(*path);
+      const scenario::Scenario sc = scenario::loadScenarioFile(*path);
       for (auto v : {sim::ImuSim(sc.trajectory, sc.imu).faults(),
                      sim::MagSim(sc.trajectory, sc.mag).faults(),
                      sim::GnssSim(sc.trajectory, sc.gnss).faults()})
@@ -456,7 +456,7 @@ class Recorder : public runtime::Component {
   }
 
   // truth.csv at the IMU's sample times, every k-th one for truth_rate_hz.
-  void writeTruth(const runtime::Scenario& sc, double rate_hz) {
+  void writeTruth(const scenario::Scenario& sc, double rate_hz) {
     sim::ImuSim imu(sc.trajectory, sc.imu);
     const int64_t every_k =
         std::max<int64_t>(1, std::llround(1e9 / rate_hz / static_cast<double>(imu.periodNs())));

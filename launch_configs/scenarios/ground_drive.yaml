@@ -1,7 +1,7 @@
 # The default simulated ground vehicle: 60 s stationary (alignment), then a drive with
 # accelerations, turns, a hill, a GNSS outage, a 20 m GNSS jump and a frozen receiver. Each sensor
 # samples on its own clock (clock_offset_s, clock_jitter_s): no two streams share a grid.
-# Keys: see core/runtime/include/fusion/runtime/scenario.hpp.
+# Keys: see core/scenario/include/fusion/scenario/scenario.hpp.
 name: ground_drive
 vehicle: ground
 seed: 7

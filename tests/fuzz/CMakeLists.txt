@@ -12,7 +12,7 @@ add_custom_target(fuzzers)
 fusion_fuzzer(fuzz_launch LIBS fusion::runtime ${fusion_components})
 target_compile_definitions(fuzz_launch PRIVATE
                            FUSION_FUZZ_LAUNCH_NAME="${PROJECT_SOURCE_DIR}/tests/launch/fuzz.yaml")
-fusion_fuzzer(fuzz_scenario LIBS fusion::runtime)
+fusion_fuzzer(fuzz_scenario LIBS fusion::scenario)
 fusion_fuzzer(fuzz_table LIBS fusion::sensorlog)
 fusion_fuzzer(fuzz_rinex LIBS fusion::gnss)
 fusion_fuzzer(fuzz_wire LIBS fusion::runtime fusion::sensors fusion::msgs)

@@ -5,12 +5,12 @@
 #include <string>
 
 #include "fusion/runtime/launch.hpp"
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string yaml(reinterpret_cast<const char*>(data), size);
   try {
-    (void)fusion::runtime::loadScenarioString(yaml, "fuzz_scenario.yaml");
+    (void)fusion::scenario::loadScenarioString(yaml, "fuzz_scenario.yaml");
   } catch (const fusion::runtime::LaunchError& e) {
     for (const auto& issue : e.issues())
       (void)issue.str();

@@ -8,8 +8,8 @@
 #include <fstream>
 
 #include "fusion/runtime/launch.hpp"
-#include "fusion/runtime/scenario.hpp"
 #include "fusion/runtime/security.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 using namespace fusion::runtime;
 
@@ -550,7 +550,7 @@ TEST(LaunchValidation, SecurityTopicGraphAndMissingFolder) {
 // that is a device is not read for ever.
 TEST(LaunchValidation, AScenarioOfAnUnexpectedShapeOrADeviceIsALocatedError) {
   try {
-    loadScenarioString(
+    fusion::scenario::loadScenarioString(
         "name: x\nsegments:\n  - {type: stationary, duration_s: 10}\nimu:\n"
         "  rate_hz: 100\n  gyro: 5\n",
         "s.yaml");
@@ -560,7 +560,7 @@ TEST(LaunchValidation, AScenarioOfAnUnexpectedShapeOrADeviceIsALocatedError) {
     EXPECT_NE(e.issues()[0].str().find("s.yaml:6:"), std::string::npos) << e.issues()[0].str();
   }
   try {
-    loadScenarioFile("/dev/zero");
+    fusion::scenario::loadScenarioFile("/dev/zero");
     FAIL() << "accepted";
   } catch (const LaunchError& e) {
     EXPECT_NE(e.issues()[0].str().find("not a regular file"), std::string::npos)

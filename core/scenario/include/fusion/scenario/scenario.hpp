@@ -52,7 +52,7 @@
 
 #include "fusion/sim/sensor_sim.hpp"
 
-namespace fusion::runtime {
+namespace fusion::scenario {
 
 struct Scenario {
   std::string file, name;
@@ -62,8 +62,8 @@ struct Scenario {
   sim::GnssSimConfig gnss;
 };
 
-/// Throws LaunchError (launch.hpp) with every problem found.
+/// Throws runtime::LaunchError (fusion/runtime/launch.hpp) with every problem found.
 Scenario loadScenarioFile(const std::string& path);
 Scenario loadScenarioString(const std::string& yaml, const std::string& name);
 
-}  // namespace fusion::runtime
+}  // namespace fusion::scenario

@@ -1,4 +1,4 @@
-#include "fusion/runtime/scenario.hpp"
+#include "fusion/scenario/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -11,7 +11,10 @@
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/launch.hpp"
 
-namespace fusion::runtime {
+namespace fusion::scenario {
+
+using runtime::ConfigIssue;
+using runtime::LaunchError;
 
 namespace {
 
@@ -392,4 +395,4 @@ Scenario loadScenarioString(const std::string& yaml, const std::string& name) {
   return load(yaml, name, false);
 }
 
-}  // namespace fusion::runtime
+}  // namespace fusion::scenario

@@ -60,6 +60,64 @@ bool readNavState(const msg::NavState& m, NavEstimate* e) {
   return e->P.allFinite() && e->s.v_n.allFinite() && std::isfinite(e->s.pos.lat_rad);
 }
 
+void fillFusionReset(msg::FusionCommand& c, int64_t t_ns, uint32_t reset_counter,
+                     const NavEstimate& f) {
+  const int N = nav::InsEkf::N;
+  c.header().stamp_ns(t_ns);
+  c.target("");
+  c.mode(1);
+  c.beta(0);
+  c.reset_counter(reset_counter);
+  c.state_dim(static_cast<uint32_t>(N));
+  c.state({f.s.pos.lat_rad * nav::kRadToDeg, f.s.pos.lon_rad * nav::kRadToDeg, f.s.pos.h_m,
+           f.s.v_n.x(), f.s.v_n.y(), f.s.v_n.z(), f.s.q_nb.w(), f.s.q_nb.x(), f.s.q_nb.y(),
+           f.s.q_nb.z(), f.bg.x(), f.bg.y(), f.bg.z(), f.ba.x(), f.ba.y(), f.ba.z()});
+  c.covariance().resize(std::size_t(N) * N);
+  for (int r = 0; r < N; ++r)
+    for (int k = 0; k < N; ++k)
+      c.covariance()[static_cast<std::size_t>(r * N + k)] = f.P(r, k);
+}
+
+void fillNoReset(msg::FusionCommand& c, int64_t t_ns, uint32_t reset_counter) {
+  c.header().stamp_ns(t_ns);
+  c.target("");
+  c.mode(0);
+  c.beta(0);
+  c.reset_counter(reset_counter);
+  c.state_dim(0);
+  c.state().clear();
+  c.covariance().clear();
+}
+
+std::string readFusionReset(const msg::FusionCommand& c, NavEstimate* e) {
+  const int N = nav::InsEkf::N;
+  if (c.mode() != 1) return "mode " + std::to_string(c.mode()) + " is not a reset (1)";
+  if (c.state_dim() != static_cast<uint32_t>(N))
+    return "state_dim " + std::to_string(c.state_dim()) + ", not the " + std::to_string(N) +
+           " error states";
+  if (c.state().size() != kResetStateSize)
+    return std::to_string(c.state().size()) + " state values, not " +
+           std::to_string(kResetStateSize);
+  if (c.covariance().size() != std::size_t(N) * N)
+    return std::to_string(c.covariance().size()) + " covariance values, not " + std::to_string(N) +
+           "x" + std::to_string(N);
+  const auto& x = c.state();
+  for (double v : x)
+    if (!std::isfinite(v)) return "a state value is not finite";
+  const nav::Quat q(x[6], x[7], x[8], x[9]);
+  if (std::abs(q.norm() - 1.0) > 1e-6) return "the attitude quaternion is not a unit one";
+  e->t_ns = c.header().stamp_ns();
+  e->s = nav::InsState{nav::wgs84::fromDegrees(x[0], x[1], x[2]), Vec3(x[3], x[4], x[5]),
+                       q.normalized()};
+  e->bg = Vec3(x[10], x[11], x[12]);
+  e->ba = Vec3(x[13], x[14], x[15]);
+  for (int r = 0; r < N; ++r)
+    for (int k = 0; k < N; ++k)
+      e->P(r, k) = c.covariance()[static_cast<std::size_t>(r * N + k)];
+  if (!e->P.allFinite()) return "a covariance value is not finite";
+  return "";
+}
+
 void fillNoEstimate(msg::NavState& m, int64_t t_ns, const std::string& id) {
   m.header().stamp_ns(t_ns);
   m.header().frame_id("ned");

@@ -149,21 +149,45 @@ class InsFilter : public runtime::Component {
             .range(0, 1e4)
             .withUnit("uT")
             .doc("a magnetometer sample outside [min, max] field norm is disturbed: rejected"),
-        ParamSpec::DoubleList("mag_disturbance_limits", {0.05, 3.0})
-            .size(2)
-            .range(0, 1e3)
-            .doc("a magnetometer sample whose field magnitude is off the reference by more than "
-                 "the first (fraction) or whose inclination by more than the second (deg) is "
+        ParamSpec::Double("mag_field_magnitude_tolerance_percent", 5.0)
+            .range(0, 1e5)
+            .withUnit("%")
+            .doc("a magnetometer sample whose field magnitude is off the reference by more is "
                  "disturbed: rejected (reference: the alignment's mean field, or the first 50 "
                  "samples after alignment)"),
+        ParamSpec::Double("mag_inclination_tolerance_deg", 3.0)
+            .range(0, 180)
+            .withUnit("deg")
+            .doc("a magnetometer sample whose inclination is off the reference's by more is "
+                 "disturbed: rejected"),
         ParamSpec::String("noise_file", "")
             .mergesParameters()
             .doc("a file of this filter's IMU noise parameters (`fusion allan`): each key as if "
                  "set here; a key set in both places is an error"),
-        ParamSpec::DoubleList("initial_sigma", {5, 0.5, 0.02, 0.2, 0.05, 0.1})
-            .size(6)
-            .doc("initial standard deviations: position m, velocity m/s, tilt rad, heading rad, "
-                 "gyro bias deg/s, accel bias m/s^2"),
+        ParamSpec::Double("initial_position_sigma_m", 5)
+            .range(0, 1e7)
+            .withUnit("m")
+            .doc("initial standard deviation of each position axis"),
+        ParamSpec::Double("initial_velocity_sigma_mps", 0.5)
+            .range(0, 1e4)
+            .withUnit("m/s")
+            .doc("initial standard deviation of each velocity axis"),
+        ParamSpec::Double("initial_tilt_sigma_rad", 0.02)
+            .range(0, 4)
+            .withUnit("rad")
+            .doc("initial standard deviation of roll and of pitch"),
+        ParamSpec::Double("initial_heading_sigma_rad", 0.2)
+            .range(0, 4)
+            .withUnit("rad")
+            .doc("initial standard deviation of heading"),
+        ParamSpec::Double("initial_gyro_bias_sigma_dps", 0.05)
+            .range(0, 1e3)
+            .withUnit("deg/s")
+            .doc("initial standard deviation of each gyro bias"),
+        ParamSpec::Double("initial_accel_bias_sigma_mps2", 0.1)
+            .range(0, 1e3)
+            .withUnit("m/s^2")
+            .doc("initial standard deviation of each accelerometer bias"),
         ParamSpec::DoubleList("lever_arm_m", {0, 0, 0})
             .size(3)
             .withUnit("m")
@@ -226,11 +250,14 @@ class InsFilter : public runtime::Component {
             .withUnit("s")
             .doc("a longer gap between IMU samples is bridged by bridgeGap: the last sample held, "
                  "and the covariance of the unmeasured motion (imu_gap_motion_std) added"),
-        ParamSpec::DoubleList("imu_gap_motion_std", {2.0, 10.0})
-            .size(2)
+        ParamSpec::Double("imu_gap_accel_std_mps2", 2.0)
             .range(0, 1e4)
-            .doc("during an IMU gap: standard deviation of the unknown acceleration (m/s^2) and "
-                 "rotation rate (deg/s) of the vehicle"),
+            .withUnit("m/s^2")
+            .doc("during an IMU gap: standard deviation of the vehicle's unknown acceleration"),
+        ParamSpec::Double("imu_gap_rate_std_dps", 10.0)
+            .range(0, 1e5)
+            .withUnit("deg/s")
+            .doc("during an IMU gap: standard deviation of the vehicle's unknown rotation rate"),
         ParamSpec::String("smoother_file", "")
             .outputPath()
             .doc("record what an RTS smoother needs (estimate before and after every update, "
@@ -259,7 +286,17 @@ class InsFilter : public runtime::Component {
                   "still_block_s block rather than on every sample"},
                  {"gnss_std_floor",
                   "replaced by gnss_position_std_floor_m (its first element) and "
-                  "gnss_velocity_std_floor_mps (its second)"}};
+                  "gnss_velocity_std_floor_mps (its second)"},
+                 {"initial_sigma",
+                  "replaced by initial_position_sigma_m, initial_velocity_sigma_mps, "
+                  "initial_tilt_sigma_rad, initial_heading_sigma_rad, initial_gyro_bias_sigma_dps "
+                  "and initial_accel_bias_sigma_mps2 (its six elements, in the same units)"},
+                 {"mag_disturbance_limits",
+                  "replaced by mag_field_magnitude_tolerance_percent (its first element, a "
+                  "fraction, times 100) and mag_inclination_tolerance_deg (its second)"},
+                 {"imu_gap_motion_std",
+                  "replaced by imu_gap_accel_std_mps2 (its first element) and "
+                  "imu_gap_rate_std_dps (its second)"}};
     s.topics = {
         {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
          QosRole::kSensor, "ordered sensor stream"},
@@ -321,8 +358,12 @@ class InsFilter : public runtime::Component {
     nav::InsEkfConfig c;
     c.beta = p.getDouble("beta");
     c.noise = imuNoise([&](const char* k) { return p.getDouble(k); });
-    const auto& is = p.getDoubleList("initial_sigma");
-    c.initial = {is[0], is[1], is[2], is[3], is[4] * kDeg, is[5]};
+    c.initial = {p.getDouble("initial_position_sigma_m"),
+                 p.getDouble("initial_velocity_sigma_mps"),
+                 p.getDouble("initial_tilt_sigma_rad"),
+                 p.getDouble("initial_heading_sigma_rad"),
+                 p.getDouble("initial_gyro_bias_sigma_dps") * kDeg,
+                 p.getDouble("initial_accel_bias_sigma_mps2")};
     const auto& l = p.getDoubleList("lever_arm_m");
     c.lever_arm_b = Vec3(l[0], l[1], l[2]);
     c.gate_probability = p.getDouble("gate_probability");
@@ -345,8 +386,8 @@ class InsFilter : public runtime::Component {
     mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
     aiding_timeout_ns_ = std::llround(p.getDouble("aiding_timeout_s") * 1e9);
     max_imu_gap_s_ = p.getDouble("max_imu_gap_s");
-    mag_norm_tol_ = p.getDoubleList("mag_disturbance_limits")[0];
-    mag_incl_tol_ = p.getDoubleList("mag_disturbance_limits")[1] * kDeg;
+    mag_norm_tol_ = p.getDouble("mag_field_magnitude_tolerance_percent") / 100.0;
+    mag_incl_tol_ = p.getDouble("mag_inclination_tolerance_deg") * kDeg;
     const auto& mb = p.getDoubleList("mag_field_bounds_uT");
     mag_min_ = mb[0];
     mag_max_ = mb[1];
@@ -674,11 +715,13 @@ class InsFilter : public runtime::Component {
       const bool gap = dt > max_imu_gap_s_;
       if (gap) {
         ++counter("imu_gaps");
-        const auto& g = params().getDoubleList("imu_gap_motion_std");
+
         log().warn("IMU gap of ", dt, " s before t = ", std::to_string(t * 1e-9),
                    " s: bridged with the last sample, covariance opened for unmeasured motion");
         publishStatus(tl_.stateTime(), 1, "imu gap of " + std::to_string(dt) + " s bridged");
-        if (ekf_->addUnmeasuredMotion(dt, g[0], g[1] * kDeg) != estimation::Status::kOk)
+        if (ekf_->addUnmeasuredMotion(dt, params().getDouble("imu_gap_accel_std_mps2"),
+                                      params().getDouble("imu_gap_rate_std_dps") * kDeg) !=
+            estimation::Status::kOk)
           ++counter("predict_failed");
       }
       tl_.pushImu(t, s, gap);
@@ -1119,22 +1162,17 @@ class InsFilter : public runtime::Component {
   // a fusion reset (x_f, and this filter's share of P_f: P_f / beta), or "none".
   void applyCommand(const msg::FusionCommand& c) {
     if (c.mode() != 1) return;
-    const int N = nav::InsEkf::N;
-    if (c.state().size() != 16 || c.covariance().size() != std::size_t(N) * N) {
-      ++counter("reset_rejected");
+    NavEstimate f;
+    const std::string wrong = readFusionReset(c, &f);
+    if (!wrong.empty()) {
+      if (++counter("reset_rejected") <= 5)
+        log().warn("fusion reset for t = " + std::to_string(c.header().stamp_ns() * 1e-9) +
+                   " s refused: " + wrong + " (counted as reset_rejected)");
       return;
     }
-    const auto& x = c.state();
-    nav::InsState s{nav::wgs84::fromDegrees(x[0], x[1], x[2]), Vec3(x[3], x[4], x[5]),
-                    nav::Quat(x[6], x[7], x[8], x[9]).normalized()};
-    nav::InsEkf::Cov P;
-    for (int r = 0; r < N; ++r)
-      for (int k = 0; k < N; ++k)
-        P(r, k) = c.covariance()[static_cast<std::size_t>(r * N + k)];
     const int64_t t = c.header().stamp_ns();
     recordBegin(t);
-    const auto st =
-        ekf_->reset(s, Vec3(x[10], x[11], x[12]), Vec3(x[13], x[14], x[15]), P / ekf_->beta());
+    const auto st = ekf_->reset(f.s, f.bg, f.ba, f.P / ekf_->beta());
     recordEnd(t, false);
     if (st == estimation::Status::kOk) {
       ++resets_;

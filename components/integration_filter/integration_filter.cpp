@@ -301,7 +301,6 @@ class IntegrationFilter : public runtime::Component {
       if (e.find("re-centring") != std::string::npos) ++counter("blamed_after_recentring");
     }
     last_detail_ = d.detail;
-    const int N = InsEkf::N;
     if (d.fused) {
       msg::NavState out;
       fillNavState(out, d.t_ns, name(), resets_, d.estimate.s, d.estimate.bg, d.estimate.ba,
@@ -339,22 +338,10 @@ class IntegrationFilter : public runtime::Component {
     // Fusion-reset mode: one command for every decided grid time, so that every local waiting at
     // that time goes on: the reset (mode 1), or none (mode 0).
     msg::FusionCommand c;
-    c.header().stamp_ns(d.t_ns);
-    c.target("");
-    c.mode(d.fused ? 1 : 0);
-    c.beta(0);
-    c.reset_counter(d.fused ? ++resets_ : resets_);
-    if (d.fused) {
-      const auto& f = d.estimate;
-      c.state_dim(N);
-      c.state({f.s.pos.lat_rad * nav::kRadToDeg, f.s.pos.lon_rad * nav::kRadToDeg, f.s.pos.h_m,
-               f.s.v_n.x(), f.s.v_n.y(), f.s.v_n.z(), f.s.q_nb.w(), f.s.q_nb.x(), f.s.q_nb.y(),
-               f.s.q_nb.z(), f.bg.x(), f.bg.y(), f.bg.z(), f.ba.x(), f.ba.y(), f.ba.z()});
-      c.covariance().resize(std::size_t(N) * N);
-      for (int r = 0; r < N; ++r)
-        for (int k = 0; k < N; ++k)
-          c.covariance()[static_cast<std::size_t>(r * N + k)] = f.P(r, k);
-    }
+    if (d.fused)
+      fillFusionReset(c, d.t_ns, ++resets_, d.estimate);
+    else
+      fillNoReset(c, d.t_ns, resets_);
     reset_.publish(c);
   }
 

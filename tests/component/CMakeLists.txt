@@ -36,3 +36,10 @@ target_compile_definitions(test_component_readmes
 fusion_warnings(test_component_readmes)
 gtest_discover_tests(test_component_readmes DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
                      TIMEOUT 60)
+
+# The FusionCommand layout, packed by the master and unpacked by a local (components/common).
+add_executable(test_fusion_command_layout test_fusion_command_layout.cpp)
+target_link_libraries(test_fusion_command_layout PRIVATE fusion_component_common GTest::gtest_main)
+fusion_warnings(test_fusion_command_layout)
+gtest_discover_tests(test_fusion_command_layout DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
+                     TIMEOUT 60)

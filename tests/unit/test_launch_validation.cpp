@@ -344,6 +344,55 @@ nodes:
   EXPECT_NE(got[0].find("dead_after_s"), std::string::npos) << got[0];
 }
 
+// The mixed-unit lists of ins_filter became named scalars: a launch file that still sets a list
+// is refused, located, with the names (and units) that replace it.
+TEST(LaunchValidation, TheFormerMixedUnitListsAreRefusedWithTheScalarsThatReplaceThem) {
+  const std::string yaml = R"(vehicle: car
+components:
+  f:
+    type: ins_filter
+    parameters:
+      initial_sigma: [5, 0.5, 0.02, 0.2, 0.05, 0.1]
+      mag_disturbance_limits: [0.05, 3]
+      imu_gap_motion_std: [2, 10]
+nodes:
+  n: {components: [f]}
+)";
+  std::vector<std::string> got;
+  try {
+    loadLaunchString(yaml, "car.yaml");
+  } catch (const LaunchError& e) {
+    for (const auto& i : e.issues())
+      got.push_back(i.str());
+  }
+  ASSERT_EQ(got.size(), 3u);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> want = {
+      {"car.yaml:6:7: components.f.parameters.initial_sigma: removed: ",
+       {"initial_position_sigma_m", "initial_velocity_sigma_mps", "initial_tilt_sigma_rad",
+        "initial_heading_sigma_rad", "initial_gyro_bias_sigma_dps",
+        "initial_accel_bias_sigma_mps2"}},
+      {"car.yaml:7:7: components.f.parameters.mag_disturbance_limits: removed: ",
+       {"mag_field_magnitude_tolerance_percent", "times 100", "mag_inclination_tolerance_deg"}},
+      {"car.yaml:8:7: components.f.parameters.imu_gap_motion_std: removed: ",
+       {"imu_gap_accel_std_mps2", "imu_gap_rate_std_dps"}}};
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(got[k].rfind(want[k].first, 0), 0u) << got[k];
+    for (const auto& name : want[k].second)
+      EXPECT_NE(got[k].find(name), std::string::npos) << name << " not in: " << got[k];
+  }
+  // The scalars themselves are accepted.
+  const std::string now = R"(vehicle: car
+components:
+  f:
+    type: ins_filter
+    parameters: {initial_position_sigma_m: 1, initial_gyro_bias_sigma_dps: 0.1,
+                 mag_field_magnitude_tolerance_percent: 8, imu_gap_rate_std_dps: 20}
+nodes:
+  n: {components: [f]}
+)";
+  EXPECT_NO_THROW(loadLaunchString(now, "car.yaml"));
+}
+
 // Hostile names (issue 16): a 50,000-character vehicle name crashed `fusion check` (std::regex
 // recursion); over-long names and topics are refused with the value shown cut, never a crash.
 TEST(LaunchValidation, HugeNamesAreRefusedReadablyNotCrashed) {

@@ -97,7 +97,12 @@ components:
       accel_noise_density_mps2_rthz: 0.01
       gyro_bias_instability_dps: 0.01
       accel_bias_instability_mps2: 0.01
-      initial_sigma: [0.5, 0.5, 0.02, 0.1, 0.1, 0.1]
+      initial_position_sigma_m: 0.5
+      initial_velocity_sigma_mps: 0.5
+      initial_tilt_sigma_rad: 0.02
+      initial_heading_sigma_rad: 0.1
+      initial_gyro_bias_sigma_dps: 0.1
+      initial_accel_bias_sigma_mps2: 0.1
       # The receiver's velocity lags its own positions by 0.128 s (`fusion timing`: against the
       # positions' differences 0.151 -> 0.024 m/s RMS); fused at the fix's stamp moved by the
       # INS's own velocity change over that delay.

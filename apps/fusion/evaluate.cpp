@@ -1,7 +1,5 @@
 #include "evaluate.hpp"
 
-#include "run_folder.hpp"
-
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -19,6 +17,8 @@
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/rotation.hpp"
 #include "fusion/nav/wgs84.hpp"
+#include "fusion/runlog/nav.hpp"
+#include "fusion/runlog/truth.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/sensorlog/csv.hpp"
 
@@ -30,6 +30,9 @@ using nav::Quat;
 using nav::Vec3;
 using sensorlog::CsvReader;
 using sensorlog::Row;
+using Truth = runlog::TruthRecord;
+using runlog::readTruth;
+using runlog::truthAt;
 
 struct Stats {
   std::string name;
@@ -41,15 +44,6 @@ struct Stats {
   double first_t = 0, last_t = 0;
   std::vector<std::pair<int64_t, double>> hor2;  // (t, squared horizontal error) of each epoch
 };
-
-std::vector<std::string> navColumns() {
-  std::vector<std::string> c = {"lat_deg",   "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps",
-                                "vel_d_mps", "qw",      "qx",    "qy",        "qz"};
-  for (int i = 0; i < 9; ++i)
-    for (int j = i; j < 9; ++j)
-      c.push_back("cov_" + std::to_string(i) + "_" + std::to_string(j));
-  return c;
-}
 
 // A reference trajectory in a world frame of its own (motion capture): body position and attitude.
 struct LocalRef {
@@ -196,13 +190,12 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
   };
   std::vector<Est> est;
   {
-    CsvReader r(nav_csv.string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz"});
-    Row row;
+    runlog::NavReader r(nav_csv.string(), runlog::NavNeeds::kPose);
+    runlog::NavRecord row;
     while (r.next(row)) {
-      const auto& v = row.values;
-      if (!std::isfinite(v[0])) continue;
-      est.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]),
-                     Quat(v[3], v[4], v[5], v[6]).normalized()});
+      if (!std::isfinite(row.lat_deg)) continue;
+      est.push_back(
+          {row.t_ns, nav::wgs84::fromDegrees(row.lat_deg, row.lon_deg, row.alt_m), row.attitude()});
     }
   }
   auto refAt = [&](int64_t t, LocalRef* o) { return localRefAt(ref, t, o); };
@@ -266,8 +259,12 @@ std::vector<Truth> alignReference(const std::vector<LocalRef>& ref, const fs::pa
     const std::size_t a = i == 0 ? 0 : i - 1, b = i + 1 < ref.size() ? i + 1 : i;
     const double dt = static_cast<double>(ref[b].t - ref[a].t) * 1e-9;
     const Vec3 v_w = dt > 0 ? Vec3((ref[b].p - ref[a].p) / dt) : Vec3::Zero();
-    out.push_back({ref[i].t, nav::wgs84::nedToGeodetic(R_nw * ref[i].p + d, origin), R_nw * v_w,
-                   (R_nw * ref[i].q * R_rb).normalized()});
+    Truth t;
+    t.t_ns = ref[i].t;
+    t.pos = nav::wgs84::nedToGeodetic(R_nw * ref[i].p + d, origin);
+    t.vel_ned_mps = R_nw * v_w;
+    t.q_nb = (R_nw * ref[i].q * R_rb).normalized();
+    out.push_back(t);
   }
   return out;
 }
@@ -310,7 +307,7 @@ AttitudeStats scoreAttitude(const fs::path& csv, const std::vector<Truth>* truth
     if (truth) {
       Truth x;
       if (!truthAt(*truth, t, &x)) return false;
-      *q = x.q;
+      *q = x.q_nb;
       return true;
     }
     LocalRef r;
@@ -377,8 +374,7 @@ AttitudeStats scoreAttitude(const fs::path& csv, const std::vector<Truth>* truth
 
 }  // namespace
 
-std::string evaluateRun(const std::string& run_dir, double skip_s,
-                        std::vector<std::string>* no_epochs, const TruthSource& source) {
+Evaluation evaluate(const std::string& run_dir, double skip_s, const TruthSource& source) {
   const TruthSource& ts = source;
   const fs::path dir(run_dir);
   if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
@@ -428,8 +424,8 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
     Stats s;
     s.name = p.stem().string().substr(4);
     if (local) truth = alignReference(local_ref, p, ts, &align_report);
-    CsvReader r(p.string(), navColumns());
-    Row row;
+    runlog::NavReader r(p.string(), runlog::NavNeeds::kScoring);
+    runlog::NavRecord row;
     bool first = true;
     while (r.next(row)) {
       Truth t;
@@ -441,19 +437,14 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
       }
       s.last_t = t_s;
       if (t_s - s.first_t < skip_s) continue;
-      const auto& v = row.values;
-      const nav::wgs84::Geodetic est = nav::wgs84::fromDegrees(v[0], v[1], v[2]);
-      const Quat q = Quat(v[6], v[7], v[8], v[9]).normalized();
+      const nav::wgs84::Geodetic est = nav::wgs84::fromDegrees(row.lat_deg, row.lon_deg, row.alt_m);
+      const Quat q = row.attitude();
       namespace es = nav::error_state;
       Eigen::Matrix<double, es::kNavStates, 1> e;
       e.segment<3>(es::kPosition) = nav::wgs84::geodeticToNed(t.pos, est);
-      e.segment<3>(es::kVelocity) = t.v - Vec3(v[3], v[4], v[5]);
-      e.segment<3>(es::kAttitude) = nav::rotationVectorFromQuaternion(t.q * q.conjugate());
-      Eigen::Matrix<double, 9, 9> P;
-      std::size_t k = 10;
-      for (int i = 0; i < 9; ++i)
-        for (int j = i; j < 9; ++j)
-          P(i, j) = P(j, i) = v[k++];
+      e.segment<3>(es::kVelocity) = t.vel_ned_mps - row.vel_ned_mps;
+      e.segment<3>(es::kAttitude) = nav::rotationVectorFromQuaternion(t.q_nb * q.conjugate());
+      const Eigen::Matrix<double, 9, 9> P = row.cov;
       ++s.epochs;
       s.se_h += e.segment<2>(0).squaredNorm();
       s.hor2.emplace_back(row.t_ns, e.segment<2>(0).squaredNorm());
@@ -461,7 +452,7 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
       s.se_vel += e.segment<3>(es::kVelocity).squaredNorm();
       s.se_att += e.segment<3>(es::kAttitude).squaredNorm();
       const double yaw_err =
-          nav::wrapAngle(nav::eulerFromQuaternion(t.q).yaw - nav::eulerFromQuaternion(q).yaw);
+          nav::wrapAngle(nav::eulerFromQuaternion(t.q_nb).yaw - nav::eulerFromQuaternion(q).yaw);
       s.se_yaw += yaw_err * yaw_err;
       Eigen::LDLT<Eigen::Matrix<double, 9, 9>> ldlt(P);
       if (P.allFinite() && ldlt.info() == Eigen::Success && ldlt.isPositive()) {
@@ -478,10 +469,10 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
     const fs::path h = dir / ("health_" + s.name + ".csv");
     if (fs::exists(h)) {
       CsvReader hr(h.string(), {"accepted", "rejected"}, {"cpu_s"});
-      Row last;
+      Row hrow, last;
       bool any = false;
-      while (hr.next(row)) {
-        last = row;
+      while (hr.next(hrow)) {
+        last = hrow;
         any = true;
       }
       if (any) {
@@ -492,70 +483,44 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
     }
     all.push_back(s);
   }
-  std::ostringstream os;
-  char buf[1024];
-  std::snprintf(buf, sizeof buf, "%s: %zu estimator(s) against %s (first %.0f s of each skipped)\n",
-                run_dir.c_str(), all.size(),
-                ts.file.empty() ? "truth.csv" : truth_file.string().c_str(), skip_s);
-  os << buf << align_report;
-  if (!all.empty()) {
-    std::snprintf(buf, sizeof buf,
-                  "%-20s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
-                  "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",
-                  "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
-    os << buf;
-    for (const auto& s : all) {
-      if (s.epochs == 0 && no_epochs) no_epochs->push_back(s.name);
-      const double n = static_cast<double>(std::max<long>(1, s.epochs));
-      const double span = s.last_t - s.first_t;
-      const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;
-      std::snprintf(
-          buf, sizeof buf,
-          "%-20s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
-          "%6.2f\n",
-          s.name.c_str(), s.epochs, std::sqrt(s.se_h / n), std::sqrt(s.se_v / n),
-          std::sqrt(s.se_vel / n), std::sqrt(s.se_att / n) * nav::kRadToDeg,
-          std::sqrt(s.se_yaw / n) * nav::kRadToDeg,
-          s.nees_n ? s.nees / static_cast<double>(s.nees_n) : NAN,
-          s.nees_n ? 100.0 * static_cast<double>(s.nees_inside) / static_cast<double>(s.nees_n)
-                   : NAN,
-          s.accepted, s.rejected, span > 0 ? s.cpu_s / span * 1e3 : NAN, s.nees_block[0] / nn,
-          s.nees_block[1] / nn, s.nees_block[2] / nn);
-      os << buf;
-    }
-    std::snprintf(
-        buf, sizeof buf,
-        "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
-        "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
-        "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
-        "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
-        "cpu_ms/s: CPU of the estimator's callbacks per second of data. N_pos, N_vel, N_att: "
-        "mean NEES of the position, velocity and attitude blocks alone (3 dof each: a "
-        "consistent filter gives 3), which says where an overconfident filter is wrong.\n",
-        bounds.lower, bounds.upper);
-    os << buf;
+  Evaluation ev;
+  for (const auto& s : all) {
+    EstimatorScore e;
+    e.name = s.name;
+    e.epochs = s.epochs;
+    const double n = static_cast<double>(std::max<long>(1, s.epochs));
+    const double span = s.last_t - s.first_t;
+    const double nn = s.nees_n ? static_cast<double>(s.nees_n) : NAN;
+    e.hor_m = std::sqrt(s.se_h / n);
+    e.vert_m = std::sqrt(s.se_v / n);
+    e.vel_mps = std::sqrt(s.se_vel / n);
+    e.att_deg = std::sqrt(s.se_att / n) * nav::kRadToDeg;
+    e.yaw_deg = std::sqrt(s.se_yaw / n) * nav::kRadToDeg;
+    e.nees = s.nees_n ? s.nees / static_cast<double>(s.nees_n) : NAN;
+    e.in95_percent =
+        s.nees_n ? 100.0 * static_cast<double>(s.nees_inside) / static_cast<double>(s.nees_n) : NAN;
+    e.accepted = s.accepted;
+    e.rejected = s.rejected;
+    e.cpu_ms_per_s = span > 0 ? s.cpu_s / span * 1e3 : NAN;
+    e.nees_pos = s.nees_block[0] / nn;
+    e.nees_vel = s.nees_block[1] / nn;
+    e.nees_att = s.nees_block[2] / nn;
+    ev.estimators.push_back(e);
   }
-  if (!attitude.empty()) {
-    std::snprintf(buf, sizeof buf, "%-20s %7s %9s %9s %11s %9s %9s %9s %9s\n", "attitude", "epochs",
-                  "roll_deg", "pitch_deg", "heading_deg", "angle_deg", "head<=5", "NEES_h",
-                  "NEES_t");
-    os << buf;
-    for (const auto& a : attitude) {
-      if (a.epochs == 0 && no_epochs) no_epochs->push_back(a.name);
-      const double n = static_cast<double>(std::max<long>(1, a.epochs));
-      const double nn = a.nees_n ? static_cast<double>(a.nees_n) : NAN;
-      std::snprintf(
-          buf, sizeof buf, "%-20s %7ld %9.3f %9.3f %11.3f %9.3f %8.1f%% %9.2f %9.2f\n",
-          a.name.c_str(), a.epochs, std::sqrt(a.se_roll / n) * nav::kRadToDeg,
-          std::sqrt(a.se_pitch / n) * nav::kRadToDeg, std::sqrt(a.se_heading / n) * nav::kRadToDeg,
-          std::sqrt(a.se_angle / n) * nav::kRadToDeg, 100.0 * static_cast<double>(a.within5) / n,
-          a.nees_heading / nn, a.nees_tilt / nn / 2);
-      os << buf;
-    }
-    os << "attitude: RMSE of roll, pitch, heading and of the whole rotation angle; head<=5: share "
-          "of epochs with the heading within 5 deg; NEES_h: mean heading NEES (1 dof: a "
-          "consistent estimator gives 1), NEES_t: mean tilt NEES per axis (roll and pitch against "
-          "the one published tilt sigma: 1).\n";
+  for (const auto& a : attitude) {
+    AttitudeScore e;
+    e.name = a.name;
+    e.epochs = a.epochs;
+    const double n = static_cast<double>(std::max<long>(1, a.epochs));
+    const double nn = a.nees_n ? static_cast<double>(a.nees_n) : NAN;
+    e.roll_deg = std::sqrt(a.se_roll / n) * nav::kRadToDeg;
+    e.pitch_deg = std::sqrt(a.se_pitch / n) * nav::kRadToDeg;
+    e.heading_deg = std::sqrt(a.se_heading / n) * nav::kRadToDeg;
+    e.angle_deg = std::sqrt(a.se_angle / n) * nav::kRadToDeg;
+    e.heading_within_5deg_percent = 100.0 * static_cast<double>(a.within5) / n;
+    e.nees_heading = a.nees_heading / nn;
+    e.nees_tilt = a.nees_tilt / nn / 2;
+    ev.attitude.push_back(e);
   }
   // Horizontal RMSE of every estimator inside each GNSS outage of the scenario (faults.csv).
   if (fs::exists(dir / "faults.csv")) {
@@ -570,28 +535,111 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
       std::getline(ls, sensor, ',');
       std::getline(ls, kind, ',');
       if (sensor != "gnss" || kind != "outage") continue;
-      const int64_t a = std::stoll(t0), b = std::stoll(t1);
-      std::snprintf(buf, sizeof buf,
-                    "GNSS outage %.1f-%.1f s, horizontal RMSE (m):", static_cast<double>(a) * 1e-9,
-                    static_cast<double>(b) * 1e-9);
-      os << buf;
+      OutageScore o;
+      o.from_ns = std::stoll(t0);
+      o.to_ns = std::stoll(t1);
       for (const auto& st : all) {
         double se = 0;
         long n = 0;
         for (const auto& [t, e2] : st.hor2)
-          if (t >= a && t < b) {
+          if (t >= o.from_ns && t < o.to_ns) {
             se += e2;
             ++n;
           }
-        if (n == 0) continue;
-        std::snprintf(buf, sizeof buf, " %s %.3f", st.name.c_str(), std::sqrt(se / n));
-        os << buf;
+        if (n > 0) o.hor_m.emplace_back(st.name, std::sqrt(se / static_cast<double>(n)));
       }
-      os << '\n';
+      ev.gnss_outages.push_back(o);
     }
   }
-  std::ofstream(dir / "evaluation.txt") << os.str();
-  return os.str();
+
+  // The text: printed from the scores above, so what the CLI says is what a caller gets.
+  std::ostringstream os;
+  char buf[1024];
+  std::snprintf(buf, sizeof buf, "%s: %zu estimator(s) against %s (first %.0f s of each skipped)\n",
+                run_dir.c_str(), all.size(),
+                ts.file.empty() ? "truth.csv" : truth_file.string().c_str(), skip_s);
+  os << buf << align_report;
+  if (!ev.estimators.empty()) {
+    std::snprintf(buf, sizeof buf,
+                  "%-20s %7s %9s %9s %9s %9s %9s %8s %10s %9s %9s %10s %6s %6s %6s\n", "estimator",
+                  "epochs", "hor_m", "vert_m", "vel_mps", "att_deg", "yaw_deg", "NEES", "in95%",
+                  "accepted", "rejected", "cpu_ms/s", "N_pos", "N_vel", "N_att");
+    os << buf;
+    for (const auto& e : ev.estimators) {
+      std::snprintf(
+          buf, sizeof buf,
+          "%-20s %7ld %9.3f %9.3f %9.3f %9.3f %9.3f %8.2f %9.1f%% %9.0f %9.0f %10.3f %6.2f %6.2f "
+          "%6.2f\n",
+          e.name.c_str(), e.epochs, e.hor_m, e.vert_m, e.vel_mps, e.att_deg, e.yaw_deg, e.nees,
+          e.in95_percent, e.accepted, e.rejected, e.cpu_ms_per_s, e.nees_pos, e.nees_vel,
+          e.nees_att);
+      os << buf;
+    }
+    std::snprintf(
+        buf, sizeof buf,
+        "RMSE: hor_m horizontal position, vert_m height, vel_mps 3-D velocity, att_deg 3-D "
+        "attitude, yaw_deg heading. NEES: mean over the epochs of the 9-dof position/"
+        "velocity/attitude NEES (a consistent filter: 9); in95%%: share of epochs inside "
+        "the chi-square(9) 95 %% interval [%.2f, %.2f]. accepted/rejected: aiding updates. "
+        "cpu_ms/s: CPU of the estimator's callbacks per second of data. N_pos, N_vel, N_att: "
+        "mean NEES of the position, velocity and attitude blocks alone (3 dof each: a "
+        "consistent filter gives 3), which says where an overconfident filter is wrong.\n",
+        bounds.lower, bounds.upper);
+    os << buf;
+  }
+  if (!ev.attitude.empty()) {
+    std::snprintf(buf, sizeof buf, "%-20s %7s %9s %9s %11s %9s %9s %9s %9s\n", "attitude", "epochs",
+                  "roll_deg", "pitch_deg", "heading_deg", "angle_deg", "head<=5", "NEES_h",
+                  "NEES_t");
+    os << buf;
+    for (const auto& a : ev.attitude) {
+      std::snprintf(buf, sizeof buf, "%-20s %7ld %9.3f %9.3f %11.3f %9.3f %8.1f%% %9.2f %9.2f\n",
+                    a.name.c_str(), a.epochs, a.roll_deg, a.pitch_deg, a.heading_deg, a.angle_deg,
+                    a.heading_within_5deg_percent, a.nees_heading, a.nees_tilt);
+      os << buf;
+    }
+    os << "attitude: RMSE of roll, pitch, heading and of the whole rotation angle; head<=5: share "
+          "of epochs with the heading within 5 deg; NEES_h: mean heading NEES (1 dof: a "
+          "consistent estimator gives 1), NEES_t: mean tilt NEES per axis (roll and pitch against "
+          "the one published tilt sigma: 1).\n";
+  }
+  for (const auto& o : ev.gnss_outages) {
+    std::snprintf(buf, sizeof buf, "GNSS outage %.1f-%.1f s, horizontal RMSE (m):",
+                  static_cast<double>(o.from_ns) * 1e-9, static_cast<double>(o.to_ns) * 1e-9);
+    os << buf;
+    for (const auto& [name, rmse] : o.hor_m) {
+      std::snprintf(buf, sizeof buf, " %s %.3f", name.c_str(), rmse);
+      os << buf;
+    }
+    os << '\n';
+  }
+  ev.text = os.str();
+  return ev;
+}
+
+const EstimatorScore* Evaluation::estimator(const std::string& name) const {
+  for (const auto& e : estimators)
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+const AttitudeScore* Evaluation::attitudeOf(const std::string& name) const {
+  for (const auto& a : attitude)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+std::string evaluateRun(const std::string& run_dir, double skip_s,
+                        std::vector<std::string>* no_epochs, const TruthSource& source) {
+  const Evaluation ev = evaluate(run_dir, skip_s, source);
+  if (no_epochs) {
+    for (const auto& e : ev.estimators)
+      if (e.epochs == 0) no_epochs->push_back(e.name);
+    for (const auto& a : ev.attitude)
+      if (a.epochs == 0) no_epochs->push_back(a.name);
+  }
+  std::ofstream(fs::path(run_dir) / "evaluation.txt") << ev.text;
+  return ev.text;
 }
 
 std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& reference_csv,
@@ -677,14 +725,11 @@ std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& 
     };
     std::vector<Est> est;
     {
-      CsvReader r(e.path().string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz"},
-                  {"vel_n_mps", "vel_e_mps", "vel_d_mps"});
-      Row row;
-      while (r.next(row)) {
-        const auto& v = row.values;
-        est.push_back({row.t_ns, nav::wgs84::fromDegrees(v[0], v[1], v[2]),
-                       Quat(v[3], v[4], v[5], v[6]).normalized(), Vec3(v[7], v[8], v[9])});
-      }
+      runlog::NavReader r(e.path().string(), runlog::NavNeeds::kPose);
+      runlog::NavRecord row;
+      while (r.next(row))
+        est.push_back({row.t_ns, nav::wgs84::fromDegrees(row.lat_deg, row.lon_deg, row.alt_m),
+                       row.attitude(), row.vel_ned_mps});
     }
     const auto [l_b, l_from] = leverOf(name);
     double se = 0;

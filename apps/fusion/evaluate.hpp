@@ -7,7 +7,9 @@
 // tilt NEES against the sigmas it published. Prints the tables and writes them to
 // RUN_DIR/evaluation.txt.
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fusion::app {
@@ -31,6 +33,47 @@ struct TruthSource {
   bool body_align = false;
 };
 
+/// One estimator (nav_<name>.csv) against the truth, over its epochs after the skip.
+struct EstimatorScore {
+  std::string name;
+  long epochs = 0;
+  double hor_m = NAN, vert_m = NAN, vel_mps = NAN, att_deg = NAN, yaw_deg = NAN;  // RMSE
+  double nees = NAN;          // mean 9-dof NEES (position, velocity, attitude): 9 if consistent
+  double in95_percent = NAN;  // epochs inside the chi-square(9) 95 % interval
+  double accepted = NAN, rejected = NAN;  // aiding updates (health_<name>.csv; NaN without)
+  double cpu_ms_per_s = NAN;              // CPU of the callbacks per second of data
+  double nees_pos = NAN, nees_vel = NAN, nees_att = NAN;  // mean 3-dof block NEES: 3
+};
+
+/// One attitude estimator (heading_<name>.csv).
+struct AttitudeScore {
+  std::string name;
+  long epochs = 0;
+  double roll_deg = NAN, pitch_deg = NAN, heading_deg = NAN, angle_deg = NAN;  // RMSE
+  double heading_within_5deg_percent = NAN;
+  double nees_heading = NAN, nees_tilt = NAN;  // 1 if consistent
+};
+
+/// Horizontal RMSE of each estimator inside one GNSS outage of the scenario (faults.csv).
+struct OutageScore {
+  int64_t from_ns = 0, to_ns = 0;
+  std::vector<std::pair<std::string, double>> hor_m;  // estimators with epochs inside it
+};
+
+struct Evaluation {
+  std::vector<EstimatorScore> estimators;  // by file name
+  std::vector<AttitudeScore> attitude;
+  std::vector<OutageScore> gnss_outages;
+  std::string text;  // the tables as `fusion evaluate` prints them, from the scores above
+  const EstimatorScore* estimator(const std::string& name) const;  // nullptr if absent
+  const AttitudeScore* attitudeOf(const std::string& name) const;
+};
+
+/// Scores every estimator of the run; writes nothing. Throws like evaluateRun.
+Evaluation evaluate(const std::string& run_dir, double skip_s, const TruthSource& truth = {});
+
+/// evaluate(), then RUN_DIR/evaluation.txt; returns the text. Estimators with no epoch go to
+/// *no_epochs.
 std::string evaluateRun(const std::string& run_dir, double skip_s,
                         std::vector<std::string>* no_epochs = nullptr,
                         const TruthSource& truth = {});

@@ -11,14 +11,18 @@
 
 #include "evaluate.hpp"
 #include "fusion/estimation/consistency.hpp"
+#include "fusion/runlog/nav.hpp"
+#include "fusion/runlog/truth.hpp"
 #include "gnuplot.hpp"
-#include "run_folder.hpp"
 
 namespace fusion::app {
 
 namespace fs = std::filesystem;
 using sensorlog::CsvReader;
 using sensorlog::Row;
+using Truth = runlog::TruthRecord;
+using runlog::readTruth;
+using runlog::truthAt;
 
 namespace {
 
@@ -47,26 +51,25 @@ struct Series {
 
 Series writeEstimator(const fs::path& nav, const std::vector<Truth>* truth,
                       const nav::wgs84::Geodetic& origin, const fs::path& out) {
-  CsvReader r(nav.string(), {"lat_deg", "lon_deg", "alt_m", "qw", "qx", "qy", "qz", "std_n_m",
-                             "std_e_m", "std_d_m", "std_att_d_rad"});
+  runlog::NavReader r(nav.string());
   std::ofstream f(out);
   f << "# t_s north_m east_m err_n err_e err_d 3sd_n 3sd_e 3sd_d err_yaw_deg 3sd_yaw_deg\n";
   f.precision(9);
   Series s;
-  Row row;
+  runlog::NavRecord row;
   while (r.next(row)) {
-    const auto& v = row.values;
-    const auto est = nav::wgs84::fromDegrees(v[0], v[1], v[2]);
+    const auto est = nav::wgs84::fromDegrees(row.lat_deg, row.lon_deg, row.alt_m);
     const nav::Vec3 ne = nav::wgs84::geodeticToNed(est, origin);
     f << static_cast<double>(row.t_ns) * 1e-9 << ' ' << ne.x() << ' ' << ne.y();
     Truth t;
     if (truth && truthAt(*truth, row.t_ns, &t)) {
       const nav::Vec3 e = nav::wgs84::geodeticToNed(t.pos, est);
-      const nav::Quat qe = nav::Quat(v[3], v[4], v[5], v[6]).normalized();
+      const nav::Quat qe = row.attitude();
       const double yaw =
-          nav::wrapAngle(nav::eulerFromQuaternion(t.q).yaw - nav::eulerFromQuaternion(qe).yaw);
-      f << ' ' << e.x() << ' ' << e.y() << ' ' << e.z() << ' ' << 3 * v[7] << ' ' << 3 * v[8] << ' '
-        << 3 * v[9] << ' ' << yaw * kRadToDeg << ' ' << 3 * v[10] * kRadToDeg;
+          nav::wrapAngle(nav::eulerFromQuaternion(t.q_nb).yaw - nav::eulerFromQuaternion(qe).yaw);
+      f << ' ' << e.x() << ' ' << e.y() << ' ' << e.z() << ' ' << 3 * row.std(0) << ' '
+        << 3 * row.std(1) << ' ' << 3 * row.std(2) << ' ' << yaw * kRadToDeg << ' '
+        << 3 * row.std(8) * kRadToDeg;
       s.has_errors = true;
     }
     f << '\n';
@@ -112,7 +115,7 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
     f.precision(9);
     for (const auto& t : truth) {
       const nav::Vec3 ne = nav::wgs84::geodeticToNed(t.pos, origin);
-      f << static_cast<double>(t.t) * 1e-9 << ' ' << ne.x() << ' ' << ne.y() << '\n';
+      f << static_cast<double>(t.t_ns) * 1e-9 << ' ' << ne.x() << ' ' << ne.y() << '\n';
     }
   }
   // The GNSS fixes the filters were given (gnss.csv), as points: outages show as gaps.

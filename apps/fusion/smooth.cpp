@@ -8,6 +8,7 @@
 
 #include "fusion/nav/ins_smoother.hpp"
 #include "fusion/nav/rotation.hpp"
+#include "fusion/runlog/nav.hpp"
 
 namespace fusion::app {
 
@@ -17,36 +18,12 @@ namespace {
 
 void writeNav(const fs::path& p, const std::vector<nav::NavEstimate>& est,
               const std::vector<nav::SmootherRecord>& rec) {
-  std::ofstream f(p);
-  if (!f) throw std::runtime_error(p.string() + ": cannot write");
-  f << "t_ns,lat_deg,lon_deg,alt_m,vel_n_mps,vel_e_mps,vel_d_mps,qw,qx,qy,qz,std_n_m,std_e_m,"
-       "std_d_m,std_vn_mps,std_ve_mps,std_vd_mps,std_att_n_rad,std_att_e_rad,std_att_d_rad";
-  for (int i = 0; i < 9; ++i)
-    for (int j = i; j < 9; ++j)
-      f << ",cov_" << i << '_' << j;
-  f << ",gyro_bias_x_radps,gyro_bias_y_radps,gyro_bias_z_radps,accel_bias_x_mps2,"
-       "accel_bias_y_mps2,accel_bias_z_mps2,std_gyro_bias_x_radps,std_gyro_bias_y_radps,"
-       "std_gyro_bias_z_radps,std_accel_bias_x_mps2,std_accel_bias_y_mps2,std_accel_bias_z_mps2\n";
-  f.precision(15);
+  runlog::NavWriter w(p.string());
   int64_t last = INT64_MIN;
   for (std::size_t k = 0; k < est.size(); ++k) {
     if (!rec[k].output || est[k].t_ns == last) continue;
     last = est[k].t_ns;
-    const auto& e = est[k];
-    f << e.t_ns << ',' << e.s.pos.lat_rad * nav::kRadToDeg << ','
-      << e.s.pos.lon_rad * nav::kRadToDeg << ',' << e.s.pos.h_m << ',' << e.s.v_n.x() << ','
-      << e.s.v_n.y() << ',' << e.s.v_n.z() << ',' << e.s.q_nb.w() << ',' << e.s.q_nb.x() << ','
-      << e.s.q_nb.y() << ',' << e.s.q_nb.z();
-    for (int i = 0; i < 9; ++i)
-      f << ',' << std::sqrt(e.P(i, i));
-    for (int i = 0; i < 9; ++i)
-      for (int j = i; j < 9; ++j)
-        f << ',' << e.P(i, j);
-    for (double v : {e.bg.x(), e.bg.y(), e.bg.z(), e.ba.x(), e.ba.y(), e.ba.z()})
-      f << ',' << v;
-    for (int i = 9; i < 15; ++i)
-      f << ',' << std::sqrt(e.P(i, i));
-    f << '\n';
+    w.write(runlog::navRecord(est[k]));
   }
 }
 

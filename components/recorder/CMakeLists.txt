@@ -1,2 +1,2 @@
 fusion_component(recorder recorder.cpp)
-target_link_libraries(fusion_component_recorder PUBLIC fusion::scenario fusion::estimation)
+target_link_libraries(fusion_component_recorder PUBLIC fusion::scenario fusion::runlog fusion::estimation)

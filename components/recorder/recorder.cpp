@@ -26,6 +26,8 @@
 #include <unistd.h>
 
 #include "fusion/estimation/status.hpp"
+#include "fusion/runlog/nav.hpp"
+#include "fusion/runlog/truth.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/scenario/scenario.hpp"
@@ -128,55 +130,39 @@ std::vector<double> row(const msg::GnssRaw& m, const msg::GnssSatellite& s) {
           s.used_in_fix() ? 1.0 : 0.0};
 }
 
-std::vector<std::string> navColumns(bool biases) {
-  std::vector<std::string> c = {
-      "lat_deg",      "lon_deg",    "alt_m",      "vel_n_mps",  "vel_e_mps",     "vel_d_mps",
-      "qw",           "qx",         "qy",         "qz",         "std_n_m",       "std_e_m",
-      "std_d_m",      "std_vn_mps", "std_ve_mps", "std_vd_mps", "std_att_n_rad", "std_att_e_rad",
-      "std_att_d_rad"};
-  for (int i = 0; i < 9; ++i)
-    for (int j = i; j < 9; ++j)
-      c.push_back("cov_" + std::to_string(i) + "_" + std::to_string(j));
-  if (biases)
-    for (const char* n :
-         {"gyro_bias_x_radps", "gyro_bias_y_radps", "gyro_bias_z_radps", "accel_bias_x_mps2",
-          "accel_bias_y_mps2", "accel_bias_z_mps2", "std_gyro_bias_x_radps",
-          "std_gyro_bias_y_radps", "std_gyro_bias_z_radps", "std_accel_bias_x_mps2",
-          "std_accel_bias_y_mps2", "std_accel_bias_z_mps2"})
-      c.push_back(n);
-  return c;
-}
-std::vector<double> row(const msg::NavState& m, bool biases) {
+// nav_<publisher>.csv in fusion::runlog's format: what the NavState carries, NaN for what it does
+// not (a covariance of another size).
+std::vector<double> row(const msg::NavState& m) {
   const uint32_t n = m.state_dim();
+  const bool square = m.covariance().size() == std::size_t(n) * n;
   auto sd = [&](uint32_t i) {
-    return i < n && m.covariance().size() == std::size_t(n) * n
-               ? std::sqrt(m.covariance()[i * n + i])
-               : NAN;
+    return i < n && square ? std::sqrt(m.covariance()[i * n + i]) : NAN;
   };
-  std::vector<double> r = {m.lat_deg(),
-                           m.lon_deg(),
-                           m.alt_m(),
-                           m.velocity_ned_mps().x(),
-                           m.velocity_ned_mps().y(),
-                           m.velocity_ned_mps().z(),
-                           m.q_nb().w(),
-                           m.q_nb().x(),
-                           m.q_nb().y(),
-                           m.q_nb().z()};
+  runlog::NavRecord r;
+  r.lat_deg = m.lat_deg();
+  r.lon_deg = m.lon_deg();
+  r.alt_m = m.alt_m();
+  r.vel_ned_mps =
+      nav::Vec3(m.velocity_ned_mps().x(), m.velocity_ned_mps().y(), m.velocity_ned_mps().z());
+  r.qw = m.q_nb().w();
+  r.qx = m.q_nb().x();
+  r.qy = m.q_nb().y();
+  r.qz = m.q_nb().z();
   for (uint32_t i = 0; i < 9; ++i)
-    r.push_back(sd(i));
-  const bool full = m.covariance().size() == std::size_t(n) * n && n >= 9;
-  for (uint32_t i = 0; i < 9; ++i)
-    for (uint32_t j = i; j < 9; ++j)
-      r.push_back(full ? m.covariance()[i * n + j] : NAN);
-  if (biases) {
-    for (double v : {m.gyro_bias_radps().x(), m.gyro_bias_radps().y(), m.gyro_bias_radps().z(),
-                     m.accel_bias_mps2().x(), m.accel_bias_mps2().y(), m.accel_bias_mps2().z()})
-      r.push_back(v);
-    for (uint32_t i = 9; i < 15; ++i)
-      r.push_back(sd(i));
+    r.std(i) = sd(i);
+  if (square && n >= 9)
+    for (uint32_t i = 0; i < 9; ++i)
+      for (uint32_t j = 0; j < 9; ++j)
+        r.cov(i, j) = m.covariance()[i * n + j];
+  r.gyro_bias_radps =
+      nav::Vec3(m.gyro_bias_radps().x(), m.gyro_bias_radps().y(), m.gyro_bias_radps().z());
+  r.accel_bias_mps2 =
+      nav::Vec3(m.accel_bias_mps2().x(), m.accel_bias_mps2().y(), m.accel_bias_mps2().z());
+  for (uint32_t i = 0; i < 3; ++i) {
+    r.std_gyro_bias_radps(i) = sd(9 + i);
+    r.std_accel_bias_mps2(i) = sd(12 + i);
   }
-  return r;
+  return runlog::navValues(r);
 }
 const std::vector<std::string> kHeadingCols = {"heading_rad", "std_heading_rad", "roll_rad",
                                                "pitch_rad", "std_tilt_rad"};
@@ -390,7 +376,7 @@ class Recorder : public runtime::Component {
     } else if (type == WireTraits<msg::NavState>::name) {
       // Only estimates: a filter that is not aligned yet publishes "no estimate" markers.
       const std::string file = "nav_" + pub + ".csv";
-      CsvWriter* w = open(file, navColumns(true));
+      CsvWriter* w = open(file, runlog::navColumns());
       navs_.push_back({file, topic, 0});
       const std::size_t k = navs_.size() - 1;
       Thin* thin = thinner(topic);
@@ -398,7 +384,7 @@ class Recorder : public runtime::Component {
         if (m.status() != 0) return;
         if (thin && !thin->keep(m.header().stamp_ns())) return;
         ++navs_[k].rows;
-        write(*w, m.header().stamp_ns(), row(m, true));
+        write(*w, m.header().stamp_ns(), row(m));
       });
       ++streams_;
     } else if (type == WireTraits<msg::Heading>::name) {
@@ -460,20 +446,12 @@ class Recorder : public runtime::Component {
     sim::ImuSim imu(sc.trajectory, sc.imu);
     const int64_t every_k =
         std::max<int64_t>(1, std::llround(1e9 / rate_hz / static_cast<double>(imu.periodNs())));
-    CsvWriter w(
-        (dir_ / "truth.csv").string(),
-        {"lat_deg", "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps", "vel_d_mps", "qw", "qx", "qy",
-         "qz", "roll_rad", "pitch_rad", "yaw_rad", "gyro_bias_x_radps", "gyro_bias_y_radps",
-         "gyro_bias_z_radps", "accel_bias_x_mps2", "accel_bias_y_mps2", "accel_bias_z_mps2"});
+    runlog::TruthWriter w((dir_ / "truth.csv").string());
     sim::ImuSample s;
     sim::TruthState t;
     for (int64_t k = 0; imu.next(s, &t); ++k) {
       if (k % every_k) continue;
-      const auto bg = imu.gyroBiasBody(), ba = imu.accelBiasBody();
-      w.write(t.t_ns,
-              {t.pos.lat_rad * nav::kRadToDeg, t.pos.lon_rad * nav::kRadToDeg, t.pos.h_m, t.v_n.x(),
-               t.v_n.y(), t.v_n.z(), t.q_nb.w(), t.q_nb.x(), t.q_nb.y(), t.q_nb.z(), t.euler.roll,
-               t.euler.pitch, t.euler.yaw, bg.x(), bg.y(), bg.z(), ba.x(), ba.y(), ba.z()});
+      w.write({t.t_ns, t.pos, t.v_n, t.q_nb, t.euler, imu.gyroBiasBody(), imu.accelBiasBody()});
     }
   }
 

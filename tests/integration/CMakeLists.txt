@@ -10,7 +10,7 @@ get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
 function(fusion_integration_test name)
   cmake_parse_arguments(T "LOCK" "TIMEOUT;COST" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} fusion_tools GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE FUSION_CLI="$<TARGET_FILE:fusion>"
                              FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -262,13 +262,19 @@ TEST(EvaluateTruth, ALocalReferenceIsAlignedOverItsWindowAndScoredAfterIt) {
   EXPECT_NEAR(std::stod(m[5]), -3.0, 0.002);
   EXPECT_NEAR(std::stod(m[6]), 1.0, 0.002);
   EXPECT_EQ(m[7], "101") << "epochs 0 .. 10 s at 10 Hz";
-  const auto table = fusion::test::parseEvaluateTable(out);
-  ASSERT_TRUE(table.count("est")) << out;
-  EXPECT_NEAR(table.at("est").hor, 0.4, 0.002);
-  EXPECT_LT(table.at("est").vert, 0.002);
-  EXPECT_LT(table.at("est").vel, 0.002);
-  EXPECT_LT(table.at("est").att, 0.01);
-  EXPECT_EQ(table.at("est").epochs, 300);
+  // The scores, from the library the CLI printed them from; the CLI printed exactly its text.
+  fusion::app::TruthSource ts;
+  ts.file = dir + "/mocap.csv";
+  const fusion::app::Evaluation ev = fusion::app::evaluate(dir, 10, ts);
+  EXPECT_NE(out.find(ev.text), std::string::npos)
+      << "the CLI's output is not the evaluation's text";
+  const fusion::app::EstimatorScore* est = ev.estimator("est");
+  ASSERT_TRUE(est) << out;
+  EXPECT_NEAR(est->hor_m, 0.4, 0.002);
+  EXPECT_LT(est->vert_m, 0.002);
+  EXPECT_LT(est->vel_mps, 0.002);
+  EXPECT_LT(est->att_deg, 0.01);
+  EXPECT_EQ(est->epochs, 300);
   // A stated window: 0..8 s, 81 epochs, the same alignment.
   Process w(
       {kFusion, "evaluate", dir, "--skip", "10", "--truth", dir + "/mocap.csv", "--align", "0,8"},

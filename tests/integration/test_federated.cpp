@@ -29,12 +29,9 @@ const std::string kSource = FUSION_SOURCE_DIR;
 
 using Row = fusion::test::EvaluateRow;
 
-// The table of `fusion evaluate`, by estimator.
+// The scores of `fusion evaluate`, by estimator.
 std::map<std::string, Row> evaluate(const std::string& run, double skip) {
-  Process p({kFusion, "evaluate", run, "--skip", std::to_string(skip)}, run + "/evaluate.log");
-  const auto st = p.wait(60s);
-  EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
-  return fusion::test::parseEvaluateTable(p.log());
+  return fusion::test::evaluateScores(run, skip);
 }
 
 std::vector<int64_t> stamps(const fsys::path& csv) {

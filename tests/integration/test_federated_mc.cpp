@@ -58,12 +58,10 @@ std::map<std::string, Row> runSeed(const std::string& root, const std::string& m
   for (const char* s : {"imu", "mag", "gnss"})
     sets.push_back(std::string("components.") + s + ".parameters.scenario=" + scenario);
   fusion::test::launchToEnd(kSource + "/launch_configs/demo.yaml", out, sets);
-  Process ev({kFusion, "evaluate", out + "/demo", "--skip", "10"}, out + "-evaluate.log");
-  EXPECT_TRUE(ev.wait(60s).has_value());
   std::map<std::string, Row> t;
-  for (const auto& [name, e] : fusion::test::parseEvaluateTable(ev.log()))
+  for (const auto& [name, e] : fusion::test::evaluateScores(out + "/demo", 10))
     t[name] = Row{e.hor, e.nees, e.n_pos, e.n_vel, e.n_att};
-  EXPECT_EQ(t.size(), 5u) << ev.log();
+  EXPECT_EQ(t.size(), 5u) << out;
   fsys::remove_all(out);
   return t;
 }

@@ -90,13 +90,10 @@ TEST(GnssRaw, TightlyCoupledKeepsNavigatingOnThreeSatellitesWhereTheLooseFilterD
   EXPECT_LT(tight.rms_h, loose.rms_h / 2);
   EXPECT_LT(tight.max_h, 5.0);
   // Whole run, by `fusion evaluate`: both filters scored, the tight one consistent.
-  fusion::test::Process ev({FUSION_CLI, "evaluate", run.string(), "--skip", "20"},
-                           out + "-evaluate.log");
-  ev.wait(std::chrono::seconds(60));
-  const auto table = fusion::test::parseEvaluateTable(ev.log());
-  ASSERT_TRUE(table.count("tight") && table.count("loose")) << ev.log();
+  const auto table = fusion::test::evaluateScores(run.string(), 20);
+  ASSERT_TRUE(table.count("tight") && table.count("loose"));
   EXPECT_LT(table.at("tight").hor, table.at("loose").hor);
-  EXPECT_LT(table.at("tight").nees, 19.0) << ev.log();
+  EXPECT_LT(table.at("tight").nees, 19.0);
   fsys::remove_all(out);
 }
 

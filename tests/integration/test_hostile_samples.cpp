@@ -362,11 +362,10 @@ TEST(HostileSamples, AHundredThousandOfEachSensorTypeAreRefusedByReasonAndChange
     EXPECT_EQ(nonFiniteEstimates(root + "/fed/nav_" + est + ".csv", &rows), 0) << est;
     EXPECT_GT(rows, 40) << est;
   }
-  Process ev({kFusion, "evaluate", root + "/fed", "--skip", "10"}, root + "/evaluate.log");
-  ASSERT_TRUE(ev.wait(60s));
-  const auto e = fusion::test::parseEvaluateTable(ev.log());
-  ASSERT_TRUE(e.count("master") && e.count("local_gnss") && e.count("local_mag")) << ev.log();
-  std::printf("%s", ev.log().c_str());
+  const auto e = fusion::test::evaluateScores(root + "/fed", 10);
+  ASSERT_TRUE(e.count("master") && e.count("local_gnss") && e.count("local_mag"));
+  for (const auto& [name, r] : e)
+    std::printf("%s: %.3f m, NEES %.2f\n", name.c_str(), r.hor, r.nees);
   EXPECT_LT(e.at("master").hor, 3.0);
   EXPECT_GT(e.at("master").nees, 0.3);
   EXPECT_LT(e.at("master").nees, 12.0);

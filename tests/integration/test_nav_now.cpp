@@ -67,9 +67,7 @@ Launch run(const std::string& out, bool four, const std::vector<std::string>& ex
 
 using Row = fusion::test::EvaluateRow;
 std::map<std::string, Row> evaluate(const std::string& run) {
-  Process p({kFusion, "evaluate", run, "--skip", "5"}, run + "-evaluate.log");
-  EXPECT_TRUE(p.wait(60s).has_value());
-  return fusion::test::parseEvaluateTable(p.log());
+  return fusion::test::evaluateScores(run, 5);
 }
 
 void expectFollowsTheMaster(const std::map<std::string, Row>& t, const std::string& what) {

@@ -14,6 +14,7 @@
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/digital_filters.hpp"
 #include "fusion/nav/compass.hpp"
+#include "fusion/nav/magnetic_disturbance.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/sensors/error_model.hpp"
 
@@ -96,11 +97,12 @@ class Compass : public runtime::Component {
       for (int c = 0; c < 3; ++c)
         Sm(r, c) = S[static_cast<std::size_t>(3 * r + c)];
     iron_.configure(Sm, Vec3(b[0], b[1], b[2]));
-    const auto& fb = p.getDoubleList("field_bounds_uT");
-    fmin_ = fb[0];
-    fmax_ = fb[1];
-    incl_ = p.getDouble("expected_inclination_deg") * kDeg;
-    incl_tol_ = p.getDouble("inclination_tolerance_deg") * kDeg;
+    nav::MagneticDisturbanceConfig field;  // bounds and a given inclination; no magnitude test
+    field.min_field = p.getDoubleList("field_bounds_uT")[0];
+    field.max_field = p.getDoubleList("field_bounds_uT")[1];
+    field.inclination_tolerance_rad = p.getDouble("inclination_tolerance_deg") * kDeg;
+    field_test_ = nav::MagneticDisturbance(field);
+    field_test_.setReference(0, p.getDouble("expected_inclination_deg") * kDeg);
     sm_ = p.getDouble("mag_noise_std_uT");
     sa_ = p.getDouble("accel_noise_std_mps2");
     out_ = advertise<msg::Heading>("out");
@@ -148,8 +150,8 @@ class Compass : public runtime::Component {
     nav::CompassSolution cs;
     const nav::Tilt tilt{nav::wrapAngle(roll_.value()), pitch_.value()};
     if (nav::headingFromTilt(tilt, m, declination_, cs) != estimation::Status::kOk ||
-        cs.field_norm < fmin_ || cs.field_norm > fmax_ ||
-        std::abs(cs.inclination_rad - incl_) > incl_tol_) {
+        !field_test_.inBounds(cs.field_norm) ||
+        field_test_.test(t, cs.field_norm, cs.inclination_rad) != nav::MagneticVerdict::kClean) {
       ++counter("mag_rejected_disturbed");
       return;
     }
@@ -171,8 +173,8 @@ class Compass : public runtime::Component {
   estimation::TiltComplementaryFilter roll_, pitch_;
   sensors::TriadCalibration iron_;
   runtime::Publisher<msg::Heading> out_;
-  double alpha_ = 0.98, reject_ = 1, declination_ = 0, fmin_ = 0, fmax_ = 0, incl_ = 0,
-         incl_tol_ = 0, sm_ = 0, sa_ = 0;
+  double alpha_ = 0.98, reject_ = 1, declination_ = 0, sm_ = 0, sa_ = 0;
+  nav::MagneticDisturbance field_test_;
   int64_t last_t_ = 0;
   bool have_t_ = false;
 };

@@ -24,6 +24,7 @@
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/ins_smoother.hpp"
 #include "fusion/nav/ins_timeline.hpp"
+#include "fusion/nav/magnetic_disturbance.hpp"
 #include "fusion/nav/motion_history.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -386,11 +387,14 @@ class InsFilter : public runtime::Component {
     mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
     aiding_timeout_ns_ = std::llround(p.getDouble("aiding_timeout_s") * 1e9);
     max_imu_gap_s_ = p.getDouble("max_imu_gap_s");
-    mag_norm_tol_ = p.getDouble("mag_field_magnitude_tolerance_percent") / 100.0;
-    mag_incl_tol_ = p.getDouble("mag_inclination_tolerance_deg") * kDeg;
-    const auto& mb = p.getDoubleList("mag_field_bounds_uT");
-    mag_min_ = mb[0];
-    mag_max_ = mb[1];
+    nav::MagneticDisturbanceConfig field;
+    field.magnitude_tolerance_fraction =
+        p.getDouble("mag_field_magnitude_tolerance_percent") / 100.0;
+    field.inclination_tolerance_rad = p.getDouble("mag_inclination_tolerance_deg") * kDeg;
+    field.min_field = p.getDoubleList("mag_field_bounds_uT")[0];
+    field.max_field = p.getDoubleList("mag_field_bounds_uT")[1];
+    field.learn_samples = 50;  // when the alignment gave no reference
+    field_test_ = nav::MagneticDisturbance(field);
     nav::AlignmentConfig ac;
     const std::string hs = p.getString("heading_source");
     ac.heading_source = hs == "mag"     ? nav::HeadingSource::kMagnetometer
@@ -787,7 +791,10 @@ class InsFilter : public runtime::Component {
     sd.tilt_rad = r.tilt_sigma_rad;
     sd.heading_rad = r.heading_sigma_rad;
     ekf_->initialize(r.state, r.gyro_bias, Vec3::Zero(), sd);
-    if (r.mag) setMagReference(*r.mag);
+    if (r.mag) {
+      field_test_.setReference(r.mag->field_norm, r.mag->inclination_rad);
+      logMagReference();
+    }
     log().info("aligned at t = ", std::to_string(r.t_ns * 1e-9), " s ", r.how);
     publishMarkersUpTo(r.t_ns);
     tl_.start(r.t_ns, held);
@@ -893,7 +900,7 @@ class InsFilter : public runtime::Component {
 
   void onMag(int64_t t, const Vec3& m_b) {
     const double norm = m_b.norm();
-    if (!m_b.allFinite() || norm < mag_min_ || norm > mag_max_) {
+    if (!m_b.allFinite() || !field_test_.inBounds(norm)) {
       ++counter("mag_rejected_disturbed");
       return;
     }
@@ -910,39 +917,33 @@ class InsFilter : public runtime::Component {
     }
     // Disturbance: the field's magnitude or inclination off the reference (learnt at alignment,
     // or from the first 50 samples after it): a new hard iron, a ferrous load, a current.
-    if (!have_mag_ref_) {
-      ref_sum_norm_ += cs.field_norm;
-      ref_sum_incl_ += cs.inclination_rad;
-      if (++ref_n_ == 50) {
-        cs.field_norm = ref_sum_norm_ / ref_n_;
-        cs.inclination_rad = ref_sum_incl_ / ref_n_;
-        setMagReference(cs);
-      }
-      return;
+    switch (field_test_.test(t, cs.field_norm, cs.inclination_rad)) {
+      case nav::MagneticVerdict::kLearning:
+        if (field_test_.hasReference()) logMagReference();
+        return;
+      case nav::MagneticVerdict::kDisturbed:
+        ++counter("mag_rejected_disturbed");
+        return;  // not heard: a lasting disturbance is reported like a silent sensor
+      case nav::MagneticVerdict::kClean:
+        break;
     }
-    if (std::abs(cs.field_norm - ref_norm_) > mag_norm_tol_ * ref_norm_ ||
-        std::abs(cs.inclination_rad - ref_incl_) > mag_incl_tol_) {
-      ++counter("mag_rejected_disturbed");
-      return;  // not heard: a lasting disturbance is reported like a silent sensor
-    }
+    const double ref_norm = field_test_.referenceField();
+    const double ref_incl = field_test_.referenceInclinationRad();
     recordBegin(t);
     // The Jacobian's field is the reference (its inclination learnt at alignment), not the
     // sample: see InsEkf::updateMagneticHeading.
-    const double ci = std::cos(ref_incl_);
-    const Vec3 field_n = ref_norm_ * Vec3(ci * std::cos(declination_), ci * std::sin(declination_),
-                                          std::sin(ref_incl_));
+    const double ci = std::cos(ref_incl);
+    const Vec3 field_n = ref_norm * Vec3(ci * std::cos(declination_), ci * std::sin(declination_),
+                                         std::sin(ref_incl));
     const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, field_n);
     recordEnd(t, false);
     if (r.accepted) aidingHeard(t, silent_mag_, last_mag_t_, "mag");
     report(t, "mag", r);
   }
 
-  void setMagReference(const nav::CompassSolution& cs) {
-    have_mag_ref_ = true;
-    ref_norm_ = cs.field_norm;
-    ref_incl_ = cs.inclination_rad;
-    log().info("magnetometer reference: field ", ref_norm_, ", inclination ", ref_incl_ / kDeg,
-               " deg");
+  void logMagReference() {
+    log().info("magnetometer reference: field ", field_test_.referenceField(), ", inclination ",
+               field_test_.referenceInclinationRad() / kDeg, " deg");
   }
 
   void onGnss(int64_t t, const msg::GnssFix& g) {
@@ -1211,7 +1212,8 @@ class InsFilter : public runtime::Component {
   std::deque<msg::SyncedSample> rejoin_buf_;  // the sensor stream kept while rejoining
   std::optional<NavEstimate> rejoin_fused_;   // the newest fused estimate not used yet
   int late_logged_ = 0;
-  double declination_ = 0, mag_var_ = 0, mag_min_ = 0, mag_max_ = 0;
+  double declination_ = 0, mag_var_ = 0;
+  nav::MagneticDisturbance field_test_;  // bounds, and the reference field with its tolerances
   uint64_t accepted_ = 0, rejected_ = 0;
   uint32_t resets_ = 0, recentred_ = 0;
   double cpu_s_ = 0;
@@ -1228,10 +1230,7 @@ class InsFilter : public runtime::Component {
   nav::MotionHistory motion_{2'000'000'000};  // > the largest gnss_velocity_delay_s
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
   int64_t aiding_timeout_ns_ = 0, last_gnss_t_ = -1, last_mag_t_ = -1;
-  bool silent_gnss_ = false, silent_mag_ = false, have_mag_ref_ = false;
-  double ref_norm_ = 0, ref_incl_ = 0, ref_sum_norm_ = 0, ref_sum_incl_ = 0, mag_norm_tol_ = 0.05,
-         mag_incl_tol_ = 0;
-  int ref_n_ = 0;
+  bool silent_gnss_ = false, silent_mag_ = false;
   double max_imu_gap_s_ = 0.1;
 };
 

@@ -46,6 +46,12 @@ Ahrs::Ahrs(const AhrsConfig& c) : cfg_(c) {
   stationary_rate_ = cfg_.stationary_rate_dps * kDegToRad;
   cos_still_turn_ =
       std::cos(std::min(kPi, stationary_rate_ * std::max(1.0, cfg_.stationary_time_s)));
+  MagneticDisturbanceConfig field;
+  field.magnitude_tolerance_fraction = 0.01 * cfg_.field_magnitude_tolerance_percent;
+  field.inclination_tolerance_rad = cfg_.field_inclination_tolerance_deg * kDegToRad;
+  field.learn_samples = 0;
+  field.learn_duration_s = cfg_.field_learning_s;
+  field_test_ = MagneticDisturbance(field);
   reset();
 }
 
@@ -54,10 +60,9 @@ void Ahrs::reset() {
   p_tilt_ = p_heading_ = 0;
   pb_tilt_ = pb_heading_ = std::pow(cfg_.gyro_bias_initial_std_dps * kDegToRad, 2);
   last_imu_ns_ = last_mag_ns_ = last_tilt_fix_ns_ = last_heading_fix_ns_ = 0;
-  accel_rejected_since_ns_ = mag_innovation_since_ns_ = still_since_ns_ = learn_start_ns_ = -1;
-  have_imu_ = have_tilt_ = have_heading_ = have_reference_ = tilt_recovering_ = false;
-  learn_sum_field_ = learn_sum_incl_ = 0;
-  learn_n_ = 0;
+  accel_rejected_since_ns_ = mag_innovation_since_ns_ = still_since_ns_ = -1;
+  have_imu_ = have_tilt_ = have_heading_ = tilt_recovering_ = false;
+  field_test_.reset();
   tan2_inclination_ = 0;
   w_lp_ = w_anchor_ = m_anchor_ = Vec3::Zero();
   m_anchor_valid_ = bias_from_rest_ = false;
@@ -74,7 +79,7 @@ void Ahrs::setReference(double field, double inclination_rad) {
   state_.inclination_rad = inclination_rad;
   const double t = std::tan(inclination_rad);
   tan2_inclination_ = cfg_.use_magnetometer ? t * t : 0.0;
-  have_reference_ = true;
+  field_test_.setReference(field, inclination_rad);
 }
 
 void Ahrs::initializeTilt(const Vec3& f, double) {
@@ -251,23 +256,15 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
     have_heading_ = true;
     state_.initialized = true;
     last_heading_fix_ns_ = t;
-    learn_start_ns_ = t;
   }
   AhrsEvent ev = AhrsEvent::kUsed;
-  if (!have_reference_) {
-    if (learn_start_ns_ < 0) learn_start_ns_ = t;
-    learn_sum_field_ += norm;
-    learn_sum_incl_ += incl;
-    ++learn_n_;
-    if (static_cast<double>(t - learn_start_ns_) * 1e-9 >= cfg_.field_learning_s) {
-      setReference(learn_sum_field_ / learn_n_, learn_sum_incl_ / learn_n_);
-    }
+  const MagneticVerdict verdict = field_test_.test(t, norm, incl);
+  if (verdict == MagneticVerdict::kLearning) {
+    if (field_test_.hasReference())  // learnt with this sample
+      setReference(field_test_.referenceField(), field_test_.referenceInclinationRad());
     ev = AhrsEvent::kFieldLearning;
   } else {
-    const bool disturbed =
-        std::abs(norm - state_.field_uT) >
-            0.01 * cfg_.field_magnitude_tolerance_percent * state_.field_uT ||
-        std::abs(incl - state_.inclination_rad) > cfg_.field_inclination_tolerance_deg * kDegToRad;
+    const bool disturbed = verdict == MagneticVerdict::kDisturbed;
     state_.field_disturbed = disturbed;
     if (disturbed) {
       mag_innovation_since_ns_ = -1;

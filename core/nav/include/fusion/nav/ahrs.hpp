@@ -56,6 +56,7 @@
 
 #include <cstdint>
 
+#include "fusion/nav/magnetic_disturbance.hpp"
 #include "fusion/nav/rotation.hpp"
 
 namespace fusion::nav {
@@ -152,11 +153,9 @@ class Ahrs {
   double pb_tilt_ = 0, pb_heading_ = 0;  // residual gyro bias variance, (rad/s)^2
   int64_t last_imu_ns_ = 0, last_mag_ns_ = 0, last_tilt_fix_ns_ = 0, last_heading_fix_ns_ = 0;
   int64_t accel_rejected_since_ns_ = -1, mag_innovation_since_ns_ = -1, still_since_ns_ = -1;
-  int64_t learn_start_ns_ = -1;
   bool tilt_recovering_ = false;
-  bool have_imu_ = false, have_tilt_ = false, have_heading_ = false, have_reference_ = false;
-  double learn_sum_field_ = 0, learn_sum_incl_ = 0;
-  int learn_n_ = 0;
+  bool have_imu_ = false, have_tilt_ = false, have_heading_ = false;
+  MagneticDisturbance field_test_;  // the field reference, given or learnt, and its tolerances
   Vec3 w_lp_ = Vec3::Zero(), w_anchor_ = Vec3::Zero(), m_anchor_ = Vec3::Zero();
   Vec3 w_sum_ = Vec3::Zero();
   long w_n_ = 0;

@@ -19,6 +19,7 @@
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/gnss/tight_coupling.hpp"
+#include "fusion/nav/aiding_monitor.hpp"
 #include "fusion/nav/alignment.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
@@ -385,7 +386,9 @@ class InsFilter : public runtime::Component {
     vel_delay_ns_ = std::llround(p.getDouble("gnss_velocity_delay_s") * 1e9);
     declination_ = p.getDouble("declination_deg") * kDeg;
     mag_var_ = std::pow(p.getDouble("mag_heading_std_deg") * kDeg, 2);
-    aiding_timeout_ns_ = std::llround(p.getDouble("aiding_timeout_s") * 1e9);
+    const int64_t aiding_timeout_ns = std::llround(p.getDouble("aiding_timeout_s") * 1e9);
+    for (auto& a : aiding_)
+      a.monitor = nav::AidingMonitor(aiding_timeout_ns);
     max_imu_gap_s_ = p.getDouble("max_imu_gap_s");
     nav::MagneticDisturbanceConfig field;
     field.magnitude_tolerance_fraction =
@@ -937,7 +940,7 @@ class InsFilter : public runtime::Component {
                                          std::sin(ref_incl));
     const auto r = ekf_->updateMagneticHeading(cs.heading_rad, mag_var_, field_n);
     recordEnd(t, false);
-    if (r.accepted) aidingHeard(t, silent_mag_, last_mag_t_, "mag");
+    if (r.accepted) aidingHeard(t, kMag);
     report(t, "mag", r);
   }
 
@@ -976,7 +979,7 @@ class InsFilter : public runtime::Component {
     }
     recordBegin(t);  // position and velocity: one smoother record
     const auto rp = ekf_->updatePosition(pos, Rp);
-    if (rp.accepted) aidingHeard(t, silent_gnss_, last_gnss_t_, "gnss");
+    if (rp.accepted) aidingHeard(t, kGnss);
     report(t, "gnss_pos", rp);
     Vec3 v = vec(g.velocity_ned_mps());
     Mat3 Rv = mat(g.velocity_covariance_ned());
@@ -1037,7 +1040,7 @@ class InsFilter : public runtime::Component {
                  " rejections in a row at t = ", std::to_string(t * 1e-9),
                  " s: re-centred on the measurement");
     }
-    if (r.pseudoranges_used > 0) aidingHeard(t, silent_raw_, last_raw_t_, "gnss_raw");
+    if (r.pseudoranges_used > 0) aidingHeard(t, kGnssRaw);
     nav::MeasurementResult summary;
     summary.accepted = r.pseudoranges_used > 0;
     summary.nis = r.max_nis;
@@ -1111,39 +1114,34 @@ class InsFilter : public runtime::Component {
   // aiding_timeout_s of IMU time (no samples, or all disturbed, frozen or gated out) is reported
   // (health, heartbeat, log) once, and again when it is back.
   void checkSilentAiding(int64_t t) {
-    auto check = [&](bool used, bool& silent, int64_t& last, const char* what) {
-      if (!used || silent) return;
-      if (last < 0) last = t;  // the clock starts at the first aided IMU sample
-      if (t - last <= aiding_timeout_ns_) return;
-      silent = true;
-      if (std::string(what) == "gnss") ekf_->armReacquisition();
-      ++counter(std::string(what) + "_silent");
-      const std::string m = std::string(what) +
-                            " silent: no usable sample since t = " + std::to_string(last * 1e-9) +
+    const bool used[] = {use_gnss_, use_raw_, use_mag_};
+    for (int k = 0; k < kAidingSensors; ++k) {
+      Aiding& a = aiding_[k];
+      if (!used[k] || !a.monitor.check(t)) continue;
+      if (k == kGnss) ekf_->armReacquisition();
+      ++counter(std::string(a.name) + "_silent");
+      const std::string m = std::string(a.name) + " silent: no usable sample since t = " +
+                            std::to_string(a.monitor.lastHeardNs() * 1e-9) +
                             " s (none arrived, or all failed their checks); dead reckoning";
       log().warn(m);
       publishStatus(t, 1, m);
       updateHeartbeatHealth();
-    };
-    check(use_gnss_, silent_gnss_, last_gnss_t_, "gnss");
-    check(use_raw_, silent_raw_, last_raw_t_, "gnss_raw");
-    check(use_mag_, silent_mag_, last_mag_t_, "mag");
+    }
   }
-  void aidingHeard(int64_t t, bool& silent, int64_t& last, const char* what) {
-    if (silent) {
-      silent = false;
-      log().info(what, " back at t = ", std::to_string(t * 1e-9), " s after ", (t - last) * 1e-9,
+  void aidingHeard(int64_t t, int k) {
+    Aiding& a = aiding_[k];
+    const int64_t last = a.monitor.lastHeardNs();
+    if (a.monitor.heard(t)) {
+      log().info(a.name, " back at t = ", std::to_string(t * 1e-9), " s after ", (t - last) * 1e-9,
                  " s");
-      publishStatus(t, 0, std::string(what) + " back");
+      publishStatus(t, 0, std::string(a.name) + " back");
       updateHeartbeatHealth();
     }
-    last = t;
   }
   void updateHeartbeatHealth() {
     std::string m;
-    if (silent_gnss_) m += "gnss silent ";
-    if (silent_raw_) m += "gnss_raw silent ";
-    if (silent_mag_) m += "mag silent ";
+    for (const auto& a : aiding_)
+      if (a.monitor.silent()) m += std::string(a.name) + " silent ";
     if (m.empty())
       setHealth(runtime::HealthStatus::kOk, "");
     else
@@ -1189,8 +1187,7 @@ class InsFilter : public runtime::Component {
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;
   bool use_gnss_ = false, use_mag_ = false, heading_from_mag_ = true;
-  bool use_raw_ = false, silent_raw_ = false;
-  int64_t last_raw_t_ = -1;
+  bool use_raw_ = false;
   gnss::TightCouplingConfig tc_;
   double raw_scale_ = 1.0;
   std::optional<nav::Alignment> align_;
@@ -1229,8 +1226,16 @@ class InsFilter : public runtime::Component {
   std::array<double, 2> noise_var_{};
   nav::MotionHistory motion_{2'000'000'000};  // > the largest gnss_velocity_delay_s
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
-  int64_t aiding_timeout_ns_ = 0, last_gnss_t_ = -1, last_mag_t_ = -1;
-  bool silent_gnss_ = false, silent_mag_ = false;
+  // Silent aiding (checkSilentAiding), one monitor per aiding sensor, in the order of the health
+  // message.
+  static constexpr int kGnss = 0, kGnssRaw = 1, kMag = 2, kAidingSensors = 3;
+  struct Aiding {
+    const char* name;
+    nav::AidingMonitor monitor;
+  };
+  Aiding aiding_[kAidingSensors] = {{"gnss", nav::AidingMonitor()},
+                                    {"gnss_raw", nav::AidingMonitor()},
+                                    {"mag", nav::AidingMonitor()}};
   double max_imu_gap_s_ = 0.1;
 };
 

@@ -1,6 +1,6 @@
-// nav::MagneticDisturbance, the one magnetic disturbance test of the ins_filter, the compass and
-// the AHRS: absolute bounds, a given or learnt reference, and the magnitude and inclination
-// tolerances about it.
+// nav::MagneticDisturbance and nav::AidingMonitor, the aiding checks of the filters. The one
+// magnetic disturbance test of the ins_filter, the compass and the AHRS: absolute bounds, a given
+// or learnt reference, and the magnitude and inclination tolerances about it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "fusion/nav/aiding_monitor.hpp"
 #include "fusion/nav/magnetic_disturbance.hpp"
 
 namespace {
@@ -125,6 +126,31 @@ TEST(MagneticDisturbance, TheLearntReferenceAndTheVerdictsDoNotDependOnTheLearni
       EXPECT_EQ(d.test(0, after[k].first, after[k].second), want[k]) << k;
     }
   }
+}
+
+}  // namespace
+
+namespace {
+
+using fusion::nav::AidingMonitor;
+
+// nav::AidingMonitor, the ins_filter's silent-aiding check: silent once after more than the
+// timeout without an accepted update, on the data clock, and back at the next one.
+TEST(AidingMonitor, SilentOnceAfterTheTimeoutAndBackAtTheNextAcceptedUpdate) {
+  AidingMonitor m(2'000'000'000);
+  EXPECT_EQ(m.lastHeardNs(), -1);
+  EXPECT_FALSE(m.check(10'000'000'000));  // the clock starts at the first check
+  EXPECT_EQ(m.lastHeardNs(), 10'000'000'000);
+  EXPECT_FALSE(m.check(12'000'000'000));  // exactly the timeout: not yet
+  EXPECT_TRUE(m.check(12'000'000'001));
+  EXPECT_TRUE(m.silent());
+  EXPECT_FALSE(m.check(20'000'000'000)) << "said once";
+  EXPECT_EQ(m.lastHeardNs(), 10'000'000'000);
+  EXPECT_TRUE(m.heard(21'000'000'000)) << "back";
+  EXPECT_FALSE(m.silent());
+  EXPECT_FALSE(m.heard(21'500'000'000));
+  EXPECT_FALSE(m.check(23'500'000'000));
+  EXPECT_TRUE(m.check(23'600'000'000));
 }
 
 }  // namespace

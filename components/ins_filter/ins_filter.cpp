@@ -19,7 +19,7 @@
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/gnss/tight_coupling.hpp"
-#include "fusion/nav/aiding_monitor.hpp"
+#include "fusion/nav/aiding_checks.hpp"
 #include "fusion/nav/alignment.hpp"
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
@@ -373,7 +373,7 @@ class InsFilter : public runtime::Component {
     c.heading_rejections_to_reset = static_cast<int>(p.getInt("heading_rejections_to_reset"));
     ekf_.emplace(c);
     alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
-    frozen_speed_ = p.getDouble("frozen_speed_mps");
+    frozen_ = nav::FrozenFixCheck(p.getDouble("frozen_speed_mps"));
     nhc_sigma_ = p.getDouble("nhc_sigma_mps");
     nhc_vertical_sigma_ = p.getDouble("nhc_vertical_sigma_mps") > 0
                               ? p.getDouble("nhc_vertical_sigma_mps")
@@ -968,11 +968,7 @@ class InsFilter : public runtime::Component {
     }
     if (!use_gnss_) return;
     // Frozen receiver: the very same position again while this filter says the vehicle moves.
-    const bool same = have_last_fix_ && g.lat_deg() == last_fix_[0] &&
-                      g.lon_deg() == last_fix_[1] && g.alt_m() == last_fix_[2];
-    last_fix_ = {g.lat_deg(), g.lon_deg(), g.alt_m()};
-    have_last_fix_ = true;
-    if (same && ekf_->state().v_n.norm() > frozen_speed_) {
+    if (frozen_.frozen(g.lat_deg(), g.lon_deg(), g.alt_m(), ekf_->state().v_n.norm())) {
       ++counter("gnss_rejected_frozen");
       ++rejected_;
       return;
@@ -1215,9 +1211,8 @@ class InsFilter : public runtime::Component {
   uint32_t resets_ = 0, recentred_ = 0;
   double cpu_s_ = 0;
   bool ran_ = false;  // start() was called: the node started
-  bool have_last_fix_ = false;
-  std::array<double, 3> last_fix_{};
-  double frozen_speed_ = 0.5, nhc_sigma_ = 0.1, nhc_vertical_sigma_ = 0.1;
+  nav::FrozenFixCheck frozen_;
+  double nhc_sigma_ = 0.1, nhc_vertical_sigma_ = 0.1;
   bool use_nhc_ = false;
   double pos_floor_ = 0, vel_floor_ = 0;
   int64_t vel_delay_ns_ = 0;

@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "fusion/nav/aiding_monitor.hpp"
+#include "fusion/nav/aiding_checks.hpp"
 #include "fusion/nav/magnetic_disturbance.hpp"
 
 namespace {
@@ -133,6 +133,19 @@ TEST(MagneticDisturbance, TheLearntReferenceAndTheVerdictsDoNotDependOnTheLearni
 namespace {
 
 using fusion::nav::AidingMonitor;
+using fusion::nav::FrozenFixCheck;
+
+// nav::FrozenFixCheck: the same position bit for bit while the filter moves is frozen; the same
+// position at rest, or a position that moved by one ulp, is not.
+TEST(FrozenFixCheck, TheSamePositionWhileMovingIsFrozen) {
+  FrozenFixCheck f(0.5);
+  EXPECT_FALSE(f.frozen(47.1, 8.2, 400.0, 10.0)) << "the first fix has no previous one";
+  EXPECT_TRUE(f.frozen(47.1, 8.2, 400.0, 10.0));
+  EXPECT_FALSE(f.frozen(47.1, 8.2, 400.0, 0.4)) << "at rest the same fix is expected";
+  EXPECT_FALSE(f.frozen(47.1, std::nextafter(8.2, 9.0), 400.0, 10.0));
+  EXPECT_TRUE(f.frozen(47.1, std::nextafter(8.2, 9.0), 400.0, 0.51));
+  EXPECT_FALSE(f.frozen(47.1, 8.2, 400.5, 10.0));
+}
 
 // nav::AidingMonitor, the ins_filter's silent-aiding check: silent once after more than the
 // timeout without an accepted update, on the data clock, and back at the next one.

@@ -148,19 +148,20 @@ std::vector<double> row(const msg::NavState& m) {
   r.qx = m.q_nb().x();
   r.qy = m.q_nb().y();
   r.qz = m.q_nb().z();
-  for (uint32_t i = 0; i < 9; ++i)
+  constexpr uint32_t kNav = nav::error_state::kNavStates;
+  for (uint32_t i = 0; i < kNav; ++i)
     r.std(i) = sd(i);
-  if (square && n >= 9)
-    for (uint32_t i = 0; i < 9; ++i)
-      for (uint32_t j = 0; j < 9; ++j)
+  if (square && n >= kNav)
+    for (uint32_t i = 0; i < kNav; ++i)
+      for (uint32_t j = 0; j < kNav; ++j)
         r.cov(i, j) = m.covariance()[i * n + j];
   r.gyro_bias_radps =
       nav::Vec3(m.gyro_bias_radps().x(), m.gyro_bias_radps().y(), m.gyro_bias_radps().z());
   r.accel_bias_mps2 =
       nav::Vec3(m.accel_bias_mps2().x(), m.accel_bias_mps2().y(), m.accel_bias_mps2().z());
   for (uint32_t i = 0; i < 3; ++i) {
-    r.std_gyro_bias_radps(i) = sd(9 + i);
-    r.std_accel_bias_mps2(i) = sd(12 + i);
+    r.std_gyro_bias_radps(i) = sd(nav::error_state::kGyroBias + i);
+    r.std_accel_bias_mps2(i) = sd(nav::error_state::kAccelBias + i);
   }
   return runlog::navValues(r);
 }

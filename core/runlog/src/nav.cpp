@@ -6,7 +6,8 @@ namespace fusion::runlog {
 
 namespace {
 
-constexpr int kNav = 9;                         // position, velocity, attitude
+namespace es = nav::error_state;
+constexpr int kNav = es::kNavStates;            // position, velocity, attitude
 constexpr std::size_t kRequired = 10 + 9 + 45;  // up to the covariance
 
 std::vector<std::string> makeColumns() {
@@ -50,8 +51,8 @@ NavRecord navRecord(const nav::NavEstimate& e) {
   r.gyro_bias_radps = e.bg;
   r.accel_bias_mps2 = e.ba;
   for (int i = 0; i < 3; ++i) {
-    r.std_gyro_bias_radps(i) = std::sqrt(e.P(9 + i, 9 + i));
-    r.std_accel_bias_mps2(i) = std::sqrt(e.P(12 + i, 12 + i));
+    r.std_gyro_bias_radps(i) = std::sqrt(e.P(es::kGyroBias + i, es::kGyroBias + i));
+    r.std_accel_bias_mps2(i) = std::sqrt(e.P(es::kAccelBias + i, es::kAccelBias + i));
   }
   return r;
 }

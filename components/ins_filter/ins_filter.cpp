@@ -5,13 +5,13 @@
 // is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
 // any process layout gives the same estimates.
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "../common/imu_noise.hpp"
@@ -22,6 +22,7 @@
 #include "fusion/nav/aiding_checks.hpp"
 #include "fusion/nav/alignment.hpp"
 #include "fusion/nav/compass.hpp"
+#include "fusion/nav/imu_noise_check.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/ins_smoother.hpp"
 #include "fusion/nav/ins_timeline.hpp"
@@ -265,9 +266,22 @@ class InsFilter : public runtime::Component {
             .doc("record what an RTS smoother needs (estimate before and after every update, "
                  "the transition between them) to this file, for `fusion smooth` (about 4 KB "
                  "per update and per output; empty: off)"),
-        ParamSpec::DoubleList("initial_position", {})
-            .doc("lat_deg, lon_deg, alt_m when no GNSS fix initializes the filter (empty: the "
-                 "first fix)"),
+        ParamSpec::String("position_source", "gnss")
+            .oneOf({"gnss", "param"})
+            .doc("gnss: the filter starts at its first GNSS fix; param: at initial_latitude_deg, "
+                 "initial_longitude_deg, initial_height_m (no GNSS needed to align)"),
+        ParamSpec::Double("initial_latitude_deg", 0)
+            .range(-90, 90)
+            .withUnit("deg")
+            .doc("with position_source param: the start's WGS-84 latitude"),
+        ParamSpec::Double("initial_longitude_deg", 0)
+            .range(-180, 180)
+            .withUnit("deg")
+            .doc("with position_source param: the start's longitude"),
+        ParamSpec::Double("initial_height_m", 0)
+            .range(-1e4, 1e5)
+            .withUnit("m")
+            .doc("with position_source param: the start's ellipsoidal height"),
         ParamSpec::Bool("rejoin_from_master", true)
             .doc("when its node rejoins a running vehicle (a respawn, or --node N --rejoin) and an "
                  "integration_filter lists this filter: start from the master's fused state (the "
@@ -296,6 +310,9 @@ class InsFilter : public runtime::Component {
                  {"mag_disturbance_limits",
                   "replaced by mag_field_magnitude_tolerance_percent (its first element, a "
                   "fraction, times 100) and mag_inclination_tolerance_deg (its second)"},
+                 {"initial_position",
+                  "replaced by position_source: param with initial_latitude_deg, "
+                  "initial_longitude_deg and initial_height_m (its three elements)"},
                  {"imu_gap_motion_std",
                   "replaced by imu_gap_accel_std_mps2 (its first element) and "
                   "imu_gap_rate_std_dps (its second)"}};
@@ -372,6 +389,7 @@ class InsFilter : public runtime::Component {
     c.max_consecutive_rejections = static_cast<int>(p.getInt("max_consecutive_rejections"));
     c.heading_rejections_to_reset = static_cast<int>(p.getInt("heading_rejections_to_reset"));
     ekf_.emplace(c);
+    noise_check_.emplace(c.noise.gyro_noise_density, c.noise.accel_noise_density);
     alignment_ns_ = std::llround(p.getDouble("alignment_s") * 1e9);
     frozen_ = nav::FrozenFixCheck(p.getDouble("frozen_speed_mps"));
     nhc_sigma_ = p.getDouble("nhc_sigma_mps");
@@ -417,13 +435,10 @@ class InsFilter : public runtime::Component {
     ac.heading_sigma_rad = c.initial.heading_rad;
     ac.lever_arm_b = c.lever_arm_b;
     align_.emplace(ac);
-    const auto& ip = p.getDoubleList("initial_position");
-    if (ip.size() == 3) {
-      align_->setPosition(nav::wgs84::fromDegrees(ip[0], ip[1], ip[2]));
-    } else if (!ip.empty()) {
-      throw estimation::ConfigError(name() + ".parameters.initial_position",
-                                    "must be [] or [lat_deg, lon_deg, alt_m]", "");
-    }
+    if (p.getString("position_source") == "param")
+      align_->setPosition(nav::wgs84::fromDegrees(p.getDouble("initial_latitude_deg"),
+                                                  p.getDouble("initial_longitude_deg"),
+                                                  p.getDouble("initial_height_m")));
     if (heading_from_mag_ && !use_mag_)
       log().info("heading_source mag: the magnetometer gives the initial heading only");
     nav_ = advertise<msg::NavState>("nav");
@@ -665,17 +680,12 @@ class InsFilter : public runtime::Component {
   // sensor that disagree by more than 2x mean one is wrong (the multicopter ran with the
   // defaults, half and a third of its IMU's noise, and was overconfident): after 200 samples the
   // density the driver implies at the measured rate is compared with this filter's, warned once.
+  // The IMU noise check (nav::ImuNoiseCheck): this filter's densities against the ones the
+  // samples' covariance implies, once, after 200 samples.
   void checkImuNoise(int64_t t, const msg::Imu& m) {
-    if (noise_checked_) return;
-    if (noise_n_++ == 0) {
-      noise_t0_ = t;
-      noise_var_ = {m.angular_rate_covariance()[0], m.specific_force_covariance()[0]};
-      return;
-    }
-    if (noise_n_ < 200) return;
-    noise_checked_ = true;
-    const double rate =
-        static_cast<double>(noise_n_ - 1) / (static_cast<double>(t - noise_t0_) * 1e-9);
+    const auto v =
+        noise_check_->add(t, m.angular_rate_covariance()[0], m.specific_force_covariance()[0]);
+    if (!v) return;
     const nav::InsNoise& own = ekf_->config().noise;
     const double mine[2] = {own.gyro_noise_density, own.accel_noise_density};
     const char* what[2] = {"gyro", "accelerometer"};
@@ -683,14 +693,11 @@ class InsFilter : public runtime::Component {
     const double unit[2] = {kDeg, 1.0};
     const char* unit_name[2] = {"deg/s/rtHz", "m/s^2/rtHz"};
     for (int i = 0; i < 2; ++i) {
-      if (!(noise_var_[i] > 0) || !std::isfinite(noise_var_[i]) || !(rate > 0)) continue;
-      const double implied = std::sqrt(noise_var_[i] / rate);
-      const double ratio = mine[i] / implied;
-      if (ratio >= 0.5 && ratio <= 2.0) continue;
+      if (!v->mismatch[i]) continue;
       ++counter("imu_noise_mismatch");
-      log().warn("the IMU's ", what[i], " noise: its samples' covariance says ", implied / unit[i],
-                 " ", unit_name[i], " at the measured ", rate, " Hz, this filter assumes ",
-                 mine[i] / unit[i], " (", ratio,
+      log().warn("the IMU's ", what[i], " noise: its samples' covariance says ",
+                 v->implied_density[i] / unit[i], " ", unit_name[i], " at the measured ",
+                 v->rate_hz, " Hz, this filter assumes ", mine[i] / unit[i], " (", v->ratio[i],
                  "x): one of the two descriptions of the sensor is wrong; set ", param[i],
                  " of the imu driver (with its nominal_rate_hz) and of this filter to the "
                  "sensor's (`fusion allan` measures it)");
@@ -1216,9 +1223,7 @@ class InsFilter : public runtime::Component {
   bool use_nhc_ = false;
   double pos_floor_ = 0, vel_floor_ = 0;
   int64_t vel_delay_ns_ = 0;
-  bool noise_checked_ = false;
-  int64_t noise_n_ = 0, noise_t0_ = 0;
-  std::array<double, 2> noise_var_{};
+  std::optional<nav::ImuNoiseCheck> noise_check_;
   nav::MotionHistory motion_{2'000'000'000};  // > the largest gnss_velocity_delay_s
   int64_t nhc_ns_ = 0, next_nhc_ = 0;
   // Silent aiding (checkSilentAiding), one monitor per aiding sensor, in the order of the health

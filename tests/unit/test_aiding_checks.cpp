@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fusion/nav/aiding_checks.hpp"
+#include "fusion/nav/imu_noise_check.hpp"
 #include "fusion/nav/magnetic_disturbance.hpp"
 
 namespace {

@@ -355,6 +355,7 @@ components:
       initial_sigma: [5, 0.5, 0.02, 0.2, 0.05, 0.1]
       mag_disturbance_limits: [0.05, 3]
       imu_gap_motion_std: [2, 10]
+      initial_position: [47, 8, 400]
 nodes:
   n: {components: [f]}
 )";
@@ -365,7 +366,7 @@ nodes:
     for (const auto& i : e.issues())
       got.push_back(i.str());
   }
-  ASSERT_EQ(got.size(), 3u);
+  ASSERT_EQ(got.size(), 4u);
   const std::vector<std::pair<std::string, std::vector<std::string>>> want = {
       {"car.yaml:6:7: components.f.parameters.initial_sigma: removed: ",
        {"initial_position_sigma_m", "initial_velocity_sigma_mps", "initial_tilt_sigma_rad",
@@ -374,7 +375,10 @@ nodes:
       {"car.yaml:7:7: components.f.parameters.mag_disturbance_limits: removed: ",
        {"mag_field_magnitude_tolerance_percent", "times 100", "mag_inclination_tolerance_deg"}},
       {"car.yaml:8:7: components.f.parameters.imu_gap_motion_std: removed: ",
-       {"imu_gap_accel_std_mps2", "imu_gap_rate_std_dps"}}};
+       {"imu_gap_accel_std_mps2", "imu_gap_rate_std_dps"}},
+      {"car.yaml:9:7: components.f.parameters.initial_position: removed: ",
+       {"position_source: param", "initial_latitude_deg", "initial_longitude_deg",
+        "initial_height_m"}}};
   for (std::size_t k = 0; k < want.size(); ++k) {
     EXPECT_EQ(got[k].rfind(want[k].first, 0), 0u) << got[k];
     for (const auto& name : want[k].second)
@@ -386,7 +390,8 @@ components:
   f:
     type: ins_filter
     parameters: {initial_position_sigma_m: 1, initial_gyro_bias_sigma_dps: 0.1,
-                 mag_field_magnitude_tolerance_percent: 8, imu_gap_rate_std_dps: 20}
+                 mag_field_magnitude_tolerance_percent: 8, imu_gap_rate_std_dps: 20,
+                 position_source: param, initial_latitude_deg: 47.4, initial_height_m: 410}
 nodes:
   n: {components: [f]}
 )";

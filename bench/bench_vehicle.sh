@@ -3,9 +3,9 @@
 # filters, master, centralized baseline, recorder) with the IMU at 1 kHz, GNSS 10 Hz,
 # magnetometer 50 Hz. A harness that prints figures, never a test (shared, noisy machines):
 #
-#   bench/bench_vehicle.sh [--build DIR] [--seconds S] [--domain D] [--fast-only]
+#   bench/bench_vehicle.sh [--build DIR] [--seconds S] [--domain D] [--fast-only] [--replay-only]
 #
-# --fast-only runs case 3 alone (a few minutes less).
+# --fast-only runs cases 3 and 4 alone (a few minutes less); --replay-only case 4 alone.
 #
 #   1. one process at real time: the steady-state CPU share of one core of the simulated sensors,
 #      the synchronizer, the filters (two locals, master, centralized) and the recorder, each
@@ -16,8 +16,13 @@
 #      x real time over the whole 300 s scenario, and CPU per second of data; and the same run
 #      again with the runtime's gettid cache off (FUSION_GETTID_CACHE=0, docs/runtime.md), side by
 #      side: what Fast DDS's assertions cost without it;
-# (Lossless replay as fast as possible across processes is not measured here: it slows to about
-# real time, see the notes of issue 4.)
+#   4. the default vehicle as the launch files ship it (IMU 100 Hz), replay as fast as possible
+#      in one process (demo.yaml) and in four (demo_nodes.yaml with its drivers at speed 0), side
+#      by side: x real time over the data phase (from the IMU driver's first sample to its last,
+#      its progress lines), the whole wall time with start-up and the 2 s idle end, CPU,
+#      the peak memory of the largest process (GNU time, when installed), and whether every
+#      output file of the four-process run is byte-identical to the one-process run's (the
+#      health files without their CPU column).
 # CPU is user + system time of the launch and every node process it waited for (bash `times`
 # of the children). S (--seconds, default 60) is the length of the long real-time runs.
 # Each case also prints the estimators' own callback CPU (`fusion evaluate`, cpu_ms/s).
@@ -29,6 +34,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$here/build
 seconds=60
 fast_only=0
+replay_only=0
 domain=${FUSION_DOMAIN_ID:-91}
 while [ $# -gt 0 ]; do
   case $1 in
@@ -36,7 +42,8 @@ while [ $# -gt 0 ]; do
     --seconds) seconds=$2; shift 2 ;;
     --domain) domain=$2; shift 2 ;;
     --fast-only) fast_only=1; shift ;;
-    -h|--help) sed -n 2,20p "$0"; exit 0 ;;
+    --replay-only) replay_only=1; fast_only=1; shift ;;
+    -h|--help) sed -n 2,26p "$0"; exit 0 ;;
     *) echo "bench_vehicle: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -94,7 +101,7 @@ estimators() {  # the per-estimator callback CPU of a run
     awk '/^(centralized|local_|master)/{printf "      %-12s %6.3f ms/s of data, hor. RMSE %.3f m\n", $1, $12, $3}'
 }
 
-printf "bench_vehicle: default vehicle, IMU 1 kHz / GNSS 10 Hz / mag 50 Hz, %s s scenario, %d cores, %s\n" \
+printf "bench_vehicle: default vehicle, IMU 1 kHz / GNSS 10 Hz / mag 50 Hz (cases 1-3), %s s scenario, %d cores, %s\n" \
   "$data_s" "$(nproc)" "$(date -u +%FT%TZ)"
 
 # One process with a growing part of the vehicle: `--node vehicle` runs only the listed
@@ -124,6 +131,7 @@ echo "2. four processes (demo_nodes.yaml), real time"
 printf "   all processes together: %.1f %% of one core\n" "$(share nodes "$here/launch_configs/demo_nodes.yaml")"
 fi
 
+if [ "$replay_only" = 0 ]; then
 echo "3. one process, replay as fast as possible (speed 0), whole scenario"
 read -r wall cpu < <(run fast1 "$demo" 0 600)
 busy=$(calc "$wall - 2")  # --idle 2: the node waits 2 s after the last sample
@@ -136,3 +144,62 @@ printf "   gettid cache off (FUSION_GETTID_CACHE=0): %.1f s: %.0fx real time; CP
   "$busy0" "$(calc "$data_s / $busy0")" "$cpu0" "$(calc "1000 * $cpu0 / $data_s")"
 printf "   the cache makes the replay %.2fx faster and takes %.2fx less CPU\n" \
   "$(calc "$busy0 / $busy")" "$(calc "$cpu0 / $cpu")"
+fi
+
+echo "4. the default vehicle as shipped (IMU 100 Hz), replay as fast as possible: 1 and 4 processes"
+gtime=$(command -v /usr/bin/time || true)
+shipped() {  # NAME FILE -> prints "wall_s cpu_s peak_kB data_wall_s" and leaves the run in $work/NAME/run
+  local name=$1 file=$2 t0 t1 cpu peak=""
+  local sets=(--set "components.recorder.parameters.output_dir=$work/$name"
+              --set "components.recorder.parameters.run_name=run" --set log_level=info
+              --set "components.imu.parameters.progress_period_s=0.5")
+  for s in imu mag gnss; do sets+=(--set "components.$s.parameters.speed=0"); done
+  t0=$(date +%s.%N)
+  if [ -n "$gtime" ]; then
+    ( "$gtime" -f "%M" -o "$work/$name.peak" "$fusion" launch "$file" --duration 600 --idle 2 \
+        "${sets[@]}" > "$work/$name.log" 2>&1
+      times > "$work/$name.times" )
+    peak=$(tail -1 "$work/$name.peak")
+  else
+    ( "$fusion" launch "$file" --duration 600 --idle 2 "${sets[@]}" > "$work/$name.log" 2>&1
+      times > "$work/$name.times" )
+  fi
+  t1=$(date +%s.%N)
+  cpu=$(sed -n 2p "$work/$name.times" | awk '{
+    n=split($1,u,/[ms]/); m=split($2,s,/[ms]/); print u[1]*60+u[2] + s[1]*60+s[2]}')
+  # The data phase: the IMU driver's first and last progress lines (data seconds, wall stamps).
+  local phase
+  phase=$(grep -E '\] imu: [0-9.e+-]+ s of data' "$work/$name.log" | awk '{
+      split($1, t, "T"); split(t[2], h, ":"); w = h[1] * 3600 + h[2] * 60 + h[3];
+      d = $5 + 0; if (n == 0) { w0 = w; d0 = d } w1 = w; d1 = d; n++ }
+      END { if (n >= 2 && w1 > w0) printf "%.3f", (d1 - d0) / (w1 - w0); else print "-" }')
+  echo "$(calc "$t1 - $t0") $cpu ${peak:--} $phase"
+}
+demo_short=$here/launch_configs/demo.yaml
+data_shipped=300
+read -r b1 c1 m1 x1 < <(shipped one "$demo_short")
+read -r b4 c4 m4 x4 < <(shipped four "$here/launch_configs/demo_nodes.yaml")
+printf "   %-16s %14s %18s %10s %16s\n" "" "wall [s]" "x real time (data)" "CPU [s]" "peak RSS [MB]"
+for r in "1 process $b1 $c1 $m1 $x1" "4 processes $b4 $c4 $m4 $x4"; do
+  set -- $r
+  mb=$([ "$5" = - ] && echo - || printf "%.1f" "$(calc "$5 / 1024")")
+  printf "   %-16s %6.1f (%4.0fx) %18s %10.2f %16s\n" "$1 $2" "$3" "$(calc "$data_shipped / $3")" \
+    "$([ "$6" = - ] && echo - || printf "%.0fx" "$6")" "$4" "$mb"
+done
+printf "   CPU of 4 processes over 1: %.2f; wall time includes start-up and the 2 s idle end\n" \
+  "$(calc "$c4 / $c1")"
+same=0; differ=""
+for f in "$work/one/run"/*.csv; do
+  b=$(basename "$f")
+  if [[ $b == health_* ]]; then  # the last column is the filter's own CPU time
+    cmp -s <(awk -F, '{NF--; print}' OFS=, "$f") <(awk -F, '{NF--; print}' OFS=, "$work/four/run/$b") || differ+=" $b"
+  else
+    cmp -s "$f" "$work/four/run/$b" || differ+=" $b"
+  fi
+  same=$((same + 1))
+done
+if [ -z "$differ" ]; then
+  echo "   the four-process run's $same output files are byte-identical to the one-process run's"
+else
+  echo "   DIFFERENT from the one-process run:$differ"
+fi

@@ -2,8 +2,9 @@
 # centralized baseline, nav_now and the recorder): `fusion launch launch_configs/demo_nodes.yaml` runs one
 # process per node here; `--node NAME` runs one node, e.g. on its own host (give each node the
 # `transport` of its host, see tests/launch/two_hosts.yaml).
-# The sensors stream at real time (speed: 1), as on a vehicle: lossless replay as fast as
-# possible across processes is slow (see the notes of issue 4). 300 s of data take 300 s.
+# The sensors stream at real time (speed: 1), as on a vehicle: 300 s of data take 300 s. With
+# `--set components.{imu,mag,gnss}.parameters.speed=0` it replays as fast as the processes take it,
+# lossless, with estimates byte-identical to demo.yaml's one process (docs/runtime.md).
 # Otherwise as demo.yaml: the default vehicle, all simulated (scenarios/ground_drive.yaml): IMU, magnetometer and GNSS ->
 # synchronizer -> two local filters (GNSS-aided; magnetometer-aided with the ground vehicle's
 # non-holonomic constraint) -> integration filter, with
@@ -22,6 +23,10 @@ qos:
   sync: {history_depth: 10000, durability: transient_local}
   local_gnss/nav: {history_depth: 1000, durability: transient_local}
   local_mag/nav: {history_depth: 1000, durability: transient_local}
+  # The locals' health rows (one per update) go to the recorder in another process: keep-last 1
+  # (the health role's default) would let a fast replay replace rows before they are sent.
+  local_gnss/health: {history_depth: 1000}
+  local_mag/health: {history_depth: 1000}
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}

@@ -37,7 +37,9 @@ commands:
                         run a launch file: every node as its own process, or one node here
   check FILE [--set KEY=VALUE]...
                         validate a launch file and print the effective configuration
-  components [TYPE]     the component types, or one type's parameters and topics
+  components [TYPE [--markdown]]
+                        the component types, or one type's parameters and topics (--markdown:
+                        as the reference tables of its README)
   security init FILE --out DIR [--days N] [--set KEY=VALUE]...
                         DDS-Security credentials for a launch file: CA, one identity per
                         node, governance and permissions from its topic graph

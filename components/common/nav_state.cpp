@@ -1,5 +1,6 @@
 // NavState <-> INS estimate, shared by the components that read or write NavState.
 #include <cmath>
+#include <vector>
 
 #include "nav_state.hpp"
 
@@ -9,6 +10,28 @@ namespace fusion::components {
 
 using nav::Vec3;
 constexpr double kDeg = nav::kDegToRad;
+
+namespace {
+
+// The wire's covariance: the N x N error-state covariance, row-major (msg::NavState and
+// msg::FusionCommand both carry it so).
+void writeCovariance(const nav::InsEkf::Cov& P, std::vector<double>& out) {
+  constexpr int N = nav::InsEkf::N;
+  out.resize(std::size_t(N) * N);
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c)
+      out[static_cast<std::size_t>(r * N + c)] = P(r, c);
+}
+
+// The caller has checked the size.
+void readCovariance(const std::vector<double>& in, nav::InsEkf::Cov& P) {
+  constexpr int N = nav::InsEkf::N;
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c)
+      P(r, c) = in[static_cast<std::size_t>(r * N + c)];
+}
+
+}  // namespace
 
 void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_t resets,
                   const nav::InsState& s, const Vec3& bg, const Vec3& ba, const nav::InsEkf::Cov& P,
@@ -36,10 +59,7 @@ void fillNavState(msg::NavState& m, int64_t t_ns, const std::string& id, uint32_
   m.accel_bias_mps2().z(ba.z());
   m.status(0);
   m.state_dim(nav::InsEkf::N);
-  m.covariance().resize(nav::InsEkf::N * nav::InsEkf::N);
-  for (int r = 0; r < nav::InsEkf::N; ++r)
-    for (int c = 0; c < nav::InsEkf::N; ++c)
-      m.covariance()[static_cast<std::size_t>(r * nav::InsEkf::N + c)] = P(r, c);
+  writeCovariance(P, m.covariance());
 }
 
 bool readNavState(const msg::NavState& m, NavEstimate* e) {
@@ -54,9 +74,7 @@ bool readNavState(const msg::NavState& m, NavEstimate* e) {
   if (std::abs(e->s.q_nb.norm() - 1.0) > 1e-6) return false;
   e->bg = vec(m.gyro_bias_radps());
   e->ba = vec(m.accel_bias_mps2());
-  for (int r = 0; r < N; ++r)
-    for (int c = 0; c < N; ++c)
-      e->P(r, c) = m.covariance()[static_cast<std::size_t>(r * N + c)];
+  readCovariance(m.covariance(), e->P);
   return e->P.allFinite() && e->s.v_n.allFinite() && std::isfinite(e->s.pos.lat_rad);
 }
 
@@ -72,10 +90,7 @@ void fillFusionReset(msg::FusionCommand& c, int64_t t_ns, uint32_t reset_counter
   c.state({f.s.pos.lat_rad * nav::kRadToDeg, f.s.pos.lon_rad * nav::kRadToDeg, f.s.pos.h_m,
            f.s.v_n.x(), f.s.v_n.y(), f.s.v_n.z(), f.s.q_nb.w(), f.s.q_nb.x(), f.s.q_nb.y(),
            f.s.q_nb.z(), f.bg.x(), f.bg.y(), f.bg.z(), f.ba.x(), f.ba.y(), f.ba.z()});
-  c.covariance().resize(std::size_t(N) * N);
-  for (int r = 0; r < N; ++r)
-    for (int k = 0; k < N; ++k)
-      c.covariance()[static_cast<std::size_t>(r * N + k)] = f.P(r, k);
+  writeCovariance(f.P, c.covariance());
 }
 
 void fillNoReset(msg::FusionCommand& c, int64_t t_ns, uint32_t reset_counter) {
@@ -111,9 +126,7 @@ std::string readFusionReset(const msg::FusionCommand& c, NavEstimate* e) {
                        q.normalized()};
   e->bg = Vec3(x[10], x[11], x[12]);
   e->ba = Vec3(x[13], x[14], x[15]);
-  for (int r = 0; r < N; ++r)
-    for (int k = 0; k < N; ++k)
-      e->P(r, k) = c.covariance()[static_cast<std::size_t>(r * N + k)];
+  readCovariance(c.covariance(), e->P);
   if (!e->P.allFinite()) return "a covariance value is not finite";
   return "";
 }

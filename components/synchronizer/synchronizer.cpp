@@ -122,9 +122,12 @@ class Synchronizer : public runtime::Component {
             .range(0, 1e6)
             .withUnit("ms")
             .doc("no interpolation across a longer gap"),
-        ParamSpec::Bool("flow_control", false)
+        ParamSpec::String("flow_control", "auto")
+            .oneOf({"auto", "true", "false"})
             .doc("output back-pressure: wait for the consumers' acknowledgments every 48 "
-                 "samples (replay as fast as possible without overrunning a slow consumer)"),
+                 "samples (replay as fast as possible, lossless, without overrunning a slow "
+                 "consumer in any process); auto: when a source is lossless (a data-paced "
+                 "replay, see `lossless`)"),
     };
     s.topics = {
         {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
@@ -192,7 +195,8 @@ class Synchronizer : public runtime::Component {
     aligner_.emplace(ref.empty() ? -1 : id_[index(ref, "reference")], aligned,
                      std::llround(p.getDouble("max_gap_ms") * 1e6), interpolate);
     out_ = advertise<msg::SyncedSample>("out");
-    if (p.getBool("flow_control")) out_.flowControl(48);
+    const std::string flow = p.getString("flow_control");
+    if (flow == "true" || (flow == "auto" && !held_.empty())) out_.flowControl(48);
     if (id_[0] >= 0)
       subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
         const auto v = sensors::checkImu(arr(m.angular_rate_radps()), arr(m.specific_force_mps2()),

@@ -1,8 +1,8 @@
 // The time contract (docs/DESIGN.md) end to end, on the default vehicle's components with every
 // sensor on its own clock (tests/launch/scenarios/short_drive_clocks.yaml: IMU +0.37 ms, GNSS
 // +3.7 ms +- 1 ms, magnetometer +1.3 ms +- 2 ms; 60 s):
-// - 10 fast replays in one process (launch_configs/demo.yaml, as fast as it goes) and 10 split
-//   over four processes (launch_configs/demo_nodes.yaml, at 5x), in no-reset and in
+// - 10 fast replays in one process (launch_configs/demo.yaml) and 10 split over four processes
+//   (launch_configs/demo_nodes.yaml), all as fast as they go, in no-reset and in
 //   fusion-reset mode: every estimator's
 //   output is byte-identical across all 20 runs of a mode, and the master fuses both locals;
 // - runs that produce nothing end loudly: a filter that never aligns, a master that never fuses,
@@ -59,14 +59,14 @@ std::vector<std::string> launchArgs(const std::string& out, const std::string& m
                                    "components.recorder.parameters.run_name=run",
                                    "components.recorder.parameters.record=master/nav,"
                                    "master/health,local_gnss/nav,local_mag/nav,centralized/nav",
-                                   "components.master.parameters.mode=" + mode,
-                                   "components.sync.parameters.max_wait_ms=60000"};
-  // One process: as fast as it goes, lossless by flow control. Four processes: 5x real time,
-  // paced (as-fast-as-possible lossless replay across processes is not there yet: the
-  // synchronizer cannot flow-control its remote readers without stalling, see README).
+                                   "components.master.parameters.mode=" + mode};
+  // A whole launch, in one process or four: as fast as it goes, lossless by flow control and
+  // the runtime's backpressure, with the synchronizer's default wait. One node started by itself
+  // (a late process): 5x real time, so that the others do not wait for it to come up.
   for (const char* s : {"imu", "mag", "gnss"}) {
     sets.push_back(std::string("components.") + s + ".parameters.scenario=" + kScenario);
-    sets.push_back(std::string("components.") + s + ".parameters.speed=" + (four ? "5" : "0"));
+    sets.push_back(std::string("components.") + s +
+                   ".parameters.speed=" + (node.empty() ? "0" : "5"));
   }
   for (const char* f : {"local_gnss", "local_mag", "centralized"})
     sets.push_back(std::string("components.") + f + ".parameters.alignment_s=8");

@@ -122,7 +122,7 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
        {"car.yaml:2:1: colour: unknown key (allowed: vehicle, domain, log_level, transport, "
         "security, qos, components, nodes)",
         "car.yaml:6:5: components.t.paramters: unknown key (allowed: type, parameters, topics, "
-        "heartbeat_period_s)",
+        "heartbeat_period_s, queue_limit)",
         "car.yaml:15:5: nodes.b.host: unknown key (allowed: components, respawn, max_respawns, "
         "transport)"}},
       {"wrong types and ranges",

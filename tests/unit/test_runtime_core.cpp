@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <functional>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -87,6 +91,134 @@ TEST(Strand, ExceptionsAreCaughtAndReported) {
   EXPECT_EQ(seen, "boom");
   EXPECT_EQ(strand.failures(), 1);
   EXPECT_EQ(after, 1);
+}
+
+TEST(WorkerStrand, RunsEveryTaskInOrderOnItsOwnThreadNeverTwoAtOnce) {
+  // GIVEN a worker strand fed by four threads
+  Strand strand({}, StrandOptions{false, true, 0, "w"});
+  std::atomic<int> inside{0}, max_inside{0};
+  std::atomic<bool> on_poster{false};
+  std::vector<std::vector<int>> seen(4);  // per poster, in the order the strand ran them
+  std::vector<std::thread::id> posters(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      posters[t] = std::this_thread::get_id();
+      for (int i = 0; i < 5000; ++i)
+        strand.post([&, t, i] {
+          const int now = ++inside;
+          max_inside = std::max(max_inside.load(), now);
+          for (const auto& id : posters)
+            if (id == std::this_thread::get_id()) on_poster = true;
+          seen[t].push_back(i);
+          --inside;
+        });
+    });
+  for (auto& th : threads)
+    th.join();
+  // WHEN every task posted so far has run
+  strand.sync();
+  // THEN one at a time, each poster's tasks in its order, none on a posting thread
+  EXPECT_EQ(max_inside.load(), 1);
+  EXPECT_FALSE(on_poster.load());
+  for (const auto& v : seen) {
+    ASSERT_EQ(v.size(), 5000u);
+    for (int i = 0; i < 5000; ++i)
+      ASSERT_EQ(v[i], i);
+  }
+  strand.close();
+  EXPECT_FALSE(strand.post([] {}));
+}
+
+TEST(WorkerStrand, HeldUntilReleasedThenCaughtExceptionsDoNotStopIt) {
+  std::string seen;
+  Strand strand([&](const char* what) { seen = what; }, StrandOptions{true, true, 0, "w"});
+  std::atomic<int> runs{0};
+  strand.post([&] { ++runs; });
+  strand.post([] { throw std::runtime_error("boom"); });
+  strand.post([&] { ++runs; });
+  strand.sync();  // held: returns at once, nothing ran
+  EXPECT_EQ(runs.load(), 0);
+  EXPECT_FALSE(strand.busy());
+  strand.release();
+  strand.sync();
+  EXPECT_EQ(runs.load(), 2);
+  EXPECT_EQ(seen, "boom");
+  EXPECT_EQ(strand.failures(), 1);
+}
+
+TEST(WorkerStrand, AFullQueueHoldsBackAPublisherInItsScopeButNeverAPlainPoster) {
+  // GIVEN a slow consumer with a queue limit of 8
+  Strand slow({}, StrandOptions{false, true, 8, "slow"});
+  std::atomic<int> ran{0};
+  std::atomic<int> max_queued{0};
+  std::atomic<int> posted{0};
+  auto task = [&] {
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    ++ran;
+  };
+  // WHEN a producer posts 400 tasks, each in a BackpressureScope (as Publisher::publish does)
+  for (int i = 0; i < 400; ++i) {
+    {
+      BackpressureScope scope;
+      slow.post(task);
+      ++posted;
+    }
+    max_queued = std::max(max_queued.load(), posted.load() - ran.load());
+  }
+  // THEN the queue never grew past the limit (plus the one running)
+  EXPECT_LE(max_queued.load(), 9);
+  // AND a poster outside any scope (a DDS thread) is never held: 400 at once
+  for (int i = 0; i < 400; ++i)
+    slow.post(task);
+  EXPECT_GT(400 + 400 - ran.load(), 100);
+  slow.sync();
+  EXPECT_EQ(ran.load(), 800);
+  EXPECT_EQ(slow.stalls(), 0);
+}
+
+TEST(WorkerStrand, TwoFullStrandsFeedingEachOtherDoNotDeadlock) {
+  // GIVEN two strands with a limit of 4 whose tasks each post to the other (the master's reset
+  // command to a local filter whose estimates feed the master)
+  Strand a({}, StrandOptions{false, true, 4, "a"});
+  Strand b({}, StrandOptions{false, true, 4, "b"});
+  std::atomic<int> hops{0};
+  std::function<void(Strand&, Strand&, int)> bounce = [&](Strand& self, Strand& other, int left) {
+    ++hops;
+    if (left == 0) return;
+    for (int k = 0; k < 3; ++k) {
+      BackpressureScope scope;
+      other.post([&, left] { bounce(other, self, left - 1); });
+    }
+    (void)self;
+  };
+  // WHEN both are flooded at once
+  for (int i = 0; i < 20; ++i) {
+    a.post([&] { bounce(a, b, 5); });
+    b.post([&] { bounce(b, a, 5); });
+  }
+  // THEN everything runs (3^0 + ... + 3^5 = 364 per seed), with no 10 s stall
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (hops.load() < 40 * 364 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(hops.load(), 40 * 364);
+  EXPECT_EQ(a.stalls() + b.stalls(), 0);
+  a.close();
+  b.close();
+}
+
+TEST(TimerService, SampleClockTicksOnAWorkerStrandHaveRunWhenPollReturns) {
+  ManualClock clock(0);
+  TimerService timers(clock);
+  Strand strand({}, StrandOptions{false, true, 0, "w"});
+  std::vector<int64_t> at;  // written by the worker, read after poll() returned
+  timers.every(10, strand, [&] { at.push_back(clock.now_ns()); });
+  for (int64_t t = 5; t <= 40; t += 5) {
+    clock.advanceTo(t);
+    timers.poll();
+  }
+  EXPECT_EQ(at, (std::vector<int64_t>{10, 20, 30, 40}));
+  strand.close();
 }
 
 TEST(TimerService, SampleClockFiresEveryTickInOrder) {

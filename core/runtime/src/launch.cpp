@@ -706,7 +706,8 @@ LaunchConfig load(const std::string& text, const std::string& name,
               quoted(inst));
         continue;
       }
-      if (!c.map(n, path, {"type", "parameters", "topics", "heartbeat_period_s"})) continue;
+      if (!c.map(n, path, {"type", "parameters", "topics", "heartbeat_period_s", "queue_limit"}))
+        continue;
       ComponentConfig cc;
       cc.name = inst;
       if (!n["type"]) {
@@ -857,6 +858,11 @@ LaunchConfig load(const std::string& text, const std::string& name,
           if (c.inRange(n["heartbeat_period_s"], path + ".heartbeat_period_s", *v, 0.0, 3600.0,
                         "s"))
             cc.heartbeat_period_s = *v;
+      if (n["queue_limit"])
+        if (auto v = c.integer(n["queue_limit"], path + ".queue_limit"))
+          if (c.inRange(n["queue_limit"], path + ".queue_limit", static_cast<double>(*v), 0.0, 1e7,
+                        "tasks"))
+            cc.queue_limit = static_cast<std::size_t>(*v);
       cc.heartbeat_topic = resolveTopic("{instance}/heartbeat", cfg.vehicle, inst);
       cfg.components[inst] = std::move(cc);
     }

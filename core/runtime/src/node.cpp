@@ -59,7 +59,8 @@ class ComponentHost {
         activity_(activity),
         rejoining_(rejoining),
         log_(node + "/" + config.name),
-        strand_([this](const char* what) { onCallbackError(what); }, /*held=*/true) {}
+        strand_([this](const char* what) { onCallbackError(what); },
+                StrandOptions{/*held=*/true, /*worker=*/true, config.queue_limit, config.name}) {}
 
   ~ComponentHost() { teardown(); }
 
@@ -162,7 +163,13 @@ class ComponentHost {
             in->callback(s.get());
           });
         },
-        [this, role](const TopicEvent& e) { postEvent(role, e); }));
+        [this, role](const TopicEvent& e) { postEvent(role, e); },
+        // A full queue pauses a reader fed by a DDS receive thread; the strand's worker takes
+        // the rest once it has worked down to the resume task (strand.hpp, "Backpressure").
+        ReaderFlow{[this] { return strand_.admit(); },
+                   [this, slot = readers_.size()] {
+                     strand_.post([this, slot] { readers_[slot]->resume(); });
+                   }}));
     TopicReader* r = readers_.back().get();
     matched_[role] = [r] { return r->matchedWriters(); };
   }
@@ -210,6 +217,7 @@ class ComponentHost {
   const Logger& log() const { return log_; }
   Component* component() { return component_.get(); }
   const Component* component() const { return component_.get(); }
+  bool busy() const { return strand_.busy(); }
   int64_t& counter(const std::string& name) { return counters_[name]; }
   void setHealth(HealthStatus s, std::string m) {
     status_ = s;
@@ -233,10 +241,12 @@ class ComponentHost {
 
   /// The inputs this component refused or dropped over the run, from its counters (every
   /// counter named *rejected*, *_late, *_far_future, *_backwards, *_duplicate, *_invalid,
-  /// epochs_without_fix, raim_failed with a non-zero value): "instance: name N, name N", or "".
+  /// *_samples_lost, epochs_without_fix, raim_failed with a non-zero value): "instance: name N,
+  /// name N", or "".
   std::string rejectionSummary() const {
-    static const char* kMarks[] = {"rejected",   "_late",    "_far_future",        "_backwards",
-                                   "_duplicate", "_invalid", "epochs_without_fix", "raim_failed"};
+    static const char* kMarks[] = {"rejected",   "_late",    "_far_future",   "_backwards",
+                                   "_duplicate", "_invalid", "_samples_lost", "epochs_without_fix",
+                                   "raim_failed"};
     std::string line;
     for (const auto& [k, v] : counters_) {
       if (v <= 0) continue;
@@ -366,6 +376,13 @@ void Component::onTopicEvent(const std::string& role, const TopicEvent& e) {
       log().info(role, ": writer alive again");
       break;
     case TopicEvent::Kind::kUndecodable:  // counted by the runtime, never forwarded
+      break;
+    case TopicEvent::Kind::kSampleLost:
+      counter(role + "_samples_lost") = e.total;
+      if (e.total <= 5 || e.total % 1000 == 0)
+        log().warn(role, ": samples lost on the way (", e.total,
+                   " so far): its writer replaced them before this reader took them in (a reader "
+                   "too slow for a writer that does not wait, or a lossy link)");
       break;
   }
 }
@@ -509,7 +526,7 @@ int Node::matched(const std::string& instance, const std::string& role) const {
 
 bool Node::streaming() const {
   for (const auto& h : hosts_)
-    if (const Component* c = h->component(); c && c->streaming()) return true;
+    if (const Component* c = h->component(); (c && c->streaming()) || h->busy()) return true;
   return false;
 }
 

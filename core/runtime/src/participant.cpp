@@ -7,6 +7,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <algorithm>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -49,6 +50,8 @@ const char* toString(TopicEvent::Kind k) {
       return "liveliness regained";
     case TopicEvent::Kind::kUndecodable:
       return "undecodable sample";
+    case TopicEvent::Kind::kSampleLost:
+      return "samples lost";
   }
   return "?";
 }
@@ -244,12 +247,13 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
  public:
   ReaderImpl(std::shared_ptr<Participant::Impl> p, std::string topic, std::string type,
              std::function<void(SampleHandle)> on_sample,
-             std::function<void(const TopicEvent&)> on_event)
+             std::function<void(const TopicEvent&)> on_event, ReaderFlow flow)
       : EndpointEvents(std::move(on_event)),
         p_(std::move(p)),
         topic_(std::move(topic)),
         type_(std::move(type)),
-        on_sample_(std::move(on_sample)) {}
+        on_sample_(std::move(on_sample)),
+        flow_(std::move(flow)) {}
   ~ReaderImpl() override {
     if (reader_) {
       reader_->set_listener(nullptr);
@@ -259,22 +263,38 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   int matchedWriters() const override { return matched_.load(); }
   const std::string& topic() const override { return topic_; }
 
-  void on_data_available(fdds::DataReader* reader) override {
-    fdds::SampleInfo info;
-    for (;;) {
-      std::shared_ptr<void> data = makeSample(type_);
-      (void)takeUndecodable();
-      const auto rc = reader->take_next_sample(data.get(), &info);
-      // A payload that did not decode: Fast DDS 2.9.1 removes it and answers NO_DATA, whatever
-      // may follow it in the history, so look again.
-      if (takeUndecodable()) {
-        emit(TopicEvent::Kind::kUndecodable, ++undecodable_);
-        continue;
+  void on_data_available(fdds::DataReader*) override {
+    {
+      std::lock_guard<std::mutex> lock(pause_mutex_);
+      if (paused_) {  // resume() takes it; tell it to look again
+        pending_ = true;
+        return;
       }
-      if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) break;
-      if (info.valid_data && on_sample_) on_sample_(std::move(data));
+    }
+    if (takeAll()) return;
+    // Paused: resume() (elsewhere) takes the rest. Never here: this is a DDS thread.
+    if (flow_.paused) flow_.paused();
+  }
+
+  void resume() override {
+    if (!reader_) return;
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(pause_mutex_);
+        pending_ = false;
+      }
+      if (!takeAll()) {  // full again: stay paused, resume later
+        if (flow_.paused) flow_.paused();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(pause_mutex_);
+      if (!pending_) {
+        paused_ = false;
+        return;
+      }
     }
   }
+
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
     matchedChanged(s.current_count, s.current_count_change);
@@ -287,12 +307,42 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
     if (s.not_alive_count_change > 0) emit(TopicEvent::Kind::kLivelinessLost, s.not_alive_count);
     if (s.alive_count_change > 0) emit(TopicEvent::Kind::kLivelinessRegained, s.alive_count);
   }
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    if (s.total_count_change > 0) emit(TopicEvent::Kind::kSampleLost, s.total_count);
+  }
   fdds::DataReader* reader_ = nullptr;
 
  private:
+  // Takes and hands on every available sample; false when admit() paused the reader first.
+  bool takeAll() {
+    fdds::SampleInfo info;
+    for (;;) {
+      if (flow_.admit && !flow_.admit()) {
+        std::lock_guard<std::mutex> lock(pause_mutex_);
+        paused_ = true;
+        return false;
+      }
+      std::shared_ptr<void> data = makeSample(type_);
+      (void)takeUndecodable();
+      const auto rc = reader_->take_next_sample(data.get(), &info);
+      // A payload that did not decode: Fast DDS 2.9.1 removes it and answers NO_DATA, whatever
+      // may follow it in the history, so look again.
+      if (takeUndecodable()) {
+        emit(TopicEvent::Kind::kUndecodable, ++undecodable_);
+        continue;
+      }
+      if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return true;
+      if (info.valid_data && on_sample_) on_sample_(std::move(data));
+    }
+  }
+
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_, type_;
   std::function<void(SampleHandle)> on_sample_;
+  ReaderFlow flow_;
+  std::mutex pause_mutex_;
+  bool paused_ = false;   // admit() said no: only resume() takes
+  bool pending_ = false;  // data arrived while paused
   int32_t undecodable_ = 0;
 };
 
@@ -446,12 +496,22 @@ std::unique_ptr<TopicWriter> Participant::createWriter(
 
 std::unique_ptr<TopicReader> Participant::createReader(
     const std::string& topic, const std::string& type_name, const QosSettings& qos,
-    std::function<void(SampleHandle)> on_sample, std::function<void(const TopicEvent&)> on_event) {
+    std::function<void(SampleHandle)> on_sample, std::function<void(const TopicEvent&)> on_event,
+    ReaderFlow flow) {
   fdds::Topic* t = impl_->topic(topic, type_name);
   auto r = std::make_unique<ReaderImpl>(impl_, topic, type_name, std::move(on_sample),
-                                        std::move(on_event));
+                                        std::move(on_event), std::move(flow));
   fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
   applyCommon(rq, qos);
+  if (qos.reliable) {
+    // Keep all unread samples up to the depth, and refuse more (unacknowledged: the writer keeps
+    // them and resends): a paused reader (ReaderFlow) never has its oldest unread sample
+    // replaced, as keep-last would.
+    rq.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+    rq.resource_limits().max_samples = qos.history_depth;
+    rq.resource_limits().max_samples_per_instance = qos.history_depth;
+    rq.resource_limits().allocated_samples = std::min(qos.history_depth, 100);
+  }
   r->reader_ = impl_->subscriber->create_datareader(t, rq, r.get(), fdds::StatusMask::all());
   if (!r->reader_) throw DdsError("cannot create a reader on topic '" + topic + "'");
   return r;

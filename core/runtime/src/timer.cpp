@@ -1,5 +1,6 @@
 #include "fusion/runtime/timer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <stdexcept>
@@ -60,13 +61,21 @@ void TimerService::fireDue(std::unique_lock<std::mutex>& lock) {
     }
   }
   lock.unlock();
+  std::vector<Strand*> posted;
   for (auto& [when, t] : due) {
     auto callback = t.callback;
     auto alive = t.alive;
     t.strand->post([callback, alive] {
       if (alive->load()) (*callback)();
     });
+    if (std::find(posted.begin(), posted.end(), t.strand) == posted.end())
+      posted.push_back(t.strand);
   }
+  // A sample clock's poll() returns once the ticks ran (on a worker strand too): the caller
+  // advances the clock next, and a tick must see the time it fired at.
+  if (!clock_.isWallClock())
+    for (Strand* s : posted)
+      s->sync();
   lock.lock();
 }
 

@@ -51,7 +51,12 @@ class Publisher {
   bool publish(T& sample) {
     sample.header().seq(seq_++);
     sample.header().source(*source_);
-    const bool ok = writer_->write(&sample);
+    bool ok;
+    {
+      // In-process subscribers whose queue this fills hold the caller back here (strand.hpp).
+      BackpressureScope scope;
+      ok = writer_->write(&sample);
+    }
     if (flow_every_ > 0 && ++since_wait_ >= flow_every_) {
       since_wait_ = 0;
       if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;

@@ -22,6 +22,7 @@
 //       parameters: {rate_hz: 100} # checked against the type's schema
 //       topics: {out: imu}         # role -> topic; relative to the vehicle, or /absolute
 //       heartbeat_period_s: 1.0    # 0 disables the heartbeat
+//       queue_limit: 1000          # input tasks queued before in-process publishers wait
 //   nodes:
 //     sensors:                     # one OS process; may run on its own host
 //       components: [ticker]
@@ -37,6 +38,7 @@
 // `--set key.path=value` (any number) overrides or adds a value before validation; the value is
 // YAML (`--set components.ticker.parameters.rate_hz=50`, `--set nodes.a.respawn=true`).
 
+#include <cstddef>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -82,6 +84,9 @@ struct ComponentConfig {
   std::map<std::string, bool> param_is_default;
   std::vector<TopicBinding> topics;
   double heartbeat_period_s = 1.0;
+  /// Input tasks (samples, timer ticks) queued for the component before an in-process publisher
+  /// that feeds it waits for room (strand.hpp, "Backpressure"); 0: no bound.
+  std::size_t queue_limit = 1000;
   std::string heartbeat_topic;                     // "<vehicle>/<name>/heartbeat"
   std::vector<std::string> by_name_subscriptions;  // ComponentSpec::subscribes_by_name
   const TopicBinding* topic(const std::string& role) const;

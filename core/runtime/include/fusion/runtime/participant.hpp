@@ -56,7 +56,8 @@ struct TopicEvent {
     kDeadlineMissed,
     kLivelinessLost,
     kLivelinessRegained,
-    kUndecodable  // a sample whose payload did not decode: dropped
+    kUndecodable,  // a sample whose payload did not decode: dropped
+    kSampleLost    // samples the writer sent that never reached this reader (Fast DDS's count)
   };
   Kind kind;
   int32_t total = 0;  // running total of this kind (matched: current count)
@@ -85,6 +86,20 @@ class TopicReader {
   virtual ~TopicReader() = default;
   virtual int matchedWriters() const = 0;
   virtual const std::string& topic() const = 0;
+  /// Takes what a paused reader left in its DDS history (ReaderFlow), then unpauses it; or
+  /// pauses it again (calling ReaderFlow::paused) when admit() says no. Not on a DDS thread.
+  virtual void resume() {}
+};
+
+/// How a reader's samples flow on (Participant::createReader). Both optional.
+struct ReaderFlow {
+  /// Asked on the Fast DDS thread before each sample is taken: false pauses the reader. The
+  /// samples stay in its DDS history, and a reliable reader's history (keep-all, history_depth
+  /// samples) refuses more, unacknowledged, so the writer keeps and resends them: nothing is
+  /// lost, and a writer that waits for acknowledgments is held back.
+  std::function<bool()> admit;
+  /// Called on the DDS thread when the reader pauses: arrange for resume() to run elsewhere.
+  std::function<void()> paused;
 };
 
 /// A sample handed to a reader callback: type-erased, owned, safe to keep.
@@ -110,11 +125,13 @@ class Participant {
   std::unique_ptr<TopicWriter> createWriter(const std::string& topic, const std::string& type_name,
                                             const QosSettings& qos,
                                             std::function<void(const TopicEvent&)> on_event = {});
-  /// on_sample runs on a Fast DDS thread; components wrap it in their strand.
+  /// on_sample runs on a Fast DDS thread (or in resume()); components hand it to their strand.
+  /// A reliable reader keeps all unread samples up to the history depth (ReaderFlow).
   std::unique_ptr<TopicReader> createReader(const std::string& topic, const std::string& type_name,
                                             const QosSettings& qos,
                                             std::function<void(SampleHandle)> on_sample,
-                                            std::function<void(const TopicEvent&)> on_event = {});
+                                            std::function<void(const TopicEvent&)> on_event = {},
+                                            ReaderFlow flow = {});
 
   /// Reports every remote (and local) writer and reader discovered from now on.
   void onDiscovery(std::function<void(const DiscoveredEndpoint&)> callback);

@@ -207,6 +207,39 @@ TEST(WorkerStrand, TwoFullStrandsFeedingEachOtherDoNotDeadlock) {
   b.close();
 }
 
+TEST(WorkerStrand, StrandsOfOneExecutorShareItsThreadAndNeverWaitForEachOther) {
+  // GIVEN two strands on one executor (the components of one node), the second with a queue
+  // limit of 4
+  Executor executor("node");
+  Strand producer({}, StrandOptions{false, true, 4, "producer", &executor});
+  Strand consumer({}, StrandOptions{false, true, 4, "consumer", &executor});
+  std::thread::id producer_thread, consumer_thread;
+  std::vector<int> got;
+  // WHEN a task of the first publishes 1000 samples to the second (in a BackpressureScope, as
+  // Publisher::publish does): waiting there for room would wait for its own thread
+  producer.post([&] {
+    producer_thread = std::this_thread::get_id();
+    for (int i = 0; i < 1000; ++i) {
+      BackpressureScope scope;
+      consumer.post([&, i] {
+        consumer_thread = std::this_thread::get_id();
+        got.push_back(i);
+      });
+    }
+  });
+  producer.sync();
+  consumer.sync();
+  // THEN it did not wait (no stall), and the second ran every sample in order on the same thread
+  ASSERT_EQ(got.size(), 1000u);
+  for (int i = 0; i < 1000; ++i)
+    ASSERT_EQ(got[i], i);
+  EXPECT_EQ(producer_thread, consumer_thread);
+  EXPECT_NE(producer_thread, std::this_thread::get_id());
+  EXPECT_EQ(consumer.stalls(), 0);
+  producer.close();
+  consumer.close();
+}
+
 TEST(TimerService, SampleClockTicksOnAWorkerStrandHaveRunWhenPollReturns) {
   ManualClock clock(0);
   TimerService timers(clock);

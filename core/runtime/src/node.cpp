@@ -48,8 +48,8 @@ class CountingWriter : public TopicWriter {
 class ComponentHost {
  public:
   ComponentHost(const ComponentConfig& config, const LaunchConfig& launch, const std::string& node,
-                Participant& participant, TimerService& timers, const Clock& clock,
-                std::atomic<int64_t>& activity, bool rejoining)
+                Participant& participant, TimerService& timers, Executor& executor,
+                const Clock& clock, std::atomic<int64_t>& activity, bool rejoining)
       : config_(config),
         launch_(launch),
         vehicle_(launch.vehicle),
@@ -60,7 +60,8 @@ class ComponentHost {
         rejoining_(rejoining),
         log_(node + "/" + config.name),
         strand_([this](const char* what) { onCallbackError(what); },
-                StrandOptions{/*held=*/true, /*worker=*/true, config.queue_limit, config.name}) {}
+                StrandOptions{/*held=*/true, /*worker=*/true, config.queue_limit, config.name,
+                              &executor}) {}
 
   ~ComponentHost() { teardown(); }
 
@@ -164,8 +165,8 @@ class ComponentHost {
           });
         },
         [this, role](const TopicEvent& e) { postEvent(role, e); },
-        // A full queue pauses a reader fed by a DDS receive thread; the strand's worker takes
-        // the rest once it has worked down to the resume task (strand.hpp, "Backpressure").
+        // A full queue pauses a reader fed by a DDS receive thread; the node's executor takes
+        // the rest once the strand has worked down to the resume task (strand.hpp).
         ReaderFlow{[this] { return strand_.admit(); },
                    [this, slot = readers_.size()] {
                      strand_.post([this, slot] { readers_[slot]->resume(); });
@@ -471,11 +472,12 @@ void Node::start() {
   participant_ =
       std::make_unique<Participant>(config_.domain, nc.transport, config_.vehicle + "/" + name_);
   timers_ = std::make_unique<TimerService>(*clock_);
+  executor_ = std::make_unique<Executor>(config_.vehicle + "/" + name_);
   started_ = true;
   for (const auto& instance : nc.components) {
     hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
-                                                     name_, *participant_, *timers_, *clock_,
-                                                     activity_, rejoin_));
+                                                     name_, *participant_, *timers_, *executor_,
+                                                     *clock_, activity_, rejoin_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();
@@ -514,6 +516,7 @@ void Node::stop() {
   for (const auto& r : rejections_)
     log.warn("inputs refused or dropped over the run: ", r);
   hosts_.clear();  // readers, writers and components go before the participant
+  executor_.reset();
   timers_.reset();
   participant_.reset();
 }

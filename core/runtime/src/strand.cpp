@@ -10,26 +10,93 @@ namespace fusion::runtime {
 
 namespace {
 
-thread_local Strand* tl_worker_of = nullptr;  // the strand whose worker thread this is
-thread_local int tl_scope_depth = 0;          // BackpressureScope nesting on this thread
-thread_local std::vector<Strand*> tl_full;    // strands this thread found full in its scope
+thread_local Executor* tl_executor = nullptr;  // the executor whose thread this is
+thread_local Strand* tl_running = nullptr;     // the strand whose task this thread runs
+thread_local int tl_scope_depth = 0;           // BackpressureScope nesting on this thread
+thread_local std::vector<Strand*> tl_full;     // strands this thread found full in its scope
 
 constexpr auto kStallLimit = std::chrono::seconds(10);
+// Tasks an executor runs of one strand before it turns to the next ready one: enough to keep
+// the thread on one component's code a while, few enough that a latency-critical component
+// (nav_now) beside a busy one waits at most a few tasks.
+constexpr int kBatch = 16;
 
 }  // namespace
+
+// ---- Executor ----
+
+Executor::Executor(std::string name) : name_(std::move(name)) {
+  thread_ = std::thread([this] { run(); });
+}
+
+Executor::~Executor() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    ready_.clear();
+  }
+  wake_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void Executor::schedule(Strand* s) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return;
+    ready_.push_back(s);
+  }
+  wake_.notify_one();
+}
+
+void Executor::unschedule(Strand* s) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  ready_.erase(std::remove(ready_.begin(), ready_.end(), s), ready_.end());
+  if (tl_executor == this) return;  // from one of its own tasks: s is not the running one
+  idle_.wait(lock, [&] { return current_ != s; });
+}
+
+void Executor::run() {
+  tl_executor = this;
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stopping_ || !ready_.empty(); });
+    if (stopping_) break;
+    Strand* s = ready_.front();
+    ready_.pop_front();
+    current_ = s;
+    lock.unlock();
+    const bool more = s->runBatch();
+    lock.lock();
+    current_ = nullptr;
+    if (more) ready_.push_back(s);
+    idle_.notify_all();
+  }
+}
+
+// ---- Strand ----
 
 Strand::Strand(ErrorHandler on_error, StrandOptions options)
     : running_(options.held && !options.worker),
       held_(options.held),
       on_error_(std::move(on_error)),
-      worker_(options.worker),
       limit_(options.worker ? options.queue_limit : 0),
       name_(std::move(options.name)) {
-  if (worker_) thread_ = std::thread([this] { work(); });
+  if (!options.worker) return;
+  executor_ = options.executor;
+  if (!executor_) {
+    own_executor_ = std::make_unique<Executor>(name_);
+    executor_ = own_executor_.get();
+  }
 }
 
 Strand::~Strand() {
   close();
+  own_executor_.reset();  // joins its thread while the rest of the strand still exists
+}
+
+void Strand::noteFull() {
+  if (tl_scope_depth == 0 || tl_executor == executor_) return;
+  if (std::find(tl_full.begin(), tl_full.end(), this) == tl_full.end()) tl_full.push_back(this);
 }
 
 bool Strand::post(Task task) {
@@ -37,11 +104,12 @@ bool Strand::post(Task task) {
   if (closed_) return false;
   queue_.push_back(std::move(task));
   ++posted_;
-  if (worker_) {
-    if (sleeping_) wake_.notify_one();
-    if (limit_ > 0 && queue_.size() >= limit_ && tl_scope_depth > 0 && tl_worker_of != this &&
-        std::find(tl_full.begin(), tl_full.end(), this) == tl_full.end())
-      tl_full.push_back(this);
+  if (executor_) {
+    const bool schedule = !held_ && !scheduled_;
+    if (schedule) scheduled_ = true;
+    if (limit_ > 0 && queue_.size() >= limit_) noteFull();
+    lock.unlock();
+    if (schedule) executor_->schedule(this);
     return true;
   }
   if (running_) return true;  // the running thread will drain it
@@ -68,36 +136,39 @@ void Strand::drain(std::unique_lock<std::mutex>& lock) {
   idle_.notify_all();
 }
 
-void Strand::work() {
-  tl_worker_of = this;
+bool Strand::runBatch() {
   std::unique_lock<std::mutex> lock(mutex_);
-  for (;;) {
-    sleeping_ = true;
-    wake_.wait(lock, [this] { return closed_ || (!held_ && !queue_.empty()); });
-    sleeping_ = false;
-    if (closed_) break;
-    running_ = true;
-    while (!queue_.empty() && !closed_) {
-      Task t = std::move(queue_.front());
-      queue_.pop_front();
-      lock.unlock();
-      runGuarded(t);
-      t = nullptr;  // what the task holds (a sample) goes now, not with the next one
-      lock.lock();
-      ++done_;
-      if (waiters_ > 0) progress_.notify_all();
-    }
-    running_ = false;
+  running_ = true;
+  Strand* outer = tl_running;
+  tl_running = this;
+  for (int n = 0; n < kBatch && !queue_.empty() && !closed_ && !held_; ++n) {
+    Task t = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    runGuarded(t);
+    t = nullptr;  // what the task holds (a sample) goes now, not with the next one
+    lock.lock();
+    ++done_;
+    if (waiters_ > 0) progress_.notify_all();
   }
+  tl_running = outer;
   running_ = false;
-  progress_.notify_all();
+  const bool more = !queue_.empty() && !closed_ && !held_;
+  scheduled_ = more;
+  idle_.notify_all();
+  if (waiters_ > 0) progress_.notify_all();
+  return more;
 }
 
 void Strand::release() {
   std::unique_lock<std::mutex> lock(mutex_);
   held_ = false;
-  if (worker_) {
-    wake_.notify_one();
+  if (executor_) {
+    const bool schedule = !scheduled_ && !queue_.empty() && !closed_;
+    if (schedule) scheduled_ = true;
+    lock.unlock();
+    if (schedule) executor_->schedule(this);
+    progress_.notify_all();
     return;
   }
   drain(lock);
@@ -108,11 +179,12 @@ void Strand::close() {
   closing_ = true;
   closed_ = true;
   queue_.clear();
-  if (worker_) {
-    wake_.notify_one();
+  if (executor_) {
     progress_.notify_all();
     lock.unlock();
-    if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+    executor_->unschedule(this);  // and waits while a task of it runs
+    lock.lock();
+    if (tl_running != this) idle_.wait(lock, [this] { return !running_; });
     return;
   }
   if (held_) {  // never released (a node whose start failed): nothing runs, nothing to wait for
@@ -123,7 +195,7 @@ void Strand::close() {
 }
 
 void Strand::sync() {
-  if (!worker_ || tl_worker_of == this) return;
+  if (!executor_ || tl_executor == executor_) return;
   std::unique_lock<std::mutex> lock(mutex_);
   const uint64_t target = posted_;
   ++waiters_;
@@ -135,8 +207,8 @@ bool Strand::admit() {
   if (limit_ == 0) return true;
   std::lock_guard<std::mutex> lock(mutex_);
   if (queue_.size() < limit_ || closed_) return true;
-  if (tl_scope_depth == 0 || tl_worker_of == this) return false;  // pause the reader
-  if (std::find(tl_full.begin(), tl_full.end(), this) == tl_full.end()) tl_full.push_back(this);
+  if (tl_scope_depth == 0) return false;  // a receive thread, or the resume task: pause
+  noteFull();
   return true;
 }
 
@@ -153,16 +225,17 @@ long Strand::failures() const {
 // Until the queue is down to half the limit, so that a held-back producer then runs a while
 // instead of waking for every task.
 void Strand::waitForRoom() {
-  Strand* self = tl_worker_of;
+  Executor* mine = tl_executor;
+  Strand* self = tl_running;
   std::unique_lock<std::mutex> lock(mutex_);
   if (closed_ || held_ || queue_.size() < limit_) return;
   ++waiters_;
-  if (self) self->waiting_for_room_ = true;
+  if (mine) mine->waiting_for_room_ = true;
   uint64_t seen = done_;
   auto last_progress = std::chrono::steady_clock::now();
   while (!closed_ && queue_.size() > limit_ / 2) {
-    if (waiting_for_room_.load()) break;       // its thread waits for room too: a cycle
-    if (self && self->closing_.load()) break;  // our own component is stopping
+    if (executor_->waiting_for_room_.load()) break;  // its thread waits for room too: a cycle
+    if (self && self->closing_.load()) break;        // our own component is stopping
     progress_.wait_for(lock, std::chrono::milliseconds(20));
     const auto now = std::chrono::steady_clock::now();
     if (done_ != seen) {
@@ -178,7 +251,7 @@ void Strand::waitForRoom() {
     }
   }
   --waiters_;
-  if (self) self->waiting_for_room_ = false;
+  if (mine) mine->waiting_for_room_ = false;
 }
 
 BackpressureScope::BackpressureScope() {

@@ -75,6 +75,7 @@ class Node {
   bool rejoin_ = false;
   std::unique_ptr<Participant> participant_;
   std::unique_ptr<TimerService> timers_;
+  std::unique_ptr<Executor> executor_;  // runs every component's strand (strand.hpp)
   std::vector<std::unique_ptr<ComponentHost>> hosts_;
   bool started_ = false;
   std::atomic<int64_t> activity_{0};

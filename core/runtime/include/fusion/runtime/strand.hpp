@@ -5,23 +5,26 @@
 // never escape into the thread that runs them.
 //
 // Two ways to run:
-// - Inline (the default, for tests and tools): no thread of its own. The thread that posts to an
-//   idle strand runs the task at once and then drains whatever was posted meanwhile; a post to a
-//   busy strand only enqueues, so a nested post is queued, never re-entered.
-// - Worker (StrandOptions::worker, what a node gives each component): a thread of its own runs
-//   every task. A post only enqueues, so no component code ever runs on a Fast DDS thread (a
-//   listener, or inside another component's write() for in-process delivery). That is the
-//   runtime's one rule against the stalls of lossless replay across processes: a thread that
-//   waits for acknowledgments or for room is never one that DDS needs to take them in.
+// - Inline (the default, for tests and tools): no thread. The thread that posts to an idle strand
+//   runs the task at once and then drains whatever was posted meanwhile; a post to a busy strand
+//   only enqueues, so a nested post is queued, never re-entered.
+// - On an executor (StrandOptions::worker): an Executor's thread runs the tasks. A node has one
+//   executor for all its components' strands; a worker strand given none gets a thread of its
+//   own. A post only enqueues, so no component code ever runs on a Fast DDS thread (a listener,
+//   or inside another component's write() for in-process delivery). That is the runtime's one
+//   rule against the stalls of lossless replay across processes: a thread that waits for
+//   acknowledgments or for room is never one that DDS needs to take them in. Samples that one
+//   component of a node publishes to another are run by the same thread, without a hand-off.
 //
 // Backpressure (worker strands with a queue_limit). A post never blocks: a DDS thread may be
 // posting. Instead, a thread inside a BackpressureScope (Publisher::publish wraps its write in
 // one) that posted to a full strand waits, when it leaves the scope, until the strand has worked
 // its queue down to half the limit. So a replay driver, or a component that publishes faster
-// than its in-process subscribers can follow, is held back instead of growing their queues
-// without bound. It does not wait for its own strand, nor for a strand whose thread is itself
-// waiting for room (a cycle: the master's reset command to a local whose nav fills the master),
-// nor for a strand that makes no progress for 10 s (counted, see stalls(), and warned).
+// than the components of another node in this process can follow, is held back instead of
+// growing their queues without bound. It does not wait for a strand of its own executor (that
+// thread is the one that would have to run it), nor for one whose executor's thread is itself
+// waiting for room (a cycle), nor for a strand that makes no progress for 10 s (counted, see
+// stalls(), and warned).
 
 #include <atomic>
 #include <condition_variable>
@@ -29,22 +32,51 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 
 namespace fusion::runtime {
 
+class Strand;
+
+/// One thread that runs the tasks of many strands, a few at a time each, in turn.
+class Executor {
+ public:
+  explicit Executor(std::string name = "executor");
+  /// Joins the thread. Close every strand it runs first.
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+ private:
+  friend class Strand;
+  void schedule(Strand* s);
+  void unschedule(Strand* s);  // removes it, and waits while it runs
+  void run();
+  std::mutex mutex_;
+  std::condition_variable wake_, idle_;
+  std::deque<Strand*> ready_;
+  Strand* current_ = nullptr;
+  bool stopping_ = false;
+  std::atomic<bool> waiting_for_room_{false};  // its thread waits for room in another strand
+  std::string name_;
+  std::thread thread_;
+};
+
 struct StrandOptions {
   /// Tasks queue up until release() (a node holds its components' strands until every
   /// component is configured, so no callback runs before start()).
   bool held = false;
-  /// Run the tasks on a thread of the strand's own (see the file comment).
+  /// Run the tasks on an executor's thread (see the file comment).
   bool worker = false;
   /// Worker strands: the queue length at which posters in a BackpressureScope wait (0: never).
   std::size_t queue_limit = 0;
   /// For the messages of a stalled queue (the component's instance name).
   std::string name;
+  /// Worker strands: the executor to run on; none: a thread of the strand's own.
+  Executor* executor = nullptr;
 };
 
 class Strand {
@@ -53,7 +85,7 @@ class Strand {
   using ErrorHandler = std::function<void(const char* what)>;
 
   explicit Strand(ErrorHandler on_error = {}, bool held = false)
-      : Strand(std::move(on_error), StrandOptions{held, false, 0, {}}) {}
+      : Strand(std::move(on_error), StrandOptions{held, false, 0, {}, nullptr}) {}
   Strand(ErrorHandler on_error, StrandOptions options);
   ~Strand();
   Strand(const Strand&) = delete;
@@ -65,7 +97,7 @@ class Strand {
   /// allocation on the hot path); a busy one, or a worker strand, queues it.
   template <class F>
   bool dispatch(F&& f) {
-    if (worker_) return post(Task(std::forward<F>(f)));
+    if (executor_) return post(Task(std::forward<F>(f)));
     std::unique_lock<std::mutex> lock(mutex_);
     if (closed_) return false;
     if (running_ || !queue_.empty()) {
@@ -81,16 +113,16 @@ class Strand {
   }
   /// Starts running the tasks queued while held (inline: on the calling thread).
   void release();
-  /// Refuses new tasks, drops queued ones and waits until a running task has returned (a worker
-  /// strand joins its thread). Must not be called from inside a task of this strand.
+  /// Refuses new tasks, drops queued ones and waits until a running task has returned. Must not
+  /// be called from inside a task of this strand.
   void close();
   /// Worker strands: returns once every task posted before the call has run (or the strand was
-  /// closed). Inline strands have run them already. Not from a task of this strand.
+  /// closed or is held). Inline strands have run them already. Not from this strand's executor.
   void sync();
   /// May a reader take another sample for this strand now (ReaderFlow::admit)? Always inside a
   /// BackpressureScope (in-process delivery within a publisher's write: the publisher waits for
-  /// room afterwards instead); elsewhere (a DDS receive thread), only while the queue is below
-  /// the limit.
+  /// room afterwards instead, when it can); elsewhere (a DDS receive thread, or the strand's own
+  /// resume task), only while the queue is below the limit.
   bool admit();
   /// Tasks queued or running (a worker strand that still has work).
   bool busy() const;
@@ -100,10 +132,12 @@ class Strand {
   long stalls() const { return stalls_.load(); }
 
  private:
+  friend class Executor;
   friend class BackpressureScope;
   void drain(std::unique_lock<std::mutex>& lock);
-  void work();
+  bool runBatch();  // on the executor: a few tasks; true when more are queued (still scheduled)
   void waitForRoom();
+  void noteFull();  // the calling thread, in a scope, found this strand full
   template <class F>
   void runGuarded(F& f) {
     try {
@@ -116,25 +150,23 @@ class Strand {
   }
   void fail(const char* what);
   mutable std::mutex mutex_;
-  std::condition_variable idle_;      // inline: the running task returned
-  std::condition_variable wake_;      // worker: a task was posted, released or closed
+  std::condition_variable idle_;      // the running task returned
   std::condition_variable progress_;  // worker: a task ran (waiters for room or sync)
   std::deque<Task> queue_;
   bool running_;
-  bool held_;  // held and not released yet: running_ stands for the hold, no thread runs
+  bool held_;  // held and not released yet (inline: running_ stands for the hold)
   bool closed_ = false;
   long failures_ = 0;
   ErrorHandler on_error_;
-  const bool worker_;
+  std::unique_ptr<Executor> own_executor_;
+  Executor* executor_ = nullptr;  // null: inline
   const std::size_t limit_;
   const std::string name_;
-  bool sleeping_ = false;  // the worker waits on wake_
-  int waiters_ = 0;        // threads waiting on progress_
+  bool scheduled_ = false;  // in the executor's ready list, or running there
+  int waiters_ = 0;         // threads waiting on progress_
   uint64_t posted_ = 0, done_ = 0;
   std::atomic<bool> closing_{false};
-  std::atomic<bool> waiting_for_room_{false};  // the worker waits for room in another strand
   std::atomic<long> stalls_{0};
-  std::thread thread_;
 };
 
 /// See the file comment of strand.hpp. Nested scopes wait once, when the outermost one ends.

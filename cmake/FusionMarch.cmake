@@ -8,7 +8,8 @@
 # So "native" is resolved here, once, to the x86-64 micro-architecture level (x86-64, -v2, -v3,
 # -v4) of the configuring CPU: the libraries are built for that level and the package exports
 # it by name. fusionConfig.cmake refuses a consumer that compiles for another -march or whose
-# CPU lacks that level (cmake/fusionConfig.cmake.in).
+# CPU lacks that level (cmake/fusionConfig.cmake.in). On another architecture (ARM) "native"
+# means the compiler's default target: no -march, nothing exported.
 #
 # Sets FUSION_MARCH_RESOLVED (empty: the compiler's default, no -march flag).
 function(fusion_resolve_march)
@@ -30,9 +31,22 @@ function(fusion_resolve_march)
                         "-DFUSION_MARCH=x86-64-v3) or empty for the compiler's default.")
   endif()
   if(NOT macros MATCHES "#define __x86_64__ ")
-    message(FATAL_ERROR "fusion: FUSION_MARCH=native is resolved to an x86-64 level only, and "
-                        "this compiler does not target x86-64. Set FUSION_MARCH to the -march of "
-                        "your target CPU (e.g. -DFUSION_MARCH=armv8.2-a) or empty.")
+    # Another architecture (ARM: a Jetson, a Raspberry Pi, a flight computer): its CPUs have no
+    # agreed levels to resolve "native" to, so the default builds for the compiler's default
+    # target (aarch64: armv8-a with NEON, which Eigen vectorizes), portable to every CPU of the
+    # architecture, and exports no -march. A fleet of one CPU names it.
+    set(arch "this architecture")
+    if(macros MATCHES "#define __aarch64__ ")
+      set(arch "aarch64")
+    elseif(macros MATCHES "#define __arm__ ")
+      set(arch "32-bit ARM")
+    endif()
+    message(STATUS "fusion: FUSION_MARCH=native resolves only on x86-64; on ${arch} it builds "
+                   "for the compiler's default target, portable, with no -march exported. For "
+                   "one CPU, name its level (e.g. -DFUSION_MARCH=armv8.2-a for a Jetson Xavier "
+                   "or a Raspberry Pi 5).")
+    set(FUSION_MARCH_RESOLVED "" PARENT_SCOPE)
+    return()
   endif()
   # The features that define each level (x86-64 psABI, "micro-architecture levels"; CMPXCHG16B
   # shows as __GCC_HAVE_SYNC_COMPARE_AND_SWAP_16).

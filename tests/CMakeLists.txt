@@ -8,6 +8,12 @@ add_test(NAME install_find_package
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test -DMARCH=${FUSION_MARCH_RESOLVED} -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
 set_tests_properties(install_find_package PROPERTIES LABELS install TIMEOUT 300)
+# FUSION_MARCH=native on x86-64 (a named level) and on aarch64 (a stand-in compiler: no -march).
+add_test(NAME march_resolution
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/march-test -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install/test_march.cmake)
+set_tests_properties(march_resolution PROPERTIES LABELS install TIMEOUT 60)
 add_subdirectory(component)
 add_subdirectory(integration)
 add_subdirectory(system)

@@ -17,6 +17,8 @@
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/rotation.hpp"
 #include "fusion/nav/wgs84.hpp"
+#include "fusion/runlog/faults.hpp"
+#include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 #include "fusion/runlog/truth.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -468,17 +470,10 @@ Evaluation evaluate(const std::string& run_dir, double skip_s, const TruthSource
     }
     const fs::path h = dir / ("health_" + s.name + ".csv");
     if (fs::exists(h)) {
-      CsvReader hr(h.string(), {"accepted", "rejected"}, {"cpu_s"});
-      Row hrow, last;
-      bool any = false;
-      while (hr.next(hrow)) {
-        last = hrow;
-        any = true;
-      }
-      if (any) {
-        s.accepted = last.values[0];
-        s.rejected = last.values[1];
-        s.cpu_s = last.values[2];
+      if (const auto last = runlog::lastHealth(h.string())) {
+        s.accepted = static_cast<double>(last->accepted);
+        s.rejected = static_cast<double>(last->rejected);
+        s.cpu_s = last->cpu_s;
       }
     }
     all.push_back(s);
@@ -524,20 +519,11 @@ Evaluation evaluate(const std::string& run_dir, double skip_s, const TruthSource
   }
   // Horizontal RMSE of every estimator inside each GNSS outage of the scenario (faults.csv).
   if (fs::exists(dir / "faults.csv")) {
-    std::ifstream ff(dir / "faults.csv");
-    std::string line;
-    std::getline(ff, line);
-    while (std::getline(ff, line)) {
-      std::istringstream ls(line);
-      std::string t0, t1, sensor, kind;
-      std::getline(ls, t0, ',');
-      std::getline(ls, t1, ',');
-      std::getline(ls, sensor, ',');
-      std::getline(ls, kind, ',');
-      if (sensor != "gnss" || kind != "outage") continue;
+    for (const auto& f : runlog::readFaults((dir / "faults.csv").string())) {
+      if (f.sensor != "gnss" || f.kind != "outage") continue;
       OutageScore o;
-      o.from_ns = std::stoll(t0);
-      o.to_ns = std::stoll(t1);
+      o.from_ns = f.t_ns;
+      o.to_ns = f.end_ns;
       for (const auto& st : all) {
         double se = 0;
         long n = 0;

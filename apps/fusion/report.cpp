@@ -11,6 +11,7 @@
 
 #include "evaluate.hpp"
 #include "fusion/estimation/consistency.hpp"
+#include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 #include "fusion/runlog/truth.hpp"
 #include "gnuplot.hpp"
@@ -183,15 +184,15 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
   for (const auto& n : names) {
     const fs::path h = dir / ("health_" + n + ".csv");
     if (!fs::exists(h)) continue;
-    CsvReader r(h.string(), {"nis", "nis_dof"});
+    runlog::HealthReader r(h.string());
     std::map<int, std::ofstream> by_dof;
-    Row row;
+    runlog::HealthRecord row;
     while (r.next(row)) {
-      const int dof = static_cast<int>(row.values[1]);
-      if (dof < 1 || dof > 9 || !std::isfinite(row.values[0])) continue;
+      const int dof = row.nis_dof;
+      if (dof < 1 || dof > 9 || !std::isfinite(row.nis)) continue;
       if (!by_dof.count(dof))
         by_dof[dof].open(out / "data" / ("nis_" + n + "_" + std::to_string(dof) + ".dat"));
-      by_dof[dof] << static_cast<double>(row.t_ns) * 1e-9 << ' ' << row.values[0] << '\n';
+      by_dof[dof] << static_cast<double>(row.t_ns) * 1e-9 << ' ' << row.nis << '\n';
     }
     if (by_dof.empty()) continue;
     for (auto& [dof, f] : by_dof)
@@ -232,11 +233,11 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
       gp << ")\nset yrange [-0.5:" << 3 * comps.size() - 0.5 << "]\nplot ";
       for (std::size_t i = 0; i < comps.size(); ++i) {
         const fs::path d = out / "data" / ("health_" + comps[i] + ".dat");
-        CsvReader r((dir / ("health_" + comps[i] + ".csv")).string(), {"status"});
+        runlog::HealthReader r((dir / ("health_" + comps[i] + ".csv")).string());
         std::ofstream f(d);
-        Row row;
+        runlog::HealthRecord row;
         while (r.next(row))
-          f << static_cast<double>(row.t_ns) * 1e-9 << ' ' << row.values[0] << '\n';
+          f << static_cast<double>(row.t_ns) * 1e-9 << ' ' << row.status << '\n';
         gp << (i ? ", " : "") << q(d) << " using 1:($2+" << 3 * i << ") with steps title '"
            << comps[i] << "'";
       }

@@ -9,6 +9,7 @@
 #include "fusion/nav/ins_smoother.hpp"
 #include "fusion/nav/rotation.hpp"
 #include "fusion/runlog/nav.hpp"
+#include "fusion/runlog/smoother.hpp"
 
 namespace fusion::app {
 
@@ -38,8 +39,7 @@ std::string smoothRun(const std::string& run_dir) {
     const std::string fn = e.path().filename().string();
     if (fn.rfind("smoother_", 0) != 0 || e.path().extension() != ".bin") continue;
     const std::string name = fn.substr(9, fn.size() - 13);
-    std::ifstream in(e.path(), std::ios::binary);
-    const auto rec = nav::readRecords(in, e.path().string());
+    const auto rec = runlog::readSmootherRecords(e.path().string());
     std::vector<nav::NavEstimate> out;
     if (nav::smooth(rec, &out) != estimation::Status::kOk)
       throw std::runtime_error(e.path().string() +

@@ -1,2 +1,3 @@
 fusion_component(ins_filter ins_filter.cpp)
-target_link_libraries(fusion_component_ins_filter PUBLIC fusion_component_common fusion::gnss)
+target_link_libraries(fusion_component_ins_filter PUBLIC fusion_component_common fusion::gnss
+                                                          fusion::runlog)

@@ -28,6 +28,7 @@
 #include "fusion/nav/ins_timeline.hpp"
 #include "fusion/nav/magnetic_disturbance.hpp"
 #include "fusion/nav/motion_history.hpp"
+#include "fusion/runlog/smoother.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 
@@ -444,11 +445,11 @@ class InsFilter : public runtime::Component {
     nav_ = advertise<msg::NavState>("nav");
     health_ = advertise<msg::FilterHealth>("health");
     if (const std::string& f = p.getString("smoother_file"); !f.empty()) {
-      std::filesystem::create_directories(std::filesystem::path(f).parent_path());
-      rts_ = std::make_unique<std::ofstream>(f, std::ios::binary | std::ios::trunc);
-      if (!*rts_)
+      try {
+        rts_ = std::make_unique<runlog::SmootherWriter>(f);
+      } catch (const std::exception&) {
         throw estimation::ConfigError(name() + ".parameters.smoother_file", "cannot be written", f);
-      nav::writeSmootherHeader(*rts_);
+      }
     }
     subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) { onSample(m); });
     if (p.getBool("accept_resets")) {
@@ -1066,7 +1067,7 @@ class InsFilter : public runtime::Component {
     if (!rts_) return;
     rec_.posterior = nav::estimateOf(*ekf_, t);
     rec_.output = output;
-    nav::writeRecord(*rts_, rec_);
+    rts_->write(rec_);
   }
 
   void report(int64_t t, const std::string& what, const nav::MeasurementResult& r) {
@@ -1185,7 +1186,7 @@ class InsFilter : public runtime::Component {
   }
 
   std::optional<nav::InsEkf> ekf_;
-  std::unique_ptr<std::ofstream> rts_;
+  std::unique_ptr<runlog::SmootherWriter> rts_;
   nav::SmootherRecord rec_;
   runtime::Publisher<msg::NavState> nav_;
   runtime::Publisher<msg::FilterHealth> health_;

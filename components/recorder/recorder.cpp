@@ -26,6 +26,8 @@
 #include <unistd.h>
 
 #include "fusion/estimation/status.hpp"
+#include "fusion/runlog/faults.hpp"
+#include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 #include "fusion/runlog/truth.hpp"
 #include "fusion/runtime/component.hpp"
@@ -171,13 +173,17 @@ std::vector<double> row(const msg::Heading& m) {
   return {m.heading_rad(), std::sqrt(m.heading_variance_rad2()), m.roll_rad(), m.pitch_rad(),
           std::sqrt(m.tilt_variance_rad2())};
 }
-const std::vector<std::string> kHealthCols = {"status",   "nis",      "nis_dof",  "last_accepted",
-                                              "accepted", "rejected", "isolated", "cpu_s"};
 std::vector<double> row(const msg::FilterHealth& m) {
-  return {double(m.status()),   m.nis(),
-          double(m.nis_dof()),  m.last_accepted() ? 1.0 : 0.0,
-          double(m.accepted()), double(m.rejected()),
-          double(m.isolated()), m.cpu_s()};
+  runlog::HealthRecord r;
+  r.status = m.status();
+  r.nis = m.nis();
+  r.nis_dof = static_cast<int>(m.nis_dof());
+  r.last_accepted = m.last_accepted();
+  r.accepted = static_cast<int64_t>(m.accepted());
+  r.rejected = static_cast<int64_t>(m.rejected());
+  r.isolated = static_cast<int64_t>(m.isolated());
+  r.cpu_s = m.cpu_s();
+  return runlog::healthValues(r);
 }
 
 // The topics `record` names (resolved), or every published topic for "all".
@@ -392,7 +398,7 @@ class Recorder : public runtime::Component {
       add<msg::Heading>(topic, b.qos, "heading_" + pub + ".csv", kHeadingCols,
                         [](const msg::Heading& m) { return row(m); });
     } else if (type == WireTraits<msg::FilterHealth>::name) {
-      add<msg::FilterHealth>(topic, b.qos, "health_" + pub + ".csv", kHealthCols,
+      add<msg::FilterHealth>(topic, b.qos, "health_" + pub + ".csv", runlog::healthColumns(),
                              [](const msg::FilterHealth& m) { return row(m); });
     } else if (type == WireTraits<msg::SyncedSample>::name) {
       auto s = std::make_shared<Sync>(Sync{
@@ -412,7 +418,7 @@ class Recorder : public runtime::Component {
   // outages in faults.csv (t_ns, end_ns, sensor, kind, detail) and its truth in truth.csv.
   void writeScenarioFiles(double truth_rate_hz) {
     std::vector<std::string> seen;
-    std::vector<sim::FaultEvent> faults;
+    std::vector<runlog::FaultRecord> faults;
     for (const auto& [inst, cc] : launchConfig().components) {
       const auto it = cc.params.all().find("scenario");
       if (it == cc.params.all().end()) continue;
@@ -426,20 +432,14 @@ class Recorder : public runtime::Component {
       for (auto v : {sim::ImuSim(sc.trajectory, sc.imu).faults(),
                      sim::MagSim(sc.trajectory, sc.mag).faults(),
                      sim::GnssSim(sc.trajectory, sc.gnss).faults()})
-        faults.insert(faults.end(), v.begin(), v.end());
+        for (const auto& e : v)
+          faults.push_back({e.start_ns, e.end_ns, e.sensor, e.kind, e.detail});
       if (seen.size() == 1 && truth_rate_hz > 0) writeTruth(sc, truth_rate_hz);
     }
     if (seen.size() > 1)
       log().warn("several scenarios in one launch file: truth.csv is from ", seen[0]);
     if (seen.empty()) return;
-    std::sort(faults.begin(), faults.end(), [](const sim::FaultEvent& a, const sim::FaultEvent& b) {
-      return a.start_ns < b.start_ns;
-    });
-    std::ofstream f(dir_ / "faults.csv");
-    f << "t_ns,end_ns,sensor,kind,detail\n";
-    for (const auto& e : faults)
-      f << e.start_ns << ',' << e.end_ns << ',' << e.sensor << ',' << e.kind << ',' << e.detail
-        << '\n';
+    runlog::writeFaults((dir_ / "faults.csv").string(), std::move(faults));
   }
 
   // truth.csv at the IMU's sample times, every k-th one for truth_rate_hz.

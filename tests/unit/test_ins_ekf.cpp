@@ -10,6 +10,7 @@
 #include "fusion/nav/compass.hpp"
 #include "fusion/nav/ins_ekf.hpp"
 #include "fusion/nav/ins_smoother.hpp"
+#include "fusion/runlog/smoother.hpp"
 #include "fusion/sim/sensor_sim.hpp"
 #include "sim_drive.hpp"
 
@@ -365,10 +366,10 @@ TEST(InsSmoother, RecordsRoundTripAndAnUninformativeChainSmoothsToItself) {
     in[k].output = k != 1;
   }
   std::stringstream io;
-  fn::writeSmootherHeader(io);
+  fusion::runlog::writeSmootherHeader(io);
   for (const auto& r : in)
-    fn::writeRecord(io, r);
-  const auto out = fn::readRecords(io, "mem");
+    fusion::runlog::writeSmootherRecord(io, r);
+  const auto out = fusion::runlog::readSmootherRecords(io, "mem");
   ASSERT_EQ(out.size(), 3u);
   EXPECT_EQ(out[2].posterior.t_ns, 200'000'000);
   EXPECT_FALSE(out[1].output);
@@ -383,9 +384,9 @@ TEST(InsSmoother, RecordsRoundTripAndAnUninformativeChainSmoothsToItself) {
   }
   std::string cut = io.str();
   std::stringstream shortened(cut.substr(0, cut.size() - 100));
-  EXPECT_THROW(fn::readRecords(shortened, "cut"), std::runtime_error);
+  EXPECT_THROW(fusion::runlog::readSmootherRecords(shortened, "cut"), std::runtime_error);
   std::stringstream foreign("t_ns,lat_deg\n1,2\n");
-  EXPECT_THROW(fn::readRecords(foreign, "csv"), std::runtime_error);
+  EXPECT_THROW(fusion::runlog::readSmootherRecords(foreign, "csv"), std::runtime_error);
 }
 
 // A magnetometer-only filter at rest (no position or velocity aiding: its tilt and forward

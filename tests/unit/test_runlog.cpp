@@ -1,15 +1,20 @@
-// fusion::runlog owns nav_<estimator>.csv and truth.csv: what its writers write its readers read
-// back bit for bit (NaN where nothing was published), the bytes do not depend on anything but the
-// records, and a file that lacks a column is refused naming it.
+// fusion::runlog owns the run folder's files (nav_<estimator>.csv, truth.csv, health_*.csv,
+// faults.csv, smoother_*.bin): what its writers write its readers read back bit for bit (NaN
+// where nothing was published), the bytes do not depend on anything but the records, and a file
+// that lacks a column or is malformed is refused naming the file, the line and the column.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "fusion/runlog/faults.hpp"
+#include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
+#include "fusion/runlog/smoother.hpp"
 #include "fusion/runlog/truth.hpp"
 
 namespace {
@@ -157,6 +162,141 @@ TEST(Runlog, TruthReadsBackAndInterpolatesBetweenRows) {
   EXPECT_FALSE(fusion::runlog::truthAt(truth, 2'000'000'001, &mid));
   EXPECT_FALSE(fusion::runlog::truthAt(truth, -1, &mid));
   fs::remove(p);
+}
+
+TEST(Runlog, HealthReadsBackExactlyAndItsLastRowIsTheRunsTotals) {
+  const fs::path p = tmp("health.csv");
+  std::vector<fusion::runlog::HealthRecord> written;
+  for (int k = 0; k < 4; ++k) {
+    fusion::runlog::HealthRecord r;
+    r.t_ns = 1'000'000'000LL * k + 7;
+    r.status = k == 2 ? 1 : 0;
+    r.nis = k == 0 ? NAN : 1.0 / 3 + k;
+    r.nis_dof = 3;
+    r.last_accepted = k != 2;
+    r.accepted = 10 * k;
+    r.rejected = k / 2;
+    r.isolated = 0;
+    r.cpu_s = 0.001 * k / 7;
+    written.push_back(r);
+  }
+  {
+    fusion::runlog::HealthWriter w(p.string());
+    for (const auto& r : written)
+      w.write(r);
+  }
+  const auto back = fusion::runlog::readHealth(p.string());
+  ASSERT_EQ(back.size(), written.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].t_ns, written[i].t_ns);
+    EXPECT_EQ(back[i].status, written[i].status);
+    EXPECT_TRUE(sameBits(back[i].nis, written[i].nis)) << i;
+    EXPECT_EQ(back[i].last_accepted, written[i].last_accepted);
+    EXPECT_EQ(back[i].accepted, written[i].accepted);
+    EXPECT_EQ(back[i].rejected, written[i].rejected);
+    EXPECT_EQ(back[i].cpu_s, written[i].cpu_s);
+  }
+  const auto last = fusion::runlog::lastHealth(p.string());
+  ASSERT_TRUE(last.has_value());
+  EXPECT_EQ(last->accepted, 30);
+  EXPECT_EQ(bytes(p).substr(0, bytes(p).find('\n')),
+            "t_ns,status,nis,nis_dof,last_accepted,accepted,rejected,isolated,cpu_s");
+
+  // Only a header: no last row. A column missing: refused, naming it.
+  std::ofstream(p) << "t_ns,status,nis,nis_dof,last_accepted,accepted,rejected,isolated\n";
+  EXPECT_FALSE(fusion::runlog::lastHealth(p.string()).has_value());  // cpu_s is optional
+  std::ofstream(p) << "t_ns,status,nis,nis_dof,last_accepted,accepted,isolated,cpu_s\n1,0,0,0,"
+                      "1,2,0,0\n";
+  try {
+    (void)fusion::runlog::readHealth(p.string());
+    FAIL() << "accepted without 'rejected'";
+  } catch (const fusion::sensorlog::LogFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("rejected"), std::string::npos) << e.what();
+  }
+  fs::remove(p);
+}
+
+TEST(Runlog, FaultsAreSortedWrittenAsTextAndReadBackWithTheirDetail) {
+  const fs::path p = tmp("faults.csv");
+  fusion::runlog::writeFaults(
+      p.string(), {{30'000'000'000, 40'000'000'000, "gnss", "outage", ""},
+                   {10'000'000'000, 10'000'000'000, "gnss", "jump", "offset_ned_m=5, 0, -1"},
+                   {20'000'000'000, 25'000'000'000, "imu", "outage", ""}});
+  EXPECT_EQ(bytes(p),
+            "t_ns,end_ns,sensor,kind,detail\n"
+            "10000000000,10000000000,gnss,jump,offset_ned_m=5, 0, -1\n"
+            "20000000000,25000000000,imu,outage,\n"
+            "30000000000,40000000000,gnss,outage,\n");
+  const auto f = fusion::runlog::readFaults(p.string());
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0].detail, "offset_ned_m=5, 0, -1");  // the rest of the line, commas and all
+  EXPECT_EQ(f[1].sensor, "imu");
+  EXPECT_EQ(f[2].end_ns, 40'000'000'000);
+  EXPECT_EQ(f[2].detail, "");
+
+  // What the reader refuses, each naming the line and the column.
+  auto refused = [&](const std::string& text) {
+    std::ofstream(p) << text;
+    try {
+      (void)fusion::runlog::readFaults(p.string());
+    } catch (const fusion::sensorlog::LogFormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string h = "t_ns,end_ns,sensor,kind,detail\n";
+  EXPECT_NE(refused(h + "1,2,gnss,outage,\n5x,6,gnss,outage,\n").find(":3: column 1 't_ns'"),
+            std::string::npos)
+      << refused(h + "1,2,gnss,outage,\n5x,6,gnss,outage,\n");
+  EXPECT_NE(refused(h + "1,2,gnss\n").find("expected 5 fields"), std::string::npos);
+  EXPECT_NE(refused(h + "5,2,gnss,outage,\n").find("ends before it starts"), std::string::npos);
+  EXPECT_NE(refused(h + "5,6,gnss,outage,\n1,2,gnss,outage,\n").find("backwards"),
+            std::string::npos);
+  EXPECT_NE(refused("t_ns,sensor\n").find("header must be"), std::string::npos);
+  // And the writer refuses what would not read back.
+  EXPECT_THROW(fusion::runlog::writeFaults(p.string(), {{1, 2, "gnss", "out,age", ""}}),
+               std::invalid_argument);
+  EXPECT_THROW(fusion::runlog::writeFaults(p.string(), {{1, 2, "gnss", "outage", "a\nb"}}),
+               std::invalid_argument);
+  EXPECT_THROW(fusion::runlog::writeFaults(p.string(), {{3, 2, "gnss", "outage", ""}}),
+               std::invalid_argument);
+  fs::remove(p);
+}
+
+TEST(Runlog, SmootherRecordsReadBackBitForBitFromTheirFile) {
+  const fs::path p = tmp("rts") / "smoother_x.bin";  // the folder is created
+  std::vector<fusion::nav::SmootherRecord> in(3);
+  for (int k = 0; k < 3; ++k) {
+    in[k].prior = estimate(100'000'000LL * k, k);
+    in[k].posterior = estimate(100'000'000LL * k, k + 0.5);
+    in[k].phi = fusion::nav::InsEkf::Cov::Identity() * (1 + k / 3.0);
+    in[k].output = k != 1;
+  }
+  {
+    fusion::runlog::SmootherWriter w(p.string());
+    for (const auto& r : in)
+      w.write(r);
+  }
+  const auto out = fusion::runlog::readSmootherRecords(p.string());
+  ASSERT_EQ(out.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(out[k].output, in[k].output);
+    EXPECT_EQ(out[k].posterior.t_ns, in[k].posterior.t_ns);
+    EXPECT_TRUE(out[k].posterior.P == in[k].posterior.P);
+    EXPECT_TRUE(out[k].prior.s.v_n == in[k].prior.s.v_n);
+    EXPECT_TRUE(out[k].prior.bg == in[k].prior.bg);
+    EXPECT_TRUE(out[k].phi == in[k].phi);
+  }
+  const std::string b = bytes(p);
+  EXPECT_EQ(b.substr(0, std::strlen(fusion::runlog::kSmootherMagic)),
+            fusion::runlog::kSmootherMagic);
+  try {
+    (void)fusion::runlog::readSmootherRecords((tmp("rts") / "none.bin").string());
+    FAIL() << "opened a missing file";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("none.bin"), std::string::npos) << e.what();
+  }
+  fs::remove_all(tmp("rts"));
 }
 
 }  // namespace

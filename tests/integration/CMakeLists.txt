@@ -47,6 +47,9 @@ fusion_integration_test(test_time_contract TIMEOUT 900 COST 3000)
 # nav_now end to end: as good as the master at IMU rate, byte-identical in replay, across four
 # processes at 5x real time, and loud when no fused estimate comes.
 fusion_integration_test(test_nav_now TIMEOUT 300)
+# ReaderFlow on a real domain: a reliable reader pauses losslessly, a best-effort one drops and
+# counts.
+fusion_integration_test(test_reader_flow TIMEOUT 60 LIBS fusion::runtime)
 # Change indication: the default vehicle's estimates on the 60 s clocked drive against the
 # committed golden (tests/data/golden_default_vehicle), within stated tolerances.
 fusion_integration_test(test_golden_replay TIMEOUT 300)

@@ -317,7 +317,8 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   bool takeAll() {
     fdds::SampleInfo info;
     for (;;) {
-      if (flow_.admit && !flow_.admit()) {
+      const bool drop = flow_.admit && !flow_.admit();
+      if (drop && !flow_.dropped) {
         std::lock_guard<std::mutex> lock(pause_mutex_);
         paused_ = true;
         return false;
@@ -332,7 +333,11 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
         continue;
       }
       if (rc != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return true;
-      if (info.valid_data && on_sample_) on_sample_(std::move(data));
+      if (!info.valid_data) continue;
+      if (drop)
+        flow_.dropped();
+      else if (on_sample_)
+        on_sample_(std::move(data));
     }
   }
 

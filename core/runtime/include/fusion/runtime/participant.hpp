@@ -100,6 +100,10 @@ struct ReaderFlow {
   std::function<bool()> admit;
   /// Called on the DDS thread when the reader pauses: arrange for resume() to run elsewhere.
   std::function<void()> paused;
+  /// Set: a reader that admit() refuses does not pause but takes the sample and drops it,
+  /// calling this (on the DDS thread) for each one. For best-effort topics (a live sensor): its
+  /// writer never waits, and a late sample is worth less than the next one.
+  std::function<void()> dropped;
 };
 
 /// A sample handed to a reader callback: type-erased, owned, safe to keep.

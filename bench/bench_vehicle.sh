@@ -19,7 +19,7 @@
 #   4. the default vehicle as the launch files ship it (IMU 100 Hz), replay as fast as possible
 #      in one process (demo.yaml) and in four (demo_nodes.yaml with its drivers at speed 0), side
 #      by side: x real time over the data phase (from the IMU driver's first sample to its last,
-#      its progress lines), the whole wall time with start-up and the 2 s idle end, CPU,
+#      its progress lines), the whole wall time with start-up and the end, CPU,
 #      the peak memory of the largest process (GNU time, when installed), and whether every
 #      output file of the four-process run is byte-identical to the one-process run's (the
 #      health files without their CPU column).
@@ -134,12 +134,12 @@ fi
 if [ "$replay_only" = 0 ]; then
 echo "3. one process, replay as fast as possible (speed 0), whole scenario"
 read -r wall cpu < <(run fast1 "$demo" 0 600)
-busy=$(calc "$wall - 2")  # --idle 2: the node waits 2 s after the last sample
-printf "   %.1f s of wall time for %s s of data: %.0fx real time; CPU %.2f s = %.2f ms per s of data\n" \
+busy=$wall  # the whole launch: start-up, and the end 0.2 s after the data is through
+printf "   %.1f s of wall time (all of it) for %s s of data: %.0fx real time; CPU %.2f s = %.2f ms per s of data\n" \
   "$busy" "$data_s" "$(calc "$data_s / $busy")" "$cpu" "$(calc "1000 * $cpu / $data_s")"
 estimators fast1
 read -r wall0 cpu0 < <(FUSION_GETTID_CACHE=0 run fast0 "$demo" 0 600)
-busy0=$(calc "$wall0 - 2")
+busy0=$wall0
 printf "   gettid cache off (FUSION_GETTID_CACHE=0): %.1f s: %.0fx real time; CPU %.2f s = %.2f ms per s of data\n" \
   "$busy0" "$(calc "$data_s / $busy0")" "$cpu0" "$(calc "1000 * $cpu0 / $data_s")"
 printf "   the cache makes the replay %.2fx faster and takes %.2fx less CPU\n" \
@@ -186,7 +186,7 @@ for r in "1 process $b1 $c1 $m1 $x1" "4 processes $b4 $c4 $m4 $x4"; do
   printf "   %-16s %6.1f (%4.0fx) %18s %10.2f %16s\n" "$1 $2" "$3" "$(calc "$data_shipped / $3")" \
     "$([ "$6" = - ] && echo - || printf "%.0fx" "$6")" "$4" "$mb"
 done
-printf "   CPU of 4 processes over 1: %.2f; wall time includes start-up and the 2 s idle end\n" \
+printf "   CPU of 4 processes over 1: %.2f; wall time includes start-up and the end (one process: 0.2 s\n   after the data is through; four: the 2 s idle end of the nodes that take input from another)\n" \
   "$(calc "$c4 / $c1")"
 same=0; differ=""
 for f in "$work/one/run"/*.csv; do

@@ -174,10 +174,20 @@ void StreamDriver::configureCommon(const std::string& stream) {
   // consumers wait for it.
   rejoin_ = rejoining() && speed_ > 0;
   rejoin_listen_s_ = p.getDouble("rejoin_listen_s");
-  if (rejoin_)
-    for (const std::string& topic : vehicleTimeTopics(launchConfig(), name()))
-      subscribeTopic<msg::Heartbeat>(
-          topic, runtime::defaultQos(runtime::QosRole::kHealth), [this](const msg::Heartbeat& hb) {
+  // The heartbeats of the other nodes' components: each is first published when its node has
+  // started, so its readers exist by then (waitForVehicle), and they carry the vehicle's data
+  // time for a rejoining driver.
+  for (const std::string& topic : vehicleTimeTopics(launchConfig(), name())) {
+    expected_.insert(topic);
+    subscribeTopic<msg::Heartbeat>(
+        topic, runtime::defaultQos(runtime::QosRole::kHealth),
+        [this, topic](const msg::Heartbeat& hb) {
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (heard_.insert(topic).second && heard_.size() == expected_.size())
+              wake_.notify_all();
+          }
+          if (rejoin_)
             for (std::size_t i = 0; i < hb.counter_names().size(); ++i)
               if (hb.counter_names()[i] == "data_time_ns" && i < hb.counter_values().size()) {
                 std::lock_guard<std::mutex> lock(mutex_);
@@ -187,7 +197,28 @@ void StreamDriver::configureCommon(const std::string& stream) {
                   heard_at_ = std::chrono::steady_clock::now();
                 }
               }
-          });
+        });
+  }
+}
+
+// On the streaming thread, before the first sample of a vehicle spread over several nodes:
+// until every component of the other nodes has published its first heartbeat (their readers
+// exist then), bounded by match_timeout_s. Without it the readers of a node that started later
+// (the master's recorder, a local filter fed by this node's synchronizer) missed the first
+// samples, and the estimates depended on which process started first.
+void StreamDriver::waitForVehicle() {
+  using Clock = std::chrono::steady_clock;
+  if (expected_.empty() || rejoin_) return;
+  const auto end = Clock::now() + std::chrono::duration<double>(match_timeout_s_);
+  std::unique_lock<std::mutex> lock(mutex_);
+  wake_.wait_until(lock, end, [this] { return stopping_ || heard_.size() >= expected_.size(); });
+  if (stopping_ || heard_.size() >= expected_.size()) return;
+  std::string missing;
+  for (const auto& t : expected_)
+    if (!heard_.count(t)) missing += (missing.empty() ? "" : ", ") + t;
+  log().warn(stream_, ": streaming although no heartbeat came in ", match_timeout_s_,
+             " s (match_timeout_s) from ", missing,
+             ": its readers, if it runs, miss the first samples (is its node started?)");
 }
 
 // The heartbeats of the components of the other nodes: each reports the newest sample time it
@@ -366,6 +397,7 @@ void StreamDriver::run() {
     return stopping_;
   };
   try {
+    waitForVehicle();
     const auto wait_end = Clock::now() + std::chrono::duration<double>(match_timeout_s_);
     while (publisherMatched() < wait_for_ && Clock::now() < wait_end) {
       std::unique_lock<std::mutex> lock(mutex_);

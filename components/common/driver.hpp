@@ -19,6 +19,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,6 +44,9 @@ class StreamDriver : public runtime::Component {
   void stop() override;
   /// Until the stream ended and its last samples were acknowledged (or the drain timed out).
   bool streaming() const override { return started_ && !finished_; }
+  /// A replay or a simulation ends: the node may finish once it has (Node::complete).
+  bool finiteSource() const override { return true; }
+  bool settled() const override { return finished_; }
 
  protected:
   /// Parameters every driver has (source, file, mapping, speed, mounting ...).
@@ -120,6 +124,10 @@ class StreamDriver : public runtime::Component {
   double rejoin_listen_s_ = 3.0;
   int64_t heard_t_ns_ = INT64_MIN;
   std::chrono::steady_clock::time_point heard_at_;
+  // The other nodes' components heard from (their heartbeat topics, under mutex_): a driver
+  // streams once every one of them is up, so that no reader of the vehicle misses the start.
+  std::set<std::string> heard_, expected_;
+  void waitForVehicle();
   int64_t resumeTime();
   bool have_last_row_ = false;
   int64_t last_row_t_ = 0, max_jump_ns_ = 0;

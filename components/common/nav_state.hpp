@@ -1,8 +1,6 @@
 #pragma once
 // NavState <-> INS state and covariance, shared by the components that read or write NavState
 // (filters, nav_now): the library fusion_component_common.
-#include <time.h>
-
 #include <cstddef>
 #include <string>
 
@@ -43,12 +41,5 @@ void fillNoReset(msg::FusionCommand& c, int64_t t_ns, uint32_t reset_counter);
 /// receiver's warning (sizes against the layout above, a non-finite value, a quaternion that is
 /// not a unit one).
 std::string readFusionReset(const msg::FusionCommand& c, NavEstimate* out);
-
-/// CPU time of the calling thread, s (the filters report their callbacks' share in health).
-inline double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
 
 }  // namespace fusion::components

@@ -5,6 +5,7 @@
 // is the centralized baseline. Everything is driven by sample time, so a replay at any speed and
 // any process layout gives the same estimates.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -451,12 +452,22 @@ class InsFilter : public runtime::Component {
         throw estimation::ConfigError(name() + ".parameters.smoother_file", "cannot be written", f);
       }
     }
-    subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) { onSample(m); });
+    subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) {
+      onSample(m);
+      noteSettled();
+    });
     if (p.getBool("accept_resets")) {
-      subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) { onCommand(m); });
+      subscribe<msg::FusionCommand>("reset", [this](const msg::FusionCommand& m) {
+        onCommand(m);
+        noteSettled();
+      });
       master_period_ns_ = fusionResetMasterPeriod();
       reset_timeout_s_ = p.getDouble("master_timeout_s");
-      if (master_period_ns_ > 0) every(0.1, [this] { checkWait(); });
+      if (master_period_ns_ > 0)
+        every(0.1, [this] {
+          checkWait();
+          noteSettled();
+        });
     }
     if (rejoining() && p.getBool("rejoin_from_master")) {
       const auto masters = mastersOf(launchConfig(), name());
@@ -502,6 +513,12 @@ class InsFilter : public runtime::Component {
 
   // End-of-run verdicts: a filter that never aligned, an aiding sensor never used.
   void start() override { ran_ = true; }
+  // Samples held while the filter waits for its master's command at a fusion time: released by
+  // the command, or by the wall-clock bound master_timeout_s.
+  bool settled() const override { return settled_.load(std::memory_order_relaxed); }
+  void noteSettled() {
+    settled_.store(awaiting_ == kNone && inbox_.empty(), std::memory_order_relaxed);
+  }
   void stop() override {
     // Verdicts only for a run that ran: not when the node's start failed (a configuration error).
     if (!ran_) return;
@@ -527,7 +544,6 @@ class InsFilter : public runtime::Component {
   }
 
   void onSample(const msg::SyncedSample& m) {
-    const double c0 = threadCpuSeconds();
     if (rejoin_ && !ekf_->initialized()) keepForRejoin(m);
     if (awaiting_ == kNone && inbox_.empty()) {
       if (!process(m)) inbox_.push_back(m);
@@ -536,7 +552,6 @@ class InsFilter : public runtime::Component {
       drain();
     }
     if (rejoin_fused_) tryRejoin();
-    cpu_s_ += threadCpuSeconds() - c0;
   }
 
   // Rejoining a running vehicle (Component::rejoining): until the filter is started, the sensor
@@ -1110,7 +1125,7 @@ class InsFilter : public runtime::Component {
     h.rejected(rejected_);
     h.isolated(0);
     h.detail(detail);
-    h.cpu_s(cpu_s_);
+    h.cpu_s(cpuSeconds());
     health_.publish(h);
   }
 
@@ -1217,8 +1232,8 @@ class InsFilter : public runtime::Component {
   nav::MagneticDisturbance field_test_;  // bounds, and the reference field with its tolerances
   uint64_t accepted_ = 0, rejected_ = 0;
   uint32_t resets_ = 0, recentred_ = 0;
-  double cpu_s_ = 0;
-  bool ran_ = false;  // start() was called: the node started
+  bool ran_ = false;                 // start() was called: the node started
+  std::atomic<bool> settled_{true};  // noteSettled(): for the node's main thread
   nav::FrozenFixCheck frozen_;
   double nhc_sigma_ = 0.1, nhc_vertical_sigma_ = 0.1;
   bool use_nhc_ = false;

@@ -7,6 +7,7 @@
 // x_f and P_f back for that grid time (each local keeps P_f / beta_i), or "none" when it did not
 // fuse, so locals waiting at that time go on. Every decision is a function of the locals'
 // streams (docs/DESIGN.md, "Time contract"); the wall clock only finds a dead local process.
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -183,6 +184,9 @@ class IntegrationFilter : public runtime::Component {
 
   // End-of-run verdicts: a master that never fused, a local that was never fused.
   void start() override { ran_ = true; }
+  // A grid time that waits for a local while another is past it: decided when the local's state
+  // comes, or when the wall-clock bound dead_after_s takes it as dead.
+  bool settled() const override { return settled_.load(std::memory_order_relaxed); }
   void stop() override {
     // Verdicts only for a run that ran: not when the node's start failed (a configuration error).
     if (!ran_) return;
@@ -202,11 +206,6 @@ class IntegrationFilter : public runtime::Component {
   using Clock = std::chrono::steady_clock;
 
   void onLocal(std::size_t k, const msg::NavState& m) {
-    const double c0 = threadCpuSeconds();
-    handle(k, m);
-    cpu_s_ += threadCpuSeconds() - c0;
-  }
-  void handle(std::size_t k, const msg::NavState& m) {
     nav::LocalSample s;
     s.t_ns = m.header().stamp_ns();
     s.seq = m.header().seq();
@@ -290,6 +289,10 @@ class IntegrationFilter : public runtime::Component {
   void publishDecisions() {
     for (const auto& d : master_->decide())
       publish(d);
+    bool waiting = false;
+    for (std::size_t i = 0; i < master_->size(); ++i)
+      waiting = waiting || master_->waitingFor(i);
+    settled_.store(!waiting, std::memory_order_relaxed);
   }
 
   void publish(const nav::MasterDecision& d) {
@@ -332,7 +335,7 @@ class IntegrationFilter : public runtime::Component {
     h.rejected(static_cast<uint64_t>(counter("fusion_skipped_no_local")));
     h.isolated(isolated);
     h.detail(d.detail);
-    h.cpu_s(cpu_s_);
+    h.cpu_s(cpuSeconds());
     health_.publish(h);
     if (!fusion_reset_) return;
     // Fusion-reset mode: one command for every decided grid time, so that every local waiting at
@@ -379,8 +382,8 @@ class IntegrationFilter : public runtime::Component {
   int64_t unused_ns_ = 0, first_fused_ = INT64_MIN;
   bool fusion_reset_ = false;
   uint32_t resets_ = 0;
-  double cpu_s_ = 0;
-  bool ran_ = false;  // start() was called: the node started
+  bool ran_ = false;                 // start() was called: the node started
+  std::atomic<bool> settled_{true};  // publishDecisions(): for the node's main thread
   std::string last_detail_;
 };
 

@@ -5,6 +5,7 @@
 // process, across processes and at any replay speed (when no source is given up on, see
 // max_wait_ms). A data-paced source (a replay driver at speed 0, `lossless`) is never given up on
 // while its writer lives, so there the output does not depend on the machine's load either.
+#include <atomic>
 #include <cmath>
 #include <sstream>
 
@@ -245,6 +246,9 @@ class Synchronizer : public runtime::Component {
   }
 
   void start() override { ran_ = true; }
+  // Samples the merger holds are released by data or by the wall-clock wait for a silent
+  // source; the aligner's (waiting for an interpolation partner) only by data or at stop().
+  bool settled() const override { return settled_.load(std::memory_order_relaxed); }
   void stop() override {
     report();
     if (!ran_) return;
@@ -345,6 +349,7 @@ class Synchronizer : public runtime::Component {
     for (auto& item : merger_->release(clock().now_ns()))
       for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value)))
         emit(a);
+    settled_.store(merger_->pending() == 0, std::memory_order_relaxed);
   }
 
   void emit(time::Aligner<msg::SyncedSample>::Sample& a) {
@@ -405,6 +410,7 @@ class Synchronizer : public runtime::Component {
   int invalid_logged_ = 0, timing_logged_ = 0;
   std::string held_;
   bool ran_ = false;
+  std::atomic<bool> settled_{true};  // release(): for the node's main thread
 };
 
 }  // namespace

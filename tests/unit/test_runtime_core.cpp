@@ -1,5 +1,6 @@
 // The runtime's middleware-free parts: strand, timers on a sample clock, schema values.
 #include <gtest/gtest.h>
+#include <time.h>
 
 #include <atomic>
 #include <chrono>
@@ -238,6 +239,36 @@ TEST(WorkerStrand, StrandsOfOneExecutorShareItsThreadAndNeverWaitForEachOther) {
   EXPECT_EQ(consumer.stalls(), 0);
   producer.close();
   consumer.close();
+}
+
+// The executor charges each strand the CPU its tasks used (one clock read per batch): a strand
+// that spins gets its CPU, one that only sleeps gets next to none.
+TEST(WorkerStrand, EachStrandIsChargedTheCpuTimeOfItsOwnTasks) {
+  Executor executor("cpu");
+  Strand busy({}, StrandOptions{false, true, 0, "busy", &executor});
+  Strand idle({}, StrandOptions{false, true, 0, "idle", &executor});
+  for (int i = 0; i < 20; ++i) {
+    busy.post([] {  // 5 ms of this thread's CPU time, however loaded the machine
+      auto cpu = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+        return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+      };
+      const double end = cpu() + 0.005;
+      volatile double x = 0;
+      while (cpu() < end)
+        x = x + 1;
+    });
+    idle.post([] { std::this_thread::sleep_for(std::chrono::milliseconds(5)); });
+  }
+  busy.sync();
+  idle.sync();
+  // 20 x 5 ms of CPU; sleeping costs microseconds.
+  EXPECT_GE(busy.cpuSeconds(), 0.1) << busy.cpuSeconds();
+  EXPECT_LT(idle.cpuSeconds(), 0.02) << idle.cpuSeconds();
+  EXPECT_LT(idle.cpuSeconds(), busy.cpuSeconds() / 5);
+  busy.close();
+  idle.close();
 }
 
 TEST(TimerService, SampleClockTicksOnAWorkerStrandHaveRunWhenPollReturns) {

@@ -58,6 +58,7 @@ class ComponentHost {
         clock_(clock),
         activity_(activity),
         rejoining_(rejoining),
+        node_(node),
         log_(node + "/" + config.name),
         strand_([this](const char* what) { onCallbackError(what); },
                 StrandOptions{/*held=*/true, /*worker=*/true, config.queue_limit, config.name,
@@ -85,6 +86,9 @@ class ComponentHost {
   void start() {
     strand_.release();
     component_->start();
+    // The first heartbeat at once (then every period): it says the component is up, which the
+    // drivers of other nodes wait for before they stream (components/common/DRIVERS.md).
+    if (heartbeat_) strand_.post([this] { publishHeartbeat(); });
   }
 
   void stop() {
@@ -147,12 +151,28 @@ class ComponentHost {
     // Only the launch file's publishers of the topic are listened to: a sample whose header names
     // another source (another vehicle on the domain, a stray program, an intruder) is refused
     // and counted. A topic no component of the file publishes is fed from outside: any source.
-    auto in = std::make_shared<Inbound>(Inbound{std::move(callback), publishersOf(launch_, topic),
-                                                headerAccessor(type_name), role, topic});
+    auto in = std::make_shared<Inbound>();
+    in->callback = std::move(callback);
+    in->from = publishersOf(launch_, topic);
+    // Data that a component of another node, or a program outside the file, could send
+    // (heartbeats are not data: Node::complete).
+    if (type_name != WireTraits<msg::Heartbeat>::name) {
+      const NodeConfig* mine = launch_.node(node_);
+      for (const auto& f : in->from)
+        if (!mine || std::find(mine->components.begin(), mine->components.end(), f) ==
+                         mine->components.end())
+          external_inputs_ = true;
+      if (in->from.empty()) external_inputs_ = true;
+    }
+    in->header = headerAccessor(type_name);
+    in->role = role;
+    in->topic = topic;
     readers_.push_back(participant_.createReader(
         topic, type_name, qos,
-        [this, in](SampleHandle s) {
-          activity_.fetch_add(1, std::memory_order_relaxed);
+        [this, in, data = type_name != WireTraits<msg::Heartbeat>::name](SampleHandle s) {
+          // Heartbeats (a driver listens to the other nodes') are not data: a node that hears
+          // them is still idle (`fusion launch --idle`).
+          if (data) activity_.fetch_add(1, std::memory_order_relaxed);
           strand_.dispatch([this, in, s] {
             if (!in->from.empty()) {
               const std::string& src = in->header(s.get()).source();
@@ -165,23 +185,62 @@ class ComponentHost {
           });
         },
         [this, role](const TopicEvent& e) { postEvent(role, e); },
-        // A full queue pauses a reader fed by a DDS receive thread; the node's executor takes
-        // the rest once the strand has worked down to the resume task (strand.hpp).
-        ReaderFlow{[this] { return strand_.admit(); },
-                   [this, slot = readers_.size()] {
-                     strand_.post([this, slot] { readers_[slot]->resume(); });
-                   }}));
+        qos.reliable ? pausingFlow() : droppingFlow(in)));
     TopicReader* r = readers_.back().get();
     matched_[role] = [r] { return r->matchedWriters(); };
   }
 
-  // In the strand. Logged for the first 10 samples of each component, then counted only.
   struct Inbound {
     std::function<void(const void*)> callback;
     std::vector<std::string> from;  // the launch file's publishers of the topic
     HeaderAccessor header;
     std::string role, topic;
+    std::atomic<int64_t> dropped{0};        // best effort: samples dropped, the queue full
+    std::atomic<bool> drop_reported{true};  // no report task queued
   };
+
+  // Reliable topics: a full queue pauses a reader fed by a DDS receive thread, and the node's
+  // executor takes the rest once the strand has worked down to the resume task (strand.hpp).
+  // Nothing is lost: the reader's keep-all history refuses, and the writer resends.
+  ReaderFlow pausingFlow() {
+    return ReaderFlow{[this] { return strand_.admit(); },
+                      [this, slot = readers_.size()] {
+                        strand_.post([this, slot] { readers_[slot]->resume(); });
+                      },
+                      {}};
+  }
+  // Best-effort topics (a live sensor whose writer never waits): a sample from another process
+  // that finds the queue full is dropped and counted as <role>_dropped_queue_full. Pausing would
+  // not hold such a writer back: the reader's keep-last history would replace its oldest unread
+  // sample, uncounted. In-process delivery is as for reliable topics: the publishing thread (a
+  // driver's, ours) waits for room after its write. At most one report task per reader is
+  // queued at a time, so a burst of drops adds one task, not one per drop.
+  ReaderFlow droppingFlow(const std::shared_ptr<Inbound>& in) {
+    return ReaderFlow{[this] { return strand_.admit(); },
+                      {},
+                      [this, in] {
+                        in->dropped.fetch_add(1, std::memory_order_relaxed);
+                        if (in->drop_reported.exchange(false))
+                          strand_.post([this, in] {
+                            in->drop_reported.store(true);
+                            reportDrops(*in);
+                          });
+                      }};
+  }
+  // In the strand.
+  void reportDrops(const Inbound& in) {
+    int64_t& c = counters_[in.role + "_dropped_queue_full"];
+    const int64_t before = c;
+    c = in.dropped.load(std::memory_order_relaxed);
+    // The first 5 reports, then one per 1000 samples dropped.
+    if (++drop_reports_ <= 5 || c / 1000 != before / 1000)
+      log_.warn(in.role, ": dropped samples, the component's queue full (", c,
+                " so far, queue_limit ", config_.queue_limit,
+                "): it cannot keep up with its best-effort input; a reliable topic would hold "
+                "its writer back instead");
+  }
+
+  // In the strand. Logged for the first 10 samples of each component, then counted only.
   void refuseSource(const Inbound& in, const std::string& src) {
     ++counters_[in.role + "_rejected_unknown_source"];
     if (++foreign_logged_ > 10) return;
@@ -219,7 +278,9 @@ class ComponentHost {
   Component* component() { return component_.get(); }
   const Component* component() const { return component_.get(); }
   bool busy() const { return strand_.busy(); }
+  bool externalInputs() const { return external_inputs_; }
   int64_t& counter(const std::string& name) { return counters_[name]; }
+  double cpuSeconds() const { return strand_.cpuSeconds(); }
   void setHealth(HealthStatus s, std::string m) {
     status_ = s;
     message_ = std::move(m);
@@ -242,12 +303,13 @@ class ComponentHost {
 
   /// The inputs this component refused or dropped over the run, from its counters (every
   /// counter named *rejected*, *_late, *_far_future, *_backwards, *_duplicate, *_invalid,
-  /// *_samples_lost, epochs_without_fix, raim_failed with a non-zero value): "instance: name N,
+  /// *_samples_lost, *_dropped_queue_full, epochs_without_fix, raim_failed with a non-zero
+  /// value): "instance: name N,
   /// name N", or "".
   std::string rejectionSummary() const {
-    static const char* kMarks[] = {"rejected",   "_late",    "_far_future",   "_backwards",
-                                   "_duplicate", "_invalid", "_samples_lost", "epochs_without_fix",
-                                   "raim_failed"};
+    static const char* kMarks[] = {
+        "rejected", "_late",         "_far_future",         "_backwards",         "_duplicate",
+        "_invalid", "_samples_lost", "_dropped_queue_full", "epochs_without_fix", "raim_failed"};
     std::string line;
     for (const auto& [k, v] : counters_) {
       if (v <= 0) continue;
@@ -332,6 +394,7 @@ class ComponentHost {
   const Clock& clock_;
   std::atomic<int64_t>& activity_;
   bool rejoining_;
+  std::string node_;
   Logger log_;
   Strand strand_;
   std::unique_ptr<Component> component_;
@@ -342,6 +405,8 @@ class ComponentHost {
   std::vector<TimerService::Id> timer_ids_;
   std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
+  int drop_reports_ = 0;
+  bool external_inputs_ = false;  // set while configuring, read after start
   int foreign_logged_ = 0;
   std::atomic<int64_t> newest_published_{INT64_MIN};  // the newest sample time written
   HealthStatus status_ = HealthStatus::kOk;
@@ -420,6 +485,9 @@ void Component::setHealth(HealthStatus s, std::string m) {
 }
 int64_t& Component::counter(const std::string& n) {
   return host_->counter(n);
+}
+double Component::cpuSeconds() const {
+  return host_->cpuSeconds();
 }
 void Component::setProblem(const std::string& key, const std::string& text) {
   host_->setProblem(key, text);
@@ -525,6 +593,16 @@ int Node::matched(const std::string& instance, const std::string& role) const {
   for (const auto& h : hosts_)
     if (h->config().name == instance) return h->matched(role);
   return -1;
+}
+
+bool Node::complete() const {
+  bool source = false;
+  for (const auto& h : hosts_) {
+    const Component* c = h->component();
+    if (!c || h->busy() || h->externalInputs() || c->streaming() || !c->settled()) return false;
+    source = source || c->finiteSource();
+  }
+  return source;
 }
 
 bool Node::streaming() const {

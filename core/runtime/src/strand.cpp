@@ -1,5 +1,7 @@
 #include "fusion/runtime/strand.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -20,6 +22,12 @@ constexpr auto kStallLimit = std::chrono::seconds(10);
 // the thread on one component's code a while, few enough that a latency-critical component
 // (nav_now) beside a busy one waits at most a few tasks.
 constexpr int kBatch = 16;
+
+int64_t threadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
 
 }  // namespace
 
@@ -57,6 +65,10 @@ void Executor::unschedule(Strand* s) {
 
 void Executor::run() {
   tl_executor = this;
+  // CPU time per strand: one read of the thread's clock per batch, the time since the previous
+  // read going to the batch that just ran (a sleeping thread uses none, so only the executor's
+  // few instructions between batches are added to it).
+  int64_t cpu_last = threadCpuNs();
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [this] { return stopping_ || !ready_.empty(); });
@@ -66,6 +78,9 @@ void Executor::run() {
     current_ = s;
     lock.unlock();
     const bool more = s->runBatch();
+    const int64_t cpu = threadCpuNs();
+    s->cpu_ns_.fetch_add(cpu - cpu_last, std::memory_order_relaxed);
+    cpu_last = cpu;
     lock.lock();
     current_ = nullptr;
     if (more) ready_.push_back(s);
@@ -149,14 +164,16 @@ bool Strand::runBatch() {
     t = nullptr;  // what the task holds (a sample) goes now, not with the next one
     lock.lock();
     ++done_;
-    if (waiters_ > 0) progress_.notify_all();
+    // A publisher waiting for room is woken once, when there is room (not after every task: a
+    // futex wake per task was a tenth of a fast replay's CPU).
+    if (room_waiters_ > 0 && queue_.size() <= limit_ / 2) progress_.notify_all();
   }
   tl_running = outer;
   running_ = false;
   const bool more = !queue_.empty() && !closed_ && !held_;
   scheduled_ = more;
   idle_.notify_all();
-  if (waiters_ > 0) progress_.notify_all();
+  if (waiters_ > 0 || (room_waiters_ > 0 && queue_.size() <= limit_ / 2)) progress_.notify_all();
   return more;
 }
 
@@ -229,7 +246,7 @@ void Strand::waitForRoom() {
   Strand* self = tl_running;
   std::unique_lock<std::mutex> lock(mutex_);
   if (closed_ || held_ || queue_.size() < limit_) return;
-  ++waiters_;
+  ++room_waiters_;
   if (mine) mine->waiting_for_room_ = true;
   uint64_t seen = done_;
   auto last_progress = std::chrono::steady_clock::now();
@@ -250,7 +267,7 @@ void Strand::waitForRoom() {
       break;
     }
   }
-  --waiters_;
+  --room_waiters_;
   if (mine) mine->waiting_for_room_ = false;
 }
 

@@ -26,6 +26,9 @@ using Steady = std::chrono::steady_clock;
 
 // How long an idle node waits for its readers' acknowledgments before it finishes anyway.
 constexpr double kIdleAckWaitS = 60;
+// How long a node stays complete (Node::complete) before it finishes: a few polls, so that a
+// state read in passing between two tasks does not end it.
+constexpr double kCompleteGraceS = 0.2;
 // How long a node's stop may take before the node exits without a clean stop.
 constexpr int kStopWatchdogS = 20;
 
@@ -155,6 +158,7 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   int64_t last_activity = 0;
   auto last_change = t0;
   bool ack_wait_started = false;
+  std::optional<Steady::time_point> complete_since;  // Node::complete() without a break
   auto ack_wait_t0 = t0;
   for (;;) {
     {
@@ -175,12 +179,24 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
         last_activity = a;
         last_change = Steady::now();
         ack_wait_started = false;
-      } else if (a > 0 && elapsed(last_change) >= idle_s) {
+        complete_since.reset();
+      } else if (a > 0 && node.complete() && !complete_since) {
+        complete_since = Steady::now();
+      }
+      // The data is through (Node::complete: every source ended, all work done, nothing can
+      // come from outside the node): no need to wait the idle time out.
+      const bool through = complete_since && node.complete() &&
+                           elapsed(*complete_since) >= std::min(idle_s, kCompleteGraceS);
+      if (complete_since && !node.complete()) complete_since.reset();
+      if (a > 0 && (through || elapsed(last_change) >= idle_s)) {
         // Idle, but a reader (in another process, a late one) has not acknowledged everything
         // this node wrote: deleting the writers now would lose those samples. Wait, bounded.
         const std::vector<std::string> behind = node.unacknowledged();
         if (behind.empty()) {
-          log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
+          if (through)
+            log.info("every source ended and all ", a, " samples were worked off: finished");
+          else
+            log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
           break;
         }
         if (!ack_wait_started) {
@@ -196,7 +212,7 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
         }
       }
     }
-    double wait = 0.2;
+    double wait = idle_s > 0 ? 0.05 : 0.2;
     if (duration_s > 0) {
       const double left = duration_s - elapsed(t0);
       if (left <= 0) break;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <set>
+#include <string>
 
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/strapdown.hpp"
@@ -17,6 +20,32 @@ double smoothstep(double x) {
 }
 double smoothstepDerivative(double x) {
   return 6.0 * x * (1.0 - x);
+}
+
+// Every field of a configuration, bit for bit: equal keys, equal trajectories.
+std::string validationKey(const TrajectoryConfig& c) {
+  std::string k;
+  auto put = [&k](double v) { k.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  k.push_back(static_cast<char>(c.vehicle));
+  for (double v : {c.start.lat_rad, c.start.lon_rad, c.start.h_m, c.heading_rad, c.speed_mps,
+                   c.flight_path_rad})
+    put(v);
+  for (const Segment& s : c.segments) {
+    k += s.type;
+    k.push_back('\0');
+    for (double v :
+         {s.duration_s, s.accel_mps2, s.turn_rate_radps, s.pitch_rate_radps, s.transition_s})
+      put(v);
+  }
+  return k;
+}
+std::mutex& validatedMutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<std::string>& validated() {
+  static std::set<std::string> s;
+  return s;
 }
 
 [[noreturn]] void fail(std::size_t i, const Segment& s, const std::string& rule) {
@@ -46,7 +75,16 @@ Trajectory::Trajectory(TrajectoryConfig config) : config_(std::move(config)) {
   }
   duration_ns_ = std::llround(t * 1e9);
   kin_ = initialKin();
-  // Validation pass over the whole trajectory (10 ms steps), then back to the start.
+  kin_t_s_ = 0;
+  // Validation pass over the whole trajectory (10 ms steps), then back to the start. It
+  // integrates the whole trajectory, so it is done once per configuration and process: the
+  // drivers, the recorder and the launch-file check each build the same trajectory (it was a
+  // third of a fast replay's CPU). The pass depends on the configuration alone.
+  const std::string key = validationKey(config_);
+  {
+    std::lock_guard<std::mutex> lock(validatedMutex());
+    if (validated().count(key)) return;
+  }
   for (double ts = 0; ts <= t + 1e-9; ts += 0.01) {
     integrateTo(ts);
     int seg = 0;
@@ -68,6 +106,8 @@ Trajectory::Trajectory(TrajectoryConfig config) : config_(std::move(config)) {
   }
   kin_ = initialKin();
   kin_t_s_ = 0;
+  std::lock_guard<std::mutex> lock(validatedMutex());
+  validated().insert(key);
 }
 
 Trajectory::Kin Trajectory::initialKin() const {

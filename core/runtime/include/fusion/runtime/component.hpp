@@ -112,6 +112,14 @@ class Component {
   /// waiting for its readers' acknowledgments at the end): `fusion launch --idle` never ends a
   /// node while one of its components says so. Called from the node's main thread: use atomics.
   virtual bool streaming() const { return false; }
+  /// A source whose data ends by itself: a driver replaying a log or a simulation. A node
+  /// with one, whose sources have all ended, can finish as soon as its work is done
+  /// (Node::complete()) instead of after `--idle` seconds of silence.
+  virtual bool finiteSource() const { return false; }
+  /// False while the component holds input back that only a wall-clock wait would release (a
+  /// synchronizer's samples waiting for a silent source, a filter waiting for its master's
+  /// command): Node::complete() waits for it. Called from the node's main thread: use atomics.
+  virtual bool settled() const { return true; }
   /// A topic endpoint event (matched, deadline missed, liveliness lost...). The default counts
   /// it in the heartbeat and logs deadline and liveliness problems as warnings.
   virtual void onTopicEvent(const std::string& role, const TopicEvent& event);
@@ -159,6 +167,10 @@ class Component {
   void setHealth(HealthStatus status, std::string message = {});
   /// A named counter reported in the heartbeat (created at 0).
   int64_t& counter(const std::string& name);
+  /// CPU time this component's callbacks (samples, events, timers) used so far, s: thread time,
+  /// accounted per batch of tasks by the node's executor, so it costs no system call per
+  /// callback. Up to date when read from a callback, except for the batch that is running.
+  double cpuSeconds() const;
   /// A lasting problem of this component, under a key (a filter that has not aligned, a local
   /// never fused, an output that stays empty): logged as a warning when it starts or its text
   /// changes, again every minute of wall time while it lasts, and shown in the heartbeat. One

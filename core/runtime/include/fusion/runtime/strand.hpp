@@ -130,6 +130,9 @@ class Strand {
   long failures() const;
   /// Backpressure waits given up because the strand made no progress for 10 s.
   long stalls() const { return stalls_.load(); }
+  /// Worker strands: CPU time its tasks used so far, s (thread time, measured per batch by the
+  /// executor). Inline strands: 0.
+  double cpuSeconds() const { return static_cast<double>(cpu_ns_.load()) * 1e-9; }
 
  private:
   friend class Executor;
@@ -163,10 +166,12 @@ class Strand {
   const std::size_t limit_;
   const std::string name_;
   bool scheduled_ = false;  // in the executor's ready list, or running there
-  int waiters_ = 0;         // threads waiting on progress_
+  int waiters_ = 0;         // threads in sync(), waiting on progress_
+  int room_waiters_ = 0;    // threads in waitForRoom(), waiting on progress_
   uint64_t posted_ = 0, done_ = 0;
   std::atomic<bool> closing_{false};
   std::atomic<long> stalls_{0};
+  std::atomic<int64_t> cpu_ns_{0};
 };
 
 /// See the file comment of strand.hpp. Nested scopes wait once, when the outermost one ends.

@@ -63,7 +63,9 @@ struct TruthState {
 class Trajectory {
  public:
   /// Validates (durations > 0, speed never negative, stationary segments at rest, multicopter
-  /// tilt below 60 deg) and throws estimation::ConfigError naming the segment and the rule.
+  /// tilt below 60 deg; the pass over the whole trajectory runs once per configuration and
+  /// process, as the drivers, the recorder and the launch check build the same one) and throws
+  /// estimation::ConfigError naming the segment and the rule.
   explicit Trajectory(TrajectoryConfig config);
 
   /// The true state at t_ns (0 = scenario start). Cheap for non-decreasing times (streams);

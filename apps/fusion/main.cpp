@@ -88,9 +88,10 @@ Validates FILE, then runs it.
                    simulation that ran out of data ends the launch (heartbeats do not
                    count; never while a driver still streams, nor, for up to 60 s, while
                    a reader has not acknowledged every sample the node wrote). A node
-                   whose drivers have all ended, whose work is all done and that takes no
-                   input from another node finishes at once (after 0.2 s) instead of
-                   after S. Use with --duration as the upper bound. Default 0: off.
+                   whose drivers have all ended, whose inputs from other nodes have no
+                   writer any more and whose work is all done finishes at once (after
+                   0.2 s) instead of after S. Use with --duration as the upper bound.
+                   Default 0: off.
 The DDS domain is the file's `domain`, unless FUSION_DOMAIN_ID is set.
 )"},
     {"calibrate", R"(usage: fusion calibrate gyro|accel|mag LOG --out FILE [--temperature]

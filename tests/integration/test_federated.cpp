@@ -216,7 +216,8 @@ TEST(Federated, AMagnetometerStepASilentMagnetometerAndAnImuGapCorruptNoEstimate
   EXPECT_TRUE(has(R"(local_gnss\] IMU gap of 0\.51 s before t = 40\.5)")) << log;
   EXPECT_TRUE(has(R"(local_mag\] IMU gap of 0\.51 s before t = 40\.5)")) << log;
   // One process, every driver at its end: the run ends with its data, not 2 s of silence later.
-  EXPECT_TRUE(has("every source ended and all [0-9]+ samples were worked off: finished"))
+  EXPECT_TRUE(has(
+      R"(the data is through \(its sources and inputs ended, [0-9]+ samples worked off\): finished)"))
       << "--idle";
   const auto t = evaluate(root + "/faults", 10);
   ASSERT_EQ(t.size(), 3u);

@@ -10,12 +10,13 @@
 //   and `fusion evaluate` exits 3 for an estimator with no epoch.
 #include <gtest/gtest.h>
 
-#include <memory>
-#include <thread>
-
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <memory>
+#include <regex>
 #include <sstream>
+#include <thread>
 
 #include "process.hpp"
 #include "read_file.hpp"
@@ -121,6 +122,12 @@ void repeatedRunsAreByteIdentical(const std::string& mode) {
     }
     ASSERT_EQ(o, reference) << mode << " run " << k << (four ? " (four processes)" : "")
                             << " differs from run 0 (one process)";
+    // Every node ended with its data, the end travelling down the vehicle (Node::complete),
+    // not after 2 s of silence each; and the estimates above are still complete.
+    const std::regex through(R"(\[demo/[a-z_]+\] the data is through)");
+    const auto ended = std::distance(std::sregex_iterator(l.log.begin(), l.log.end(), through),
+                                     std::sregex_iterator());
+    EXPECT_EQ(ended, four ? 4 : 1) << l.log;
     std::printf("%s run %2d (%s): identical\n", mode.c_str(), k,
                 four ? "4 processes" : "1 process");
     std::fflush(stdout);

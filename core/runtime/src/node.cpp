@@ -154,15 +154,20 @@ class ComponentHost {
     auto in = std::make_shared<Inbound>();
     in->callback = std::move(callback);
     in->from = publishersOf(launch_, topic);
-    // Data that a component of another node, or a program outside the file, could send
-    // (heartbeats are not data: Node::complete).
-    if (type_name != WireTraits<msg::Heartbeat>::name) {
+    // Data that a component of another node, or a program outside the file, sends: its end
+    // (every writer gone) is part of Node::complete. Heartbeats are not data; nor are commands
+    // (the master's resets answer the local's own states; a filter waiting for one is not
+    // settled).
+    std::shared_ptr<ExternalInput> ext;
+    if (type_name != WireTraits<msg::Heartbeat>::name &&
+        type_name != WireTraits<msg::FusionCommand>::name) {
       const NodeConfig* mine = launch_.node(node_);
+      bool outside = in->from.empty();
       for (const auto& f : in->from)
-        if (!mine || std::find(mine->components.begin(), mine->components.end(), f) ==
-                         mine->components.end())
-          external_inputs_ = true;
-      if (in->from.empty()) external_inputs_ = true;
+        outside = outside || !mine ||
+                  std::find(mine->components.begin(), mine->components.end(), f) ==
+                      mine->components.end();
+      if (outside) ext = std::make_shared<ExternalInput>();
     }
     in->header = headerAccessor(type_name);
     in->role = role;
@@ -184,9 +189,16 @@ class ComponentHost {
             in->callback(s.get());
           });
         },
-        [this, role](const TopicEvent& e) { postEvent(role, e); },
+        [this, role, ext](const TopicEvent& e) {
+          if (ext && e.kind == TopicEvent::Kind::kMatched) ext->matched_once = true;
+          postEvent(role, e);
+        },
         qos.reliable ? pausingFlow() : droppingFlow(in)));
     TopicReader* r = readers_.back().get();
+    if (ext) {
+      ext->reader = r;
+      external_.push_back(ext);
+    }
     matched_[role] = [r] { return r->matchedWriters(); };
   }
 
@@ -278,7 +290,20 @@ class ComponentHost {
   Component* component() { return component_.get(); }
   const Component* component() const { return component_.get(); }
   bool busy() const { return strand_.busy(); }
-  bool externalInputs() const { return external_inputs_; }
+  /// Data inputs from outside the node: whether one of them has ended (its writers matched
+  /// once and are all gone now), and whether none is still live (matched now). An input whose
+  /// writer never appeared (a topic its publisher does not write in this configuration, such
+  /// as raw GNSS from a simulated receiver) does not hold the end.
+  bool externalInputEnded() const {
+    for (const auto& e : external_)
+      if (e->matched_once.load() && e->reader->matchedWriters() == 0) return true;
+    return false;
+  }
+  bool externalInputsLive() const {
+    for (const auto& e : external_)
+      if (e->reader->matchedWriters() > 0) return true;
+    return false;
+  }
   int64_t& counter(const std::string& name) { return counters_[name]; }
   double cpuSeconds() const { return strand_.cpuSeconds(); }
   void setHealth(HealthStatus s, std::string m) {
@@ -406,7 +431,11 @@ class ComponentHost {
   std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
   int drop_reports_ = 0;
-  bool external_inputs_ = false;  // set while configuring, read after start
+  struct ExternalInput {
+    TopicReader* reader = nullptr;
+    std::atomic<bool> matched_once{false};  // set on a DDS thread
+  };
+  std::vector<std::shared_ptr<ExternalInput>> external_;  // built while configuring
   int foreign_logged_ = 0;
   std::atomic<int64_t> newest_published_{INT64_MIN};  // the newest sample time written
   HealthStatus status_ = HealthStatus::kOk;
@@ -596,13 +625,18 @@ int Node::matched(const std::string& instance, const std::string& role) const {
 }
 
 bool Node::complete() const {
-  bool source = false;
+  // An outside input whose writers went away because their process was dropped (crashed,
+  // killed, cut off by the network) did not end: it may be respawned or reconnect. After such a
+  // loss only the idle time ends the node.
+  const bool lost_peer = participant_ && participant_->droppedParticipants() > 0;
+  bool ends = false;  // something whose end is the node's: a finite source, or an outside input
   for (const auto& h : hosts_) {
     const Component* c = h->component();
-    if (!c || h->busy() || h->externalInputs() || c->streaming() || !c->settled()) return false;
-    source = source || c->finiteSource();
+    if (!c || h->busy() || h->externalInputsLive() || c->streaming() || !c->settled()) return false;
+    if (lost_peer && h->externalInputEnded()) return false;
+    ends = ends || c->finiteSource() || h->externalInputEnded();
   }
-  return source;
+  return ends;
 }
 
 bool Node::streaming() const {

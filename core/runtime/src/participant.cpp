@@ -8,6 +8,7 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <algorithm>
+#include <atomic>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -147,12 +148,14 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
   }
 
   std::function<void(const std::string&)> dropped;  // guarded by discovery_mutex
+  std::atomic<int> dropped_count{0};
 
   void on_participant_discovery(
       fdds::DomainParticipant*,
       eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT)
       return;
+    dropped_count.fetch_add(1);
     std::lock_guard<std::mutex> lock(discovery_mutex);
     if (dropped) dropped(info.info.m_participantName.to_string());
   }
@@ -520,6 +523,10 @@ std::unique_ptr<TopicReader> Participant::createReader(
   r->reader_ = impl_->subscriber->create_datareader(t, rq, r.get(), fdds::StatusMask::all());
   if (!r->reader_) throw DdsError("cannot create a reader on topic '" + topic + "'");
   return r;
+}
+
+int Participant::droppedParticipants() const {
+  return impl_->dropped_count.load();
 }
 
 void Participant::onParticipantDropped(std::function<void(const std::string&)> callback) {

@@ -194,7 +194,8 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
         const std::vector<std::string> behind = node.unacknowledged();
         if (behind.empty()) {
           if (through)
-            log.info("every source ended and all ", a, " samples were worked off: finished");
+            log.info("the data is through (its sources and inputs ended, ", a,
+                     " samples worked off): finished");
           else
             log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
           break;

@@ -56,11 +56,12 @@ class Node {
   int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
   /// True while a component still streams (Component::streaming): not idle, whatever activity().
   bool streaming() const;
-  /// True when the node's data is through: it has a finite source (Component::finiteSource),
-  /// every source has ended, nothing streams, every component is settled (Component::settled),
-  /// no queue holds work, and no component takes input a component of another node, or a
-  /// program outside the launch file, could still send. `fusion launch --idle` then ends the
-  /// node after a short grace instead of after the idle time.
+  /// True when the node's data is through: every finite source (Component::finiteSource) has
+  /// ended, no data input from outside the node (another node, a program outside the launch
+  /// file; heartbeats and commands do not count) has a writer any more, nothing streams, every
+  /// component is settled (Component::settled) and no queue holds work; and the node has a
+  /// finite source, or an outside input whose writers came and went, whose end this is.
+  /// `fusion launch --idle` then ends the node after a short grace instead of the idle time.
   bool complete() const;
   /// The topics on which a writer of the node has samples some matched reliable reader has not
   /// acknowledged yet (a reader in another process still catching up). Deleting such a writer

@@ -142,6 +142,9 @@ class Participant {
   /// Calls `callback(name)` on a Fast DDS thread when a remote participant is dropped: its lease
   /// expired without it saying goodbye (its process crashed or was killed, or its host is gone).
   void onParticipantDropped(std::function<void(const std::string& name)> callback);
+  /// Remote participants dropped so far (lease expired: crashed, killed or cut off), whether or
+  /// not a callback is set. A writer of such a one went away without its stream ending.
+  int droppedParticipants() const;
 
   struct Impl;
 

@@ -175,19 +175,21 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
     }
     if (idle_s > 0) {
       const int64_t a = node.activity();
-      if (a != last_activity || node.streaming()) {  // a source still producing or draining
+      const bool changed = a != last_activity || node.streaming();  // producing or draining
+      if (changed) {
         last_activity = a;
         last_change = Steady::now();
         ack_wait_started = false;
-        complete_since.reset();
-      } else if (a > 0 && node.complete() && !complete_since) {
-        complete_since = Steady::now();
       }
-      // The data is through (Node::complete: every source ended, all work done, nothing can
-      // come from outside the node): no need to wait the idle time out.
-      const bool through = complete_since && node.complete() &&
-                           elapsed(*complete_since) >= std::min(idle_s, kCompleteGraceS);
-      if (complete_since && !node.complete()) complete_since.reset();
+      // The data is through (Node::complete: sources and outside inputs ended, all work done,
+      // every component settled) and has stayed so for the grace: no need to wait the idle
+      // time out.
+      if (changed || a == 0 || !node.complete())
+        complete_since.reset();
+      else if (!complete_since)
+        complete_since = Steady::now();
+      const bool through =
+          complete_since && elapsed(*complete_since) >= std::min(idle_s, kCompleteGraceS);
       if (a > 0 && (through || elapsed(last_change) >= idle_s)) {
         // Idle, but a reader (in another process, a late one) has not acknowledged everything
         // this node wrote: deleting the writers now would lose those samples. Wait, bounded.

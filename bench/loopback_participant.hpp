@@ -23,13 +23,13 @@ inline eprosima::fastdds::dds::DomainParticipant* createLoopbackParticipant(int 
   q.transport().user_transports.push_back(udp);
   auto& b = q.wire_protocol().builtin;
   b.metatrafficMulticastLocatorList.clear();
-  eprosima::fastrtps::rtps::Locator_t peer, meta, user;
+  eprosima::fastrtps::rtps::Locator_t peer, meta;
   eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, "127.0.0.1");
   eprosima::fastrtps::rtps::IPLocator::setIPv4(meta, "127.0.0.1");
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(user, "127.0.0.1");
   b.initialPeersList.push_back(peer);
   b.metatrafficUnicastLocatorList.push_back(meta);
-  q.wire_protocol().default_unicast_locator_list.push_back(user);
+  // No user-data locator list: Fast DDS then announces shared memory beside the whitelisted UDP
+  // interface, as the runtime's participant does (participant.cpp).
   return fdds::DomainParticipantFactory::get_instance()->create_participant(domain, q);
 }
 

@@ -208,7 +208,9 @@ README (components/TYPE/README.md; test_component_readmes keeps the two in sync)
 Listens to DDS discovery on domain D (default: FUSION_DOMAIN_ID or 0) for S seconds
 (default 4: longer than Fast DDS's 3 s participant re-announcement period, so a participant
 that missed the first announcements is still seen) over the loopback transport and prints
-every topic with its type and its writer and reader counts.
+every topic with its type, its writer and reader counts, and how many of those are reached by
+shared memory ("by shm": the endpoints of this host, when shared memory is on at both ends;
+the others take UDP).
 --launch FILE [--set KEY=VALUE]...: the domain and transport of that launch file and, when it
 has a `security:` block, the inspecting identity of its security folder (tools/inspect): a
 secured vehicle shows nothing to a participant without credentials.
@@ -426,6 +428,7 @@ Where inspectFrom(const Args& a) {
 struct TopicInfo {
   std::set<std::string> types;
   int writers = 0, readers = 0;
+  int shared_memory = 0;  // endpoints of this host reached by shared memory (when it is on here)
 };
 
 int cmdTopics(const Args& a) {
@@ -441,15 +444,17 @@ int cmdTopics(const Args& a) {
       auto& t = topics[e.topic];
       t.types.insert(e.type_name);
       (e.is_writer ? t.writers : t.readers) += e.alive ? 1 : -1;
+      if (e.sharedMemory()) t.shared_memory += e.alive ? 1 : -1;
     });
     waitSignal(duration);
   }
-  std::printf("%-40s %-28s %7s %7s\n", "topic", "type", "writers", "readers");
+  std::printf("%-40s %-28s %7s %7s %7s\n", "topic", "type", "writers", "readers", "by shm");
   for (const auto& [name, t] : topics) {
     std::string types;
     for (const auto& ty : t.types)
       types += (types.empty() ? "" : ",") + ty;
-    std::printf("%-40s %-28s %7d %7d\n", name.c_str(), types.c_str(), t.writers, t.readers);
+    std::printf("%-40s %-28s %7d %7d %7d\n", name.c_str(), types.c_str(), t.writers, t.readers,
+                t.shared_memory);
   }
   if (topics.empty())
     std::printf("(no topics seen on domain %d in %.1f s)\n", where.domain, duration);

@@ -50,6 +50,9 @@ fusion_integration_test(test_nav_now TIMEOUT 300)
 # ReaderFlow on a real domain: a reliable reader pauses losslessly, a best-effort one drops and
 # counts.
 fusion_integration_test(test_reader_flow TIMEOUT 60 LIBS fusion::runtime)
+# The locators a participant announces: shared memory beside loopback UDP when it is on, UDP only
+# when it is off.
+fusion_integration_test(test_transport TIMEOUT 60 LIBS fusion::runtime)
 # Change indication: the default vehicle's estimates on the 60 s clocked drive against the
 # committed golden (tests/data/golden_default_vehicle), within stated tolerances.
 fusion_integration_test(test_golden_replay TIMEOUT 300)

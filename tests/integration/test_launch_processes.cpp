@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sstream>
 
 #include "dds_probe.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -255,6 +256,14 @@ TEST_F(LaunchProcesses, TopicsAndEchoSeeTheRunningVehicle) {
   EXPECT_NE(t.find("testcar/imu "), std::string::npos) << t;
   EXPECT_NE(t.find("testcar/imu_relayed "), std::string::npos) << t;
   EXPECT_NE(t.find("fusion::msg::Heartbeat"), std::string::npos) << t;
+  {  // every endpoint of the nodes (processes of this host) is reached by shared memory
+    std::istringstream line(t.substr(t.find("testcar/imu ")));
+    std::string name, type;
+    int writers = 0, readers = 0, by_shm = -1;
+    line >> name >> type >> writers >> readers >> by_shm;
+    EXPECT_GT(writers + readers, 0) << t;
+    EXPECT_EQ(by_shm, writers + readers) << t;
+  }
   // echo on a topic nobody publishes says so and fails
   Process none({kFusion, "echo", "testcar/nothing", "--wait", "1"}, logPath("echo-none"));
   const auto none_status = none.wait(20s);

@@ -23,6 +23,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "fusion/runtime/security.hpp"
@@ -162,16 +163,29 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
   void on_publisher_discovery(fdds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     report(info.info.topicName().to_string(), info.info.typeName().to_string(), true,
-           info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+           info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::REMOVED_WRITER,
+           unicastLocators(info.info.remote_locators()));
   }
   void on_subscriber_discovery(fdds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     report(info.info.topicName().to_string(), info.info.typeName().to_string(), false,
-           info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER);
+           info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::REMOVED_READER,
+           unicastLocators(info.info.remote_locators()));
   }
-  void report(const std::string& topic, const std::string& type, bool writer, bool alive) {
+  static std::vector<std::string> unicastLocators(
+      const eprosima::fastrtps::rtps::RemoteLocatorList& locators) {
+    std::vector<std::string> out;
+    for (const auto& l : locators.unicast) {
+      std::ostringstream s;
+      s << l;
+      out.push_back(s.str());
+    }
+    return out;
+  }
+  void report(const std::string& topic, const std::string& type, bool writer, bool alive,
+              std::vector<std::string> locators) {
     std::lock_guard<std::mutex> lock(discovery_mutex);
-    if (discovery) discovery({topic, type, writer, alive});
+    if (discovery) discovery({topic, type, writer, alive, std::move(locators)});
   }
 };
 
@@ -375,7 +389,8 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
   qos.transport().use_builtin_transports = false;
   // No shared memory with DDS-Security: on Fast DDS 2.9.1 the secured shared-memory path stalls
   // streams for good and aborts in add_statistics_submessage (docs/runtime.md, "Security").
-  if (transport.shared_memory && !transport.security.enabled())
+  const bool shm = transport.shared_memory && !transport.security.enabled();
+  if (shm)
     qos.transport().user_transports.push_back(
         std::make_shared<frtps::SharedMemTransportDescriptor>());
   auto udp = std::make_shared<frtps::UDPv4TransportDescriptor>();
@@ -404,6 +419,12 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
     IPLocator::setIPv4(loc, iface);
     loc.port = 0;  // Fast DDS picks the well-known unicast metatraffic port
     builtin.metatrafficUnicastLocatorList.push_back(loc);
+    // User data: with shared memory on, the list stays empty, so Fast DDS asks each transport for
+    // its default locators: a shared-memory one, and the whitelisted UDP interfaces. A list given
+    // here would be the only one: every sample between two processes of one host went over UDP
+    // loopback, shared memory unused (2026-12-22: a fifth of the sensors' process CPU in
+    // sendto). A peer on the same host is then reached by shared memory, one elsewhere by UDP.
+    if (shm) continue;
     Locator_t user;
     IPLocator::setIPv4(user, iface);
     qos.wire_protocol().default_unicast_locator_list.push_back(user);

@@ -113,6 +113,14 @@ struct DiscoveredEndpoint {
   std::string topic, type_name;
   bool is_writer = true;
   bool alive = true;  // false when the endpoint went away
+  // Where it takes user data, as Fast DDS prints locators: "SHM:[_]:7413" (shared memory: a
+  // participant on its host uses it), "UDPv4:[127.0.0.1]:7413" (every other one).
+  std::vector<std::string> unicast_locators;
+  bool sharedMemory() const {
+    for (const auto& l : unicast_locators)
+      if (l.rfind("SHM:", 0) == 0) return true;
+    return false;
+  }
 };
 
 class Participant {

@@ -8,8 +8,9 @@
 # --fast-only runs cases 3 and 4 alone (a few minutes less); --replay-only case 4 alone.
 #
 #   1. one process at real time: the steady-state CPU share of one core of the simulated sensors,
-#      the synchronizer, the filters (two locals, master, centralized) and the recorder, each
-#      measured by adding it to the process (target: the federated vehicle <= 10 %);
+#      the synchronizer, the filters (two locals, master, centralized, nav_now) and the
+#      recorder, each measured by adding it to the process (target: the federated vehicle
+#      <= 10 %);
 #   2. the same vehicle split into four processes (launch_configs/demo_nodes.yaml): CPU of all
 #      processes together;
 #   3. one process, replay as fast as the pipeline takes it (speed 0, lossless flow control):
@@ -107,24 +108,29 @@ printf "bench_vehicle: default vehicle, IMU 1 kHz / GNSS 10 Hz / mag 50 Hz (case
 # One process with a growing part of the vehicle: `--node vehicle` runs only the listed
 # components, the rest are parked in a node that is not started.
 demo=$here/launch_configs/demo.yaml
+# The drivers would wait match_timeout_s (10 s) for the parked components' first heartbeats (and
+# their readers) before streaming: a 5-s run would stream nothing, so they do not wait here.
 part() {  # the components of node `vehicle`, the others in node `parked` (no spaces: word-split)
-  echo --set "nodes.vehicle.components=[$1]" --set "nodes.parked.components=[$2]" --node vehicle
+  echo --set "nodes.vehicle.components=[$1]" --set "nodes.parked.components=[$2]" --node vehicle \
+    --set components.imu.parameters.match_timeout_s=0 \
+    --set components.mag.parameters.match_timeout_s=0 \
+    --set components.gnss.parameters.match_timeout_s=0
 }
 if [ "$fast_only" = 0 ]; then
 echo "1. one process at real time (steady state, from runs of 5 s and $((5 + seconds)) s)"
 # shellcheck disable=SC2046
-s1=$(share sensors "$demo" $(part "imu,mag,gnss" "sync,local_gnss,local_mag,master,centralized,recorder"))
+s1=$(share sensors "$demo" $(part "imu,mag,gnss" "sync,local_gnss,local_mag,master,centralized,now,recorder"))
 # shellcheck disable=SC2046
-s2=$(share sync "$demo" $(part "imu,mag,gnss,sync" "local_gnss,local_mag,master,centralized,recorder"))
+s2=$(share sync "$demo" $(part "imu,mag,gnss,sync" "local_gnss,local_mag,master,centralized,now,recorder"))
 # shellcheck disable=SC2046
-s3=$(share filters "$demo" $(part "imu,mag,gnss,sync,local_gnss,local_mag,master,centralized" "recorder"))
+s3=$(share filters "$demo" $(part "imu,mag,gnss,sync,local_gnss,local_mag,master,centralized,now" "recorder"))
 s4=$(share full "$demo" --node vehicle)
 printf "   %-58s %6.1f %% of one core\n" "simulated sensors (3 scenario integrations, error models)" "$s1" \
   "synchronizer" "$(calc "$s2 - $s1")" \
-  "two local filters + master + centralized baseline" "$(calc "$s3 - $s2")" \
+  "two local filters + master + centralized + nav_now" "$(calc "$s3 - $s2")" \
   "recorder (every topic to CSV, truth at 100 Hz)" "$(calc "$s4 - $s3")" \
   "the whole launch file" "$s4" \
-  "the federated vehicle (synchronizer, filters, master)" "$(calc "$s3 - $s1")"
+  "the federated vehicle (synchronizer, filters, master, nav_now)" "$(calc "$s3 - $s1")"
 echo "   target: the federated vehicle <= 10 % of one core"
 
 echo "2. four processes (demo_nodes.yaml), real time"
@@ -186,7 +192,7 @@ for r in "1 process $b1 $c1 $m1 $x1" "4 processes $b4 $c4 $m4 $x4"; do
   printf "   %-16s %6.1f (%4.0fx) %18s %10.2f %16s\n" "$1 $2" "$3" "$(calc "$data_shipped / $3")" \
     "$([ "$6" = - ] && echo - || printf "%.0fx" "$6")" "$4" "$mb"
 done
-printf "   CPU of 4 processes over 1: %.2f; wall time includes start-up and the end (one process: 0.2 s\n   after the data is through; four: the 2 s idle end of the nodes that take input from another)\n" \
+printf "   CPU of 4 processes over 1: %.2f; wall time includes start-up and the end (a node ends 0.2 s\n   after its data is through; across processes the end travels from node to node)\n" \
   "$(calc "$c4 / $c1")"
 same=0; differ=""
 for f in "$work/one/run"/*.csv; do

@@ -37,6 +37,7 @@ TEST(Strand, NeverRunsTwoTasksAtOnceAcrossThreads) {
     });
   for (auto& th : threads)
     th.join();
+  strand.sync();
   strand.close();
   EXPECT_EQ(max_inside.load(), 1);
   EXPECT_EQ(count, 80000);
@@ -50,24 +51,9 @@ TEST(Strand, NestedPostIsQueuedNotReentrant) {
     strand.post([&] { order.push_back(3); });  // e.g. a sample published back to ourselves
     order.push_back(2);
   });
+  strand.sync();  // the first task, which posted the third
+  strand.sync();  // the third
   EXPECT_EQ(order, (std::vector<int>{1, 2, 3}));
-}
-
-TEST(Strand, DispatchRunsInPlaceWhenIdleAndQueuesWhenBusy) {
-  Strand strand;
-  std::vector<int> order;
-  strand.dispatch([&] {
-    order.push_back(1);
-    strand.dispatch([&] { order.push_back(3); });  // busy: queued behind the running task
-    order.push_back(2);
-  });
-  strand.dispatch([&] { order.push_back(4); });
-  EXPECT_EQ(order, (std::vector<int>{1, 2, 3, 4}));
-  std::string seen;
-  Strand failing([&](const char* what) { seen = what; });
-  failing.dispatch([] { throw std::runtime_error("bad sample"); });
-  EXPECT_EQ(seen, "bad sample");
-  EXPECT_EQ(failing.failures(), 1);
 }
 
 TEST(Strand, HeldUntilReleasedAndClosedRefuses) {
@@ -75,8 +61,10 @@ TEST(Strand, HeldUntilReleasedAndClosedRefuses) {
   int runs = 0;
   strand.post([&] { ++runs; });
   strand.post([&] { ++runs; });
+  strand.sync();  // returns at once while held
   EXPECT_EQ(runs, 0);
   strand.release();
+  strand.sync();
   EXPECT_EQ(runs, 2);
   strand.close();
   EXPECT_FALSE(strand.post([&] { ++runs; }));
@@ -89,6 +77,7 @@ TEST(Strand, ExceptionsAreCaughtAndReported) {
   strand.post([] { throw std::runtime_error("boom"); });
   int after = 0;
   strand.post([&] { ++after; });
+  strand.sync();
   EXPECT_EQ(seen, "boom");
   EXPECT_EQ(strand.failures(), 1);
   EXPECT_EQ(after, 1);
@@ -96,7 +85,7 @@ TEST(Strand, ExceptionsAreCaughtAndReported) {
 
 TEST(WorkerStrand, RunsEveryTaskInOrderOnItsOwnThreadNeverTwoAtOnce) {
   // GIVEN a worker strand fed by four threads
-  Strand strand({}, StrandOptions{false, true, 0, "w"});
+  Strand strand({}, StrandOptions{false, 0, "w"});
   std::atomic<int> inside{0}, max_inside{0};
   std::atomic<bool> on_poster{false};
   std::vector<std::vector<int>> seen(4);  // per poster, in the order the strand ran them
@@ -133,7 +122,7 @@ TEST(WorkerStrand, RunsEveryTaskInOrderOnItsOwnThreadNeverTwoAtOnce) {
 
 TEST(WorkerStrand, HeldUntilReleasedThenCaughtExceptionsDoNotStopIt) {
   std::string seen;
-  Strand strand([&](const char* what) { seen = what; }, StrandOptions{true, true, 0, "w"});
+  Strand strand([&](const char* what) { seen = what; }, StrandOptions{true, 0, "w"});
   std::atomic<int> runs{0};
   strand.post([&] { ++runs; });
   strand.post([] { throw std::runtime_error("boom"); });
@@ -150,7 +139,7 @@ TEST(WorkerStrand, HeldUntilReleasedThenCaughtExceptionsDoNotStopIt) {
 
 TEST(WorkerStrand, AFullQueueHoldsBackAPublisherInItsScopeButNeverAPlainPoster) {
   // GIVEN a slow consumer with a queue limit of 8
-  Strand slow({}, StrandOptions{false, true, 8, "slow"});
+  Strand slow({}, StrandOptions{false, 8, "slow"});
   std::atomic<int> ran{0};
   std::atomic<int> max_queued{0};
   std::atomic<int> posted{0};
@@ -181,8 +170,8 @@ TEST(WorkerStrand, AFullQueueHoldsBackAPublisherInItsScopeButNeverAPlainPoster) 
 TEST(WorkerStrand, TwoFullStrandsFeedingEachOtherDoNotDeadlock) {
   // GIVEN two strands with a limit of 4 whose tasks each post to the other (the master's reset
   // command to a local filter whose estimates feed the master)
-  Strand a({}, StrandOptions{false, true, 4, "a"});
-  Strand b({}, StrandOptions{false, true, 4, "b"});
+  Strand a({}, StrandOptions{false, 4, "a"});
+  Strand b({}, StrandOptions{false, 4, "b"});
   std::atomic<int> hops{0};
   std::function<void(Strand&, Strand&, int)> bounce = [&](Strand& self, Strand& other, int left) {
     ++hops;
@@ -212,8 +201,8 @@ TEST(WorkerStrand, StrandsOfOneExecutorShareItsThreadAndNeverWaitForEachOther) {
   // GIVEN two strands on one executor (the components of one node), the second with a queue
   // limit of 4
   Executor executor("node");
-  Strand producer({}, StrandOptions{false, true, 4, "producer", &executor});
-  Strand consumer({}, StrandOptions{false, true, 4, "consumer", &executor});
+  Strand producer({}, StrandOptions{false, 4, "producer", &executor});
+  Strand consumer({}, StrandOptions{false, 4, "consumer", &executor});
   std::thread::id producer_thread, consumer_thread;
   std::vector<int> got;
   // WHEN a task of the first publishes 1000 samples to the second (in a BackpressureScope, as
@@ -245,8 +234,8 @@ TEST(WorkerStrand, StrandsOfOneExecutorShareItsThreadAndNeverWaitForEachOther) {
 // that spins gets its CPU, one that only sleeps gets next to none.
 TEST(WorkerStrand, EachStrandIsChargedTheCpuTimeOfItsOwnTasks) {
   Executor executor("cpu");
-  Strand busy({}, StrandOptions{false, true, 0, "busy", &executor});
-  Strand idle({}, StrandOptions{false, true, 0, "idle", &executor});
+  Strand busy({}, StrandOptions{false, 0, "busy", &executor});
+  Strand idle({}, StrandOptions{false, 0, "idle", &executor});
   for (int i = 0; i < 20; ++i) {
     busy.post([] {  // 5 ms of this thread's CPU time, however loaded the machine
       auto cpu = [] {
@@ -274,7 +263,7 @@ TEST(WorkerStrand, EachStrandIsChargedTheCpuTimeOfItsOwnTasks) {
 TEST(TimerService, SampleClockTicksOnAWorkerStrandHaveRunWhenPollReturns) {
   ManualClock clock(0);
   TimerService timers(clock);
-  Strand strand({}, StrandOptions{false, true, 0, "w"});
+  Strand strand({}, StrandOptions{false, 0, "w"});
   std::vector<int64_t> at;  // written by the worker, read after poll() returned
   timers.every(10, strand, [&] { at.push_back(clock.now_ns()); });
   for (int64_t t = 5; t <= 40; t += 5) {

@@ -61,8 +61,7 @@ class ComponentHost {
         node_(node),
         log_(node + "/" + config.name),
         strand_([this](const char* what) { onCallbackError(what); },
-                StrandOptions{/*held=*/true, /*worker=*/true, config.queue_limit, config.name,
-                              &executor}) {}
+                StrandOptions{/*held=*/true, config.queue_limit, config.name, &executor}) {}
 
   ~ComponentHost() { teardown(); }
 
@@ -178,7 +177,7 @@ class ComponentHost {
           // Heartbeats (a driver listens to the other nodes') are not data: a node that hears
           // them is still idle (`fusion launch --idle`).
           if (data) activity_.fetch_add(1, std::memory_order_relaxed);
-          strand_.dispatch([this, in, s] {
+          strand_.post([this, in, s] {
             if (!in->from.empty()) {
               const std::string& src = in->header(s.get()).source();
               if (std::find(in->from.begin(), in->from.end(), src) == in->from.end()) {

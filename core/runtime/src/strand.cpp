@@ -91,12 +91,10 @@ void Executor::run() {
 // ---- Strand ----
 
 Strand::Strand(ErrorHandler on_error, StrandOptions options)
-    : running_(options.held && !options.worker),
-      held_(options.held),
+    : held_(options.held),
       on_error_(std::move(on_error)),
-      limit_(options.worker ? options.queue_limit : 0),
+      limit_(options.queue_limit),
       name_(std::move(options.name)) {
-  if (!options.worker) return;
   executor_ = options.executor;
   if (!executor_) {
     own_executor_ = std::make_unique<Executor>(name_);
@@ -119,17 +117,11 @@ bool Strand::post(Task task) {
   if (closed_) return false;
   queue_.push_back(std::move(task));
   ++posted_;
-  if (executor_) {
-    const bool schedule = !held_ && !scheduled_;
-    if (schedule) scheduled_ = true;
-    if (limit_ > 0 && queue_.size() >= limit_) noteFull();
-    lock.unlock();
-    if (schedule) executor_->schedule(this);
-    return true;
-  }
-  if (running_) return true;  // the running thread will drain it
-  running_ = true;
-  drain(lock);
+  const bool schedule = !held_ && !scheduled_;
+  if (schedule) scheduled_ = true;
+  if (limit_ > 0 && queue_.size() >= limit_) noteFull();
+  lock.unlock();
+  if (schedule) executor_->schedule(this);
   return true;
 }
 
@@ -137,18 +129,6 @@ void Strand::fail(const char* what) {
   if (on_error_) on_error_(what);
   std::lock_guard<std::mutex> lock(mutex_);
   ++failures_;
-}
-
-void Strand::drain(std::unique_lock<std::mutex>& lock) {
-  while (!queue_.empty() && !closed_) {
-    Task t = std::move(queue_.front());
-    queue_.pop_front();
-    lock.unlock();
-    runGuarded(t);
-    lock.lock();
-  }
-  running_ = false;
-  idle_.notify_all();
 }
 
 bool Strand::runBatch() {
@@ -180,15 +160,11 @@ bool Strand::runBatch() {
 void Strand::release() {
   std::unique_lock<std::mutex> lock(mutex_);
   held_ = false;
-  if (executor_) {
-    const bool schedule = !scheduled_ && !queue_.empty() && !closed_;
-    if (schedule) scheduled_ = true;
-    lock.unlock();
-    if (schedule) executor_->schedule(this);
-    progress_.notify_all();
-    return;
-  }
-  drain(lock);
+  const bool schedule = !scheduled_ && !queue_.empty() && !closed_;
+  if (schedule) scheduled_ = true;
+  lock.unlock();
+  if (schedule) executor_->schedule(this);
+  progress_.notify_all();
 }
 
 void Strand::close() {
@@ -196,23 +172,15 @@ void Strand::close() {
   closing_ = true;
   closed_ = true;
   queue_.clear();
-  if (executor_) {
-    progress_.notify_all();
-    lock.unlock();
-    executor_->unschedule(this);  // and waits while a task of it runs
-    lock.lock();
-    if (tl_running != this) idle_.wait(lock, [this] { return !running_; });
-    return;
-  }
-  if (held_) {  // never released (a node whose start failed): nothing runs, nothing to wait for
-    held_ = false;
-    running_ = false;
-  }
-  idle_.wait(lock, [this] { return !running_; });
+  progress_.notify_all();
+  lock.unlock();
+  executor_->unschedule(this);  // and waits while a task of it runs
+  lock.lock();
+  if (tl_running != this) idle_.wait(lock, [this] { return !running_; });
 }
 
 void Strand::sync() {
-  if (!executor_ || tl_executor == executor_) return;
+  if (tl_executor == executor_) return;
   std::unique_lock<std::mutex> lock(mutex_);
   const uint64_t target = posted_;
   ++waiters_;

@@ -71,7 +71,7 @@ void TimerService::fireDue(std::unique_lock<std::mutex>& lock) {
     if (std::find(posted.begin(), posted.end(), t.strand) == posted.end())
       posted.push_back(t.strand);
   }
-  // A sample clock's poll() returns once the ticks ran (on a worker strand too): the caller
+  // A sample clock's poll() returns once the ticks ran on their strands: the caller
   // advances the clock next, and a tick must see the time it fired at.
   if (!clock_.isWallClock())
     for (Strand* s : posted)

@@ -4,19 +4,17 @@
 // Exceptions thrown by a task are caught, counted and reported through the error handler; they
 // never escape into the thread that runs them.
 //
-// Two ways to run:
-// - Inline (the default, for tests and tools): no thread. The thread that posts to an idle strand
-//   runs the task at once and then drains whatever was posted meanwhile; a post to a busy strand
-//   only enqueues, so a nested post is queued, never re-entered.
-// - On an executor (StrandOptions::worker): an Executor's thread runs the tasks. A node has one
-//   executor for all its components' strands; a worker strand given none gets a thread of its
-//   own. A post only enqueues, so no component code ever runs on a Fast DDS thread (a listener,
-//   or inside another component's write() for in-process delivery). That is the runtime's one
-//   rule against the stalls of lossless replay across processes: a thread that waits for
-//   acknowledgments or for room is never one that DDS needs to take them in. Samples that one
-//   component of a node publishes to another are run by the same thread, without a hand-off.
+// An Executor's thread runs the tasks. A node has one executor for all its components' strands;
+// a strand given none gets a thread of its own. A post only enqueues, so no component code ever
+// runs on a Fast DDS thread (a listener, or inside another component's write() for in-process
+// delivery), nor re-enters a task that posts to its own strand. That is the runtime's one rule
+// against the stalls of lossless replay across processes: a thread that waits for
+// acknowledgments or for room is never one that DDS needs to take them in. Samples that one
+// component of a node publishes to another are run by the same thread, without a hand-off.
+// (Until 2026-12-22 a strand could also run inline, on the posting thread; only unit tests used
+// it, so there is one way now.)
 //
-// Backpressure (worker strands with a queue_limit). A post never blocks: a DDS thread may be
+// Backpressure (strands with a queue_limit). A post never blocks: a DDS thread may be
 // posting. Instead, a thread inside a BackpressureScope (Publisher::publish wraps its write in
 // one) that posted to a full strand waits, when it leaves the scope, until the strand has worked
 // its queue down to half the limit. So a replay driver, or a component that publishes faster
@@ -69,13 +67,11 @@ struct StrandOptions {
   /// Tasks queue up until release() (a node holds its components' strands until every
   /// component is configured, so no callback runs before start()).
   bool held = false;
-  /// Run the tasks on an executor's thread (see the file comment).
-  bool worker = false;
-  /// Worker strands: the queue length at which posters in a BackpressureScope wait (0: never).
+  /// The queue length at which posters in a BackpressureScope wait (0: never).
   std::size_t queue_limit = 0;
   /// For the messages of a stalled queue (the component's instance name).
   std::string name;
-  /// Worker strands: the executor to run on; none: a thread of the strand's own.
+  /// The executor to run on; none: a thread of the strand's own.
   Executor* executor = nullptr;
 };
 
@@ -84,65 +80,45 @@ class Strand {
   using Task = std::function<void()>;
   using ErrorHandler = std::function<void(const char* what)>;
 
+  /// A strand on a thread of its own.
   explicit Strand(ErrorHandler on_error = {}, bool held = false)
-      : Strand(std::move(on_error), StrandOptions{held, false, 0, {}, nullptr}) {}
+      : Strand(std::move(on_error), StrandOptions{held, 0, {}, nullptr}) {}
   Strand(ErrorHandler on_error, StrandOptions options);
   ~Strand();
   Strand(const Strand&) = delete;
   Strand& operator=(const Strand&) = delete;
 
-  /// Runs or enqueues the task. Returns false (and drops the task) once close() was called.
+  /// Enqueues the task. Returns false (and drops the task) once close() was called.
   bool post(Task task);
-  /// The same, but an idle inline strand runs `f` in place without wrapping it in a Task (no
-  /// allocation on the hot path); a busy one, or a worker strand, queues it.
-  template <class F>
-  bool dispatch(F&& f) {
-    if (executor_) return post(Task(std::forward<F>(f)));
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (closed_) return false;
-    if (running_ || !queue_.empty()) {
-      queue_.emplace_back(std::forward<F>(f));
-      return true;
-    }
-    running_ = true;
-    lock.unlock();
-    runGuarded(f);
-    lock.lock();
-    drain(lock);
-    return true;
-  }
-  /// Starts running the tasks queued while held (inline: on the calling thread).
+  /// Starts running the tasks queued while held.
   void release();
   /// Refuses new tasks, drops queued ones and waits until a running task has returned. Must not
   /// be called from inside a task of this strand.
   void close();
-  /// Worker strands: returns once every task posted before the call has run (or the strand was
-  /// closed or is held). Inline strands have run them already. Not from this strand's executor.
+  /// Returns once every task posted before the call has run (or the strand was closed or is
+  /// held). From a task of this strand's executor it returns at once (it cannot wait there).
   void sync();
   /// May a reader take another sample for this strand now (ReaderFlow::admit)? Always inside a
   /// BackpressureScope (in-process delivery within a publisher's write: the publisher waits for
   /// room afterwards instead, when it can); elsewhere (a DDS receive thread, or the strand's own
   /// resume task), only while the queue is below the limit.
   bool admit();
-  /// Tasks queued or running (a worker strand that still has work).
+  /// Tasks queued or running (the strand still has work).
   bool busy() const;
   /// Tasks that threw.
   long failures() const;
   /// Backpressure waits given up because the strand made no progress for 10 s.
   long stalls() const { return stalls_.load(); }
-  /// Worker strands: CPU time its tasks used so far, s (thread time, measured per batch by the
-  /// executor). Inline strands: 0.
+  /// CPU time its tasks used so far, s (thread time, measured per batch by the executor).
   double cpuSeconds() const { return static_cast<double>(cpu_ns_.load()) * 1e-9; }
 
  private:
   friend class Executor;
   friend class BackpressureScope;
-  void drain(std::unique_lock<std::mutex>& lock);
   bool runBatch();  // on the executor: a few tasks; true when more are queued (still scheduled)
   void waitForRoom();
   void noteFull();  // the calling thread, in a scope, found this strand full
-  template <class F>
-  void runGuarded(F& f) {
+  void runGuarded(Task& f) {
     try {
       f();
     } catch (const std::exception& e) {
@@ -154,15 +130,15 @@ class Strand {
   void fail(const char* what);
   mutable std::mutex mutex_;
   std::condition_variable idle_;      // the running task returned
-  std::condition_variable progress_;  // worker: a task ran (waiters for room or sync)
+  std::condition_variable progress_;  // a task ran (waiters for room or sync)
   std::deque<Task> queue_;
-  bool running_;
-  bool held_;  // held and not released yet (inline: running_ stands for the hold)
+  bool running_ = false;
+  bool held_;  // held and not released yet
   bool closed_ = false;
   long failures_ = 0;
   ErrorHandler on_error_;
   std::unique_ptr<Executor> own_executor_;
-  Executor* executor_ = nullptr;  // null: inline
+  Executor* executor_ = nullptr;  // own_executor_'s or the one given
   const std::size_t limit_;
   const std::string name_;
   bool scheduled_ = false;  // in the executor's ready list, or running there

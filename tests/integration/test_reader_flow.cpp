@@ -128,3 +128,28 @@ TEST(ReaderFlow, ABestEffortReaderDropsAndCountsWhatItCannotTakeAndNeverPauses) 
   EXPECT_EQ(got.stamps, (std::vector<int64_t>{2000, 2001, 2002, 2003, 2004}));
   EXPECT_EQ(dropped.load(), kDropped);
 }
+
+// A transient-local writer hands a new reader its history as soon as they match, which may be
+// before create_datareader() has returned the reader: the samples must be taken all the same
+// (taking from the reader not yet returned crashed a node at start-up, 2026-12-22).
+TEST(ReaderFlow, SamplesThatComeWhileTheReaderIsCreatedAreTaken) {
+  QosSettings qos;
+  qos.reliable = true;
+  qos.transient_local = true;
+  qos.history_depth = 100;
+  auto writer = participant().createWriter("flow_history", WireTraits<msg::Imu>::name, qos);
+  for (int i = 0; i < 50; ++i) {
+    msg::Imu m = imu(i);
+    ASSERT_TRUE(writer->write(&m));
+  }
+  for (int round = 0; round < 20; ++round) {
+    Received got;
+    auto reader = participant().createReader("flow_history", WireTraits<msg::Imu>::name, qos,
+                                             [&](SampleHandle s) { got.add(s); });
+    ASSERT_TRUE(waitUntil([&] { return got.size() >= 50; }))
+        << "round " << round << ": " << got.size() << " of 50";
+    std::lock_guard<std::mutex> lock(got.m);
+    for (int i = 0; i < 50; ++i)
+      ASSERT_EQ(got.stamps[static_cast<std::size_t>(i)], i) << "round " << round;
+  }
+}

@@ -272,15 +272,21 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
         on_sample_(std::move(on_sample)),
         flow_(std::move(flow)) {}
   ~ReaderImpl() override {
-    if (reader_) {
-      reader_->set_listener(nullptr);
-      p_->subscriber->delete_datareader(reader_);
+    if (fdds::DataReader* r = reader_.load()) {
+      r->set_listener(nullptr);
+      p_->subscriber->delete_datareader(r);
     }
   }
   int matchedWriters() const override { return matched_.load(); }
   const std::string& topic() const override { return topic_; }
 
-  void on_data_available(fdds::DataReader*) override {
+  void on_data_available(fdds::DataReader* r) override {
+    // A sample can come while create_datareader() is still running, before it returned the
+    // reader (a transient-local writer of another process answers the reader's announcement at
+    // once): the reader is the one Fast DDS names here. Taking from the unset member crashed a
+    // node at start-up (SIGSEGV in take_next_sample, 1 of 10 four-process runs, 2026-12-22).
+    fdds::DataReader* none = nullptr;
+    reader_.compare_exchange_strong(none, r);
     {
       std::lock_guard<std::mutex> lock(pause_mutex_);
       if (paused_) {  // resume() takes it; tell it to look again
@@ -294,7 +300,7 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   }
 
   void resume() override {
-    if (!reader_) return;
+    if (!reader_.load()) return;
     for (;;) {
       {
         std::lock_guard<std::mutex> lock(pause_mutex_);
@@ -327,7 +333,7 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
     if (s.total_count_change > 0) emit(TopicEvent::Kind::kSampleLost, s.total_count);
   }
-  fdds::DataReader* reader_ = nullptr;
+  std::atomic<fdds::DataReader*> reader_{nullptr};
 
  private:
   // Takes and hands on every available sample; false when admit() paused the reader first.
@@ -342,7 +348,7 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
       }
       std::shared_ptr<void> data = makeSample(type_);
       (void)takeUndecodable();
-      const auto rc = reader_->take_next_sample(data.get(), &info);
+      const auto rc = reader_.load()->take_next_sample(data.get(), &info);
       // A payload that did not decode: Fast DDS 2.9.1 removes it and answers NO_DATA, whatever
       // may follow it in the history, so look again.
       if (takeUndecodable()) {
@@ -542,7 +548,7 @@ std::unique_ptr<TopicReader> Participant::createReader(
     rq.resource_limits().allocated_samples = std::min(qos.history_depth, 100);
   }
   r->reader_ = impl_->subscriber->create_datareader(t, rq, r.get(), fdds::StatusMask::all());
-  if (!r->reader_) throw DdsError("cannot create a reader on topic '" + topic + "'");
+  if (!r->reader_.load()) throw DdsError("cannot create a reader on topic '" + topic + "'");
   return r;
 }
 

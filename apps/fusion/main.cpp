@@ -586,10 +586,9 @@ int main(int argc, char** argv) {
     }
     if (cmd == "report") {
       if (a.positional.size() != 1) throw std::invalid_argument("report needs one RUN_DIR");
-      std::fputs(
-          fusion::app::report(a.positional[0], a.options.count("out") ? a.options.at("out") : "")
-              .c_str(),
-          stdout);
+      const auto r =
+          fusion::app::report(a.positional[0], a.options.count("out") ? a.options.at("out") : "");
+      std::fputs(fusion::app::formatReport(r).c_str(), stdout);
       return 0;
     }
     if (cmd == "allan") {

@@ -78,13 +78,9 @@ Series writeEstimator(const fs::path& nav, const std::vector<Truth>* truth,
   return s;
 }
 
-struct Plot {
-  std::string file, title, caption;
-};
-
 }  // namespace
 
-std::string report(const std::string& run_dir, const std::string& out_dir_in) {
+Report report(const std::string& run_dir, const std::string& out_dir_in) {
   const fs::path dir(run_dir);
   if (!fs::is_directory(dir)) throw std::runtime_error(run_dir + ": not a run folder");
   const auto names = estimators(dir);
@@ -132,7 +128,12 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
       f << static_cast<double>(row.t_ns) * 1e-9 << ' ' << ne.x() << ' ' << ne.y() << '\n';
     }
   }
-  std::vector<Plot> plots;
+  Report rep;
+  rep.estimators = names;
+  rep.has_truth = has_truth;
+  rep.has_fixes = has_fixes;
+  rep.out_dir = out.string();
+  std::vector<ReportPlot>& plots = rep.plots;
   std::ostringstream gp;
   gp << gnuplotTerminal() << "set grid\n"
      << "set key outside right\nset format y '%g'\n";
@@ -224,6 +225,7 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
         comps.push_back(fn.substr(7, fn.size() - 11));
     }
     std::sort(comps.begin(), comps.end());
+    rep.components = comps;
     if (!comps.empty()) {
       gp << "set output " << q(out / "health.png") << "\nset title 'Health status (offset per "
          << "component): 0 ok, 1 degraded, 2 failed'\nset xlabel 'time (s)'\nset ylabel ''\n"
@@ -255,7 +257,7 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
     throw std::runtime_error("gnuplot failed on " + (out / "report.gp").string() + ": see " +
                              (out / "gnuplot.log").string());
   // The page.
-  std::string table;
+  std::string& table = rep.accuracy_table;
   if (has_truth) {
     try {
       table = evaluateRun(run_dir, 10);
@@ -274,9 +276,13 @@ std::string report(const std::string& run_dir, const std::string& out_dir_in) {
     html << "<h2>" << p.title << "</h2>\n<p>" << p.caption << "</p>\n<img src='" << p.file
          << "' alt='" << p.title << "'>\n";
   html << "</body></html>\n";
+  return rep;
+}
+
+std::string formatReport(const Report& r) {
   std::ostringstream s;
-  s << plots.size() << " plots and report.html in " << out.string() << '\n';
-  for (const auto& p : plots)
+  s << r.plots.size() << " plots and report.html in " << r.out_dir << '\n';
+  for (const auto& p : r.plots)
     s << "  " << p.file << '\n';
   return s.str();
 }

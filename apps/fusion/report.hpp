@@ -7,8 +7,31 @@
 // every component over time; plus report.html showing them with the accuracy table. Default
 // DIR: RUN_DIR/report. Throws std::runtime_error naming what is missing (gnuplot, nav files).
 #include <string>
+#include <vector>
 
 namespace fusion::app {
-/// Returns a summary listing the files written.
-std::string report(const std::string& run_dir, const std::string& out_dir);
+
+/// One picture of the report.
+struct ReportPlot {
+  std::string file;     // PNG file name inside Report::out_dir
+  std::string title;    // its heading on the page
+  std::string caption;  // what it shows
+};
+
+/// What `fusion report` made: the CLI prints formatReport() of it, tests assert on it.
+struct Report {
+  std::string out_dir;                  // where the pictures, report.html and data/ are
+  std::vector<std::string> estimators;  // from the run's nav_<estimator>.csv, sorted
+  std::vector<std::string> components;  // with a health_<component>.csv, sorted (health.png)
+  bool has_truth = false;               // truth.csv: error plots and the accuracy table
+  bool has_fixes = false;               // gnss.csv: the fixes on the trajectory plot
+  std::vector<ReportPlot> plots;        // in page order
+  std::string accuracy_table;           // fusion evaluate's table on the page (empty: no truth)
+};
+
+/// Writes the report of a run folder into out_dir (empty: RUN_DIR/report).
+Report report(const std::string& run_dir, const std::string& out_dir);
+/// The summary the CLI prints: how many plots, where, and each file.
+std::string formatReport(const Report& r);
+
 }  // namespace fusion::app

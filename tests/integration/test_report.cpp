@@ -1,15 +1,21 @@
 // `fusion report` on a recorded run (the federated vehicle with sensor faults,
 // tests/launch/faults.yaml): every expected plot is a real PNG image of some size, the page
-// shows each one, and the data behind the error plots has the estimator's 3-sigma band.
+// shows each one, and the data behind the error plots has the estimator's 3-sigma band. The
+// report is asserted on as the struct the tools library returns (fusion::app::Report), and the
+// CLI prints exactly its summary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "launch_to_end.hpp"
 #include "process.hpp"
 #include "read_file.hpp"
+#include "report.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -50,5 +56,30 @@ TEST(Report, DrawsTrajectoryErrorsNisAndHealthOfARecordedRun) {
   for (double x; ls >> x;)
     ++n;
   EXPECT_EQ(n, 11) << line;
+
+  // The same report through the library, into the same folder: what the CLI printed is its
+  // summary, and the struct says what is there.
+  const fusion::app::Report r = fusion::app::report(root + "/faults", "");
+  EXPECT_NE(rep.log().find(fusion::app::formatReport(r)), std::string::npos)
+      << rep.log() << "\n---\n"
+      << fusion::app::formatReport(r);
+  EXPECT_EQ(fsys::path(r.out_dir), out);
+  EXPECT_EQ(r.estimators, (std::vector<std::string>{"local_gnss", "local_mag", "master"}));
+  EXPECT_TRUE(r.has_truth);
+  EXPECT_TRUE(r.has_fixes);
+  EXPECT_NE(r.accuracy_table.find("master"), std::string::npos) << r.accuracy_table;
+  std::vector<std::string> files;
+  for (const auto& p : r.plots) {
+    files.push_back(p.file);
+    EXPECT_FALSE(p.title.empty()) << p.file;
+    EXPECT_FALSE(p.caption.empty()) << p.file;
+    EXPECT_TRUE(fsys::exists(out / p.file)) << p.file;
+  }
+  EXPECT_EQ(files,
+            (std::vector<std::string>{"trajectory.png", "errors_local_gnss.png",
+                                      "errors_local_mag.png", "errors_master.png",
+                                      "nis_local_gnss.png", "nis_local_mag.png", "health.png"}));
+  for (const char* c : {"local_gnss", "local_mag", "master"})
+    EXPECT_NE(std::find(r.components.begin(), r.components.end(), c), r.components.end()) << c;
   fsys::remove_all(root);
 }

@@ -341,8 +341,19 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
                   "treated as a failure");
       else
         log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
-      if (WIFSIGNALED(status)) cleanSharedMemory(log, "the killed node");
-      if (c.node->respawn && c.respawns < c.node->max_respawns) {
+      const bool respawn = c.node->respawn && c.respawns < c.node->max_respawns;
+      // A node that comes back takes its place again, shared-memory ports included: the live
+      // nodes still map the port segments of the dead one, and removing them now would leave
+      // them writing into unlinked memory while the new node listens on new segments of the
+      // same names (the stream to the respawned node never resumed, 1 CI run in ~25). So the
+      // segments of a respawned node are removed when the launch ends.
+      if (WIFSIGNALED(status)) {
+        if (respawn)
+          killed = true;
+        else
+          cleanSharedMemory(log, "the killed node");
+      }
+      if (respawn) {
         ++c.respawns;
         c.pid = spawn(opt, c.node->name, /*rejoin=*/true);
         c.running = true;

@@ -406,7 +406,7 @@ void StreamDriver::run() {
     if (publisherMatched() < wait_for_)
       log().warn("streaming with ", publisherMatched(), " of ", wait_for_,
                  " expected subscribers after ", match_timeout_s_, " s");
-    if (speed_ == 0) setFlowControl(48);
+    if (speed_ == 0) setFlowControl();
     const int64_t resume = rejoin_ ? resumeTime() : INT64_MIN;
     const auto wall0 = Clock::now();
     auto next_progress = wall0 + std::chrono::duration<double>(progress_period_s_);

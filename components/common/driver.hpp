@@ -81,8 +81,8 @@ class StreamDriver : public runtime::Component {
   virtual bool produce(int64_t* available_ns) = 0;
   /// Publishes the prepared sample (on the streaming thread).
   virtual void publishPrepared() = 0;
-  /// Flow-control hook: the publisher of the stream.
-  virtual void setFlowControl(int every) = 0;
+  /// Flow-control hook: the publisher(s) of the stream, at the widest lossless window.
+  virtual void setFlowControl() = 0;
   /// The end of the stream: waits for the readers' acknowledgments, then deletes the writer so
   /// that they see the stream end (a synchronizer stops waiting for it).
   virtual bool closePublisher(int64_t timeout_ns) = 0;
@@ -142,7 +142,7 @@ class PublishingDriver : public StreamDriver {
   int64_t length_ns_ = -1;  // sample-time length of the source, -1 unknown
 
  private:
-  void setFlowControl(int every) override { out_.flowControl(every); }
+  void setFlowControl() override { out_.flowControl(); }
   bool closePublisher(int64_t timeout_ns) override { return out_.close(timeout_ns); }
   bool drainPublisher(int64_t timeout_ns) override { return out_.drain(timeout_ns); }
   uint64_t flowTimeouts() const override { return out_.flowTimeouts(); }

@@ -545,9 +545,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   }
   // A data-paced replay is lossless on both of its topics: without flow control on the raw one
   // its epochs outran a reader in another process (a recorder there lost 72 % of them).
-  void setFlowControl(int every) override {
-    out_.flowControl(every);
-    if (source() == "rinex" || sky_) raw_.flowControl(every);
+  void setFlowControl() override {
+    out_.flowControl();
+    if (source() == "rinex" || sky_) raw_.flowControl();
   }
   // Streaming starts when the fixes' readers matched; the raw topic's readers must have matched
   // too when the launch file has any (else a reader in another process misses the first epochs

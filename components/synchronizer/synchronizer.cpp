@@ -125,10 +125,11 @@ class Synchronizer : public runtime::Component {
             .doc("no interpolation across a longer gap"),
         ParamSpec::String("flow_control", "auto")
             .oneOf({"auto", "true", "false"})
-            .doc("output back-pressure: wait for the consumers' acknowledgments every 48 "
-                 "samples (replay as fast as possible, lossless, without overrunning a slow "
-                 "consumer in any process); auto: when a source is lossless (a data-paced "
-                 "replay, see `lossless`)"),
+            .doc("output back-pressure: wait for the consumers' acknowledgments every 500 "
+                 "samples, or half the output topic's history depth if less (replay as fast as "
+                 "possible, lossless, "
+                 "without overrunning a slow consumer in any process); auto: when a source is "
+                 "lossless (a data-paced replay, see `lossless`)"),
     };
     s.topics = {
         {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
@@ -197,7 +198,7 @@ class Synchronizer : public runtime::Component {
                      std::llround(p.getDouble("max_gap_ms") * 1e6), interpolate);
     out_ = advertise<msg::SyncedSample>("out");
     const std::string flow = p.getString("flow_control");
-    if (flow == "true" || (flow == "auto" && !held_.empty())) out_.flowControl(48);
+    if (flow == "true" || (flow == "auto" && !held_.empty())) out_.flowControl();
     if (id_[0] >= 0)
       subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
         const auto v = sensors::checkImu(arr(m.angular_rate_radps()), arr(m.specific_force_mps2()),

@@ -33,6 +33,7 @@ class CountingWriter : public TopicWriter {
   }
   int matchedReaders() const override { return w_->matchedReaders(); }
   const std::string& topic() const override { return w_->topic(); }
+  int historyDepth() const override { return w_->historyDepth(); }
   void close() override { w_->close(); }
 
  private:

@@ -211,9 +211,12 @@ class EndpointEvents {
 
 class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, EndpointEvents {
  public:
-  WriterImpl(std::shared_ptr<Participant::Impl> p, std::string topic,
+  WriterImpl(std::shared_ptr<Participant::Impl> p, std::string topic, int depth,
              std::function<void(const TopicEvent&)> on_event)
-      : EndpointEvents(std::move(on_event)), p_(std::move(p)), topic_(std::move(topic)) {}
+      : EndpointEvents(std::move(on_event)),
+        p_(std::move(p)),
+        topic_(std::move(topic)),
+        depth_(depth) {}
   ~WriterImpl() override { close(); }
   void close() override {
     std::lock_guard<std::mutex> lock(close_mutex_);
@@ -241,6 +244,7 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   }
   int matchedReaders() const override { return matched_.load(); }
   const std::string& topic() const override { return topic_; }
+  int historyDepth() const override { return depth_; }
 
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
     matchedChanged(s.current_count, s.current_count_change);
@@ -258,6 +262,7 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   std::mutex close_mutex_;
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_;
+  int depth_;
 };
 
 class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, EndpointEvents {
@@ -516,7 +521,7 @@ std::unique_ptr<TopicWriter> Participant::createWriter(
     const std::string& topic, const std::string& type_name, const QosSettings& qos,
     std::function<void(const TopicEvent&)> on_event) {
   fdds::Topic* t = impl_->topic(topic, type_name);
-  auto w = std::make_unique<WriterImpl>(impl_, topic, std::move(on_event));
+  auto w = std::make_unique<WriterImpl>(impl_, topic, qos.history_depth, std::move(on_event));
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   applyCommon(wq, qos);
   wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;

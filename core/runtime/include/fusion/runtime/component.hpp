@@ -17,6 +17,7 @@
 //   };
 //   FUSION_REGISTER_COMPONENT("relay", Relay)
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -64,12 +65,24 @@ class Publisher {
     return ok;
   }
   /// Lossless mode: after every `every` samples, wait (up to timeout_ns) until every matched
-  /// reader acknowledged them. Use every <= half the topic's history depth. Blocks the caller,
-  /// and so pushes back on whoever feeds it: for replay as fast as the pipeline takes it.
-  void flowControl(int every, int64_t timeout_ns = 2'000'000'000) {
-    flow_every_ = every;
+  /// reader acknowledged them. Blocks the caller, and so pushes back on whoever feeds it: for
+  /// replay as fast as the pipeline takes it. every <= 0 (the default) takes kFlowWindow samples,
+  /// or half the topic's history depth when that is less; a given `every` is capped the same
+  /// way, so that no sample a reader has not received is ever overwritten.
+  void flowControl(int every = 0, int64_t timeout_ns = 2'000'000'000) {
+    const int widest = std::max(1, std::min(writer_->historyDepth() / 2, kFlowWindow));
+    flow_every_ = every <= 0 ? widest : std::min(every, widest);
     flow_timeout_ns_ = timeout_ns;
   }
+  /// Each wait costs a round trip across processes: the fewer the faster. But a consumer in
+  /// another process whose queue (a component's queue_limit, 1000 by default) fills pauses its
+  /// reader, which then acknowledges nothing until it resumes: a window past half that limit
+  /// is slower again. The default vehicle in four processes (demo_nodes.yaml, depths 5000 and
+  /// 10 000), 2026-12-22: window 48: 37x real time; 240: 63-64x; 480: 66-67x; 960: 66x; 2500
+  /// and 5000 (half the depths): 49-53x, and 40 % more CPU.
+  static constexpr int kFlowWindow = 500;
+  /// The flow-control window in samples (0: off).
+  int flowWindow() const { return flow_every_; }
   /// Waits for the acknowledgment of everything written (end of a stream).
   bool drain(int64_t timeout_ns) { return writer_ && writer_->waitForAcknowledgments(timeout_ns); }
   /// The end of the stream: drains (up to timeout_ns), then deletes the DDS writer, so that its

@@ -75,6 +75,8 @@ class TopicWriter {
   virtual bool waitForAcknowledgments(int64_t timeout_ns) = 0;
   virtual int matchedReaders() const = 0;
   virtual const std::string& topic() const = 0;
+  /// The writer's history depth (keep-last): the samples it can hold unacknowledged.
+  virtual int historyDepth() const = 0;
   /// Deletes the DDS writer: its readers see it unmatched, which tells them the stream ended
   /// (a synchronizer stops waiting for it). write() returns false afterwards. Call it from the
   /// thread that writes, after waitForAcknowledgments.

@@ -81,7 +81,8 @@ class StreamDriver : public runtime::Component {
   virtual bool produce(int64_t* available_ns) = 0;
   /// Publishes the prepared sample (on the streaming thread).
   virtual void publishPrepared() = 0;
-  /// Flow-control hook: the publisher(s) of the stream, at the widest lossless window.
+  /// Flow-control hook: the publisher(s) of the stream, at the default window
+  /// (runtime::Publisher::flowControl).
   virtual void setFlowControl() = 0;
   /// The end of the stream: waits for the readers' acknowledgments, then deletes the writer so
   /// that they see the stream end (a synchronizer stops waiting for it).

@@ -127,9 +127,8 @@ class Synchronizer : public runtime::Component {
             .oneOf({"auto", "true", "false"})
             .doc("output back-pressure: wait for the consumers' acknowledgments every 500 "
                  "samples, or half the output topic's history depth if less (replay as fast as "
-                 "possible, lossless, "
-                 "without overrunning a slow consumer in any process); auto: when a source is "
-                 "lossless (a data-paced replay, see `lossless`)"),
+                 "possible, lossless, without overrunning a slow consumer in any process); "
+                 "auto: when a source is lossless (a data-paced replay, see `lossless`)"),
     };
     s.topics = {
         {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,

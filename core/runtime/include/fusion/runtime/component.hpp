@@ -81,8 +81,6 @@ class Publisher {
   /// 10 000), 2026-12-22: window 48: 37x real time; 240: 63-64x; 480: 66-67x; 960: 66x; 2500
   /// and 5000 (half the depths): 49-53x, and 40 % more CPU.
   static constexpr int kFlowWindow = 500;
-  /// The flow-control window in samples (0: off).
-  int flowWindow() const { return flow_every_; }
   /// Waits for the acknowledgment of everything written (end of a stream).
   bool drain(int64_t timeout_ns) { return writer_ && writer_->waitForAcknowledgments(timeout_ns); }
   /// The end of the stream: drains (up to timeout_ns), then deletes the DDS writer, so that its

@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <mutex>
 #include <sstream>
 
 #include "dds_probe.hpp"
@@ -219,6 +220,55 @@ TEST_F(LaunchProcesses, RespawnedNodeResumes) {
   const auto status = launch.wait(20s);
   ASSERT_TRUE(status.has_value());
   EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << launch.log();
+}
+
+// A node restarted by hand after SIGKILL (no supervisor) listens on a shared-memory port of its
+// own, not on the dead one's, and its stream resumes. Fast DDS 2.9 derives the port from the
+// participant id, and the restarted node got the dead one's id (the lowest free one): its peers
+// went on writing into the dead one's segment, which they still map, and noticed only if its
+// listener had been waiting when it died (eProsima/Fast-DDS#2811). The stream to a respawned
+// node never resumed in 1 CI run in ~25 (RespawnedNodeResumes, 2026-12-22).
+TEST_F(LaunchProcesses, ARestartedNodeTakesAFreshSharedMemoryPortAndItsStreamResumes) {
+  std::mutex m;
+  std::vector<std::string> ports;  // the relay writer's shared-memory locator, each one seen
+  probe().onDiscovery([&](const runtime::DiscoveredEndpoint& e) {
+    if (e.topic != "testcar/imu_relayed" || !e.is_writer || !e.alive) return;
+    for (const auto& l : e.unicast_locators)
+      if (l.rfind("SHM:", 0) == 0) {
+        std::lock_guard<std::mutex> lock(m);
+        ports.push_back(l);
+      }
+  });
+  auto seen = [&] {
+    std::lock_guard<std::mutex> lock(m);
+    return ports;
+  };
+  Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
+  Process source({kFusion, "launch", kTwoNodes, "--node", "source", "--duration", "60"},
+                 logPath("fresh-port-source"));
+  auto sink = std::make_unique<Process>(
+      std::vector<std::string>{kFusion, "launch", kTwoNodes, "--node", "sink"},
+      logPath("fresh-port-sink"));
+  ASSERT_TRUE(relayed.waitFor(5, 10s)) << sink->log();
+  ASSERT_TRUE(runtime::waitFor([&] { return !seen().empty(); }, 10s))
+      << "the relay's writer was not seen with a shared-memory locator";
+  sink->signal(SIGKILL);
+  ASSERT_TRUE(sink->wait(5s).has_value());
+  sink = std::make_unique<Process>(
+      std::vector<std::string>{kFusion, "launch", kTwoNodes, "--node", "sink", "--rejoin"},
+      logPath("fresh-port-sink2"));
+  const std::size_t before = relayed.size();
+  EXPECT_TRUE(relayed.waitFor(before + 10, 15s)) << sink->log();
+  ASSERT_TRUE(runtime::waitFor([&] { return seen().size() >= 2; }, 10s))
+      << "the restarted relay's writer was not seen";
+  const auto all = seen();
+  EXPECT_NE(all.front(), all.back()) << "the restarted node took the dead one's port";
+  sink->signal(SIGTERM);
+  source.signal(SIGTERM);
+  EXPECT_TRUE(sink->wait(20s).has_value());
+  EXPECT_TRUE(source.wait(20s).has_value());
+  // No supervisor here to remove what the killed node left in /dev/shm.
+  EXPECT_EQ(std::system("fastdds shm clean >/dev/null 2>&1"), 0);
 }
 
 TEST_F(LaunchProcesses, InvalidFileIsRefusedBeforeAnythingStarts) {

@@ -3,9 +3,14 @@
 // besides UDP on the whitelisted interfaces only; with it off, UDP only. Until 2026-12-22 the
 // UDP list was given explicitly, so no shared-memory locator was announced and every sample
 // between two processes of one host went through UDP loopback.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <ctime>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <string>
@@ -80,6 +85,13 @@ TEST(Transport, SharedMemoryOnAnnouncesASharedMemoryLocatorBesideLoopbackUdp) {
   const auto b_reader = seen.of(false);  // b: shared memory off
   EXPECT_EQ(count(a_writer, "SHM:"), 1) << "shared memory on, yet no shared-memory locator";
   EXPECT_GE(count(a_writer, "UDPv4:[127.0.0.1]:"), 1) << "no UDP locator for peers elsewhere";
+  // A fresh port of the runtime's range, not the one Fast DDS derives from the participant id
+  // (which a participant restarted after a crash would share with the dead one).
+  for (const auto& l : a_writer)
+    if (l.rfind("SHM:", 0) == 0) {
+      const long port = std::stol(l.substr(l.rfind(':') + 1));
+      EXPECT_TRUE(port >= 70000 && port <= 99999) << l;
+    }
   EXPECT_EQ(count(b_reader, "SHM:"), 0) << "shared memory off, yet a shared-memory locator";
   EXPECT_GE(count(b_reader, "UDPv4:[127.0.0.1]:"), 1);
   expectLoopbackOrSharedMemory(a_writer);
@@ -89,4 +101,52 @@ TEST(Transport, SharedMemoryOnAnnouncesASharedMemoryLocatorBesideLoopbackUdp) {
   EXPECT_TRUE(e.sharedMemory());
   e.unicast_locators = b_reader;
   EXPECT_FALSE(e.sharedMemory());
+}
+
+namespace {
+
+std::string shmPath(uint32_t port, const std::string& suffix = "") {
+  return "/dev/shm/fastrtps_port" + std::to_string(port) + suffix;
+}
+
+bool exists(const std::string& path) {
+  return access(path.c_str(), F_OK) == 0;
+}
+
+void touch(const std::string& path, time_t age_s) {
+  std::ofstream(path) << "x";
+  const timespec t[2] = {{time(nullptr) - age_s, 0}, {time(nullptr) - age_s, 0}};
+  utimensat(AT_FDCWD, path.c_str(), t, 0);
+}
+
+// A port number of the runtime's range (70000-99999) that no file in /dev/shm has.
+uint32_t unusedPort(uint32_t from) {
+  for (uint32_t p = from; p < 99999; ++p)
+    if (!exists(shmPath(p)) && !exists(shmPath(p, "_el"))) return p;
+  return 0;
+}
+
+}  // namespace
+
+// The port files a killed process leaves behind, which `fastdds shm clean` cannot see (no lock
+// file), are removed; a port with its lock file (someone listens) or one just made is not.
+TEST(Transport, LeftoverSharedMemoryPortsAreRemovedAndLivePortsKept) {
+  const uint32_t leftover = unusedPort(99000);
+  const uint32_t listened = unusedPort(leftover + 1);
+  const uint32_t fresh = unusedPort(listened + 1);
+  ASSERT_NE(fresh, 0u);
+  const std::string leftover_mutex =
+      "/dev/shm/sem.fastrtps_port" + std::to_string(leftover) + "_mutex";
+  touch(shmPath(leftover), 3600);
+  touch(leftover_mutex, 3600);
+  touch(shmPath(listened), 3600);
+  touch(shmPath(listened, "_el"), 3600);
+  touch(shmPath(fresh), 0);
+  EXPECT_GE(removeSharedMemoryLeftovers(std::chrono::seconds(10)), 1);
+  EXPECT_FALSE(exists(shmPath(leftover)));
+  EXPECT_FALSE(exists(leftover_mutex));
+  EXPECT_TRUE(exists(shmPath(listened)));
+  EXPECT_TRUE(exists(shmPath(fresh)));
+  for (const auto& p : {shmPath(listened), shmPath(listened, "_el"), shmPath(fresh)})
+    unlink(p.c_str());
 }

@@ -2,8 +2,12 @@
 #include "fusion/runtime/participant.hpp"
 
 #include <arpa/inet.h>
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -22,7 +26,9 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -381,6 +387,71 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
 
 }  // namespace
 
+namespace {
+
+// The shared-memory port of a participant's user data: one that no segment in /dev/shm has, so a
+// participant never takes over the port of one that died. Fast DDS 2.9 derives the port from the
+// participant id, and a node restarted after SIGKILL gets the dead one's id, hence its port. The
+// live peers keep writing into the dead one's segment (still mapped by them) while the new one
+// listens on a new segment of the same name; Fast DDS notices only if the dead listener was
+// waiting when it died (eProsima/Fast-DDS#2811), so the stream to a respawned node sometimes never
+// resumed (LaunchProcesses.RespawnedNodeResumes, 1 CI run in ~25). Peers learn the port from
+// discovery, so any free number does. The range lies above every port Fast DDS derives itself
+// (at most 7400 + 250 * 232 + 11 + 2 * 119 = 65649) and within five digits, the only port names
+// that `fastdds shm clean` recognises (its pattern is fastrtps_port\d{,5}_el).
+constexpr uint32_t kFirstShmPort = 70000, kLastShmPort = 99999;
+
+uint32_t freshSharedMemoryPort() {
+  static std::mutex m;
+  static std::mt19937 rng(std::random_device{}() ^ static_cast<unsigned>(getpid()));
+  std::lock_guard<std::mutex> lock(m);
+  std::uniform_int_distribution<uint32_t> pick(kFirstShmPort, kLastShmPort);
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const uint32_t port = pick(rng);
+    const std::string segment = "/dev/shm/fastrtps_port" + std::to_string(port);
+    const std::string mutex = "/dev/shm/sem.fastrtps_port" + std::to_string(port) + "_mutex";
+    if (access(segment.c_str(), F_OK) != 0 && access(mutex.c_str(), F_OK) != 0) return port;
+  }
+  throw DdsError("no free shared-memory port found in /dev/shm after 100 tries");
+}
+
+// The shared-memory locator of this host for `port`, as the transport itself forms it (the
+// address carries the host's id, by which a peer tells that the locator is reachable).
+Locator_t sharedMemoryLocator(const frtps::SharedMemTransportDescriptor& descriptor,
+                              uint32_t port) {
+  std::unique_ptr<frtps::TransportInterface> shm(descriptor.create_transport());
+  eprosima::fastdds::rtps::LocatorList list;
+  if (!shm || !shm->getDefaultUnicastLocators(list, port) || list.empty())
+    throw DdsError("the shared-memory transport gave no unicast locator");
+  return *list.begin();
+}
+
+}  // namespace
+
+int removeSharedMemoryLeftovers(std::chrono::seconds min_age) {
+  int removed = 0;
+  DIR* dir = opendir("/dev/shm");
+  if (!dir) return 0;
+  const std::string prefix = "fastrtps_port";
+  const time_t now = time(nullptr);
+  while (const dirent* e = readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.rfind(prefix, 0) != 0 || name.size() == prefix.size()) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 5 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const auto port = static_cast<uint32_t>(std::stoul(digits));
+    if (port < kFirstShmPort || port > kLastShmPort) continue;
+    const std::string path = "/dev/shm/" + name;
+    struct stat st {};
+    if (access((path + "_el").c_str(), F_OK) == 0 || stat(path.c_str(), &st) != 0) continue;
+    if (now - st.st_mtime < min_age.count()) continue;  // may be a port being created now
+    if (unlink(path.c_str()) == 0) ++removed;
+    unlink(("/dev/shm/sem." + name + "_mutex").c_str());
+  }
+  closedir(dir);
+  return removed;
+}
+
 Participant::Participant(int domain_id, const TransportConfig& transport, const std::string& name)
     : impl_(std::make_shared<Impl>()) {
   // Links the per-thread cache of Fast DDS's gettid calls into every program (see its file).
@@ -401,9 +472,8 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
   // No shared memory with DDS-Security: on Fast DDS 2.9.1 the secured shared-memory path stalls
   // streams for good and aborts in add_statistics_submessage (docs/runtime.md, "Security").
   const bool shm = transport.shared_memory && !transport.security.enabled();
-  if (shm)
-    qos.transport().user_transports.push_back(
-        std::make_shared<frtps::SharedMemTransportDescriptor>());
+  auto shm_descriptor = std::make_shared<frtps::SharedMemTransportDescriptor>();
+  if (shm) qos.transport().user_transports.push_back(shm_descriptor);
   auto udp = std::make_shared<frtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList = transport.interfaces;
   udp->maxInitialPeersRange = static_cast<uint32_t>(transport.max_initial_peers_range);
@@ -430,16 +500,18 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
     IPLocator::setIPv4(loc, iface);
     loc.port = 0;  // Fast DDS picks the well-known unicast metatraffic port
     builtin.metatrafficUnicastLocatorList.push_back(loc);
-    // User data: with shared memory on, the list stays empty, so Fast DDS asks each transport for
-    // its default locators: a shared-memory one, and the whitelisted UDP interfaces. A list given
-    // here would be the only one: every sample between two processes of one host went over UDP
-    // loopback, shared memory unused (2026-12-22: a fifth of the sensors' process CPU in
-    // sendto). A peer on the same host is then reached by shared memory, one elsewhere by UDP.
-    if (shm) continue;
+    // User data: UDP on the whitelisted interfaces (port 0: Fast DDS picks the well-known one).
     Locator_t user;
     IPLocator::setIPv4(user, iface);
     qos.wire_protocol().default_unicast_locator_list.push_back(user);
   }
+  // And, with shared memory on, a shared-memory locator. The list given here is the only one
+  // announced: without this entry every sample between two processes of one host went over UDP
+  // loopback (2026-12-22: a fifth of the sensors' process CPU in sendto). A peer on the same host
+  // is reached by shared memory, one elsewhere by UDP. The port is a fresh one (see above).
+  if (shm)
+    qos.wire_protocol().default_unicast_locator_list.push_back(
+        sharedMemoryLocator(*shm_descriptor, freshSharedMemoryPort()));
   if (!transport.discovery_server.empty()) {
     const auto colon = transport.discovery_server.rfind(':');
     const std::string ip = transport.discovery_server.substr(0, colon);

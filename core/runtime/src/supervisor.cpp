@@ -104,6 +104,8 @@ pid_t spawn(const LaunchOptions& opt, const std::string& node, bool rejoin = fal
 
 // `who`: what died, for the messages ("the killed node", "participant demo/x").
 void cleanSharedMemory(const Logger& log, const std::string& who) {
+  if (const int n = removeSharedMemoryLeftovers(); n > 0)
+    log.info("removed ", n, " shared-memory port(s) nobody listens on any more");
   if (std::system("command -v fastdds >/dev/null 2>&1") != 0) {
     log.warn(who,
              " died; install fastdds-tools so `fastdds shm clean` can remove the shared-memory "
@@ -342,17 +344,9 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       else
         log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
       const bool respawn = c.node->respawn && c.respawns < c.node->max_respawns;
-      // A node that comes back takes its place again, shared-memory ports included: the live
-      // nodes still map the port segments of the dead one, and removing them now would leave
-      // them writing into unlinked memory while the new node listens on new segments of the
-      // same names (the stream to the respawned node never resumed, 1 CI run in ~25). So the
-      // segments of a respawned node are removed when the launch ends.
-      if (WIFSIGNALED(status)) {
-        if (respawn)
-          killed = true;
-        else
-          cleanSharedMemory(log, "the killed node");
-      }
+      // Its segments go at once, respawned or not: a respawned node listens on shared-memory
+      // ports of its own (participant.cpp), and the live nodes keep the dead one's mapped.
+      if (WIFSIGNALED(status)) cleanSharedMemory(log, "the killed node");
       if (respawn) {
         ++c.respawns;
         c.pid = spawn(opt, c.node->name, /*rejoin=*/true);

@@ -162,6 +162,13 @@ class Participant {
   std::shared_ptr<Impl> impl_;
 };
 
+/// Removes the shared-memory port files that nobody listens on any more and that
+/// `fastdds shm clean` cannot see: a port of this runtime's range (participant.cpp) with no lock
+/// file and unchanged for `min_age`. A process killed while it wrote to a peer's port leaves that
+/// port's use count raised, so the peer does not remove it when it closes (52 KB each). Processes
+/// that still map such a file keep their mapping. Returns how many ports were removed.
+int removeSharedMemoryLeftovers(std::chrono::seconds min_age = std::chrono::seconds(10));
+
 /// Blocks until pred() is true or the timeout passes; returns pred().
 bool waitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeout);
 

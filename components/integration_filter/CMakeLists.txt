@@ -1,2 +1,2 @@
-fusion_component(integration_filter integration_filter.cpp)
+fusion_component(integration_filter integration_filter.cpp integration_filter_spec.cpp)
 target_link_libraries(fusion_component_integration_filter PUBLIC fusion_component_common)

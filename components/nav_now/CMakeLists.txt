@@ -1,2 +1,2 @@
-fusion_component(nav_now nav_now.cpp)
+fusion_component(nav_now nav_now.cpp nav_now_spec.cpp)
 target_link_libraries(fusion_component_nav_now PUBLIC fusion_component_common)

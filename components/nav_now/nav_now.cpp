@@ -17,6 +17,7 @@
 #include "fusion/nav/output_predictor.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
+#include "nav_now_spec.hpp"
 
 namespace fusion::components {
 namespace {
@@ -28,60 +29,7 @@ using runtime::QosRole;
 
 class NavNow : public runtime::Component {
  public:
-  static ComponentSpec describe() {
-    ComponentSpec s;
-    s.summary =
-        "the fused state at IMU rate and latency: the delayed fused estimate carried to "
-        "every IMU sample (output predictor)";
-    s.params = {
-        ParamSpec::Double("buffer_s", 20)
-            .range(0.01, 600)
-            .withUnit("s")
-            .doc("IMU history kept: a fused estimate older than this (behind the newest IMU "
-                 "sample) cannot be used (counted, warned)"),
-        ParamSpec::Double("smoothing_tau_s", 0.2)
-            .range(0, 60)
-            .withUnit("s")
-            .doc("time constant over which a new fused estimate's correction is blended in (0: "
-                 "the output steps by it at once); the remaining offset is added to the "
-                 "covariance"),
-        ParamSpec::Double("max_gap_ms", 50)
-            .range(0.1, 1e6)
-            .withUnit("ms")
-            .doc("a longer interval between IMU samples is crossed holding the earlier sample "
-                 "(counted as a gap)"),
-        ParamSpec::Double("imu_clock_offset_s", 0)
-            .withUnit("s")
-            .doc("added to the IMU's sample times; left at 0, the imu_clock_offset_s of the "
-                 "synchronizer that merges the same IMU topic (so the output is on the fused "
-                 "estimate's time base)"),
-        ParamSpec::Double("replay_latency_s", 0.2)
-            .range(0, 60)
-            .withUnit("s")
-            .doc("in a data-paced replay (every IMU publisher a driver at speed 0), the fused "
-                 "estimate stamped T is applied at IMU time T + this, so the output does not "
-                 "depend on how far the replay's threads run ahead; in real time it is applied "
-                 "when it arrives"),
-        ParamSpec::Double("no_fused_warning_s", 60)
-            .range(0.1, 1e6)
-            .withUnit("s")
-            .doc("IMU data time without any fused estimate after which it is a problem (warned "
-                 "while it lasts; still so at the end: exit 3)"),
-    };
-    for (auto& n : imuNoiseParams(" (default: the fused filter's)"))
-      s.params.push_back(std::move(n));
-    s.topics = {
-        {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
-         "IMU samples, straight from the driver"},
-        {"fused", Direction::kSubscribe, runtime::WireTraits<msg::NavState>::name, "master/nav",
-         QosRole::kEstimate,
-         "the fused (delayed) estimate: the integration filter's or a "
-         "filter's"},
-        {"nav", Direction::kPublish, runtime::WireTraits<msg::NavState>::name, "{instance}/nav",
-         QosRole::kSensor, "the current state, one per IMU sample"},
-    };
-    return s;
-  }
+  static ComponentSpec describe() { return nav_now::describe(); }
 
   void configure() override {
     const auto& p = params();

@@ -37,6 +37,18 @@ using runtime::ParamSpec;
 /// quantity and the known units.
 double unitFactor(const std::string& quantity, const std::string& unit);
 
+/// Parameters every driver has (source, file, mapping, speed, mounting ...) (driver_params.cpp).
+std::vector<ParamSpec> commonParams(const std::string& stream,
+                                    const std::vector<std::string>& sources,
+                                    const std::vector<std::string>& fields);
+/// The launch-time rule of every driver: source sim needs a scenario, the others a file.
+std::vector<std::pair<std::string, std::string>> checkSource(const runtime::LaunchConfig& cfg,
+                                                             const std::string& instance);
+/// The heartbeat topics of the other nodes' components: a driver rejoining a running vehicle
+/// reads the vehicle's data time from them (ComponentSpec::subscribes_by_name).
+std::vector<std::string> vehicleTimeTopics(const runtime::LaunchConfig& cfg,
+                                           const std::string& instance);
+
 class StreamDriver : public runtime::Component {
  public:
   ~StreamDriver() override;
@@ -49,17 +61,6 @@ class StreamDriver : public runtime::Component {
   bool settled() const override { return finished_; }
 
  protected:
-  /// Parameters every driver has (source, file, mapping, speed, mounting ...).
-  /// The launch-time rule of every driver: source sim needs a scenario, the others a file.
-  static std::vector<std::pair<std::string, std::string>> checkSource(
-      const runtime::LaunchConfig& cfg, const std::string& instance);
-  /// The heartbeat topics of the other nodes' components: a driver rejoining a running vehicle
-  /// reads the vehicle's data time from them (ComponentSpec::subscribes_by_name).
-  static std::vector<std::string> vehicleTimeTopics(const runtime::LaunchConfig& cfg,
-                                                    const std::string& instance);
-  static std::vector<ParamSpec> commonParams(const std::string& stream,
-                                             const std::vector<std::string>& sources,
-                                             const std::vector<std::string>& fields);
   /// Reads the common parameters; call first in configure().
   void configureCommon(const std::string& stream);
   /// Opens a replay table: `file` (a log folder -> <folder>/<stream>.csv with the native

@@ -1,0 +1,241 @@
+// The gnss driver's conversions (gnss_driver.hpp): parameters into the solver's settings, replay
+// rows and receiver solutions into fixes, solutions into raw records, fixes into GnssFix.
+#include <array>
+#include <cmath>
+
+#include "fusion/estimation/status.hpp"
+#include "fusion/nav/wgs84.hpp"
+#include "gnss_driver.hpp"
+
+namespace fusion::components::gnss_driver {
+
+void fillFix(msg::GnssFix& m, const Fix& f) {
+  m.header().stamp_ns(f.t_ns);
+  m.header().frame_id("antenna");
+  m.lat_deg(f.lat_deg);
+  m.lon_deg(f.lon_deg);
+  m.alt_m(f.alt_m);
+  m.velocity_ned_mps().x(f.vel_ned_mps.x());
+  m.velocity_ned_mps().y(f.vel_ned_mps.y());
+  m.velocity_ned_mps().z(f.vel_ned_mps.z());
+  std::array<double, 9> cp{}, cv{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      cp[static_cast<std::size_t>(3 * r + c)] = f.pos_cov(r, c);
+      cv[static_cast<std::size_t>(3 * r + c)] = f.vel_cov(r, c);
+    }
+  m.position_covariance_ned(cp);
+  m.velocity_covariance_ned(cv);
+  m.fix_type(static_cast<uint8_t>(f.fix_type));
+  m.num_sats(static_cast<uint8_t>(f.num_sats));
+}
+
+RowOptions rowOptions(const runtime::Params& p) {
+  RowOptions o;
+  const auto& ps = p.getDoubleList("pos_std_m");
+  const auto& vs = p.getDoubleList("vel_std_mps");
+  o.pos_std_m = Eigen::Vector3d(ps[0], ps[1], ps[2]);
+  o.vel_std_mps = Eigen::Vector3d(vs[0], vs[1], vs[2]);
+  o.velocity_up = p.getString("vertical_velocity") == "up";
+  o.alt_offset_m = p.getString("altitude") == "msl" ? p.getDouble("geoid_height_m") : 0.0;
+  o.rtklib_quality = p.getBool("rtklib_quality");
+  o.max_altitude_m = p.getDouble("max_altitude_m");
+  o.max_speed_mps = p.getDouble("max_speed_mps");
+  return o;
+}
+
+std::map<std::string, std::string> nativeColumns() {
+  return {{"lat", "lat_deg"},       {"lon", "lon_deg"},       {"alt", "alt_m"},
+          {"vel_n", "vel_n_mps"},   {"vel_e", "vel_e_mps"},   {"vel_d", "vel_d_mps"},
+          {"std_n", "std_n_m"},     {"std_e", "std_e_m"},     {"std_d", "std_d_m"},
+          {"std_vn", "std_vn_mps"}, {"std_ve", "std_ve_mps"}, {"std_vd", "std_vd_mps"},
+          {"fix_type", "fix_type"}, {"num_sats", "num_sats"}};
+}
+
+std::map<std::string, double> siFactors(double fa, double fl, double fv) {
+  return {{"lat", fa},    {"lon", fa},    {"alt", fl},     {"vel_n", fv},  {"vel_e", fv},
+          {"vel_d", fv},  {"std_n", fl},  {"std_e", fl},   {"std_d", fl},  {"std_vn", fv},
+          {"std_ve", fv}, {"std_vd", fv}, {"fix_type", 1}, {"num_sats", 1}};
+}
+
+std::string fixFromRow(const std::vector<double>& row, int64_t t_ns, const RowOptions& o,
+                       const std::string& where, Fix* fix, std::string* why) {
+  Fix& f = *fix;
+  f.t_ns = t_ns;
+  f.lat_deg = row[0];
+  f.lon_deg = row[1];
+  f.alt_m = row[2] + o.alt_offset_m;
+  if (!std::isfinite(f.lat_deg) || !std::isfinite(f.lon_deg) || !std::isfinite(f.alt_m) ||
+      std::abs(f.lat_deg) > 90 || std::abs(f.lon_deg) > 360) {
+    *why = where + ": position not finite or out of range";
+    return "bad_position";
+  }
+  f.vel_ned_mps = Eigen::Vector3d(row[3], row[4], o.velocity_up ? -row[5] : row[5]);
+  if (!f.vel_ned_mps.allFinite()) f.vel_ned_mps.setConstant(NAN);  // no velocity in this fix
+  const bool has_v = f.vel_ned_mps.allFinite();
+  if (std::abs(f.alt_m) > o.max_altitude_m || (has_v && f.vel_ned_mps.norm() > o.max_speed_mps)) {
+    *why = where + ": height " + std::to_string(f.alt_m) + " m or speed " +
+           std::to_string(has_v ? f.vel_ned_mps.norm() : 0.0) +
+           " m/s beyond max_altitude_m / max_speed_mps";
+    return "implausible";
+  }
+  bool bad_std = false;
+  f.pos_cov.setZero();
+  f.vel_cov.setZero();
+  for (int i = 0; i < 3; ++i) {
+    const double sp = row[static_cast<std::size_t>(6 + i)];
+    const double sv = row[static_cast<std::size_t>(9 + i)];
+    if ((std::isfinite(sp) && sp < 0) || (std::isfinite(sv) && sv < 0) || std::isinf(sp) ||
+        std::isinf(sv))
+      bad_std = true;
+    const double ps = std::isfinite(sp) && sp > 0 ? sp : o.pos_std_m[i];
+    const double vs = std::isfinite(sv) && sv > 0 ? sv : o.vel_std_mps[i];
+    f.pos_cov(i, i) = ps * ps;
+    f.vel_cov(i, i) = vs * vs;
+  }
+  if (bad_std) {
+    *why = where + ": negative or infinite standard deviation";
+    return "bad_variance";
+  }
+  const double q = row[12];
+  f.fix_type = !std::isfinite(q)  ? 1
+               : o.rtklib_quality ? (q == 1   ? 3
+                                     : q == 2 ? 2
+                                              : 1)
+                                  : static_cast<int>(q);
+  f.num_sats = std::isfinite(row[13]) ? static_cast<int>(row[13]) : 0;
+  return "";
+}
+
+Fix fixFromSolution(const gnss::SppSolution& sol, int64_t rx_ns) {
+  Fix f;
+  f.t_ns = rx_ns - std::llround(sol.clock_bias_m / gnss::kSpeedOfLight_mps * 1e9);
+  const auto g = nav::wgs84::ecefToGeodetic(sol.position_ecef_m);
+  f.lat_deg = g.lat_rad * 180 / M_PI;
+  f.lon_deg = g.lon_rad * 180 / M_PI;
+  f.alt_m = g.h_m;
+  f.pos_cov = sol.positionCovarianceNed();
+  if (sol.velocity_valid) {
+    f.vel_ned_mps = sol.velocityNed();
+    f.vel_cov = sol.velocityCovarianceNed();
+  } else {
+    f.vel_ned_mps.setConstant(NAN);
+    f.vel_cov.setZero();
+  }
+  f.fix_type = 1;
+  f.num_sats = sol.satellites_used;
+  return f;
+}
+
+void fillRaw(msg::GnssRaw& m, const gnss::SppSolution& sol, int week, double tow_s,
+             int64_t stamp_ns, double range_rate_sigma_mps) {
+  m.header().stamp_ns(stamp_ns);
+  m.header().frame_id("antenna");
+  m.gps_week(static_cast<uint32_t>(week));
+  m.gps_tow_s(tow_s);
+  auto& sats = m.satellites();
+  sats.clear();
+  for (const auto& s : sol.satellites) {
+    if (s.use == gnss::SatelliteUse::kNoEphemeris || s.use == gnss::SatelliteUse::kUnhealthy ||
+        s.use == gnss::SatelliteUse::kNoPseudorange)
+      continue;
+    msg::GnssSatellite g;
+    g.system('G');
+    g.prn(static_cast<uint8_t>(s.prn));
+    g.pseudorange_m(s.pseudorange_m);
+    g.pseudorange_variance_m2(s.sigma_m * s.sigma_m);
+    g.range_rate_mps(s.range_rate_mps);
+    g.range_rate_variance_m2ps2(range_rate_sigma_mps * range_rate_sigma_mps);
+    g.cn0_dbhz(s.cn0_dbhz);
+    g.sat_range_variance_m2(s.state.position_variance_m2);
+    g.sat_position_ecef_m().x(s.state.position_ecef_m.x());
+    g.sat_position_ecef_m().y(s.state.position_ecef_m.y());
+    g.sat_position_ecef_m().z(s.state.position_ecef_m.z());
+    g.sat_velocity_ecef_mps().x(s.state.velocity_ecef_mps.x());
+    g.sat_velocity_ecef_mps().y(s.state.velocity_ecef_mps.y());
+    g.sat_velocity_ecef_mps().z(s.state.velocity_ecef_mps.z());
+    g.sat_clock_bias_m(s.state.clock_bias_s * gnss::kSpeedOfLight_mps);
+    g.sat_clock_drift_mps(s.state.clock_drift_sps * gnss::kSpeedOfLight_mps);
+    g.group_delay_m(s.group_delay_m);
+    g.ionosphere_m(s.ionosphere_m);
+    g.troposphere_m(s.troposphere_m);
+    g.elevation_deg(s.elevation_rad * 180 / M_PI);
+    g.azimuth_deg(s.azimuth_rad * 180 / M_PI);
+    g.used_in_fix(sol.valid && s.use == gnss::SatelliteUse::kUsed);
+    sats.push_back(g);
+  }
+}
+
+RinexSettings rinexSettings(const runtime::Params& p, const gnss::RinexNav& nav,
+                            const std::string& name) {
+  RinexSettings r;
+  const std::string nav_path = p.getString("navigation_file");
+  const auto leap = p.getInt("leap_seconds");
+  if (p.getString("time_base") == "gpst") {
+    r.leap_seconds = 0;
+  } else if (leap >= 0) {
+    r.leap_seconds = static_cast<int>(leap);
+  } else if (nav.leap_seconds) {
+    r.leap_seconds = *nav.leap_seconds;
+  } else {
+    throw estimation::ConfigError(name + ".parameters.leap_seconds",
+                                  "the navigation file has no LEAP SECONDS line: set "
+                                  "leap_seconds (GPST - UTC, 18 since 2017) or time_base gpst",
+                                  nav_path);
+  }
+  r.time_offset_ns = std::llround(p.getDouble("time_offset_s") * 1e9);
+  gnss::SppConfig& spp = r.spp;
+  const std::string iono = p.getString("ionosphere");
+  spp.ionosphere = iono == "klobuchar"        ? gnss::IonosphereModel::kKlobuchar
+                   : iono == "dual_frequency" ? gnss::IonosphereModel::kDualFrequency
+                                              : gnss::IonosphereModel::kNone;
+  if (spp.ionosphere == gnss::IonosphereModel::kKlobuchar && !nav.klobuchar.valid)
+    throw estimation::ConfigError(name + ".parameters.ionosphere",
+                                  "klobuchar needs the navigation file's ION ALPHA/BETA (or "
+                                  "GPSA/GPSB) lines, which it has not: use dual_frequency or "
+                                  "none",
+                                  nav_path);
+  spp.troposphere = p.getString("troposphere") == "saastamoinen"
+                        ? gnss::TroposphereModel::kSaastamoinen
+                        : gnss::TroposphereModel::kNone;
+  spp.elevation_mask_rad = p.getDouble("elevation_mask_deg") * M_PI / 180.0;
+  spp.code_sigma_floor_m = p.getDouble("code_sigma_floor_m");
+  spp.code_sigma_elevation_m = p.getDouble("code_sigma_elevation_m");
+  spp.range_rate_sigma_mps = p.getDouble("range_rate_sigma_mps");
+  spp.raim = p.getBool("raim");
+  spp.raim_false_alarm_probability = p.getDouble("raim_false_alarm_probability");
+  spp.max_gdop = p.getDouble("max_gdop");
+  return r;
+}
+
+gnss::ConstellationConfig constellationConfig(const sim::GnssSimConfig& g) {
+  const auto& k = g.constellation;
+  gnss::ConstellationConfig cc;
+  cc.reference = gnss::GpsTime{k.gps_week, k.gps_tow_s};
+  cc.phase_rad = k.phase_rad;
+  cc.elevation_mask_rad = k.elevation_mask_rad;
+  cc.code_sigma_m = k.code_sigma_m;
+  cc.range_rate_sigma_mps = k.range_rate_sigma_mps;
+  cc.clock_bias_m = k.clock_bias_m;
+  cc.clock_drift_mps = k.clock_drift_mps;
+  cc.clock_noise.phase_psd_m2ps = k.clock_phase_psd_m2ps;
+  cc.clock_noise.frequency_psd_m2ps3 = k.clock_frequency_psd_m2ps3;
+  cc.seed = g.seed;
+  return cc;
+}
+
+gnss::SppConfig constellationSpp(const sim::GnssSimConfig& g) {
+  const auto& k = g.constellation;
+  gnss::SppConfig spp;
+  spp.ionosphere = gnss::IonosphereModel::kNone;
+  spp.troposphere = gnss::TroposphereModel::kNone;
+  spp.ura_in_weights = false;
+  spp.code_sigma_floor_m = k.code_sigma_m;
+  spp.code_sigma_elevation_m = 0.0;
+  spp.code_bias_sigma_m = 0.0;
+  spp.range_rate_sigma_mps = k.range_rate_sigma_mps;
+  spp.elevation_mask_rad = k.elevation_mask_rad;
+  return spp;
+}
+
+}  // namespace fusion::components::gnss_driver

@@ -1,0 +1,76 @@
+#pragma once
+// The gnss driver's description and conversions, apart from the component (gnss.cpp):
+// gnss_spec.cpp holds its schema and launch-file queries, gnss_convert.cpp turns parameters,
+// replay rows and receiver solutions into what the component publishes.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "fusion/gnss/constellation.hpp"
+#include "fusion/gnss/rinex.hpp"
+#include "fusion/gnss/spp.hpp"
+#include "fusion/runtime/component.hpp"
+#include "fusion/runtime/launch.hpp"
+#include "fusion/sim/sensor_sim.hpp"
+
+namespace fusion::components::gnss_driver {
+
+/// Parameters, topics and the launch-time checks (a RINEX file is read at check time).
+runtime::ComponentSpec describe();
+/// How many components of the launch file read instance `inst`'s raw topic: those that subscribe
+/// to it (a synchronizer only when its `streams` name gnss_raw) and the recorders recording it.
+int rawReadersExpected(const runtime::LaunchConfig& cfg, const std::string& inst);
+
+/// One fix as published (GnssFix).
+struct Fix {
+  int64_t t_ns = 0;
+  double lat_deg = 0, lon_deg = 0, alt_m = 0;
+  Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();  // NaN: no velocity in this fix
+  Eigen::Matrix3d pos_cov = Eigen::Matrix3d::Zero(), vel_cov = Eigen::Matrix3d::Zero();  // NED
+  int fix_type = 0, num_sats = 0;
+};
+void fillFix(msg::GnssFix& m, const Fix& f);
+
+/// How replay rows are read (the replay parameters).
+struct RowOptions {
+  Eigen::Vector3d pos_std_m, vel_std_mps;  // when the row has none
+  bool velocity_up = false;                // vel_d column is up (RTKLIB)
+  bool rtklib_quality = false;             // fix_type column is RTKLIB's Q
+  double alt_offset_m = 0;                 // added to the alt column (geoid height for msl)
+  double max_altitude_m = 1e5, max_speed_mps = 2000;
+};
+RowOptions rowOptions(const runtime::Params& p);
+/// The replay table's native column names and the fields' SI factors for the given units.
+std::map<std::string, std::string> nativeColumns();
+std::map<std::string, double> siFactors(double angle, double length, double speed);
+/// The fields of a replay row, in kFields order.
+const std::vector<std::string>& fields();
+/// One replay row (fields() order) as a fix at t_ns; "" or the rejection's reason, with *why
+/// (prefixed by `where`).
+std::string fixFromRow(const std::vector<double>& row, int64_t t_ns, const RowOptions& o,
+                       const std::string& where, Fix* fix, std::string* why);
+
+/// The receiver's single-point solution as a fix at the true reception time (the receiver's
+/// stamp rx_ns minus its clock bias). sol must be valid.
+Fix fixFromSolution(const gnss::SppSolution& sol, int64_t rx_ns);
+/// One epoch's raw record: every satellite with an ephemeris, health and a pseudorange.
+void fillRaw(msg::GnssRaw& m, const gnss::SppSolution& sol, int week, double tow_s,
+             int64_t stamp_ns, double range_rate_sigma_mps);
+
+/// source rinex: the solver's settings, the leap seconds and the time offset from the parameters
+/// and the navigation file. Throws ConfigError (a Klobuchar model the file cannot give, no leap
+/// seconds known).
+struct RinexSettings {
+  gnss::SppConfig spp;
+  int leap_seconds = 0;
+  int64_t time_offset_ns = 0;
+};
+RinexSettings rinexSettings(const runtime::Params& p, const gnss::RinexNav& nav,
+                            const std::string& name);
+/// source sim with a constellation: the simulated sky, and the solver weighted with its noise
+/// (no atmosphere, exact orbits and clocks).
+gnss::ConstellationConfig constellationConfig(const sim::GnssSimConfig& g);
+gnss::SppConfig constellationSpp(const sim::GnssSimConfig& g);
+
+}  // namespace fusion::components::gnss_driver

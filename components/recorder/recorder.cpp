@@ -12,242 +12,33 @@
 //   FilterHealth -> health_<publisher>.csv
 //   GnssRaw -> <name>.csv, one row per satellite of each epoch (t_ns repeats)
 // Numbers are written in their shortest exact form, so the same samples give the same bytes.
-#include <algorithm>
-#include <cmath>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
-#include <set>
-#include <sstream>
 
-#include <unistd.h>
-
-#include "fusion/estimation/status.hpp"
-#include "fusion/runlog/faults.hpp"
 #include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
-#include "fusion/runlog/truth.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "fusion/scenario/scenario.hpp"
 #include "fusion/sensorlog/csv.hpp"
+#include "recorder_rows.hpp"
+#include "recorder_spec.hpp"
 
 namespace fusion::components {
 namespace {
 
 using runtime::ComponentSpec;
 using runtime::Direction;
-using runtime::ParamSpec;
 using runtime::QosRole;
 using sensorlog::CsvWriter;
-
-const std::vector<std::string> kImuCols = {"gyro_x_radps", "gyro_y_radps", "gyro_z_radps",
-                                           "accel_x_mps2", "accel_y_mps2", "accel_z_mps2",
-                                           "temperature_c"};
-const std::vector<std::string> kMagCols = {"mag_x_uT", "mag_y_uT", "mag_z_uT"};
-const std::vector<std::string> kGnssCols = {
-    "lat_deg", "lon_deg", "alt_m",      "vel_n_mps",  "vel_e_mps",  "vel_d_mps", "std_n_m",
-    "std_e_m", "std_d_m", "std_vn_mps", "std_ve_mps", "std_vd_mps", "fix_type",  "num_sats"};
-
-std::vector<double> row(const msg::Imu& m) {
-  return {m.angular_rate_radps().x(),
-          m.angular_rate_radps().y(),
-          m.angular_rate_radps().z(),
-          m.specific_force_mps2().x(),
-          m.specific_force_mps2().y(),
-          m.specific_force_mps2().z(),
-          m.temperature_c()};
-}
-std::vector<double> row(const msg::MagneticField& m) {
-  return {m.field_uT().x(), m.field_uT().y(), m.field_uT().z()};
-}
-std::vector<double> row(const msg::GnssFix& m) {
-  const auto& p = m.position_covariance_ned();
-  const auto& v = m.velocity_covariance_ned();
-  return {m.lat_deg(),
-          m.lon_deg(),
-          m.alt_m(),
-          m.velocity_ned_mps().x(),
-          m.velocity_ned_mps().y(),
-          m.velocity_ned_mps().z(),
-          std::sqrt(p[0]),
-          std::sqrt(p[4]),
-          std::sqrt(p[8]),
-          std::sqrt(v[0]),
-          std::sqrt(v[4]),
-          std::sqrt(v[8]),
-          double(m.fix_type()),
-          double(m.num_sats())};
-}
-
-const std::vector<std::string> kGnssRawCols = {"gps_week",
-                                               "gps_tow_s",
-                                               "prn",
-                                               "pseudorange_m",
-                                               "pseudorange_var_m2",
-                                               "range_rate_mps",
-                                               "range_rate_var_m2ps2",
-                                               "cn0_dbhz",
-                                               "sat_x_m",
-                                               "sat_y_m",
-                                               "sat_z_m",
-                                               "sat_vx_mps",
-                                               "sat_vy_mps",
-                                               "sat_vz_mps",
-                                               "sat_clock_m",
-                                               "sat_clock_drift_mps",
-                                               "sat_range_var_m2",
-                                               "group_delay_m",
-                                               "ionosphere_m",
-                                               "troposphere_m",
-                                               "elevation_deg",
-                                               "azimuth_deg",
-                                               "used_in_fix"};
-std::vector<double> row(const msg::GnssRaw& m, const msg::GnssSatellite& s) {
-  return {double(m.gps_week()),
-          m.gps_tow_s(),
-          double(s.prn()),
-          s.pseudorange_m(),
-          s.pseudorange_variance_m2(),
-          s.range_rate_mps(),
-          s.range_rate_variance_m2ps2(),
-          s.cn0_dbhz(),
-          s.sat_position_ecef_m().x(),
-          s.sat_position_ecef_m().y(),
-          s.sat_position_ecef_m().z(),
-          s.sat_velocity_ecef_mps().x(),
-          s.sat_velocity_ecef_mps().y(),
-          s.sat_velocity_ecef_mps().z(),
-          s.sat_clock_bias_m(),
-          s.sat_clock_drift_mps(),
-          s.sat_range_variance_m2(),
-          s.group_delay_m(),
-          s.ionosphere_m(),
-          s.troposphere_m(),
-          s.elevation_deg(),
-          s.azimuth_deg(),
-          s.used_in_fix() ? 1.0 : 0.0};
-}
-
-// nav_<publisher>.csv in fusion::runlog's format: what the NavState carries, NaN for what it does
-// not (a covariance of another size).
-std::vector<double> row(const msg::NavState& m) {
-  const uint32_t n = m.state_dim();
-  const bool square = m.covariance().size() == std::size_t(n) * n;
-  auto sd = [&](uint32_t i) {
-    return i < n && square ? std::sqrt(m.covariance()[i * n + i]) : NAN;
-  };
-  runlog::NavRecord r;
-  r.lat_deg = m.lat_deg();
-  r.lon_deg = m.lon_deg();
-  r.alt_m = m.alt_m();
-  r.vel_ned_mps =
-      nav::Vec3(m.velocity_ned_mps().x(), m.velocity_ned_mps().y(), m.velocity_ned_mps().z());
-  r.qw = m.q_nb().w();
-  r.qx = m.q_nb().x();
-  r.qy = m.q_nb().y();
-  r.qz = m.q_nb().z();
-  constexpr uint32_t kNav = nav::error_state::kNavStates;
-  for (uint32_t i = 0; i < kNav; ++i)
-    r.std(i) = sd(i);
-  if (square && n >= kNav)
-    for (uint32_t i = 0; i < kNav; ++i)
-      for (uint32_t j = 0; j < kNav; ++j)
-        r.cov(i, j) = m.covariance()[i * n + j];
-  r.gyro_bias_radps =
-      nav::Vec3(m.gyro_bias_radps().x(), m.gyro_bias_radps().y(), m.gyro_bias_radps().z());
-  r.accel_bias_mps2 =
-      nav::Vec3(m.accel_bias_mps2().x(), m.accel_bias_mps2().y(), m.accel_bias_mps2().z());
-  for (uint32_t i = 0; i < 3; ++i) {
-    r.std_gyro_bias_radps(i) = sd(nav::error_state::kGyroBias + i);
-    r.std_accel_bias_mps2(i) = sd(nav::error_state::kAccelBias + i);
-  }
-  return runlog::navValues(r);
-}
-const std::vector<std::string> kHeadingCols = {"heading_rad", "std_heading_rad", "roll_rad",
-                                               "pitch_rad", "std_tilt_rad"};
-std::vector<double> row(const msg::Heading& m) {
-  return {m.heading_rad(), std::sqrt(m.heading_variance_rad2()), m.roll_rad(), m.pitch_rad(),
-          std::sqrt(m.tilt_variance_rad2())};
-}
-std::vector<double> row(const msg::FilterHealth& m) {
-  runlog::HealthRecord r;
-  r.status = m.status();
-  r.nis = m.nis();
-  r.nis_dof = static_cast<int>(m.nis_dof());
-  r.last_accepted = m.last_accepted();
-  r.accepted = static_cast<int64_t>(m.accepted());
-  r.rejected = static_cast<int64_t>(m.rejected());
-  r.isolated = static_cast<int64_t>(m.isolated());
-  r.cpu_s = m.cpu_s();
-  return runlog::healthValues(r);
-}
-
-// The topics `record` names (resolved), or every published topic for "all".
-std::vector<std::string> recordedTopics(const runtime::LaunchConfig& cfg, const std::string& inst) {
-  std::vector<std::string> topics;
-  const std::string want = cfg.components.at(inst).params.getString("record");
-  if (want == "all") {
-    std::set<std::string> published;
-    for (const auto& [name, cc] : cfg.components)
-      for (const auto& b : cc.topics)
-        if (b.direction == Direction::kPublish) published.insert(b.topic);
-    topics.assign(published.begin(), published.end());
-  } else {
-    for (const auto& t : runtime::splitList(want))
-      topics.push_back(runtime::resolveTopic(t, cfg.vehicle, inst));
-  }
-  return topics;
-}
+using namespace recorder;  // NOLINT: the recorder's own rows and schema
 
 class Recorder : public runtime::Component {
  public:
-  static ComponentSpec describe() {
-    ComponentSpec s;
-    s.subscribes_by_name = recordedTopics;
-    s.summary = "records topics into a run folder in the sensor-log format, with the launch config";
-    s.params = {
-        ParamSpec::String("record", "all")
-            .doc("comma-separated topics (relative to the vehicle, or /absolute) published by "
-                 "this launch file's components, or all"),
-        ParamSpec::String("output_dir", "runs")
-            .outputPath()
-            .validatedBy([](const std::string& p) -> std::string {
-              // Found by `fusion check`, not after the vehicle started: the nearest existing
-              // part of the path must be a writable folder.
-              namespace fs = std::filesystem;
-              fs::path q = p;
-              while (!q.empty() && !fs::exists(q))
-                q = q.parent_path();
-              if (q.empty()) return "";
-              if (!fs::is_directory(q))
-                return q == fs::path(p) ? "is a file, not a folder"
-                                        : "cannot be made: " + q.string() + " is a file";
-              if (::access(q.c_str(), W_OK) != 0)
-                return "cannot be written: " + q.string() + " is not writable";
-              return "";
-            })
-            .doc("folder that holds the run folders"),
-        ParamSpec::String("run_name", "")
-            .doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),
-        ParamSpec::Double("flush_period_s", 1.0)
-            .range(0.01, 3600)
-            .withUnit("s")
-            .doc("how often files are flushed to disk"),
-        ParamSpec::Map("record_period_s")
-            .doc("per topic (as in record), the period of sample time at which it is recorded: "
-                 "the first sample at or after each multiple (e.g. {now/nav: 0.1} records the "
-                 "IMU-rate nav_now at 10 Hz); topics not listed: every sample"),
-        ParamSpec::Double("truth_rate_hz", 100)
-            .range(0, 100000)
-            .withUnit("Hz")
-            .doc("truth.csv rate for a simulated run (at IMU sample times; 0 = none)"),
-    };
-    return s;
-  }
+  static ComponentSpec describe() { return recorder::describe(); }
 
   void configure() override {
     const auto& p = params();
@@ -266,7 +57,10 @@ class Recorder : public runtime::Component {
         << launchConfig().effective_yaml << "\n";
       if (!f) throw std::runtime_error("cannot write " + (dir_ / "launch.yaml").string());
     }
-    writeScenarioFiles(p.getDouble("truth_rate_hz"));
+    if (const std::string w =
+            writeSimulationFiles(launchConfig(), dir_, p.getDouble("truth_rate_hz"));
+        !w.empty())
+      log().warn(w);
     // Every topic a component of this file publishes: its type, QoS and publisher.
     std::map<std::string, const runtime::TopicBinding*> published;
     std::map<std::string, std::string> publisher;
@@ -277,25 +71,7 @@ class Recorder : public runtime::Component {
           publisher[b.topic] = inst;
         }
     const std::vector<std::string> topics = recordedTopics(launchConfig(), name());
-    for (const auto& [t, v] : p.getMap("record_period_s")) {
-      const std::string topic = runtime::resolveTopic(t, vehicle(), name());
-      double period = 0;
-      try {
-        std::size_t used = 0;
-        period = std::stod(v, &used);
-        if (used != v.size()) period = 0;
-      } catch (const std::exception&) {
-      }
-      if (!(period > 0) || !std::isfinite(period))
-        throw estimation::ConfigError(name() + ".parameters.record_period_s." + t,
-                                      "must be a period in seconds > 0", v);
-      // A topic nobody publishes is a typo; one published but not recorded (record narrowed
-      // with --set) simply has nothing to thin.
-      if (!published.count(topic))
-        throw estimation::ConfigError(name() + ".parameters.record_period_s." + t,
-                                      "no component of this launch file publishes this topic", v);
-      period_ns_[topic] = std::llround(period * 1e9);
-    }
+    period_ns_ = recordPeriods(p, launchConfig(), name(), published);
     for (const auto& topic : topics) {
       const auto it = published.find(topic);
       if (it == published.end()) {
@@ -411,48 +187,6 @@ class Recorder : public runtime::Component {
       return;  // commands are not data (their effect is in the locals' estimates)
     } else {
       log().warn("not recording ", topic, ": no sensor-log form for ", type);
-    }
-  }
-
-  // Every simulated component's scenario goes into the run folder, with its injected faults and
-  // outages in faults.csv (t_ns, end_ns, sensor, kind, detail) and its truth in truth.csv.
-  void writeScenarioFiles(double truth_rate_hz) {
-    std::vector<std::string> seen;
-    std::vector<runlog::FaultRecord> faults;
-    for (const auto& [inst, cc] : launchConfig().components) {
-      const auto it = cc.params.all().find("scenario");
-      if (it == cc.params.all().end()) continue;
-      const auto* path = std::get_if<std::string>(&it->second);
-      if (!path || path->empty() || std::find(seen.begin(), seen.end(), *path) != seen.end())
-        continue;
-      seen.push_back(*path);
-      std::filesystem::copy_file(*path, dir_ / ("scenario_" + inst + ".yaml"),
-                                 std::filesystem::copy_options::overwrite_existing);
-      const scenario::Scenario sc = scenario::loadScenarioFile(*path);
-      for (auto v : {sim::ImuSim(sc.trajectory, sc.imu).faults(),
-                     sim::MagSim(sc.trajectory, sc.mag).faults(),
-                     sim::GnssSim(sc.trajectory, sc.gnss).faults()})
-        for (const auto& e : v)
-          faults.push_back({e.start_ns, e.end_ns, e.sensor, e.kind, e.detail});
-      if (seen.size() == 1 && truth_rate_hz > 0) writeTruth(sc, truth_rate_hz);
-    }
-    if (seen.size() > 1)
-      log().warn("several scenarios in one launch file: truth.csv is from ", seen[0]);
-    if (seen.empty()) return;
-    runlog::writeFaults((dir_ / "faults.csv").string(), std::move(faults));
-  }
-
-  // truth.csv at the IMU's sample times, every k-th one for truth_rate_hz.
-  void writeTruth(const scenario::Scenario& sc, double rate_hz) {
-    sim::ImuSim imu(sc.trajectory, sc.imu);
-    const int64_t every_k =
-        std::max<int64_t>(1, std::llround(1e9 / rate_hz / static_cast<double>(imu.periodNs())));
-    runlog::TruthWriter w((dir_ / "truth.csv").string());
-    sim::ImuSample s;
-    sim::TruthState t;
-    for (int64_t k = 0; imu.next(s, &t); ++k) {
-      if (k % every_k) continue;
-      w.write({t.t_ns, t.pos, t.v_n, t.q_nb, t.euler, imu.gyroBiasBody(), imu.accelBiasBody()});
     }
   }
 

@@ -1,0 +1,27 @@
+#pragma once
+// The recorder's rows (recorder_rows.cpp): the columns of each message type's file and one
+// message's values, in the sensor-log format; nav and health in fusion::runlog's.
+#include <string>
+#include <vector>
+
+#include "fusion/runtime/wire_types.hpp"
+
+namespace fusion::components::recorder {
+
+extern const std::vector<std::string> kImuCols;
+extern const std::vector<std::string> kMagCols;
+extern const std::vector<std::string> kGnssCols;
+extern const std::vector<std::string> kGnssRawCols;
+extern const std::vector<std::string> kHeadingCols;
+
+std::vector<double> row(const msg::Imu& m);
+std::vector<double> row(const msg::MagneticField& m);
+std::vector<double> row(const msg::GnssFix& m);
+/// One satellite of a raw epoch (a row per satellite; t_ns repeats).
+std::vector<double> row(const msg::GnssRaw& m, const msg::GnssSatellite& s);
+/// nav_<publisher>.csv: what the NavState carries, NaN for what it does not.
+std::vector<double> row(const msg::NavState& m);
+std::vector<double> row(const msg::Heading& m);
+std::vector<double> row(const msg::FilterHealth& m);
+
+}  // namespace fusion::components::recorder

@@ -1,0 +1,105 @@
+// The recorder's description: its parameters, the topics it reads by name and the thinning
+// periods it is given. recorder.cpp is the component.
+#include "recorder_spec.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include <unistd.h>
+
+#include "fusion/estimation/status.hpp"
+
+namespace fusion::components::recorder {
+
+using runtime::ComponentSpec;
+using runtime::Direction;
+using runtime::ParamSpec;
+
+// The topics `record` names (resolved), or every published topic for "all".
+std::vector<std::string> recordedTopics(const runtime::LaunchConfig& cfg, const std::string& inst) {
+  std::vector<std::string> topics;
+  const std::string want = cfg.components.at(inst).params.getString("record");
+  if (want == "all") {
+    std::set<std::string> published;
+    for (const auto& [name, cc] : cfg.components)
+      for (const auto& b : cc.topics)
+        if (b.direction == Direction::kPublish) published.insert(b.topic);
+    topics.assign(published.begin(), published.end());
+  } else {
+    for (const auto& t : runtime::splitList(want))
+      topics.push_back(runtime::resolveTopic(t, cfg.vehicle, inst));
+  }
+  return topics;
+}
+
+ComponentSpec describe() {
+  ComponentSpec s;
+  s.subscribes_by_name = recordedTopics;
+  s.summary = "records topics into a run folder in the sensor-log format, with the launch config";
+  s.params = {
+      ParamSpec::String("record", "all")
+          .doc("comma-separated topics (relative to the vehicle, or /absolute) published by "
+               "this launch file's components, or all"),
+      ParamSpec::String("output_dir", "runs")
+          .outputPath()
+          .validatedBy([](const std::string& p) -> std::string {
+            // Found by `fusion check`, not after the vehicle started: the nearest existing
+            // part of the path must be a writable folder.
+            namespace fs = std::filesystem;
+            fs::path q = p;
+            while (!q.empty() && !fs::exists(q))
+              q = q.parent_path();
+            if (q.empty()) return "";
+            if (!fs::is_directory(q))
+              return q == fs::path(p) ? "is a file, not a folder"
+                                      : "cannot be made: " + q.string() + " is a file";
+            if (::access(q.c_str(), W_OK) != 0)
+              return "cannot be written: " + q.string() + " is not writable";
+            return "";
+          })
+          .doc("folder that holds the run folders"),
+      ParamSpec::String("run_name", "").doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),
+      ParamSpec::Double("flush_period_s", 1.0)
+          .range(0.01, 3600)
+          .withUnit("s")
+          .doc("how often files are flushed to disk"),
+      ParamSpec::Map("record_period_s")
+          .doc("per topic (as in record), the period of sample time at which it is recorded: "
+               "the first sample at or after each multiple (e.g. {now/nav: 0.1} records the "
+               "IMU-rate nav_now at 10 Hz); topics not listed: every sample"),
+      ParamSpec::Double("truth_rate_hz", 100)
+          .range(0, 100000)
+          .withUnit("Hz")
+          .doc("truth.csv rate for a simulated run (at IMU sample times; 0 = none)"),
+  };
+  return s;
+}
+
+std::map<std::string, int64_t> recordPeriods(
+    const runtime::Params& p, const runtime::LaunchConfig& cfg, const std::string& name,
+    const std::map<std::string, const runtime::TopicBinding*>& published) {
+  std::map<std::string, int64_t> period_ns;
+  for (const auto& [t, v] : p.getMap("record_period_s")) {
+    const std::string topic = runtime::resolveTopic(t, cfg.vehicle, name);
+    double period = 0;
+    try {
+      std::size_t used = 0;
+      period = std::stod(v, &used);
+      if (used != v.size()) period = 0;
+    } catch (const std::exception&) {
+    }
+    if (!(period > 0) || !std::isfinite(period))
+      throw estimation::ConfigError(name + ".parameters.record_period_s." + t,
+                                    "must be a period in seconds > 0", v);
+    // A topic nobody publishes is a typo; one published but not recorded (record narrowed
+    // with --set) simply has nothing to thin.
+    if (!published.count(topic))
+      throw estimation::ConfigError(name + ".parameters.record_period_s." + t,
+                                    "no component of this launch file publishes this topic", v);
+    period_ns[topic] = std::llround(period * 1e9);
+  }
+  return period_ns;
+}
+
+}  // namespace fusion::components::recorder

@@ -33,7 +33,8 @@ class NavNow : public runtime::Component {
 
   void configure() override {
     const auto& p = params();
-    const runtime::Params* filter = fusedFilterParams();
+    const runtime::Params* filter =
+        nav_now::fusedFilterParams(launchConfig(), name(), &filter_name_);
     auto noise = [&](const char* key) -> double {
       const auto& self = launchConfig().components.at(name());
       const bool dflt = self.param_is_default.count(key) && self.param_is_default.at(key);
@@ -45,7 +46,7 @@ class NavNow : public runtime::Component {
     c.smoothing_tau_s = p.getDouble("smoothing_tau_s");
     c.max_gap_s = p.getDouble("max_gap_ms") * 1e-3;
     predictor_.emplace(c);
-    offset_ns_ = std::llround(imuClockOffset() * 1e9);
+    offset_ns_ = std::llround(nav_now::imuClockOffset(launchConfig(), name()) * 1e9);
     no_fused_ns_ = std::llround(p.getDouble("no_fused_warning_s") * 1e9);
     const auto* imu_in = launchConfig().components.at(name()).topic("imu");
     paced_ = imu_in && runtime::dataPaced(launchConfig(), imu_in->topic);
@@ -86,46 +87,6 @@ class NavNow : public runtime::Component {
   }
 
  private:
-  // The ins_filter whose noise model the fused covariance has: the publisher of `fused` if it is
-  // an ins_filter, or the first local of the integration_filter that publishes it.
-  const runtime::Params* fusedFilterParams() {
-    const auto& cfg = launchConfig();
-    const auto* in = cfg.components.at(name()).topic("fused");
-    if (!in) return nullptr;
-    for (const auto& [inst, cc] : cfg.components)
-      for (const auto& b : cc.topics) {
-        if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
-        if (cc.type == "ins_filter") {
-          filter_name_ = inst;
-          return &cc.params;
-        }
-        if (cc.type == "integration_filter") {
-          const auto locals = runtime::splitList(cc.params.getString("locals"));
-          const auto it = locals.empty() ? cfg.components.end() : cfg.components.find(locals[0]);
-          if (it != cfg.components.end() && it->second.type == "ins_filter") {
-            filter_name_ = it->first;
-            return &it->second.params;
-          }
-        }
-      }
-    return nullptr;
-  }
-
-  double imuClockOffset() const {
-    const auto& cfg = launchConfig();
-    const auto& self = cfg.components.at(name());
-    if (!(self.param_is_default.count("imu_clock_offset_s") &&
-          self.param_is_default.at("imu_clock_offset_s")))
-      return params().getDouble("imu_clock_offset_s");
-    const auto* in = self.topic("imu");
-    for (const auto& [inst, cc] : cfg.components) {
-      if (cc.type != "synchronizer") continue;
-      const auto* b = cc.topic("imu");
-      if (b && in && b->topic == in->topic) return cc.params.getDouble("imu_clock_offset_s");
-    }
-    return 0;
-  }
-
   // The end of the fused stream (its writer is gone): the held IMU samples go on without it.
   void onTopicEvent(const std::string& role, const runtime::TopicEvent& e) override {
     Component::onTopicEvent(role, e);

@@ -66,4 +66,43 @@ ComponentSpec describe() {
   return s;
 }
 
+// The ins_filter whose noise model the fused covariance has: the publisher of `fused` if it is
+// an ins_filter, or the first local of the integration_filter that publishes it.
+const runtime::Params* fusedFilterParams(const runtime::LaunchConfig& cfg, const std::string& self,
+                                         std::string* filter_name) {
+  const auto* in = cfg.components.at(self).topic("fused");
+  if (!in) return nullptr;
+  for (const auto& [inst, cc] : cfg.components)
+    for (const auto& b : cc.topics) {
+      if (b.direction != Direction::kPublish || b.topic != in->topic) continue;
+      if (cc.type == "ins_filter") {
+        *filter_name = inst;
+        return &cc.params;
+      }
+      if (cc.type == "integration_filter") {
+        const auto locals = runtime::splitList(cc.params.getString("locals"));
+        const auto it = locals.empty() ? cfg.components.end() : cfg.components.find(locals[0]);
+        if (it != cfg.components.end() && it->second.type == "ins_filter") {
+          *filter_name = it->first;
+          return &it->second.params;
+        }
+      }
+    }
+  return nullptr;
+}
+
+double imuClockOffset(const runtime::LaunchConfig& cfg, const std::string& inst) {
+  const auto& self = cfg.components.at(inst);
+  if (!(self.param_is_default.count("imu_clock_offset_s") &&
+        self.param_is_default.at("imu_clock_offset_s")))
+    return self.params.getDouble("imu_clock_offset_s");
+  const auto* in = self.topic("imu");
+  for (const auto& [other, cc] : cfg.components) {
+    if (cc.type != "synchronizer") continue;
+    const auto* b = cc.topic("imu");
+    if (b && in && b->topic == in->topic) return cc.params.getDouble("imu_clock_offset_s");
+  }
+  return 0;
+}
+
 }  // namespace fusion::components::nav_now

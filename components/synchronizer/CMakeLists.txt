@@ -1,2 +1,2 @@
-fusion_component(synchronizer synchronizer.cpp synchronizer_spec.cpp)
+fusion_component(synchronizer synchronizer.cpp synchronizer_spec.cpp synchronizer_samples.cpp)
 target_link_libraries(fusion_component_synchronizer PUBLIC fusion::sensors)

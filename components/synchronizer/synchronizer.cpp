@@ -12,9 +12,9 @@
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
-#include "fusion/sensors/sample_check.hpp"
 #include "fusion/time/align.hpp"
 #include "fusion/time/watermark_merge.hpp"
+#include "synchronizer_samples.hpp"
 #include "synchronizer_spec.hpp"
 
 namespace fusion::components {
@@ -28,36 +28,14 @@ using runtime::QosRole;
 const char* kStreams[] = {"imu", "mag", "gnss", "gnss_raw"};
 constexpr int kStreamCount = 4;
 
-std::array<double, 3> arr(const msg::Vector3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-msg::Vector3 lerp(const msg::Vector3& a, const msg::Vector3& b, double f) {
-  msg::Vector3 r;
-  r.x(a.x() + (b.x() - a.x()) * f);
-  r.y(a.y() + (b.y() - a.y()) * f);
-  r.z(a.z() + (b.z() - a.z()) * f);
-  return r;
-}
-
 class Synchronizer : public runtime::Component {
  public:
   static ComponentSpec describe() { return synchronizer::describe(); }
 
   void configure() override {
     const auto& p = params();
-    time::MergeConfig mc;
-    mc.reorder_window_ns = std::llround(p.getDouble("reorder_window_ms") * 1e6);
-    mc.silence_timeout_ns = std::llround(p.getDouble("max_wait_ms") * 1e6);
-    mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
-    mc.silent_holdback_ns = std::llround(p.getDouble("silent_holdback_ms") * 1e6);
-    merger_.emplace(mc);
-    limits_.max_rate_radps = p.getDouble("max_rate_radps");
-    limits_.max_specific_force_mps2 = p.getDouble("max_specific_force_mps2");
-    limits_.max_field_uT = p.getDouble("max_field_uT");
-    limits_.max_altitude_m = p.getDouble("max_altitude_m");
-    limits_.max_speed_mps = p.getDouble("max_speed_mps");
-    limits_.max_abs_temperature_c = p.getDouble("max_abs_temperature_c");
-    limits_.max_satellites = static_cast<int>(p.getInt("max_satellites"));
+    merger_.emplace(synchronizer::mergeConfig(p));
+    limits_ = synchronizer::sampleLimits(p);
     const std::vector<std::string> streams = runtime::splitList(p.getString("streams"));
     for (int k = 0; k < kStreamCount; ++k)
       id_[k] = -1;
@@ -92,53 +70,21 @@ class Synchronizer : public runtime::Component {
       throw estimation::ConfigError(name() + ".parameters.reference",
                                     "must be one of the merged streams", ref);
     aligner_.emplace(ref.empty() ? -1 : id_[index(ref, "reference")], aligned,
-                     std::llround(p.getDouble("max_gap_ms") * 1e6), interpolate);
+                     std::llround(p.getDouble("max_gap_ms") * 1e6), synchronizer::interpolate);
     out_ = advertise<msg::SyncedSample>("out");
     const std::string flow = p.getString("flow_control");
     if (flow == "true" || (flow == "auto" && !held_.empty())) out_.flowControl();
     if (id_[0] >= 0)
-      subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
-        const auto v = sensors::checkImu(arr(m.angular_rate_radps()), arr(m.specific_force_mps2()),
-                                         m.angular_rate_covariance(), m.specific_force_covariance(),
-                                         m.temperature_c(), limits_);
-        msg::SyncedSample s;
-        s.imu().push_back(m);
-        accept(0, m.header(), std::move(s), v);
-      });
+      input<msg::Imu>(0, [](msg::SyncedSample& s, const msg::Imu& m) { s.imu().push_back(m); });
     if (id_[1] >= 0)
-      subscribe<msg::MagneticField>("mag", [this](const msg::MagneticField& m) {
-        const auto v = sensors::checkMag(arr(m.field_uT()), m.covariance(), limits_);
-        msg::SyncedSample s;
-        s.mag().push_back(m);
-        accept(1, m.header(), std::move(s), v);
-      });
+      input<msg::MagneticField>(
+          1, [](msg::SyncedSample& s, const msg::MagneticField& m) { s.mag().push_back(m); });
     if (id_[2] >= 0)
-      subscribe<msg::GnssFix>("gnss", [this](const msg::GnssFix& m) {
-        const auto v = sensors::checkGnssFix(m.lat_deg(), m.lon_deg(), m.alt_m(),
-                                             arr(m.velocity_ned_mps()), m.position_covariance_ned(),
-                                             m.velocity_covariance_ned(), limits_);
-        msg::SyncedSample s;
-        s.gnss().push_back(m);
-        accept(2, m.header(), std::move(s), v);
-      });
+      input<msg::GnssFix>(
+          2, [](msg::SyncedSample& s, const msg::GnssFix& m) { s.gnss().push_back(m); });
     if (id_[3] >= 0)
-      subscribe<msg::GnssRaw>("gnss_raw", [this](const msg::GnssRaw& m) {
-        sensors::SampleVerdict v;
-        if (static_cast<long>(m.satellites().size()) > limits_.max_satellites)
-          v = {sensors::SampleFault::kOutOfRange,
-               "satellites (" + std::to_string(m.satellites().size()) + ")"};
-        for (const auto& sat : m.satellites()) {
-          if (!v.ok()) break;
-          v = sensors::checkRawSatellite(
-              {sat.pseudorange_m(), sat.pseudorange_variance_m2(), sat.range_rate_mps(),
-               sat.range_rate_variance_m2ps2(), arr(sat.sat_position_ecef_m()),
-               arr(sat.sat_velocity_ecef_mps()), sat.sat_clock_bias_m()});
-          if (!v.ok()) v.field = "satellites[G" + std::to_string(int(sat.prn())) + "]." + v.field;
-        }
-        msg::SyncedSample s;
-        s.gnss_raw().push_back(m);
-        accept(3, m.header(), std::move(s), v);
-      });
+      input<msg::GnssRaw>(
+          3, [](msg::SyncedSample& s, const msg::GnssRaw& m) { s.gnss_raw().push_back(m); });
     every(0.05, [this] { release(); });
     every(0.25, [this] { report(); });
   }
@@ -191,28 +137,15 @@ class Synchronizer : public runtime::Component {
     throw estimation::ConfigError(name() + ".parameters." + key,
                                   "unknown stream (known: imu, mag, gnss, gnss_raw)", s);
   }
-  static msg::SyncedSample interpolate(const msg::SyncedSample& a, const msg::SyncedSample& b,
-                                       double f) {
-    msg::SyncedSample r = b;
-    if (!a.mag().empty() && !b.mag().empty())
-      r.mag()[0].field_uT(lerp(a.mag()[0].field_uT(), b.mag()[0].field_uT(), f));
-    if (!a.gnss().empty() && !b.gnss().empty()) {
-      auto& g = r.gnss()[0];
-      const auto& ga = a.gnss()[0];
-      const auto& gb = b.gnss()[0];
-      g.lat_deg(ga.lat_deg() + (gb.lat_deg() - ga.lat_deg()) * f);
-      g.lon_deg(ga.lon_deg() + (gb.lon_deg() - ga.lon_deg()) * f);
-      g.alt_m(ga.alt_m() + (gb.alt_m() - ga.alt_m()) * f);
-      g.velocity_ned_mps(lerp(ga.velocity_ned_mps(), gb.velocity_ned_mps(), f));
-    }
-    if (!a.imu().empty() && !b.imu().empty()) {
-      auto& m = r.imu()[0];
-      m.angular_rate_radps(
-          lerp(a.imu()[0].angular_rate_radps(), b.imu()[0].angular_rate_radps(), f));
-      m.specific_force_mps2(
-          lerp(a.imu()[0].specific_force_mps2(), b.imu()[0].specific_force_mps2(), f));
-    }
-    return r;
+  // Stream k's messages: checked once, put into a synchronized sample, merged.
+  template <class Msg, class Put>
+  void input(int k, Put put) {
+    subscribe<Msg>(kStreams[k], [this, k, put](const Msg& m) {
+      const auto v = synchronizer::check(m, limits_);
+      msg::SyncedSample s;
+      put(s, m);
+      accept(k, m.header(), std::move(s), v);
+    });
   }
 
   void accept(int k, const msg::Header& h, msg::SyncedSample s,

@@ -26,12 +26,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     const auto& p = params();
     out_ = advertise<msg::GnssFix>("out");
     rows_ = rowOptions(p);
-    const auto& o = p.getDoubleList("outages_s");
-    if (o.size() % 2)
-      throw estimation::ConfigError(name() + ".parameters.outages_s", "needs start, duration pairs",
-                                    std::to_string(o.size()) + " values");
-    for (std::size_t i = 0; i + 1 < o.size(); i += 2)
-      outages_.push_back({std::llround(o[i] * 1e9), std::llround((o[i] + o[i + 1]) * 1e9)});
+    outages_ = Outages(p.getDoubleList("outages_s"), name());
     if (source() == "rinex") {
       configureRinex();
     } else if (source() == "sim") {
@@ -102,16 +97,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       seed_ = Eigen::Vector3d(a[0], a[1], a[2]);
     if (obs_.epochs.size() >= 2)
       length_ns_ = std::llround(obs_.epochs.back().time.minus(obs_.epochs.front().time) * 1e9);
-    std::string skipped;
-    for (const auto& [code, n] : obs_.skipped.observables)
-      skipped += " " + code + " (" + std::to_string(n) + ")";
-    log().info("rinex: ", obs_.epochs.size(), " epochs of ", obs_.header.marker_name, " (RINEX ",
-               obs_.header.version, "), ", nav_.gps.size(),
-               " GPS ephemerides; skipped: ", obs_.skipped.other_system_satellites,
-               " satellite records of other systems, ", obs_.skipped.event_records,
-               " event records, ", nav_.other_system_records,
-               " navigation records of other systems, observables not used:",
-               skipped.empty() ? std::string(" none") : skipped);
+    log().info(rinexSummary(obs_, nav_));
     startRaw();
   }
 
@@ -129,18 +115,14 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     startRaw();
   }
 
-  // The injected outages (outages_s, after the first epoch): true when t_ns falls in one (the
-  // epoch is dropped and counted); logs where each starts and ends.
+  // The injected outages: true when t_ns falls in one (the epoch is dropped); logs where each
+  // starts and ends.
   bool droppedByOutage(int64_t t_ns) {
-    if (first_fix_ns_ < 0) first_fix_ns_ = t_ns;
-    bool out = false;
-    for (const auto& [a, b] : outages_)
-      out = out || (t_ns - first_fix_ns_ >= a && t_ns - first_fix_ns_ < b);
-    if (out != in_outage_) {
-      in_outage_ = out;
+    bool changed = false;
+    const bool out = outages_.dropped(t_ns, &changed);
+    if (changed)
       log().info(out ? "injected outage: fixes dropped from t = " : "outage over at t = ",
                  std::to_string(t_ns * 1e-9), " s");
-    }
     return out;
   }
 
@@ -177,12 +159,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     sim::GnssSample s;
     sim::TruthState truth;
     if (!sim_->next(s, &truth)) return false;
-    const Eigen::Matrix3d C = truth.q_nb.toRotationMatrix();
-    const Eigen::Vector3d lever = sc_gnss_.lever_arm_b_m;
-    const auto ant = nav::wgs84::nedToGeodetic(C * lever, truth.pos);
-    const Eigen::Matrix3d C_en =
-        nav::wgs84::nedFromEcefRotation(ant.lat_rad, ant.lon_rad).transpose();
-    const Eigen::Vector3d v_e = C_en * (truth.v_n + C * truth.w_nb_b.cross(lever));
+    Eigen::Vector3d r_e, v_e;
+    antennaEcef(truth, sc_gnss_.lever_arm_b_m, &r_e, &v_e);
     const double t_s = static_cast<double>(s.t_ns) * 1e-9;
     const int limit = sc_gnss_.constellation.limitAt(t_s);
     if (limit != last_limit_) {
@@ -191,7 +169,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
                  " from t = ", t_s, " s");
       last_limit_ = limit;
     }
-    const gnss::ObsEpoch e = sky_->measure(t_s, nav::wgs84::geodeticToEcef(ant), v_e, limit);
+    const gnss::ObsEpoch e = sky_->measure(t_s, r_e, v_e, limit);
     const int64_t rx_ns =
         s.t_ns + std::llround(sky_->clockBias_m() / gnss::kSpeedOfLight_mps * 1e9);
     solveEpoch(e, rx_ns, "scenario t = " + std::to_string(t_s) + " s");
@@ -219,15 +197,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
             log().info("injected gnss fault '", s.fault, "' at t = ", s.t_ns * 1e-9, " s");
           last_fault_ = s.fault;
         }
-        fix_ = Fix{s.t_ns,
-                   s.pos.lat_rad * 180 / M_PI,
-                   s.pos.lon_rad * 180 / M_PI,
-                   s.pos.h_m,
-                   s.v_n,
-                   s.pos_std_m.cwiseAbs2().asDiagonal(),
-                   s.vel_std_mps.cwiseAbs2().asDiagonal(),
-                   1,
-                   12};
+        fix_ = fixFromSim(s);
         *available_ns = s.available_ns;
         return true;
       }
@@ -281,9 +251,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   Fix fix_;  // the prepared fix
   RowOptions rows_;
   std::string last_fault_;
-  std::vector<std::pair<int64_t, int64_t>> outages_;  // [start, end) after the first fix, ns
-  int64_t first_fix_ns_ = -1;
-  bool in_outage_ = false;
+  Outages outages_;
   std::optional<sim::GnssSim> sim_;
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;

@@ -2,6 +2,7 @@
 // rows and receiver solutions into fixes, solutions into raw records, fixes into GnssFix.
 #include <array>
 #include <cmath>
+#include <sstream>
 
 #include "fusion/estimation/status.hpp"
 #include "fusion/nav/wgs84.hpp"
@@ -105,6 +106,18 @@ std::string fixFromRow(const std::vector<double>& row, int64_t t_ns, const RowOp
                                   : static_cast<int>(q);
   f.num_sats = std::isfinite(row[13]) ? static_cast<int>(row[13]) : 0;
   return "";
+}
+
+Fix fixFromSim(const sim::GnssSample& s) {
+  return Fix{s.t_ns,
+             s.pos.lat_rad * 180 / M_PI,
+             s.pos.lon_rad * 180 / M_PI,
+             s.pos.h_m,
+             s.v_n,
+             s.pos_std_m.cwiseAbs2().asDiagonal(),
+             s.vel_std_mps.cwiseAbs2().asDiagonal(),
+             1,
+             12};
 }
 
 Fix fixFromSolution(const gnss::SppSolution& sol, int64_t rx_ns) {
@@ -236,6 +249,48 @@ gnss::SppConfig constellationSpp(const sim::GnssSimConfig& g) {
   spp.range_rate_sigma_mps = k.range_rate_sigma_mps;
   spp.elevation_mask_rad = k.elevation_mask_rad;
   return spp;
+}
+
+Outages::Outages(const std::vector<double>& o, const std::string& name) {
+  if (o.size() % 2)
+    throw estimation::ConfigError(name + ".parameters.outages_s", "needs start, duration pairs",
+                                  std::to_string(o.size()) + " values");
+  for (std::size_t i = 0; i + 1 < o.size(); i += 2)
+    spans_.push_back({std::llround(o[i] * 1e9), std::llround((o[i] + o[i + 1]) * 1e9)});
+}
+
+bool Outages::dropped(int64_t t_ns, bool* changed) {
+  if (first_ns_ < 0) first_ns_ = t_ns;
+  bool out = false;
+  for (const auto& [a, b] : spans_)
+    out = out || (t_ns - first_ns_ >= a && t_ns - first_ns_ < b);
+  *changed = out != in_;
+  in_ = out;
+  return out;
+}
+
+void antennaEcef(const sim::TruthState& truth, const Eigen::Vector3d& lever, Eigen::Vector3d* r_e,
+                 Eigen::Vector3d* v_e) {
+  const Eigen::Matrix3d C = truth.q_nb.toRotationMatrix();
+  const auto ant = nav::wgs84::nedToGeodetic(C * lever, truth.pos);
+  *r_e = nav::wgs84::geodeticToEcef(ant);
+  const Eigen::Matrix3d C_en =
+      nav::wgs84::nedFromEcefRotation(ant.lat_rad, ant.lon_rad).transpose();
+  *v_e = C_en * (truth.v_n + C * truth.w_nb_b.cross(lever));
+}
+
+std::string rinexSummary(const gnss::RinexObs& obs, const gnss::RinexNav& nav) {
+  std::string skipped;
+  for (const auto& [code, n] : obs.skipped.observables)
+    skipped += " " + code + " (" + std::to_string(n) + ")";
+  std::ostringstream os;
+  os << "rinex: " << obs.epochs.size() << " epochs of " << obs.header.marker_name << " (RINEX "
+     << obs.header.version << "), " << nav.gps.size()
+     << " GPS ephemerides; skipped: " << obs.skipped.other_system_satellites
+     << " satellite records of other systems, " << obs.skipped.event_records << " event records, "
+     << nav.other_system_records << " navigation records of other systems, observables not used:"
+     << (skipped.empty() ? std::string(" none") : skipped);
+  return os.str();
 }
 
 }  // namespace fusion::components::gnss_driver

@@ -51,12 +51,37 @@ const std::vector<std::string>& fields();
 std::string fixFromRow(const std::vector<double>& row, int64_t t_ns, const RowOptions& o,
                        const std::string& where, Fix* fix, std::string* why);
 
+/// A simulated receiver's fix (diagonal covariances of its standard deviations, 12 satellites).
+Fix fixFromSim(const sim::GnssSample& s);
 /// The receiver's single-point solution as a fix at the true reception time (the receiver's
 /// stamp rx_ns minus its clock bias). sol must be valid.
 Fix fixFromSolution(const gnss::SppSolution& sol, int64_t rx_ns);
 /// One epoch's raw record: every satellite with an ephemeris, health and a pseudorange.
 void fillRaw(msg::GnssRaw& m, const gnss::SppSolution& sol, int week, double tow_s,
              int64_t stamp_ns, double range_rate_sigma_mps);
+
+/// The injected outages (outages_s: start, duration pairs in s after the first epoch).
+class Outages {
+ public:
+  Outages() = default;
+  /// Throws ConfigError (for instance `name`) for an odd number of values.
+  Outages(const std::vector<double>& start_duration_s, const std::string& name);
+  /// True when the epoch at t_ns falls in an outage; *changed when that differs from the epoch
+  /// before (an outage starts or ends).
+  bool dropped(int64_t t_ns, bool* changed);
+
+ private:
+  std::vector<std::pair<int64_t, int64_t>> spans_;  // [start, end) after the first epoch, ns
+  int64_t first_ns_ = -1;
+  bool in_ = false;
+};
+
+/// The antenna's ECEF position and velocity for a true state and the lever arm (body frame).
+void antennaEcef(const sim::TruthState& truth, const Eigen::Vector3d& lever_b_m,
+                 Eigen::Vector3d* r_e, Eigen::Vector3d* v_e);
+
+/// One log line on what a RINEX replay read and skipped.
+std::string rinexSummary(const gnss::RinexObs& obs, const gnss::RinexNav& nav);
 
 /// source rinex: the solver's settings, the leap seconds and the time offset from the parameters
 /// and the navigation file. Throws ConfigError (a Klobuchar model the file cannot give, no leap

@@ -6,7 +6,7 @@ target_link_libraries(fusion_component_common PUBLIC fusion::runtime fusion::nav
 fusion_warnings(fusion_component_common)
 # fusion_component_driver: the stream driver base of imu, magnetometer and gnss (sources, pacing,
 # progress, bad-input accounting; DRIVERS.md).
-add_library(fusion_component_driver STATIC driver.cpp driver_params.cpp)
+add_library(fusion_component_driver STATIC driver.cpp driver_params.cpp driver_vehicle.cpp)
 target_link_libraries(fusion_component_driver PUBLIC fusion::runtime fusion::scenario fusion::sensorlog
                                                      fusion::time fusion::sensors fusion::nav)
 fusion_warnings(fusion_component_driver)

@@ -129,6 +129,7 @@ class StreamDriver : public runtime::Component {
   // The other nodes' components heard from (their heartbeat topics, under mutex_): a driver
   // streams once every one of them is up, so that no reader of the vehicle misses the start.
   std::set<std::string> heard_, expected_;
+  void listenToVehicle();  // driver_vehicle.cpp, with the two below
   void waitForVehicle();
   int64_t resumeTime();
   bool have_last_row_ = false;

@@ -52,11 +52,12 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     StreamDriver::stop();
     if (!raw_source()) return;
     copySolverCounters();
-    if (!streaming() && no_fix_.load() > 0 && fixes_.load() == 0 && !no_fix_reported_) {
+    const SppReceiver::Counts c = rx_.counts();
+    if (!streaming() && c.no_fix > 0 && c.fixes == 0 && !no_fix_reported_) {
       no_fix_reported_ = true;
       setProblem("no fix", std::string("gnss: the ") +
                                (sky_ ? "simulated receiver" : "RINEX replay") +
-                               " ended without a single fix (" + std::to_string(no_fix_.load()) +
+                               " ended without a single fix (" + std::to_string(c.no_fix) +
                                " epochs without one; see the warnings above)");
     }
   }
@@ -69,46 +70,48 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     every(0.25, [this] { copySolverCounters(); });
   }
   void copySolverCounters() {
-    counter("fixes") = fixes_.load();
-    counter("epochs_without_fix") = no_fix_.load();
-    counter("raim_excluded") = raim_excluded_.load();
-    counter("raim_failed") = raim_failed_.load();
-    counter("raim_unavailable") = raim_unavailable_.load();
+    const SppReceiver::Counts c = rx_.counts();
+    counter("fixes") = c.fixes;
+    counter("epochs_without_fix") = c.no_fix;
+    counter("raim_excluded") = c.raim_excluded;
+    counter("raim_failed") = c.raim_failed;
+    counter("raim_unavailable") = c.raim_unavailable;
   }
 
   void configureRinex() {
     const auto& p = params();
     const std::string obs_path = p.getString("file"), nav_path = p.getString("navigation_file");
+    gnss::RinexNav nav;
     try {
       obs_ = gnss::readRinexObs(obs_path);
-      nav_ = gnss::readRinexNav(nav_path);
+      nav = gnss::readRinexNav(nav_path);
     } catch (const gnss::RinexError& e) {
       throw estimation::ConfigError(name() + ".parameters.file", e.what(), obs_path);
     }
-    if (nav_.gps.empty())
+    if (nav.gps.empty())
       throw estimation::ConfigError(name() + ".parameters.navigation_file",
                                     "holds no GPS ephemeris", nav_path);
-    const RinexSettings r = rinexSettings(p, nav_, name());
-    spp_ = r.spp;
+    const RinexSettings r = rinexSettings(p, nav, name());
     leap_ = r.leap_seconds;
     time_offset_ns_ = r.time_offset_ns;
     const auto& a = obs_.header.approx_position_ecef_m;
+    Eigen::Vector3d seed = Eigen::Vector3d::Zero();
     if (std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]))
-      seed_ = Eigen::Vector3d(a[0], a[1], a[2]);
+      seed = Eigen::Vector3d(a[0], a[1], a[2]);
     if (obs_.epochs.size() >= 2)
       length_ns_ = std::llround(obs_.epochs.back().time.minus(obs_.epochs.front().time) * 1e9);
-    log().info(rinexSummary(obs_, nav_));
+    log().info(rinexSummary(obs_, nav));
+    rx_.configure(std::move(nav), r.spp, seed);
     startRaw();
   }
 
   void configureConstellation(const sim::GnssSimConfig& g) {
     sc_gnss_ = g;
     sky_.emplace(constellationConfig(g));
-    nav_ = sky_->navigation();
-    spp_ = constellationSpp(g);
-    seed_ = nav::wgs84::geodeticToEcef(sim::Trajectory(sim_trajectory_).at(0).pos);
+    rx_.configure(sky_->navigation(), constellationSpp(g),
+                  nav::wgs84::geodeticToEcef(sim::Trajectory(sim_trajectory_).at(0).pos));
     const auto& k = g.constellation;
-    log().info("constellation: ", nav_.gps.size(),
+    log().info("constellation: ", rx_.navigation().gps.size(),
                " satellites (Walker 24/6/1), pseudorange sigma ", k.code_sigma_m, " m, range rate ",
                k.range_rate_sigma_mps, " m/s; ", k.few_satellites.size(),
                " window(s) of few satellites");
@@ -127,30 +130,11 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   }
 
   // One receiver epoch: the single-point solution (the fix, when valid) and the raw record.
-  // rx_ns: the epoch on the common time base as the receiver's clock stamped it.
   void solveEpoch(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where) {
-    sol_ = gnss::solveSpp(e, nav_, spp_, seed_);
-    fillRaw(raw_msg_, sol_, e.time.week, e.time.tow_s, rx_ns, spp_.range_rate_sigma_mps);
-    if (sol_.raim == gnss::RaimResult::kExcluded) {
-      ++raim_excluded_;
-      log().info("RAIM excluded G", sol_.excluded_prn, " at GPST ", e.time.tow_s, " s (chi-square ",
-                 sol_.raim_chi_square_before, " over ", sol_.chi_square_threshold, ")");
-    }
-    if (sol_.raim == gnss::RaimResult::kFailed) ++raim_failed_;
-    if (sol_.raim == gnss::RaimResult::kUnavailable) ++raim_unavailable_;
-    if (sol_.valid) {
-      seed_ = sol_.position_ecef_m;
-      ++fixes_;
-      fix_ = fixFromSolution(sol_, rx_ns);
-      return;
-    }
-    const auto n = ++no_fix_;
-    if (n <= 20 || n % 100 == 0)
-      log().warn("no fix at GPST week ", e.time.week, " ", e.time.tow_s, " s (", where,
-                 "): ", sol_.problem,
-                 n == 20 ? " (further epochs without a fix are counted in epochs_without_fix, "
-                           "every 100th logged)"
-                         : "");
+    const EpochTexts texts = rx_.solve(e, rx_ns, where);
+    if (!texts.info.empty()) log().info(texts.info);
+    if (!texts.warn.empty()) log().warn(texts.warn);
+    if (rx_.solution().valid) fix_ = fixFromSolution(rx_.solution(), rx_ns);
   }
 
   // A scenario with a constellation: the receiver's epochs along the true trajectory (its sample
@@ -216,8 +200,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     }
   }
   void publishPrepared() override {
-    if (raw_source()) raw_.publish(raw_msg_);
-    if (!raw_source() || sol_.valid) {
+    if (raw_source()) raw_.publish(rx_.raw());
+    if (!raw_source() || rx_.solution().valid) {
       fillFix(msg_, fix_);
       out_.publish(msg_);
     }
@@ -263,17 +247,11 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   // source rinex (and a constellation: its raw records and solutions)
   int raw_readers_expected_ = 0;
   runtime::Publisher<msg::GnssRaw> raw_;
-  msg::GnssRaw raw_msg_;
   gnss::RinexObs obs_;
-  gnss::RinexNav nav_;
-  gnss::SppConfig spp_;
-  gnss::SppSolution sol_;
-  Eigen::Vector3d seed_ = Eigen::Vector3d::Zero();
+  SppReceiver rx_;
   std::size_t next_epoch_ = 0;
   int leap_ = 0;
   int64_t time_offset_ns_ = 0;
-  std::atomic<int64_t> fixes_{0}, no_fix_{0}, raim_excluded_{0}, raim_failed_{0},
-      raim_unavailable_{0};
   bool no_fix_reported_ = false;
 };
 

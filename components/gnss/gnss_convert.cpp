@@ -251,6 +251,44 @@ gnss::SppConfig constellationSpp(const sim::GnssSimConfig& g) {
   return spp;
 }
 
+void SppReceiver::configure(gnss::RinexNav nav, const gnss::SppConfig& spp,
+                            const Eigen::Vector3d& seed) {
+  nav_ = std::move(nav);
+  spp_ = spp;
+  seed_ = seed;
+}
+
+EpochTexts SppReceiver::solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where) {
+  EpochTexts texts;
+  sol_ = gnss::solveSpp(e, nav_, spp_, seed_);
+  fillRaw(raw_, sol_, e.time.week, e.time.tow_s, rx_ns, spp_.range_rate_sigma_mps);
+  if (sol_.raim == gnss::RaimResult::kExcluded) {
+    ++raim_excluded_;
+    std::ostringstream os;
+    os << "RAIM excluded G" << sol_.excluded_prn << " at GPST " << e.time.tow_s << " s (chi-square "
+       << sol_.raim_chi_square_before << " over " << sol_.chi_square_threshold << ")";
+    texts.info = os.str();
+  }
+  if (sol_.raim == gnss::RaimResult::kFailed) ++raim_failed_;
+  if (sol_.raim == gnss::RaimResult::kUnavailable) ++raim_unavailable_;
+  if (sol_.valid) {
+    seed_ = sol_.position_ecef_m;
+    ++fixes_;
+    return texts;
+  }
+  const auto n = ++no_fix_;
+  if (n <= 20 || n % 100 == 0) {
+    std::ostringstream os;
+    os << "no fix at GPST week " << e.time.week << " " << e.time.tow_s << " s (" << where
+       << "): " << sol_.problem
+       << (n == 20 ? " (further epochs without a fix are counted in epochs_without_fix, every "
+                     "100th logged)"
+                   : "");
+    texts.warn = os.str();
+  }
+  return texts;
+}
+
 Outages::Outages(const std::vector<double>& o, const std::string& name) {
   if (o.size() % 2)
     throw estimation::ConfigError(name + ".parameters.outages_s", "needs start, duration pairs",

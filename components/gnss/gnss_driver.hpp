@@ -3,6 +3,7 @@
 // gnss_spec.cpp holds its schema and launch-file queries, gnss_convert.cpp turns parameters,
 // replay rows and receiver solutions into what the component publishes.
 
+#include <atomic>
 #include <map>
 #include <string>
 #include <vector>
@@ -59,6 +60,39 @@ Fix fixFromSolution(const gnss::SppSolution& sol, int64_t rx_ns);
 /// One epoch's raw record: every satellite with an ephemeris, health and a pseudorange.
 void fillRaw(msg::GnssRaw& m, const gnss::SppSolution& sol, int week, double tow_s,
              int64_t stamp_ns, double range_rate_sigma_mps);
+
+/// The receiver's own solution of its epochs (source rinex, or a constellation): the single-point
+/// solution with RAIM, its counts (read from another thread: atomics), and the epoch's raw record.
+/// Texts for the log come back from solve().
+struct EpochTexts {
+  std::string info, warn;  // "" when none
+};
+class SppReceiver {
+ public:
+  struct Counts {
+    int64_t fixes, no_fix, raim_excluded, raim_failed, raim_unavailable;
+  };
+  void configure(gnss::RinexNav nav, const gnss::SppConfig& spp, const Eigen::Vector3d& seed);
+  /// The epoch e as stamped by the receiver at rx_ns (on the common time base); `where` names it
+  /// in the texts. Each valid solution seeds the next.
+  EpochTexts solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where);
+  const gnss::SppSolution& solution() const { return sol_; }
+  msg::GnssRaw& raw() { return raw_; }  // published as it is (the publisher stamps its header)
+  const gnss::RinexNav& navigation() const { return nav_; }
+  Counts counts() const {
+    return {fixes_.load(), no_fix_.load(), raim_excluded_.load(), raim_failed_.load(),
+            raim_unavailable_.load()};
+  }
+
+ private:
+  gnss::RinexNav nav_;
+  gnss::SppConfig spp_;
+  gnss::SppSolution sol_;
+  msg::GnssRaw raw_;
+  Eigen::Vector3d seed_ = Eigen::Vector3d::Zero();
+  std::atomic<int64_t> fixes_{0}, no_fix_{0}, raim_excluded_{0}, raim_failed_{0},
+      raim_unavailable_{0};
+};
 
 /// The injected outages (outages_s: start, duration pairs in s after the first epoch).
 class Outages {

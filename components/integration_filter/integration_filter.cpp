@@ -22,12 +22,7 @@
 namespace fusion::components {
 namespace {
 
-using nav::InsEkf;
-using nav::Vec3;
 using runtime::ComponentSpec;
-using runtime::Direction;
-using runtime::ParamSpec;
-using runtime::QosRole;
 
 class IntegrationFilter : public runtime::Component {
  public:
@@ -35,13 +30,7 @@ class IntegrationFilter : public runtime::Component {
 
   void configure() override {
     const auto& p = params();
-    nav::FederatedMasterConfig c;
-    c.locals = runtime::splitList(p.getString("locals"));
-    c.period_ns = std::llround(1e9 / p.getDouble("rate_hz"));
-    c.consistency_probability = p.getDouble("consistency_probability");
-    c.isolate_after = static_cast<int>(p.getInt("isolate_after"));
-    c.readmit_after = static_cast<int>(p.getInt("readmit_after"));
-    c.suspect_ns = std::llround(p.getDouble("suspect_s") * 1e9);
+    const nav::FederatedMasterConfig c = integration_filter::masterConfig(p);
     master_.emplace(c);
     names_ = c.locals;
     last_heard_.assign(names_.size(), Clock::time_point{});

@@ -136,4 +136,15 @@ ComponentSpec describe() {
   return s;
 }
 
+nav::FederatedMasterConfig masterConfig(const runtime::Params& p) {
+  nav::FederatedMasterConfig c;
+  c.locals = runtime::splitList(p.getString("locals"));
+  c.period_ns = std::llround(1e9 / p.getDouble("rate_hz"));
+  c.consistency_probability = p.getDouble("consistency_probability");
+  c.isolate_after = static_cast<int>(p.getInt("isolate_after"));
+  c.readmit_after = static_cast<int>(p.getInt("readmit_after"));
+  c.suspect_ns = std::llround(p.getDouble("suspect_s") * 1e9);
+  return c;
+}
+
 }  // namespace fusion::components::integration_filter

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -787,4 +788,98 @@ TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
     EXPECT_GT(t, prev);
     prev = t;
   }
+}
+
+// Fusion-reset mode with a master that never sends (its node is in the launch file but not
+// running): at the master's first grid time after alignment the filter waits for the command,
+// holding its input; after master_timeout_s of wall time it presumes the master dead, says so,
+// counts it once, and goes on with every held sample, publishing estimates to the end of the
+// data.
+TEST(InsFilter, AMasterThatNeverSendsIsPresumedDeadAfterItsTimeoutAndTheFilterGoesOn) {
+  fusion::test::testDomain();
+  Node node(loadLaunchString(R"(vehicle: car
+components:
+  f: {type: ins_filter, heartbeat_period_s: 0.2, parameters: {aiding: gnss, alignment_s: 5,
+      heading_source: param, initial_heading_deg: 30, master_timeout_s: 0.5}}
+  m: {type: integration_filter, parameters: {locals: f, betas: [1.0], mode: fusion_reset,
+      rate_hz: 1}}
+nodes:
+  n: {components: [f]}
+  master: {components: [m]}
+)",
+                             "f.yaml"),
+            "n");
+  node.start();
+  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
+                                                       defaultQos(QosRole::kSensor));
+  fusion::test::Collector<fusion::msg::NavState> nav(fusion::test::probe(), "car/f/nav",
+                                                     defaultQos(QosRole::kEstimate));
+  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
+                                                     defaultQos(QosRole::kHealth));
+  ASSERT_TRUE(in.waitMatched());
+  ASSERT_TRUE(
+      waitFor([&] { return node.matched("f", "in") > 0 && nav.matched() > 0 && hb.matched() > 0; },
+              std::chrono::seconds(10)));
+  fusion::sim::TrajectoryConfig tc;
+  tc.start = fusion::nav::wgs84::fromDegrees(47.4, 8.5, 400);
+  tc.heading_rad = 30 * M_PI / 180;
+  tc.segments = {fusion::sim::Segment{"stationary", 12.0}};
+  fusion::sim::ImuSimConfig ic;
+  ic.clock = {0.00037, 0.0002};  // off every grid, with jitter
+  fusion::sim::ImuSim imu(tc, ic);
+  fusion::sim::GnssSim gnss(tc, fusion::sim::GnssSimConfig{});
+  fusion::sim::ImuSample s;
+  fusion::sim::GnssSample g;
+  bool have_g = gnss.next(g);
+  int64_t last_t = 0;
+  // When the stream stopped at the master's grid time 6 s, and when it went on past it.
+  using Clock = std::chrono::steady_clock;
+  std::optional<Clock::time_point> stopped_at, went_on_at;
+  auto watch = [&] {
+    const auto m = nav.samples();
+    if (m.empty()) return;
+    const int64_t newest = m.back().header().stamp_ns();
+    if (!stopped_at && newest >= 6'000'000'000) stopped_at = Clock::now();
+    if (!went_on_at && newest > 6'000'000'000) went_on_at = Clock::now();
+  };
+  for (int k = 0; imu.next(s); ++k) {
+    if (k % 10 == 0) watch();
+    in.write(syncedImu(s.t_ns, s.gyro_radps, s.accel_mps2));
+    while (have_g && g.t_ns <= s.t_ns) {
+      in.write(syncedGnss(g.t_ns, g));
+      have_g = gnss.next(g);
+    }
+    last_t = s.t_ns;
+    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // < history depth
+  }
+  ASSERT_TRUE(waitFor(
+      [&] {
+        watch();
+        return went_on_at.has_value();
+      },
+      std::chrono::seconds(10)))
+      << "the filter did not go on after the timeout";
+  ASSERT_TRUE(stopped_at.has_value());
+  const double held_s = std::chrono::duration<double>(*went_on_at - *stopped_at).count();
+  EXPECT_GE(held_s, 0.45) << "went on before master_timeout_s (0.5 s)";
+  EXPECT_LT(held_s, 5.0);
+  EXPECT_EQ(awaitCounter(hb, "master_wait_timeouts", 1), 1);
+  // Every grid time up to the last sample is published, estimates from the alignment on.
+  const int64_t last_grid = last_t / 100'000'000 * 100'000'000;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto m = nav.samples();
+        return !m.empty() && m.back().header().stamp_ns() >= last_grid - 100'000'000;
+      },
+      std::chrono::seconds(10)))
+      << "the filter did not publish to the end of the data";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  node.stop();
+  const auto m = nav.samples();
+  int estimates = 0;
+  for (const auto& x : m)
+    estimates += x.status() == 0;
+  EXPECT_GT(estimates, 50);  // from about 5 s to 12 s at 10 Hz
+  EXPECT_EQ(fusion::test::counterOf(hb.samples().back(), "master_wait_timeouts"), 1)
+      << "presumed dead once: no more waits until a command comes";
 }

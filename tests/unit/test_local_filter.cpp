@@ -335,3 +335,52 @@ TEST(LocalFilter, ARejoiningFilterStartsFromTheMastersFusedState) {
     }
   EXPECT_GT(estimates, 25u);
 }
+
+// After the master was presumed dead, its commands for grid times the filter has not reached yet
+// (the master, having taken this filter as dead, decided them first) are kept and applied when
+// the filter gets there, without a wait. A grid time between them whose command never came is not
+// waited at either (the master is past it), and a filter that waits at a grid time while a
+// command for a later one arrives stops waiting: the one it waits for is not coming.
+TEST(LocalFilter, CommandsAheadOfTheFilterAreAppliedWhenItGetsThere) {
+  Host h;
+  auto c = config();
+  c.master_period_ns = 1'000'000'000;
+  fi::LocalFilter f(c, h);
+  h.filter = &f;
+  const auto samples = stream(14, 9);
+  size_t i = 0;
+  while (i < samples.size() && f.awaiting() == fi::LocalFilter::kNone)
+    f.push(samples[i++]);
+  ASSERT_NE(f.awaiting(), fi::LocalFilter::kNone);
+  const int64_t first_wait = f.awaiting();
+  f.presumeMasterDead();
+  auto reset = [&](int64_t t) {
+    fi::Command cmd;
+    cmd.t_ns = t;
+    cmd.reset = true;
+    cmd.fused = h.out.back().e;  // a valid estimate (its instant does not matter to the filter)
+    cmd.fused.t_ns = t;
+    return cmd;
+  };
+  const int64_t ahead = first_wait + 2'000'000'000, further = first_wait + 3'000'000'000;
+  f.command(reset(ahead));  // back from the dead, and ahead of the filter
+  f.command(reset(further));
+  EXPECT_EQ(h.count("fusion_resets"), 0);
+  for (; i < samples.size() && h.out.back().t < further; ++i) {
+    f.push(samples[i]);
+    EXPECT_EQ(f.awaiting(), fi::LocalFilter::kNone) << "waited although the master is past it";
+  }
+  EXPECT_EQ(h.count("fusion_resets"), 2);           // at `ahead` and at `further`, each at its time
+  EXPECT_EQ(h.count("master_command_missing"), 1);  // first_wait + 1 s: none will come
+  EXPECT_EQ(h.count("reset_refused_not_at_its_time"), 0);
+  // Waiting at the next grid time; a command for the one after it arrives instead.
+  while (i < samples.size() && f.awaiting() == fi::LocalFilter::kNone)
+    f.push(samples[i++]);
+  ASSERT_EQ(f.awaiting(), further + 1'000'000'000);
+  f.command(reset(further + 2'000'000'000));
+  EXPECT_EQ(f.awaiting(), fi::LocalFilter::kNone);
+  EXPECT_EQ(h.count("master_command_missing"), 2);
+  for (; i < samples.size(); ++i)
+    f.push(samples[i]);
+  EXPECT_EQ(h.count("fusion_resets"), 3);
+}

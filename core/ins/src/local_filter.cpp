@@ -356,10 +356,17 @@ void LocalFilter::warnNotAligned(int64_t t) {
 bool LocalFilter::waitForMaster(int64_t t) {
   const int64_t period = config_.master_period_ns;
   if (period == 0 || master_presumed_dead_ || t % period != 0) return false;
-  if (early_ && early_->t_ns == t) {  // the command came before the state did
-    const Command c = *early_;
-    early_.reset();
-    applyCommand(c);
+  early_.erase(early_.begin(), early_.lower_bound(t));  // for times already passed
+  if (!early_.empty()) {
+    // The master decided t (or later) before this filter published t. Its commands come in
+    // order, one per grid time: the one for t is here, or none will come for t.
+    if (early_.begin()->first == t) {
+      const Command c = early_.begin()->second;
+      early_.erase(early_.begin());
+      applyCommand(c);
+    } else {
+      ++counter("master_command_missing");
+    }
     return false;
   }
   awaiting_ = t;
@@ -386,7 +393,18 @@ void LocalFilter::command(const Command& c) {
     return;
   }
   if (ekf_.initialized() && t > tl_.stateTime()) {
-    early_ = c;  // the master decided t before this filter published it (it was presumed dead)
+    // The master decided t before this filter published it (it had taken this filter as dead):
+    // kept for when the filter gets there, a bounded number of grid times ahead.
+    early_[t] = c;
+    if (early_.size() > kMaxEarlyCommands) {
+      early_.erase(early_.begin());
+      ++counter("early_commands_dropped");
+    }
+    if (awaiting_ != kNone) {  // a command for a later time: none is coming for awaiting_
+      ++counter("master_command_missing");
+      awaiting_ = kNone;
+      drain();
+    }
     return;
   }
   if (c.reset && awaiting_ == kNone && ekf_.initialized()) {

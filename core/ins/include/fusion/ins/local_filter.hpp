@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -151,6 +152,7 @@ class LocalFilter {
   };
   static constexpr int64_t kNever = INT64_MAX;
   static constexpr int64_t kMaxMarkerHoleNs = 60'000'000'000;  // publishMarkersUpTo
+  static constexpr std::size_t kMaxEarlyCommands = 1000;       // early_
   static constexpr int kGnss = 0, kGnssRaw = 1, kMag = 2, kAidingSensors = 3;
 
   bool process(const Sample& s);
@@ -203,9 +205,9 @@ class LocalFilter {
   int64_t first_imu_t_ = kNone, awaiting_ = kNone, next_publish_ = 0, next_nhc_ = 0;
   int64_t next_align_warn_ns_ = 0;
   bool master_presumed_dead_ = false;
-  std::optional<Command> early_;   // a command for a grid time the filter has not reached
-  bool rejoin_ = false;            // rejoining a running vehicle, not started yet
-  std::deque<Sample> rejoin_buf_;  // the sensor stream kept while rejoining
+  std::map<int64_t, Command> early_;  // commands for grid times the filter has not reached
+  bool rejoin_ = false;               // rejoining a running vehicle, not started yet
+  std::deque<Sample> rejoin_buf_;     // the sensor stream kept while rejoining
   std::optional<nav::NavEstimate> rejoin_fused_;  // the newest fused estimate not used yet
   int late_logged_ = 0;
   uint64_t accepted_ = 0, rejected_ = 0;

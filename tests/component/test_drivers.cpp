@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -496,6 +497,49 @@ fusion::msg::SyncedSample syncedGnss(int64_t t, const fusion::sim::GnssSample& g
   s.gnss().push_back(m);
   return s;
 }
+
+// The probes of the ins_filter `f` of vehicle `car`: its input, its estimates and its heartbeat.
+struct FilterProbes {
+  fusion::test::Injector<fusion::msg::SyncedSample> in{fusion::test::probe(), "car/sync",
+                                                       defaultQos(QosRole::kSensor)};
+  fusion::test::Collector<fusion::msg::NavState> nav{fusion::test::probe(), "car/f/nav",
+                                                     defaultQos(QosRole::kEstimate)};
+  fusion::test::Collector<fusion::msg::Heartbeat> hb{fusion::test::probe(), "car/f/heartbeat",
+                                                     defaultQos(QosRole::kHealth)};
+  /// True once `node`'s filter and every probe have matched (waited up to 10 s each).
+  bool matched(Node& node) {
+    return in.waitMatched() &&
+           waitFor(
+               [&] { return node.matched("f", "in") > 0 && nav.matched() > 0 && hb.matched() > 0; },
+               std::chrono::seconds(10));
+  }
+};
+
+// Feeds a simulated IMU and GNSS to `in` in stamp order, pausing 5 ms every 50 IMU samples (to
+// stay below the history depth); each IMU sample's rate goes through each(k, w) first (k from 0).
+struct Fed {
+  int64_t last_t_ns = 0;
+  fusion::sim::TruthState truth;  // at the last IMU sample
+};
+Fed feed(fusion::test::Injector<fusion::msg::SyncedSample>& in, fusion::sim::ImuSim& imu,
+         fusion::sim::GnssSim& gnss, const std::function<void(int, Eigen::Vector3d&)>& each) {
+  Fed f;
+  fusion::sim::ImuSample s;
+  fusion::sim::GnssSample g;
+  bool have_g = gnss.next(g);
+  for (int k = 0; imu.next(s, &f.truth); ++k) {
+    Eigen::Vector3d w = s.gyro_radps;
+    each(k, w);
+    in.write(syncedImu(s.t_ns, w, s.accel_mps2));
+    while (have_g && g.t_ns <= s.t_ns) {
+      in.write(syncedGnss(g.t_ns, g));
+      have_g = gnss.next(g);
+    }
+    f.last_t_ns = s.t_ns;
+    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return f;
+}
 }  // namespace
 
 // The local filter against bad sensor input: a NaN IMU sample is rejected before the EKF, a
@@ -513,15 +557,8 @@ nodes:
                              "f.yaml"),
             "n");
   node.start();
-  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
-                                                       defaultQos(QosRole::kSensor));
-  fusion::test::Collector<fusion::msg::NavState> nav(fusion::test::probe(), "car/f/nav",
-                                                     defaultQos(QosRole::kEstimate));
-  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
-                                                     defaultQos(QosRole::kHealth));
-  ASSERT_TRUE(in.waitMatched());
-  ASSERT_TRUE(waitFor([&] { return node.matched("f", "in") > 0 && nav.matched() > 0; },
-                      std::chrono::seconds(10)));
+  FilterProbes p;
+  ASSERT_TRUE(p.matched(node));
   fusion::sim::TrajectoryConfig tc;
   tc.start = fusion::nav::wgs84::fromDegrees(47.4, 8.5, 400);
   tc.heading_rad = 30 * M_PI / 180;
@@ -531,25 +568,13 @@ nodes:
   fusion::sim::GnssSimConfig gc;
   gc.freezes = {{15.0, 2.0}};
   fusion::sim::GnssSim gnss(tc, gc);
-  fusion::sim::ImuSample s;
-  fusion::sim::GnssSample g;
-  fusion::sim::TruthState truth;
-  bool have_g = gnss.next(g);
-  int k = 0;
-  while (imu.next(s, &truth)) {
-    Eigen::Vector3d w = s.gyro_radps;
-    if (++k == 900) w.x() = NAN;  // one corrupt IMU sample while moving
-    in.write(syncedImu(s.t_ns, w, s.accel_mps2));
-    while (have_g && g.t_ns <= s.t_ns) {
-      in.write(syncedGnss(g.t_ns, g));
-      have_g = gnss.next(g);
-    }
-    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // < history depth
-  }
+  const Fed fed = feed(p.in, imu, gnss, [](int k, Eigen::Vector3d& w) {
+    if (k == 899) w.x() = NAN;  // one corrupt IMU sample while moving
+  });
   std::map<std::string, int64_t> c;
   ASSERT_TRUE(waitFor(
       [&] {
-        const auto h = hb.samples();
+        const auto h = p.hb.samples();
         if (h.empty()) return false;
         c.clear();
         for (std::size_t i = 0; i < h.back().counter_names().size(); ++i)
@@ -560,10 +585,10 @@ nodes:
   node.stop();
   EXPECT_EQ(c["imu_rejected"], 1);
   EXPECT_GE(c["gnss_rejected_frozen"], 15);  // 2 s of frozen 10 Hz fixes, minus the first
-  ASSERT_FALSE(nav.samples().empty());
-  const auto last = nav.samples().back();
+  ASSERT_FALSE(p.nav.samples().empty());
+  const auto last = p.nav.samples().back();
   const auto est = fusion::nav::wgs84::fromDegrees(last.lat_deg(), last.lon_deg(), last.alt_m());
-  EXPECT_LT(fusion::nav::wgs84::geodeticToNed(est, truth.pos).head<2>().norm(), 3.0);
+  EXPECT_LT(fusion::nav::wgs84::geodeticToNed(est, fed.truth.pos).head<2>().norm(), 3.0);
 }
 
 namespace {
@@ -723,24 +748,19 @@ TEST(InsFilter, WarnsWhenItsImuNoiseDisagreesWithTheSamplesCovariance) {
   fusion::test::testDomain();
   Node node(loadLaunchString(kOneInsFilter, "f.yaml"), "n");
   node.start();
-  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
-                                                       defaultQos(QosRole::kSensor));
-  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
-                                                     defaultQos(QosRole::kHealth));
-  ASSERT_TRUE(in.waitMatched());
-  ASSERT_TRUE(waitFor([&] { return node.matched("f", "in") > 0 && hb.matched() > 0; },
-                      std::chrono::seconds(10)));
+  FilterProbes p;
+  ASSERT_TRUE(p.matched(node));
   const double rate = 250, ng = 0.02 * M_PI / 180, na = 0.0006;
   for (int k = 0; k < 400; ++k) {
     const int64_t t = 1'000'000'000 + int64_t{k} * 4'000'000 + 370'000;  // 250 Hz, off the grid
-    in.write(syncedImu(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), ng * ng * rate,
-                       na * na * rate));
+    p.in.write(syncedImu(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), ng * ng * rate,
+                         na * na * rate));
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  ASSERT_GE(awaitCounter(hb, "imu_noise_mismatch", 1), 1);
+  ASSERT_GE(awaitCounter(p.hb, "imu_noise_mismatch", 1), 1);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   node.stop();
-  EXPECT_EQ(fusion::test::counterOf(hb.samples().back(), "imu_noise_mismatch"), 1)
+  EXPECT_EQ(fusion::test::counterOf(p.hb.samples().back(), "imu_noise_mismatch"), 1)
       << "the gyro only, once";
 }
 
@@ -752,31 +772,23 @@ TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
   fusion::test::testDomain();
   Node node(loadLaunchString(kOneInsFilter, "f.yaml"), "n");
   node.start();
-  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
-                                                       defaultQos(QosRole::kSensor));
-  fusion::test::Collector<fusion::msg::NavState> nav(fusion::test::probe(), "car/f/nav",
-                                                     defaultQos(QosRole::kEstimate));
-  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
-                                                     defaultQos(QosRole::kHealth));
-  ASSERT_TRUE(in.waitMatched());
-  ASSERT_TRUE(
-      waitFor([&] { return node.matched("f", "in") > 0 && nav.matched() > 0 && hb.matched() > 0; },
-              std::chrono::seconds(10)));
+  FilterProbes p;
+  ASSERT_TRUE(p.matched(node));
   const int64_t day = 86'400'000'000'000;
   auto t_of = [&](int k) {  // 250 Hz, off the grid; the day's jump after sample 100
     return 1'000'000'000 + int64_t{k} * 4'000'000 + 370'000 + (k >= 100 ? day : 0);
   };
   for (int k = 0; k < 200; ++k) {
-    in.write(syncedImu(t_of(k), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81)));
+    p.in.write(syncedImu(t_of(k), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81)));
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  const int64_t skipped = awaitCounter(hb, "markers_skipped_time_jump", 1);
+  const int64_t skipped = awaitCounter(p.hb, "markers_skipped_time_jump", 1);
   ASSERT_GT(skipped, 0) << "no jump counted";
   // The markers: 1.0 .. 1.3 s before the jump, then from the new time on (at most 20 in all).
-  ASSERT_TRUE(waitFor([&] { return nav.samples().size() >= 5; }, std::chrono::seconds(5)));
+  ASSERT_TRUE(waitFor([&] { return p.nav.samples().size() >= 5; }, std::chrono::seconds(5)));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   node.stop();
-  const auto m = nav.samples();
+  const auto m = p.nav.samples();
   EXPECT_LE(m.size(), 20u);
   EXPECT_EQ(skipped, day / 100'000'000);  // the day at 10 Hz
   int64_t prev = 0;
@@ -810,16 +822,8 @@ nodes:
                              "f.yaml"),
             "n");
   node.start();
-  fusion::test::Injector<fusion::msg::SyncedSample> in(fusion::test::probe(), "car/sync",
-                                                       defaultQos(QosRole::kSensor));
-  fusion::test::Collector<fusion::msg::NavState> nav(fusion::test::probe(), "car/f/nav",
-                                                     defaultQos(QosRole::kEstimate));
-  fusion::test::Collector<fusion::msg::Heartbeat> hb(fusion::test::probe(), "car/f/heartbeat",
-                                                     defaultQos(QosRole::kHealth));
-  ASSERT_TRUE(in.waitMatched());
-  ASSERT_TRUE(
-      waitFor([&] { return node.matched("f", "in") > 0 && nav.matched() > 0 && hb.matched() > 0; },
-              std::chrono::seconds(10)));
+  FilterProbes p;
+  ASSERT_TRUE(p.matched(node));
   fusion::sim::TrajectoryConfig tc;
   tc.start = fusion::nav::wgs84::fromDegrees(47.4, 8.5, 400);
   tc.heading_rad = 30 * M_PI / 180;
@@ -828,30 +832,19 @@ nodes:
   ic.clock = {0.00037, 0.0002};  // off every grid, with jitter
   fusion::sim::ImuSim imu(tc, ic);
   fusion::sim::GnssSim gnss(tc, fusion::sim::GnssSimConfig{});
-  fusion::sim::ImuSample s;
-  fusion::sim::GnssSample g;
-  bool have_g = gnss.next(g);
-  int64_t last_t = 0;
   // When the stream stopped at the master's grid time 6 s, and when it went on past it.
   using Clock = std::chrono::steady_clock;
   std::optional<Clock::time_point> stopped_at, went_on_at;
   auto watch = [&] {
-    const auto m = nav.samples();
+    const auto m = p.nav.samples();
     if (m.empty()) return;
     const int64_t newest = m.back().header().stamp_ns();
     if (!stopped_at && newest >= 6'000'000'000) stopped_at = Clock::now();
     if (!went_on_at && newest > 6'000'000'000) went_on_at = Clock::now();
   };
-  for (int k = 0; imu.next(s); ++k) {
-    if (k % 10 == 0) watch();
-    in.write(syncedImu(s.t_ns, s.gyro_radps, s.accel_mps2));
-    while (have_g && g.t_ns <= s.t_ns) {
-      in.write(syncedGnss(g.t_ns, g));
-      have_g = gnss.next(g);
-    }
-    last_t = s.t_ns;
-    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // < history depth
-  }
+  const int64_t last_t = feed(p.in, imu, gnss, [&](int k, Eigen::Vector3d&) {
+                           if (k % 10 == 0) watch();
+                         }).last_t_ns;
   ASSERT_TRUE(waitFor(
       [&] {
         watch();
@@ -863,23 +856,23 @@ nodes:
   const double held_s = std::chrono::duration<double>(*went_on_at - *stopped_at).count();
   EXPECT_GE(held_s, 0.45) << "went on before master_timeout_s (0.5 s)";
   EXPECT_LT(held_s, 5.0);
-  EXPECT_EQ(awaitCounter(hb, "master_wait_timeouts", 1), 1);
+  EXPECT_EQ(awaitCounter(p.hb, "master_wait_timeouts", 1), 1);
   // Every grid time up to the last sample is published, estimates from the alignment on.
   const int64_t last_grid = last_t / 100'000'000 * 100'000'000;
   ASSERT_TRUE(waitFor(
       [&] {
-        const auto m = nav.samples();
+        const auto m = p.nav.samples();
         return !m.empty() && m.back().header().stamp_ns() >= last_grid - 100'000'000;
       },
       std::chrono::seconds(10)))
       << "the filter did not publish to the end of the data";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   node.stop();
-  const auto m = nav.samples();
+  const auto m = p.nav.samples();
   int estimates = 0;
   for (const auto& x : m)
     estimates += x.status() == 0;
   EXPECT_GT(estimates, 50);  // from about 5 s to 12 s at 10 Hz
-  EXPECT_EQ(fusion::test::counterOf(hb.samples().back(), "master_wait_timeouts"), 1)
+  EXPECT_EQ(fusion::test::counterOf(p.hb.samples().back(), "master_wait_timeouts"), 1)
       << "presumed dead once: no more waits until a command comes";
 }

@@ -7,14 +7,12 @@
 // gives, and owns the one wall-clock rule (a master silent for master_timeout_s is presumed dead).
 // Everything else is driven by sample time, so a replay at any speed and any process layout gives
 // the same estimates.
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <optional>
 
-#include "../common/imu_noise.hpp"
 #include "../common/nav_state.hpp"
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
@@ -28,7 +26,6 @@ namespace fusion::components {
 namespace {
 
 using runtime::ComponentSpec;
-constexpr double kDeg = nav::kDegToRad;
 
 // The message of one synchronized sample as the unit's sample (the first of its lists).
 ins::Sample toSample(const msg::SyncedSample& m, double raw_variance_scale) {

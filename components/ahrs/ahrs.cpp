@@ -40,11 +40,13 @@ class Ahrs : public runtime::Component {
     init_warn_ns_ = std::llround(p.getDouble("not_initialized_warning_s") * 1e9);
     disturb_warn_ns_ = std::llround(p.getDouble("disturbance_warning_s") * 1e9);
     out_ = advertise<msg::Heading>("out");
-    subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) {
-      if (!m.imu().empty())
-        onImu(m.header().stamp_ns(), m.imu()[0]);
-      else if (!m.mag().empty())
-        onMag(m.header().stamp_ns(), vec(m.mag()[0].field_uT()));
+    subscribe<msg::SyncedBatch>("in", [this](const msg::SyncedBatch& b) {
+      for (const auto& m : b.samples()) {
+        if (!m.imu().empty())
+          onImu(m.header().stamp_ns(), m.imu()[0]);
+        else if (!m.mag().empty())
+          onMag(m.header().stamp_ns(), vec(m.mag()[0].field_uT()));
+      }
     });
   }
 

@@ -91,7 +91,7 @@ ComponentSpec describe() {
                          .withUnit("s")
                          .doc("a magnetic disturbance this long is warned (and its end)"));
   s.topics = {
-      {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
+      {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedBatch>::name, "sync",
        QosRole::kSensor, "ordered IMU and magnetometer samples"},
       {"out", Direction::kPublish, runtime::WireTraits<msg::Heading>::name, "{instance}/heading",
        QosRole::kEstimate, "true heading, roll, pitch and variances at every IMU sample"},

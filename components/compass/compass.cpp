@@ -75,7 +75,7 @@ class Compass : public runtime::Component {
             .doc("accelerometer noise per sample for the tilt variance"),
     };
     s.topics = {
-        {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
+        {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedBatch>::name, "sync",
          QosRole::kSensor, "ordered IMU and magnetometer samples"},
         {"out", Direction::kPublish, runtime::WireTraits<msg::Heading>::name, "{instance}/heading",
          QosRole::kEstimate, "true heading, tilt and variances"},
@@ -106,11 +106,13 @@ class Compass : public runtime::Component {
     sm_ = p.getDouble("mag_noise_std_uT");
     sa_ = p.getDouble("accel_noise_std_mps2");
     out_ = advertise<msg::Heading>("out");
-    subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) {
-      if (!m.imu().empty())
-        onImu(m.header().stamp_ns(), m.imu()[0]);
-      else if (!m.mag().empty())
-        onMag(m.header().stamp_ns(), vec(m.mag()[0].field_uT()));
+    subscribe<msg::SyncedBatch>("in", [this](const msg::SyncedBatch& batch) {
+      for (const auto& m : batch.samples()) {
+        if (!m.imu().empty())
+          onImu(m.header().stamp_ns(), m.imu()[0]);
+        else if (!m.mag().empty())
+          onMag(m.header().stamp_ns(), vec(m.mag()[0].field_uT()));
+      }
     });
   }
 

@@ -88,8 +88,9 @@ class InsFilter : public runtime::Component, private ins::LocalFilterHost {
       }
       f.smoother_records = true;
     }
-    subscribe<msg::SyncedSample>("in", [this](const msg::SyncedSample& m) {
-      filter_->push(toSample(m, raw_scale_));
+    subscribe<msg::SyncedBatch>("in", [this](const msg::SyncedBatch& b) {
+      for (const auto& m : b.samples())
+        filter_->push(toSample(m, raw_scale_));
       afterCallback();
     });
     if (p.getBool("accept_resets")) {

@@ -284,7 +284,7 @@ ComponentSpec describe() {
                 "replaced by imu_gap_accel_std_mps2 (its first element) and "
                 "imu_gap_rate_std_dps (its second)"}};
   s.topics = {
-      {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedSample>::name, "sync",
+      {"in", Direction::kSubscribe, runtime::WireTraits<msg::SyncedBatch>::name, "sync",
        QosRole::kSensor, "ordered sensor stream"},
       {"reset", Direction::kSubscribe, runtime::WireTraits<msg::FusionCommand>::name,
        "master/reset", QosRole::kCommand, "fusion resets from the master"},

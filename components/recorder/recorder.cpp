@@ -5,7 +5,7 @@
 // and truth.csv (the true trajectory and the IMU's true biases).
 // Files by the topic's wire type (<name>: the topic below the vehicle, '/' -> '_'):
 //   Imu, MagneticField, GnssFix -> <name>.csv (imu.csv, mag.csv, gnss.csv: replayable as they are)
-//   SyncedSample -> <name>_imu.csv, <name>_mag.csv, <name>_gnss.csv and <name>_order.csv
+//   SyncedBatch -> <name>_imu.csv, <name>_mag.csv, <name>_gnss.csv and <name>_order.csv
 //                   (t_ns, stream 0 imu / 1 mag / 2 gnss / 3 gnss_raw, interpolated 0/1): the
 //                   merged order; <name>_gnss_raw.csv once a raw epoch passes
 //   NavState -> nav_<publisher>.csv, Heading -> heading_<publisher>.csv,
@@ -176,12 +176,14 @@ class Recorder : public runtime::Component {
     } else if (type == WireTraits<msg::FilterHealth>::name) {
       add<msg::FilterHealth>(topic, b.qos, "health_" + pub + ".csv", runlog::healthColumns(),
                              [](const msg::FilterHealth& m) { return row(m); });
-    } else if (type == WireTraits<msg::SyncedSample>::name) {
+    } else if (type == WireTraits<msg::SyncedBatch>::name) {
       auto s = std::make_shared<Sync>(Sync{
           open(stem + "_order.csv", {"stream", "interpolated"}), open(stem + "_imu.csv", kImuCols),
           open(stem + "_mag.csv", kMagCols), open(stem + "_gnss.csv", kGnssCols), nullptr, stem});
-      subscribeTopic<msg::SyncedSample>(topic, b.qos,
-                                        [this, s](const msg::SyncedSample& m) { onSync(*s, m); });
+      subscribeTopic<msg::SyncedBatch>(topic, b.qos, [this, s](const msg::SyncedBatch& m) {
+        for (const auto& x : m.samples())
+          onSync(*s, x);
+      });
       ++streams_;
     } else if (type == WireTraits<msg::FusionCommand>::name) {
       return;  // commands are not data (their effect is in the locals' estimates)

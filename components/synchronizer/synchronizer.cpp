@@ -71,7 +71,8 @@ class Synchronizer : public runtime::Component {
                                     "must be one of the merged streams", ref);
     aligner_.emplace(ref.empty() ? -1 : id_[index(ref, "reference")], aligned,
                      std::llround(p.getDouble("max_gap_ms") * 1e6), synchronizer::interpolate);
-    out_ = advertise<msg::SyncedSample>("out");
+    out_ = advertise<msg::SyncedBatch>("out");
+    batch_max_ = static_cast<std::size_t>(p.getInt("batch_max"));
     const std::string flow = p.getString("flow_control");
     if (flow == "true" || (flow == "auto" && !held_.empty())) out_.flowControl();
     if (id_[0] >= 0)
@@ -176,16 +177,21 @@ class Synchronizer : public runtime::Component {
     release();
   }
 
+  // What one release gives goes out together: in batches of at most batch_max samples, one
+  // message each (a message that crosses processes costs its readers a wake-up).
   void release() {
     for (auto& item : merger_->release(clock().now_ns()))
       for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value)))
         emit(a);
+    send();
     settled_.store(merger_->pending() == 0, std::memory_order_relaxed);
   }
 
   void emit(time::Aligner<msg::SyncedSample>::Sample& a) {
     msg::SyncedSample& s = a.value;
     s.header().stamp_ns(a.t_ns);
+    s.header().seq(sample_seq_++);
+    s.header().source(name());
     s.header().frame_id("");
     s.interpolated(a.interpolated);
     for (auto& m : s.imu())
@@ -196,8 +202,18 @@ class Synchronizer : public runtime::Component {
       m.header().stamp_ns(a.t_ns);
     for (auto& m : s.gnss_raw())
       m.header().stamp_ns(a.t_ns);
-    out_.publish(s);
+    batch_.samples().push_back(std::move(s));
     ++counter("published");
+    if (batch_.samples().size() >= batch_max_) send();
+  }
+
+  void send() {
+    if (batch_.samples().empty()) return;
+    const auto n = batch_.samples().size();
+    batch_.header().stamp_ns(batch_.samples().back().header().stamp_ns());
+    out_.publish(batch_, static_cast<int>(n));
+    ++counter("batches");
+    batch_.samples().clear();
   }
 
   void report() {
@@ -234,7 +250,10 @@ class Synchronizer : public runtime::Component {
 
   std::optional<time::WatermarkMerger<msg::SyncedSample>> merger_;
   std::optional<time::Aligner<msg::SyncedSample>> aligner_;
-  runtime::Publisher<msg::SyncedSample> out_;
+  runtime::Publisher<msg::SyncedBatch> out_;
+  msg::SyncedBatch batch_;  // the samples of the current release, not yet sent
+  std::size_t batch_max_ = 1;
+  uint64_t sample_seq_ = 0;
   int id_[kStreamCount] = {-1, -1, -1, -1};
   int64_t offset_ns_[kStreamCount] = {0, 0, 0, 0};
   sensors::SampleLimits limits_;

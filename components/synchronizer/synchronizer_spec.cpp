@@ -93,12 +93,19 @@ ComponentSpec describe() {
           .range(0, 1e6)
           .withUnit("ms")
           .doc("no interpolation across a longer gap"),
+      ParamSpec::Int("batch_max", 128)
+          .range(1, 4096)
+          .doc("most samples in one output message: the samples one release of the merger "
+               "gives (the sources' data up to the slowest one's newest sample) go out in one "
+               "message, or in several of this size. 1: a message per sample (each costs a "
+               "reader in another process a wake-up)"),
       ParamSpec::String("flow_control", "auto")
           .oneOf({"auto", "true", "false"})
           .doc("output back-pressure: wait for the consumers' acknowledgments every 500 "
-               "samples, or half the output topic's history depth if less (replay as fast as "
-               "possible, lossless, without overrunning a slow consumer in any process); "
-               "auto: when a source is lossless (a data-paced replay, see `lossless`)"),
+               "samples, or every half the output topic's history depth in messages if that "
+               "comes first (replay as fast as possible, lossless, without overrunning a slow "
+               "consumer in any process); auto: when a source is lossless (a data-paced "
+               "replay, see `lossless`)"),
   };
   s.topics = {
       {"imu", Direction::kSubscribe, runtime::WireTraits<msg::Imu>::name, "imu", QosRole::kSensor,
@@ -109,8 +116,8 @@ ComponentSpec describe() {
        QosRole::kSensor, "GNSS input"},
       {"gnss_raw", Direction::kSubscribe, runtime::WireTraits<msg::GnssRaw>::name, "gnss_raw",
        QosRole::kSensor, "raw GNSS measurements (tightly coupled filters)"},
-      {"out", Direction::kPublish, runtime::WireTraits<msg::SyncedSample>::name, "sync",
-       QosRole::kSensor, "the merged, ordered stream"},
+      {"out", Direction::kPublish, runtime::WireTraits<msg::SyncedBatch>::name, "sync",
+       QosRole::kSensor, "the merged, ordered stream, in the batches it is released in"},
   };
   return s;
 }

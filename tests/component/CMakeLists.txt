@@ -16,6 +16,15 @@ target_compile_definitions(test_drivers PRIVATE FUSION_TEST_DATA_DIR="${PROJECT_
 fusion_warnings(test_drivers)
 gtest_discover_tests(test_drivers DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component TIMEOUT 120)
 
+# The synchronizer's batches against fake topics (real DDS on loopback, the test's own domain).
+add_executable(test_synchronizer test_synchronizer.cpp)
+target_link_libraries(test_synchronizer PRIVATE fusion::runtime ${fusion_components}
+                                                GTest::gtest_main)
+target_include_directories(test_synchronizer PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+fusion_warnings(test_synchronizer)
+gtest_discover_tests(test_synchronizer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
+                     TIMEOUT 120)
+
 # A malformed payload on a reader's topic (a participant of the test's own, Fast DDS directly).
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)

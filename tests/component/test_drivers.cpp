@@ -475,6 +475,13 @@ fusion::msg::SyncedSample syncedImu(int64_t t, const Eigen::Vector3d& w, const E
   s.imu().push_back(m);
   return s;
 }
+// The synchronizer's message: samples in stamp order.
+fusion::msg::SyncedBatch batch(std::vector<fusion::msg::SyncedSample> samples) {
+  fusion::msg::SyncedBatch b;
+  if (!samples.empty()) b.header().stamp_ns(samples.back().header().stamp_ns());
+  b.samples(std::move(samples));
+  return b;
+}
 fusion::msg::SyncedSample syncedGnss(int64_t t, const fusion::sim::GnssSample& g) {
   fusion::msg::SyncedSample s;
   s.header().stamp_ns(t);
@@ -500,8 +507,8 @@ fusion::msg::SyncedSample syncedGnss(int64_t t, const fusion::sim::GnssSample& g
 
 // The probes of the ins_filter `f` of vehicle `car`: its input, its estimates and its heartbeat.
 struct FilterProbes {
-  fusion::test::Injector<fusion::msg::SyncedSample> in{fusion::test::probe(), "car/sync",
-                                                       defaultQos(QosRole::kSensor)};
+  fusion::test::Injector<fusion::msg::SyncedBatch> in{fusion::test::probe(), "car/sync",
+                                                      defaultQos(QosRole::kSensor)};
   fusion::test::Collector<fusion::msg::NavState> nav{fusion::test::probe(), "car/f/nav",
                                                      defaultQos(QosRole::kEstimate)};
   fusion::test::Collector<fusion::msg::Heartbeat> hb{fusion::test::probe(), "car/f/heartbeat",
@@ -515,29 +522,36 @@ struct FilterProbes {
   }
 };
 
-// Feeds a simulated IMU and GNSS to `in` in stamp order, pausing 5 ms every 50 IMU samples (to
-// stay below the history depth); each IMU sample's rate goes through each(k, w) first (k from 0).
+// Feeds a simulated IMU and GNSS to `in` in stamp order, in batches of 1 to 7 samples (as the
+// synchronizer sends what one release gives), pausing 5 ms every 50 IMU samples (to stay below
+// the history depth); each IMU sample's rate goes through each(k, w) first (k from 0).
 struct Fed {
   int64_t last_t_ns = 0;
   fusion::sim::TruthState truth;  // at the last IMU sample
 };
-Fed feed(fusion::test::Injector<fusion::msg::SyncedSample>& in, fusion::sim::ImuSim& imu,
+Fed feed(fusion::test::Injector<fusion::msg::SyncedBatch>& in, fusion::sim::ImuSim& imu,
          fusion::sim::GnssSim& gnss, const std::function<void(int, Eigen::Vector3d&)>& each) {
   Fed f;
   fusion::sim::ImuSample s;
   fusion::sim::GnssSample g;
   bool have_g = gnss.next(g);
+  std::vector<fusion::msg::SyncedSample> pending;
   for (int k = 0; imu.next(s, &f.truth); ++k) {
     Eigen::Vector3d w = s.gyro_radps;
     each(k, w);
-    in.write(syncedImu(s.t_ns, w, s.accel_mps2));
+    pending.push_back(syncedImu(s.t_ns, w, s.accel_mps2));
     while (have_g && g.t_ns <= s.t_ns) {
-      in.write(syncedGnss(g.t_ns, g));
+      pending.push_back(syncedGnss(g.t_ns, g));
       have_g = gnss.next(g);
+    }
+    if (pending.size() > static_cast<std::size_t>(k % 7)) {
+      in.write(batch(std::move(pending)));
+      pending.clear();
     }
     f.last_t_ns = s.t_ns;
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  if (!pending.empty()) in.write(batch(std::move(pending)));
   return f;
 }
 }  // namespace
@@ -753,8 +767,8 @@ TEST(InsFilter, WarnsWhenItsImuNoiseDisagreesWithTheSamplesCovariance) {
   const double rate = 250, ng = 0.02 * M_PI / 180, na = 0.0006;
   for (int k = 0; k < 400; ++k) {
     const int64_t t = 1'000'000'000 + int64_t{k} * 4'000'000 + 370'000;  // 250 Hz, off the grid
-    p.in.write(syncedImu(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), ng * ng * rate,
-                         na * na * rate));
+    p.in.write(batch({syncedImu(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81),
+                                ng * ng * rate, na * na * rate)}));
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ASSERT_GE(awaitCounter(p.hb, "imu_noise_mismatch", 1), 1);
@@ -779,7 +793,7 @@ TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
     return 1'000'000'000 + int64_t{k} * 4'000'000 + 370'000 + (k >= 100 ? day : 0);
   };
   for (int k = 0; k < 200; ++k) {
-    p.in.write(syncedImu(t_of(k), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81)));
+    p.in.write(batch({syncedImu(t_of(k), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81))}));
     if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const int64_t skipped = awaitCounter(p.hb, "markers_skipped_time_jump", 1);

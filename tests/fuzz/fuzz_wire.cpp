@@ -53,15 +53,17 @@ void check(const msg::GnssRaw& m) {
          s.range_rate_variance_m2ps2(), arr(s.sat_position_ecef_m()),
          arr(s.sat_velocity_ecef_mps()), s.sat_clock_bias_m()});
 }
-void check(const msg::SyncedSample& m) {
-  for (const auto& s : m.imu())
-    check(s);
-  for (const auto& s : m.mag())
-    check(s);
-  for (const auto& s : m.gnss())
-    check(s);
-  for (const auto& s : m.gnss_raw())
-    check(s);
+void check(const msg::SyncedBatch& b) {
+  for (const auto& m : b.samples()) {
+    for (const auto& s : m.imu())
+      check(s);
+    for (const auto& s : m.mag())
+      check(s);
+    for (const auto& s : m.gnss())
+      check(s);
+    for (const auto& s : m.gnss_raw())
+      check(s);
+  }
 }
 template <class T>
 void check(const T&) {}
@@ -139,10 +141,15 @@ void writeSeeds(const std::string& dir) {
   msg::RawSensorSample adc;
   adc.header(header());
   adc.digital_levels({1, -2, 32767, -32768, 0, 5});
-  msg::SyncedSample sync;
+  msg::SyncedBatch sync;
   sync.header(header());
-  sync.stream("imu");
-  sync.imu().push_back(imu);
+  sync.samples().resize(2);
+  sync.samples()[0].header(header());
+  sync.samples()[0].stream("imu");
+  sync.samples()[0].imu().push_back(imu);
+  sync.samples()[1].header(header());
+  sync.samples()[1].stream("gnss");
+  sync.samples()[1].gnss().push_back(fix);
   msg::NavState nav;
   nav.header(header());
   nav.estimator_id("local_gnss");
@@ -165,7 +172,7 @@ void writeSeeds(const std::string& dir) {
   seed<msg::GnssFix, msg::GnssFixPubSubType>(dir, 2, fix);
   seed<msg::GnssRaw, msg::GnssRawPubSubType>(dir, 3, raw);
   seed<msg::RawSensorSample, msg::RawSensorSamplePubSubType>(dir, 4, adc);
-  seed<msg::SyncedSample, msg::SyncedSamplePubSubType>(dir, 5, sync);
+  seed<msg::SyncedBatch, msg::SyncedBatchPubSubType>(dir, 5, sync);
   seed<msg::NavState, msg::NavStatePubSubType>(dir, 6, nav);
   seed<msg::Heading, msg::HeadingPubSubType>(dir, 7, heading);
   seed<msg::FilterHealth, msg::FilterHealthPubSubType>(dir, 8, health);
@@ -201,7 +208,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       decode<msg::RawSensorSample>(p, n);
       break;
     case 5:
-      decode<msg::SyncedSample>(p, n);
+      decode<msg::SyncedBatch>(p, n);
       break;
     case 6:
       decode<msg::NavState>(p, n);

@@ -90,6 +90,15 @@ std::string print(const msg::SyncedSample& m) {
   if (!m.imu().empty()) os << print(m.imu()[0]);
   if (!m.mag().empty()) os << print(m.mag()[0]);
   if (!m.gnss().empty()) os << print(m.gnss()[0]);
+  if (!m.gnss_raw().empty()) os << print(m.gnss_raw()[0]);
+  return os.str();
+}
+// A batch: its header and size on the first line, then one line per sample.
+std::string print(const msg::SyncedBatch& m) {
+  std::ostringstream os;
+  os << head(m.header()) << " samples=" << m.samples().size();
+  for (const auto& s : m.samples())
+    os << "\n  " << print(s);
   return os.str();
 }
 std::string print(const msg::NavState& m) {
@@ -176,8 +185,7 @@ const std::map<std::string, Entry>& table() {
       {WireTraits<msg::GnssRaw>::name, entry<msg::GnssRaw, msg::GnssRawPubSubType>()},
       {WireTraits<msg::RawSensorSample>::name,
        entry<msg::RawSensorSample, msg::RawSensorSamplePubSubType>()},
-      {WireTraits<msg::SyncedSample>::name,
-       entry<msg::SyncedSample, msg::SyncedSamplePubSubType>()},
+      {WireTraits<msg::SyncedBatch>::name, entry<msg::SyncedBatch, msg::SyncedBatchPubSubType>()},
       {WireTraits<msg::NavState>::name, entry<msg::NavState, msg::NavStatePubSubType>()},
       {WireTraits<msg::Heading>::name, entry<msg::Heading, msg::HeadingPubSubType>()},
       {WireTraits<msg::FilterHealth>::name,

@@ -49,7 +49,8 @@ class Publisher {
   Publisher() = default;
   /// Sets the header's seq (per publisher, from 0) and source (the component's instance name),
   /// then writes. The sample time header.stamp_ns is the caller's: sample time, not now.
-  bool publish(T& sample) {
+  /// `samples`: how many samples the message carries (a batch), for flow control.
+  bool publish(T& sample, int samples = 1) {
     sample.header().seq(seq_++);
     sample.header().source(*source_);
     bool ok;
@@ -58,20 +59,23 @@ class Publisher {
       BackpressureScope scope;
       ok = writer_->write(&sample);
     }
-    if (flow_every_ > 0 && ++since_wait_ >= flow_every_) {
-      since_wait_ = 0;
-      if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;
+    if (flow_every_ > 0) {
+      since_wait_ += std::max(1, samples);
+      if (since_wait_ >= flow_every_ || ++messages_since_wait_ >= flow_messages_) {
+        since_wait_ = messages_since_wait_ = 0;
+        if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;
+      }
     }
     return ok;
   }
-  /// Lossless mode: after every `every` samples, wait (up to timeout_ns) until every matched
-  /// reader acknowledged them. Blocks the caller, and so pushes back on whoever feeds it: for
-  /// replay as fast as the pipeline takes it. every <= 0 (the default) takes kFlowWindow samples,
-  /// or half the topic's history depth when that is less; a given `every` is capped the same
-  /// way, so that no sample a reader has not received is ever overwritten.
+  /// Lossless mode: after every `every` samples (kFlowWindow when `every` <= 0, the default),
+  /// or every half the topic's history depth in messages if that comes first (so that no
+  /// message a reader has not received is ever overwritten), wait up to timeout_ns until every
+  /// matched reader acknowledged them. Blocks the caller, and so pushes back on whoever feeds
+  /// it: for replay as fast as the pipeline takes it.
   void flowControl(int every = 0, int64_t timeout_ns = 2'000'000'000) {
-    const int widest = std::max(1, std::min(writer_->historyDepth() / 2, kFlowWindow));
-    flow_every_ = every <= 0 ? widest : std::min(every, widest);
+    flow_messages_ = std::max(1, writer_->historyDepth() / 2);
+    flow_every_ = every <= 0 ? kFlowWindow : every;
     flow_timeout_ns_ = timeout_ns;
   }
   /// Each wait costs a round trip across processes: the fewer the faster. But a consumer in
@@ -104,7 +108,7 @@ class Publisher {
   std::shared_ptr<TopicWriter> writer_;
   const std::string* source_ = nullptr;
   uint64_t seq_ = 0;
-  int flow_every_ = 0, since_wait_ = 0;
+  int flow_every_ = 0, since_wait_ = 0, flow_messages_ = 1, messages_since_wait_ = 0;
   int64_t flow_timeout_ns_ = 0;
   uint64_t flow_timeouts_ = 0;
 };

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <set>
 
 #include "../common/nav_state.hpp"
 #include "fusion/estimation/status.hpp"
@@ -105,8 +106,10 @@ class IntegrationFilter : public runtime::Component {
     if (!lost) return;
     for (std::size_t i = 0; i < topics_.size(); ++i)
       if (role == topics_[i] && !master_->dead(i)) {
-        markDead(i, e.kind == K::kUnmatched ? "its NavState writer is gone (process ended)"
-                                            : "its process lost DDS liveliness");
+        if (e.kind == K::kUnmatched)
+          markGone(i);
+        else
+          markDead(i, "its process lost DDS liveliness");
         publishDecisions();
       }
   }
@@ -154,6 +157,15 @@ class IntegrationFilter : public runtime::Component {
     ++counter("locals_dead");
     log().warn(names_[i], " taken as dead: ", why, "; fusing without it until it sends again");
   }
+  // A local's NavState writer is gone: its stream ended (the end of the data travelling down
+  // the vehicle) or its process did. Not waited for from now on; a warning only once a grid time
+  // is decided without it (publish): at the end of the data none is.
+  void markGone(std::size_t i) {
+    master_->setDead(i, true, "its NavState writer is gone (its stream or its process ended)");
+    gone_unreported_.insert(i);
+    log().info(names_[i],
+               "'s NavState writer is gone (its stream or its process ended): not waited for");
+  }
 
   void publishDecisions() {
     for (const auto& d : master_->decide())
@@ -165,6 +177,16 @@ class IntegrationFilter : public runtime::Component {
   }
 
   void publish(const nav::MasterDecision& d) {
+    for (auto it = gone_unreported_.begin(); it != gone_unreported_.end();) {
+      if (master_->dead(*it)) {
+        ++counter("locals_dead");
+        log().warn(names_[*it],
+                   " taken as dead: its NavState writer is gone (its process ended, "
+                   "or its stream did before the others'); fusing without it from t = ",
+                   d.t_ns * 1e-9, " s until it sends again");
+      }
+      it = gone_unreported_.erase(it);
+    }
     for (const auto& e : d.events) {
       log().warn(e);
       if (e.rfind("isolated", 0) == 0) ++counter("isolations");
@@ -251,8 +273,9 @@ class IntegrationFilter : public runtime::Component {
   int64_t unused_ns_ = 0, first_fused_ = INT64_MIN;
   bool fusion_reset_ = false;
   uint32_t resets_ = 0;
-  bool ran_ = false;                 // start() was called: the node started
-  std::atomic<bool> settled_{true};  // publishDecisions(): for the node's main thread
+  bool ran_ = false;                       // start() was called: the node started
+  std::set<std::size_t> gone_unreported_;  // writers gone, no grid time decided since
+  std::atomic<bool> settled_{true};        // publishDecisions(): for the node's main thread
   std::string last_detail_;
 };
 

@@ -158,9 +158,10 @@ class ComponentHost {
     // (every writer gone) is part of Node::complete. Heartbeats are not data; nor are commands
     // (the master's resets answer the local's own states; a filter waiting for one is not
     // settled).
-    std::shared_ptr<ExternalInput> ext;
+    std::shared_ptr<ExternalInput> ext, input;
     if (type_name != WireTraits<msg::Heartbeat>::name &&
         type_name != WireTraits<msg::FusionCommand>::name) {
+      input = std::make_shared<ExternalInput>();
       const NodeConfig* mine = launch_.node(node_);
       bool outside = in->from.empty();
       for (const auto& f : in->from)
@@ -189,8 +190,9 @@ class ComponentHost {
             in->callback(s.get());
           });
         },
-        [this, role, ext](const TopicEvent& e) {
+        [this, role, ext, input](const TopicEvent& e) {
           if (ext && e.kind == TopicEvent::Kind::kMatched) ext->matched_once = true;
+          if (input && e.kind == TopicEvent::Kind::kMatched) input->matched_once = true;
           postEvent(role, e);
         },
         qos.reliable ? pausingFlow() : droppingFlow(in)));
@@ -198,6 +200,10 @@ class ComponentHost {
     if (ext) {
       ext->reader = r;
       external_.push_back(ext);
+    }
+    if (input) {
+      input->reader = r;
+      inputs_.push_back(input);
     }
     matched_[role] = [r] { return r->matchedWriters(); };
   }
@@ -298,6 +304,38 @@ class ComponentHost {
     for (const auto& e : external_)
       if (e->matched_once.load() && e->reader->matchedWriters() == 0) return true;
     return false;
+  }
+  /// The component's end, before its node's: it has data inputs, all of them have ended (their
+  /// writers matched once and are all gone, in this process or another), it is settled, with no
+  /// work queued, and every reader acknowledged what it wrote. Then its writers are deleted
+  /// (closeWriters), so that its readers see its end at once: the end travels from component to
+  /// component, also round a cycle of processes (nav_now and the recorder beside the sensors
+  /// read the master's estimates), where waiting for a whole node to end would wait for itself.
+  bool finished() const {
+    if (closed_ || inputs_.empty() || !component_ || busy() || component_->streaming() ||
+        !component_->settled())
+      return false;
+    bool matched = false;
+    for (const auto& in : inputs_) {
+      if (in->reader->matchedWriters() > 0) return false;
+      matched = matched || in->matched_once.load();
+    }
+    if (!matched) return false;
+    std::lock_guard<std::mutex> lock(writers_mutex_);
+    for (const auto& w : writers_)
+      if (w->matchedReaders() > 0 && !w->waitForAcknowledgments(0)) return false;
+    return true;
+  }
+  /// Deletes the component's data writers on its own strand (no publish() runs meanwhile);
+  /// publishing afterwards fails, counted by the writer's caller as for a closed stream.
+  void closeWriters() {
+    if (closed_) return;
+    closed_ = true;
+    strand_.post([this] {
+      std::lock_guard<std::mutex> lock(writers_mutex_);
+      for (const auto& w : writers_)
+        w->close();
+    });
   }
   bool externalInputsLive() const {
     for (const auto& e : external_)
@@ -436,6 +474,8 @@ class ComponentHost {
     std::atomic<bool> matched_once{false};  // set on a DDS thread
   };
   std::vector<std::shared_ptr<ExternalInput>> external_;  // built while configuring
+  std::vector<std::shared_ptr<ExternalInput>> inputs_;    // every data input, from anywhere
+  bool closed_ = false;                                   // closeWriters() (the node's thread)
   int foreign_logged_ = 0;
   std::atomic<int64_t> newest_published_{INT64_MIN};  // the newest sample time written
   HealthStatus status_ = HealthStatus::kOk;
@@ -637,6 +677,16 @@ bool Node::complete() const {
     ends = ends || c->finiteSource() || h->externalInputEnded();
   }
   return ends;
+}
+
+void Node::closeFinished() {
+  for (auto& h : hosts_)
+    if (h->finished()) {
+      h->log().info(
+          "its inputs ended and its work is done: its writers are closed, its end "
+          "travels on");
+      h->closeWriters();
+    }
 }
 
 bool Node::streaming() const {

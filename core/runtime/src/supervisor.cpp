@@ -186,6 +186,7 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
       // The data is through (Node::complete: sources and outside inputs ended, all work done,
       // every component settled) and has stayed so for the grace: no need to wait the idle
       // time out.
+      node.closeFinished();
       if (changed || a == 0 || !node.complete())
         complete_since.reset();
       else if (!complete_since)

@@ -56,6 +56,9 @@ class Node {
   int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
   /// True while a component still streams (Component::streaming): not idle, whatever activity().
   bool streaming() const;
+  /// Closes the writers of each component whose inputs ended and whose work is done (its end
+  /// travels on before its node's; see Host::finished). Called by the node's supervisor.
+  void closeFinished();
   /// True when the node's data is through: every finite source (Component::finiteSource) has
   /// ended, no data input from outside the node (another node, a program outside the launch
   /// file; heartbeats and commands do not count) has a writer any more, nothing streams, every

@@ -96,6 +96,11 @@ bool waitFor(const std::function<bool()>& pred, std::chrono::milliseconds timeou
 
 namespace {
 
+// Types whose declared maximum serialized size is above this get payloads of the size each
+// sample takes (reused), not preallocated at that maximum: a 2 MB payload per history slot cost
+// the 1 kHz replay a quarter of its speed in allocations.
+constexpr uint32_t kLargeType = 256 * 1024;
+
 bool isIPv4(const std::string& s) {
   in_addr a{};
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
@@ -152,6 +157,14 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
     if (!t) throw DdsError("cannot create topic '" + name + "' of type " + type_name);
     topics[name] = t;
     return t;
+  }
+
+  // The largest serialized size the type's generated code declares: for unbounded sequences
+  // Fast DDS assumes 100 elements, so a SyncedBatch "may" take 2 MB though it takes 25 kB.
+  uint32_t maxSize(const std::string& type_name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = types.find(type_name);
+    return it == types.end() ? 0 : it->second->m_typeSize;
   }
 
   std::function<void(const std::string&)> dropped;  // guarded by discovery_mutex
@@ -597,6 +610,8 @@ std::unique_ptr<TopicWriter> Participant::createWriter(
   fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
   applyCommon(wq, qos);
   wq.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  if (impl_->maxSize(type_name) > kLargeType)
+    wq.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   // Heartbeats (the writer asking readers to acknowledge) every 5 ms instead of Fast DDS's 3 s:
   // they are sent only while samples are unacknowledged, and lossless flow control
   // (waitForAcknowledgments) would otherwise stall up to 3 s per wait across processes.
@@ -624,6 +639,8 @@ std::unique_ptr<TopicReader> Participant::createReader(
     rq.resource_limits().max_samples_per_instance = qos.history_depth;
     rq.resource_limits().allocated_samples = std::min(qos.history_depth, 100);
   }
+  if (impl_->maxSize(type_name) > kLargeType)
+    rq.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   r->reader_ = impl_->subscriber->create_datareader(t, rq, r.get(), fdds::StatusMask::all());
   if (!r->reader_.load()) throw DdsError("cannot create a reader on topic '" + topic + "'");
   return r;

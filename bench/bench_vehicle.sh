@@ -12,8 +12,9 @@
 #      recorder, each measured by adding it to the process (target: the federated vehicle
 #      <= 10 %);
 #   2. the same vehicle split into four processes (launch_configs/demo_nodes.yaml): CPU of all
-#      processes together, over case 1's whole launch file; and the same four processes with
-#      nav_now and the recorder moved into the sensors' process;
+#      processes together, over case 1's whole launch file (target: <= 1.5x); and, side by side,
+#      the same four processes with nav_now and the recorder in the master's process (the raw
+#      IMU crossing processes), and with the synchronizer sending a message per sample;
 #   3. one process, replay as fast as the pipeline takes it (speed 0, lossless flow control):
 #      x real time over the whole 300 s scenario, and CPU per second of data; and the same run
 #      again with the runtime's gettid cache off (FUSION_GETTID_CACHE=0, docs/runtime.md), side by
@@ -137,14 +138,19 @@ echo "   target: the federated vehicle <= 10 % of one core"
 echo "2. four processes (demo_nodes.yaml), real time"
 n4=$(share nodes "$here/launch_configs/demo_nodes.yaml")
 printf "   all processes together: %.1f %% of one core (%.1fx one process)\n" "$n4" "$(calc "$n4 / $s4")"
-# The same four processes with the consumers of the IMU-rate streams that are written one sample
-# at a time (nav_now reads the raw IMU, the recorder the raw IMU and nav_now's output) in the
-# sensors' process: each such stream that crosses processes costs wake-ups per sample.
-n4c=$(share nodes-colocated "$here/launch_configs/demo_nodes.yaml" \
-  --set "nodes.sensors.components=[imu,mag,gnss,sync,now,recorder]" \
-  --set "nodes.master.components=[master,centralized]")
-printf "   the same, nav_now and the recorder in the sensors' process: %.1f %% (%.1fx one process)\n" \
-  "$n4c" "$(calc "$n4c / $s4")"
+# The same four processes with the consumers of the raw IMU stream (nav_now reads it, the recorder
+# it and nav_now's output) in the master's process instead of the sensors': such a stream is
+# written one sample at a time, and each sample that crosses processes costs wake-ups.
+n4m=$(share nodes-master "$here/launch_configs/demo_nodes.yaml" \
+  --set "nodes.sensors.components=[imu,mag,gnss,sync]" \
+  --set "nodes.master.components=[master,centralized,now,recorder]")
+printf "   the same, nav_now and the recorder in the master's process: %.1f %% (%.1fx one process)\n" \
+  "$n4m" "$(calc "$n4m / $s4")"
+# And the synchronizer sending a message per sample (batch_max 1) instead of per release.
+n4b=$(share nodes-unbatched "$here/launch_configs/demo_nodes.yaml" \
+  --set "components.sync.parameters.batch_max=1")
+printf "   the same as shipped, a message per synchronized sample (batch_max 1): %.1f %% (%.1fx one process)\n" \
+  "$n4b" "$(calc "$n4b / $s4")"
 echo "   target: <= 1.5x one process"
 fi
 

@@ -1,5 +1,6 @@
-# The default vehicle split into processes (sensors, each local filter, the master with the
-# centralized baseline, nav_now and the recorder): `fusion launch launch_configs/demo_nodes.yaml` runs one
+# The default vehicle split into processes (the sensors with the synchronizer, nav_now and the
+# recorder; each local filter; the master with the centralized baseline):
+# `fusion launch launch_configs/demo_nodes.yaml` runs one
 # process per node here; `--node NAME` runs one node, e.g. on its own host (give each node the
 # `transport` of its host, see tests/launch/two_hosts.yaml).
 # The sensors stream at real time (speed: 1), as on a vehicle: 300 s of data take 300 s. With
@@ -20,13 +21,22 @@ qos:
   imu: {history_depth: 5000, durability: transient_local}
   mag: {history_depth: 5000, durability: transient_local}
   gnss: {history_depth: 1000, durability: transient_local}
-  sync: {history_depth: 10000, durability: transient_local}
+  # The synchronizer's topic carries batches (what one release gives: about 100 samples at real
+  # time, 1.6 on average in a fast replay): its depth counts messages.
+  sync: {history_depth: 1000, durability: transient_local}
   local_gnss/nav: {history_depth: 1000, durability: transient_local}
   local_mag/nav: {history_depth: 1000, durability: transient_local}
-  # The locals' health rows (one per update) go to the recorder in another process: keep-last 1
-  # (the health role's default) would let a fast replay replace rows before they are sent.
-  local_gnss/health: {history_depth: 1000}
-  local_mag/health: {history_depth: 1000}
+  # The master's process to the recorder, in the sensors' process: as deep as the locals'.
+  centralized/nav: {history_depth: 1000, durability: transient_local}
+  master/nav: {history_depth: 1000, durability: transient_local}
+  master/health: {history_depth: 5000}
+  # The filters' health rows (one per update: 50 Hz for the magnetometer's) go to the recorder
+  # in another process: keep-last 1 (the health role's default) would let a fast replay replace
+  # rows before they are sent; 1000 did for local_mag's (the recorder shares the sensors'
+  # busy process).
+  local_gnss/health: {history_depth: 5000}
+  local_mag/health: {history_depth: 5000}
+  centralized/health: {history_depth: 5000}
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}
@@ -51,8 +61,12 @@ components:
   now: {type: nav_now}
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo_nodes,
              record_period_s: {now/nav: 0.1}}}
+# nav_now and the recorder read the raw IMU, a stream written a sample at a time: beside the IMU
+# (as EKF2's output predictor runs) it costs no crossing. Elsewhere each of its samples costs
+# wake-ups in both processes: with them in the master's process the four processes take 2-3x
+# the CPU of one at real time instead of 1.4x (bench/bench_vehicle.sh, case 2).
 nodes:
-  sensors: {components: [imu, mag, gnss, sync]}
+  sensors: {components: [imu, mag, gnss, sync, now, recorder]}
   local_gnss: {components: [local_gnss]}
   local_mag: {components: [local_mag]}
-  master: {components: [master, centralized, now, recorder]}
+  master: {components: [master, centralized]}

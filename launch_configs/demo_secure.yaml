@@ -27,9 +27,17 @@ qos:
   imu: {history_depth: 5000, durability: transient_local}
   mag: {history_depth: 5000, durability: transient_local}
   gnss: {history_depth: 1000, durability: transient_local}
-  sync: {history_depth: 10000, durability: transient_local}
+  # The synchronizer's topic carries batches (what one release gives): its depth counts messages.
+  sync: {history_depth: 1000, durability: transient_local}
   local_gnss/nav: {history_depth: 1000, durability: transient_local}
   local_mag/nav: {history_depth: 1000, durability: transient_local}
+  # The master's process to the recorder, in the sensors' process: as deep as the locals'.
+  centralized/nav: {history_depth: 1000, durability: transient_local}
+  master/nav: {history_depth: 1000, durability: transient_local}
+  master/health: {history_depth: 5000}
+  local_gnss/health: {history_depth: 5000}
+  local_mag/health: {history_depth: 5000}
+  centralized/health: {history_depth: 5000}
 components:
   imu: {type: imu, parameters: {source: sim, scenario: scenarios/ground_drive.yaml, speed: 1,
         gyro_noise_density_dps_rthz: 0.005, accel_noise_density_mps2_rthz: 0.0006}}
@@ -54,8 +62,8 @@ components:
   now: {type: nav_now}
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo_nodes,
              record_period_s: {now/nav: 0.1}}}
-nodes:
-  sensors: {components: [imu, mag, gnss, sync]}
+nodes:  # as demo_nodes.yaml: nav_now and the recorder beside the IMU
+  sensors: {components: [imu, mag, gnss, sync, now, recorder]}
   local_gnss: {components: [local_gnss]}
   local_mag: {components: [local_mag]}
-  master: {components: [master, centralized, now, recorder]}
+  master: {components: [master, centralized]}

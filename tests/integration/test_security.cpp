@@ -245,7 +245,7 @@ TEST_F(Security, CheckNamesEveryBrokenCredential) {
       {"topic graph changed since init",
        [](const std::string&) {},
        "does not let it publish 'demo/now/",
-       {"--set", "nodes.master.components=[master,centralized,recorder]", "--set",
+       {"--set", "nodes.sensors.components=[imu,mag,gnss,sync,recorder]", "--set",
         "nodes.local_gnss.components=[local_gnss,now]"}},
       {"governance from another CA",
        [](const std::string& d) {

@@ -145,7 +145,7 @@ TEST(TimeContract, FusionResetRunsAreByteIdenticalInOneAndFourProcessesWithOffse
   repeatedRunsAreByteIdentical("fusion_reset");
 }
 
-// The master's process (master, centralized, nav_now, recorder) comes up 3 s after the others,
+// The master's process (master, centralized) comes up 3 s after the others,
 // which already stream at 5x: its readers still get every stream from its first sample
 // (transient_local in demo_nodes.yaml), so its estimates are those of the one-process run.
 // Volatile, the centralized filter missed the first 15 s of data and never aligned (a CI run

@@ -177,16 +177,15 @@ class IntegrationFilter : public runtime::Component {
   }
 
   void publish(const nav::MasterDecision& d) {
-    for (auto it = gone_unreported_.begin(); it != gone_unreported_.end();) {
-      if (master_->dead(*it)) {
+    for (const std::size_t i : gone_unreported_)
+      if (master_->dead(i)) {
         ++counter("locals_dead");
-        log().warn(names_[*it],
+        log().warn(names_[i],
                    " taken as dead: its NavState writer is gone (its process ended, "
                    "or its stream did before the others'); fusing without it from t = ",
                    d.t_ns * 1e-9, " s until it sends again");
       }
-      it = gone_unreported_.erase(it);
-    }
+    gone_unreported_.clear();
     for (const auto& e : d.events) {
       log().warn(e);
       if (e.rfind("isolated", 0) == 0) ++counter("isolations");

@@ -158,17 +158,16 @@ class ComponentHost {
     // (every writer gone) is part of Node::complete. Heartbeats are not data; nor are commands
     // (the master's resets answer the local's own states; a filter waiting for one is not
     // settled).
-    std::shared_ptr<ExternalInput> ext, input;
+    std::shared_ptr<DataInput> input;
     if (type_name != WireTraits<msg::Heartbeat>::name &&
         type_name != WireTraits<msg::FusionCommand>::name) {
-      input = std::make_shared<ExternalInput>();
+      input = std::make_shared<DataInput>();
       const NodeConfig* mine = launch_.node(node_);
-      bool outside = in->from.empty();
+      input->outside = in->from.empty();
       for (const auto& f : in->from)
-        outside = outside || !mine ||
-                  std::find(mine->components.begin(), mine->components.end(), f) ==
-                      mine->components.end();
-      if (outside) ext = std::make_shared<ExternalInput>();
+        input->outside = input->outside || !mine ||
+                         std::find(mine->components.begin(), mine->components.end(), f) ==
+                             mine->components.end();
     }
     in->header = headerAccessor(type_name);
     in->role = role;
@@ -190,17 +189,12 @@ class ComponentHost {
             in->callback(s.get());
           });
         },
-        [this, role, ext, input](const TopicEvent& e) {
-          if (ext && e.kind == TopicEvent::Kind::kMatched) ext->matched_once = true;
+        [this, role, input](const TopicEvent& e) {
           if (input && e.kind == TopicEvent::Kind::kMatched) input->matched_once = true;
           postEvent(role, e);
         },
         qos.reliable ? pausingFlow() : droppingFlow(in)));
     TopicReader* r = readers_.back().get();
-    if (ext) {
-      ext->reader = r;
-      external_.push_back(ext);
-    }
     if (input) {
       input->reader = r;
       inputs_.push_back(input);
@@ -301,8 +295,8 @@ class ComponentHost {
   /// writer never appeared (a topic its publisher does not write in this configuration, such
   /// as raw GNSS from a simulated receiver) does not hold the end.
   bool externalInputEnded() const {
-    for (const auto& e : external_)
-      if (e->matched_once.load() && e->reader->matchedWriters() == 0) return true;
+    for (const auto& e : inputs_)
+      if (e->outside && e->matched_once.load() && e->reader->matchedWriters() == 0) return true;
     return false;
   }
   /// The component's end, before its node's: it has data inputs, all of them have ended (their
@@ -338,8 +332,8 @@ class ComponentHost {
     });
   }
   bool externalInputsLive() const {
-    for (const auto& e : external_)
-      if (e->reader->matchedWriters() > 0) return true;
+    for (const auto& e : inputs_)
+      if (e->outside && e->reader->matchedWriters() > 0) return true;
     return false;
   }
   int64_t& counter(const std::string& name) { return counters_[name]; }
@@ -469,13 +463,13 @@ class ComponentHost {
   std::map<std::string, std::function<int()>> matched_;
   std::map<std::string, int64_t> counters_;
   int drop_reports_ = 0;
-  struct ExternalInput {
+  struct DataInput {
     TopicReader* reader = nullptr;
+    bool outside = false;                   // fed by another node or a program outside the file
     std::atomic<bool> matched_once{false};  // set on a DDS thread
   };
-  std::vector<std::shared_ptr<ExternalInput>> external_;  // built while configuring
-  std::vector<std::shared_ptr<ExternalInput>> inputs_;    // every data input, from anywhere
-  bool closed_ = false;                                   // closeWriters() (the node's thread)
+  std::vector<std::shared_ptr<DataInput>> inputs_;  // every data input; built while configuring
+  bool closed_ = false;                             // closeWriters() (the node's thread)
   int foreign_logged_ = 0;
   std::atomic<int64_t> newest_published_{INT64_MIN};  // the newest sample time written
   HealthStatus status_ = HealthStatus::kOk;

@@ -22,8 +22,13 @@ constexpr int64_t kMs = 1'000'000;
 
 std::string launch(int batch_max) {
   return "vehicle: car\n"
+         "qos:\n"
+         "  imu: {history_depth: 5000}\n"
+         "  gnss: {history_depth: 5000}\n"
+         "  sync: {history_depth: 5000}\n"
          "components:\n"
-         "  s: {type: synchronizer, parameters: {streams: \"imu,gnss\", max_wait_ms: 5000, "
+         "  s: {type: synchronizer, queue_limit: 0, parameters: {streams: \"imu,gnss\", "
+         "lossless: on, "
          "batch_max: " +
          std::to_string(batch_max) +
          "}}\n"
@@ -67,12 +72,13 @@ struct Out {
 Out run(int batch_max) {
   Node node(loadLaunchString(launch(batch_max), "s.yaml"), "n");
   node.start();
-  fusion::test::Injector<fusion::msg::Imu> in_imu{fusion::test::probe(), "car/imu",
-                                                  defaultQos(QosRole::kSensor)};
-  fusion::test::Injector<fusion::msg::GnssFix> in_gnss{fusion::test::probe(), "car/gnss",
-                                                       defaultQos(QosRole::kSensor)};
-  fusion::test::Collector<fusion::msg::SyncedBatch> out{fusion::test::probe(), "car/sync",
-                                                        defaultQos(QosRole::kSensor)};
+  // Histories deeper than the input (as the launch file's qos): nothing is replaced unread,
+  // whatever the machine's load.
+  QosSettings deep = defaultQos(QosRole::kSensor);
+  deep.history_depth = 5000;
+  fusion::test::Injector<fusion::msg::Imu> in_imu{fusion::test::probe(), "car/imu", deep};
+  fusion::test::Injector<fusion::msg::GnssFix> in_gnss{fusion::test::probe(), "car/gnss", deep};
+  fusion::test::Collector<fusion::msg::SyncedBatch> out{fusion::test::probe(), "car/sync", deep};
   EXPECT_TRUE(in_imu.waitMatched() && in_gnss.waitMatched());
   EXPECT_TRUE(waitFor([&] { return out.matched() > 0 && node.matched("s", "out") > 0; },
                       std::chrono::seconds(10)));
@@ -89,24 +95,25 @@ Out run(int batch_max) {
       in_gnss.write(fix(fixes.front(), gnss_seq++));
       fixes.erase(fixes.begin());
     }
-    if (k % 40 == 39) {  // below the topics' history depth (100)
-      EXPECT_TRUE(in_imu.waitAcknowledged(std::chrono::seconds(5)));
-      EXPECT_TRUE(in_gnss.waitAcknowledged(std::chrono::seconds(5)));
-    }
   }
-  // Released: everything up to the newest fix (the IMU samples after it wait for the next one).
-  std::size_t n = 0;
-  waitFor(
+  for (const int64_t t : fixes)
+    in_gnss.write(fix(t, gnss_seq++));
+  EXPECT_TRUE(in_imu.waitAcknowledged(std::chrono::seconds(30)));
+  EXPECT_TRUE(in_gnss.waitAcknowledged(std::chrono::seconds(30)));
+  // The end of both streams (writers gone): the synchronizer releases what it held, so every
+  // sample comes out, whatever the machine's load.
+  in_imu.close();
+  in_gnss.close();
+  const std::size_t expected = 2000 + gnss_seq;
+  EXPECT_TRUE(waitFor(
       [&] {
         std::size_t m = 0;
         for (const auto& b : out.samples())
           m += b.samples().size();
-        if (m == n && m > 0) return true;
-        n = m;
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));
-        return false;
+        return m == expected;
       },
-      std::chrono::seconds(10));
+      std::chrono::seconds(30)))
+      << "not every sample came out";
   node.stop();
   Out o;
   o.batches = out.samples();
@@ -123,8 +130,8 @@ TEST(Synchronizer, SendsWhatOneReleaseGivesInOneMessageAndTheSamplesOfAMessagePe
   const Out batched = run(16);
   const Out single = run(1);
 
-  // Released up to the last fix (t = 1.9031 s): about 1 900 IMU samples and 19 fixes.
-  ASSERT_GE(batched.samples.size(), 1900u);
+  // Every sample: 2 000 IMU samples and 20 fixes.
+  ASSERT_EQ(batched.samples.size(), 2020u);
   ASSERT_EQ(batched.samples.size(), single.samples.size());
   for (std::size_t i = 0; i < batched.samples.size(); ++i) {
     const auto& a = batched.samples[i];

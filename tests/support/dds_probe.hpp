@@ -49,6 +49,8 @@ class Injector {
   Injector(runtime::Participant& p, const std::string& topic, runtime::QosSettings qos = {})
       : writer_(p.createWriter(topic, runtime::WireTraits<T>::name, qos)) {}
   bool write(const T& s) { return writer_->write(&s); }
+  /// Deletes the writer: its readers see its stream end.
+  void close() { writer_->close(); }
   /// Flow control: true once every matched reader acknowledged every sample written so far.
   bool waitAcknowledged(std::chrono::milliseconds timeout) {
     return writer_->waitForAcknowledgments(

@@ -10,6 +10,7 @@
 // sigma_tilt^2 = sigma_acc^2 / g^2 (1 - alpha) / (1 + alpha) (the complementary filter's
 // steady-state share of the accelerometer's white noise).
 #include <cmath>
+#include <cstdio>
 
 #include "../common/wire_eigen.hpp"
 #include "fusion/estimation/digital_filters.hpp"
@@ -116,6 +117,22 @@ class Compass : public runtime::Component {
     });
   }
 
+  void start() override { ran_ = true; }
+  // A compass that published nothing is a problem of the run, with why.
+  void stop() override {
+    if (!ran_ || counter("published") > 0) return;
+    const auto& b = params().getDoubleList("field_bounds_uT");
+    char why[300];
+    std::snprintf(why, sizeof why,
+                  "no heading over the whole run: %lld magnetometer sample(s), %lld refused as "
+                  "disturbed (field_bounds_uT [%g, %g], inclination_tolerance_deg %g)%s",
+                  static_cast<long long>(mag_seen_),
+                  static_cast<long long>(counter("mag_rejected_disturbed")), b[0], b[1],
+                  params().getDouble("inclination_tolerance_deg"),
+                  roll_.initialized() ? "" : "; never levelled (no accelerometer tilt)");
+    setProblem("no heading", why);
+  }
+
  private:
   void onImu(int64_t t, const msg::Imu& m) {
     const Vec3 w = vec(m.angular_rate_radps()), f = vec(m.specific_force_mps2());
@@ -147,6 +164,7 @@ class Compass : public runtime::Component {
   static double unwrapNear(double a, double ref) { return ref + nav::wrapAngle(a - ref); }
 
   void onMag(int64_t t, const Vec3& raw) {
+    ++mag_seen_;
     if (!roll_.initialized() || !raw.allFinite()) return;
     const Vec3 m = iron_.calibrate(raw);
     nav::CompassSolution cs;
@@ -177,8 +195,8 @@ class Compass : public runtime::Component {
   runtime::Publisher<msg::Heading> out_;
   double alpha_ = 0.98, reject_ = 1, declination_ = 0, sm_ = 0, sa_ = 0;
   nav::MagneticDisturbance field_test_;
-  int64_t last_t_ = 0;
-  bool have_t_ = false;
+  int64_t last_t_ = 0, mag_seen_ = 0;
+  bool have_t_ = false, ran_ = false;
 };
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "fusion/nav/output_predictor.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
+#include "fusion/time/stream_time.hpp"
 #include "nav_now_spec.hpp"
 
 namespace fusion::components {
@@ -45,7 +46,15 @@ class NavNow : public runtime::Component {
     c.buffer_s = p.getDouble("buffer_s");
     c.smoothing_tau_s = p.getDouble("smoothing_tau_s");
     c.max_gap_s = p.getDouble("max_gap_ms") * 1e-3;
+    c.max_span_s = std::max(p.getDouble("max_span_s"), c.max_gap_s);
     predictor_.emplace(c);
+    // Each stream's time is corroborated by the other's: a stamp that jumps ahead of its own
+    // stream waits for the other to come near it, and a far-future one is refused.
+    time::StreamTimeConfig st;
+    st.max_lead_ns = std::llround(p.getDouble("jump_lead_s") * 1e9);
+    st.max_future_ns = std::max<int64_t>(st.max_lead_ns, std::llround(c.buffer_s * 1e9)) * 3;
+    imu_time_.emplace(st);
+    fused_time_.emplace(st);
     offset_ns_ = std::llround(nav_now::imuClockOffset(launchConfig(), name()) * 1e9);
     no_fused_ns_ = std::llround(p.getDouble("no_fused_warning_s") * 1e9);
     const auto* imu_in = launchConfig().components.at(name()).topic("imu");
@@ -57,12 +66,16 @@ class NavNow : public runtime::Component {
     if (filter) log().info("IMU noise of ", filter_name_, " (parameters left at their defaults)");
     out_ = advertise<msg::NavState>("nav");
     subscribe<msg::Imu>("imu", [this](const msg::Imu& m) { onImu(m); });
-    subscribe<msg::NavState>("fused", [this](const msg::NavState& m) { onFused(m); });
+    subscribe<msg::NavState>("fused", [this](const msg::NavState& m) { onFusedStamp(m); });
     every(1.0, [this] { report(); });
   }
 
   void start() override { ran_ = true; }
   void stop() override {
+    std::vector<time::StreamTime<ImuSample>::Sample> imu;
+    imu_time_->end(fusedTime(), imu);  // held jumps nothing confirmed: refused
+    std::vector<time::StreamTime<msg::NavState>::Sample> fused;
+    fused_time_->end(timeOf(*imu_time_), fused);
     report();
     if (!ran_) return;
     if (counter("published") == 0 && counter("imu") > 0) {
@@ -94,6 +107,30 @@ class NavNow : public runtime::Component {
       fused_ended_ = true;
       drain();
     }
+  }
+
+  // The fused stream's time, judged against the IMU's (stream_time.hpp).
+  void onFusedStamp(const msg::NavState& m) {
+    std::vector<time::StreamTime<msg::NavState>::Sample> out;
+    fused_time_->push(m.header().stamp_ns(), m, imuTime(), out);
+    for (const auto& f : out)
+      onFused(f.value);
+    std::vector<time::StreamTime<ImuSample>::Sample> imu;
+    imu_time_->corroborate(fusedTime(), imu);
+    for (const auto& i : imu)
+      onImuSample(i.t_ns, i.value);
+  }
+  // The fused stream's time, for the IMU's jumps; none once that stream ended.
+  int64_t fusedTime() const {
+    return fused_ended_ || fused_time_->held() > 0 ? time::StreamTime<ImuSample>::kUnknown
+                                                   : timeOf(*fused_time_);
+  }
+  int64_t imuTime() const {
+    return imu_time_->held() > 0 ? time::StreamTime<msg::NavState>::kUnknown : timeOf(*imu_time_);
+  }
+  template <class T>
+  static int64_t timeOf(const time::StreamTime<T>& s) {
+    return s.hasTime() ? s.time() : time::StreamTime<T>::kUnknown;
   }
 
   void onFused(const msg::NavState& m) {
@@ -154,6 +191,17 @@ class NavNow : public runtime::Component {
       return;
     }
     const int64_t t = m.header().stamp_ns() + offset_ns_;
+    std::vector<time::StreamTime<ImuSample>::Sample> out;
+    imu_time_->push(t, s, fusedTime(), out);
+    for (const auto& i : out)
+      onImuSample(i.t_ns, i.value);
+    std::vector<time::StreamTime<msg::NavState>::Sample> fused;
+    fused_time_->corroborate(imuTime(), fused);
+    for (const auto& f : fused)
+      onFused(f.value);
+  }
+
+  void onImuSample(int64_t t, const nav::InertialSample& s) {
     ++counter("imu");
     if (paced_) {
       held_.push_back({t, s});
@@ -208,6 +256,9 @@ class NavNow : public runtime::Component {
     counter("fused_backwards") = static_cast<int64_t>(c.fused_backwards);
     counter("imu_out_of_order") = static_cast<int64_t>(c.imu_out_of_order);
     counter("imu_gaps") = static_cast<int64_t>(c.imu_gaps);
+    counter("imu_rejected_span") = static_cast<int64_t>(c.imu_spans_refused);
+    counter("imu_rejected_time_jump") = static_cast<int64_t>(imu_time_->counters().refused);
+    counter("fused_rejected_time_jump") = static_cast<int64_t>(fused_time_->counters().refused);
     counter("propagation_failures") = static_cast<int64_t>(c.propagation_failures);
     counter("fused_invalid") += static_cast<int64_t>(c.fused_invalid) - invalid_seen_;
     invalid_seen_ = static_cast<int64_t>(c.fused_invalid);
@@ -218,6 +269,9 @@ class NavNow : public runtime::Component {
   }
 
   static constexpr int64_t kNone = std::numeric_limits<int64_t>::min();
+  using ImuSample = nav::InertialSample;
+  std::optional<time::StreamTime<ImuSample>> imu_time_;
+  std::optional<time::StreamTime<msg::NavState>> fused_time_;
   struct Held {
     int64_t t;
     nav::InertialSample s;

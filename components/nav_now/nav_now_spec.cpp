@@ -28,6 +28,20 @@ ComponentSpec describe() {
           .doc("time constant over which a new fused estimate's correction is blended in (0: "
                "the output steps by it at once); the remaining offset is added to the "
                "covariance"),
+      ParamSpec::Double("max_span_s", 1)
+          .range(1e-3, 3600)
+          .withUnit("s")
+          .doc("a longer interval between IMU samples is not propagated across: the output "
+               "stops there and starts again from the next fused estimate after it "
+               "(imu_rejected_span)"),
+      ParamSpec::Double("jump_lead_s", 0)
+          .range(0, 3600)
+          .withUnit("s")
+          .doc("an IMU (or fused) stamp that jumps ahead of its stream is used once the other "
+               "stream (fused, or IMU) is within this of it (0: has reached it; the fused stream "
+               "lags the IMU by the master's delay, so more lets forged IMU stamps within that "
+               "delay through); refused if its own stream goes on from where it was "
+               "(imu_rejected_time_jump, fused_rejected_time_jump)"),
       ParamSpec::Double("max_gap_ms", 50)
           .range(0.1, 1e6)
           .withUnit("ms")

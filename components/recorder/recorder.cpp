@@ -12,9 +12,13 @@
 //   FilterHealth -> health_<publisher>.csv
 //   GnssRaw -> <name>.csv, one row per satellite of each epoch (t_ns repeats)
 // Numbers are written in their shortest exact form, so the same samples give the same bytes.
+// Each topic's time is its own stream's (core/time/stream_time.hpp): a stamp that jumps ahead
+// is written once another topic's time reaches it, refused if its topic goes on from where it was
+// (rejected_time_jump), so a forged sample never makes the real rows "out of order".
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -24,6 +28,7 @@
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/sensorlog/csv.hpp"
+#include "fusion/time/stream_time.hpp"
 #include "recorder_rows.hpp"
 #include "recorder_spec.hpp"
 
@@ -92,6 +97,14 @@ class Recorder : public runtime::Component {
   // An estimator whose file stayed empty is a lasting problem of the run.
   void start() override { ran_ = true; }
   void stop() override {
+    // Held jumps that another topic's time reached are written; the rest are refused.
+    for (std::size_t k = 0; k < times_.size(); ++k) {
+      std::vector<time::StreamTime<Deferred>::Sample> out;
+      times_[k]->end(vehicleTime(k, true), out);
+      for (auto& o : out)
+        o.value();
+    }
+    report();
     flush();
     if (!ran_) return;  // the node's start failed: no verdict on its outputs
     for (const auto& n : navs_)
@@ -126,9 +139,13 @@ class Recorder : public runtime::Component {
            const std::vector<std::string>& cols, RowFn fn) {
     CsvWriter* w = open(file, cols);
     Thin* thin = thinner(topic);
-    subscribeTopic<T>(topic, qos, [this, w, fn, thin](const T& m) {
-      if (thin && !thin->keep(m.header().stamp_ns())) return;
-      write(*w, m.header().stamp_ns(), fn(m));
+    const std::size_t k = stream();
+    subscribeTopic<T>(topic, qos, [this, w, fn, thin, k](const T& m) {
+      const int64_t t = m.header().stamp_ns();
+      guarded(k, t, [this, w, thin, t, row = fn(m)] {
+        if (thin && !thin->keep(t)) return;
+        write(*w, t, row);
+      });
     });
     ++streams_;
   }
@@ -147,10 +164,13 @@ class Recorder : public runtime::Component {
     } else if (type == WireTraits<msg::GnssRaw>::name) {
       CsvWriter* w = open(stem + ".csv", kGnssRawCols);
       Thin* thin = thinner(topic);
-      subscribeTopic<msg::GnssRaw>(topic, b.qos, [this, w, thin](const msg::GnssRaw& m) {
-        if (thin && !thin->keep(m.header().stamp_ns())) return;
-        for (const auto& sat : m.satellites())
-          write(*w, m.header().stamp_ns(), row(m, sat));
+      const std::size_t k = stream();
+      subscribeTopic<msg::GnssRaw>(topic, b.qos, [this, w, thin, k](const msg::GnssRaw& m) {
+        guarded(k, m.header().stamp_ns(), [this, w, thin, m] {
+          if (thin && !thin->keep(m.header().stamp_ns())) return;
+          for (const auto& sat : m.satellites())
+            write(*w, m.header().stamp_ns(), row(m, sat));
+        });
       });
       ++streams_;
     } else if (type == WireTraits<msg::GnssFix>::name) {
@@ -163,16 +183,34 @@ class Recorder : public runtime::Component {
       navs_.push_back({file, topic, 0});
       const std::size_t k = navs_.size() - 1;
       Thin* thin = thinner(topic);
-      subscribeTopic<msg::NavState>(topic, b.qos, [this, w, k, thin](const msg::NavState& m) {
-        if (m.status() != 0) return;
-        if (thin && !thin->keep(m.header().stamp_ns())) return;
-        ++navs_[k].rows;
-        write(*w, m.header().stamp_ns(), row(m));
+      const std::size_t g = stream();
+      subscribeTopic<msg::NavState>(topic, b.qos, [this, w, k, thin, g](const msg::NavState& m) {
+        const int64_t t = m.header().stamp_ns();
+        guarded(g, t, [this, w, k, thin, t, est = m.status() == 0, r = row(m)] {
+          if (!est) return;
+          if (thin && !thin->keep(t)) return;
+          ++navs_[k].rows;
+          write(*w, t, r);
+        });
       });
       ++streams_;
     } else if (type == WireTraits<msg::Heading>::name) {
-      add<msg::Heading>(topic, b.qos, "heading_" + pub + ".csv", kHeadingCols,
-                        [](const msg::Heading& m) { return row(m); });
+      // An attitude estimate: a file that stays empty is a problem, as for NavState.
+      const std::string file = "heading_" + pub + ".csv";
+      CsvWriter* w = open(file, kHeadingCols);
+      navs_.push_back({file, topic, 0});
+      const std::size_t k = navs_.size() - 1;
+      Thin* thin = thinner(topic);
+      const std::size_t g = stream();
+      subscribeTopic<msg::Heading>(topic, b.qos, [this, w, k, thin, g](const msg::Heading& m) {
+        const int64_t t = m.header().stamp_ns();
+        guarded(g, t, [this, w, k, thin, t, r = row(m)] {
+          if (thin && !thin->keep(t)) return;
+          ++navs_[k].rows;
+          write(*w, t, r);
+        });
+      });
+      ++streams_;
     } else if (type == WireTraits<msg::FilterHealth>::name) {
       add<msg::FilterHealth>(topic, b.qos, "health_" + pub + ".csv", runlog::healthColumns(),
                              [](const msg::FilterHealth& m) { return row(m); });
@@ -230,9 +268,50 @@ class Recorder : public runtime::Component {
     write(*s.order, t, {stream, m.interpolated() ? 1.0 : 0.0});
   }
   void flush() {
+    report();
     for (auto& w : writers_)
       w->flush();
   }
+
+  // One stream time per recorded topic (not the synchronizer's output: it is ordered already).
+  using Deferred = std::function<void()>;
+  std::size_t stream() {
+    time::StreamTimeConfig c;
+    c.max_future_ns = kMaxFutureNs;
+    times_.push_back(std::make_unique<time::StreamTime<Deferred>>(c));
+    return times_.size() - 1;
+  }
+  // The newest time of the other topics not holding a jump themselves (every topic's at the
+  // end), to corroborate k's jumps.
+  int64_t vehicleTime(std::size_t k, bool any = false) const {
+    int64_t v = time::StreamTime<Deferred>::kUnknown;
+    for (std::size_t j = 0; j < times_.size(); ++j)
+      if ((any || (j != k && times_[j]->held() == 0)) && times_[j]->hasTime())
+        v = std::max(v, times_[j]->time());
+    return v;
+  }
+  void guarded(std::size_t k, int64_t t, Deferred write_row) {
+    std::vector<time::StreamTime<Deferred>::Sample> out;
+    times_[k]->push(t, std::move(write_row), vehicleTime(k), out);
+    for (auto& o : out)
+      o.value();
+    if (out.empty()) return;
+    for (std::size_t j = 0; j < times_.size(); ++j) {  // k's time moved: others' jumps it reached
+      if (j == k || times_[j]->held() == 0) continue;
+      std::vector<time::StreamTime<Deferred>::Sample> more;
+      times_[j]->corroborate(vehicleTime(j), more);
+      for (auto& o : more)
+        o.value();
+    }
+  }
+  void report() {
+    uint64_t refused = 0;
+    for (const auto& t : times_)
+      refused += t->counters().refused;
+    if (refused > 0) counter("rejected_time_jump") = static_cast<int64_t>(refused);
+  }
+  static constexpr int64_t kMaxFutureNs = 60'000'000'000;  // as the synchronizer's max_future_s
+  std::vector<std::unique_ptr<time::StreamTime<Deferred>>> times_;
 
   std::filesystem::path dir_;
   std::vector<std::unique_ptr<CsvWriter>> writers_;

@@ -168,12 +168,17 @@ class Synchronizer : public runtime::Component {
     s.interpolated(false);
     const auto v = merger_->push(id_[k], t, std::move(s), clock().now_ns());
     using V = time::WatermarkMerger<msg::SyncedSample>::Verdict;
-    if (v != V::kAccepted && v != V::kReordered && ++timing_logged_ <= 20)
+    if (v == V::kHeld) {
+      log().debug(kStreams[k], " sample ", h.source(), "#", h.seq(), " t=", t,
+                  " jumps ahead of its stream's time: held until the other streams reach it");
+    } else if (v != V::kAccepted && v != V::kReordered && ++timing_logged_ <= 20) {
       log().warn(kStreams[k], " sample ", h.source(), "#", h.seq(), " t=", t, " dropped: ",
-                 v == V::kDuplicate   ? "duplicate"
-                 : v == V::kLate      ? "late (already released past it)"
-                 : v == V::kFarFuture ? "far future"
-                                      : "backwards (its clock jumped back)");
+                 v == V::kDuplicate ? "duplicate"
+                 : v == V::kLate    ? "late (already released past it)"
+                 : v == V::kFarFuture
+                     ? "far future (more than max_future_s ahead of the other streams)"
+                     : "backwards (its clock jumped back)");
+    }
     release();
   }
 
@@ -184,7 +189,7 @@ class Synchronizer : public runtime::Component {
       for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value)))
         emit(a);
     send();
-    settled_.store(merger_->pending() == 0, std::memory_order_relaxed);
+    settled_.store(merger_->pending() == 0 && merger_->heldJumps() == 0, std::memory_order_relaxed);
   }
 
   void emit(time::Aligner<msg::SyncedSample>::Sample& a) {
@@ -227,8 +232,16 @@ class Synchronizer : public runtime::Component {
       counter(n + "_reordered") = static_cast<int64_t>(c.reordered);
       counter(n + "_duplicate") = static_cast<int64_t>(c.duplicate);
       counter(n + "_late") = static_cast<int64_t>(c.late);
+      // Jumps refused after they were held (their stream went on from where it was).
+      if (const auto r = static_cast<int64_t>(c.far_future);
+          r > counter(n + "_far_future") && ++refuted_logged_ <= 20)
+        log().warn(n, ": ", r - counter(n + "_far_future"), " sample(s) refused as far future (", r,
+                   " so far): stamped ahead of the stream's time and not followed by it (its "
+                   "real samples went on from where they were, or the other streams never "
+                   "reached them): a bad stamp or a forged one");
       counter(n + "_far_future") = static_cast<int64_t>(c.far_future);
       counter(n + "_forward_jumps") = static_cast<int64_t>(c.forward_jumps);
+      counter(n + "_jump_held") = static_cast<int64_t>(c.held);
       counter(n + "_backwards") = static_cast<int64_t>(c.backwards);
       counter(n + "_silent") = c.silent ? 1 : 0;
       counter(n + "_ended") = c.ended ? 1 : 0;
@@ -257,7 +270,7 @@ class Synchronizer : public runtime::Component {
   int id_[kStreamCount] = {-1, -1, -1, -1};
   int64_t offset_ns_[kStreamCount] = {0, 0, 0, 0};
   sensors::SampleLimits limits_;
-  int invalid_logged_ = 0, timing_logged_ = 0;
+  int invalid_logged_ = 0, timing_logged_ = 0, refuted_logged_ = 0;
   std::string held_;
   bool ran_ = false;
   std::atomic<bool> settled_{true};  // release(): for the node's main thread

@@ -25,6 +25,8 @@ time::MergeConfig mergeConfig(const runtime::Params& p) {
   mc.reorder_window_ns = std::llround(p.getDouble("reorder_window_ms") * 1e6);
   mc.silence_timeout_ns = std::llround(p.getDouble("max_wait_ms") * 1e6);
   mc.max_future_ns = std::llround(p.getDouble("max_future_s") * 1e9);
+  mc.stream.step_intervals = p.getDouble("jump_intervals");
+  mc.stream.confirm_span_ns = std::llround(p.getDouble("jump_confirm_s") * 1e9);
   mc.silent_holdback_ns = std::llround(p.getDouble("silent_holdback_ms") * 1e6);
   return mc;
 }

@@ -37,10 +37,21 @@ ComponentSpec describe() {
           .withUnit("ms")
           .doc("while a source is silent, the others lag their newest sample by this much, so "
                "the silent one's first sample back (latency) is merged, not late"),
+      ParamSpec::Double("jump_intervals", 2.5)
+          .range(1.5, 1e6)
+          .doc("a sample more than this many of its stream's typical intervals ahead of the "
+               "stream's time is a jump: held until the other streams reach it, refused if its "
+               "stream goes on from where it was"),
+      ParamSpec::Double("jump_confirm_s", 1)
+          .range(0, 3600)
+          .withUnit("s")
+          .doc("a stream with no other stream to corroborate it takes a jump once this much "
+               "sample time of consistent samples follows it"),
       ParamSpec::Double("max_future_s", 60)
           .range(1e-3, 1e9)
           .withUnit("s")
-          .doc("a sample this far ahead of the other sources is rejected (far future)"),
+          .doc("a stream's first sample this far ahead of the other streams is held until they "
+               "come this near; a stream with no other beside it refuses a jump this long"),
       ParamSpec::Double("max_rate_radps", 100)
           .range(1e-3, 1e9)
           .withUnit("rad/s")

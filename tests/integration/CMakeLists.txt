@@ -70,3 +70,5 @@ fusion_integration_test(test_security TIMEOUT 300 LIBS fusion::runtime OpenSSL::
 # Hostile input at scale: 100,000 malformed samples of each sensor type published into a running
 # vehicle; refused by reason, no non-finite estimate, accuracy and consistency kept (about 40 s).
 fusion_integration_test(test_hostile_samples TIMEOUT 300 LIBS fusion::runtime)
+fusion_integration_test(test_stream_time TIMEOUT 400 LIBS fusion::runtime)
+fusion_integration_test(test_run_end TIMEOUT 600)

@@ -4,6 +4,8 @@
 // instants; and against a filter propagated live, covariance included.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "fusion/nav/output_predictor.hpp"
 #include "fusion/sim/sensor_sim.hpp"
 #include "sim_drive.hpp"
@@ -213,4 +215,39 @@ TEST(OutputPredictor, EarlyOldBackwardsAndInvalidEstimatesAreCountedNotUsed) {
   EXPECT_EQ(p.counters().fused_too_old, 1u);
   EXPECT_EQ(p.counters().fused_invalid, 1u);
   EXPECT_EQ(p.counters().fused_backwards, 1u);
+}
+
+// One IMU sample stamped 10^6 s ahead: not propagated across (that would be 10^8 steps of the
+// strapdown); the output stops there, counted, and starts again from the next fused estimate
+// after it. A gap within max_span_s is crossed as before.
+TEST(OutputPredictor, AnImuSpanBeyondMaxSpanIsNotCrossedAndTheOutputRestartsAfterIt) {
+  fs::Trajectory traj(fusion::test::testDrive());
+  fs::ImuSim imu(fusion::test::testDrive(), imuConfig());
+  fn::OutputPredictorConfig c;
+  c.max_span_s = 1.0;
+  fn::OutputPredictor p(c);
+  fs::ImuSample s;
+  auto in = [&] { return fn::InertialSample{s.gyro_radps, s.accel_mps2}; };
+  while (imu.next(s) && s.t_ns < 41'000'000'000) {
+  }
+  p.pushImu(s.t_ns, in());
+  EXPECT_EQ(p.pushFused(truthAt(traj, s.t_ns)), fn::OutputPredictor::Take::kApplied);
+  for (int i = 0; i < 100; ++i) {
+    imu.next(s);
+    EXPECT_TRUE(p.pushImu(s.t_ns, in()));
+  }
+  imu.next(s);
+  const auto far = s;
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(p.pushImu(far.t_ns + 1'000'000'000'000'000, in()));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.1);
+  EXPECT_EQ(p.counters().imu_spans_refused, 1u);
+  EXPECT_FALSE(p.hasOutput());
+  // A new fused estimate after the jump starts it again.
+  const int64_t t = far.t_ns + 1'000'000'000'000'000;
+  EXPECT_FALSE(p.pushImu(t + 5'000'000, in()));
+  fn::NavEstimate e = truthAt(traj, far.t_ns);
+  e.t_ns = t;
+  EXPECT_EQ(p.pushFused(e), fn::OutputPredictor::Take::kApplied);
+  EXPECT_TRUE(p.pushImu(t + 10'000'000, in()));
 }

@@ -126,13 +126,14 @@ TEST(WatermarkMerge, ReorderWindowRestoresOrderWithinASource) {
 TEST(WatermarkMerge, DuplicateLateBackwardsAndFarFutureAreCountedAndDropped) {
   MergeConfig cfg;
   cfg.max_future_ns = 1000;
+  cfg.stream.first_step_ns = 100;
   WatermarkMerger<int> m(cfg);
   const int a = m.addSource("imu"), b = m.addSource("gnss");
   using V = WatermarkMerger<int>::Verdict;
   EXPECT_EQ(m.push(a, 100, 1, 0), V::kAccepted);
   EXPECT_EQ(m.push(a, 100, 2, 0), V::kDuplicate);
   EXPECT_EQ(m.push(b, 150, 3, 0), V::kAccepted);
-  EXPECT_EQ(m.push(b, 5000, 4, 0), V::kFarFuture);  // 4850 ns after gnss's own watermark
+  EXPECT_EQ(m.push(b, 5000, 4, 0), V::kHeld);  // a jump 4850 ns ahead: held
   EXPECT_EQ(m.push(a, 200, 5, 0), V::kAccepted);
   const auto out = m.release(1);  // up to min(200, 150)
   ASSERT_EQ(out.size(), 2u);
@@ -140,36 +141,115 @@ TEST(WatermarkMerge, DuplicateLateBackwardsAndFarFutureAreCountedAndDropped) {
   EXPECT_EQ(out[1].value, 3);
   EXPECT_EQ(m.push(b, 120, 6, 2), V::kBackwards);  // behind its own watermark (and released)
   EXPECT_EQ(m.push(a, 190, 7, 2), V::kBackwards);  // behind its own watermark, no reorder window
+  EXPECT_EQ(m.counters(b).far_future, 0u);
+  EXPECT_EQ(m.push(b, 160, 8, 2), V::kAccepted);  // gnss goes on from its time: 5000 was wrong
   EXPECT_EQ(m.counters(a).duplicate, 1u);
   EXPECT_EQ(m.counters(a).late, 0u);
   EXPECT_EQ(m.counters(a).backwards, 1u);
   EXPECT_EQ(m.counters(b).far_future, 1u);
   EXPECT_EQ(m.counters(b).backwards, 1u);
   EXPECT_EQ(m.counters(a).accepted, 2u);
-  EXPECT_EQ(m.flush().size(), 1u);
+  EXPECT_EQ(m.flush().size(), 2u);
 }
 
-// A GNSS outage longer than max_future_ns: the first fix after it is dropped as far future, the
-// second confirms that the receiver's time moved on and is accepted, and so are the rest; a lone
-// corrupt stamp between normal ones stays dropped and the stream goes on.
-TEST(WatermarkMerge, ASourceBackFromALongGapIsAcceptedFromItsSecondSample) {
+TEST(WatermarkMerge, ASourceAloneBackFromAGapIsConfirmedByAChainOfItsSamples) {
   MergeConfig cfg;
-  cfg.max_future_ns = 60;
+  cfg.stream.confirm_span_ns = 30;
+  cfg.stream.confirm_count = 4;
   WatermarkMerger<int> m(cfg);
   const int g = m.addSource("gnss");
   using V = WatermarkMerger<int>::Verdict;
   for (int k = 0; k <= 10; ++k)
     EXPECT_EQ(m.push(g, k * 10, k, 0), V::kAccepted);
-  EXPECT_EQ(m.push(g, 1000, 11, 0), V::kFarFuture);  // 900 after its watermark: maybe corrupt
-  EXPECT_EQ(m.push(g, 1010, 12, 0), V::kAccepted);   // follows it: the time moved on
-  EXPECT_EQ(m.push(g, 1020, 13, 0), V::kAccepted);
+  EXPECT_EQ(m.push(g, 1000, 11, 0), V::kHeld);  // 900 after its time: a gap, or a bad stamp
+  EXPECT_EQ(m.push(g, 1010, 12, 0), V::kHeld);
+  EXPECT_EQ(m.push(g, 1020, 13, 0), V::kHeld);
+  EXPECT_EQ(m.push(g, 1030, 14, 0), V::kAccepted);  // 4 samples over 30: the time moved on
   EXPECT_EQ(m.counters(g).forward_jumps, 1u);
-  EXPECT_EQ(m.push(g, 999999, 14, 0), V::kFarFuture);  // a lone corrupt stamp
-  EXPECT_EQ(m.push(g, 1030, 15, 0), V::kAccepted);     // the stream goes on
-  EXPECT_EQ(m.push(g, 1040, 16, 0), V::kAccepted);
-  EXPECT_EQ(m.counters(g).far_future, 2u);
+  EXPECT_EQ(m.push(g, 999999, 15, 0), V::kHeld);    // a lone corrupt stamp
+  EXPECT_EQ(m.push(g, 1040, 16, 0), V::kAccepted);  // refutes it: the stream goes on
+  EXPECT_EQ(m.push(g, 1050, 17, 0), V::kAccepted);
+  EXPECT_EQ(m.counters(g).far_future, 1u);
+  EXPECT_EQ(m.counters(g).backwards, 0u);
   EXPECT_EQ(m.counters(g).forward_jumps, 1u);
-  EXPECT_EQ(m.flush().size(), 15u);
+  EXPECT_EQ(m.flush().size(), 17u);
+}
+
+// A GNSS outage while the IMU goes on: the first fix after it is corroborated by the IMU's time
+// and merged, whatever the order in which the two streams' samples arrive.
+TEST(WatermarkMerge, ASourceBackFromAnOutageIsMergedWhateverTheInterleaving) {
+  std::vector<Sample> all;
+  for (int k = 0; k < 400; ++k)
+    all.push_back({0, k * 10'000'000LL + 3'000'000});  // imu 100 Hz, off any grid
+  for (int k = 0; k < 40; ++k)
+    if (k < 12 || k > 27) all.push_back({1, k * 100'000'000LL + 17'000'000});  // gnss, 1.6 s gap
+  std::vector<std::pair<int64_t, int>> expected;
+  for (const auto& s : all)
+    expected.push_back({s.t, s.source});
+  std::sort(expected.begin(), expected.end());
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 100; ++trial)
+    ASSERT_EQ(mergeAll(interleave(all, 2, rng), 2), expected) << "trial " << trial;
+}
+
+// Stamps an attacker (or a broken driver) puts into a stream: far ahead, two of them agreeing,
+// ascending faster than the stream. None moves the stream's time, so no real sample after them is
+// refused as backwards or late, and every forged one is counted.
+TEST(WatermarkMerge, ForgedStampsDoNotSteerTheStreamAndTheRealSamplesAllGoThrough) {
+  for (int attack = 0; attack < 3; ++attack) {
+    MergeConfig cfg;
+    cfg.max_future_ns = 60'000'000'000;
+    WatermarkMerger<int> m(cfg);
+    const int imu = m.addSource("imu"), gnss = m.addSource("gnss");
+    int forged = 0, real_gnss = 0, out = 0;
+    for (int k = 0; k < 3000; ++k) {  // 30 s: imu 100 Hz, gnss 10 Hz
+      const int64_t t = k * 10'000'000LL;
+      m.push(imu, t + 1'000'000, 0, t);
+      if (k % 10 == 5) {
+        m.push(gnss, t - 20'000'000, 1, t);  // 20 ms latency
+        ++real_gnss;
+        const int64_t r = t - 20'000'000;
+        if (attack == 0 && k == 505) m.push(gnss, r + 1'000'000'000'000'000, 9, t), ++forged;
+        if (attack == 1 && k == 505) {  // two agreeing fixes 10^6 s ahead, 0.1 s apart
+          m.push(gnss, r + 1'000'000'000'000'000, 9, t);
+          m.push(gnss, r + 1'000'000'100'000'000, 9, t);
+          forged += 2;
+        }
+        if (attack == 2 && k >= 505) {  // +0.5 s per fix, ascending: 5x the stream's rate
+          m.push(gnss, 5'050'000'000LL + (k - 505) / 10 * 500'000'000LL + 500'000'000, 9, t);
+          ++forged;
+        }
+      }
+      for (auto& it : m.release(t))
+        out += it.value == 9 ? 1000000 : 1;
+    }
+    for (auto& it : m.flush())
+      out += it.value == 9 ? 1000000 : 1;
+    SCOPED_TRACE("attack " + std::to_string(attack));
+    EXPECT_EQ(m.counters(gnss).far_future, static_cast<uint64_t>(forged));
+    EXPECT_EQ(m.counters(gnss).backwards, 0u);
+    EXPECT_EQ(m.counters(gnss).late, 0u);
+    EXPECT_EQ(m.counters(gnss).accepted, static_cast<uint64_t>(real_gnss));
+    EXPECT_EQ(out, 3000 + real_gnss);  // every real sample, no forged one
+  }
+}
+
+// A flood of held stamps costs bounded memory: beyond max_held the oldest are refused.
+TEST(WatermarkMerge, HeldJumpsAreBounded) {
+  MergeConfig cfg;
+  cfg.stream.max_held = 100;
+  WatermarkMerger<int> m(cfg);
+  const int a = m.addSource("imu"), b = m.addSource("mag");
+  m.push(a, 0, 0, 0);
+  for (int k = 0; k < 4; ++k)  // three intervals: the step is learnt
+    m.push(b, k * 10, 0, 0);
+  m.push(a, 10, 0, 0);
+  for (int i = 0; i < 10000; ++i)
+    m.push(b, 5'000'000'000LL + i, 0, 0);  // 5 s ahead of everything, ascending
+  EXPECT_EQ(m.counters(b).held, 100u);
+  EXPECT_EQ(m.counters(b).far_future, 9900u);
+  m.flush();
+  EXPECT_EQ(m.counters(b).far_future, 10000u);
 }
 
 TEST(WatermarkMerge, SilentSourceStopsHoldingTheOthersAndRejoinsLate) {
@@ -266,7 +346,9 @@ TEST(WatermarkMerge, SourceThatNeverStartedIsWaitedForOneTimeout) {
   EXPECT_TRUE(m.release(0).empty());  // mag may still come
   EXPECT_TRUE(m.release(49).empty());
   EXPECT_EQ(m.release(50).size(), 1u);
-  EXPECT_THROW(WatermarkMerger<int>(MergeConfig{-1, 1, 1}), std::invalid_argument);
+  MergeConfig bad;
+  bad.reorder_window_ns = -1;
+  EXPECT_THROW(WatermarkMerger<int>{bad}, std::invalid_argument);
 }
 
 // The aligner downstream of the merge: a linear signal is interpolated exactly at the reference
@@ -354,4 +436,60 @@ TEST(WatermarkMerge, SilentHoldbackLetsALateRejoiningSampleIn) {
     using V = WatermarkMerger<int>::Verdict;
     EXPECT_EQ(m.push(gnss, 2900, 2, 3000), holdback ? V::kAccepted : V::kLate) << holdback;
   }
+}
+
+// The stream time alone (as nav_now and the recorder use it, beside the merge).
+TEST(StreamTime, AJumpIsHeldUntilTheVehicleReachesItAndOldStampsDoNotRefuteIt) {
+  using ST = fusion::time::StreamTime<int>;
+  ST st;
+  std::vector<ST::Sample> out;
+  for (int k = 0; k < 50; ++k)
+    EXPECT_EQ(st.push(k * 10'000'000LL, k, 0, out), ST::Verdict::kRegular);  // 100 Hz
+  EXPECT_EQ(st.step(), 25'000'000);  // two and a half intervals
+  out.clear();
+  // a 2 s gap: held while the vehicle's time (another stream) is behind it
+  EXPECT_EQ(st.push(2'500'000'000, 100, 500'000'000, out), ST::Verdict::kHeld);
+  EXPECT_EQ(st.push(2'510'000'000, 101, 500'000'000, out), ST::Verdict::kHeld);
+  // an old stamp (a replayed or forged one) is no evidence that the stream went on
+  EXPECT_EQ(st.push(100'000'000, 7, 600'000'000, out), ST::Verdict::kRegular);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(st.held(), 2u);
+  out.clear();
+  st.corroborate(2'505'000'000, out);  // the other stream reached the first one: the jump,
+  ASSERT_EQ(out.size(), 2u);           // and the sample that follows it on its new time
+  EXPECT_EQ(out[0].value, 100);
+  EXPECT_EQ(out[1].value, 101);
+  EXPECT_EQ(st.counters().jumps, 1u);
+  EXPECT_EQ(st.time(), 2'510'000'000);
+  EXPECT_EQ(st.counters().refused, 0u);
+  // far beyond the vehicle: refused at once; a forged pair ahead: refuted by the next real one
+  out.clear();
+  EXPECT_EQ(st.push(5'000'000'000'000, 9, 2'600'000'000, out), ST::Verdict::kHeld);
+  EXPECT_EQ(st.push(5'000'100'000'000, 9, 2'600'000'000, out), ST::Verdict::kHeld);
+  EXPECT_EQ(st.push(2'520'000'000, 102, 2'600'000'000, out), ST::Verdict::kRegular);
+  EXPECT_EQ(st.counters().refuted, 2u);
+  EXPECT_EQ(st.held(), 0u);
+}
+
+TEST(StreamTime, AloneAJumpNeedsAChainOfConsistentSamplesAndABurstOfTwoDoesNotDo) {
+  using ST = fusion::time::StreamTime<int>;
+  fusion::time::StreamTimeConfig c;
+  c.confirm_span_ns = 1'000'000'000;
+  c.confirm_count = 5;
+  ST st(c);
+  std::vector<ST::Sample> out;
+  for (int k = 0; k < 20; ++k)
+    st.push(k * 100'000'000LL, k, ST::kUnknown, out);
+  out.clear();
+  st.push(1'000'000'000'000'000, 9, ST::kUnknown, out);
+  st.push(1'000'000'100'000'000, 9, ST::kUnknown, out);
+  EXPECT_TRUE(out.empty());
+  st.push(2'000'000'000, 20, ST::kUnknown, out);  // the real stream: refutes them
+  EXPECT_EQ(st.counters().refuted, 2u);
+  out.clear();
+  for (int k = 0; k <= 10; ++k)  // a real 10 s gap, then 1 s of samples: confirmed
+    st.push(12'000'000'000 + k * 100'000'000LL, k, ST::kUnknown, out);
+  EXPECT_EQ(out.size(), 11u);
+  EXPECT_EQ(st.counters().jumps, 1u);
+  EXPECT_EQ(st.time(), 13'000'000'000);
 }

@@ -9,9 +9,11 @@ namespace fusion::nav {
 
 OutputPredictor::OutputPredictor(const OutputPredictorConfig& config)
     : config_(config), ekf_(config.ekf) {
-  if (!(config_.buffer_s > 0) || !(config_.smoothing_tau_s >= 0) || !(config_.max_gap_s > 0))
+  if (!(config_.buffer_s > 0) || !(config_.smoothing_tau_s >= 0) || !(config_.max_gap_s > 0) ||
+      !(config_.max_span_s >= config_.max_gap_s))
     throw std::invalid_argument(
-        "output predictor: buffer_s and max_gap_s must be > 0, smoothing_tau_s >= 0");
+        "output predictor: buffer_s and max_gap_s must be > 0, smoothing_tau_s >= 0, max_span_s "
+        ">= max_gap_s");
 }
 
 NavEstimate OutputPredictor::stateOf(const InsEkf& f, int64_t t) const {
@@ -112,6 +114,16 @@ bool OutputPredictor::pushImu(int64_t t, const InertialSample& s) {
   }
   ++c_.imu;
   const Stamped next{t, s};
+  if (!buffer_.empty() && static_cast<double>(t - buffer_.back().t) * 1e-9 > config_.max_span_s) {
+    // Not crossed: what was buffered and propagated ends here; a fused estimate after the gap
+    // starts the output again.
+    ++c_.imu_spans_refused;
+    buffer_.clear();
+    ekf_ = InsEkf(config_.ekf);
+    timeline_ = InsTimeline();
+    offset_.setZero();
+    if (pending_ && pending_->t_ns < t) pending_.reset();
+  }
   if (!buffer_.empty()) {
     const Stamped prev = buffer_.back();
     if (static_cast<double>(t - prev.t) * 1e-9 > config_.max_gap_s) ++c_.imu_gaps;

@@ -30,10 +30,15 @@ struct OutputPredictorConfig {
   double buffer_s = 20.0;        // IMU history kept: the oldest fused estimate that can be used
   double smoothing_tau_s = 0.0;  // time constant of a correction's blend (0: step at once)
   double max_gap_s = 0.05;       // a longer IMU gap is crossed holding the previous sample
+  // A longer IMU gap is not crossed at all: the output stops there and starts again from the
+  // next fused estimate after it (the work one sample can cause is bounded: a stamp 10^6 s
+  // ahead would otherwise be 10^8 propagation steps).
+  double max_span_s = 1.0;
 };
 
 struct OutputPredictorCounters {
   uint64_t imu = 0, imu_out_of_order = 0, imu_gaps = 0;
+  uint64_t imu_spans_refused = 0;  // gaps longer than max_span_s: the output restarted after them
   uint64_t fused_applied = 0, fused_pending = 0, fused_too_old = 0, fused_invalid = 0,
            fused_backwards = 0, propagation_failures = 0;
 };

@@ -311,7 +311,8 @@ class ComponentHost {
       return false;
     bool matched = false;
     for (const auto& in : inputs_) {
-      if (in->reader->matchedWriters() > 0) return false;
+      // A writer that vanished (its participant dropped) did not end the input: no end to pass on.
+      if (in->reader->matchedWriters() > 0 || in->reader->writersLost() > 0) return false;
       matched = matched || in->matched_once.load();
     }
     if (!matched) return false;
@@ -335,6 +336,21 @@ class ComponentHost {
     for (const auto& e : inputs_)
       if (e->outside && e->reader->matchedWriters() > 0) return true;
     return false;
+  }
+  /// The data inputs from outside the node: their topics, by state.
+  void inputStates(std::vector<std::string>* live, std::vector<std::string>* lost,
+                   std::vector<std::string>* never) const {
+    for (const auto& e : inputs_) {
+      if (!e->outside) continue;
+      const std::string what = config_.name + " <- " + e->reader->topic();
+      if (e->reader->matchedWriters() > 0) {
+        if (live) live->push_back(what);
+      } else if (e->matched_once.load() && e->reader->writersLost() > 0) {
+        if (lost) lost->push_back(what);
+      } else if (!e->matched_once.load()) {
+        if (never) never->push_back(what);
+      }
+    }
   }
   int64_t& counter(const std::string& name) { return counters_[name]; }
   double cpuSeconds() const { return strand_.cpuSeconds(); }
@@ -652,6 +668,25 @@ void Node::stop() {
   participant_.reset();
 }
 
+void Node::abandon() {
+  if (!started_) return;
+  started_ = false;
+  for (auto& h : hosts_)
+    h->stop();
+  for (auto& h : hosts_)
+    for (auto& p : h->problems())
+      problems_.push_back(std::move(p));
+  // The DDS entities stay as they are, on purpose: deleting the writers would tell their readers
+  // that the streams ended. The process exits next, and its peers see its participant dropped
+  // at the end of its lease: the cut travels on as a cut (each reader's own problem).
+  for (auto& h : hosts_)
+    (void)h.release();
+  hosts_.clear();
+  (void)executor_.release();
+  (void)timers_.release();
+  (void)participant_.release();
+}
+
 int Node::matched(const std::string& instance, const std::string& role) const {
   for (const auto& h : hosts_)
     if (h->config().name == instance) return h->matched(role);
@@ -659,18 +694,26 @@ int Node::matched(const std::string& instance, const std::string& role) const {
 }
 
 bool Node::complete() const {
-  // An outside input whose writers went away because their process was dropped (crashed,
-  // killed, cut off by the network) did not end: it may be respawned or reconnect. After such a
-  // loss only the idle time ends the node.
-  const bool lost_peer = participant_ && participant_->droppedParticipants() > 0;
+  // An outside input whose writers went away because their participant was dropped (crashed,
+  // killed, cut off by the network) did not end: it may be respawned or reconnect, and if it
+  // does not, that is a problem (Node::inputs), never the end of the data.
   bool ends = false;  // something whose end is the node's: a finite source, or an outside input
   for (const auto& h : hosts_) {
     const Component* c = h->component();
     if (!c || h->busy() || h->externalInputsLive() || c->streaming() || !c->settled()) return false;
-    if (lost_peer && h->externalInputEnded()) return false;
+    std::vector<std::string> lost;
+    h->inputStates(nullptr, &lost, nullptr);
+    if (!lost.empty()) return false;
     ends = ends || c->finiteSource() || h->externalInputEnded();
   }
   return ends;
+}
+
+Node::Inputs Node::inputs() const {
+  Inputs in;
+  for (const auto& h : hosts_)
+    h->inputStates(&in.live, &in.lost, &in.never);
+  return in;
 }
 
 void Node::closeFinished() {

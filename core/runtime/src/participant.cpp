@@ -29,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -169,12 +170,23 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
 
   std::function<void(const std::string&)> dropped;  // guarded by discovery_mutex
   std::atomic<int> dropped_count{0};
+  // The participants dropped so far (their GUID prefixes): a writer of one of them went away
+  // without ending its stream. Guarded by discovery_mutex.
+  std::set<eprosima::fastrtps::rtps::GuidPrefix_t> dropped_prefixes;
+  bool wasDropped(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
+    std::lock_guard<std::mutex> lock(discovery_mutex);
+    return dropped_prefixes.count(p) > 0;
+  }
 
   void on_participant_discovery(
       fdds::DomainParticipant*,
       eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DROPPED_PARTICIPANT)
       return;
+    {
+      std::lock_guard<std::mutex> lock(discovery_mutex);
+      dropped_prefixes.insert(info.info.m_guid.guidPrefix);
+    }
     dropped_count.fetch_add(1);
     std::lock_guard<std::mutex> lock(discovery_mutex);
     if (dropped) dropped(info.info.m_participantName.to_string());
@@ -303,6 +315,21 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   }
   int matchedWriters() const override { return matched_.load(); }
   const std::string& topic() const override { return topic_; }
+  // The writers that left since the reader last had one whose participant was dropped: asked
+  // when needed, so the order of Fast DDS's two callbacks (the unmatch, the participant's drop)
+  // does not matter.
+  int writersLost() const override {
+    std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> left;
+    {
+      std::lock_guard<std::mutex> lock(left_mutex_);
+      if (matched_.load() > 0) return 0;
+      left = left_;
+    }
+    int n = 0;
+    for (const auto& p : left)
+      n += p_->wasDropped(p) ? 1 : 0;
+    return n;
+  }
 
   void on_data_available(fdds::DataReader* r) override {
     // A sample can come while create_datareader() is still running, before it returned the
@@ -344,6 +371,15 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
 
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
+    {
+      std::lock_guard<std::mutex> lock(left_mutex_);
+      if (s.current_count_change > 0 && s.current_count == s.current_count_change) left_.clear();
+      if (s.current_count_change < 0) {
+        eprosima::fastrtps::rtps::GUID_t g;
+        eprosima::fastrtps::rtps::iHandle2GUID(g, s.last_publication_handle);
+        left_.push_back(g.guidPrefix);
+      }
+    }
     matchedChanged(s.current_count, s.current_count_change);
   }
   void on_requested_deadline_missed(fdds::DataReader*,
@@ -396,6 +432,9 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   bool paused_ = false;   // admit() said no: only resume() takes
   bool pending_ = false;  // data arrived while paused
   int32_t undecodable_ = 0;
+  mutable std::mutex left_mutex_;
+  // The participants of the writers that left since the reader last had none.
+  std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> left_;
 };
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -31,6 +32,12 @@ constexpr double kIdleAckWaitS = 60;
 constexpr double kCompleteGraceS = 0.2;
 // How long a node's stop may take before the node exits without a clean stop.
 constexpr int kStopWatchdogS = 20;
+// How long an input whose writer vanished (its participant dropped) may stay without one
+// before the node ends with a problem, when no --idle says (a respawn rejoins well within it).
+constexpr double kLostGraceS = 10;
+// While a node waits (no data, its inputs' writers alive or not there yet): a warning after
+// this long without data, then every kWaitWarnEveryS.
+constexpr double kWaitWarnS = 5, kWaitWarnEveryS = 30;
 
 std::string join(const std::vector<std::string>& topics) {
   std::string out;
@@ -162,6 +169,11 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   bool ack_wait_started = false;
   std::optional<Steady::time_point> complete_since;  // Node::complete() without a break
   auto ack_wait_t0 = t0;
+  // Ends that are not the end of the data: printed as problem lines, exit kExitProblems.
+  std::vector<std::string> run_problems;
+  std::optional<Steady::time_point> lost_since;  // an input without writer, its writer dropped
+  const double lost_grace = idle_s > 0 ? idle_s : kLostGraceS;
+  auto next_wait_warn = t0;
   for (;;) {
     {
       std::vector<std::string> gone;
@@ -175,6 +187,30 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
         cleanSharedMemory(log, "participant " + (name.empty() ? "(unnamed)" : name));
       }
     }
+    const Node::Inputs in = node.inputs();
+    // A writer that left without ending its stream (its participant dropped): the data did not
+    // end. It may come back (a respawn, a healed link); if not, the run was cut, loudly.
+    if (!in.lost.empty()) {
+      if (!lost_since) {
+        lost_since = Steady::now();
+        log.warn("input ", join(in.lost),
+                 ": its writer vanished without an end of stream (its process was killed, or "
+                 "stopped or cut off past its DDS lease): waiting up to ",
+                 lost_grace, " s for it to come back");
+      } else if (elapsed(*lost_since) >= lost_grace) {
+        run_problems.push_back("input " + join(in.lost) +
+                               ": its writer vanished without an end of stream (killed, or "
+                               "stopped or cut off past its DDS lease) and did not come back "
+                               "within " +
+                               std::to_string(lost_grace) +
+                               " s: the data was cut, not ended (see the warnings above for "
+                               "the participant dropped)");
+        break;
+      }
+    } else if (lost_since) {
+      log.info("every input has a writer again (the lost one came back)");
+      lost_since.reset();
+    }
     if (idle_s > 0) {
       const int64_t a = node.activity();
       const bool changed = a != last_activity || node.streaming();  // producing or draining
@@ -187,13 +223,32 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
       // every component settled) and has stayed so for the grace: no need to wait the idle
       // time out.
       node.closeFinished();
-      if (changed || a == 0 || !node.complete())
+      if (changed || !node.complete())
         complete_since.reset();
       else if (!complete_since)
         complete_since = Steady::now();
       const bool through =
           complete_since && elapsed(*complete_since) >= std::min(idle_s, kCompleteGraceS);
-      if (a > 0 && (through || elapsed(last_change) >= idle_s)) {
+      const double quiet = elapsed(last_change);
+      // Idle ends the node only when nothing can still come: no input has a live writer (a
+      // stopped or slow process upstream is waited for, however long, with warnings), none lost
+      // (above), and something happened (a node still waiting for its first writer waits).
+      const bool idle_end = quiet >= idle_s && in.live.empty() && in.lost.empty() && a > 0;
+      if (!through && !idle_end && quiet >= std::max(idle_s, kWaitWarnS) &&
+          Steady::now() >= next_wait_warn) {
+        next_wait_warn = Steady::now() + std::chrono::duration_cast<Steady::duration>(
+                                             std::chrono::duration<double>(kWaitWarnEveryS));
+        if (!in.live.empty())
+          log.warn("no sample written or received for ", static_cast<int>(quiet),
+                   " s, but its inputs' writers are alive (", join(in.live),
+                   "): waiting for them, not finishing (a stopped, slow or blocked process "
+                   "upstream?)");
+        else if (a == 0 && in.lost.empty())
+          log.warn("nothing written or received yet after ", static_cast<int>(quiet), " s: waiting",
+                   in.never.empty() ? std::string(" (no data input from another node)")
+                                    : " for a writer of " + join(in.never));
+      }
+      if (through || idle_end) {
         // Idle, but a reader (in another process, a late one) has not acknowledged everything
         // this node wrote: deleting the writers now would lose those samples. Wait, bounded.
         const std::vector<std::string> behind = node.unacknowledged();
@@ -202,7 +257,8 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
             log.info("the data is through (its sources and inputs ended, ", a,
                      " samples worked off): finished");
           else
-            log.info("no sample written or received for ", idle_s, " s after ", a, ": finished");
+            log.info("no sample written or received for ", idle_s, " s after ", a,
+                     " and no input has a writer any more: finished");
           break;
         }
         if (!ack_wait_started) {
@@ -242,6 +298,20 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
     }
   }
   if (supervisor == 0) node.participant().onParticipantDropped(nullptr);
+  if (!run_problems.empty()) {
+    // The data was cut upstream: pass the cut on as a cut (Node::abandon), never as an end of
+    // stream that the nodes downstream would take for the end of the data.
+    node.abandon();
+    for (const auto& p : run_problems)
+      log.error("problem: ", p);
+    for (const auto& p : node.problems())
+      log.error("problem: ", p);
+    log.error(run_problems.size() + node.problems().size(),
+              " problem(s) lasted to the end of the run (exit code ", kExitProblems,
+              "); its writers are left to vanish, so the nodes it feeds see the cut too");
+    std::fflush(nullptr);
+    _exit(kExitProblems);
+  }
   // A stop that does not end (a component's stop() or a DDS thread stuck: Fast DDS 2.9 was once
   // seen spinning in a writer's periodic heartbeat after a writer with unacknowledged samples was
   // deleted) must not keep the process, and its CPU, forever: after kStopWatchdogS the node exits
@@ -268,11 +338,12 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   }
   stop_cv.notify_all();
   watchdog.join();
+  for (const auto& p : run_problems)
+    log.error("problem: ", p);
   for (const auto& p : node.problems())
     log.error("problem: ", p);
-  if (!node.problems().empty()) {
-    log.error(node.problems().size(), " problem(s) lasted to the end of the run (exit code ",
-              kExitProblems, ")");
+  if (const std::size_t n = run_problems.size() + node.problems().size(); n > 0) {
+    log.error(n, " problem(s) lasted to the end of the run (exit code ", kExitProblems, ")");
     return kExitProblems;
   }
   if (outside_signal) {
@@ -336,6 +407,10 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       if (WIFEXITED(status) && WEXITSTATUS(status) == kExitProblems) {
         log.warn("node ", c.node->name, " finished with lasting problems (listed above)");
         problems = true;
+        // A node whose data was cut exits leaving its DDS entities (Node::abandon): its
+        // shared-memory segments go with it.
+        if (const int n = removeSharedMemoryLeftovers(); n > 0)
+          log.info("removed ", n, " shared-memory port(s) nobody listens on any more");
         continue;
       }
       if (WIFEXITED(status) && WEXITSTATUS(status) == kExitStoppedFromOutside)

@@ -39,6 +39,11 @@ class Node {
   /// Throws std::runtime_error naming the component that failed, after stopping the others.
   void start();
   void stop();
+  /// For a node whose data was cut (an input's writer vanished): stops the components (their
+  /// files flushed, their end-of-run problems collected) but leaves every DDS entity as it is, so
+  /// that no reader sees its streams end; the process must exit right after (_exit), and its
+  /// peers see its participant dropped, a cut as well.
+  void abandon();
 
   const std::string& name() const { return name_; }
   const LaunchConfig& config() const { return config_; }
@@ -66,6 +71,14 @@ class Node {
   /// finite source, or an outside input whose writers came and went, whose end this is.
   /// `fusion launch --idle` then ends the node after a short grace instead of the idle time.
   bool complete() const;
+  /// The data inputs from outside the node ("component <- topic"), by the state of their writers:
+  /// live (a writer matched), lost (every writer left without its stream ending: its participant
+  /// was dropped, so its process was killed, stopped past its lease or cut off), never (no
+  /// writer appeared yet). An input whose writers left cleanly (their stream ended) is in none.
+  struct Inputs {
+    std::vector<std::string> live, lost, never;
+  };
+  Inputs inputs() const;
   /// The topics on which a writer of the node has samples some matched reliable reader has not
   /// acknowledged yet (a reader in another process still catching up). Deleting such a writer
   /// loses those samples: the idle end (`fusion launch --idle`) waits for this to be empty.

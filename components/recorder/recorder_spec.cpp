@@ -59,7 +59,9 @@ ComponentSpec describe() {
             return "";
           })
           .doc("folder that holds the run folders"),
-      ParamSpec::String("run_name", "").doc("run folder name; \"\" = <vehicle>-<UTC date>-<time>"),
+      ParamSpec::String("run_name", "")
+          .doc("run folder name, one name inside output_dir (no '/', not '.' or '..'); \"\" = "
+               "<vehicle>-<UTC date>-<time>"),
       ParamSpec::Double("flush_period_s", 1.0)
           .range(0.01, 3600)
           .withUnit("s")
@@ -72,6 +74,17 @@ ComponentSpec describe() {
           .range(0, 100000)
           .withUnit("Hz")
           .doc("truth.csv rate for a simulated run (at IMU sample times; 0 = none)"),
+  };
+  // The run folder stays inside output_dir: a run_name with a '/' or '..' would write elsewhere.
+  s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
+    std::vector<std::pair<std::string, std::string>> problems;
+    const std::string run = cfg.components.at(instance).params.getString("run_name");
+    if (run == "." || run == ".." || run.find('/') != std::string::npos || run.size() > 255)
+      problems.push_back({"parameters.run_name",
+                          "must be one folder name inside output_dir (no '/', not '.' or '..', at "
+                          "most 255 characters), got '" +
+                              run.substr(0, 80) + "'"});
+    return problems;
   };
   return s;
 }

@@ -2,8 +2,10 @@
 // every problem reported at once, each naming file:line:column, key path, rule and value.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -620,4 +622,76 @@ TEST(LaunchValidation, AScenarioOfAnUnexpectedShapeOrADeviceIsALocatedError) {
     EXPECT_NE(e.issues()[0].str().find("not a regular file"), std::string::npos)
         << e.issues()[0].str();
   }
+}
+
+// Hostile launch files, each refused at once with its location: an alias bomb (ten levels of
+// nine aliases: 577 bytes that a walk of the tree visits 9^10 times), a device, a FIFO, a path
+// of 10^6 characters, a run folder outside output_dir, a relay onto its own input.
+TEST(LaunchValidation, HostileFilesAreRefusedAtOnceWithTheirLocation) {
+  std::string bomb = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 10; ++i) {
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k)
+      bomb += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    bomb += "]\n";
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto p = problems(bomb + "vehicle: car\ncomponents: {}\nnodes: {}\n");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("car.yaml:7:"), std::string::npos) << p[0];
+  EXPECT_NE(p[0].find("more than 1,000,000 YAML nodes once its aliases are expanded"),
+            std::string::npos)
+      << p[0];
+  std::string deep = "vehicle: car\nx: ";
+  for (int i = 0; i < 100; ++i)
+    deep += "[";
+  for (int i = 0; i < 100; ++i)
+    deep += "]";
+  p = problems(deep + "\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("nested deeper than 64 levels"), std::string::npos) << p[0];
+
+  const std::string fifo = "/tmp/fusion-test-fifo-" + std::to_string(getpid());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto replay = [](const std::string& file) {
+    return "vehicle: car\ncomponents:\n  imu: {type: imu, parameters: {source: replay, file: " +
+           file + ", columns: {time: t}}}\nnodes:\n  a: {components: [imu]}\n";
+  };
+  for (const std::string& f : {std::string("/dev/zero"), fifo}) {
+    p = problems(replay(f));
+    ASSERT_EQ(p.size(), 1u) << f;
+    EXPECT_EQ(p[0],
+              "car.yaml:3:55: components.imu.parameters.file: is not a regular file or "
+              "folder (a device, FIFO or socket would never end or would block): " +
+                  f + " (got '" + f + "')");
+  }
+  std::filesystem::remove(fifo);
+  p = problems(replay(std::string(1'000'000, 'a')));
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("car.yaml:3:55: components.imu.parameters.file: path longer than 4095 "
+                      "characters (1000000)"),
+            std::string::npos)
+      << p[0].substr(0, 300);
+  p = problems(replay(std::string(300, 'b') + "/x.csv"));
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("a name in the path is longer than 255 characters (300)"), std::string::npos)
+      << p[0].substr(0, 300);
+
+  p = problems(
+      "vehicle: car\ncomponents:\n  t: {type: example_ticker}\n  rec: {type: recorder, "
+      "parameters: {record: imu, run_name: ../../x}}\nnodes:\n  a: {components: [t, rec]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("components.rec.parameters.run_name: must be one folder name inside "
+                      "output_dir"),
+            std::string::npos)
+      << p[0];
+
+  p = problems(
+      "vehicle: car\ncomponents:\n  t: {type: example_ticker}\n  r: {type: example_relay, topics: "
+      "{in: loop, out: loop}}\nnodes:\n  a: {components: [t, r]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0],
+            "car.yaml:4:6: components.r: its data topics form a cycle: r -> (car/loop) -> r "
+            "(each would wait for the other's data, or feed back its own): break it");
 }

@@ -112,6 +112,72 @@ std::string quoted(const std::string& v) {
   return "'" + v.substr(0, 60) + "...' (" + std::to_string(v.size()) + " characters)";
 }
 
+// The first cycle in the graph of data topics (publisher -> subscriber, by the types' declared
+// topics), as (component, topic it publishes to the next) pairs; empty if none. By-name
+// subscriptions are left out: a local's read of its master's state to rejoin, a master's of its
+// locals, a recorder's, none of them a stream that waits on its reader.
+std::vector<std::pair<std::string, std::string>> dataTopicCycle(const LaunchConfig& cfg) {
+  std::map<std::string, std::vector<std::string>> readers;  // topic -> subscribing components
+  for (const auto& [inst, cc] : cfg.components) {
+    for (const auto& b : cc.topics)
+      if (b.direction == Direction::kSubscribe && b.type_name != WireTraits<msg::Heartbeat>::name &&
+          b.type_name != WireTraits<msg::FusionCommand>::name)
+        readers[b.topic].push_back(inst);
+  }
+  // component -> (topic, next component)
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> next;
+  for (const auto& [inst, cc] : cfg.components)
+    for (const auto& b : cc.topics)
+      if (b.direction == Direction::kPublish && b.type_name != WireTraits<msg::Heartbeat>::name &&
+          b.type_name != WireTraits<msg::FusionCommand>::name)
+        for (const auto& r : readers[b.topic])
+          next[inst].push_back({b.topic, r});
+  std::map<std::string, int> state;  // 0 unseen, 1 on the path, 2 done
+  std::vector<std::pair<std::string, std::string>> path;
+  std::vector<std::pair<std::string, std::string>> found;
+  std::function<bool(const std::string&)> visit = [&](const std::string& u) {
+    state[u] = 1;
+    for (const auto& [topic, v] : next[u]) {
+      path.push_back({u, topic});
+      if (state[v] == 1) {
+        auto it =
+            std::find_if(path.begin(), path.end(), [&](const auto& e) { return e.first == v; });
+        found.assign(it, path.end());
+        return true;
+      }
+      if (state[v] == 0 && visit(v)) return true;
+      path.pop_back();
+    }
+    state[u] = 2;
+    return false;
+  };
+  for (const auto& [inst, cc] : cfg.components)
+    if (state[inst] == 0 && visit(inst)) return found;
+  return {};
+}
+
+std::string describeCycle(const std::vector<std::pair<std::string, std::string>>& cycle) {
+  std::string s;
+  for (const auto& [who, topic] : cycle)
+    s += who + " -> (" + topic + ") -> ";
+  return s + cycle.front().first;
+}
+
+// A path the filesystem cannot take (PATH_MAX 4096, NAME_MAX 255 on Linux), said with the rule
+// instead of a filesystem_error later.
+std::string pathLengthProblem(const std::string& p) {
+  if (p.size() > 4095) return "path longer than 4095 characters (" + std::to_string(p.size()) + ")";
+  std::size_t start = 0;
+  while (start <= p.size()) {
+    const std::size_t end = std::min(p.find('/', start), p.size());
+    if (end - start > 255)
+      return "a name in the path is longer than 255 characters (" + std::to_string(end - start) +
+             ")";
+    start = end + 1;
+  }
+  return "";
+}
+
 std::string show(const YAML::Node& n) {
   if (!n.IsDefined()) return "";
   switch (n.Type()) {
@@ -441,12 +507,34 @@ std::optional<ParamValue> parseParam(Ctx& c, const YAML::Node& n, const std::str
       auto s = c.string(n, path);
       if (!s) return std::nullopt;
       if (spec.path != ParamSpec::Path::kNone && !s->empty()) {
+        if (const std::string why = pathLengthProblem(*s); !why.empty()) {
+          c.add(n, path, why, show(n));
+          return std::nullopt;
+        }
         std::filesystem::path fp(*s);
         if (fp.is_relative()) fp = std::filesystem::path(c.base_dir) / fp;
         fp = fp.lexically_normal();
-        if (spec.path == ParamSpec::Path::kInput && !std::filesystem::exists(fp)) {
-          c.add(n, path, "file or folder not found: " + fp.string(), show(n));
-          return std::nullopt;
+        if (spec.path == ParamSpec::Path::kInput) {
+          // Never an exception (a filesystem_error without a location): every failure is said here.
+          std::error_code ec;
+          const auto st = std::filesystem::status(fp, ec);
+          if (st.type() == std::filesystem::file_type::not_found) {
+            c.add(n, path, "file or folder not found: " + fp.string(), show(n));
+            return std::nullopt;
+          }
+          if (ec) {
+            c.add(n, path, "cannot be read: " + ec.message() + " (" + fp.string() + ")", show(n));
+            return std::nullopt;
+          }
+          // A device (/dev/zero), a FIFO or a socket never ends, or blocks: not a log.
+          if (!std::filesystem::is_regular_file(st) && !std::filesystem::is_directory(st)) {
+            c.add(n, path,
+                  "is not a regular file or folder (a device, FIFO or socket would never end or "
+                  "would block): " +
+                      fp.string(),
+                  show(n));
+            return std::nullopt;
+          }
         }
         if (spec.validator) {
           const std::string why = spec.validator(fp.string());
@@ -593,6 +681,87 @@ struct DocumentCounter : YAML::EventHandler {
   void OnMapEnd() override {}
 };
 
+// The size of the first document with its aliases expanded, and its depth (checkYamlSize).
+struct ExpansionCounter : YAML::EventHandler {
+  static constexpr uint64_t kMaxNodes = 1'000'000;
+  static constexpr std::size_t kMaxDepth = 64;
+  int documents = 0;
+  std::vector<uint64_t> open;  // the nodes counted so far in each open collection
+  std::vector<YAML::anchor_t> anchors;
+  std::map<YAML::anchor_t, uint64_t> sizes;
+  uint64_t total = 0;
+  std::optional<YAML::Mark> too_big, too_deep;
+  void count(uint64_t n, const YAML::Mark& m) {
+    uint64_t& to = open.empty() ? total : open.back();
+    to = std::min(to + n, kMaxNodes + 1);
+    if (to > kMaxNodes && !too_big) too_big = m;
+  }
+  void OnDocumentStart(const YAML::Mark&) override { ++documents; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t a) override { leaf(m, a); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t a) override {
+    const auto it = sizes.find(a);
+    count(it == sizes.end() ? 1 : it->second, m);
+  }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t a,
+                const std::string&) override {
+    leaf(m, a);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a,
+                       YAML::EmitterStyle::value) override {
+    start(m, a);
+  }
+  void OnSequenceEnd() override { end(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t a,
+                  YAML::EmitterStyle::value) override {
+    start(m, a);
+  }
+  void OnMapEnd() override { end(); }
+  void leaf(const YAML::Mark& m, YAML::anchor_t a) {
+    if (a) sizes[a] = 1;
+    count(1, m);
+  }
+  void start(const YAML::Mark& m, YAML::anchor_t a) {
+    open.push_back(1);
+    anchors.push_back(a);
+    if (open.size() > kMaxDepth && !too_deep) too_deep = m;
+    last = m;
+  }
+  void end() {
+    const uint64_t n = open.back();
+    const YAML::anchor_t a = anchors.back();
+    open.pop_back();
+    anchors.pop_back();
+    if (a) sizes[a] = n;
+    count(n, last);
+  }
+  YAML::Mark last;
+};
+
+}  // namespace
+
+void checkYamlSize(const std::string& yaml, const std::string& name) {
+  ExpansionCounter counter;
+  try {
+    std::istringstream in(yaml);
+    YAML::Parser parser(in);
+    parser.HandleNextDocument(counter);
+  } catch (const YAML::ParserException& e) {
+    throw LaunchError(
+        {{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax error: " + e.msg, ""}});
+  }
+  if (counter.too_deep)
+    throw LaunchError({{name, counter.too_deep->line + 1, counter.too_deep->column + 1, "",
+                        "nested deeper than 64 levels: not a launch file or scenario", ""}});
+  if (counter.too_big)
+    throw LaunchError({{name, counter.too_big->line + 1, counter.too_big->column + 1, "",
+                        "more than 1,000,000 YAML nodes once its aliases are expanded (nested "
+                        "aliases: an alias bomb?)",
+                        ""}});
+}
+
+namespace {
+
 // One YAML document from a file or a string, refused as a LaunchError when YAML alone would
 // accept what the launch file cannot mean.
 YAML::Node parseLaunchYaml(const std::string& text, const std::string& name, bool is_file) {
@@ -618,6 +787,7 @@ YAML::Node parseLaunchYaml(const std::string& text, const std::string& name, boo
       content = ss.str();
     }
     const std::string& yaml = is_file ? content : text;
+    checkYamlSize(yaml, name);
     {
       std::istringstream in(yaml);
       YAML::Parser parser(in);
@@ -1019,6 +1189,16 @@ LaunchConfig load(const std::string& text, const std::string& name,
     for (auto& [inst, cc] : cfg.components)
       if (const ComponentSpec* spec = registry.find(cc.type); spec && spec->subscribes_by_name)
         cc.by_name_subscriptions = spec->subscribes_by_name(cfg, inst);
+
+  // A cycle of data topics (a relay onto its own input, two components feeding each other):
+  // each waits for the other's data, or feeds back its own, until --duration. Heartbeats and the
+  // master's commands (answers to the locals' own states) are not data.
+  if (c.issues.empty())
+    if (const auto cycle = dataTopicCycle(cfg); !cycle.empty())
+      c.add(root["components"][cycle.front().first], "components." + cycle.front().first,
+            "its data topics form a cycle: " + describeCycle(cycle) +
+                " (each would wait for the other's data, or feed back its own): break it",
+            "");
 
   // The test harness gives every test process its own domain.
   if (const char* env = std::getenv("FUSION_DOMAIN_ID")) {

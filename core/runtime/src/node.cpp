@@ -726,6 +726,12 @@ void Node::closeFinished() {
     }
 }
 
+bool Node::hasFiniteSourceStreaming() const {
+  for (const auto& h : hosts_)
+    if (const Component* c = h->component(); c && c->finiteSource() && c->streaming()) return true;
+  return false;
+}
+
 bool Node::streaming() const {
   for (const auto& h : hosts_)
     if (const Component* c = h->component(); (c && c->streaming()) || h->busy()) return true;

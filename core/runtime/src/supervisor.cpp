@@ -293,6 +293,12 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
                  " so that the launch reports it");
       } else {
         log.info("received ", strsignal(sig), ", stopping");
+        // Stopped while a finite source (a replay, a simulation) still streams: the run is cut
+        // short of its data (--duration too short, or a stop by hand). Said, not taken for an end.
+        if (node.streaming() && node.hasFiniteSourceStreaming())
+          log.warn(
+              "stopped before the end of its data: a source is still streaming (--duration "
+              "shorter than the data, or a stop by hand): the run folder ends there");
       }
       break;
     }

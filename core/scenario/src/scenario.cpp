@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -367,7 +368,16 @@ Scenario load(const std::string& text, const std::string& name, bool is_file) {
         throw LaunchError({{name, 0, 0, "", "larger than 16 MiB: not a scenario file",
                             std::to_string(std::filesystem::file_size(text, ec)) + " bytes"}});
     }
-    root = is_file ? YAML::LoadFile(text) : YAML::Load(text);
+    std::string content = text;
+    if (is_file) {
+      std::ifstream in(text, std::ios::binary);
+      if (!in) throw LaunchError({{name, 0, 0, "", "cannot read the scenario file", ""}});
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      content = ss.str();
+    }
+    runtime::checkYamlSize(content, name);
+    root = YAML::Load(content);
   } catch (const YAML::BadFile&) {
     throw LaunchError({{name, 0, 0, "", "cannot read the scenario file", ""}});
   } catch (const YAML::ParserException& e) {

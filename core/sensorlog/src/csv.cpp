@@ -1,5 +1,7 @@
 #include "fusion/sensorlog/csv.hpp"
 
+#include "bounded_line.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -8,6 +10,13 @@
 namespace fusion::sensorlog {
 
 namespace {
+
+// A line longer than this is refused with its location, read without buffering it whole.
+constexpr std::size_t kMaxLineChars = 65536;
+std::string tooLong(std::size_t n) {
+  return "a line of " + std::to_string(n) + " characters: longer than the " +
+         std::to_string(kMaxLineChars) + " a sensor-log line may have (a corrupt file?)";
+}
 
 std::string describe(const std::string& file, long line, int column, const std::string& name,
                      const std::string& message) {
@@ -50,7 +59,10 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> required,
   if (!in_)
     throw LogFormatError(path_, 0, 0, "", std::string("cannot open: ") + std::strerror(errno));
   std::string line;
-  if (!std::getline(in_, line)) throw LogFormatError(path_, 1, 0, "", "empty file: no header line");
+  std::size_t length = 0;
+  if (!boundedGetline(in_, line, kMaxLineChars, &length))
+    throw LogFormatError(path_, 1, 0, "", "empty file: no header line");
+  if (length > kMaxLineChars) throw LogFormatError(path_, 1, 0, "", tooLong(length));
   split(line, header_);
   if (header_.empty() || header_[0] != "t_ns")
     throw LogFormatError(path_, 1, 1, header_.empty() ? "" : header_[0],
@@ -88,8 +100,10 @@ bool CsvReader::has(const std::string& column) const {
 bool CsvReader::next(Row& row) {
   std::string line;
   for (;;) {
-    if (!std::getline(in_, line)) return false;
+    std::size_t length = 0;
+    if (!boundedGetline(in_, line, kMaxLineChars, &length)) return false;
     ++line_;
+    if (length > kMaxLineChars) throw LogFormatError(path_, line_, 0, "", tooLong(length));
     if (line.find_first_not_of(" \t\r") != std::string::npos) break;
   }
   split(line, fields_);

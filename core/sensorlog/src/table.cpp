@@ -1,5 +1,7 @@
 #include "fusion/sensorlog/table.hpp"
 
+#include "bounded_line.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -165,12 +167,13 @@ std::vector<int> TableReader::resolve(const std::string& ref, const std::string&
 
 bool TableReader::readLine() {
   std::string line;
-  while (std::getline(in_, line)) {
+  std::size_t length = 0;
+  while (boundedGetline(in_, line, kMaxLineChars, &length)) {
     ++line_;
-    if (line.size() > kMaxLineChars)
+    if (length > kMaxLineChars)
       throw LogFormatError(path_, line_, 0, "",
-                           "a line of " + std::to_string(line.size()) +
-                               " characters: longer than the " + std::to_string(kMaxLineChars) +
+                           "a line of " + std::to_string(length) + " characters: longer than the " +
+                               std::to_string(kMaxLineChars) +
                                " a sensor-log line may have (a corrupt file?)");
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (!format_.comment.empty() && line.compare(0, format_.comment.size(), format_.comment) == 0)

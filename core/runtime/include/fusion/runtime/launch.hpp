@@ -140,6 +140,12 @@ struct LaunchConfig {
   std::string describe() const;
 };
 
+/// Refuses (LaunchError, located) YAML text whose tree would be huge once its aliases are
+/// expanded, or nested too deep: a walk of the tree visits an alias's node again at every use,
+/// so a few hundred bytes of nested aliases (an "alias bomb") took minutes. The limits: 10^6 nodes
+/// expanded, 64 levels. Launch files and scenarios are checked before they are built.
+void checkYamlSize(const std::string& yaml, const std::string& name);
+
 /// Loads and validates; throws LaunchError with every problem found.
 LaunchConfig loadLaunchFile(const std::string& path, const std::vector<std::string>& sets = {});
 /// The same from text (tests); `name` stands in for the file name in messages.

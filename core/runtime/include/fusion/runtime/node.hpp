@@ -61,6 +61,8 @@ class Node {
   int64_t activity() const { return activity_.load(std::memory_order_relaxed); }
   /// True while a component still streams (Component::streaming): not idle, whatever activity().
   bool streaming() const;
+  /// True while a finite source (Component::finiteSource: a replay, a simulation) streams.
+  bool hasFiniteSourceStreaming() const;
   /// Closes the writers of each component whose inputs ended and whose work is done (its end
   /// travels on before its node's; see Host::finished). Called by the node's supervisor.
   void closeFinished();

@@ -541,8 +541,9 @@ Evaluation evaluate(const std::string& run_dir, double skip_s, const TruthSource
   // The text: printed from the scores above, so what the CLI says is what a caller gets.
   std::ostringstream os;
   char buf[1024];
+  // Every estimator scored: navigation and attitude (ahrs, compass) alike.
   std::snprintf(buf, sizeof buf, "%s: %zu estimator(s) against %s (first %.0f s of each skipped)\n",
-                run_dir.c_str(), all.size(),
+                run_dir.c_str(), all.size() + attitude.size(),
                 ts.file.empty() ? "truth.csv" : truth_file.string().c_str(), skip_s);
   os << buf << align_report;
   if (!ev.estimators.empty()) {

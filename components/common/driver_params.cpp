@@ -99,7 +99,11 @@ std::vector<ParamSpec> commonParams(const std::string& stream,
                ".csv) or any delimited file with `columns` (source replay or raw)"),
       ParamSpec::String("format", "csv")
           .oneOf({"csv", "whitespace"})
-          .doc("field separator of `file`"),
+          .doc("field separator of `file`: csv (one `delimiter` character) or runs of spaces "
+               "and tabs"),
+      ParamSpec::String("delimiter", ",")
+          .oneOf({",", ";", "tab", "|"})
+          .doc("the field separator of a csv `file` (\";\": many European spreadsheets; tab)"),
       ParamSpec::Bool("header", true).doc("the file's first line names its columns"),
       ParamSpec::String("comment", "")
           .doc("lines starting with this are skipped (\"%\" for RTKLIB)"),
@@ -238,6 +242,8 @@ std::unique_ptr<sensorlog::TableReader> StreamDriver::openTable(
       maps.push_back({f, native_columns.at(f), 1.0, 0.0, isOptional(f)});
   } else {
     format.whitespace = p.getString("format") == "whitespace";
+    const std::string d = p.getString("delimiter");
+    format.delimiter = d == "tab" ? '\t' : d[0];
     format.header = p.getBool("header");
     format.comment = p.getString("comment");
     const auto& cols = p.getMap("columns");

@@ -84,6 +84,22 @@ ComponentSpec describe() {
                           "must be one folder name inside output_dir (no '/', not '.' or '..', at "
                           "most 255 characters), got '" +
                               run.substr(0, 80) + "'"});
+    // What `launch` would refuse (Recorder::configure), `check` refuses too.
+    std::set<std::string> published;
+    for (const auto& [name, cc] : cfg.components)
+      for (const auto& b : cc.topics)
+        if (b.direction == Direction::kPublish) published.insert(b.topic);
+    for (const auto& t : recordedTopics(cfg, instance))
+      if (!published.count(t)) {
+        std::string known;
+        for (const auto& k : published)
+          known += (known.empty() ? "" : ", ") + k;
+        problems.push_back(
+            {"parameters.record", "no component of this launch file publishes '" + t +
+                                      "' (a heartbeat is the runtime's, not a recordable topic; "
+                                      "published: " +
+                                      known + ")"});
+      }
     return problems;
   };
   return s;

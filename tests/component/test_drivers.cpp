@@ -326,24 +326,23 @@ TEST(Drivers, AnUnknownUnitOrMissingFileIsALoadError) {
   }
 }
 
+// Refused by the loader (`fusion check` and `launch` alike), before any node starts.
 TEST(Recorder, RefusesATopicNobodyPublishesAndNamesThePublishedOnes) {
   TempDir d;
-  fusion::test::testDomain();
-  Node node(loadLaunchString(
-                "vehicle: q\ncomponents:\n  imu: {type: imu, parameters: {source: sim, "
-                "scenario: " +
-                    kLaunch +
-                    "/scenarios/short_drive.yaml}}\n"
-                    "  rec: {type: recorder, parameters: {record: \"imu,lidar\", output_dir: " +
-                    d.path.string() + "}}\nnodes:\n  all: {components: [imu, rec]}\n",
-                "q.yaml"),
-            "all");
   try {
-    node.start();
-    FAIL() << "recording a topic nobody publishes must refuse the start";
+    loadLaunchString(
+        "vehicle: q\ncomponents:\n  imu: {type: imu, parameters: {source: sim, "
+        "scenario: " +
+            kLaunch +
+            "/scenarios/short_drive.yaml}}\n"
+            "  rec: {type: recorder, parameters: {record: \"imu,lidar\", output_dir: " +
+            d.path.string() + "}}\nnodes:\n  all: {components: [imu, rec]}\n",
+        "q.yaml");
+    FAIL() << "recording a topic nobody publishes must be refused";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("no component of this launch file publishes 'q/lidar' "
-                                         "(published: q/imu)"),
+                                         "(a heartbeat is the runtime's, not a recordable topic; "
+                                         "published: q/imu)"),
               std::string::npos)
         << e.what();
   }

@@ -354,6 +354,8 @@ TEST(EvaluateTruth, AnAttitudeEstimatorIsScoredThroughTheWorldAndBodyRotationsOf
   ASSERT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << p.log();
   const std::string out = p.log();
   std::printf("%s", out.c_str());
+  // The count says what is scored: the attitude estimator too (it said "0 estimator(s)").
+  EXPECT_NE(out.find(": 1 estimator(s) against "), std::string::npos) << out;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
       out, m,

@@ -695,3 +695,16 @@ TEST(LaunchValidation, HostileFilesAreRefusedAtOnceWithTheirLocation) {
             "car.yaml:4:6: components.r: its data topics form a cycle: r -> (car/loop) -> r "
             "(each would wait for the other's data, or feed back its own): break it");
 }
+
+// What `launch` refuses, `check` refuses: a recorder asked for a heartbeat (the runtime's, not a
+// recordable topic) is refused at check, naming it and what is published.
+TEST(LaunchValidation, CheckRefusesARecordedTopicThatLaunchWouldRefuse) {
+  const auto p = problems(
+      "vehicle: car\ncomponents:\n  t: {type: example_ticker}\n  rec: {type: recorder, "
+      "parameters: {record: t/heartbeat}}\nnodes:\n  a: {components: [t, rec]}\n");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NE(p[0].find("components.rec.parameters.record: no component of this launch file "
+                      "publishes 'car/t/heartbeat' (a heartbeat is the runtime's"),
+            std::string::npos)
+      << p[0];
+}

@@ -165,3 +165,66 @@ TEST(SensorLog, CalendarTimesOutsideTheNanosecondRangeAreRefusedNotOverflowed) {
   EXPECT_FALSE(parseCalendarTime("1600/01/01 00:00:00", &ns));
   EXPECT_TRUE(parseCalendarTime("2261/12/31 23:59:59", &ns));
 }
+
+// A ';'-separated file (many European spreadsheets): read with `delimiter`, and without it the
+// message says which separator the cell holds instead of only "not a number".
+TEST(SensorLog, ADelimiterOtherThanACommaIsReadAndNamedWhenMissing) {
+  const std::string path = tempFile("semi.csv", "t_ns;x\n1;1.5\n2;2.5\n");
+  TableFormat semi;
+  semi.delimiter = ';';
+  TableReader r(path, semi, TimeMap{}, {FieldMap{"x", "x", 1.0, 0.0, false}});
+  int64_t t = 0;
+  std::vector<double> v;
+  ASSERT_TRUE(r.next(t, v));
+  EXPECT_EQ(t, 1);
+  EXPECT_DOUBLE_EQ(v[0], 1.5);
+  TableFormat plain;
+  plain.header = false;
+  TimeMap tm;
+  tm.column = "#0";
+  tm.unit = "s";
+  TableReader wrong(path, plain, tm, {FieldMap{"x", "#1", 1.0, 0.0, false}});
+  try {
+    wrong.next(t, v);
+    FAIL() << "a ';' file read as ','";
+  } catch (const LogFormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a number: 't_ns;x' (the fields are split on ',', "
+                                         "but this one holds ';': set the driver's `delimiter`)"),
+              std::string::npos)
+        << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+// A line far longer than the bound is refused without being held: a 300 MB line costs the
+// bound (reading it whole took 2.1 GB).
+TEST(SensorLog, AHugeLineIsNotHeldWhole) {
+  const std::string path = tempFile("big.csv", "");
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("t_ns,x\n1,", f);
+    std::string chunk(1 << 20, '9');
+    for (int i = 0; i < 300; ++i)
+      std::fwrite(chunk.data(), 1, chunk.size(), f);
+    std::fputs("\n2,2.5\n", f);
+    std::fclose(f);
+  }
+  TableReader r(path, TableFormat{}, TimeMap{}, {FieldMap{"x", "x", 1.0, 0.0, false}});
+  int64_t t = 0;
+  std::vector<double> v;
+  const auto rss = [] {
+    std::FILE* f = std::fopen("/proc/self/status", "r");
+    char line[256];
+    long kb = 0;
+    while (f && std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmHWM: %ld kB", &kb) == 1) break;
+    if (f) std::fclose(f);
+    return kb;
+  };
+  const long before = rss();
+  EXPECT_THROW(r.next(t, v), LogFormatError);
+  EXPECT_LT(rss() - before, 100 * 1024) << "kB of peak memory for one refused line";
+  ASSERT_TRUE(r.next(t, v));
+  EXPECT_EQ(t, 2);
+  std::remove(path.c_str());
+}

@@ -23,7 +23,8 @@ std::string clip(const std::string& cell) {
   return cell.substr(0, kShown) + "... (" + std::to_string(cell.size()) + " characters)";
 }
 
-void splitLine(const std::string& line, bool whitespace, std::vector<std::string>& out) {
+void splitLine(const std::string& line, bool whitespace, char delimiter,
+               std::vector<std::string>& out) {
   out.clear();
   if (whitespace) {
     std::size_t i = 0;
@@ -41,7 +42,7 @@ void splitLine(const std::string& line, bool whitespace, std::vector<std::string
   }
   std::size_t start = 0;
   for (;;) {
-    const auto comma = line.find(',', start);
+    const auto comma = line.find(delimiter, start);
     std::string f =
         line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const auto b = f.find_first_not_of(" \t\r\"");
@@ -178,10 +179,22 @@ bool TableReader::readLine() {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (!format_.comment.empty() && line.compare(0, format_.comment.size(), format_.comment) == 0)
       continue;
-    splitLine(line, format_.whitespace, cells_);
+    splitLine(line, format_.whitespace, format_.delimiter, cells_);
     return true;
   }
   return false;
+}
+
+// A cell that holds another separator: the file is split on a delimiter it does not use.
+std::string TableReader::delimiterHint(const std::string& cell) const {
+  if (format_.whitespace) return "";
+  for (const char d : {';', '\t', '|', ',', ' '})
+    if (d != format_.delimiter && cell.find(d) != std::string::npos)
+      return std::string(" (the fields are split on '") +
+             (format_.delimiter == '\t' ? "\\t" : std::string(1, format_.delimiter)) +
+             "', but this one holds '" + (d == '\t' ? "\\t" : std::string(1, d)) +
+             "': set the driver's `delimiter`" + (d == ' ' ? " or `format: whitespace`" : "") + ")";
+  return "";
 }
 
 bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
@@ -218,7 +231,7 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
     double v = 0;
     if (!parseNumber(first, &v) || !std::isfinite(v))
       throw LogFormatError(path_, line_, time_cols_[0] + 1, time_.column,
-                           "not a number: '" + clip(first) + "'");
+                           "not a number: '" + clip(first) + "'" + delimiterHint(first));
     const double to_s = time_.unit == "s"    ? 1.0
                         : time_.unit == "ms" ? 1e-3
                         : time_.unit == "us" ? 1e-6
@@ -235,7 +248,7 @@ bool TableReader::next(int64_t& t_ns, std::vector<double>& values) {
     double v = 0;
     if (!parseNumber(s, &v))
       throw LogFormatError(path_, line_, field_col_[i] + 1, fields_[i].column,
-                           "not a number: '" + clip(s) + "'");
+                           "not a number: '" + clip(s) + "'" + delimiterHint(s));
     values[i] = v * fields_[i].scale + fields_[i].offset;
   }
   return true;

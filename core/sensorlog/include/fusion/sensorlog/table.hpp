@@ -23,7 +23,8 @@
 namespace fusion::sensorlog {
 
 struct TableFormat {
-  bool whitespace = false;   // fields separated by runs of spaces/tabs instead of ','
+  bool whitespace = false;   // fields separated by runs of spaces/tabs instead of `delimiter`
+  char delimiter = ',';      // the field separator when not whitespace (',', ';', '\t', '|')
   bool header = true;        // the first non-comment line names the columns
   std::string comment = "";  // lines starting with this are skipped ("%" for RTKLIB, "#")
 };
@@ -60,6 +61,7 @@ class TableReader {
  private:
   std::vector<int> resolve(const std::string& ref, const std::string& what) const;
   bool readLine();
+  std::string delimiterHint(const std::string& cell) const;
   std::string path_;
   TableFormat format_;
   TimeMap time_;

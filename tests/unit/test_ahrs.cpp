@@ -111,6 +111,19 @@ Vec3 tumble(double t) {
 
 }  // namespace
 
+// The NEES of the heading and of the tilt (per axis) after t0.
+std::pair<double, double> neesAfter(const SimRun& r, double t0) {
+  double nh = 0, nt = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    if (r.t[i] < t0) continue;
+    nh += std::pow(r.heading_err[i] * kDeg, 2) / r.heading_var[i];
+    nt += std::pow(r.tilt_err[i] * kDeg, 2) / (2 * r.tilt_var[i]);  // 2 axes
+    ++n;
+  }
+  return {nh / n, nt / n};
+}
+
 // At rest with a tilt and a heading: the attitude converges to the truth, the gyro bias is
 // learnt from the rest (1 deg/s per axis), and the reported sigmas are not optimistic.
 TEST(Ahrs, AtRestFindsTheAttitudeAndTheGyroBias) {
@@ -320,7 +333,7 @@ TEST(Ahrs, BeatsTheDisturbanceOnTheXioRecording) {
   fn::Ahrs ahrs;
   Vec3 last_m(NAN, NAN, NAN);
   std::vector<double> dh;
-  double sr = 0, sp = 0, hold_max = 0, t_prev = 0;
+  double sr = 0, sp = 0, hold_max = 0, t_prev = 0, nees_tilt = 0, nees_heading = 0;
   Quat held;
   Vec3 held_bias;
   bool holding = false;
@@ -352,6 +365,11 @@ TEST(Ahrs, BeatsTheDisturbanceOnTheXioRecording) {
       dh.push_back(std::abs(std::remainder(e.yaw / kDeg + ref[i][3], 360.0)));
       sr += std::pow(e.roll / kDeg - ref[i][1], 2);
       sp += std::pow(e.pitch / kDeg + ref[i][2], 2);
+      // The published sigmas against Fusion's attitude (itself not the truth: conservative).
+      const double er = std::remainder(e.roll / kDeg - ref[i][1], 360.0) * kDeg;
+      const double ep = (e.pitch / kDeg + ref[i][2]) * kDeg;
+      nees_tilt += (er * er + ep * ep) / (2 * ahrs.state().tilt_variance_rad2);
+      nees_heading += std::pow(dh.back() * kDeg, 2) / ahrs.state().heading_variance_rad2;
     }
   }
   const double n = static_cast<double>(dh.size());
@@ -367,4 +385,37 @@ TEST(Ahrs, BeatsTheDisturbanceOnTheXioRecording) {
   EXPECT_GE(within5, 0.95);
   EXPECT_LT(hold_max, 10);
   EXPECT_GT(disturbed, 100);
+  std::printf("ahrs sigmas against Fusion: NEES tilt %.2f, heading %.2f\n", nees_tilt / n,
+              nees_heading / n);
+  EXPECT_LT(nees_tilt / n, 2.0);  // 51.8 with the white-noise model alone
+  EXPECT_LT(nees_heading / n, 2.0);
+}
+
+// A hand-held motion: the tumble with the linear accelerations of a moving hand (0.3-0.6 m/s^2
+// at 0.2-0.5 Hz). The accelerometer then sees more than gravity, correlated over seconds, and the
+// tilt error follows it; a variance from the white-noise model alone said 0.1 deg where the error
+// was 0.5 (tilt NEES 14.8 on a motion-capture recording). The published variance covers it, in
+// 9-axis and in 6-axis mode (no magnetometer).
+TEST(Ahrs, LinearAccelerationsOfAHandHeldMotionAreCoveredByTheTiltVariance) {
+  for (double slow : {1.0, 0.3})  // periods of 2-5 s, and of 7-16 s
+    for (bool mag : {true, false}) {
+      Motion mo;
+      mo.rate = tumble;
+      mo.accel_n = [slow](double t) {
+        return Vec3(0.6 * std::sin(2.1 * slow * t), 0.5 * std::cos(1.3 * slow * t + 0.4),
+                    0.3 * std::sin(3.0 * slow * t));
+      };
+      mo.gyro_bias = Vec3(0.3, 0.2, -0.4) * kDeg;
+      fn::AhrsConfig c;
+      c.use_magnetometer = mag;
+      fn::Ahrs ahrs(c);
+      const SimRun r = simulate(mo, ahrs, 120);
+      const auto [nh, nt] = neesAfter(r, 20);
+      std::printf("hand-held (%s, x%.1f): tilt max %.2f deg, NEES heading %.2f, tilt %.2f\n",
+                  mag ? "9-axis" : "6-axis", slow, maxAbsBetween(r, r.tilt_err, 20, 120), nh, nt);
+      EXPECT_LT(nt, 2.0) << (mag ? "9-axis" : "6-axis");
+      if (mag) {
+        EXPECT_LT(nh, 2.0);
+      }
+    }
 }

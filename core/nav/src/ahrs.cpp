@@ -98,6 +98,12 @@ void Ahrs::initializeTilt(const Vec3& f, double) {
   }
 }
 
+// The window over which the tilt corrections are matched (covariance matching, updateImu), in
+// tilt time constants: long enough for the error's own excursions, short enough that a gyro's
+// random walk does not count as tilt error (tumble, hand-held motions of 2-16 s: NEES 1.0-1.4).
+constexpr double kTiltWindowTimeConstants = 2.5;
+constexpr double kTiltAttackTimeConstants = 0.25;
+
 void Ahrs::grow(double dt, double since_tilt, double since_heading) {
   p_tilt_ += (q_arw_ + 2.0 * pb_tilt_ * since_tilt) * dt;
   p_heading_ += (q_arw_ + 2.0 * pb_heading_ * since_heading) * dt;
@@ -105,7 +111,8 @@ void Ahrs::grow(double dt, double since_tilt, double since_heading) {
 
 void Ahrs::publishVariances() {
   const double tt = cfg_.tilt_time_constant_s, th = cfg_.heading_time_constant_s;
-  state_.tilt_variance_rad2 = p_tilt_ + pb_tilt_ * tt * tt;
+  // The model's variance (white noise, gyro bias), or what the corrections show when larger.
+  state_.tilt_variance_rad2 = std::max(p_tilt_ + pb_tilt_ * tt * tt, tilt_matched_var_);
   state_.heading_variance_rad2 =
       p_heading_ + pb_heading_ * th * th + tan2_inclination_ * state_.tilt_variance_rad2;
   state_.gyro_bias_std_radps = std::sqrt(std::max(pb_tilt_, pb_heading_));
@@ -203,6 +210,28 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
         std::min(1.0, std::max(dt / cfg_.tilt_time_constant_s, p_tilt_ / (p_tilt_ + r_tilt_)));
     v += k * e;
     p_tilt_ = (1 - k) * (1 - k) * p_tilt_ + k * k * r_tilt_;
+    // Covariance matching. The white-noise model says how well the accelerometer's noise
+    // averages out; a moving body's linear accelerations, correlated over seconds, do not, and
+    // the tilt follows them. The corrections are the tilt error's own changes (with the gyros
+    // right, the error moves only by them), so their sum in the navigation frame, about its
+    // local linear trend over the last kTiltWindowTimeConstants (a steady ramp is a gyro bias being
+    // learnt, which the bias term covers), varies as the tilt error does: per axis, half its
+    // squared length, averaged over the same window. The published variance is the larger of the
+    // two.
+    if (!recovering) {
+      const Vec3 step_n = state_.q_nb * (k * e);
+      tilt_corrections_n_ += Vec3(step_n.x(), step_n.y(), 0);
+      const double a = std::min(1.0, dt / (kTiltWindowTimeConstants * cfg_.tilt_time_constant_s));
+      tilt_corrections_mean_n_ += (tilt_corrections_n_ - tilt_corrections_mean_n_) * a;
+      tilt_corrections_mean2_n_ += (tilt_corrections_mean_n_ - tilt_corrections_mean2_n_) * a;
+      const Vec3 trend = 2 * tilt_corrections_mean_n_ - tilt_corrections_mean2_n_;
+      // Quick to grow (a shake begins), slow to forget: the sigma is late by a fraction of a
+      // time constant, not by the whole window.
+      const double d2 = 0.5 * (tilt_corrections_n_ - trend).squaredNorm();
+      const double grow =
+          std::min(1.0, dt / (kTiltAttackTimeConstants * cfg_.tilt_time_constant_s));
+      tilt_matched_var_ += (d2 - tilt_matched_var_) * (d2 > tilt_matched_var_ ? grow : a);
+    }
     pb_tilt_ += (pb_floor_ - pb_tilt_) * std::min(1.0, 2 * dt / cfg_.bias_time_constant_s);
     last_tilt_fix_ns_ = t;
     accel_rejected_since_ns_ = -1;

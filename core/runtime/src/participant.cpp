@@ -372,9 +372,12 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
     {
+      // The writer whose leaving took the reader to none: whether its participant was dropped
+      // says whether the input was cut or ended (one that leaves while another writer is
+      // matched, a crashed node's old participant after its respawn, ends nothing).
       std::lock_guard<std::mutex> lock(left_mutex_);
-      if (s.current_count_change > 0 && s.current_count == s.current_count_change) left_.clear();
-      if (s.current_count_change < 0) {
+      if (s.current_count_change > 0) left_.clear();
+      if (s.current_count_change < 0 && s.current_count == 0) {
         eprosima::fastrtps::rtps::GUID_t g;
         eprosima::fastrtps::rtps::iHandle2GUID(g, s.last_publication_handle);
         left_.push_back(g.guidPrefix);
@@ -433,7 +436,7 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
   bool pending_ = false;  // data arrived while paused
   int32_t undecodable_ = 0;
   mutable std::mutex left_mutex_;
-  // The participants of the writers that left since the reader last had none.
+  // The participant of the writer whose leaving took the reader to none (since the last match).
   std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> left_;
 };
 

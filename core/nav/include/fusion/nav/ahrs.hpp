@@ -149,7 +149,13 @@ class Ahrs {
          tan2_inclination_ = 0, cos_still_turn_ = 1, mag_gate_ = 0, max_bias_ = 0,
          stationary_rate_ = 0;
   // Filter state.
-  double p_tilt_ = 0, p_heading_ = 0;    // white-noise and hold-drift parts
+  double p_tilt_ = 0, p_heading_ = 0;  // white-noise and hold-drift parts
+  // The tilt corrections, summed in the navigation frame (north, east), their mean over the last
+  // kTiltWindowTimeConstants, and the variance of the one about the other: how far the tilt really
+  // moves under the accelerometer's pull (covariance matching; Ahrs::updateImu).
+  Vec3 tilt_corrections_n_ = Vec3::Zero(), tilt_corrections_mean_n_ = Vec3::Zero(),
+       tilt_corrections_mean2_n_ = Vec3::Zero();
+  double tilt_matched_var_ = 0;
   double pb_tilt_ = 0, pb_heading_ = 0;  // residual gyro bias variance, (rad/s)^2
   int64_t last_imu_ns_ = 0, last_mag_ns_ = 0, last_tilt_fix_ns_ = 0, last_heading_fix_ns_ = 0;
   int64_t accel_rejected_since_ns_ = -1, mag_innovation_since_ns_ = -1, still_since_ns_ = -1;

@@ -87,9 +87,9 @@ class TopicReader {
  public:
   virtual ~TopicReader() = default;
   virtual int matchedWriters() const = 0;
-  /// Writers that left this reader without their stream ending: their participant was dropped
-  /// (its lease expired: the process was killed or stopped too long, or its host was cut off),
-  /// counted since the reader last had a writer. 0 while a writer is matched.
+  /// 1 when the writer whose leaving took this reader to no writer left without its stream
+  /// ending: its participant was dropped (its lease expired: the process was killed or stopped
+  /// too long, or its host was cut off); 0 otherwise, and while a writer is matched.
   virtual int writersLost() const { return 0; }
   virtual const std::string& topic() const = 0;
   /// Takes what a paused reader left in its DDS history (ReaderFlow), then unpauses it; or

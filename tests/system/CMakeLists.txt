@@ -22,3 +22,10 @@ add_test(NAME system_network_faults
                  ${PROJECT_SOURCE_DIR}/tests/launch/federated_hosts.yaml)
 set_tests_properties(system_network_faults PROPERTIES LABELS system TIMEOUT 420
                      SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# A stopped source waited for, a killed one ending the sink with a problem, across two hosts.
+add_test(NAME system_two_hosts_netns_faults
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/two_hosts.sh $<TARGET_FILE:fusion>
+                 ${PROJECT_SOURCE_DIR}/tests/launch/two_hosts.yaml faults)
+set_tests_properties(system_two_hosts_netns_faults PROPERTIES LABELS system TIMEOUT 150
+                     SKIP_RETURN_CODE 77)

@@ -5,8 +5,12 @@
 # With `secure` as third argument the vehicle runs with DDS-Security (credentials made here by
 # `fusion security init`): the echo on host B reads with the inspecting identity, and a
 # participant there without credentials must receive nothing.
-# Usage: two_hosts.sh FUSION_CLI LAUNCH_FILE [secure]. Exit 77 (CTest: skipped) without namespace
-# rights.
+# With `faults` as third argument, an end decided by the data or a problem, across the hosts: the
+# source's process stopped (SIGSTOP) for 5 s, more than the sink's --idle 2, must not end the
+# sink (its input's writer is alive); then the source killed (SIGKILL): the sink must end by
+# itself, with exit code 3 and a problem line naming its input whose writer vanished.
+# Usage: two_hosts.sh FUSION_CLI LAUNCH_FILE [secure|faults]. Exit 77 (CTest: skipped) without
+# namespace rights.
 set -u
 fusion=$1
 launch=$2
@@ -68,6 +72,42 @@ if [ "$secure" = secure ]; then
     { echo "FAIL: security init"; cat "$log.init"; exit 1; }
   sets=(--set "security.directory=$log.sec")
   echo_creds=(--launch "$launch" "${sets[@]}")
+fi
+if [ "$secure" = faults ]; then
+  ip netns exec "$ns_b" "$fusion" launch "$launch" --node sink --duration 90 --idle 2 \
+    >"$log.sink" 2>&1 &
+  sink=$!
+  pids+=($sink)
+  ip netns exec "$ns_a" "$fusion" launch "$launch" --node source --duration 90 >"$log.source" 2>&1 &
+  source=$!
+  pids+=($source)
+  relayed() {
+    ip netns exec "$ns_b" timeout 30 "$fusion" echo testcar/imu_relayed --count 5 --wait 20 2>&1 |
+      grep -c 'src=relay frame=relayed'
+  }
+  [ "$(relayed)" -ge 5 ] || { echo "FAIL: nothing relayed"; cat "$log.sink"; exit 1; }
+  # source is `ip netns exec`, which exec'd fusion: the same process.
+  kill -STOP "$source"
+  sleep 5
+  kill -CONT "$source"
+  sleep 1
+  kill -0 "$sink" 2>/dev/null || { echo "FAIL: the sink ended while its input's writer was stopped"; cat "$log.sink"; exit 1; }
+  [ "$(relayed)" -ge 5 ] || { echo "FAIL: nothing relayed after SIGCONT"; cat "$log.sink"; exit 1; }
+  echo "stopped source: the sink waited and relays again"
+  kill -KILL "$source"
+  t0=$(date +%s)
+  wait "$sink"
+  rc=$?
+  pids=()
+  echo "killed source: the sink ended after $(($(date +%s) - t0)) s with exit code $rc"
+  grep "problem:" "$log.sink"
+  if [ $rc -ne 3 ] || ! grep -q "problem: input relay <- testcar/imu: its writer vanished" "$log.sink"; then
+    echo "FAIL: expected exit code 3 and the problem line naming the input"
+    cat "$log.sink"
+    exit 1
+  fi
+  echo "PASS: a stopped source was waited for across the hosts; a killed one ended the sink with a problem"
+  exit 0
 fi
 ip netns exec "$ns_b" "$fusion" launch "$launch" --node sink --duration 40 "${sets[@]}" \
   >"$log.sink" 2>&1 &

@@ -427,8 +427,12 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
         log.error("node ", c.node->name, " died unexpectedly (", describeStatus(status), ")");
       const bool respawn = c.node->respawn && c.respawns < c.node->max_respawns;
       // Its segments go at once, respawned or not: a respawned node listens on shared-memory
-      // ports of its own (participant.cpp), and the live nodes keep the dead one's mapped.
-      if (WIFSIGNALED(status)) cleanSharedMemory(log, "the killed node");
+      // ports of its own (participant.cpp), and the live nodes keep the dead one's mapped; what
+      // they still held then goes once they have ended (below).
+      if (WIFSIGNALED(status)) {
+        cleanSharedMemory(log, "the killed node");
+        killed = true;
+      }
       if (respawn) {
         ++c.respawns;
         c.pid = spawn(opt, c.node->name, /*rejoin=*/true);
@@ -457,7 +461,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       stop_started = Steady::now() + std::chrono::hours(1);  // once
     }
   }
-  if (killed) cleanSharedMemory(log, "the killed node");
+  if (killed || problems) cleanSharedMemory(log, "a node that did not end cleanly");
   // A node killed because it did not stop is not a clean run: its end-of-run verdicts, its last
   // records and its files may be missing.
   for (const auto& n : hung)

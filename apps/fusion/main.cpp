@@ -327,6 +327,8 @@ int cmdLaunch(const Args& a) {
         "--rejoin applies to one node (--node NAME): the supervisor passes "
         "it to the nodes it respawns");
   if (auto issues = rt::checkSecurity(cfg); !issues.empty()) throw rt::LaunchError(issues);
+  for (const auto& w : rt::securityWarnings(cfg))
+    std::cerr << "warning: " << w << "\n";
   rt::LaunchOptions opt;
   opt.file = a.positional[0];
   opt.sets = a.sets;
@@ -340,6 +342,8 @@ int cmdCheck(const Args& a) {
   if (a.positional.size() != 1) throw std::invalid_argument("check needs exactly one FILE");
   const rt::LaunchConfig cfg = rt::loadLaunchFile(a.positional[0], a.sets);
   if (auto issues = rt::checkSecurity(cfg); !issues.empty()) throw rt::LaunchError(issues);
+  for (const auto& w : rt::securityWarnings(cfg))
+    std::cerr << "warning: " << w << "\n";
   std::cout << cfg.describe() << "OK: " << cfg.components.size() << " component(s) in "
             << cfg.nodes.size() << " node(s)\n";
   return 0;

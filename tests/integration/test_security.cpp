@@ -173,6 +173,12 @@ TEST_F(Security, InitMakesOneIdentityPerNodeThatCheckAccepts) {
   const Result r = check(dir());
   EXPECT_EQ(r.code, 0) << r.log;
   EXPECT_NE(r.log.find("security " + dir()), std::string::npos) << r.log;
+  // The CA's key stays where init ran: check says so (a warning; the folder still works).
+  EXPECT_NE(r.log.find("warning: the CA's private key " + dir() +
+                       "/ca.key.pem is in the "
+                       "credentials folder"),
+            std::string::npos)
+      << r.log;
   // Permissions follow the topic graph: the sensors node may publish the GNSS fix, a local
   // filter may not; only the master may publish the reset.
   const std::string sensors = fusion::test::readFile(dir() + "/nodes/sensors/permissions.xml");
@@ -257,6 +263,23 @@ TEST_F(Security, CheckNamesEveryBrokenCredential) {
                          fsys::copy_options::overwrite_existing);
        },
        "governance.p7s: its signature does not verify with the CA certificate",
+       {}},
+      {"edited permissions.xml (the signed .p7s unchanged)",
+       [](const std::string& d) {
+         std::string p = fusion::test::readFile(d + "/nodes/master/permissions.xml");
+         const auto at = p.find("<publish>");
+         ASSERT_NE(at, std::string::npos);
+         p.insert(at + 9, "<topics><topic>demo/gnss</topic></topics>");
+         std::ofstream(d + "/nodes/master/permissions.xml", std::ios::trunc) << p;
+       },
+       "nodes/master/permissions.xml is not what",
+       {}},
+      {"the CA's private key among a node's credentials",
+       [](const std::string& d) {
+         fsys::copy_file(d + "/ca.key.pem", d + "/nodes/sensors/backup.pem",
+                         fsys::copy_options::overwrite_existing);
+       },
+       "nodes/sensors/backup.pem is the CA's private key, among the node's credentials",
        {}},
   };
   for (const auto& c : cases) {

@@ -449,6 +449,38 @@ std::string identityProblem(const SecurityFiles& f, const std::string& who,
   permissions = signedContent(f.permissions, pca.get(), why);
   if (!why.empty()) return who + ": " + why;
   const std::string& perms = permissions;
+  // The readable copy beside it must say what is signed: an edited permissions.xml changes
+  // nothing that DDS enforces (it reads the .p7s) but misleads whoever reads it.
+  if (const fs::path plain = fs::path(f.permissions).replace_extension(".xml"); fs::exists(plain)) {
+    std::ifstream in(plain, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    text.erase(std::remove(text.begin(), text.end(), '\r'), text.end());
+    if (text != perms)
+      return who + ": " + plain.string() + " is not what " + f.permissions +
+             " signs (edited after signing?): DDS enforces the signed one; re-run `fusion "
+             "security init` or remove the copy";
+  }
+  // A CA's private key among a node's credentials: whoever has them could mint identities.
+  if (const fs::path dir = fs::path(f.private_key).parent_path(); fs::is_directory(dir)) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (!e.is_regular_file() || e.path() == fs::path(f.private_key)) continue;
+      Owned<BIO> bio(BIO_new_file(e.path().c_str(), "r"));
+      Owned<EVP_PKEY> key(bio ? PEM_read_bio_PrivateKey(bio.get(), nullptr, nullptr, nullptr)
+                              : nullptr);
+      ERR_clear_error();
+      if (key && (X509_check_private_key(ca.get(), key.get()) == 1 ||
+                  X509_check_private_key(pca.get(), key.get()) == 1)) {
+        ERR_clear_error();
+        return who + ": " + e.path().string() +
+               " is the CA's private key, among the node's credentials: whoever has them can "
+               "make identities and permissions; keep it only where `fusion security init` runs";
+      }
+      ERR_clear_error();
+    }
+  }
   const auto subjects = elements(perms, "subject_name");
   if (subjects.empty() || subjects[0] != subject)
     return who + ": " + f.permissions + ": grants '" + (subjects.empty() ? "" : subjects[0]) +
@@ -464,6 +496,19 @@ std::string identityProblem(const SecurityFiles& f, const std::string& who,
 std::string checkIdentity(const SecurityFiles& files) {
   std::string permissions;
   return identityProblem(files, "identity", "", permissions);
+}
+
+std::vector<std::string> securityWarnings(const LaunchConfig& cfg) {
+  std::vector<std::string> out;
+  if (!cfg.security.enabled) return out;
+  const fs::path key = fs::path(cfg.security.directory) / "ca.key.pem";
+  std::error_code ec;
+  if (fs::exists(key, ec))
+    out.push_back("the CA's private key " + key.string() +
+                  " is in the credentials folder the nodes read: whoever can read the folder can "
+                  "make identities and permissions. Keep it only where `fusion security init` "
+                  "runs; deploy the folder without it");
+  return out;
 }
 
 std::vector<ConfigIssue> checkSecurity(const LaunchConfig& cfg) {

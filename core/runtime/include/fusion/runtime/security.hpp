@@ -66,6 +66,9 @@ void initSecurity(const LaunchConfig& cfg, const SecurityInitOptions& opts, std:
 /// do not grant a topic the node uses, a governance that is not the one this file needs.
 /// Empty when the block is absent or everything is right.
 std::vector<ConfigIssue> checkSecurity(const LaunchConfig& cfg);
+/// What a secured file's credentials folder holds that weakens it, without making it unusable:
+/// the CA's private key beside the nodes' credentials. `fusion check` and every node say them.
+std::vector<std::string> securityWarnings(const LaunchConfig& cfg);
 
 /// The checks of one participant's credentials (the part of checkSecurity a node on another host
 /// can run alone): "" when fine, else a message naming the file and what is wrong with it.

@@ -22,6 +22,7 @@
 #include "evaluate_table.hpp"
 #include "process.hpp"
 #include "read_file.hpp"
+#include "run_summary.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -82,27 +83,12 @@ msg::Vector3 v3(double x, double y, double z) {
 
 // The stamp of a malformed sample: near the stream's newest (the value checks refuse it before
 // its time matters), far behind it, or far ahead of where it was when the flood began and
-// descending: no two far-future samples agree that the stream's time moved on (two that did
-// would be a GNSS back after a long outage, see WatermarkMerger, and would be accepted).
+// descending (before the stream time of core/time/stream_time.hpp, two that agreed were taken
+// for a GNSS back after an outage; now every one is refused: tests/integration/test_stream_time).
 int64_t stampFor(Kind k, int64_t newest, int64_t at_start, long i) {
   if (k == kAhead) return at_start + 1'000'000'000'000'000 - i * 1'000'000;  // ~11.6 days ahead
   if (k == kBehind) return newest - 30'000'000'000 - i;
   return newest + 1'000'000;
-}
-
-// Reads the end-of-run summary of the synchronizer: "inputs refused or dropped over the run:
-// sync: imu_rejected_not_finite 17000, ...".
-std::map<std::string, long> summary(const std::string& log, const std::string& instance) {
-  std::map<std::string, long> out;
-  const std::regex line("inputs refused or dropped over the run: " + instance + ": ([^\n]*)");
-  std::smatch m;
-  if (!std::regex_search(log, m, line)) return out;
-  const std::regex item("([a-z_]+) ([0-9]+)");
-  const std::string items = m[1].str();
-  for (auto it = std::sregex_iterator(items.begin(), items.end(), item);
-       it != std::sregex_iterator(); ++it)
-    out[(*it)[1].str()] = std::stol((*it)[2].str());
-  return out;
 }
 
 // Every number of every recorded estimate is finite (markers have status 1 and may hold NaN).
@@ -329,7 +315,7 @@ TEST(HostileSamples, AHundredThousandOfEachSensorTypeAreRefusedByReasonAndChange
   ASSERT_LT(data_at_end, 58'000'000'000) << "the flood ended after the vehicle's data: too slow";
 
   // Every refused sample counted by reason.
-  const auto counts = summary(log, "sync");
+  const auto counts = fusion::test::runSummary(log, "sync");
   ASSERT_FALSE(counts.empty()) << log;
   for (const auto& [stream, f] :
        {std::pair<std::string, Flood>{"imu", fi}, {"mag", fm}, {"gnss", fg}}) {
@@ -463,7 +449,7 @@ TEST(HostileSamples, AHundredThousandRawGnssEpochsAreRefusedByReasonAndChangeNot
   std::printf("flood: %ld raw epochs in %.1f s of wall time (vehicle at t = %.1f s of data)\n",
               kPerType, flood_s, data_at_end * 1e-9);
   ASSERT_LT(data_at_end, 155'000'000'000) << "the flood ended after the vehicle's data: too slow";
-  const auto counts = summary(log, "sync");
+  const auto counts = fusion::test::runSummary(log, "sync");
   auto n = [&](const std::string& what) {
     return counts.count("gnss_raw_" + what) ? counts.at("gnss_raw_" + what) : 0;
   };

@@ -92,8 +92,8 @@ TEST(RunEnd, AStoppedProcessIsWaitedForAndTheVehicleRunsToTheEndOfItsData) {
   ASSERT_TRUE(st) << launch.log();
   const std::string log = launch.log();
   EXPECT_EQ(exitCode(st), 0) << log;
-  EXPECT_EQ(log.find("[fed/mag_filter] no sample written or received for"), std::string::npos)
-      << log;
+  // The stopped node ended with its data, not on the wall time it was stopped for.
+  EXPECT_NE(log.find("[fed/mag_filter] the data is through"), std::string::npos) << log;
   for (const char* est : {"master", "local_gnss", "local_mag"}) {
     const auto t = stamps(root + "/fed/nav_" + std::string(est) + ".csv");
     ASSERT_FALSE(t.empty()) << est;

@@ -20,6 +20,7 @@
 #include "dds_probe.hpp"
 #include "process.hpp"
 #include "read_file.hpp"
+#include "run_summary.hpp"
 #include "test_domain.hpp"
 
 using namespace std::chrono_literals;
@@ -31,20 +32,6 @@ namespace {
 
 const std::string kFusion = FUSION_CLI;
 constexpr int64_t kFar = 1'000'000'000'000'000;  // 10^6 s
-
-// "inputs refused or dropped over the run: <instance>: a 3, b 4" -> {a: 3, b: 4}
-std::map<std::string, long> summary(const std::string& log, const std::string& instance) {
-  std::map<std::string, long> out;
-  const std::regex line("inputs refused or dropped over the run: " + instance + ": ([^\n]*)");
-  std::smatch m;
-  if (!std::regex_search(log, m, line)) return out;
-  const std::regex item("([a-z_]+) ([0-9]+)");
-  const std::string items = m[1].str();
-  for (auto it = std::sregex_iterator(items.begin(), items.end(), item);
-       it != std::sregex_iterator(); ++it)
-    out[(*it)[1].str()] = std::stol((*it)[2].str());
-  return out;
-}
 
 long count(const std::map<std::string, long>& c, const std::string& k) {
   const auto it = c.find(k);
@@ -188,7 +175,7 @@ TEST(StreamTime, ForgedStampsOnEverySensorStreamSteerNothingAndAreEachCounted) {
   std::printf("forged: imu %ld, mag %ld, gnss %ld\n", imu.sent(), mag.sent(), gnss.sent());
 
   // The synchronizer: each forged sample refused as far future, no real one refused.
-  const auto sync = summary(log, "sync");
+  const auto sync = fusion::test::runSummary(log, "sync");
   for (const auto& [s, n] : {std::pair<std::string, long>{"imu", imu.sent()},
                              {"mag", mag.sent()},
                              {"gnss", gnss.sent()}}) {
@@ -197,11 +184,12 @@ TEST(StreamTime, ForgedStampsOnEverySensorStreamSteerNothingAndAreEachCounted) {
     EXPECT_EQ(count(sync, s + "_late"), 0) << s;
   }
   // nav_now refused each forged IMU sample, and the recorder each forged sample of any stream.
-  EXPECT_EQ(count(summary(log, "now"), "imu_rejected_time_jump"), imu.sent()) << log;
-  EXPECT_EQ(count(summary(log, "recorder"), "rejected_time_jump"),
+  EXPECT_EQ(count(fusion::test::runSummary(log, "now"), "imu_rejected_time_jump"), imu.sent())
+      << log;
+  EXPECT_EQ(count(fusion::test::runSummary(log, "recorder"), "rejected_time_jump"),
             imu.sent() + mag.sent() + gnss.sent())
       << log;
-  EXPECT_EQ(count(summary(log, "recorder"), "dropped_out_of_order"), 0) << log;
+  EXPECT_EQ(count(fusion::test::runSummary(log, "recorder"), "dropped_out_of_order"), 0) << log;
   // Every real sample recorded; the estimates are the reference's, byte for byte.
   for (const char* f : {"imu", "mag", "gnss"})
     EXPECT_EQ(rows(root + "/fed/" + f + ".csv"), rows(root + "/reference/fed/" + f + ".csv")) << f;
@@ -251,7 +239,7 @@ TEST(StreamTime, ForgedRawGnssStampsSteerNothingAndAreEachCounted) {
   const std::string log = launch.log();
   EXPECT_TRUE(WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << log;
   ASSERT_GT(raw.sent(), 3);
-  const auto sync = summary(log, "sync");
+  const auto sync = fusion::test::runSummary(log, "sync");
   EXPECT_EQ(count(sync, "gnss_raw_far_future"), raw.sent()) << log;
   EXPECT_EQ(count(sync, "gnss_raw_backwards"), 0);
   EXPECT_EQ(count(sync, "gnss_raw_late"), 0);

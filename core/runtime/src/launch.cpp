@@ -137,7 +137,9 @@ std::vector<std::pair<std::string, std::string>> dataTopicCycle(const LaunchConf
   std::vector<std::pair<std::string, std::string>> found;
   std::function<bool(const std::string&)> visit = [&](const std::string& u) {
     state[u] = 1;
-    for (const auto& [topic, v] : next[u]) {
+    for (const auto& edge : next[u]) {
+      const std::string& topic = edge.first;
+      const std::string& v = edge.second;
       path.push_back({u, topic});
       if (state[v] == 1) {
         auto it =

@@ -647,9 +647,9 @@ void Node::start() {
   }
 }
 
-void Node::stop() {
-  if (!started_) return;
-  started_ = false;
+// Stops every component (no callback runs after) and keeps their end-of-run verdicts: the
+// lasting problems and what each refused or dropped.
+void Node::stopComponents() {
   for (auto& h : hosts_)
     h->stop();
   for (auto& h : hosts_)
@@ -662,6 +662,12 @@ void Node::stop() {
   const Logger log(config_.vehicle + "/" + name_);
   for (const auto& r : rejections_)
     log.warn("inputs refused or dropped over the run: ", r);
+}
+
+void Node::stop() {
+  if (!started_) return;
+  started_ = false;
+  stopComponents();
   hosts_.clear();  // readers, writers and components go before the participant
   executor_.reset();
   timers_.reset();
@@ -671,11 +677,7 @@ void Node::stop() {
 void Node::abandon() {
   if (!started_) return;
   started_ = false;
-  for (auto& h : hosts_)
-    h->stop();
-  for (auto& h : hosts_)
-    for (auto& p : h->problems())
-      problems_.push_back(std::move(p));
+  stopComponents();
   // The DDS entities stay as they are, on purpose: deleting the writers would tell their readers
   // that the streams ended. The process exits next, and its peers see its participant dropped
   // at the end of its lease: the cut travels on as a cut (each reader's own problem).

@@ -93,6 +93,8 @@ class Node {
   const std::vector<std::string>& rejections() const { return rejections_; }
 
  private:
+  void stopComponents();
+
   LaunchConfig config_;
   std::string name_;
   WallClock wall_clock_;

@@ -24,9 +24,9 @@ namespace fusion::sensorlog {
 
 struct TableFormat {
   bool whitespace = false;   // fields separated by runs of spaces/tabs instead of `delimiter`
-  char delimiter = ',';      // the field separator when not whitespace (',', ';', '\t', '|')
   bool header = true;        // the first non-comment line names the columns
   std::string comment = "";  // lines starting with this are skipped ("%" for RTKLIB, "#")
+  char delimiter = ',';      // the field separator when not whitespace (',', ';', '\t', '|')
 };
 
 struct FieldMap {

@@ -63,6 +63,10 @@ class Ahrs : public runtime::Component {
  private:
   void onImu(int64_t t, const msg::Imu& m) {
     if (!imu_seen_) first_imu_ns_ = t;
+    // The work of one sample is one step: a gap longer than 1 s is not integrated across (the
+    // core holds the step to 1 s; nav::Ahrs::updateImu), and counted.
+    if (imu_seen_ && t - last_imu_ns_ > 1'000'000'000) ++counter("imu_rejected_span");
+    last_imu_ns_ = t;
     imu_seen_ = true;
     ++counter("imu_samples");
     const Vec3 f = vec(m.specific_force_mps2());
@@ -168,6 +172,7 @@ class Ahrs : public runtime::Component {
   int64_t first_imu_ns_ = 0, init_warn_ns_ = 0, next_init_warn_ns_ = 0, disturb_warn_ns_ = 0,
           disturbed_since_ = -1;
   double last_f_norm_ = 0;
+  int64_t last_imu_ns_ = 0;
   bool imu_seen_ = false, was_initialized_ = false, disturbance_warned_ = false;
 };
 

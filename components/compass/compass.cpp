@@ -143,7 +143,13 @@ class Compass : public runtime::Component {
     nav::Tilt acc;
     const bool level = nav::tiltFromAccelerometer(f, acc, 1.0) == estimation::Status::kOk &&
                        (reject_ <= 0 || std::abs(f.norm() - 9.80665) <= reject_);
-    const double dt = have_t_ ? static_cast<double>(t - last_t_) * 1e-9 : 0.0;
+    // One step per sample: a gap longer than 1 s is held to 1 s, and counted (a stamp far
+    // ahead cannot make the filters take an arbitrary step).
+    double dt = have_t_ ? static_cast<double>(t - last_t_) * 1e-9 : 0.0;
+    if (dt > 1.0) {
+      ++counter("imu_rejected_span");
+      dt = 1.0;
+    }
     last_t_ = t;
     have_t_ = true;
     const double ph = roll_.value(), th = pitch_.value();

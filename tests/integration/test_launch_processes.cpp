@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <unistd.h>
 #include <mutex>
 #include <sstream>
 
@@ -48,6 +49,21 @@ std::vector<std::string> zombieSegments() {
   return out;
 }
 
+// Shared-memory port segments whose lock file is gone: what a killed node leaves once the live
+// nodes unmapped it ("fastrtps_port<N>" without "fastrtps_port<N>_el").
+std::vector<std::string> orphanPorts() {
+  std::vector<std::string> out;
+  DIR* d = opendir("/dev/shm");
+  if (!d) return out;
+  while (dirent* e = readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.rfind("fastrtps_port", 0) != 0 || name.find('_', 13) != std::string::npos) continue;
+    if (access(("/dev/shm/" + name + "_el").c_str(), F_OK) != 0) out.push_back(name);
+  }
+  closedir(d);
+  return out;
+}
+
 }  // namespace
 
 // Zombie segments that appeared since `before` (leftovers of anything earlier do not count).
@@ -65,6 +81,7 @@ class LaunchProcesses : public ::testing::Test {
  protected:
   runtime::Participant& probe() { return *probe_; }
   const std::vector<std::string> zombies_before_ = zombieSegments();
+  const std::vector<std::string> orphans_before_ = orphanPorts();
   std::unique_ptr<runtime::Participant> probe_ = std::make_unique<runtime::Participant>(
       fusion::test::testDomain(), runtime::TransportConfig{}, "test-probe");
 };
@@ -110,8 +127,12 @@ TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
   EXPECT_NE(log.find("[testcar/source] stopped cleanly"), std::string::npos) << log;
   EXPECT_FALSE(fusion::test::processAlive(std::stoi(*source)));
   EXPECT_FALSE(fusion::test::processAlive(std::stoi(*sink)));
-  // AND the segments the killed node left were removed
+  // AND the segments the killed node left were removed, its port's too once every node ended
   EXPECT_EQ(newZombies(zombies_before_), std::vector<std::string>{});
+  for (const auto& o : orphanPorts())
+    EXPECT_TRUE(std::find(orphans_before_.begin(), orphans_before_.end(), o) !=
+                orphans_before_.end())
+        << "left in /dev/shm: " << o;
 }
 
 // A node stopped by a SIGTERM that fusion launch did not send (an operator's kill, another

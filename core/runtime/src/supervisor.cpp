@@ -110,8 +110,11 @@ pid_t spawn(const LaunchOptions& opt, const std::string& node, bool rejoin = fal
 }
 
 // `who`: what died, for the messages ("the killed node", "participant demo/x").
-void cleanSharedMemory(const Logger& log, const std::string& who) {
-  if (const int n = removeSharedMemoryLeftovers(); n > 0)
+// min_age: how old a port segment without its lock must be to count as left over (younger, it
+// may be one being created by a participant elsewhere on the machine).
+void cleanSharedMemory(const Logger& log, const std::string& who,
+                       std::chrono::seconds min_age = std::chrono::seconds(10)) {
+  if (const int n = removeSharedMemoryLeftovers(min_age); n > 0)
     log.info("removed ", n, " shared-memory port(s) nobody listens on any more");
   if (std::system("command -v fastdds >/dev/null 2>&1") != 0) {
     log.warn(who,
@@ -461,7 +464,11 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
       stop_started = Steady::now() + std::chrono::hours(1);  // once
     }
   }
-  if (killed || problems) cleanSharedMemory(log, "a node that did not end cleanly");
+  // Every node has ended: what the killed one left and the live ones kept mapped goes now. A
+  // second since its last write is enough (a port being created has its lock within
+  // microseconds).
+  if (killed || problems)
+    cleanSharedMemory(log, "a node that did not end cleanly", std::chrono::seconds(1));
   // A node killed because it did not stop is not a clean run: its end-of-run verdicts, its last
   // records and its files may be missing.
   for (const auto& n : hung)

@@ -4,8 +4,7 @@
 // while an outsider (no credentials) and an insider without write permission try to read it and
 // to inject a GNSS fix, a local's NavState and a reset:
 // - the outsider sees no topic, receives 0 samples, and none of its writers is matched;
-// - the insider (the inspecting identity) may read, but cannot create a writer on those topics,
-//   nor can the recorder's (which shares the GNSS driver's node) or a node's own identity;
+// - the insider (the inspecting identity) may read, but cannot create a writer on those topics;
 // - the vehicle ends cleanly (exit 0) and its estimates are byte-identical to the unsecured
 //   vehicle's (launch_configs/demo_nodes.yaml) on the same data.
 #include <gtest/gtest.h>
@@ -164,20 +163,13 @@ void writeExpiredCertificate(const std::string& dir, const std::string& node,
 
 }  // namespace
 
-// One identity per node (discovery only: no topic) and one per component, with exactly its
-// topics: the recorder, which shares the sensors' node with the GNSS driver, may not publish a
-// GNSS fix (with one identity per node it could: fixes 30 m off were accepted).
-TEST_F(Security, InitMakesOneIdentityPerComponentThatCheckAccepts) {
+TEST_F(Security, InitMakesOneIdentityPerNodeThatCheckAccepts) {
   for (const char* n : {"sensors", "local_gnss", "local_mag", "master"})
     for (const char* f : {"cert.pem", "key.pem", "permissions.p7s"})
       EXPECT_TRUE(fsys::exists(dir() + "/nodes/" + n + "/" + f)) << n << "/" << f;
-  for (const char* c : {"imu", "gnss", "sync", "recorder", "now", "local_gnss", "master"})
-    for (const char* f : {"cert.pem", "key.pem", "permissions.p7s"})
-      EXPECT_TRUE(fsys::exists(dir() + "/components/" + c + "/" + f)) << c << "/" << f;
   EXPECT_TRUE(fsys::exists(dir() + "/tools/inspect/cert.pem"));
-  EXPECT_EQ(
-      fsys::status(dir() + "/components/master/key.pem").permissions() & fsys::perms::others_read,
-      fsys::perms::none);
+  EXPECT_EQ(fsys::status(dir() + "/nodes/master/key.pem").permissions() & fsys::perms::others_read,
+            fsys::perms::none);
   const Result r = check(dir());
   EXPECT_EQ(r.code, 0) << r.log;
   EXPECT_NE(r.log.find("security " + dir()), std::string::npos) << r.log;
@@ -187,28 +179,24 @@ TEST_F(Security, InitMakesOneIdentityPerComponentThatCheckAccepts) {
                        "credentials folder"),
             std::string::npos)
       << r.log;
-  auto perms = [&](const std::string& kind, const std::string& who) {
-    return fusion::test::readFile(dir() + "/" + kind + "/" + who + "/permissions.xml");
-  };
+  // Permissions follow the topic graph: the sensors node may publish the GNSS fix, a local
+  // filter may not; only the master may publish the reset.
+  const std::string sensors = fusion::test::readFile(dir() + "/nodes/sensors/permissions.xml");
+  const std::string local = fusion::test::readFile(dir() + "/nodes/local_gnss/permissions.xml");
+  const std::string master = fusion::test::readFile(dir() + "/nodes/master/permissions.xml");
   auto publishes = [](const std::string& xml, const std::string& topic) {
-    const auto b = xml.find("<publish>");
-    if (b == std::string::npos) return false;
-    const std::string pub = xml.substr(b, xml.find("</publish>") - b);
+    const std::string pub =
+        xml.substr(xml.find("<publish>"), xml.find("</publish>") - xml.find("<publish>"));
     return pub.find("<topic>" + topic + "</topic>") != std::string::npos;
   };
-  // Permissions follow the topic graph, per component.
-  EXPECT_TRUE(publishes(perms("components", "gnss"), "demo/gnss"));
-  EXPECT_FALSE(publishes(perms("components", "recorder"), "demo/gnss"));
-  EXPECT_FALSE(publishes(perms("components", "imu"), "demo/gnss"));
-  EXPECT_FALSE(publishes(perms("components", "local_gnss"), "demo/gnss"));
-  EXPECT_TRUE(publishes(perms("components", "local_gnss"), "demo/local_gnss/nav"));
-  EXPECT_TRUE(publishes(perms("components", "master"), "demo/master/reset"));
-  EXPECT_FALSE(publishes(perms("components", "local_gnss"), "demo/master/reset"));
-  EXPECT_NE(perms("components", "local_gnss").find("<topic>demo/master/reset</topic>"),
-            std::string::npos);  // it reads it
-  // A node's own identity may publish nothing at all.
-  for (const char* n : {"sensors", "master"})
-    EXPECT_EQ(perms("nodes", n).find("<publish>"), std::string::npos) << n;
+  EXPECT_TRUE(publishes(sensors, "demo/gnss"));
+  EXPECT_FALSE(publishes(local, "demo/gnss"));
+  EXPECT_TRUE(publishes(local, "demo/local_gnss/nav"));
+  EXPECT_FALSE(publishes(sensors, "demo/local_gnss/nav"));
+  EXPECT_TRUE(publishes(master, "demo/master/reset"));
+  EXPECT_FALSE(publishes(local, "demo/master/reset"));
+  EXPECT_NE(local.find("<subscribe>"), std::string::npos);
+  EXPECT_NE(local.find("<topic>demo/master/reset</topic>"), std::string::npos);  // it reads it
 }
 
 TEST_F(Security, CheckNamesEveryBrokenCredential) {
@@ -243,12 +231,12 @@ TEST_F(Security, CheckNamesEveryBrokenCredential) {
        {}},
       {"tampered permissions",
        [](const std::string& d) {
-         std::string p = fusion::test::readFile(d + "/components/local_gnss/permissions.p7s");
+         std::string p = fusion::test::readFile(d + "/nodes/local_gnss/permissions.p7s");
          const auto at = p.find("<topic>demo/local_gnss/nav</topic>");
          p.replace(at, 7 + 10, "<topic>demo/gnss");  // now claims the GNSS topic
-         std::ofstream(d + "/components/local_gnss/permissions.p7s", std::ios::trunc) << p;
+         std::ofstream(d + "/nodes/local_gnss/permissions.p7s", std::ios::trunc) << p;
        },
-       "components/local_gnss/permissions.p7s: its signature does not verify",
+       "nodes/local_gnss/permissions.p7s: its signature does not verify",
        {}},
       {"node without identity",
        [](const std::string& d) { fsys::remove_all(d + "/nodes/local_mag"); },
@@ -262,8 +250,9 @@ TEST_F(Security, CheckNamesEveryBrokenCredential) {
        {}},
       {"topic graph changed since init",
        [](const std::string&) {},
-       "component now: ",  // its identity does not let it publish the topic it now has
-       {"--set", "components.now.topics.nav=now/moved"}},
+       "does not let it publish 'demo/now/",
+       {"--set", "nodes.sensors.components=[imu,mag,gnss,sync,recorder]", "--set",
+        "nodes.local_gnss.components=[local_gnss,now]"}},
       {"governance from another CA",
        [](const std::string& d) {
          const std::string other = d + "-other";
@@ -277,13 +266,13 @@ TEST_F(Security, CheckNamesEveryBrokenCredential) {
        {}},
       {"edited permissions.xml (the signed .p7s unchanged)",
        [](const std::string& d) {
-         std::string p = fusion::test::readFile(d + "/components/recorder/permissions.xml");
+         std::string p = fusion::test::readFile(d + "/nodes/master/permissions.xml");
          const auto at = p.find("<publish>");
          ASSERT_NE(at, std::string::npos);
          p.insert(at + 9, "<topics><topic>demo/gnss</topic></topics>");
-         std::ofstream(d + "/components/recorder/permissions.xml", std::ios::trunc) << p;
+         std::ofstream(d + "/nodes/master/permissions.xml", std::ios::trunc) << p;
        },
-       "components/recorder/permissions.xml is not what",
+       "nodes/master/permissions.xml is not what",
        {}},
       {"the CA's private key among a node's credentials",
        [](const std::string& d) {
@@ -363,17 +352,6 @@ TEST_F(Security, OutsidersSeeNothingInsidersCannotWriteAndTheEstimatesAreUnchang
     for (const std::string topic : {"demo/gnss", "demo/local_gnss/nav", "demo/master/reset"})
       EXPECT_THROW(insider.createWriter(topic, "fusion::msg::GnssFix", {}), rt::DdsError)
           << "the inspecting identity may not publish on " << topic;
-    // The recorder's identity (the recorder shares the sensors' node with the GNSS driver): with
-    // one identity per node it could publish fixes; with its own, only its heartbeat. The
-    // sensors node's identity, too, publishes nothing.
-    for (const auto& [kind, who] :
-         {std::pair<std::string, std::string>{"components", "recorder"}, {"nodes", "sensors"}}) {
-      rt::TransportConfig t;
-      t.security = rt::securityFiles(dir(), kind, who);
-      rt::Participant thief(fusion::test::testDomain(), t, "thief-" + who);
-      EXPECT_THROW(thief.createWriter("demo/gnss", "fusion::msg::GnssFix", {}), rt::DdsError)
-          << kind << "/" << who << " may not publish a GNSS fix";
-    }
 
     // A fix 1 km north, a NavState at the origin, a reset: 50 Hz for 4 s.
     fusion::msg::GnssFix fix;

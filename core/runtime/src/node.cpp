@@ -1,7 +1,5 @@
 #include "fusion/runtime/node.hpp"
 
-#include "fusion/runtime/security.hpp"
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -624,19 +622,9 @@ void Node::start() {
   executor_ = std::make_unique<Executor>(config_.vehicle + "/" + name_);
   started_ = true;
   for (const auto& instance : nc.components) {
-    // Secured: each component on a participant of its own, with an identity that may publish
-    // only its own topics (security.cpp); the node's participant then creates no endpoint.
-    Participant* p = participant_.get();
-    if (config_.security.enabled) {
-      TransportConfig t = nc.transport;
-      t.security = securityFiles(config_.security.directory, "components", instance);
-      component_participants_.push_back(std::make_unique<Participant>(
-          config_.domain, t, config_.vehicle + "/" + name_ + "/" + instance));
-      p = component_participants_.back().get();
-    }
     hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
-                                                     name_, *p, *timers_, *executor_, *clock_,
-                                                     activity_, rejoin_));
+                                                     name_, *participant_, *timers_, *executor_,
+                                                     *clock_, activity_, rejoin_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();
@@ -680,10 +668,9 @@ void Node::stop() {
   if (!started_) return;
   started_ = false;
   stopComponents();
-  hosts_.clear();  // readers, writers and components go before the participants
+  hosts_.clear();  // readers, writers and components go before the participant
   executor_.reset();
   timers_.reset();
-  component_participants_.clear();
   participant_.reset();
 }
 
@@ -699,9 +686,6 @@ void Node::abandon() {
   hosts_.clear();
   (void)executor_.release();
   (void)timers_.release();
-  for (auto& p : component_participants_)
-    (void)p.release();
-  component_participants_.clear();
   (void)participant_.release();
 }
 

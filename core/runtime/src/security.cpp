@@ -55,22 +55,6 @@ std::string securitySubject(const std::string& vehicle, const std::string& node)
   return "CN=" + vehicle + "." + node + ",O=fusion";
 }
 
-std::string componentSubject(const std::string& vehicle, const std::string& instance) {
-  return securitySubject(vehicle, "component." + instance);
-}
-
-std::map<std::string, NodeTopics> componentTopics(const LaunchConfig& cfg) {
-  std::map<std::string, NodeTopics> g;
-  for (const auto& [name, cc] : cfg.components) {
-    NodeTopics& t = g[name];
-    for (const auto& b : cc.topics)
-      (b.direction == Direction::kPublish ? t.publish : t.subscribe).insert(b.topic);
-    t.subscribe.insert(cc.by_name_subscriptions.begin(), cc.by_name_subscriptions.end());
-    if (cc.heartbeat_period_s > 0) t.publish.insert(cc.heartbeat_topic);
-  }
-  return g;
-}
-
 std::map<std::string, NodeTopics> topicGraph(const LaunchConfig& cfg) {
   std::map<std::string, NodeTopics> g;
   for (const auto& n : cfg.nodes) {
@@ -404,32 +388,20 @@ void initSecurity(const LaunchConfig& cfg, const SecurityInitOptions& opts,
            ca_key.string()});
   progress << "signed the governance (rtps " << toString(cfg.security.rtps) << ", discovery "
            << toString(cfg.security.discovery) << ")\n";
-  // The node's own participant creates no endpoint: its identity has no rights. Each component
-  // has its own participant and identity, with exactly its topics.
   const auto graph = topicGraph(cfg);
   for (const auto& [node, topics] : graph) {
     makeIdentity(out / "nodes" / node, out, securitySubject(cfg.vehicle, node),
-                 permissionsXml(securitySubject(cfg.vehicle, node), NodeTopics{}, opts.days),
-                 opts.days);
-    progress << "identity of node " << node << " (discovery only: no topic)\n";
-  }
-  const auto comps = componentTopics(cfg);
-  for (const auto& [inst, topics] : comps) {
-    makeIdentity(out / "components" / inst, out, componentSubject(cfg.vehicle, inst),
-                 permissionsXml(componentSubject(cfg.vehicle, inst), topics, opts.days), opts.days);
-    progress << "identity of component " << inst << ": publishes " << topics.publish.size()
+                 permissionsXml(securitySubject(cfg.vehicle, node), topics, opts.days), opts.days);
+    progress << "identity of node " << node << ": publishes " << topics.publish.size()
              << " topics, subscribes to " << topics.subscribe.size() << "\n";
   }
-  for (const std::string kind : {"nodes", "components"}) {
-    if (!fs::is_directory(out / kind)) continue;
-    for (const auto& e : fs::directory_iterator(out / kind)) {
-      const std::string n = e.path().filename().string();
-      if (kind == "nodes" ? graph.count(n) : comps.count(n)) continue;
-      fs::remove_all(e.path());
-      progress << "removed the identity of " << n << ", a " << kind.substr(0, kind.size() - 1)
-               << " this file no longer has\n";
-    }
-  }
+  if (fs::is_directory(out / "nodes"))
+    for (const auto& e : fs::directory_iterator(out / "nodes"))
+      if (!graph.count(e.path().filename().string())) {
+        fs::remove_all(e.path());
+        progress << "removed the identity of " << e.path().filename().string()
+                 << ", a node this file no longer has\n";
+      }
   NodeTopics all;
   for (const auto& [node, topics] : graph) {
     all.subscribe.insert(topics.publish.begin(), topics.publish.end());
@@ -569,52 +541,39 @@ std::vector<ConfigIssue> checkSecurity(const LaunchConfig& cfg) {
           " is not the governance this file needs (its topics or security.protection changed?)" +
           init);
   }
-  // Each identity: a node's (no rights needed) and each component's (its own topics).
-  struct Identity {
-    std::string kind, name, who, subject;
-    NodeTopics need;
-  };
-  std::vector<Identity> ids;
   const auto graph = topicGraph(cfg);
-  for (const auto& [node, topics] : graph)
-    ids.push_back({"nodes", node, "node " + node, securitySubject(cfg.vehicle, node), {}});
-  const auto comps = componentTopics(cfg);
-  for (const auto& [inst, topics] : comps)
-    ids.push_back(
-        {"components", inst, "component " + inst, componentSubject(cfg.vehicle, inst), topics});
-  for (const auto& id : ids) {
-    const SecurityFiles f = securityFiles(s.directory, id.kind, id.name);
+  for (const auto& [node, topics] : graph) {
+    const SecurityFiles f = securityFiles(s.directory, "nodes", node);
+    const std::string who = "node " + node;
     if (!fs::is_directory(fs::path(f.certificate).parent_path(), ec)) {
-      add(id.who + " has no identity: " + fs::path(f.certificate).parent_path().string() +
+      add(who + " has no identity: " + fs::path(f.certificate).parent_path().string() +
           " is missing" + init);
       continue;
     }
     std::string perms;
-    if (const std::string why = identityProblem(f, id.who, id.subject, perms); !why.empty()) {
+    if (const std::string why = identityProblem(f, who, securitySubject(cfg.vehicle, node), perms);
+        !why.empty()) {
       add(why);
       continue;
     }
     for (const auto& [section, need] :
-         {std::pair{std::string("publish"), &id.need.publish}, {"subscribe", &id.need.subscribe}}) {
+         {std::pair{std::string("publish"), &topics.publish}, {"subscribe", &topics.subscribe}}) {
       const auto granted = grantedTopics(perms, section);
       for (const auto& t : *need)
         if (!granted.count(t)) {
-          add(id.who + ": " + f.permissions + " does not let it " + section + " '" + t +
+          add(who + ": " + f.permissions + " does not let it " + section + " '" + t +
               "' (the launch file changed since the init?)" + init);
           break;
         }
     }
   }
-  for (const std::string kind : {"nodes", "components"})
-    if (fs::is_directory(fs::path(s.directory) / kind, ec))
-      for (const auto& e : fs::directory_iterator(fs::path(s.directory) / kind, ec)) {
-        const std::string n = e.path().filename().string();
-        if (kind == "nodes" ? graph.count(n) : comps.count(n)) continue;
-        add("identity " + e.path().string() + " is for no " + kind.substr(0, kind.size() - 1) +
-            " of this file: remove it (a valid identity that nothing runs is a credential to "
-            "lose)" +
+  if (fs::is_directory(fs::path(s.directory) / "nodes", ec))
+    for (const auto& e : fs::directory_iterator(fs::path(s.directory) / "nodes", ec))
+      if (!graph.count(e.path().filename().string()))
+        add("identity " + e.path().string() +
+            " is for no node of this file: remove it (a valid identity that nothing runs is a "
+            "credential to lose)" +
             init);
-      }
   return out;
 }
 

@@ -101,8 +101,6 @@ class Node {
   const Clock* clock_;
   bool rejoin_ = false;
   std::unique_ptr<Participant> participant_;
-  // Secured: one participant per component, each with the component's identity.
-  std::vector<std::unique_ptr<Participant>> component_participants_;
   std::unique_ptr<TimerService> timers_;
   std::unique_ptr<Executor> executor_;  // runs every component's strand (strand.hpp)
   std::vector<std::unique_ptr<ComponentHost>> hosts_;

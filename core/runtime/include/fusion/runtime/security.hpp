@@ -31,8 +31,7 @@
 
 namespace fusion::runtime {
 
-/// The credentials of node `node` (kind "nodes"), component `node` (kind "components") or tool
-/// `node` (kind "tools") in `dir`.
+/// The credentials of node `node` (kind "nodes") or tool `node` (kind "tools") in `dir`.
 SecurityFiles securityFiles(const std::string& dir, const std::string& kind,
                             const std::string& node);
 
@@ -44,12 +43,6 @@ struct NodeTopics {
   std::set<std::string> publish, subscribe;
 };
 std::map<std::string, NodeTopics> topicGraph(const LaunchConfig& cfg);
-/// The same per component: its declared topics, its by-name subscriptions and its heartbeat.
-/// In a secured vehicle every component has an identity of its own with exactly these rights
-/// (its node's identity has none), so a component's credentials can publish only its topics.
-std::map<std::string, NodeTopics> componentTopics(const LaunchConfig& cfg);
-/// The subject of component `instance`'s certificate: "CN=<vehicle>.component.<instance>".
-std::string componentSubject(const std::string& vehicle, const std::string& instance);
 
 /// The governance document for `cfg` (deterministic: the same file gives the same text).
 std::string governanceXml(const LaunchConfig& cfg);

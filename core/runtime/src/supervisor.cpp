@@ -467,8 +467,11 @@ int supervise(const LaunchConfig& config, const LaunchOptions& opt) {
   // Every node has ended: what the killed one left and the live ones kept mapped goes now. A
   // second since its last write is enough (a port being created has its lock within
   // microseconds).
-  if (killed || problems)
+  if (killed || problems) {
+    // The live nodes wrote into the dead one's port until they ended, just now: let it age.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1200));
     cleanSharedMemory(log, "a node that did not end cleanly", std::chrono::seconds(1));
+  }
   // A node killed because it did not stop is not a clean run: its end-of-run verdicts, its last
   // records and its files may be missing.
   for (const auto& n : hung)

@@ -110,6 +110,20 @@ class Recorder : public runtime::Component {
     for (const auto& n : navs_)
       if (n.rows == 0)
         setProblem("empty " + n.file, n.file + " is empty: no estimate arrived on " + n.topic);
+    // A run folder with rows missing is not the run: said, and the run ends non-zero.
+    for (const auto& [topic, n] : lost_)
+      setProblem("lost " + topic,
+                 std::to_string(n) + " sample(s) of " + topic +
+                     " never reached the recorder (its writer replaced them before they were "
+                     "taken in): the run folder misses them; give the topic a deeper history "
+                     "(qos: {" +
+                     topic.substr(topic.find('/') + 1) + ": {history_depth: N}})");
+  }
+
+  // Samples a writer replaced before this reader took them in (Fast DDS's count, per topic).
+  void onTopicEvent(const std::string& role, const runtime::TopicEvent& e) override {
+    Component::onTopicEvent(role, e);
+    if (e.kind == runtime::TopicEvent::Kind::kSampleLost && e.total > 0) lost_[role] = e.total;
   }
 
  private:
@@ -320,6 +334,7 @@ class Recorder : public runtime::Component {
     long rows;
   };
   std::vector<NavFile> navs_;
+  std::map<std::string, int32_t> lost_;  // topic -> samples lost on the way
   bool ran_ = false;
   int streams_ = 0, warned_ = 0;
 };

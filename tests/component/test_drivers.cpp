@@ -867,9 +867,15 @@ nodes:
       << "the filter did not go on after the timeout";
   ASSERT_TRUE(stopped_at.has_value());
   const double held_s = std::chrono::duration<double>(*went_on_at - *stopped_at).count();
-  EXPECT_GE(held_s, 0.45) << "went on before master_timeout_s (0.5 s)";
-  EXPECT_LT(held_s, 5.0);
+  // The filter's own count says it waited the timeout out (it is 0 when it goes on early). The
+  // hold as this thread saw it is a check only when it saw the stream stopped: a loaded machine
+  // can keep this thread off the CPU for the whole 0.5 s (seen once in a CI run), and then both
+  // instants are the same poll.
   EXPECT_EQ(awaitCounter(p.hb, "master_wait_timeouts", 1), 1);
+  if (held_s > 0) {
+    EXPECT_GE(held_s, 0.45) << "went on before master_timeout_s (0.5 s)";
+  }
+  EXPECT_LT(held_s, 5.0);
   // Every grid time up to the last sample is published, estimates from the alignment on.
   const int64_t last_grid = last_t / 100'000'000 * 100'000'000;
   ASSERT_TRUE(waitFor(

@@ -7,7 +7,7 @@
 //
 //   bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH]
 //     S: measured data after the first nav_now state (default 30); R: IMU rate (default 1000).
-// Targets (issue 14): p99 <= 2 ms in one process, <= 5 ms across three.
+// Targets: p99 <= 2 ms in one process, <= 5 ms across three.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>

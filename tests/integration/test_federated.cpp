@@ -239,7 +239,7 @@ TEST(Federated, AMagnetometerStepASilentMagnetometerAndAnImuGapCorruptNoEstimate
 // + 40 s + 45 k s; the car starts moving at 38 s, with its engine idling before), against the
 // untouched RTK fixes, at the antenna, the estimate interpolated at each fix's time (after the
 // update's jump at a fused fix). Every outage must be covered: the filter aligns on the GNSS
-// course under engine vibration before the first one. Issue 15's targets are asserted: with
+// course under engine vibration before the first one. The drive's targets are asserted: with
 // GNSS <= 0.08 m, mean drift at the last withheld fix <= 2.0 m. Measured 2026-12-19: 0.011 m and
 // 1.96 m (before the time alignment of `fusion timing`: 0.271 m and 3.27 m); no reset rule, for
 // position or velocity (with the IMU noise below the engine's vibration the velocity was twice
@@ -266,7 +266,7 @@ TEST(Federated, RtklibexplorerDriveFollowsRtkAndDriftsLittleInElevenGnssOutages)
       summary("gaps covered ([0-9]+) of ([0-9]+), drift mean ([0-9.]+) m, worst ([0-9.]+) m");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(out, m, rmse)) << out;
-  EXPECT_LE(std::stod(m[1]), 0.08) << "following the RTK fixes (issue 15: <= 0.08 m)";
+  EXPECT_LE(std::stod(m[1]), 0.08) << "following the RTK fixes (target: <= 0.08 m)";
   int gaps = 0;
   for (auto it = std::sregex_iterator(out.begin(), out.end(), drift); it != std::sregex_iterator();
        ++it, ++gaps)
@@ -274,7 +274,7 @@ TEST(Federated, RtklibexplorerDriveFollowsRtkAndDriftsLittleInElevenGnssOutages)
   EXPECT_EQ(gaps, 11) << out;
   ASSERT_TRUE(std::regex_search(out, m, summary)) << out;
   EXPECT_EQ(m[1], "11") << "every outage covered: aligned before the first\n" << out;
-  EXPECT_LE(std::stod(m[3]), 2.0) << "mean outage-end drift (issue 15: <= 2.0 m)\n" << out;
+  EXPECT_LE(std::stod(m[3]), 2.0) << "mean outage-end drift (target: <= 2.0 m)\n" << out;
   const std::string log = launch.log();
   EXPECT_NE(log.find("aligned at t = 1752003298"), std::string::npos)
       << "on the GNSS course 39.75 s after the first fix\n"

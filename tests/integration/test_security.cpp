@@ -1,4 +1,4 @@
-// DDS-Security end to end (issue 16): `fusion security init` on the secured vehicle
+// DDS-Security end to end: `fusion security init` on the secured vehicle
 // (launch_configs/demo_secure.yaml: the default vehicle in four processes), `fusion check` on
 // every kind of broken credential, and the secured vehicle running on the clocked short drive
 // while an outsider (no credentials) and an insider without write permission try to read it and

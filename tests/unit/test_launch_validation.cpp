@@ -400,7 +400,7 @@ nodes:
   EXPECT_NO_THROW(loadLaunchString(now, "car.yaml"));
 }
 
-// Hostile names (issue 16): a 50,000-character vehicle name crashed `fusion check` (std::regex
+// Hostile names: a 50,000-character vehicle name crashed `fusion check` (std::regex
 // recursion); over-long names and topics are refused with the value shown cut, never a crash.
 TEST(LaunchValidation, HugeNamesAreRefusedReadablyNotCrashed) {
   const std::string huge(50'000, 'a');
@@ -430,7 +430,7 @@ TEST(LaunchValidation, HugeNamesAreRefusedReadablyNotCrashed) {
             1u);
 }
 
-// What YAML accepts but a launch file cannot mean (issue 16): a key given twice (one value would
+// What YAML accepts but a launch file cannot mean: a key given twice (one value would
 // be ignored), a second document (ignored), an explicit tag; and a directory as the file. Each
 // refused at its line and column.
 TEST(LaunchValidation, DuplicateKeysSecondDocumentsAndTagsAreRefusedWhereTheyAre) {
@@ -475,7 +475,7 @@ TEST(LaunchValidation, DuplicateKeysSecondDocumentsAndTagsAreRefusedWhereTheyAre
   EXPECT_TRUE(problems(kValid).empty());
 }
 
-// `fusion check` finds what a driver would refuse only at start (issue 16): a sim source without
+// `fusion check` finds what a driver would refuse only at start: a sim source without
 // a scenario, a scenario that is a folder, a scenario file with its own problems (each of them
 // located in the scenario file).
 TEST(LaunchValidation, ScenarioFilesAreCheckedWithTheLaunchFile) {

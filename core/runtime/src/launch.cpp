@@ -75,7 +75,7 @@ std::string resolveTopic(const std::string& name, const std::string& vehicle,
 namespace {
 
 // Names are checked by hand, not with std::regex: libstdc++'s regex recurses per character and a
-// 50,000-character vehicle name overflowed the stack (SIGSEGV in `fusion check`, issue 16).
+// 50,000-character vehicle name overflowed the stack (SIGSEGV in `fusion check`).
 constexpr std::size_t kMaxIdentifier = 64, kMaxTopic = 200;
 const char* const kIdentifierRule = "must match [a-z][a-z0-9_]* (at most 64 characters)";
 

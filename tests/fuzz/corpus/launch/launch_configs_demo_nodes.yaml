@@ -3,7 +3,7 @@
 # process per node here; `--node NAME` runs one node, e.g. on its own host (give each node the
 # `transport` of its host, see tests/launch/two_hosts.yaml).
 # The sensors stream at real time (speed: 1), as on a vehicle: lossless replay as fast as
-# possible across processes is slow (see the notes of issue 4). 300 s of data take 300 s.
+# possible across processes is slow (docs/runtime.md, "Backpressure"). 300 s of data take 300 s.
 # Otherwise as demo.yaml: the default vehicle, all simulated (scenarios/ground_drive.yaml): IMU, magnetometer and GNSS ->
 # synchronizer -> two local filters (GNSS-aided; magnetometer-aided with the ground vehicle's
 # non-holonomic constraint) -> integration filter, with

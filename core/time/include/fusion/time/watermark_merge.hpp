@@ -119,7 +119,9 @@ class WatermarkMerger {
   /// held jump samples of any source that it lets through are merged with it.
   Verdict push(int source, int64_t t_ns, T value, int64_t now_ns) {
     Source& s = sources_.at(static_cast<std::size_t>(source));
-    std::vector<typename StreamTime<T>::Sample> out;
+    // One buffer for every push: no allocation per sample on the synchronizer's hot path.
+    std::vector<typename StreamTime<T>::Sample>& out = scratch_;
+    out.clear();
     const auto g = s.time.push(t_ns, std::move(value), vehicleTime(source), out);
     // Only a sample its time lets through says the source is there: refused or held stamps (a
     // flood of forged ones) keep no silent source holding the others back.
@@ -319,6 +321,7 @@ class WatermarkMerger {
   }
 
   MergeConfig config_;
+  std::vector<typename StreamTime<T>::Sample> scratch_;  // push()'s samples to admit
   std::vector<Source> sources_;
   std::map<Key, T> pending_;
   int64_t released_ns_ = 0;

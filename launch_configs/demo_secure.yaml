@@ -34,6 +34,7 @@ qos:
   # The master's process to the recorder, in the sensors' process: as deep as the locals'.
   centralized/nav: {history_depth: 1000, durability: transient_local}
   master/nav: {history_depth: 1000, durability: transient_local}
+  now/nav: {history_depth: 5000, durability: transient_local}  # to the recorder's process
   master/health: {history_depth: 5000}
   local_gnss/health: {history_depth: 5000}
   local_mag/health: {history_depth: 5000}
@@ -62,8 +63,13 @@ components:
   now: {type: nav_now}
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo_nodes,
              record_period_s: {now/nav: 0.1}}}
-nodes:  # as demo_nodes.yaml: nav_now and the recorder beside the IMU
-  sensors: {components: [imu, mag, gnss, sync, now, recorder]}
+# A node is the unit of trust: its identity may publish what its components publish (inside a
+# node the runtime lets a component publish only on its declared roles, but components of one
+# process share its memory and its keys). So the recorder, which publishes nothing, runs in a
+# node of its own: its identity cannot write a GNSS fix. nav_now stays beside the IMU.
+nodes:
+  sensors: {components: [imu, mag, gnss, sync, now]}
+  recorder: {components: [recorder]}
   local_gnss: {components: [local_gnss]}
   local_mag: {components: [local_mag]}
   master: {components: [master, centralized]}

@@ -52,3 +52,13 @@ target_link_libraries(test_fusion_command_layout PRIVATE fusion_component_common
 fusion_warnings(test_fusion_command_layout)
 gtest_discover_tests(test_fusion_command_layout DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component
                      TIMEOUT 60)
+
+# Inside a node a component gets writers only for the roles it declares as published.
+add_executable(test_writer_rights test_writer_rights.cpp)
+target_link_libraries(test_writer_rights PRIVATE fusion::runtime ${fusion_components}
+                                                 GTest::gtest_main)
+target_include_directories(test_writer_rights PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(test_writer_rights
+                           PRIVATE FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
+fusion_warnings(test_writer_rights)
+gtest_discover_tests(test_writer_rights DISCOVERY_TIMEOUT 60 PROPERTIES LABELS component TIMEOUT 120)

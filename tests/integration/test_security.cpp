@@ -164,7 +164,7 @@ void writeExpiredCertificate(const std::string& dir, const std::string& node,
 }  // namespace
 
 TEST_F(Security, InitMakesOneIdentityPerNodeThatCheckAccepts) {
-  for (const char* n : {"sensors", "local_gnss", "local_mag", "master"})
+  for (const char* n : {"sensors", "local_gnss", "local_mag", "master", "recorder"})
     for (const char* f : {"cert.pem", "key.pem", "permissions.p7s"})
       EXPECT_TRUE(fsys::exists(dir() + "/nodes/" + n + "/" + f)) << n << "/" << f;
   EXPECT_TRUE(fsys::exists(dir() + "/tools/inspect/cert.pem"));
@@ -194,6 +194,10 @@ TEST_F(Security, InitMakesOneIdentityPerNodeThatCheckAccepts) {
   EXPECT_TRUE(publishes(local, "demo/local_gnss/nav"));
   EXPECT_FALSE(publishes(sensors, "demo/local_gnss/nav"));
   EXPECT_TRUE(publishes(master, "demo/master/reset"));
+  // The recorder, in a node of its own, publishes nothing but its heartbeat.
+  const std::string recorder = fusion::test::readFile(dir() + "/nodes/recorder/permissions.xml");
+  EXPECT_FALSE(publishes(recorder, "demo/gnss"));
+  EXPECT_TRUE(publishes(recorder, "demo/recorder/heartbeat"));
   EXPECT_FALSE(publishes(local, "demo/master/reset"));
   EXPECT_NE(local.find("<subscribe>"), std::string::npos);
   EXPECT_NE(local.find("<topic>demo/master/reset</topic>"), std::string::npos);  // it reads it
@@ -251,7 +255,7 @@ TEST_F(Security, CheckNamesEveryBrokenCredential) {
       {"topic graph changed since init",
        [](const std::string&) {},
        "does not let it publish 'demo/now/",
-       {"--set", "nodes.sensors.components=[imu,mag,gnss,sync,recorder]", "--set",
+       {"--set", "nodes.sensors.components=[imu,mag,gnss,sync]", "--set",
         "nodes.local_gnss.components=[local_gnss,now]"}},
       {"governance from another CA",
        [](const std::string& d) {
@@ -352,6 +356,14 @@ TEST_F(Security, OutsidersSeeNothingInsidersCannotWriteAndTheEstimatesAreUnchang
     for (const std::string topic : {"demo/gnss", "demo/local_gnss/nav", "demo/master/reset"})
       EXPECT_THROW(insider.createWriter(topic, "fusion::msg::GnssFix", {}), rt::DdsError)
           << "the inspecting identity may not publish on " << topic;
+    // The recorder's identity (a valid node of this vehicle, which reads every topic) writing a
+    // fix: refused too. (With one identity for the sensors and the recorder, it was accepted.)
+    rt::TransportConfig as_recorder;
+    as_recorder.security = rt::securityFiles(dir(), "nodes", "recorder");
+    rt::Participant recorder(fusion::test::testDomain(), as_recorder, "not-the-recorder");
+    for (const std::string topic : {"demo/gnss", "demo/imu", "demo/sync", "demo/master/reset"})
+      EXPECT_THROW(recorder.createWriter(topic, "fusion::msg::GnssFix", {}), rt::DdsError)
+          << "the recorder's identity may not publish on " << topic;
 
     // A fix 1 km north, a NavState at the origin, a reset: 50 Hz for 4 s.
     fusion::msg::GnssFix fix;

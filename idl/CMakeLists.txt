@@ -17,12 +17,27 @@ add_custom_command(
   COMMENT "fastddsgen: generating the wire types from fusion_msgs.idl"
   VERBATIM)
 
-add_library(fusion_msgs ${gen}/fusion_msgs.cxx ${gen}/fusion_msgsPubSubTypes.cxx)
+# The ROS 2 standard messages (ros2_msgs.idl): -typeros2 gives them ROS 2's DDS type names
+# (`sensor_msgs::msg::dds_::Imu_`), so a ROS 2 participant matches them.
+set(ros2_idl ${CMAKE_CURRENT_SOURCE_DIR}/ros2_msgs.idl)
+set(ros2_outputs ${gen}/ros2_msgs.h ${gen}/ros2_msgs.cxx ${gen}/ros2_msgsPubSubTypes.h
+                 ${gen}/ros2_msgsPubSubTypes.cxx)
+add_custom_command(
+  OUTPUT ${ros2_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}
+  COMMAND ${FASTDDSGEN} -typeros2 -cs -replace -d ${gen} ${ros2_idl}
+  DEPENDS ${ros2_idl}
+  COMMENT "fastddsgen -typeros2: generating the ROS 2 wire types from ros2_msgs.idl"
+  VERBATIM)
+
+add_library(fusion_msgs ${gen}/fusion_msgs.cxx ${gen}/fusion_msgsPubSubTypes.cxx
+                        ${gen}/ros2_msgs.cxx ${gen}/ros2_msgsPubSubTypes.cxx)
 add_library(fusion::msgs ALIAS fusion_msgs)
 set_target_properties(fusion_msgs PROPERTIES EXPORT_NAME msgs POSITION_INDEPENDENT_CODE ON)
 target_include_directories(fusion_msgs SYSTEM PUBLIC $<BUILD_INTERFACE:${gen}>
                                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/fusion/msgs>)
 target_link_libraries(fusion_msgs PUBLIC fastcdr fastrtps)
 install(TARGETS fusion_msgs EXPORT fusionTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES ${gen}/fusion_msgs.h ${gen}/fusion_msgsPubSubTypes.h
+install(FILES ${gen}/fusion_msgs.h ${gen}/fusion_msgsPubSubTypes.h ${gen}/ros2_msgs.h
+              ${gen}/ros2_msgsPubSubTypes.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fusion/msgs)

@@ -72,6 +72,28 @@ std::string resolveTopic(const std::string& name, const std::string& vehicle,
   return vehicle + "/" + n;
 }
 
+std::string resolveRos2Topic(const std::string& name, const std::string& vehicle,
+                             const std::string& instance) {
+  std::string n = name;
+  for (auto pos = n.find("{instance}"); pos != std::string::npos; pos = n.find("{instance}"))
+    n.replace(pos, 10, instance);
+  if (!n.empty() && n[0] == '/') return "rt" + n;
+  return "rt/" + vehicle + "/" + n;
+}
+
+QosSettings ros2Qos(Direction direction) {
+  QosSettings q;
+  q.transient_local = false;
+  if (direction == Direction::kPublish) {
+    q.reliable = true;
+    q.history_depth = 10;
+  } else {
+    q.reliable = false;
+    q.history_depth = 100;
+  }
+  return q;
+}
+
 namespace {
 
 // Names are checked by hand, not with std::regex: libstdc++'s regex recurses per character and a
@@ -1020,8 +1042,11 @@ LaunchConfig load(const std::string& text, const std::string& name,
         b.type_name = ts.type_name;
         b.direction = ts.direction;
         const bool remapped = remap.count(ts.role) > 0;
-        b.topic = resolveTopic(remapped ? remap[ts.role] : ts.default_topic, cfg.vehicle, inst);
-        b.qos = defaultQos(ts.qos);
+        const std::string& topic_name = remapped ? remap[ts.role] : ts.default_topic;
+        const bool ros2 = isRos2Type(ts.type_name);
+        b.topic = ros2 ? resolveRos2Topic(topic_name, cfg.vehicle, inst)
+                       : resolveTopic(topic_name, cfg.vehicle, inst);
+        b.qos = ros2 ? ros2Qos(ts.direction) : defaultQos(ts.qos);
         b.topic_class = ts.qos;
         cc.topics.push_back(b);
       }

@@ -22,7 +22,7 @@ class CountingWriter : public TopicWriter {
       : w_(std::move(w)), activity_(activity), header_(header), newest_(newest) {}
   bool write(const void* sample) override {
     activity_.fetch_add(1, std::memory_order_relaxed);
-    const int64_t t = header_(sample).stamp_ns();
+    const int64_t t = header_(sample).stamp_ns;
     int64_t cur = newest_.load(std::memory_order_relaxed);
     while (t > cur && !newest_.compare_exchange_weak(cur, t, std::memory_order_relaxed)) {
     }
@@ -179,12 +179,13 @@ class ComponentHost {
           // them is still idle (`fusion launch --idle`).
           if (data) activity_.fetch_add(1, std::memory_order_relaxed);
           strand_.post([this, in, s] {
-            if (!in->from.empty()) {
-              const std::string& src = in->header(s.get()).source();
-              if (std::find(in->from.begin(), in->from.end(), src) == in->from.end()) {
-                refuseSource(*in, src);
-                return;
-              }
+            // A ROS 2 message names no writer (source nullptr): its topic is checked by the
+            // component (frame_id, stamps), and a secured vehicle by its permissions.
+            const std::string* src = in->header(s.get()).source;
+            if (!in->from.empty() && src &&
+                std::find(in->from.begin(), in->from.end(), *src) == in->from.end()) {
+              refuseSource(*in, *src);
+              return;
             }
             in->callback(s.get());
           });

@@ -6,6 +6,7 @@
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/wire_types.hpp"
 #include "fusion_msgsPubSubTypes.h"
+#include "ros2_msgsPubSubTypes.h"
 #include "wire_support.hpp"
 
 namespace fusion::runtime {
@@ -146,6 +147,103 @@ std::string print(const msg::Heartbeat& m) {
   return os.str();
 }
 
+// ROS 2 messages, printed with ROS's field names and conventions (ENU, FLU, x y z w).
+std::string rosHead(const std_msgs::msg::Header& h) {
+  std::ostringstream os;
+  os << "t=" << rosStampNs(h.stamp()) << " frame=" << h.frame_id();
+  return os.str();
+}
+std::ostream& operator<<(std::ostream& os, const geometry_msgs::msg::Vector3& v) {
+  return os << '(' << v.x() << ", " << v.y() << ", " << v.z() << ')';
+}
+std::ostream& operator<<(std::ostream& os, const geometry_msgs::msg::Point& v) {
+  return os << '(' << v.x() << ", " << v.y() << ", " << v.z() << ')';
+}
+std::ostream& operator<<(std::ostream& os, const geometry_msgs::msg::Quaternion& q) {
+  return os << "(x " << q.x() << ", y " << q.y() << ", z " << q.z() << ", w " << q.w() << ')';
+}
+template <std::size_t N>
+std::string rosDiag(const std::array<double, N>& m) {
+  constexpr std::size_t n = N == 36 ? 6 : 3;
+  std::ostringstream os;
+  os << '[';
+  for (std::size_t i = 0; i < n; ++i)
+    os << (i ? ", " : "") << m[i * (n + 1)];
+  os << ']';
+  return os.str();
+}
+std::string print(const sensor_msgs::msg::Imu& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << rosHead(m.header()) << " angular_velocity=" << m.angular_velocity()
+     << " linear_acceleration=" << m.linear_acceleration();
+  if (m.orientation_covariance()[0] != -1) os << " orientation=" << m.orientation();
+  os << " var_gyro=" << rosDiag(m.angular_velocity_covariance())
+     << " var_accel=" << rosDiag(m.linear_acceleration_covariance());
+  return os.str();
+}
+std::string print(const sensor_msgs::msg::MagneticField& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << rosHead(m.header()) << " magnetic_field_T=" << m.magnetic_field()
+     << " var=" << rosDiag(m.magnetic_field_covariance());
+  return os.str();
+}
+std::string print(const sensor_msgs::msg::NavSatFix& m) {
+  std::ostringstream os;
+  os.precision(12);
+  os << rosHead(m.header()) << " status=" << int(m.status().status())
+     << " service=" << m.status().service() << " lat=" << m.latitude() << " lon=" << m.longitude()
+     << " alt_m=" << m.altitude() << " var_enu=" << rosDiag(m.position_covariance())
+     << " cov_type=" << int(m.position_covariance_type());
+  return os.str();
+}
+std::string print(const geometry_msgs::msg::TwistWithCovarianceStamped& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << rosHead(m.header()) << " linear=" << m.twist().twist().linear()
+     << " angular=" << m.twist().twist().angular() << " var=" << rosDiag(m.twist().covariance());
+  return os.str();
+}
+std::string print(const geometry_msgs::msg::PoseWithCovarianceStamped& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << rosHead(m.header()) << " position=" << m.pose().pose().position()
+     << " orientation=" << m.pose().pose().orientation()
+     << " var=" << rosDiag(m.pose().covariance());
+  return os.str();
+}
+std::string print(const nav_msgs::msg::Odometry& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << rosHead(m.header()) << " child=" << m.child_frame_id()
+     << " position=" << m.pose().pose().position()
+     << " orientation=" << m.pose().pose().orientation() << " linear=" << m.twist().twist().linear()
+     << " angular=" << m.twist().twist().angular() << " var_pose=" << rosDiag(m.pose().covariance())
+     << " var_twist=" << rosDiag(m.twist().covariance());
+  return os.str();
+}
+std::string print(const tf2_msgs::msg::TFMessage& m) {
+  std::ostringstream os;
+  os.precision(9);
+  os << "transforms=" << m.transforms().size();
+  for (const auto& t : m.transforms())
+    os << "\n  " << rosHead(t.header()) << " child=" << t.child_frame_id()
+       << " translation=" << t.transform().translation()
+       << " rotation=" << t.transform().rotation();
+  return os.str();
+}
+std::string print(const diagnostic_msgs::msg::DiagnosticArray& m) {
+  std::ostringstream os;
+  os << rosHead(m.header()) << " status=" << m.status().size();
+  for (const auto& st : m.status()) {
+    os << "\n  " << st.name() << " level=" << int(st.level()) << " \"" << st.message() << '"';
+    for (const auto& kv : st.values())
+      os << ' ' << kv.key() << '=' << kv.value();
+  }
+  return os.str();
+}
+
 // A sample that does not decode (a malformed or hostile payload) must not take its reader's
 // process down: the generated deserialize() lets some of fastcdr's exceptions escape (a bad
 // encapsulation byte throws BadParamException, found by tests/fuzz/fuzz_wire), and Fast DDS 2.9
@@ -167,13 +265,33 @@ struct GuardedType : PubSub {
   }
 };
 
+// What the runtime reads of a header: the project's (stamp_ns, source) or ROS 2's (stamp).
+HeaderView view(const msg::Header& h) {
+  return {h.stamp_ns(), &h.source()};
+}
+HeaderView view(const std_msgs::msg::Header& h) {
+  return {rosStampNs(h.stamp()), nullptr};
+}
+template <class T>
+HeaderView headerOf(const T& m) {
+  return view(m.header());
+}
+template <>
+HeaderView headerOf(const tf2_msgs::msg::TFMessage& m) {
+  return m.transforms().empty() ? HeaderView{0, nullptr} : view(m.transforms()[0].header());
+}
+
 template <class T, class PubSub>
 Entry entry() {
   return Entry{
       [] { return new GuardedType<PubSub>(); },
       [] { return std::shared_ptr<void>(new T(), [](void* p) { delete static_cast<T*>(p); }); },
       [](const void* p) { return print(*static_cast<const T*>(p)); },
-      [](const void* p) -> const msg::Header& { return static_cast<const T*>(p)->header(); }};
+      [](const void* p) { return headerOf(*static_cast<const T*>(p)); }};
+}
+template <class T, class PubSub>
+std::pair<const std::string, Entry> ros2() {
+  return {WireTraits<T>::name, entry<T, PubSub>()};
 }
 
 const std::map<std::string, Entry>& table() {
@@ -193,6 +311,17 @@ const std::map<std::string, Entry>& table() {
       {WireTraits<msg::FusionCommand>::name,
        entry<msg::FusionCommand, msg::FusionCommandPubSubType>()},
       {WireTraits<msg::Heartbeat>::name, entry<msg::Heartbeat, msg::HeartbeatPubSubType>()},
+      ros2<sensor_msgs::msg::Imu, sensor_msgs::msg::ImuPubSubType>(),
+      ros2<sensor_msgs::msg::MagneticField, sensor_msgs::msg::MagneticFieldPubSubType>(),
+      ros2<sensor_msgs::msg::NavSatFix, sensor_msgs::msg::NavSatFixPubSubType>(),
+      ros2<geometry_msgs::msg::TwistWithCovarianceStamped,
+           geometry_msgs::msg::TwistWithCovarianceStampedPubSubType>(),
+      ros2<geometry_msgs::msg::PoseWithCovarianceStamped,
+           geometry_msgs::msg::PoseWithCovarianceStampedPubSubType>(),
+      ros2<nav_msgs::msg::Odometry, nav_msgs::msg::OdometryPubSubType>(),
+      ros2<tf2_msgs::msg::TFMessage, tf2_msgs::msg::TFMessagePubSubType>(),
+      ros2<diagnostic_msgs::msg::DiagnosticArray,
+           diagnostic_msgs::msg::DiagnosticArrayPubSubType>(),
   };
   return t;
 }
@@ -217,6 +346,35 @@ const std::vector<std::string>& wireTypeNames() {
 
 bool isWireType(const std::string& name) {
   return table().count(name) > 0;
+}
+
+bool isRos2Type(const std::string& name) {
+  return name.find("::msg::dds_::") != std::string::npos;
+}
+
+int64_t rosStampNs(const builtin_interfaces::msg::Time& t) {
+  // sec is int32: every value times 1e9 fits in int64; nanosec beyond 1e9 is not a valid time.
+  return static_cast<int64_t>(t.sec()) * 1'000'000'000 + static_cast<int64_t>(t.nanosec());
+}
+
+builtin_interfaces::msg::Time rosTime(int64_t ns) {
+  constexpr int64_t kNs = 1'000'000'000;
+  builtin_interfaces::msg::Time t;
+  int64_t sec = ns / kNs, rem = ns % kNs;
+  if (rem < 0) {
+    rem += kNs;
+    --sec;
+  }
+  if (sec > INT32_MAX) {
+    sec = INT32_MAX;
+    rem = kNs - 1;
+  } else if (sec < INT32_MIN) {
+    sec = INT32_MIN;
+    rem = 0;
+  }
+  t.sec(static_cast<int32_t>(sec));
+  t.nanosec(static_cast<uint32_t>(rem));
+  return t;
 }
 
 std::string formatSample(const std::string& type_name, const void* data) {

@@ -175,5 +175,15 @@ std::map<std::string, RecordedComponent> readRecordedComponents(const std::strin
 /// "imu" -> "<vehicle>/imu"; "/x/imu" -> "x/imu"; "{instance}" -> the instance name.
 std::string resolveTopic(const std::string& name, const std::string& vehicle,
                          const std::string& instance);
+/// A ROS 2 topic name, as ROS 2 maps it onto DDS: "/imu/data" -> "rt/imu/data"; a relative
+/// name is in the vehicle's namespace, "odometry/filtered" -> "rt/<vehicle>/odometry/filtered";
+/// "{instance}" -> the instance name. Topics of ROS 2 message types are resolved so.
+std::string resolveRos2Topic(const std::string& name, const std::string& vehicle,
+                             const std::string& instance);
+/// The QoS of a ROS 2 topic, the one a ROS 2 endpoint left at its defaults matches: a writer
+/// as ROS's default profile (reliable, volatile, keep-last 10); a reader best effort, volatile
+/// (it matches reliable and best-effort writers: the default and the sensor-data profiles),
+/// keep-last 100. No partition (ROS 2 uses none).
+QosSettings ros2Qos(Direction direction);
 
 }  // namespace fusion::runtime

@@ -1,4 +1,5 @@
 #include "driver.hpp"
+#include "ros2_convert.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -27,9 +28,13 @@ void StreamDriver::configureCommon(const std::string& stream) {
   const auto& m = p.getDoubleList("mounting_rpy_deg");
   R_bs_ = nav::dcmFromEuler(
       nav::EulerZYX{m[2] * nav::kDegToRad, m[1] * nav::kDegToRad, m[0] * nav::kDegToRad});
+  live_ = source_ == "ros2";
+  frame_id_ = p.getString("frame_id");
+  time_scale_ = p.getDouble("time_scale");
+  time_offset_ns_ = std::llround(p.getDouble("time_offset_s") * 1e9);
   if (source_ == "sim" && p.getString("scenario").empty())
     throw estimation::ConfigError(name() + ".parameters.scenario", "required with source sim", "");
-  if (source_ != "sim" && p.getString("file").empty())
+  if (source_ != "sim" && !live_ && p.getString("file").empty())
     throw estimation::ConfigError(name() + ".parameters.file", "required with source " + source_,
                                   "");
   every(0.25, [this] { copyCounters(); });
@@ -100,7 +105,44 @@ void StreamDriver::copyCounters() {
 
 void StreamDriver::start() {
   started_ = true;
+  if (live_) return;  // the subscription's callback publishes
   thread_ = std::thread([this] { run(); });
+}
+
+std::string StreamDriver::rosTopic(const std::string& param) const {
+  return rosTopicOf(launchConfig(), name(), param);
+}
+
+runtime::QosSettings StreamDriver::rosQos() const {
+  runtime::QosSettings q = runtime::ros2Qos(runtime::Direction::kSubscribe);
+  q.reliable = params().getString("reliability") == "reliable";
+  return q;
+}
+
+bool StreamDriver::rosSampleTime(const std_msgs::msg::Header& h, const std::string& topic,
+                                 int64_t* t_ns) {
+  std::string why;
+  const std::string reason = ros2::checkHeader(h, frame_id_, &why);
+  if (!reason.empty()) {
+    reject(reason, topic + ": " + why);
+    return false;
+  }
+  const int64_t t = rosTimeNs(h.stamp());
+  if (have_last_ros_ && t <= last_ros_t_) {
+    reject(t == last_ros_t_ ? "duplicate_stamp" : "time_backwards",
+           topic + ": stamp " + std::to_string(t) + " ns is not after the previous sample's (" +
+               std::to_string(last_ros_t_) + " ns)");
+    return false;
+  }
+  if (have_last_ros_ && t - last_ros_t_ > max_jump_ns_) {
+    reject("time_jump", topic + ": stamp " + std::to_string(t) +
+                            " ns is more than max_time_jump_s " + "after the previous sample's (" +
+                            std::to_string(last_ros_t_) +
+                            " ns): a corrupt stamp must not make every later sample go backwards");
+    return false;
+  }
+  *t_ns = t;
+  return true;
 }
 
 void StreamDriver::stop() {
@@ -112,12 +154,20 @@ void StreamDriver::stop() {
   if (thread_.joinable()) thread_.join();
   if (started_) copyCounters();  // the final counts, for the heartbeat and the run's summary
   // A replay that ended without publishing anything (a header-only file, every row rejected).
-  if (started_ && finished_ && published_.load() == 0 && source_ != "sim" && !verdict_given_) {
+  if (started_ && (finished_ || live_) && published_.load() == 0 && source_ != "sim" &&
+      !verdict_given_) {
     verdict_given_ = true;
     copyCounters();
-    setProblem("empty stream", stream_ + ": the replay ended without publishing a sample (" +
-                                   std::to_string(counter("rejected")) +
-                                   " rows rejected; see the warnings above)");
+    if (live_)
+      setProblem("empty stream",
+                 stream_ + ": no sample taken from the ROS 2 topic " + rosTopic() + " (" +
+                     std::to_string(counter("rejected")) +
+                     " rejected; is its driver publishing? `fusion topics` lists the topics "
+                     "seen; a reliable reader does not match a best-effort writer)");
+    else
+      setProblem("empty stream", stream_ + ": the replay ended without publishing a sample (" +
+                                     std::to_string(counter("rejected")) +
+                                     " rows rejected; see the warnings above)");
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <map>
 #include <memory>
@@ -25,6 +26,7 @@
 #include <vector>
 
 #include "fusion/runtime/component.hpp"
+#include "fusion/runtime/launch.hpp"
 #include "fusion/sensorlog/table.hpp"
 #include "fusion/sensors/error_model.hpp"
 #include "fusion/sim/sensor_sim.hpp"
@@ -48,6 +50,14 @@ std::vector<std::pair<std::string, std::string>> checkSource(const runtime::Laun
 /// reads the vehicle's data time from them (ComponentSpec::subscribes_by_name).
 std::vector<std::string> vehicleTimeTopics(const runtime::LaunchConfig& cfg,
                                            const std::string& instance);
+/// What a driver subscribes to by name: the heartbeats above, and with source ros2 its ROS 2
+/// topics (the parameters `topic`, and `velocity_topic` where the driver has one, resolved as
+/// ROS 2 names: "/imu/data" -> "rt/imu/data").
+std::vector<std::string> driverSubscriptions(const runtime::LaunchConfig& cfg,
+                                             const std::string& instance);
+/// The DDS topic of a ROS 2 topic parameter of `instance`.
+std::string rosTopicOf(const runtime::LaunchConfig& cfg, const std::string& instance,
+                       const std::string& param);
 
 class StreamDriver : public runtime::Component {
  public:
@@ -55,10 +65,11 @@ class StreamDriver : public runtime::Component {
   void start() override;
   void stop() override;
   /// Until the stream ended and its last samples were acknowledged (or the drain timed out).
-  bool streaming() const override { return started_ && !finished_; }
+  /// Source ros2 is an input: its end is its ROS 2 writers' (the runtime's input rules).
+  bool streaming() const override { return started_ && !finished_ && !live_; }
   /// A replay or a simulation ends: the node may finish once it has (Node::complete).
-  bool finiteSource() const override { return true; }
-  bool settled() const override { return finished_; }
+  bool finiteSource() const override { return !live_; }
+  bool settled() const override { return finished_ || live_; }
 
  protected:
   /// Reads the common parameters; call first in configure().
@@ -96,6 +107,28 @@ class StreamDriver : public runtime::Component {
   /// Total length of the source in ns of sample time, or -1 when unknown (progress line).
   virtual int64_t lengthNs() const { return -1; }
 
+  /// Source ros2: samples arrive from a ROS 2 driver's topic, are converted in the subscription's
+  /// callback and published at once (live: no pacing, no lossless wait).
+  bool live() const { return live_; }
+  /// The DDS topic of a ROS 2 topic parameter, and the reader QoS (ros2Qos, with `reliability`).
+  std::string rosTopic(const std::string& param = "topic") const;
+  runtime::QosSettings rosQos() const;
+  /// The sample time of a ROS 2 message (header.stamp, then time_scale and time_offset_s), or
+  /// false with the sample rejected and counted: a zero or malformed stamp, another frame_id, a
+  /// time not after the previous accepted sample's (time_backwards, duplicate_stamp), or more than
+  /// max_time_jump_s after it (time_jump). `topic` names the topic in the message. Commit the
+  /// time with rosAccepted once the rest of the sample passed its checks.
+  bool rosSampleTime(const std_msgs::msg::Header& h, const std::string& topic, int64_t* t_ns);
+  /// A ROS 2 stamp on the vehicle's time base (time_scale, time_offset_s), without checks.
+  int64_t rosTimeNs(const builtin_interfaces::msg::Time& t) const {
+    return std::llround(static_cast<double>(runtime::rosStampNs(t)) * time_scale_) +
+           time_offset_ns_;
+  }
+  void rosAccepted(int64_t t_ns) {
+    have_last_ros_ = true;
+    last_ros_t_ = t_ns;
+    ++published_;
+  }
   /// Counts and logs a rejected input (thread-safe; the first 20 of each reason are logged).
   void reject(const std::string& reason, const std::string& message);
   /// Reads the next table row, rejecting malformed lines and non-finite values; false at end.
@@ -132,6 +165,12 @@ class StreamDriver : public runtime::Component {
   void listenToVehicle();  // driver_vehicle.cpp, with the two below
   void waitForVehicle();
   int64_t resumeTime();
+  bool live_ = false;
+  std::string frame_id_;
+  double time_scale_ = 1.0;
+  int64_t time_offset_ns_ = 0;
+  bool have_last_ros_ = false;
+  int64_t last_ros_t_ = 0;
   bool have_last_row_ = false;
   int64_t last_row_t_ = 0, max_jump_ns_ = 0;
   bool verdict_given_ = false;  // the end-of-run check ran (stop() again from the destructor)

@@ -51,9 +51,26 @@ std::vector<std::pair<std::string, std::string>> checkSource(const runtime::Laun
   const std::string& source = p.getString("source");
   if (source == "sim" && p.getString("scenario").empty())
     return {{"parameters.scenario", "required with source sim"}};
-  if (source != "sim" && p.getString("file").empty())
+  if (source != "sim" && source != "ros2" && p.getString("file").empty())
     return {{"parameters.file", "required with source " + source}};
   return {};
+}
+
+std::string rosTopicOf(const runtime::LaunchConfig& cfg, const std::string& instance,
+                       const std::string& param) {
+  return runtime::resolveRos2Topic(cfg.components.at(instance).params.getString(param), cfg.vehicle,
+                                   instance);
+}
+
+std::vector<std::string> driverSubscriptions(const runtime::LaunchConfig& cfg,
+                                             const std::string& instance) {
+  std::vector<std::string> topics = vehicleTimeTopics(cfg, instance);
+  const auto& p = cfg.components.at(instance).params;
+  if (p.getString("source") != "ros2") return topics;
+  topics.push_back(rosTopicOf(cfg, instance, "topic"));
+  if (p.all().count("velocity_topic") && !p.getString("velocity_topic").empty())
+    topics.push_back(rosTopicOf(cfg, instance, "velocity_topic"));
+  return topics;
 }
 
 std::vector<ParamSpec> commonParams(const std::string& stream,
@@ -147,6 +164,19 @@ std::vector<ParamSpec> commonParams(const std::string& stream,
           .range(0, 3600)
           .withUnit("s")
           .doc("progress line period, 0 = off"),
+      ParamSpec::String("topic", stream == "imu"   ? "/imu/data"
+                                 : stream == "mag" ? "/imu/mag"
+                                                   : "/fix")
+          .doc("source ros2: the ROS 2 topic of the driver's samples (a ROS name: /a/b is DDS "
+               "rt/a/b; a relative name is in the vehicle's namespace)"),
+      ParamSpec::String("frame_id", "")
+          .doc("source ros2: the header.frame_id samples must have (others are rejected, "
+               "rejected_frame_id); empty accepts any"),
+      ParamSpec::String("reliability", "best_effort")
+          .oneOf({"best_effort", "reliable"})
+          .doc("source ros2: the reader's reliability. best_effort matches every ROS 2 writer "
+               "(default and sensor-data profiles); reliable matches only reliable ones and "
+               "then loses nothing on the way"),
       ParamSpec::DoubleList("mounting_rpy_deg", {0, 0, 0})
           .size(3)
           .withUnit("deg")

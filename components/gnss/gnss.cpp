@@ -2,12 +2,14 @@
 // injected faults, each logged when it starts; with a constellation, its own single-point
 // solution of simulated pseudoranges), replay (a sensor-log folder's gnss.csv, or any table such
 // as RTKLIB's .pos through a column mapping) or rinex (a RINEX observation file and a GPS
-// navigation file: its own single-point solution, core/gnss). Publishes GnssFix with covariance;
-// with rinex or a constellation also GnssRaw, the raw measurements per satellite. The schema is
-// gnss_spec.cpp's, the conversions gnss_convert.cpp's.
+// navigation file: its own single-point solution, core/gnss) or ros2 (sensor_msgs/NavSatFix
+// from a ROS 2 driver, with its velocity from a TwistWithCovarianceStamped topic). Publishes
+// GnssFix with covariance; with rinex or a constellation also GnssRaw, the raw measurements per
+// satellite. The schema is gnss_spec.cpp's, the conversions gnss_convert.cpp's.
 #include <cmath>
 
 #include "../common/driver.hpp"
+#include "../common/ros2_convert.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/scenario/scenario.hpp"
 #include "gnss_driver.hpp"
@@ -27,7 +29,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     out_ = advertise<msg::GnssFix>("out");
     rows_ = rowOptions(p);
     outages_ = Outages(p.getDoubleList("outages_s"), name());
-    if (source() == "rinex") {
+    if (live()) {
+      configureRos();
+    } else if (source() == "rinex") {
       configureRinex();
     } else if (source() == "sim") {
       const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
@@ -63,6 +67,124 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   }
 
  private:
+  // ---- source ros2 (on the strand) ----
+  void configureRos() {
+    const std::string topic = rosTopic();
+    vel_tolerance_ns_ = std::llround(params().getDouble("velocity_tolerance_s") * 1e9);
+    with_velocity_ = !params().getString("velocity_topic").empty();
+    subscribeTopic<sensor_msgs::msg::NavSatFix>(
+        topic, rosQos(),
+        [this, topic](const sensor_msgs::msg::NavSatFix& m) { fixFromRos(topic, m); });
+    if (!with_velocity_) return;
+    const std::string vtopic = rosTopic("velocity_topic");
+    subscribeTopic<geometry_msgs::msg::TwistWithCovarianceStamped>(
+        vtopic, rosQos(), [this, vtopic](const geometry_msgs::msg::TwistWithCovarianceStamped& m) {
+          velocityFromRos(vtopic, m);
+        });
+  }
+  // A 3x3 block of a ROS covariance (row-major, ENU) in NED, or `fallback` (diagonal of
+  // standard deviations) when it is unknown or not provided; false when malformed.
+  bool rosCovariance(const std::array<double, 9>& c, bool diagonal_only,
+                     const Eigen::Vector3d& fallback, Eigen::Matrix3d* P) {
+    const auto k = ros2::covarianceKind(c);
+    if (k == ros2::CovarianceKind::kMalformed) return false;
+    if (k != ros2::CovarianceKind::kProvided) {
+      *P = fallback.cwiseAbs2().asDiagonal();
+      return true;
+    }
+    std::array<double, 9> d = c;
+    if (diagonal_only)
+      for (int i = 0; i < 9; ++i)
+        if (i % 4 != 0) d[static_cast<std::size_t>(i)] = 0;
+    *P = ros2::covarianceFromRos(d, nav::ros::enuFromNed());
+    return true;
+  }
+  void fixFromRos(const std::string& topic, const sensor_msgs::msg::NavSatFix& m) {
+    int64_t t = 0;
+    if (!rosSampleTime(m.header(), topic, &t)) return;
+    if (m.status().status() < 0) {
+      reject("no_fix", topic + ": status NO_FIX");
+      return;
+    }
+    if (!std::isfinite(m.latitude()) || !std::isfinite(m.longitude()) ||
+        !std::isfinite(m.altitude()) || std::abs(m.latitude()) > 90 ||
+        std::abs(m.longitude()) > 180) {
+      reject("non_finite", topic + ": latitude, longitude or altitude not finite or out of range");
+      return;
+    }
+    Fix f;
+    // position_covariance_type: 0 unknown, 1 approximated, 2 diagonal known, 3 known.
+    if (!rosCovariance(m.position_covariance(), m.position_covariance_type() == 2, rows_.pos_std_m,
+                       &f.pos_cov)) {
+      reject("bad_covariance", topic +
+                                   ": position_covariance with a non-finite element or a "
+                                   "negative variance");
+      return;
+    }
+    if (m.position_covariance_type() == 0) f.pos_cov = rows_.pos_std_m.cwiseAbs2().asDiagonal();
+    f.t_ns = t;
+    f.lat_deg = m.latitude();
+    f.lon_deg = m.longitude();
+    f.alt_m = m.altitude() + rows_.alt_offset_m;
+    f.vel_ned_mps = Eigen::Vector3d::Constant(NAN);
+    f.vel_cov = rows_.vel_std_mps.cwiseAbs2().asDiagonal();
+    f.fix_type = m.status().status() == 2 ? 2 : 1;  // GBAS (RTK, float or fixed) or single/SBAS
+    f.num_sats = 0;                                 // NavSatFix does not say
+    rosAccepted(t);
+    if (pending_) publishRosFix();  // its velocity never came
+    fix_ = f;
+    pending_ = true;
+    if (!with_velocity_ || (have_vel_ && std::abs(vel_t_ - t) <= vel_tolerance_ns_)) {
+      if (with_velocity_) attachVelocity();
+      publishRosFix();
+    }
+  }
+  void velocityFromRos(const std::string& topic,
+                       const geometry_msgs::msg::TwistWithCovarianceStamped& m) {
+    std::string why;
+    const std::string reason = ros2::checkHeader(m.header(), "", &why);
+    if (!reason.empty()) {
+      reject("velocity_" + reason, topic + ": " + why);
+      return;
+    }
+    if (!ros2::finite(m.twist().twist().linear())) {
+      reject("velocity_non_finite", topic + ": linear velocity not finite");
+      return;
+    }
+    std::array<double, 9> c{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        c[static_cast<std::size_t>(3 * i + j)] =
+            m.twist().covariance()[static_cast<std::size_t>(6 * i + j)];
+    Eigen::Matrix3d P;
+    if (!rosCovariance(c, false, rows_.vel_std_mps, &P)) {
+      reject("velocity_bad_covariance", topic +
+                                            ": covariance with a non-finite element or a "
+                                            "negative variance");
+      return;
+    }
+    vel_t_ = rosTimeNs(m.header().stamp());
+    vel_ned_ = nav::ros::enuFromNed() * ros2::toVec(m.twist().twist().linear());
+    vel_cov_ = P;
+    have_vel_ = true;
+    if (!pending_) return;
+    if (std::abs(vel_t_ - fix_.t_ns) <= vel_tolerance_ns_) {
+      attachVelocity();
+      publishRosFix();
+    } else if (vel_t_ > fix_.t_ns) {
+      publishRosFix();  // a later velocity: this fix's never came
+    }
+  }
+  void attachVelocity() {
+    fix_.vel_ned_mps = vel_ned_;
+    fix_.vel_cov = vel_cov_;
+  }
+  void publishRosFix() {
+    pending_ = false;
+    fillFix(msg_, fix_);
+    out_.publish(msg_);
+  }
+
   bool raw_source() const { return source() == "rinex" || sky_.has_value(); }
   void startRaw() {
     raw_ = advertise<msg::GnssRaw>("raw");
@@ -233,6 +355,11 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
 
   msg::GnssFix msg_;
   Fix fix_;  // the prepared fix
+  // Source ros2: a fix waiting for its velocity, and the newest velocity.
+  bool with_velocity_ = false, pending_ = false, have_vel_ = false;
+  int64_t vel_tolerance_ns_ = 0, vel_t_ = 0;
+  Eigen::Vector3d vel_ned_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d vel_cov_ = Eigen::Matrix3d::Identity();
   RowOptions rows_;
   std::string last_fault_;
   Outages outages_;

@@ -22,8 +22,8 @@ const std::vector<std::string>& fields() {
 ComponentSpec describe() {
   ComponentSpec s;
   s.summary = "GNSS driver: simulated or replayed fixes -> GnssFix with covariance";
-  s.params = commonParams("gnss", {"sim", "replay", "rinex"}, fields());
-  s.subscribes_by_name = vehicleTimeTopics;
+  s.params = commonParams("gnss", {"sim", "replay", "rinex", "ros2"}, fields());
+  s.subscribes_by_name = driverSubscriptions;
   s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
     auto problems = checkSource(cfg, instance);
     const auto& p = cfg.components.at(instance).params;
@@ -65,6 +65,15 @@ ComponentSpec describe() {
           .doc("geoid undulation N: h = H_msl + N"),
       ParamSpec::Bool("rtklib_quality", false)
           .doc("fix_type column holds RTKLIB Q (1 fix, 2 float, 5 single)"),
+      ParamSpec::String("velocity_topic", "")
+          .doc("source ros2: a geometry_msgs/TwistWithCovarianceStamped topic of the receiver's "
+               "velocity (ENU; the u-blox driver's /fix_velocity), paired with the fix of the same "
+               "stamp; empty: fixes without velocity"),
+      ParamSpec::Double("velocity_tolerance_s", 0.005)
+          .range(0, 10)
+          .withUnit("s")
+          .doc("source ros2: a velocity belongs to a fix when their stamps differ by at most "
+               "this; a fix waits for its velocity until a later velocity or fix arrives"),
       ParamSpec::DoubleList("outages_s", {})
           .range(0, 1e9)
           .doc("replay, rinex: injected outages as start, duration pairs in s after the first "

@@ -1,10 +1,12 @@
 // imu: the IMU driver. Sources: sim (a scenario's IMU), replay (a sensor-log folder's imu.csv or
-// any CSV with a column mapping), raw (digital levels through the seed's ADC conversion).
+// any CSV with a column mapping), raw (digital levels through the seed's ADC conversion), ros2
+// (sensor_msgs/Imu from a ROS 2 driver: FLU -> FRD, its covariances or this driver's model).
 // Every sample then goes through the calibration block (w = S w~ - beta - a_T dT, in the sensor
 // frame) and the mounting rotation into the body frame, and is published with its covariance.
 #include <cmath>
 
 #include "../common/driver.hpp"
+#include "../common/ros2_convert.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/scenario/scenario.hpp"
 
@@ -24,12 +26,13 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
-    s.summary = "IMU driver: simulated, replayed or raw samples -> calibrated body-frame Imu";
+    s.summary =
+        "IMU driver: simulated, replayed, raw or ROS 2 samples -> calibrated body-frame Imu";
     std::vector<std::string> keys = kFields;
     keys.insert(keys.end(), kRawFields.begin(), kRawFields.end() - 1);
-    s.params = commonParams("imu", {"sim", "replay", "raw"}, keys);
+    s.params = commonParams("imu", {"sim", "replay", "raw", "ros2"}, keys);
     s.check = checkSource;
-    s.subscribes_by_name = vehicleTimeTopics;
+    s.subscribes_by_name = driverSubscriptions;
     for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro"))
       s.params.push_back(p);
     for (auto& p : TriadCalibrationBlock::params("accel", "mps2", "accelerometer"))
@@ -103,7 +106,11 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       return unitFactor(q, units.count(q) ? units.at(q) : def);
     };
     const double fg = unit("gyro", "rad/s"), fa = unit("accel", "m/s2");
-    if (source() == "sim") {
+    if (live()) {
+      const std::string topic = rosTopic();
+      subscribeTopic<sensor_msgs::msg::Imu>(
+          topic, rosQos(), [this, topic](const sensor_msgs::msg::Imu& m) { fromRos(topic, m); });
+    } else if (source() == "sim") {
       const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.imu);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
@@ -176,6 +183,49 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     return true;
   }
 
+  // Source ros2, on the strand: one sensor_msgs/Imu (FLU) -> calibrated FRD body sample.
+  void fromRos(const std::string& topic, const sensor_msgs::msg::Imu& m) {
+    int64_t t = 0;
+    if (!rosSampleTime(m.header(), topic, &t)) return;
+    if (!ros2::finite(m.angular_velocity()) || !ros2::finite(m.linear_acceleration())) {
+      reject("non_finite", topic + ": angular_velocity or linear_acceleration is not finite");
+      return;
+    }
+    const auto kg = ros2::covarianceKind(m.angular_velocity_covariance());
+    const auto ka = ros2::covarianceKind(m.linear_acceleration_covariance());
+    if (kg == ros2::CovarianceKind::kMalformed || ka == ros2::CovarianceKind::kMalformed) {
+      reject("bad_covariance", topic +
+                                   ": a covariance with a non-finite element or a negative "
+                                   "variance");
+      return;
+    }
+    const Eigen::Vector3d w = nav::ros::fluFromFrd() * ros2::toVec(m.angular_velocity());
+    const Eigen::Vector3d f = nav::ros::fluFromFrd() * ros2::toVec(m.linear_acceleration());
+    if (w.cwiseAbs().maxCoeff() > max_rate_ || f.cwiseAbs().maxCoeff() > max_force_) {
+      reject("implausible", topic +
+                                ": angular rate or specific force beyond max_rate_radps / "
+                                "max_specific_force_mps2");
+      return;
+    }
+    rosAccepted(t);
+    t_ns_ = t;
+    w_b_ = mounting() * gyro_.apply(w, NAN);
+    f_b_ = mounting() * accel_.apply(f, NAN);
+    temp_ = NAN;
+    // The message's covariances (in the body frame through the mounting) when it gives them;
+    // this driver's noise model when it marks them not provided (-1) or unknown (zeros).
+    auto cov = [&](const std::array<double, 9>& c, ros2::CovarianceKind k, double var) {
+      Eigen::Matrix3d P = Eigen::Matrix3d::Identity() * var;
+      if (k == ros2::CovarianceKind::kProvided)
+        P = nav::ros::rotateCovariance<3>(mounting(),
+                                          ros2::covarianceFromRos(c, nav::ros::fluFromFrd()));
+      return P;
+    };
+    ros_cov_gyro_ = cov(m.angular_velocity_covariance(), kg, var_gyro_);
+    ros_cov_accel_ = cov(m.linear_acceleration_covariance(), ka, var_accel_);
+    publishPrepared();
+  }
+
   bool produce(int64_t* available_ns) override {
     Eigen::Vector3d w, f;
     double temp = NAN;
@@ -212,9 +262,10 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     msg_.specific_force_mps2().y(f_b_.y());
     msg_.specific_force_mps2().z(f_b_.z());
     std::array<double, 9> cg{}, ca{};
-    for (int i = 0; i < 3; ++i) {
-      cg[static_cast<std::size_t>(4 * i)] = var_gyro_;
-      ca[static_cast<std::size_t>(4 * i)] = var_accel_;
+    for (int i = 0; i < 9; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      cg[k] = live() ? ros_cov_gyro_(i / 3, i % 3) : (i % 4 == 0 ? var_gyro_ : 0.0);
+      ca[k] = live() ? ros_cov_accel_(i / 3, i % 3) : (i % 4 == 0 ? var_accel_ : 0.0);
     }
     msg_.angular_rate_covariance(cg);
     msg_.specific_force_covariance(ca);
@@ -231,6 +282,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
   std::vector<double> row_;
   int64_t t_ns_ = 0;
   Eigen::Vector3d w_b_, f_b_;
+  Eigen::Matrix3d ros_cov_gyro_ = Eigen::Matrix3d::Zero(), ros_cov_accel_ = Eigen::Matrix3d::Zero();
   double temp_ = NAN;
   double max_rate_ = 100, max_force_ = 2000;
 };

@@ -1,9 +1,11 @@
-// magnetometer: the magnetometer driver. Sources: sim (a scenario's magnetometer) or replay (a
-// sensor-log folder's mag.csv or any CSV with a column mapping). Hard- and soft-iron correction
+// magnetometer: the magnetometer driver. Sources: sim (a scenario's magnetometer), replay (a
+// sensor-log folder's mag.csv or any CSV with a column mapping) or ros2 (sensor_msgs/
+// MagneticField from a ROS 2 driver: tesla, FLU -> uT, FRD). Hard- and soft-iron correction
 // (the triad calibration block: m = S m~ - b), the mounting rotation, and the covariance.
 #include <cmath>
 
 #include "../common/driver.hpp"
+#include "../common/ros2_convert.hpp"
 #include "fusion/scenario/scenario.hpp"
 
 namespace fusion::components {
@@ -19,10 +21,11 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
  public:
   static ComponentSpec describe() {
     ComponentSpec s;
-    s.summary = "magnetometer driver: simulated or replayed field -> calibrated body-frame field";
-    s.params = commonParams("mag", {"sim", "replay"}, kFields);
+    s.summary =
+        "magnetometer driver: simulated, replayed or ROS 2 field -> calibrated body-frame field";
+    s.params = commonParams("mag", {"sim", "replay", "ros2"}, kFields);
     s.check = checkSource;
-    s.subscribes_by_name = vehicleTimeTopics;
+    s.subscribes_by_name = driverSubscriptions;
     for (auto& p : TriadCalibrationBlock::params("iron", "uT", "hard iron (bias) / soft iron (S)"))
       s.params.push_back(p);
     s.params.push_back(ParamSpec::Double("noise_std_uT", 0.1)
@@ -52,7 +55,12 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
     skip_repeated_ = p.getBool("skip_repeated");
     const auto& units = p.getMap("units");
     const double fm = unitFactor("mag", units.count("mag") ? units.at("mag") : "uT");
-    if (source() == "sim") {
+    if (live()) {
+      const std::string topic = rosTopic();
+      subscribeTopic<sensor_msgs::msg::MagneticField>(
+          topic, rosQos(),
+          [this, topic](const sensor_msgs::msg::MagneticField& m) { fromRos(topic, m); });
+    } else if (source() == "sim") {
       const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.mag);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
@@ -65,6 +73,36 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
   }
 
  private:
+  // Source ros2, on the strand: sensor_msgs/MagneticField (T, FLU) -> calibrated uT, FRD.
+  void fromRos(const std::string& topic, const sensor_msgs::msg::MagneticField& in) {
+    int64_t t = 0;
+    if (!rosSampleTime(in.header(), topic, &t)) return;
+    if (!ros2::finite(in.magnetic_field())) {
+      reject("non_finite", topic + ": magnetic_field is not finite");
+      return;
+    }
+    const auto k = ros2::covarianceKind(in.magnetic_field_covariance());
+    if (k == ros2::CovarianceKind::kMalformed) {
+      reject("bad_covariance",
+             topic + ": a covariance with a non-finite element or a negative variance");
+      return;
+    }
+    const Eigen::Vector3d m = nav::ros::fluFromFrd() * ros2::toVec(in.magnetic_field()) * 1e6;
+    if (m.cwiseAbs().maxCoeff() > max_field_) {
+      reject("implausible", topic + ": field beyond max_field_uT");
+      return;
+    }
+    rosAccepted(t);
+    t_ns_ = t;
+    field_b_ = mounting() * iron_.apply(m, NAN);
+    ros_cov_ = Eigen::Matrix3d::Identity() * var_;  // unknown (zeros) or not provided: the model
+    if (k == ros2::CovarianceKind::kProvided)
+      ros_cov_ = nav::ros::rotateCovariance<3>(
+          mounting(),
+          ros2::covarianceFromRos(in.magnetic_field_covariance(), nav::ros::fluFromFrd()) * 1e12);
+    publishPrepared();
+  }
+
   bool produce(int64_t* available_ns) override {
     Eigen::Vector3d m;
     for (;;) {
@@ -107,6 +145,9 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
     msg_.field_uT().z(field_b_.z());
     std::array<double, 9> c{};
     c[0] = c[4] = c[8] = var_;
+    if (live())
+      for (int i = 0; i < 9; ++i)
+        c[static_cast<std::size_t>(i)] = ros_cov_(i / 3, i % 3);
     msg_.covariance(c);
     out_.publish(msg_);
   }
@@ -117,6 +158,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
   double max_field_ = 10000;
   int64_t repeated_ = 0;
   Eigen::Vector3d prev_raw_, field_b_;
+  Eigen::Matrix3d ros_cov_ = Eigen::Matrix3d::Zero();
   std::optional<sim::MagSim> sim_;
   std::unique_ptr<sensorlog::TableReader> table_;
   std::vector<double> row_;

@@ -16,7 +16,8 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::ParamSpec;
 
-// The topics `record` names (resolved), or every published topic for "all".
+// The topics `record` names (resolved), or every published topic for "all" but the ROS 2 ones
+// (mirrors of the framework's own streams, with no sensor-log form: MCAP is their log).
 std::vector<std::string> recordedTopics(const runtime::LaunchConfig& cfg, const std::string& inst) {
   std::vector<std::string> topics;
   const std::string want = cfg.components.at(inst).params.getString("record");
@@ -24,7 +25,8 @@ std::vector<std::string> recordedTopics(const runtime::LaunchConfig& cfg, const 
     std::set<std::string> published;
     for (const auto& [name, cc] : cfg.components)
       for (const auto& b : cc.topics)
-        if (b.direction == Direction::kPublish) published.insert(b.topic);
+        if (b.direction == Direction::kPublish && !runtime::isRos2Type(b.type_name))
+          published.insert(b.topic);
     topics.assign(published.begin(), published.end());
   } else {
     for (const auto& t : runtime::splitList(want))
@@ -40,7 +42,7 @@ ComponentSpec describe() {
   s.params = {
       ParamSpec::String("record", "all")
           .doc("comma-separated topics (relative to the vehicle, or /absolute) published by "
-               "this launch file's components, or all"),
+               "this launch file's components, or all (every topic but those of ROS 2 types)"),
       ParamSpec::String("output_dir", "runs")
           .outputPath()
           .validatedBy([](const std::string& p) -> std::string {
@@ -88,7 +90,8 @@ ComponentSpec describe() {
     std::set<std::string> published;
     for (const auto& [name, cc] : cfg.components)
       for (const auto& b : cc.topics)
-        if (b.direction == Direction::kPublish) published.insert(b.topic);
+        if (b.direction == Direction::kPublish && !runtime::isRos2Type(b.type_name))
+          published.insert(b.topic);
     for (const auto& t : recordedTopics(cfg, instance))
       if (!published.count(t)) {
         std::string known;

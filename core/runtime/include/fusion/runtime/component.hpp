@@ -49,10 +49,13 @@ class Publisher {
   Publisher() = default;
   /// Sets the header's seq (per publisher, from 0) and source (the component's instance name),
   /// then writes. The sample time header.stamp_ns is the caller's: sample time, not now.
-  /// `samples`: how many samples the message carries (a batch), for flow control.
+  /// `samples`: how many samples the message carries (a batch), for flow control. A ROS 2
+  /// message goes as it is (its header has neither field).
   bool publish(T& sample, int samples = 1) {
-    sample.header().seq(seq_++);
-    sample.header().source(*source_);
+    if constexpr (WireTraits<T>::fusion_header) {
+      sample.header().seq(seq_++);
+      sample.header().source(*source_);
+    }
     bool ok;
     {
       // In-process subscribers whose queue this fills hold the caller back here (strand.hpp).

@@ -19,6 +19,7 @@ struct WireTraits;  // specialized for every type of the contract
   template <>                                               \
   struct WireTraits<::fusion::msg::T> {                     \
     static constexpr const char* name = "fusion::msg::" #T; \
+    static constexpr bool fusion_header = true;             \
   };
 FUSION_WIRE_TYPE(Imu)
 FUSION_WIRE_TYPE(MagneticField)
@@ -38,6 +39,7 @@ FUSION_WIRE_TYPE(Heartbeat)
   template <>                                                        \
   struct WireTraits<::PKG::msg::T> {                                 \
     static constexpr const char* name = #PKG "::msg::dds_::" #T "_"; \
+    static constexpr bool fusion_header = false;                     \
   };
 FUSION_ROS2_TYPE(sensor_msgs, Imu)
 FUSION_ROS2_TYPE(sensor_msgs, MagneticField)

@@ -1,0 +1,2 @@
+fusion_component(ros2_bridge ros2_bridge.cpp)
+target_link_libraries(fusion_component_ros2_bridge PUBLIC fusion_component_common)

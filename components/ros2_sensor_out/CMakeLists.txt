@@ -1,0 +1,2 @@
+fusion_component(ros2_sensor_out ros2_sensor_out.cpp)
+target_link_libraries(fusion_component_ros2_sensor_out PUBLIC fusion_component_common)

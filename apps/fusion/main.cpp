@@ -376,11 +376,17 @@ int cmdComponents(const Args& a) {
                 range.c_str(), p.unit.c_str(), p.description.c_str());
   }
   std::printf("\ntopics:\n");
-  for (const auto& t : s->topics)
-    std::printf("  %-12s %-9s %-28s <vehicle>/%-20s qos %-8s %s\n", t.role.c_str(),
+  for (const auto& t : s->topics) {
+    // A ROS 2 type's topic is a ROS 2 name: DDS rt/..., absolute or in the vehicle's namespace.
+    const bool ros2 = rt::isRos2Type(t.type_name);
+    const std::string topic = !ros2                       ? "<vehicle>/" + t.default_topic
+                              : t.default_topic[0] == '/' ? "rt" + t.default_topic
+                                                          : "rt/<vehicle>/" + t.default_topic;
+    std::printf("  %-12s %-9s %-28s %-30s qos %-8s %s\n", t.role.c_str(),
                 t.direction == rt::Direction::kPublish ? "publish" : "subscribe",
-                t.type_name.c_str(), t.default_topic.c_str(), rt::toString(t.qos),
+                t.type_name.c_str(), topic.c_str(), ros2 ? "ros2" : rt::toString(t.qos),
                 t.description.c_str());
+  }
   std::printf("  %-12s %-9s %-28s <vehicle>/%-20s qos %-8s %s\n", "heartbeat", "publish",
               rt::WireTraits<fusion::msg::Heartbeat>::name, "{instance}/heartbeat", "health",
               "liveness, health status and counters (every heartbeat_period_s)");

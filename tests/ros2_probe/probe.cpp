@@ -20,6 +20,10 @@
 // stamp. The vehicle must refuse each (its estimates equal the reference's, checked by the
 // caller) and count it by reason: the probe reads the counts from /diagnostics.
 //
+// With ROS2_PROBE_REALTIME=1 in the environment it plays the samples at their own pace (real
+// time) instead of as fast as acknowledged, and prints the latency from writing an IMU sample
+// to receiving the Odometry of the same stamp (median, p99): the hop ROS 2 input -> fused output.
+//
 // usage: ros2_probe DOMAIN LOG_FOLDER OUT_FOLDER NAMESPACE
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -129,6 +133,7 @@ bool decode(const std::vector<unsigned char>& bytes, T* out) {
 struct Captured {
   std::mutex m;
   std::vector<std::vector<unsigned char>> samples;
+  std::vector<std::chrono::steady_clock::time_point> at;  // when each came
 };
 class Keep : public fdds::DataReaderListener {
  public:
@@ -140,6 +145,7 @@ class Keep : public fdds::DataReaderListener {
       if (info.valid_data) {
         std::lock_guard<std::mutex> lock(c_->m);
         c_->samples.push_back(b.data);
+        c_->at.push_back(std::chrono::steady_clock::now());
       }
   }
 
@@ -348,10 +354,15 @@ int main(int argc, char** argv) {
   }
 
   // The drivers: every sample in time order, FRD -> FLU (y, z negated), NED -> ENU.
+  const bool realtime = std::getenv("ROS2_PROBE_REALTIME") != nullptr;
+  std::map<int64_t, std::chrono::steady_clock::time_point> imu_written;
+  const auto play0 = std::chrono::steady_clock::now();
+  const double first_t = imu.empty() ? 0 : imu[0][0];
   std::size_t i = 0, m = 0, g = 0;
   int since_ack = 0;
   const eprosima::fastrtps::Duration_t ack_wait(10, 0);
   auto settle = [&](fdds::DataWriter* w) {
+    if (realtime) return;
     if (++since_ack >= 4) {  // before keep-last 10 could overwrite an unacknowledged sample
       for (fdds::DataWriter* x : {w_imu, w_mag, w_fix, w_vel})
         x->wait_for_acknowledgments(ack_wait);
@@ -389,8 +400,12 @@ int main(int argc, char** argv) {
   while (i < imu.size() || m < mag.size() || g < gnss.size()) {
     const double ti = i < imu.size() ? imu[i][0] : 1e300, tm = m < mag.size() ? mag[m][0] : 1e300,
                  tg = g < gnss.size() ? gnss[g][0] : 1e300;
+    if (realtime)
+      std::this_thread::sleep_until(
+          play0 + std::chrono::nanoseconds(static_cast<int64_t>(std::min({ti, tm, tg}) - first_t)));
     if (ti <= tm && ti <= tg) {
       const auto& r = imu[i++];
+      if (realtime) imu_written[static_cast<int64_t>(r[0])] = std::chrono::steady_clock::now();
       sensor_msgs::msg::Imu s;
       s.header().stamp(stamp(static_cast<int64_t>(r[0])));
       s.header().frame_id("imu_link");
@@ -475,6 +490,28 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 
+  if (realtime) {  // IMU written -> Odometry of its stamp received
+    std::vector<double> lat_us;
+    std::lock_guard<std::mutex> lock(outs[0]->captured.m);
+    for (std::size_t k = 0; k < outs[0]->captured.samples.size(); ++k) {
+      nav_msgs::msg::Odometry o;
+      if (!decode<nav_msgs::msg::Odometry, nav_msgs::msg::OdometryPubSubType>(
+              outs[0]->captured.samples[k], &o))
+        continue;
+      auto it = imu_written.find(ns(o.header().stamp()));
+      if (it != imu_written.end())
+        lat_us.push_back(
+            std::chrono::duration<double, std::micro>(outs[0]->captured.at[k] - it->second)
+                .count());
+    }
+    std::sort(lat_us.begin(), lat_us.end());
+    if (!lat_us.empty())
+      std::printf(
+          "probe: latency /imu/data -> Odometry of the same stamp: %zu samples, median "
+          "%.0f us, p90 %.0f us, p99 %.0f us\n",
+          lat_us.size(), lat_us[lat_us.size() / 2], lat_us[lat_us.size() * 9 / 10],
+          lat_us[lat_us.size() * 99 / 100]);
+  }
   bool ok = true;
   for (auto& o : outs) {
     std::vector<std::vector<unsigned char>> samples;

@@ -44,3 +44,9 @@ add_executable(bench_ahrs bench_ahrs.cpp)
 target_link_libraries(bench_ahrs PRIVATE fusion::nav benchmark::benchmark)
 target_compile_definitions(bench_ahrs PRIVATE FUSION_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 fusion_warnings(bench_ahrs)
+
+# IMU sample -> fused state now, ROS 2 path beside the native one, one run (prints figures):
+# build/bin/bench_ros2_hop LOG_FOLDER (a run folder of tests/launch/ros2_reference.yaml)
+add_executable(bench_ros2_hop bench_ros2_hop.cpp)
+target_link_libraries(bench_ros2_hop PRIVATE fusion::runtime fastrtps)
+fusion_warnings(bench_ros2_hop)

@@ -8,7 +8,7 @@ find_package(OpenSSL REQUIRED)  # DDS-Security checks (security.cpp); Fast DDS n
 fusion_library(
   NAME runtime
   SOURCES src/log.cpp src/clock.cpp src/strand.cpp src/timer.cpp src/schema.cpp
-          src/participant.cpp src/wire_types.cpp src/launch.cpp src/node.cpp
+          src/participant.cpp src/wire_types.cpp src/wire_print_ros2.cpp src/launch.cpp src/node.cpp
           src/supervisor.cpp src/security.cpp src/thread_id_cache.cpp
   PUBLIC_DEPS fusion::msgs
   PRIVATE_DEPS fastrtps yaml-cpp OpenSSL::Crypto ${CMAKE_DL_LIBS})

@@ -23,7 +23,7 @@ endforeach()
 # Runtime unit tests (no DDS traffic): strand, timers, schema, launch-file validation, the
 # thread-id cache.
 get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
-foreach(t test_runtime_core test_launch_validation test_thread_id_cache)
+foreach(t test_runtime_core test_launch_validation test_thread_id_cache test_ros2_wire)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE fusion::runtime ${fusion_components} GTest::gtest_main)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -10,7 +10,7 @@
 # drivers' topics. Run it (the drive at 10x: 30 s):
 #   build/bin/fusion launch launch_configs/demo_ros2.yaml --idle 2
 #   build/bin/fusion topics          # while it runs: rt/imu/data sensor_msgs::msg::dds_::Imu_ ...
-#   build/bin/fusion echo rt/demo/odometry/filtered --count 2
+#   build/bin/fusion echo /demo/odometry/filtered --count 2   # a ROS 2 name: DDS rt/...
 vehicle: demo
 components:
   sim_imu: {type: imu, topics: {out: sim/imu},

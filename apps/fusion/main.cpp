@@ -220,7 +220,9 @@ secured vehicle shows nothing to a participant without credentials.
 
 Waits up to --wait seconds (default 5) for a writer on TOPIC (e.g. demo/imu), learns its type
 from discovery, and prints each sample on one line until N samples (default: no limit), S
-seconds (default: no limit) or SIGINT. Works for every wire type of fusion.
+seconds (default: no limit) or SIGINT. Works for every wire type of fusion and the ROS 2
+standard messages it speaks; a ROS 2 name (/demo/odometry/filtered) is its DDS topic
+(rt/demo/odometry/filtered).
 --launch FILE: as for `fusion topics` (credentials of a secured vehicle).
 )"},
     {"security", R"(usage: fusion security init FILE --out DIR [--days N] [--set KEY=VALUE]...
@@ -474,7 +476,10 @@ int cmdTopics(const Args& a) {
 int cmdEcho(const Args& a) {
   if (a.positional.size() != 1) throw std::invalid_argument("echo needs exactly one TOPIC");
   rt::blockTerminationSignals();
-  const std::string topic = a.positional[0];
+  // A ROS 2 name (/imu/data) is the DDS topic rt/imu/data, as ROS 2 maps it.
+  const std::string topic = !a.positional[0].empty() && a.positional[0][0] == '/'
+                                ? "rt" + a.positional[0]
+                                : a.positional[0];
   const double wait = number(a, "wait", 5.0), duration = number(a, "duration", 0);
   const long count = static_cast<long>(number(a, "count", 0));
   const Where where = inspectFrom(a);

@@ -24,8 +24,13 @@
 // time) instead of as fast as acknowledged, and prints the latency from writing an IMU sample
 // to receiving the Odometry of the same stamp (median, p99): the hop ROS 2 input -> fused output.
 //
+// It also reads ros_discovery_info, as `ros2 node list` does: the vehicle's components must be
+// ROS 2 nodes /NAMESPACE/<instance>, the bridge's writers among them the Odometry writer it
+// matched.
+//
 // usage: ros2_probe DOMAIN LOG_FOLDER OUT_FOLDER NAMESPACE
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/rtps/common/InstanceHandle.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -337,6 +342,20 @@ int main(int argc, char** argv) {
   reader("navsatfix", "sensor_msgs::msg::dds_::NavSatFix_", "rt/" + ns_name + "/fix/filtered");
   reader("tf", "tf2_msgs::msg::dds_::TFMessage_", "rt/tf");
   reader("diagnostics", "diagnostic_msgs::msg::dds_::DiagnosticArray_", "rt/diagnostics");
+  // ros_discovery_info: reliable, transient local, keep-last 1 (rmw_dds_common's QoS).
+  Captured discovery;
+  Keep discovery_listener(&discovery);
+  {
+    fdds::TypeSupport ts(new RawType("rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"));
+    ts.register_type(lp);
+    fdds::DataReaderQos dq = rq;
+    dq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    dq.history().depth = 1;
+    sub->create_datareader(lp->create_topic("ros_discovery_info",
+                                            "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_",
+                                            fdds::TOPIC_QOS_DEFAULT),
+                           dq, &discovery_listener);
+  }
 
   // The vehicle's readers first (a volatile writer's samples before a match are lost).
   const auto t0 = std::chrono::steady_clock::now();
@@ -352,6 +371,53 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
+
+  // The vehicle as ROS 2 nodes: every component a node of the namespace, the bridge's writers
+  // among them the Odometry writer the probe's reader matched.
+  bool nodes_ok = false;
+  std::string nodes_seen;
+  for (int tries = 0; tries < 100 && !nodes_ok; ++tries) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::vector<std::vector<unsigned char>> infos;
+    {
+      std::lock_guard<std::mutex> lock(discovery.m);
+      infos = discovery.samples;
+    }
+    // The Odometry writer the probe's reader matched (Fast DDS 2.9 reports it in the matched
+    // status; get_matched_publications is not implemented there).
+    fdds::SubscriptionMatchedStatus matched;
+    outs[0]->reader->get_subscription_matched_status(matched);
+    std::vector<std::array<unsigned char, 16>> odom_writers;
+    if (matched.total_count > 0) {
+      eprosima::fastrtps::rtps::GUID_t g;
+      eprosima::fastrtps::rtps::iHandle2GUID(g, matched.last_publication_handle);
+      std::array<unsigned char, 16> b{};
+      std::memcpy(b.data(), g.guidPrefix.value, 12);
+      std::memcpy(b.data() + 12, g.entityId.value, 4);
+      odom_writers.push_back(b);
+    }
+    bool imu_node = false, bridge_node = false;
+    nodes_seen.clear();
+    for (const auto& bytes : infos) {
+      rmw_dds_common::msg::ParticipantEntitiesInfo info;
+      if (!decode<rmw_dds_common::msg::ParticipantEntitiesInfo,
+                  rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>(bytes, &info))
+        continue;
+      for (const auto& n : info.node_entities_info_seq()) {
+        const std::string space = n.node_namespace().to_string(), name = n.node_name().to_string();
+        nodes_seen += " " + space + "/" + name;
+        if (space != "/" + ns_name) continue;
+        if (name == "imu" && !n.reader_gid_seq().empty()) imu_node = true;
+        if (name == "bridge")
+          for (const auto& w : n.writer_gid_seq())
+            for (const auto& o : odom_writers)
+              if (std::equal(o.begin(), o.end(), w.data().begin())) bridge_node = true;
+      }
+    }
+    nodes_ok = imu_node && bridge_node;
+  }
+  std::printf("probe: %s ros_discovery_info: ROS 2 nodes%s\n", nodes_ok ? "OK  " : "FAIL",
+              nodes_seen.c_str());
 
   // The drivers: every sample in time order, FRD -> FLU (y, z negated), NED -> ENU.
   const bool realtime = std::getenv("ROS2_PROBE_REALTIME") != nullptr;
@@ -512,7 +578,7 @@ int main(int argc, char** argv) {
           lat_us.size(), lat_us[lat_us.size() / 2], lat_us[lat_us.size() * 9 / 10],
           lat_us[lat_us.size() * 99 / 100]);
   }
-  bool ok = true;
+  bool ok = nodes_ok;
   for (auto& o : outs) {
     std::vector<std::vector<unsigned char>> samples;
     {

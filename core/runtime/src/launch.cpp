@@ -94,6 +94,13 @@ QosSettings ros2Qos(Direction direction) {
   return q;
 }
 
+bool usesRos2(const LaunchConfig& cfg) {
+  for (const auto& [name, cc] : cfg.components)
+    for (const auto& b : cc.topics)
+      if (isRos2Type(b.type_name)) return true;
+  return false;
+}
+
 namespace {
 
 // Names are checked by hand, not with std::regex: libstdc++'s regex recurses per character and a

@@ -35,6 +35,7 @@ class CountingWriter : public TopicWriter {
   const std::string& topic() const override { return w_->topic(); }
   int historyDepth() const override { return w_->historyDepth(); }
   void close() override { w_->close(); }
+  Guid guid() const override { return w_->guid(); }
 
  private:
   std::unique_ptr<TopicWriter> w_;
@@ -130,6 +131,17 @@ class ComponentHost {
     }
     matched_[role] = [w] { return w->matchedReaders(); };
     return w;
+  }
+
+  // The GUIDs of the component's DDS readers and writers (its heartbeat's included): what a
+  // ROS 2 node of this name holds (ros_discovery_info).
+  void entities(std::vector<Guid>* readers, std::vector<Guid>* writers) const {
+    for (const auto& r : readers_)
+      readers->push_back(r->guid());
+    std::lock_guard<std::mutex> lock(writers_mutex_);
+    for (const auto& w : writers_)
+      writers->push_back(w->guid());
+    if (heartbeat_) writers->push_back(heartbeat_->guid());
   }
 
   // Topics of this component's writers with samples a matched reader has not acknowledged.
@@ -646,6 +658,40 @@ void Node::start() {
       throw std::runtime_error(what);
     }
   }
+  announceRos2Nodes();
+}
+
+// A vehicle that speaks ROS 2 shows its components as ROS 2 nodes, as a ROS 2 participant does
+// (rmw_dds_common): one ParticipantEntitiesInfo per participant on ros_discovery_info, each
+// component a node /<vehicle>/<instance> with the GUIDs of its readers and writers; `ros2 node
+// list` reads it. Reliable, transient local, keep-last 1, as rmw_dds_common's.
+void Node::announceRos2Nodes() {
+  if (!usesRos2(config_)) return;
+  auto gid = [](const Guid& g) {
+    rmw_dds_common::msg::Gid x;
+    std::array<uint8_t, 24> d{};
+    std::copy(g.begin(), g.end(), d.begin());
+    x.data(d);
+    return x;
+  };
+  rmw_dds_common::msg::ParticipantEntitiesInfo info;
+  info.gid(gid(participant_->guid()));
+  for (const auto& h : hosts_) {
+    rmw_dds_common::msg::NodeEntitiesInfo n;
+    n.node_namespace("/" + config_.vehicle);
+    n.node_name(h->config().name);
+    std::vector<Guid> readers, writers;
+    h->entities(&readers, &writers);
+    for (const auto& r : readers)
+      n.reader_gid_seq().push_back(gid(r));
+    for (const auto& w : writers)
+      n.writer_gid_seq().push_back(gid(w));
+    info.node_entities_info_seq().push_back(n);
+  }
+  ros_discovery_ = participant_->createWriter(
+      kRos2DiscoveryTopic, WireTraits<rmw_dds_common::msg::ParticipantEntitiesInfo>::name,
+      defaultQos(QosRole::kHealth));
+  ros_discovery_->write(&info);
 }
 
 // Stops every component (no callback runs after) and keeps their end-of-run verdicts: the
@@ -670,6 +716,7 @@ void Node::stop() {
   started_ = false;
   stopComponents();
   hosts_.clear();  // readers, writers and components go before the participant
+  ros_discovery_.reset();
   executor_.reset();
   timers_.reset();
   participant_.reset();
@@ -687,6 +734,7 @@ void Node::abandon() {
   hosts_.clear();
   (void)executor_.release();
   (void)timers_.release();
+  (void)ros_discovery_.release();
   (void)participant_.release();
 }
 

@@ -13,6 +13,7 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -105,6 +106,13 @@ constexpr uint32_t kLargeType = 256 * 1024;
 bool isIPv4(const std::string& s) {
   in_addr a{};
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
+}
+
+Guid toGuid(const eprosima::fastrtps::rtps::GUID_t& g) {
+  Guid out{};
+  std::memcpy(out.data(), g.guidPrefix.value, 12);
+  std::memcpy(out.data() + 12, g.entityId.value, 4);
+  return out;
 }
 
 Duration_t toDuration(int64_t ns) {
@@ -259,6 +267,10 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   bool write(const void* sample) override {
     return writer_ && writer_->write(const_cast<void*>(sample));
   }
+  Guid guid() const override {
+    std::lock_guard<std::mutex> lock(close_mutex_);
+    return writer_ ? toGuid(writer_->guid()) : Guid{};
+  }
   // Also asked from another thread (Node::unacknowledged) than the one that writes and closes.
   // A zero-timeout query while the writer's own thread waits does not block: it is "not yet".
   bool waitForAcknowledgments(int64_t timeout_ns) override {
@@ -290,7 +302,7 @@ class WriterImpl final : public TopicWriter, public fdds::DataWriterListener, En
   fdds::DataWriter* writer_ = nullptr;
 
  private:
-  std::mutex close_mutex_;
+  mutable std::mutex close_mutex_;
   std::shared_ptr<Participant::Impl> p_;
   std::string topic_;
   int depth_;
@@ -314,6 +326,10 @@ class ReaderImpl final : public TopicReader, public fdds::DataReaderListener, En
     }
   }
   int matchedWriters() const override { return matched_.load(); }
+  Guid guid() const override {
+    const fdds::DataReader* r = reader_.load();
+    return r ? toGuid(r->guid()) : Guid{};
+  }
   const std::string& topic() const override { return topic_; }
   // The writers that left since the reader last had one whose participant was dropped: asked
   // when needed, so the order of Fast DDS's two callbacks (the unmatch, the participant's drop)
@@ -638,6 +654,10 @@ Participant::~Participant() {
   impl_->participant->set_listener(nullptr);
   impl_->participant->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+}
+
+Guid Participant::guid() const {
+  return toGuid(impl_->participant->guid());
 }
 
 int Participant::domain() const {

@@ -66,6 +66,7 @@ std::map<std::string, NodeTopics> topicGraph(const LaunchConfig& cfg) {
       t.subscribe.insert(cc.by_name_subscriptions.begin(), cc.by_name_subscriptions.end());
       if (cc.heartbeat_period_s > 0) t.publish.insert(cc.heartbeat_topic);
     }
+    if (usesRos2(cfg)) t.publish.insert(kRos2DiscoveryTopic);  // Node::announceRos2Nodes
   }
   return g;
 }

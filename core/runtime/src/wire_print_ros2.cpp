@@ -146,4 +146,13 @@ std::string print(const diagnostic_msgs::msg::DiagnosticArray& m) {
   return os.str();
 }
 
+std::string print(const rmw_dds_common::msg::ParticipantEntitiesInfo& m) {
+  std::ostringstream os;
+  os << "nodes=" << m.node_entities_info_seq().size();
+  for (const auto& n : m.node_entities_info_seq())
+    os << "\n  " << n.node_namespace() << (n.node_namespace() == "/" ? "" : "/") << n.node_name()
+       << " readers=" << n.reader_gid_seq().size() << " writers=" << n.writer_gid_seq().size();
+  return os.str();
+}
+
 }  // namespace fusion::runtime

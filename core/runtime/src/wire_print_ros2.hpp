@@ -21,5 +21,6 @@ std::string print(const geometry_msgs::msg::TransformStamped& m);
 std::string print(const nav_msgs::msg::Odometry& m);
 std::string print(const tf2_msgs::msg::TFMessage& m);
 std::string print(const diagnostic_msgs::msg::DiagnosticArray& m);
+std::string print(const rmw_dds_common::msg::ParticipantEntitiesInfo& m);
 
 }  // namespace fusion::runtime

@@ -183,6 +183,10 @@ HeaderView headerOf(const T& m) {
   return view(m.header());
 }
 template <>
+HeaderView headerOf(const rmw_dds_common::msg::ParticipantEntitiesInfo&) {
+  return {0, nullptr};
+}
+template <>
 HeaderView headerOf(const tf2_msgs::msg::TFMessage& m) {
   return m.transforms().empty() ? HeaderView{0, nullptr} : view(m.transforms()[0].header());
 }
@@ -235,6 +239,8 @@ const std::map<std::string, Entry>& table() {
       ros2<tf2_msgs::msg::TFMessage, tf2_msgs::msg::TFMessagePubSubType>(),
       ros2<diagnostic_msgs::msg::DiagnosticArray,
            diagnostic_msgs::msg::DiagnosticArrayPubSubType>(),
+      ros2<rmw_dds_common::msg::ParticipantEntitiesInfo,
+           rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>(),
   };
   return t;
 }

@@ -185,5 +185,10 @@ std::string resolveRos2Topic(const std::string& name, const std::string& vehicle
 /// (it matches reliable and best-effort writers: the default and the sensor-data profiles),
 /// keep-last 100. No partition (ROS 2 uses none).
 QosSettings ros2Qos(Direction direction);
+/// Where a ROS 2 participant says which ROS 2 nodes it holds (rmw_dds_common).
+inline constexpr const char* kRos2DiscoveryTopic = "ros_discovery_info";
+/// True when a component of the file has a topic of a ROS 2 type: its nodes then announce their
+/// components as ROS 2 nodes on kRos2DiscoveryTopic.
+bool usesRos2(const LaunchConfig& cfg);
 
 }  // namespace fusion::runtime

@@ -100,7 +100,9 @@ class Node {
   WallClock wall_clock_;
   const Clock* clock_;
   bool rejoin_ = false;
+  void announceRos2Nodes();
   std::unique_ptr<Participant> participant_;
+  std::unique_ptr<TopicWriter> ros_discovery_;  // ros_discovery_info (announceRos2Nodes)
   std::unique_ptr<TimerService> timers_;
   std::unique_ptr<Executor> executor_;  // runs every component's strand (strand.hpp)
   std::vector<std::unique_ptr<ComponentHost>> hosts_;

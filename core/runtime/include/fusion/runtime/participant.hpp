@@ -7,6 +7,7 @@
 // with 127.0.0.1 as the only initial peer and no multicast at all, so nothing leaves loopback
 // unless a launch file names other interfaces, peers or a discovery server.
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -64,9 +65,14 @@ struct TopicEvent {
 };
 const char* toString(TopicEvent::Kind k);
 
+/// A DDS entity's GUID: its participant's 12-byte prefix, then its 4-byte entity id.
+using Guid = std::array<uint8_t, 16>;
+
 class TopicWriter {
  public:
   virtual ~TopicWriter() = default;
+  /// The DDS writer's GUID (zeros once closed).
+  virtual Guid guid() const { return {}; }
   /// Publishes a sample of the writer's type; false when DDS refused it.
   virtual bool write(const void* sample) = 0;
   /// Blocks until every matched reliable reader has acknowledged every sample written, or the
@@ -86,6 +92,7 @@ class TopicWriter {
 class TopicReader {
  public:
   virtual ~TopicReader() = default;
+  virtual Guid guid() const { return {}; }
   virtual int matchedWriters() const = 0;
   /// 1 when the writer whose leaving took this reader to no writer left without its stream
   /// ending: its participant was dropped (its lease expired: the process was killed or stopped
@@ -139,6 +146,8 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   int domain() const;
+  /// The DDS participant's GUID.
+  Guid guid() const;
 
   std::unique_ptr<TopicWriter> createWriter(const std::string& topic, const std::string& type_name,
                                             const QosSettings& qos,

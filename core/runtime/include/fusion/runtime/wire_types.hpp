@@ -55,6 +55,7 @@ FUSION_ROS2_TYPE(geometry_msgs, TransformStamped)
 FUSION_ROS2_TYPE(nav_msgs, Odometry)
 FUSION_ROS2_TYPE(tf2_msgs, TFMessage)
 FUSION_ROS2_TYPE(diagnostic_msgs, DiagnosticArray)
+FUSION_ROS2_TYPE(rmw_dds_common, ParticipantEntitiesInfo)
 #undef FUSION_ROS2_TYPE
 
 /// Names of every wire type (for validation and `fusion components`).

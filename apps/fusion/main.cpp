@@ -379,11 +379,8 @@ int cmdComponents(const Args& a) {
   }
   std::printf("\ntopics:\n");
   for (const auto& t : s->topics) {
-    // A ROS 2 type's topic is a ROS 2 name: DDS rt/..., absolute or in the vehicle's namespace.
     const bool ros2 = rt::isRos2Type(t.type_name);
-    const std::string topic = !ros2                       ? "<vehicle>/" + t.default_topic
-                              : t.default_topic[0] == '/' ? "rt" + t.default_topic
-                                                          : "rt/<vehicle>/" + t.default_topic;
+    const std::string topic = rt::topicPattern(t.type_name, t.default_topic);
     std::printf("  %-12s %-9s %-28s %-30s qos %-8s %s\n", t.role.c_str(),
                 t.direction == rt::Direction::kPublish ? "publish" : "subscribe",
                 t.type_name.c_str(), topic.c_str(), ros2 ? "ros2" : rt::toString(t.qos),

@@ -2,33 +2,28 @@
 
 #include <cmath>
 
+#include "wire_eigen.hpp"
+
 namespace fusion::components::ros2 {
 
 namespace {
 using nav::ros::enuFromNed;
 using nav::ros::fluFromFrd;
 
-Mat3 fromArray(const std::array<double, 9>& c) {
-  Mat3 m;
-  for (int i = 0; i < 9; ++i)
-    m(i / 3, i % 3) = c[static_cast<std::size_t>(i)];
-  return m;
+geometry_msgs::msg::Quaternion rosQuat(const nav::Quat& q) {
+  geometry_msgs::msg::Quaternion o;
+  o.x(q.x());
+  o.y(q.y());
+  o.z(q.z());
+  o.w(q.w());
+  return o;
 }
-std::array<double, 9> toArray(const Mat3& m) {
-  std::array<double, 9> c{};
-  for (int i = 0; i < 9; ++i)
-    c[static_cast<std::size_t>(i)] = m(i / 3, i % 3);
-  return c;
-}
-geometry_msgs::msg::Vector3 vec(const Vec3& v) {
+geometry_msgs::msg::Vector3 rosVec(const Vec3& v) {
   geometry_msgs::msg::Vector3 o;
   o.x(v.x());
   o.y(v.y());
   o.z(v.z());
   return o;
-}
-Vec3 fromMsg(const msg::Vector3& v) {
-  return Vec3(v.x(), v.y(), v.z());
 }
 void header(int64_t t_ns, const std::string& frame_id, std_msgs::msg::Header* h) {
   h->stamp(runtime::rosTime(t_ns));
@@ -67,19 +62,15 @@ CovarianceKind covarianceKind(const std::array<double, 9>& c) {
 }
 
 Mat3 covarianceFromRos(const std::array<double, 9>& c, const Mat3& R) {
-  return nav::ros::rotateCovariance<3>(R, fromArray(c));
+  return nav::ros::rotateCovariance<3>(R, mat(c));
 }
 
 std::array<double, 9> covarianceToRos(const Mat3& P, const Mat3& R) {
-  return toArray(nav::ros::rotateCovariance<3>(R, P));
+  return array9(nav::ros::rotateCovariance<3>(R, P));
 }
 
 bool finite(const geometry_msgs::msg::Vector3& v) {
   return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
-}
-
-Vec3 toVec(const geometry_msgs::msg::Vector3& v) {
-  return Vec3(v.x(), v.y(), v.z());
 }
 
 void toRos(const msg::Imu& in, const std::string& frame_id, sensor_msgs::msg::Imu* out) {
@@ -88,19 +79,19 @@ void toRos(const msg::Imu& in, const std::string& frame_id, sensor_msgs::msg::Im
   std::array<double, 9> none{};
   none[0] = -1;
   out->orientation_covariance(none);
-  out->angular_velocity(vec(fluFromFrd() * fromMsg(in.angular_rate_radps())));
-  out->linear_acceleration(vec(fluFromFrd() * fromMsg(in.specific_force_mps2())));
+  out->angular_velocity(rosVec(fluFromFrd() * vec(in.angular_rate_radps())));
+  out->linear_acceleration(rosVec(fluFromFrd() * vec(in.specific_force_mps2())));
   out->angular_velocity_covariance(
-      covarianceToRos(fromArray(in.angular_rate_covariance()), fluFromFrd()));
+      covarianceToRos(mat(in.angular_rate_covariance()), fluFromFrd()));
   out->linear_acceleration_covariance(
-      covarianceToRos(fromArray(in.specific_force_covariance()), fluFromFrd()));
+      covarianceToRos(mat(in.specific_force_covariance()), fluFromFrd()));
 }
 
 void toRos(const msg::MagneticField& in, const std::string& frame_id,
            sensor_msgs::msg::MagneticField* out) {
   header(in.header().stamp_ns(), frame_id, &out->header());
-  out->magnetic_field(vec(fluFromFrd() * fromMsg(in.field_uT()) * 1e-6));  // uT -> T
-  out->magnetic_field_covariance(covarianceToRos(fromArray(in.covariance()) * 1e-12, fluFromFrd()));
+  out->magnetic_field(rosVec(fluFromFrd() * vec(in.field_uT()) * 1e-6));  // uT -> T
+  out->magnetic_field_covariance(covarianceToRos(mat(in.covariance()) * 1e-12, fluFromFrd()));
 }
 
 void toRos(const msg::GnssFix& in, const std::string& frame_id, sensor_msgs::msg::NavSatFix* out) {
@@ -115,23 +106,22 @@ void toRos(const msg::GnssFix& in, const std::string& frame_id, sensor_msgs::msg
   out->latitude(in.lat_deg());
   out->longitude(in.lon_deg());
   out->altitude(in.alt_m());
-  out->position_covariance(covarianceToRos(fromArray(in.position_covariance_ned()), enuFromNed()));
+  out->position_covariance(covarianceToRos(mat(in.position_covariance_ned()), enuFromNed()));
   out->position_covariance_type(3);  // KNOWN
 }
 
 bool velocityToRos(const msg::GnssFix& in, const std::string& frame_id,
                    geometry_msgs::msg::TwistWithCovarianceStamped* out) {
-  const Vec3 v = fromMsg(in.velocity_ned_mps());
+  const Vec3 v = vec(in.velocity_ned_mps());
   if (!v.allFinite()) return false;
   header(in.header().stamp_ns(), frame_id, &out->header());
   geometry_msgs::msg::TwistWithCovariance t;
   geometry_msgs::msg::Twist tw;
-  tw.linear(vec(enuFromNed() * v));
-  tw.angular(vec(Vec3::Zero()));
+  tw.linear(rosVec(enuFromNed() * v));
+  tw.angular(rosVec(Vec3::Zero()));
   t.twist(tw);
   std::array<double, 36> c{};
-  const Mat3 P =
-      nav::ros::rotateCovariance<3>(enuFromNed(), fromArray(in.velocity_covariance_ned()));
+  const Mat3 P = nav::ros::rotateCovariance<3>(enuFromNed(), mat(in.velocity_covariance_ned()));
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       c[static_cast<std::size_t>(6 * i + j)] = P(i, j);
@@ -153,12 +143,7 @@ void toRos(const nav::ros::Odometry& o, int64_t t_ns, const std::string& frame_i
   p.y(o.position.y());
   p.z(o.position.z());
   pose.pose().position(p);
-  geometry_msgs::msg::Quaternion q;
-  q.x(o.orientation.x());
-  q.y(o.orientation.y());
-  q.z(o.orientation.z());
-  q.w(o.orientation.w());
-  pose.pose().orientation(q);
+  pose.pose().orientation(rosQuat(o.orientation));
   std::array<double, 36> pc{}, tc{};
   for (int i = 0; i < 36; ++i) {
     pc[static_cast<std::size_t>(i)] = o.pose_covariance(i / 6, i % 6);
@@ -167,10 +152,18 @@ void toRos(const nav::ros::Odometry& o, int64_t t_ns, const std::string& frame_i
   pose.covariance(pc);
   out->pose(pose);
   geometry_msgs::msg::TwistWithCovariance twist;
-  twist.twist().linear(vec(o.linear_velocity));
-  twist.twist().angular(vec(o.angular_velocity));
+  twist.twist().linear(rosVec(o.linear_velocity));
+  twist.twist().angular(rosVec(o.angular_velocity));
   twist.covariance(tc);
   out->twist(twist);
+}
+
+void toRos(const nav::ros::Odometry& o, int64_t t_ns, const std::string& frame_id,
+           const std::string& child_frame_id, geometry_msgs::msg::TransformStamped* out) {
+  header(t_ns, frame_id, &out->header());
+  out->child_frame_id(child_frame_id);
+  out->transform().translation(rosVec(o.position));
+  out->transform().rotation(rosQuat(o.orientation));
 }
 
 void navSatFix(int64_t t_ns, const nav::wgs84::Geodetic& p, const Mat3& P_ned,

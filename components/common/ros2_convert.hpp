@@ -28,7 +28,6 @@ CovarianceKind covarianceKind(const std::array<double, 9>& c);
 Mat3 covarianceFromRos(const std::array<double, 9>& c, const Mat3& R);
 std::array<double, 9> covarianceToRos(const Mat3& P, const Mat3& R);
 bool finite(const geometry_msgs::msg::Vector3& v);
-Vec3 toVec(const geometry_msgs::msg::Vector3& v);
 
 // The framework's samples as ROS 2 messages (what a ROS 2 driver would publish).
 void toRos(const msg::Imu& in, const std::string& frame_id, sensor_msgs::msg::Imu* out);
@@ -42,6 +41,9 @@ bool velocityToRos(const msg::GnssFix& in, const std::string& frame_id,
 // The fused state for ROS 2 consumers.
 void toRos(const nav::ros::Odometry& o, int64_t t_ns, const std::string& frame_id,
            const std::string& child_frame_id, nav_msgs::msg::Odometry* out);
+/// The same pose as the transform frame_id -> child_frame_id (/tf).
+void toRos(const nav::ros::Odometry& o, int64_t t_ns, const std::string& frame_id,
+           const std::string& child_frame_id, geometry_msgs::msg::TransformStamped* out);
 /// A fused position as NavSatFix (covariance ENU, type KNOWN; status FIX).
 void navSatFix(int64_t t_ns, const nav::wgs84::Geodetic& p, const Mat3& P_ned,
                const std::string& frame_id, sensor_msgs::msg::NavSatFix* out);

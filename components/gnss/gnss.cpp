@@ -10,6 +10,7 @@
 
 #include "../common/driver.hpp"
 #include "../common/ros2_convert.hpp"
+#include "../common/wire_eigen.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/scenario/scenario.hpp"
 #include "gnss_driver.hpp"
@@ -164,7 +165,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       return;
     }
     vel_t_ = rosTimeNs(m.header().stamp());
-    vel_ned_ = nav::ros::enuFromNed() * ros2::toVec(m.twist().twist().linear());
+    vel_ned_ = nav::ros::enuFromNed() * vec(m.twist().twist().linear());
     vel_cov_ = P;
     have_vel_ = true;
     if (!pending_) return;

@@ -7,6 +7,7 @@
 
 #include "../common/driver.hpp"
 #include "../common/ros2_convert.hpp"
+#include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/scenario/scenario.hpp"
 
@@ -199,8 +200,8 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
                                    "variance");
       return;
     }
-    const Eigen::Vector3d w = nav::ros::fluFromFrd() * ros2::toVec(m.angular_velocity());
-    const Eigen::Vector3d f = nav::ros::fluFromFrd() * ros2::toVec(m.linear_acceleration());
+    const Eigen::Vector3d w = nav::ros::fluFromFrd() * vec(m.angular_velocity());
+    const Eigen::Vector3d f = nav::ros::fluFromFrd() * vec(m.linear_acceleration());
     if (w.cwiseAbs().maxCoeff() > max_rate_ || f.cwiseAbs().maxCoeff() > max_force_) {
       reject("implausible", topic +
                                 ": angular rate or specific force beyond max_rate_radps / "

@@ -6,6 +6,7 @@
 
 #include "../common/driver.hpp"
 #include "../common/ros2_convert.hpp"
+#include "../common/wire_eigen.hpp"
 #include "fusion/scenario/scenario.hpp"
 
 namespace fusion::components {
@@ -87,7 +88,7 @@ class MagDriver : public PublishingDriver<msg::MagneticField> {
              topic + ": a covariance with a non-finite element or a negative variance");
       return;
     }
-    const Eigen::Vector3d m = nav::ros::fluFromFrd() * ros2::toVec(in.magnetic_field()) * 1e6;
+    const Eigen::Vector3d m = nav::ros::fluFromFrd() * vec(in.magnetic_field()) * 1e6;
     if (m.cwiseAbs().maxCoeff() > max_field_) {
       reject("implausible", topic + ": field beyond max_field_uT");
       return;

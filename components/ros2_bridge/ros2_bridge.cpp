@@ -17,6 +17,7 @@
 
 #include "../common/nav_state.hpp"
 #include "../common/ros2_convert.hpp"
+#include "../common/wire_eigen.hpp"
 #include "fusion/estimation/status.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
@@ -146,10 +147,8 @@ class Ros2Bridge : public runtime::Component {
     tf_ = advertise<tf2_msgs::msg::TFMessage>("tf");
     diagnostics_ = advertise<diagnostic_msgs::msg::DiagnosticArray>("diagnostics");
     subscribe<msg::Imu>("imu", [this](const msg::Imu& m) {
-      w_b_ = Eigen::Vector3d(m.angular_rate_radps().x(), m.angular_rate_radps().y(),
-                             m.angular_rate_radps().z());
-      for (int i = 0; i < 9; ++i)
-        var_w_(i / 3, i % 3) = m.angular_rate_covariance()[static_cast<std::size_t>(i)];
+      w_b_ = vec(m.angular_rate_radps());
+      var_w_ = mat(m.angular_rate_covariance());
       have_imu_ = true;
     });
     subscribe<msg::NavState>("nav", [this](const msg::NavState& m) { onNav(m); });
@@ -208,23 +207,8 @@ class Ros2Bridge : public runtime::Component {
     }
     if (due(e.t_ns, tf_period_ns_, &last_tf_)) {
       tf2_msgs::msg::TFMessage tf;
-      geometry_msgs::msg::TransformStamped t;
-      t.header(odom_msg_.header());
-      t.header().stamp(runtime::rosTime(e.t_ns));
-      t.header().frame_id(map_frame_);
-      t.child_frame_id(base_frame_);
-      geometry_msgs::msg::Vector3 v;
-      v.x(o.position.x());
-      v.y(o.position.y());
-      v.z(o.position.z());
-      t.transform().translation(v);
-      geometry_msgs::msg::Quaternion q;
-      q.x(o.orientation.x());
-      q.y(o.orientation.y());
-      q.z(o.orientation.z());
-      q.w(o.orientation.w());
-      t.transform().rotation(q);
-      tf.transforms().push_back(t);
+      tf.transforms().resize(1);
+      ros2::toRos(o, e.t_ns, map_frame_, base_frame_, &tf.transforms()[0]);
       if (tf_.publish(tf)) ++counter("tf_published");
     }
     if (due(e.t_ns, fix_period_ns_, &last_fix_)) {

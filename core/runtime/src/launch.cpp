@@ -63,22 +63,32 @@ const NodeConfig* LaunchConfig::node(const std::string& name) const {
   return nullptr;
 }
 
+namespace {
+std::string withInstance(std::string n, const std::string& instance) {
+  for (auto pos = n.find("{instance}"); pos != std::string::npos;
+       pos = n.find("{instance}", pos + instance.size()))
+    n.replace(pos, 10, instance);
+  return n;
+}
+}  // namespace
+
 std::string resolveTopic(const std::string& name, const std::string& vehicle,
                          const std::string& instance) {
-  std::string n = name;
-  for (auto pos = n.find("{instance}"); pos != std::string::npos; pos = n.find("{instance}"))
-    n.replace(pos, 10, instance);
+  const std::string n = withInstance(name, instance);
   if (!n.empty() && n[0] == '/') return n.substr(1);
   return vehicle + "/" + n;
 }
 
 std::string resolveRos2Topic(const std::string& name, const std::string& vehicle,
                              const std::string& instance) {
-  std::string n = name;
-  for (auto pos = n.find("{instance}"); pos != std::string::npos; pos = n.find("{instance}"))
-    n.replace(pos, 10, instance);
+  const std::string n = withInstance(name, instance);
   if (!n.empty() && n[0] == '/') return "rt" + n;
   return "rt/" + vehicle + "/" + n;
+}
+
+std::string topicPattern(const std::string& type_name, const std::string& default_topic) {
+  return isRos2Type(type_name) ? resolveRos2Topic(default_topic, "<vehicle>", "{instance}")
+                               : resolveTopic(default_topic, "<vehicle>", "{instance}");
 }
 
 QosSettings ros2Qos(Direction direction) {

@@ -3,6 +3,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/wire_types.hpp"
 
 namespace fusion::runtime {
@@ -298,8 +299,9 @@ std::string describeMarkdown(const ComponentSpec& spec) {
   for (const auto& t : spec.topics)
     md << "| " << code(t.role) << " | "
        << (t.direction == Direction::kPublish ? "publish" : "subscribe") << " | "
-       << code(t.type_name) << " | " << code("<vehicle>/" + t.default_topic) << " | "
-       << toString(t.qos) << " | " << cell(t.description) << " |\n";
+       << code(t.type_name) << " | " << code(topicPattern(t.type_name, t.default_topic)) << " | "
+       << (isRos2Type(t.type_name) ? "ROS 2 default" : toString(t.qos)) << " | "
+       << cell(t.description) << " |\n";
   md << "| `heartbeat` | publish | `" << WireTraits<::fusion::msg::Heartbeat>::name
      << "` | `<vehicle>/{instance}/heartbeat` | health | liveness, health status and counters "
         "(every `heartbeat_period_s`) |\n";

@@ -180,6 +180,10 @@ std::string resolveTopic(const std::string& name, const std::string& vehicle,
 /// "{instance}" -> the instance name. Topics of ROS 2 message types are resolved so.
 std::string resolveRos2Topic(const std::string& name, const std::string& vehicle,
                              const std::string& instance);
+/// A component's default topic as `fusion components` and the READMEs show it, before a
+/// vehicle is known: "<vehicle>/imu", "/x" -> "x"; a ROS 2 type's as its DDS name,
+/// "rt/imu/data", "rt/<vehicle>/odometry/filtered".
+std::string topicPattern(const std::string& type_name, const std::string& default_topic);
 /// The QoS of a ROS 2 topic, the one a ROS 2 endpoint left at its defaults matches: a writer
 /// as ROS's default profile (reliable, volatile, keep-last 10); a reader best effort, volatile
 /// (it matches reliable and best-effort writers: the default and the sensor-data profiles),

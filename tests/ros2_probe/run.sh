@@ -9,7 +9,10 @@
 #   3. the checks: both exit 0; the samples the vehicle's drivers published equal the
 #      reference's (IMU exactly, the field to 1e-15 relative: the tesla round trip; GNSS but for
 #      num_sats, which NavSatFix does not carry); every estimate equal to 1e-6 relative; the probe
-#      received every output type, and saw each hostile sample counted by its reason.
+#      received every output type, and saw each hostile sample counted by its reason;
+#   4. a ROS 2 driver that is killed: the probe at real time, SIGKILL after 6 s; the vehicle must
+#      not finish quietly but end with exit 3 and the problem naming the ROS 2 input whose writer
+#      vanished.
 # The probe's captured payloads stay in OUT for the independent decoder (ros2_decode_foxglove).
 #
 # usage: run.sh FUSION_CLI ROS2_PROBE LAUNCH_DIR OUT
@@ -73,4 +76,22 @@ for f in nav_local_gnss.csv nav_local_mag.csv nav_master.csv; do compare $f 1e-6
 for f in odometry navsatfix tf diagnostics; do
   [ -s "$out/$f.cdr" ] && [ -s "$out/$f.json" ] || fail "no captured $f payload"
 done
-echo "PASS: the ROS 2-fed vehicle gave the reference's estimates; the probe received every output"
+
+# 4. The ROS 2 drivers killed mid-drive.
+timeout 120 "$fusion" launch "$launch/ros2_vehicle.yaml" --idle 2 --duration 100 \
+  --set "components.recorder.parameters.output_dir=$work/killed" >"$work/killed.log" 2>&1 &
+vehicle=$!
+ROS2_PROBE_REALTIME=1 "$probe" "$FUSION_DOMAIN_ID" "$work/reference" "$work" r2 >/dev/null 2>&1 &
+driver=$!
+sleep 6
+kill -KILL $driver
+t0=$(date +%s)
+wait $vehicle
+rc=$?
+echo "killed ROS 2 drivers: the vehicle ended $(($(date +%s) - t0)) s later with exit code $rc"
+grep "problem: input" "$work/killed.log" | head -3
+if [ $rc -ne 3 ] || ! grep -qE "problem: input imu <- rt/imu/data[,:].*its writer vanished" "$work/killed.log"; then
+  tail -20 "$work/killed.log"
+  fail "a killed ROS 2 driver did not end the vehicle with exit 3 and the problem naming its input"
+fi
+echo "PASS: the ROS 2-fed vehicle gave the reference's estimates; the probe received every output; a killed ROS 2 driver ended the run loudly"

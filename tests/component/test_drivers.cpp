@@ -798,7 +798,8 @@ TEST(InsFilter, AStampJumpBeforeAlignmentIsCountedNotFilledWithMarkers) {
   const int64_t skipped = awaitCounter(p.hb, "markers_skipped_time_jump", 1);
   ASSERT_GT(skipped, 0) << "no jump counted";
   // The markers: 1.0 .. 1.3 s before the jump, then from the new time on (at most 20 in all).
-  ASSERT_TRUE(waitFor([&] { return p.nav.samples().size() >= 5; }, std::chrono::seconds(5)));
+  // A bound, not a timing: the whole suite on 2 cores once took longer than 5 s here.
+  ASSERT_TRUE(waitFor([&] { return p.nav.samples().size() >= 5; }, std::chrono::seconds(20)));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   node.stop();
   const auto m = p.nav.samples();

@@ -9,6 +9,6 @@ fusion_library(
   NAME runtime
   SOURCES src/log.cpp src/clock.cpp src/strand.cpp src/timer.cpp src/schema.cpp
           src/participant.cpp src/wire_types.cpp src/wire_print_ros2.cpp src/launch.cpp src/node.cpp
-          src/supervisor.cpp src/security.cpp src/thread_id_cache.cpp
+          src/supervisor.cpp src/security.cpp src/thread_id_cache.cpp src/domain.cpp
   PUBLIC_DEPS fusion::msgs
   PRIVATE_DEPS fastrtps yaml-cpp OpenSSL::Crypto ${CMAKE_DL_LIBS})

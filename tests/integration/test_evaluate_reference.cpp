@@ -185,8 +185,10 @@ TEST(EvaluateReference, ABadLeverArmIsRefused) {
             dir + "-evaluate.log");
   const auto st = p.wait(30s);
   ASSERT_TRUE(st && WIFEXITED(*st));
-  EXPECT_NE(WEXITSTATUS(*st), 0);
-  EXPECT_NE(p.log().find("--lever-arm needs x,y,z"), std::string::npos) << p.log();
+  EXPECT_EQ(WEXITSTATUS(*st), 2);
+  EXPECT_NE(p.log().find("--lever-arm: needs X,Y,Z in m (body frame), got '1,2'"),
+            std::string::npos)
+      << p.log();
   fsys::remove_all(dir);
 }
 

@@ -1,4 +1,6 @@
 #include "fusion/runtime/launch.hpp"
+
+#include "fusion/runtime/domain.hpp"
 #include "fusion/runtime/security.hpp"
 #include "fusion/runtime/wire_types.hpp"
 
@@ -875,7 +877,7 @@ LaunchConfig load(const std::string& text, const std::string& name,
   }
   if (root["domain"])
     if (auto d = c.integer(root["domain"], "domain"))
-      if (c.inRange(root["domain"], "domain", static_cast<double>(*d), 0, 232, ""))
+      if (c.inRange(root["domain"], "domain", static_cast<double>(*d), 0, kMaxDomainId, ""))
         cfg.domain = static_cast<int>(*d);
   if (root["log_level"])
     if (auto s = c.string(root["log_level"], "log_level")) {
@@ -1245,13 +1247,12 @@ LaunchConfig load(const std::string& text, const std::string& name,
             "");
 
   // The test harness gives every test process its own domain.
-  if (const char* env = std::getenv("FUSION_DOMAIN_ID")) {
-    char* end = nullptr;
-    const long d = std::strtol(env, &end, 10);
-    if (*end != '\0' || d < 0 || d > 232)
-      c.issues.push_back({"FUSION_DOMAIN_ID", 0, 0, "domain", "must be an integer in 0..232", env});
-    else
-      cfg.domain = static_cast<int>(d);
+  try {
+    if (const auto d = domainFromEnvironment()) cfg.domain = *d;
+  } catch (const std::invalid_argument&) {
+    c.issues.push_back({"FUSION_DOMAIN_ID", 0, 0, "domain",
+                        "must be an integer in 0.." + std::to_string(kMaxDomainId),
+                        std::getenv("FUSION_DOMAIN_ID")});
   }
 
   if (!c.issues.empty()) throw LaunchError(c.issues);

@@ -1,6 +1,8 @@
 // The one place that speaks Fast DDS (with wire_types.cpp for the type support).
 #include "fusion/runtime/participant.hpp"
 
+#include "fusion/runtime/domain.hpp"
+
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <sys/stat.h>
@@ -527,9 +529,9 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
     : impl_(std::make_shared<Impl>()) {
   // Links the per-thread cache of Fast DDS's gettid calls into every program (see its file).
   static_cast<void>(detail::threadIdCached());
-  if (domain_id < 0 || domain_id > 232)
-    throw DdsError("domain id must be in 0..232 (ports are 7400 + 250 * domain + ...), got " +
-                   std::to_string(domain_id));
+  if (domain_id < 0 || domain_id > kMaxDomainId)
+    throw DdsError("domain id must be in 0.." + std::to_string(kMaxDomainId) +
+                   " (ports are 7400 + 250 * domain + ...), got " + std::to_string(domain_id));
   for (const auto& a : transport.interfaces)
     if (!isIPv4(a)) throw DdsError("transport interface '" + a + "' is not an IPv4 address");
   for (const auto& a : transport.initial_peers)

@@ -17,6 +17,7 @@ set_tests_properties(march_resolution PROPERTIES LABELS install TIMEOUT 60)
 add_subdirectory(component)
 add_subdirectory(integration)
 add_subdirectory(ros2_probe)
+add_subdirectory(mcap_interop)
 add_subdirectory(system)
 
 # The libFuzzer harnesses (tests/fuzz): a clang build of its own under <build>/fuzz (instrumented,

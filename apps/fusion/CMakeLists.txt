@@ -27,7 +27,8 @@ add_executable(
   commands/allan.cpp
   commands/timing.cpp
   commands/report.cpp
-  commands/smooth.cpp)
-target_link_libraries(fusion PRIVATE fusion_tools CLI11::CLI11 fmt::fmt ${components})
+  commands/smooth.cpp
+  commands/mcap.cpp)
+target_link_libraries(fusion PRIVATE fusion_tools fusion::mcap CLI11::CLI11 fmt::fmt ${components})
 fusion_warnings(fusion)
 install(TARGETS fusion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

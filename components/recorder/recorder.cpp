@@ -29,6 +29,7 @@
 #include "fusion/runtime/launch.hpp"
 #include "fusion/sensorlog/csv.hpp"
 #include "fusion/time/stream_time.hpp"
+#include "recorder_mcap.hpp"
 #include "recorder_rows.hpp"
 #include "recorder_spec.hpp"
 
@@ -66,6 +67,22 @@ class Recorder : public runtime::Component {
             writeSimulationFiles(launchConfig(), dir_, p.getDouble("truth_rate_hz"));
         !w.empty())
       log().warn(w);
+    const std::string format = p.getString("format");
+    csv_ = format != "mcap";
+    if (format != "csv") {
+      mcap::Compression c = mcap::Compression::kZstd;
+      mcap::parseCompression(p.getString("mcap_compression"), &c);
+      mcap_ = std::make_unique<McapLog>(dir_ / "run.mcap", c,
+                                        static_cast<std::size_t>(p.getInt("mcap_chunk_kib")) * 1024,
+                                        p.getBool("mcap_ros2_view"));
+      mcap_->metadata("fusion_run", {{"vehicle", vehicle()},
+                                     {"launch_file", launchConfig().file},
+                                     {"run_folder", dir_.filename().string()}});
+      mcap_->attach("launch.yaml", "application/yaml", launchConfig().effective_yaml);
+      for (const auto& e : std::filesystem::directory_iterator(dir_))
+        if (e.path().filename().string().rfind("scenario_", 0) == 0)
+          mcap_->attach(e.path().filename().string(), "application/yaml", readText(e.path()));
+    }
     // Every topic a component of this file publishes: its type, QoS and publisher.
     std::map<std::string, const runtime::TopicBinding*> published;
     std::map<std::string, std::string> publisher;
@@ -90,7 +107,8 @@ class Recorder : public runtime::Component {
       }
       record(topic, *it->second, publisher[topic]);
     }
-    log().info("recording ", streams_, " topic(s) to ", dir_.string());
+    log().info("recording ", streams_, " topic(s) to ", dir_.string(),
+               mcap_ ? (csv_ ? " (CSV and run.mcap)" : " (run.mcap)") : "");
     every(p.getDouble("flush_period_s"), [this] { flush(); });
   }
 
@@ -106,6 +124,15 @@ class Recorder : public runtime::Component {
     }
     report();
     flush();
+    if (mcap_) {
+      try {
+        const auto st = mcap_->close();
+        log().info("run.mcap: ", st.messages, " messages in ", st.chunks, " chunks, ", st.bytes,
+                   " bytes");
+      } catch (const std::exception& e) {
+        setProblem("mcap", std::string("run.mcap is incomplete: ") + e.what());
+      }
+    }
     if (!ran_) return;  // the node's start failed: no verdict on its outputs
     for (const auto& n : navs_)
       if (n.rows == 0)
@@ -154,12 +181,15 @@ class Recorder : public runtime::Component {
     CsvWriter* w = open(file, cols);
     Thin* thin = thinner(topic);
     const std::size_t k = stream();
-    subscribeTopic<T>(topic, qos, [this, w, fn, thin, k](const T& m) {
+    const std::size_t mt = mcapTopic(topic, qos);
+    subscribeTopic<T>(topic, qos, [this, w, fn, thin, k, mt](const T& m) {
       const int64_t t = m.header().stamp_ns();
-      guarded(k, t, [this, w, thin, t, row = fn(m)] {
-        if (thin && !thin->keep(t)) return;
-        write(*w, t, row);
-      });
+      guarded(k, t,
+              [this, w, thin, t, row = w ? fn(m) : std::vector<double>(), mc = logged(mt, m)] {
+                if (thin && !thin->keep(t)) return;
+                if (w) write(*w, t, row);
+                if (mc) mc();
+              });
     });
     ++streams_;
   }
@@ -168,6 +198,7 @@ class Recorder : public runtime::Component {
     std::string stem = topic.substr(topic.find('/') + 1);
     std::replace(stem.begin(), stem.end(), '/', '_');
     const std::string& type = b.type_name;
+    types_[topic] = type;
     using runtime::WireTraits;
     if (type == WireTraits<msg::Imu>::name) {
       add<msg::Imu>(topic, b.qos, stem + ".csv", kImuCols,
@@ -179,11 +210,14 @@ class Recorder : public runtime::Component {
       CsvWriter* w = open(stem + ".csv", kGnssRawCols);
       Thin* thin = thinner(topic);
       const std::size_t k = stream();
-      subscribeTopic<msg::GnssRaw>(topic, b.qos, [this, w, thin, k](const msg::GnssRaw& m) {
-        guarded(k, m.header().stamp_ns(), [this, w, thin, m] {
+      const std::size_t mt = mcapTopic(topic, b.qos);
+      subscribeTopic<msg::GnssRaw>(topic, b.qos, [this, w, thin, k, mt](const msg::GnssRaw& m) {
+        guarded(k, m.header().stamp_ns(), [this, w, thin, m, mc = logged(mt, m)] {
           if (thin && !thin->keep(m.header().stamp_ns())) return;
-          for (const auto& sat : m.satellites())
-            write(*w, m.header().stamp_ns(), row(m, sat));
+          if (w)
+            for (const auto& sat : m.satellites())
+              write(*w, m.header().stamp_ns(), row(m, sat));
+          if (mc) mc();
         });
       });
       ++streams_;
@@ -197,16 +231,26 @@ class Recorder : public runtime::Component {
       navs_.push_back({file, topic, 0});
       const std::size_t k = navs_.size() - 1;
       Thin* thin = thinner(topic);
+      Thin* marker_thin = thinner(topic);  // the markers': their own grid, the CSV's untouched
       const std::size_t g = stream();
-      subscribeTopic<msg::NavState>(topic, b.qos, [this, w, k, thin, g](const msg::NavState& m) {
-        const int64_t t = m.header().stamp_ns();
-        guarded(g, t, [this, w, k, thin, t, est = m.status() == 0, r = row(m)] {
-          if (!est) return;
-          if (thin && !thin->keep(t)) return;
-          ++navs_[k].rows;
-          write(*w, t, r);
-        });
-      });
+      const std::size_t mt = mcapTopic(topic, b.qos);
+      subscribeTopic<msg::NavState>(
+          topic, b.qos, [this, w, k, thin, marker_thin, g, mt](const msg::NavState& m) {
+            const int64_t t = m.header().stamp_ns();
+            guarded(
+                g, t,
+                [this, w, k, thin, marker_thin, t, est = m.status() == 0, r = row(m),
+                 mc = logged(mt, m)] {
+                  if (!est) {  // a "no estimate" marker: in the MCAP as published, not in the CSV
+                    if (mc && (!marker_thin || marker_thin->keep(t))) mc();
+                    return;
+                  }
+                  if (thin && !thin->keep(t)) return;
+                  ++navs_[k].rows;
+                  if (w) write(*w, t, r);
+                  if (mc) mc();
+                });
+          });
       ++streams_;
     } else if (type == WireTraits<msg::Heading>::name) {
       // An attitude estimate: a file that stays empty is a problem, as for NavState.
@@ -216,12 +260,14 @@ class Recorder : public runtime::Component {
       const std::size_t k = navs_.size() - 1;
       Thin* thin = thinner(topic);
       const std::size_t g = stream();
-      subscribeTopic<msg::Heading>(topic, b.qos, [this, w, k, thin, g](const msg::Heading& m) {
+      const std::size_t mt = mcapTopic(topic, b.qos);
+      subscribeTopic<msg::Heading>(topic, b.qos, [this, w, k, thin, g, mt](const msg::Heading& m) {
         const int64_t t = m.header().stamp_ns();
-        guarded(g, t, [this, w, k, thin, t, r = row(m)] {
+        guarded(g, t, [this, w, k, thin, t, r = row(m), mc = logged(mt, m)] {
           if (thin && !thin->keep(t)) return;
           ++navs_[k].rows;
-          write(*w, t, r);
+          if (w) write(*w, t, r);
+          if (mc) mc();
         });
       });
       ++streams_;
@@ -232,19 +278,71 @@ class Recorder : public runtime::Component {
       auto s = std::make_shared<Sync>(Sync{
           open(stem + "_order.csv", {"stream", "interpolated"}), open(stem + "_imu.csv", kImuCols),
           open(stem + "_mag.csv", kMagCols), open(stem + "_gnss.csv", kGnssCols), nullptr, stem});
-      subscribeTopic<msg::SyncedBatch>(topic, b.qos, [this, s](const msg::SyncedBatch& m) {
-        for (const auto& x : m.samples())
-          onSync(*s, x);
+      const std::size_t mt = mcapTopic(topic, b.qos);
+      subscribeTopic<msg::SyncedBatch>(topic, b.qos, [this, s, mt](const msg::SyncedBatch& m) {
+        if (csv_)
+          for (const auto& x : m.samples())
+            onSync(*s, x);
+        if (auto mc = logged(mt, m)) mc();
       });
       ++streams_;
-    } else if (type == WireTraits<msg::FusionCommand>::name) {
-      return;  // commands are not data (their effect is in the locals' estimates)
-    } else {
+    } else if (!csv_ && !mcap_) {
+      return;
+    } else if (mcap_ && logOnly(topic, b)) {
+      // No sensor-log form (commands, raw ADC samples, the ROS 2 types): in the MCAP only.
+      ++streams_;
+    } else if (type != WireTraits<msg::FusionCommand>::name) {
+      // Commands are not data (their effect is in the locals' estimates).
       log().warn("not recording ", topic, ": no sensor-log form for ", type);
     }
   }
 
+  // The MCAP channel of a recorded topic (its handle), or kNone without MCAP.
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t mcapTopic(const std::string& topic, const runtime::QosSettings& qos) {
+    const auto it = types_.find(topic);
+    return mcap_ && it != types_.end() ? mcap_->addTopic(topic, it->second, qos) : kNone;
+  }
+  template <class T>
+  std::function<void()> logged(std::size_t mt, const T& m) {
+    return mt == kNone ? nullptr : mcap_->sample(mt, m);
+  }
+  template <class T>
+  void logAs(const std::string& topic, const runtime::QosSettings& qos) {
+    const std::size_t mt = mcapTopic(topic, qos);
+    subscribeTopic<T>(topic, qos, [this, mt](const T& m) { logged(mt, m)(); });
+  }
+  // A topic only the MCAP records: false when its type has no schema.
+  bool logOnly(const std::string& topic, const runtime::TopicBinding& b) {
+    using runtime::WireTraits;
+    const std::string& type = b.type_name;
+#define FUSION_LOG_AS(T)             \
+  if (type == WireTraits<T>::name) { \
+    logAs<T>(topic, b.qos);          \
+    return true;                     \
+  }
+    FUSION_LOG_AS(msg::FusionCommand)
+    FUSION_LOG_AS(msg::RawSensorSample)
+    FUSION_LOG_AS(sensor_msgs::msg::Imu)
+    FUSION_LOG_AS(sensor_msgs::msg::MagneticField)
+    FUSION_LOG_AS(sensor_msgs::msg::NavSatFix)
+    FUSION_LOG_AS(geometry_msgs::msg::TwistWithCovarianceStamped)
+    FUSION_LOG_AS(geometry_msgs::msg::PoseWithCovarianceStamped)
+    FUSION_LOG_AS(geometry_msgs::msg::PoseStamped)
+    FUSION_LOG_AS(geometry_msgs::msg::TwistStamped)
+    FUSION_LOG_AS(geometry_msgs::msg::Vector3Stamped)
+    FUSION_LOG_AS(geometry_msgs::msg::PointStamped)
+    FUSION_LOG_AS(geometry_msgs::msg::QuaternionStamped)
+    FUSION_LOG_AS(geometry_msgs::msg::TransformStamped)
+    FUSION_LOG_AS(nav_msgs::msg::Odometry)
+    FUSION_LOG_AS(tf2_msgs::msg::TFMessage)
+    FUSION_LOG_AS(diagnostic_msgs::msg::DiagnosticArray)
+#undef FUSION_LOG_AS
+    return false;
+  }
+
   CsvWriter* open(const std::string& file, const std::vector<std::string>& cols) {
+    if (!csv_) return nullptr;
     writers_.push_back(std::make_unique<CsvWriter>((dir_ / file).string(), cols));
     return writers_.back().get();
   }
@@ -285,6 +383,7 @@ class Recorder : public runtime::Component {
     report();
     for (auto& w : writers_)
       w->flush();
+    if (mcap_) mcap_->flush();
   }
 
   // One stream time per recorded topic (not the synchronizer's output: it is ordered already).
@@ -327,7 +426,15 @@ class Recorder : public runtime::Component {
   static constexpr int64_t kMaxFutureNs = 60'000'000'000;  // as the synchronizer's max_future_s
   std::vector<std::unique_ptr<time::StreamTime<Deferred>>> times_;
 
+  static std::string readText(const std::filesystem::path& p) {
+    std::ifstream f(p);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }
+
   std::filesystem::path dir_;
+  bool csv_ = true;
+  std::unique_ptr<McapLog> mcap_;
+  std::map<std::string, std::string> types_;  // recorded topic -> its wire type
   std::vector<std::unique_ptr<CsvWriter>> writers_;
   struct NavFile {
     std::string file, topic;

@@ -16,17 +16,27 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::ParamSpec;
 
-// The topics `record` names (resolved), or every published topic for "all" but the ROS 2 ones
-// (mirrors of the framework's own streams, with no sensor-log form: MCAP is their log).
+namespace {
+// The topics the recorder can record: every one a component of the file publishes, but those of
+// ROS 2 types (mirrors of the framework's own streams, with no sensor-log form) unless it
+// writes an MCAP, their log.
+std::set<std::string> recordable(const runtime::LaunchConfig& cfg, const std::string& inst) {
+  const bool mcap = cfg.components.at(inst).params.getString("format") != "csv";
+  std::set<std::string> published;
+  for (const auto& [name, cc] : cfg.components)
+    for (const auto& b : cc.topics)
+      if (b.direction == Direction::kPublish && (mcap || !runtime::isRos2Type(b.type_name)))
+        published.insert(b.topic);
+  return published;
+}
+}  // namespace
+
+// The topics `record` names (resolved), or every recordable topic for "all".
 std::vector<std::string> recordedTopics(const runtime::LaunchConfig& cfg, const std::string& inst) {
   std::vector<std::string> topics;
   const std::string want = cfg.components.at(inst).params.getString("record");
   if (want == "all") {
-    std::set<std::string> published;
-    for (const auto& [name, cc] : cfg.components)
-      for (const auto& b : cc.topics)
-        if (b.direction == Direction::kPublish && !runtime::isRos2Type(b.type_name))
-          published.insert(b.topic);
+    const std::set<std::string> published = recordable(cfg, inst);
     topics.assign(published.begin(), published.end());
   } else {
     for (const auto& t : runtime::splitList(want))
@@ -72,6 +82,22 @@ ComponentSpec describe() {
           .doc("per topic (as in record), the period of sample time at which it is recorded: "
                "the first sample at or after each multiple (e.g. {now/nav: 0.1} records the "
                "IMU-rate nav_now at 10 Hz); topics not listed: every sample"),
+      ParamSpec::String("format", "csv")
+          .oneOf({"csv", "mcap", "both"})
+          .doc("csv: the sensor-log files (what fusion evaluate, report and smooth read); mcap: "
+               "one run.mcap (ROS 2 profile: every recorded topic in its own type, and the ROS 2 "
+               "view, for Foxglove and the drivers' source mcap); both"),
+      ParamSpec::String("mcap_compression", "zstd")
+          .oneOf({"zstd", "lz4", "none"})
+          .doc("compression of run.mcap's chunks"),
+      ParamSpec::Int("mcap_chunk_kib", 1024)
+          .range(1, 65536)
+          .withUnit("KiB")
+          .doc("a chunk of run.mcap is closed at this size of its records (and at every flush)"),
+      ParamSpec::Bool("mcap_ros2_view", true)
+          .doc("run.mcap also holds the sensor streams and estimates as ROS 2 standard messages "
+               "under /ros/<topic> (Imu, MagneticField, NavSatFix and its velocity, the "
+               "estimates as NavSatFix)"),
       ParamSpec::Double("truth_rate_hz", 100)
           .range(0, 100000)
           .withUnit("Hz")
@@ -87,11 +113,7 @@ ComponentSpec describe() {
                           "most 255 characters), got '" +
                               run.substr(0, 80) + "'"});
     // What `launch` would refuse (Recorder::configure), `check` refuses too.
-    std::set<std::string> published;
-    for (const auto& [name, cc] : cfg.components)
-      for (const auto& b : cc.topics)
-        if (b.direction == Direction::kPublish && !runtime::isRos2Type(b.type_name))
-          published.insert(b.topic);
+    const std::set<std::string> published = recordable(cfg, instance);
     for (const auto& t : recordedTopics(cfg, instance))
       if (!published.count(t)) {
         std::string known;

@@ -15,5 +15,6 @@ target_compile_definitions(fuzz_launch PRIVATE
 fusion_fuzzer(fuzz_scenario LIBS fusion::scenario)
 fusion_fuzzer(fuzz_table LIBS fusion::sensorlog)
 fusion_fuzzer(fuzz_rinex LIBS fusion::gnss)
+fusion_fuzzer(fuzz_mcap LIBS fusion::mcap)
 fusion_fuzzer(fuzz_wire LIBS fusion::runtime fusion::sensors fusion::msgs)
 target_include_directories(fuzz_wire PRIVATE ${PROJECT_SOURCE_DIR}/core/runtime/src)

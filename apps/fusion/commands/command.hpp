@@ -75,5 +75,6 @@ Command addAllan(CLI::App& parent);
 Command addTiming(CLI::App& parent);
 Command addReport(CLI::App& parent);
 Command addSmooth(CLI::App& parent);
+Command addMcap(CLI::App& parent);
 
 }  // namespace fusion::cli

@@ -1,4 +1,6 @@
 #include "driver.hpp"
+
+#include "mcap_rows.hpp"
 #include "ros2_convert.hpp"
 
 #include <algorithm>
@@ -57,7 +59,7 @@ void StreamDriver::reject(const std::string& reason, const std::string& message)
     log().warn("rejected (", reason, "): ", message, n == 20 ? " [further ones not logged]" : "");
 }
 
-bool StreamDriver::nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector<double>& v) {
+bool StreamDriver::nextRow(sensorlog::RowSource& t, int64_t& t_ns, std::vector<double>& v) {
   for (;;) {
     try {
       if (!t.next(t_ns, v)) return false;
@@ -66,13 +68,12 @@ bool StreamDriver::nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector
       continue;
     }
     if (have_last_row_ && t_ns < last_row_t_) {
-      reject("time_backwards", t.path() + ":" + std::to_string(t.line()) +
-                                   ": time goes backwards (" + std::to_string(t_ns) + " ns after " +
-                                   std::to_string(last_row_t_) + " ns)");
+      reject("time_backwards", t.where() + ": time goes backwards (" + std::to_string(t_ns) +
+                                   " ns after " + std::to_string(last_row_t_) + " ns)");
       continue;
     }
     if (have_last_row_ && t_ns - last_row_t_ > max_jump_ns_) {
-      reject("time_jump", t.path() + ":" + std::to_string(t.line()) + ": time jumps " +
+      reject("time_jump", t.where() + ": time jumps " +
                               std::to_string(static_cast<double>(t_ns - last_row_t_) * 1e-9) +
                               " s ahead of the previous row (max_time_jump_s)");
       continue;
@@ -153,6 +154,13 @@ void StreamDriver::stop() {
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
   if (started_) copyCounters();  // the final counts, for the heartbeat and the run's summary
+  // Once, while the derived driver (which owns the file) still lives.
+  if (finished_ && mcap_file_ && mcap_file_->chunksSkipped() > 0)
+    setProblem("mcap chunks", mcap_file_->file() + ": " +
+                                  std::to_string(mcap_file_->chunksSkipped()) +
+                                  " chunk(s) could not be read and were skipped (see the "
+                                  "warnings above): the replay misses their samples");
+  mcap_file_ = nullptr;
   // A replay that ended without publishing anything (a header-only file, every row rejected).
   if (started_ && (finished_ || live_) && published_.load() == 0 && source_ != "sim" &&
       !verdict_given_) {
@@ -169,6 +177,21 @@ void StreamDriver::stop() {
                                      std::to_string(counter("rejected")) +
                                      " rows rejected; see the warnings above)");
   }
+}
+
+std::unique_ptr<McapTopics> StreamDriver::openMcap(std::vector<McapTopics::Want> wants) {
+  auto t = std::make_unique<McapTopics>(params().getString("file"), std::move(wants),
+                                        name() + ".parameters",
+                                        [this](const std::string& w) { log().warn(w); });
+  mcap_file_ = t.get();
+  return t;
+}
+
+std::unique_ptr<sensorlog::RowSource> StreamDriver::mcapRows(
+    std::unique_ptr<McapTopics> topics, const std::vector<std::string>& fields,
+    const std::map<std::string, std::string>& columns) {
+  return std::make_unique<McapRows>(std::move(topics), fields, columns, time_scale_,
+                                    time_offset_ns_);
 }
 
 StreamDriver::~StreamDriver() {

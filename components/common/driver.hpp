@@ -30,6 +30,7 @@
 #include "fusion/sensorlog/table.hpp"
 #include "fusion/sensors/error_model.hpp"
 #include "fusion/sim/sensor_sim.hpp"
+#include "mcap_topics.hpp"
 
 namespace fusion::components {
 
@@ -46,6 +47,11 @@ std::vector<ParamSpec> commonParams(const std::string& stream,
 /// The launch-time rule of every driver: source sim needs a scenario, the others a file.
 std::vector<std::pair<std::string, std::string>> checkSource(const runtime::LaunchConfig& cfg,
                                                              const std::string& instance);
+/// Source mcap, found by `fusion check` before the start: the file is an MCAP file with every
+/// topic of `wants` in a type the driver reads (what openMcap() would refuse).
+std::vector<std::pair<std::string, std::string>> checkMcap(
+    const runtime::LaunchConfig& cfg, const std::string& instance,
+    const std::vector<McapTopics::Want>& wants);
 /// The heartbeat topics of the other nodes' components: a driver rejoining a running vehicle
 /// reads the vehicle's data time from them (ComponentSpec::subscribes_by_name).
 std::vector<std::string> vehicleTimeTopics(const runtime::LaunchConfig& cfg,
@@ -80,6 +86,16 @@ class StreamDriver : public runtime::Component {
       const std::string& file_in_folder, const std::vector<std::string>& fields,
       const std::map<std::string, std::string>& native_columns,
       const std::map<std::string, double>& si_factor, const std::vector<std::string>& optional);
+
+  /// Source mcap: the topics of the `file` (an MCAP file) this driver reads, each with the wire
+  /// types it accepts; throws ConfigError when the file lacks one or has it in another type.
+  /// Its reader's warnings are logged, and chunks it had to skip make a lasting problem.
+  std::unique_ptr<McapTopics> openMcap(std::vector<McapTopics::Want> wants);
+  /// A topic of the project's own type (fusion/msg/...) as rows of its sensor-log file, read
+  /// like the CSV (`fields` from their native `columns`).
+  std::unique_ptr<sensorlog::RowSource> mcapRows(std::unique_ptr<McapTopics> topics,
+                                                 const std::vector<std::string>& fields,
+                                                 const std::map<std::string, std::string>& columns);
 
   /// Logs the faults a scenario injects into this sensor (they are in the run's faults.csv too).
   void logFaults(const std::vector<sim::FaultEvent>& faults) const {
@@ -127,12 +143,12 @@ class StreamDriver : public runtime::Component {
   void rosAccepted(int64_t t_ns) {
     have_last_ros_ = true;
     last_ros_t_ = t_ns;
-    ++published_;
+    if (live_) ++published_;  // a replayed one (source mcap) is counted when it is published
   }
   /// Counts and logs a rejected input (thread-safe; the first 20 of each reason are logged).
   void reject(const std::string& reason, const std::string& message);
   /// Reads the next table row, rejecting malformed lines and non-finite values; false at end.
-  bool nextRow(sensorlog::TableReader& t, int64_t& t_ns, std::vector<double>& values);
+  bool nextRow(sensorlog::RowSource& t, int64_t& t_ns, std::vector<double>& values);
 
   /// R_bs from mounting_rpy_deg (sensor with respect to body).
   Eigen::Matrix3d mounting() const { return R_bs_; }
@@ -174,6 +190,7 @@ class StreamDriver : public runtime::Component {
   bool have_last_row_ = false;
   int64_t last_row_t_ = 0, max_jump_ns_ = 0;
   bool verdict_given_ = false;  // the end-of-run check ran (stop() again from the destructor)
+  const McapTopics* mcap_file_ = nullptr;  // source mcap: the file read (owned by the driver)
 };
 
 /// A driver of one output stream of type Msg: owns the publisher behind the StreamDriver hooks.

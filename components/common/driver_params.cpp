@@ -53,6 +53,25 @@ std::vector<std::pair<std::string, std::string>> checkSource(const runtime::Laun
     return {{"parameters.scenario", "required with source sim"}};
   if (source != "sim" && source != "ros2" && p.getString("file").empty())
     return {{"parameters.file", "required with source " + source}};
+  if (source == "mcap" && std::filesystem::is_directory(p.getString("file")))
+    return {{"parameters.file",
+             "source mcap reads an MCAP file (a ROS 2 bag's .mcap, a run's "
+             "run.mcap), not a folder"}};
+  return {};
+}
+
+std::vector<std::pair<std::string, std::string>> checkMcap(
+    const runtime::LaunchConfig& cfg, const std::string& instance,
+    const std::vector<McapTopics::Want>& wants) {
+  const auto& p = cfg.components.at(instance).params;
+  if (p.getString("source") != "mcap" || p.getString("file").empty()) return {};
+  try {
+    McapTopics t(p.getString("file"), wants, "parameters", [](const std::string&) {});
+  } catch (const estimation::ConfigError& e) {
+    return {{e.parameter(), e.rule()}};
+  } catch (const std::exception& e) {
+    return {{"parameters.file", e.what()}};
+  }
   return {};
 }
 
@@ -113,7 +132,8 @@ std::vector<ParamSpec> commonParams(const std::string& stream,
             return "a sensor-log folder without " + stream + ".csv";
           })
           .doc("sensor-log folder (uses " + stream +
-               ".csv) or any delimited file with `columns` (source replay or raw)"),
+               ".csv) or any delimited file with `columns` (source replay or raw); an MCAP "
+               "file (source mcap)"),
       ParamSpec::String("format", "csv")
           .oneOf({"csv", "whitespace"})
           .doc("field separator of `file`: csv (one `delimiter` character) or runs of spaces "
@@ -168,7 +188,8 @@ std::vector<ParamSpec> commonParams(const std::string& stream,
                                  : stream == "mag" ? "/imu/mag"
                                                    : "/fix")
           .doc("source ros2: the ROS 2 topic of the driver's samples (a ROS name: /a/b is DDS "
-               "rt/a/b; a relative name is in the vehicle's namespace)"),
+               "rt/a/b; a relative name is in the vehicle's namespace); source mcap: the topic "
+               "in the file (as ros2 bag names it: /imu/data; a run.mcap's /<vehicle>/imu)"),
       ParamSpec::String("frame_id", "")
           .doc("source ros2: the header.frame_id samples must have (others are rejected, "
                "rejected_frame_id); empty accepts any"),

@@ -3,10 +3,13 @@
 // solution of simulated pseudoranges), replay (a sensor-log folder's gnss.csv, or any table such
 // as RTKLIB's .pos through a column mapping) or rinex (a RINEX observation file and a GPS
 // navigation file: its own single-point solution, core/gnss) or ros2 (sensor_msgs/NavSatFix
-// from a ROS 2 driver, with its velocity from a TwistWithCovarianceStamped topic). Publishes
+// from a ROS 2 driver, with its velocity from a TwistWithCovarianceStamped topic) or mcap (the
+// same messages from an MCAP file, paired the same way, or a run.mcap's fusion/msg/GnssFix read
+// as its gnss.csv would be). Publishes
 // GnssFix with covariance; with rinex or a constellation also GnssRaw, the raw measurements per
 // satellite. The schema is gnss_spec.cpp's, the conversions gnss_convert.cpp's.
 #include <cmath>
+#include <deque>
 
 #include "../common/driver.hpp"
 #include "../common/ros2_convert.hpp"
@@ -32,6 +35,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     outages_ = Outages(p.getDoubleList("outages_s"), name());
     if (live()) {
       configureRos();
+    } else if (source() == "mcap") {
+      configureMcap();
     } else if (source() == "rinex") {
       configureRinex();
     } else if (source() == "sim") {
@@ -83,6 +88,54 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
           velocityFromRos(vtopic, m);
         });
   }
+  // ---- source mcap: a run.mcap's GnssFix read as its gnss.csv, or NavSatFix (+ velocity) as
+  // from ROS 2 ----
+  void configureMcap() {
+    const auto& p = params();
+    vel_tolerance_ns_ = std::llround(p.getDouble("velocity_tolerance_s") * 1e9);
+    with_velocity_ = !p.getString("velocity_topic").empty();
+    auto src = openMcap(mcapWants(p));
+    if (src->typeOf(0) == runtime::WireTraits<msg::GnssFix>::name) {
+      if (with_velocity_)
+        throw estimation::ConfigError(name() + ".parameters.velocity_topic",
+                                      p.getString("topic") +
+                                          " is fusion/msg/GnssFix, which has its velocity: "
+                                          "leave velocity_topic empty",
+                                      p.getString("velocity_topic"));
+      table_ = mcapRows(std::move(src), fields(), nativeColumns());
+    } else {
+      mcap_ = std::move(src);
+    }
+  }
+  // The next fix of the NavSatFix (and velocity) messages, paired as from ROS 2; false at the end.
+  bool produceMcap(int64_t* available_ns) {
+    using Twist = geometry_msgs::msg::TwistWithCovarianceStamped;
+    for (;;) {
+      while (ready_.empty()) {
+        McapTopics::Message m;
+        if (!mcap_->next(&m)) {
+          if (pending_) publishRosFix();  // the last fix: its velocity never came
+          if (ready_.empty()) return false;
+          break;
+        }
+        const std::string where = mcap_->where(m);
+        if (!m.sample) {
+          reject("undecodable", where + ": does not decode as " + *m.type);
+          continue;
+        }
+        if (m.want == 0)
+          fixFromRos(where, *static_cast<const sensor_msgs::msg::NavSatFix*>(m.sample));
+        else
+          velocityFromRos(where, *static_cast<const Twist*>(m.sample));
+      }
+      prepared_ = ready_.front();
+      ready_.pop_front();
+      if (droppedByOutage(prepared_.t_ns)) continue;
+      *available_ns = prepared_.t_ns;
+      return true;
+    }
+  }
+
   // A 3x3 block of a ROS covariance (row-major, ENU) in NED, or `fallback` (diagonal of
   // standard deviations) when it is unknown or not provided; false when malformed.
   bool rosCovariance(const std::array<double, 9>& c, bool diagonal_only,
@@ -180,8 +233,13 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     fix_.vel_ned_mps = vel_ned_;
     fix_.vel_cov = vel_cov_;
   }
+  // The paired fix: published at once from ROS 2, queued for produceMcap from a file.
   void publishRosFix() {
     pending_ = false;
+    if (mcap_) {
+      ready_.push_back(fix_);
+      return;
+    }
     fillFix(msg_, fix_);
     out_.publish(msg_);
   }
@@ -286,6 +344,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
 
   bool produce(int64_t* available_ns) override {
     if (sky_) return produceConstellation(available_ns);
+    if (mcap_) return produceMcap(available_ns);
     for (;;) {
       if (source() == "rinex") {
         if (next_epoch_ >= obs_.epochs.size()) return false;
@@ -312,8 +371,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       if (!nextRow(*table_, t_ns, row_)) return false;
       if (droppedByOutage(t_ns)) continue;
       std::string why;
-      const std::string reason = fixFromRow(
-          row_, t_ns, rows_, table_->path() + ":" + std::to_string(table_->line()), &fix_, &why);
+      const std::string reason = fixFromRow(row_, t_ns, rows_, table_->where(), &fix_, &why);
       if (!reason.empty()) {
         reject(reason, why);
         continue;
@@ -325,7 +383,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   void publishPrepared() override {
     if (raw_source()) raw_.publish(rx_.raw());
     if (!raw_source() || rx_.solution().valid) {
-      fillFix(msg_, fix_);
+      fillFix(msg_, mcap_ ? prepared_ : fix_);
       out_.publish(msg_);
     }
   }
@@ -365,7 +423,11 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   std::string last_fault_;
   Outages outages_;
   std::optional<sim::GnssSim> sim_;
-  std::unique_ptr<sensorlog::TableReader> table_;
+  std::unique_ptr<sensorlog::RowSource> table_;
+  // source mcap with NavSatFix: the file, the fixes paired and waiting, the one prepared
+  std::unique_ptr<McapTopics> mcap_;
+  std::deque<Fix> ready_;
+  Fix prepared_;
   std::vector<double> row_;
   // source sim with a constellation
   std::optional<gnss::ConstellationSim> sky_;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/mcap_topics.hpp"
 #include "fusion/gnss/constellation.hpp"
 #include "fusion/gnss/rinex.hpp"
 #include "fusion/gnss/spp.hpp"
@@ -19,6 +20,9 @@ namespace fusion::components::gnss_driver {
 
 /// Parameters, topics and the launch-time checks (a RINEX file is read at check time).
 runtime::ComponentSpec describe();
+/// Source mcap: the fix topic (the ROS 2 NavSatFix or the project's GnssFix) and, when
+/// velocity_topic is set, its TwistWithCovarianceStamped topic.
+std::vector<McapTopics::Want> mcapWants(const runtime::Params& p);
 /// How many components of the launch file read instance `inst`'s raw topic: those that subscribe
 /// to it (a synchronizer only when its `streams` name gnss_raw) and the recorders recording it.
 int rawReadersExpected(const runtime::LaunchConfig& cfg, const std::string& inst);

@@ -19,10 +19,24 @@ const std::vector<std::string>& fields() {
   return f;
 }
 
+std::vector<McapTopics::Want> mcapWants(const runtime::Params& p) {
+  using runtime::WireTraits;
+  std::vector<McapTopics::Want> wants = {
+      {p.getString("topic"),
+       {WireTraits<msg::GnssFix>::name, WireTraits<sensor_msgs::msg::NavSatFix>::name},
+       "topic"}};
+  if (!p.getString("velocity_topic").empty())
+    wants.push_back({p.getString("velocity_topic"),
+                     {WireTraits<geometry_msgs::msg::TwistWithCovarianceStamped>::name},
+                     "velocity_topic"});
+  return wants;
+}
+
 ComponentSpec describe() {
   ComponentSpec s;
-  s.summary = "GNSS driver: simulated or replayed fixes -> GnssFix with covariance";
-  s.params = commonParams("gnss", {"sim", "replay", "rinex", "ros2"}, fields());
+  s.summary =
+      "GNSS driver: simulated, replayed, RINEX, ROS 2 or MCAP fixes -> GnssFix with covariance";
+  s.params = commonParams("gnss", {"sim", "replay", "rinex", "ros2", "mcap"}, fields());
   s.subscribes_by_name = driverSubscriptions;
   s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
     auto problems = checkSource(cfg, instance);
@@ -40,6 +54,7 @@ ComponentSpec describe() {
         problems.push_back({"parameters.file", e.what()});
       }
     }
+    if (problems.empty()) problems = checkMcap(cfg, instance, mcapWants(p));
     return problems;
   };
   auto more = std::vector<ParamSpec>{
@@ -66,18 +81,19 @@ ComponentSpec describe() {
       ParamSpec::Bool("rtklib_quality", false)
           .doc("fix_type column holds RTKLIB Q (1 fix, 2 float, 5 single)"),
       ParamSpec::String("velocity_topic", "")
-          .doc("source ros2: a geometry_msgs/TwistWithCovarianceStamped topic of the receiver's "
-               "velocity (ENU; the u-blox driver's /fix_velocity), paired with the fix of the same "
-               "stamp; empty: fixes without velocity"),
+          .doc("source ros2 or mcap (with a NavSatFix topic): a "
+               "geometry_msgs/TwistWithCovarianceStamped topic of the receiver's velocity (ENU; "
+               "the u-blox driver's /fix_velocity), paired with the fix of the same stamp; empty: "
+               "fixes without velocity"),
       ParamSpec::Double("velocity_tolerance_s", 0.005)
           .range(0, 10)
           .withUnit("s")
-          .doc("source ros2: a velocity belongs to a fix when their stamps differ by at most "
-               "this; a fix waits for its velocity until a later velocity or fix arrives"),
+          .doc("source ros2 or mcap: a velocity belongs to a fix when their stamps differ by at "
+               "most this; a fix waits for its velocity until a later velocity or fix arrives"),
       ParamSpec::DoubleList("outages_s", {})
           .range(0, 1e9)
-          .doc("replay, rinex: injected outages as start, duration pairs in s after the first "
-               "epoch"),
+          .doc("replay, rinex, mcap: injected outages as start, duration pairs in s after the "
+               "first epoch"),
       ParamSpec::Double("max_altitude_m", 1e5)
           .range(1, 1e8)
           .withUnit("m")

@@ -1,6 +1,8 @@
 // imu: the IMU driver. Sources: sim (a scenario's IMU), replay (a sensor-log folder's imu.csv or
 // any CSV with a column mapping), raw (digital levels through the seed's ADC conversion), ros2
-// (sensor_msgs/Imu from a ROS 2 driver: FLU -> FRD, its covariances or this driver's model).
+// (sensor_msgs/Imu from a ROS 2 driver: FLU -> FRD, its covariances or this driver's model) or
+// mcap (a topic of an MCAP file: sensor_msgs/Imu taken as from ROS 2, or the project's own
+// fusion/msg/Imu of a run.mcap read as its imu.csv would be; paced like a replay).
 // Every sample then goes through the calibration block (w = S w~ - beta - a_T dT, in the sensor
 // frame) and the mounting rotation into the body frame, and is published with its covariance.
 #include <cmath>
@@ -20,6 +22,11 @@ using runtime::QosRole;
 
 const std::vector<std::string> kFields = {"gyro_x",  "gyro_y",  "gyro_z",     "accel_x",
                                           "accel_y", "accel_z", "temperature"};
+// The sensor-log column of each field (imu.csv; a run.mcap's fusion/msg/Imu in the same form).
+const std::map<std::string, std::string> kNative = {
+    {"gyro_x", "gyro_x_radps"},      {"gyro_y", "gyro_y_radps"},  {"gyro_z", "gyro_z_radps"},
+    {"accel_x", "accel_x_mps2"},     {"accel_y", "accel_y_mps2"}, {"accel_z", "accel_z_mps2"},
+    {"temperature", "temperature_c"}};
 const std::vector<std::string> kRawFields = {"dl_0", "dl_1", "dl_2",       "dl_3",
                                              "dl_4", "dl_5", "temperature"};
 
@@ -31,8 +38,13 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
         "IMU driver: simulated, replayed, raw or ROS 2 samples -> calibrated body-frame Imu";
     std::vector<std::string> keys = kFields;
     keys.insert(keys.end(), kRawFields.begin(), kRawFields.end() - 1);
-    s.params = commonParams("imu", {"sim", "replay", "raw", "ros2"}, keys);
-    s.check = checkSource;
+    s.params = commonParams("imu", {"sim", "replay", "raw", "ros2", "mcap"}, keys);
+    s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
+      auto problems = checkSource(cfg, instance);
+      if (problems.empty())
+        problems = checkMcap(cfg, instance, mcapWants(cfg.components.at(instance).params));
+      return problems;
+    };
     s.subscribes_by_name = driverSubscriptions;
     for (auto& p : TriadCalibrationBlock::params("gyro", "dps", "gyro"))
       s.params.push_back(p);
@@ -109,22 +121,26 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     const double fg = unit("gyro", "rad/s"), fa = unit("accel", "m/s2");
     if (live()) {
       const std::string topic = rosTopic();
-      subscribeTopic<sensor_msgs::msg::Imu>(
-          topic, rosQos(), [this, topic](const sensor_msgs::msg::Imu& m) { fromRos(topic, m); });
+      subscribeTopic<sensor_msgs::msg::Imu>(topic, rosQos(),
+                                            [this, topic](const sensor_msgs::msg::Imu& m) {
+                                              if (fromRos(topic, m)) publishPrepared();
+                                            });
+    } else if (source() == "mcap") {
+      auto src = openMcap(mcapWants(p));
+      if (src->typeOf(0) == runtime::WireTraits<msg::Imu>::name)
+        table_ = mcapRows(std::move(src), kFields, kNative);
+      else
+        mcap_ = std::move(src);
     } else if (source() == "sim") {
       const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.imu);
       length_ns_ = sim::Trajectory(sc.trajectory).durationNs();
       logFaults(sim_->faults());
     } else if (source() == "replay") {
-      std::map<std::string, std::string> native = {
-          {"gyro_x", "gyro_x_radps"},      {"gyro_y", "gyro_y_radps"},  {"gyro_z", "gyro_z_radps"},
-          {"accel_x", "accel_x_mps2"},     {"accel_y", "accel_y_mps2"}, {"accel_z", "accel_z_mps2"},
-          {"temperature", "temperature_c"}};
       std::map<std::string, double> f = {{"gyro_x", fg},      {"gyro_y", fg},  {"gyro_z", fg},
                                          {"accel_x", fa},     {"accel_y", fa}, {"accel_z", fa},
                                          {"temperature", 1.0}};
-      table_ = openTable("imu.csv", kFields, native, f, {"temperature"});
+      table_ = openTable("imu.csv", kFields, kNative, f, {"temperature"});
     } else {  // raw
       std::map<std::string, std::string> native;
       std::map<std::string, double> f;
@@ -153,6 +169,13 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
   }
 
  private:
+  // Source mcap: the topic, as the ROS 2 message or the project's own.
+  static std::vector<McapTopics::Want> mcapWants(const runtime::Params& p) {
+    using runtime::WireTraits;
+    return {{p.getString("topic"),
+             {WireTraits<msg::Imu>::name, WireTraits<sensor_msgs::msg::Imu>::name},
+             "topic"}};
+  }
   // The next finite row of the file, in SI units before calibration; false at its end.
   bool readRow(Eigen::Vector3d* w, Eigen::Vector3d* f, double* temp) {
     for (;;) {
@@ -160,7 +183,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       bool finite = true;
       for (std::size_t i = 0; i + 1 < row_.size(); ++i)
         if (!std::isfinite(row_[i])) {
-          reject("non_finite", table_->path() + ":" + std::to_string(table_->line()) + ": " +
+          reject("non_finite", table_->where() + ": " +
                                    (source() == "raw" ? kRawFields[i] : kFields[i]) +
                                    " is not finite");
           finite = false;
@@ -184,13 +207,14 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     return true;
   }
 
-  // Source ros2, on the strand: one sensor_msgs/Imu (FLU) -> calibrated FRD body sample.
-  void fromRos(const std::string& topic, const sensor_msgs::msg::Imu& m) {
+  // Source ros2 (on the strand) and mcap (on the streaming thread): one sensor_msgs/Imu (FLU)
+  // -> the calibrated FRD body sample, prepared for publishPrepared(); false when rejected.
+  bool fromRos(const std::string& topic, const sensor_msgs::msg::Imu& m) {
     int64_t t = 0;
-    if (!rosSampleTime(m.header(), topic, &t)) return;
+    if (!rosSampleTime(m.header(), topic, &t)) return false;
     if (!ros2::finite(m.angular_velocity()) || !ros2::finite(m.linear_acceleration())) {
       reject("non_finite", topic + ": angular_velocity or linear_acceleration is not finite");
-      return;
+      return false;
     }
     const auto kg = ros2::covarianceKind(m.angular_velocity_covariance());
     const auto ka = ros2::covarianceKind(m.linear_acceleration_covariance());
@@ -198,7 +222,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       reject("bad_covariance", topic +
                                    ": a covariance with a non-finite element or a negative "
                                    "variance");
-      return;
+      return false;
     }
     const Eigen::Vector3d w = nav::ros::fluFromFrd() * vec(m.angular_velocity());
     const Eigen::Vector3d f = nav::ros::fluFromFrd() * vec(m.linear_acceleration());
@@ -206,9 +230,10 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       reject("implausible", topic +
                                 ": angular rate or specific force beyond max_rate_radps / "
                                 "max_specific_force_mps2");
-      return;
+      return false;
     }
     rosAccepted(t);
+    ros_sample_ = true;
     t_ns_ = t;
     w_b_ = mounting() * gyro_.apply(w, NAN);
     f_b_ = mounting() * accel_.apply(f, NAN);
@@ -224,12 +249,26 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     };
     ros_cov_gyro_ = cov(m.angular_velocity_covariance(), kg, var_gyro_);
     ros_cov_accel_ = cov(m.linear_acceleration_covariance(), ka, var_accel_);
-    publishPrepared();
+    return true;
   }
 
   bool produce(int64_t* available_ns) override {
+    if (mcap_) {  // sensor_msgs/Imu messages of an MCAP file, as a ROS 2 source takes them
+      McapTopics::Message m;
+      for (;;) {
+        if (!mcap_->next(&m)) return false;
+        if (!m.sample) {
+          reject("undecodable", mcap_->where(m) + ": does not decode as sensor_msgs/msg/Imu");
+          continue;
+        }
+        if (fromRos(mcap_->where(m), *static_cast<const sensor_msgs::msg::Imu*>(m.sample))) break;
+      }
+      *available_ns = t_ns_;
+      return true;
+    }
     Eigen::Vector3d w, f;
     double temp = NAN;
+    ros_sample_ = false;
     if (sim_) {
       sim::ImuSample s;
       if (!sim_->next(s)) return false;
@@ -241,7 +280,7 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
       for (;;) {
         if (!readRow(&w, &f, &temp)) return false;
         if (w.cwiseAbs().maxCoeff() <= max_rate_ && f.cwiseAbs().maxCoeff() <= max_force_) break;
-        reject("implausible", table_->path() + ":" + std::to_string(table_->line()) +
+        reject("implausible", table_->where() +
                                   ": angular rate or specific force beyond max_rate_radps / "
                                   "max_specific_force_mps2");
       }
@@ -265,8 +304,8 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
     std::array<double, 9> cg{}, ca{};
     for (int i = 0; i < 9; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      cg[k] = live() ? ros_cov_gyro_(i / 3, i % 3) : (i % 4 == 0 ? var_gyro_ : 0.0);
-      ca[k] = live() ? ros_cov_accel_(i / 3, i % 3) : (i % 4 == 0 ? var_accel_ : 0.0);
+      cg[k] = ros_sample_ ? ros_cov_gyro_(i / 3, i % 3) : (i % 4 == 0 ? var_gyro_ : 0.0);
+      ca[k] = ros_sample_ ? ros_cov_accel_(i / 3, i % 3) : (i % 4 == 0 ? var_accel_ : 0.0);
     }
     msg_.angular_rate_covariance(cg);
     msg_.specific_force_covariance(ca);
@@ -277,7 +316,9 @@ class ImuDriver : public PublishingDriver<msg::Imu> {
   TriadCalibrationBlock gyro_, accel_;
   double var_gyro_ = 0, var_accel_ = 0;
   std::optional<sim::ImuSim> sim_;
-  std::unique_ptr<sensorlog::TableReader> table_;
+  std::unique_ptr<sensorlog::RowSource> table_;
+  std::unique_ptr<McapTopics> mcap_;  // source mcap with sensor_msgs/Imu
+  bool ros_sample_ = false;           // the prepared sample is a ROS 2 message (its covariances)
   sensors::DigitalLevelConverter adc_[6];
   double adc_si_[6] = {1, 1, 1, 1, 1, 1};
   std::vector<double> row_;

@@ -23,6 +23,7 @@
 #include <map>
 #include <memory>
 
+#include "../common/log_rows.hpp"
 #include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 #include "fusion/runtime/component.hpp"
@@ -30,7 +31,6 @@
 #include "fusion/sensorlog/csv.hpp"
 #include "fusion/time/stream_time.hpp"
 #include "recorder_mcap.hpp"
-#include "recorder_rows.hpp"
 #include "recorder_spec.hpp"
 
 namespace fusion::components {
@@ -40,7 +40,8 @@ using runtime::ComponentSpec;
 using runtime::Direction;
 using runtime::QosRole;
 using sensorlog::CsvWriter;
-using namespace recorder;  // NOLINT: the recorder's own rows and schema
+using namespace recorder;  // NOLINT: the recorder's schema and MCAP log
+using namespace logrows;   // NOLINT: the sensor-log rows
 
 class Recorder : public runtime::Component {
  public:

@@ -3,3 +3,6 @@
 add_test(NAME mcap_record_foxglove
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/record.sh $<TARGET_FILE:fusion>)
 set_tests_properties(mcap_record_foxglove PROPERTIES LABELS integration TIMEOUT 300)
+add_test(NAME mcap_replay_foxglove
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay.sh $<TARGET_FILE:fusion>)
+set_tests_properties(mcap_replay_foxglove PROPERTIES LABELS integration TIMEOUT 600)

@@ -168,6 +168,10 @@ std::string wireTypeOfSchema(const std::string& schema_name) {
   return "";
 }
 
+std::shared_ptr<void> newSample(const std::string& type_name) {
+  return makeSample(type_name);
+}
+
 std::string serializeSample(const std::string& type_name, const void* data) {
   auto& ts = support(type_name);
   void* d = const_cast<void*>(data);  // Fast DDS 2.9's signatures; nothing is changed

@@ -6,6 +6,7 @@
 // CDR bytes it travels as (the 4-byte encapsulation header first), which is what a ROS 2 bag
 // stores.
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace fusion::runtime {
@@ -22,6 +23,8 @@ bool wireSchema(const std::string& type_name, WireSchema* out);
 /// The wire type a schema name stands for ("sensor_msgs/msg/Imu" -> its DDS name), "" if none.
 std::string wireTypeOfSchema(const std::string& schema_name);
 
+/// A default-constructed sample of the named wire type (to decode into).
+std::shared_ptr<void> newSample(const std::string& type_name);
 /// The CDR bytes of a sample of the named wire type.
 std::string serializeSample(const std::string& type_name, const void* data);
 /// Decodes CDR bytes into `data` (a sample of the type, makeSample's); false when they do not

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "fusion/sensorlog/csv.hpp"
+#include "fusion/sensorlog/row_source.hpp"
 
 namespace fusion::sensorlog {
 
@@ -46,14 +47,16 @@ struct TimeMap {
 /// ns since 1970 of a calendar date and time ("2025/07/08 19:34:18.499"); false if malformed.
 bool parseCalendarTime(const std::string& text, int64_t* ns);
 
-class TableReader {
+class TableReader : public RowSource {
  public:
   /// Opens the file and resolves every column; throws LogFormatError (cannot open, no header,
   /// unknown column with the file's column names listed, bad time unit).
   TableReader(std::string path, TableFormat format, TimeMap time, std::vector<FieldMap> fields);
   /// The next sample; false at the end. Throws LogFormatError for a malformed line; the reader
   /// stays usable (the next call reads the following line).
-  bool next(int64_t& t_ns, std::vector<double>& values);
+  bool next(int64_t& t_ns, std::vector<double>& values) override;
+  /// "path:line" of the last line read.
+  std::string where() const override { return path_ + ":" + std::to_string(line_); }
   long line() const { return line_; }
   const std::string& path() const { return path_; }
   bool has(const std::string& field) const;

@@ -1,12 +1,14 @@
 #pragma once
-// The recorder's rows (recorder_rows.cpp): the columns of each message type's file and one
-// message's values, in the sensor-log format; nav and health in fusion::runlog's.
+// The sensor-log form of the wire types (log_rows.cpp): the columns of each message type's file
+// and one message's values (docs/formats/sensor-log.md; nav and health in fusion::runlog's).
+// The recorder writes them; a driver replaying the project's own messages from an MCAP file reads
+// them back the way it reads the CSV files, so both replays are the same.
 #include <string>
 #include <vector>
 
 #include "fusion/runtime/wire_types.hpp"
 
-namespace fusion::components::recorder {
+namespace fusion::components::logrows {
 
 extern const std::vector<std::string> kImuCols;
 extern const std::vector<std::string> kMagCols;
@@ -24,4 +26,4 @@ std::vector<double> row(const msg::NavState& m);
 std::vector<double> row(const msg::Heading& m);
 std::vector<double> row(const msg::FilterHealth& m);
 
-}  // namespace fusion::components::recorder
+}  // namespace fusion::components::logrows

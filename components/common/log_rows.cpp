@@ -1,13 +1,13 @@
-// The recorder's rows: each message type's columns and values in the sensor-log format
+// The sensor-log form of each wire type: its columns and one message's values
 // (docs/formats/sensor-log.md) and fusion::runlog's (nav, health).
-#include "recorder_rows.hpp"
+#include "log_rows.hpp"
 
 #include <cmath>
 
 #include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 
-namespace fusion::components::recorder {
+namespace fusion::components::logrows {
 
 const std::vector<std::string> kImuCols = {"gyro_x_radps", "gyro_y_radps", "gyro_z_radps",
                                            "accel_x_mps2", "accel_y_mps2", "accel_z_mps2",
@@ -151,4 +151,4 @@ std::vector<double> row(const msg::FilterHealth& m) {
   return runlog::healthValues(r);
 }
 
-}  // namespace fusion::components::recorder
+}  // namespace fusion::components::logrows

@@ -2,10 +2,11 @@
 # once, the help generated from the declarations). Its run-folder tools (evaluate, report,
 # smooth, calibrate) are the library fusion_tools, which returns structs: the CLI prints them,
 # the integration tests assert on them.
-add_library(fusion_tools STATIC evaluate.cpp calibrate.cpp report.cpp smooth.cpp)
+add_library(fusion_tools STATIC evaluate.cpp calibrate.cpp report.cpp smooth.cpp convert.cpp)
 target_include_directories(fusion_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fusion_tools PUBLIC fusion::runtime fusion::runlog fusion::sensorlog fusion::nav
-                                          fusion::sensors fusion::estimation)
+                                          fusion::sensors fusion::estimation fusion::mcap
+                                          fusion_component_common)
 fusion_warnings(fusion_tools)
 
 find_package(CLI11 REQUIRED CONFIG)  # Debian: libcli11-dev
@@ -28,7 +29,8 @@ add_executable(
   commands/timing.cpp
   commands/report.cpp
   commands/smooth.cpp
-  commands/mcap.cpp)
+  commands/mcap.cpp
+  commands/convert.cpp)
 target_link_libraries(fusion PRIVATE fusion_tools fusion::mcap CLI11::CLI11 fmt::fmt ${components})
 fusion_warnings(fusion)
 install(TARGETS fusion RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   std::map<const CLI::App*, cli::Run> runs;
   for (auto add : {cli::addLaunch, cli::addCheck, cli::addComponents, cli::addSecurity,
                    cli::addTopics, cli::addEcho, cli::addEvaluate, cli::addCalibrate, cli::addAllan,
-                   cli::addTiming, cli::addReport, cli::addSmooth, cli::addMcap}) {
+                   cli::addTiming, cli::addReport, cli::addSmooth, cli::addMcap, cli::addConvert}) {
     cli::Command c = add(root);
     runs[c.app] = std::move(c.run);
   }

@@ -2,8 +2,10 @@
 // (docs/formats/sensor-log.md) and fusion::runlog's (nav, health).
 #include "log_rows.hpp"
 
+#include <array>
 #include <cmath>
 
+#include "fusion/nav/ins_ekf.hpp"
 #include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 
@@ -149,6 +151,95 @@ std::vector<double> row(const msg::FilterHealth& m) {
   r.isolated = static_cast<int64_t>(m.isolated());
   r.cpu_s = m.cpu_s();
   return runlog::healthValues(r);
+}
+
+namespace {
+msg::Vector3 v3(double x, double y, double z) {
+  msg::Vector3 v;
+  v.x(x);
+  v.y(y);
+  v.z(z);
+  return v;
+}
+uint8_t small(double x) {
+  return std::isfinite(x) && x >= 0 && x <= 255 ? static_cast<uint8_t>(x) : 0;
+}
+}  // namespace
+
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::Imu* m) {
+  m->header().stamp_ns(t_ns);
+  m->header().frame_id("body");
+  m->angular_rate_radps(v3(v[0], v[1], v[2]));
+  m->specific_force_mps2(v3(v[3], v[4], v[5]));
+  m->temperature_c(v[6]);
+}
+
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::MagneticField* m) {
+  m->header().stamp_ns(t_ns);
+  m->header().frame_id("body");
+  m->field_uT(v3(v[0], v[1], v[2]));
+}
+
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::GnssFix* m) {
+  m->header().stamp_ns(t_ns);
+  m->header().frame_id("ned");
+  m->lat_deg(v[0]);
+  m->lon_deg(v[1]);
+  m->alt_m(v[2]);
+  m->velocity_ned_mps(v3(v[3], v[4], v[5]));
+  std::array<double, 9> p{}, q{};
+  for (int i = 0; i < 3; ++i) {
+    p[static_cast<std::size_t>(4 * i)] =
+        v[static_cast<std::size_t>(6 + i)] * v[static_cast<std::size_t>(6 + i)];
+    q[static_cast<std::size_t>(4 * i)] =
+        v[static_cast<std::size_t>(9 + i)] * v[static_cast<std::size_t>(9 + i)];
+  }
+  m->position_covariance_ned(p);
+  m->velocity_covariance_ned(q);
+  m->fix_type(small(v[12]));
+  m->num_sats(small(v[13]));
+}
+
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::NavState* m) {
+  namespace es = nav::error_state;
+  constexpr std::size_t kNav = es::kNavStates, kN = nav::InsEkf::N;
+  m->header().stamp_ns(t_ns);
+  m->header().frame_id("ned");
+  m->status(0);
+  m->lat_deg(v[0]);
+  m->lon_deg(v[1]);
+  m->alt_m(v[2]);
+  m->velocity_ned_mps(v3(v[3], v[4], v[5]));
+  msg::Quaternion q;
+  q.w(v[6]);
+  q.x(v[7]);
+  q.y(v[8]);
+  q.z(v[9]);
+  m->q_nb(q);
+  std::size_t k = 10 + kNav;  // after the sigmas: the 9 x 9 upper triangle
+  std::vector<double> P(kN * kN, 0.0);
+  for (std::size_t i = 0; i < kNav; ++i)
+    for (std::size_t j = i; j < kNav; ++j, ++k)
+      P[i * kN + j] = P[j * kN + i] = v[k];
+  m->gyro_bias_radps(v3(v[k], v[k + 1], v[k + 2]));
+  m->accel_bias_mps2(v3(v[k + 3], v[k + 4], v[k + 5]));
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double sg = v[k + 6 + i], sa = v[k + 9 + i];
+    P[(es::kGyroBias + i) * kN + es::kGyroBias + i] = sg * sg;
+    P[(es::kAccelBias + i) * kN + es::kAccelBias + i] = sa * sa;
+  }
+  m->state_dim(static_cast<uint32_t>(kN));
+  m->covariance(P);
+}
+
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::Heading* m) {
+  m->header().stamp_ns(t_ns);
+  m->header().frame_id("ned");
+  m->heading_rad(v[0]);
+  m->heading_variance_rad2(v[1] * v[1]);
+  m->roll_rad(v[2]);
+  m->pitch_rad(v[3]);
+  m->tilt_variance_rad2(v[4] * v[4]);
 }
 
 }  // namespace fusion::components::logrows

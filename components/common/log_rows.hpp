@@ -3,6 +3,7 @@
 // and one message's values (docs/formats/sensor-log.md; nav and health in fusion::runlog's).
 // The recorder writes them; a driver replaying the project's own messages from an MCAP file reads
 // them back the way it reads the CSV files, so both replays are the same.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,5 +26,15 @@ std::vector<double> row(const msg::GnssRaw& m, const msg::GnssSatellite& s);
 std::vector<double> row(const msg::NavState& m);
 std::vector<double> row(const msg::Heading& m);
 std::vector<double> row(const msg::FilterHealth& m);
+
+// The messages of rows (`fusion convert` from a run folder to MCAP): the inverse of row() for
+// what a file holds; what it does not hold is zero (Imu and MagneticField covariances, the
+// NavState's counters, the bias cross-covariances of its 15 x 15 covariance: its 9 x 9 block and
+// the biases' variances come from the row). row(fromRow(row)) is the row again.
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::Imu* m);
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::MagneticField* m);
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::GnssFix* m);
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::NavState* m);
+void fromRow(int64_t t_ns, const std::vector<double>& v, msg::Heading* m);
 
 }  // namespace fusion::components::logrows

@@ -15,6 +15,7 @@
 // Each topic's time is its own stream's (core/time/stream_time.hpp): a stamp that jumps ahead
 // is written once another topic's time reaches it, refused if its topic goes on from where it was
 // (rejected_time_jump), so a forged sample never makes the real rows "out of order".
+#include <algorithm>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -24,13 +25,13 @@
 #include <memory>
 
 #include "../common/log_rows.hpp"
+#include "../common/mcap_log.hpp"
 #include "fusion/runlog/health.hpp"
 #include "fusion/runlog/nav.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/sensorlog/csv.hpp"
 #include "fusion/time/stream_time.hpp"
-#include "recorder_mcap.hpp"
 #include "recorder_spec.hpp"
 
 namespace fusion::components {
@@ -79,10 +80,15 @@ class Recorder : public runtime::Component {
       mcap_->metadata("fusion_run", {{"vehicle", vehicle()},
                                      {"launch_file", launchConfig().file},
                                      {"run_folder", dir_.filename().string()}});
-      mcap_->attach("launch.yaml", "application/yaml", launchConfig().effective_yaml);
+      // The run's other files so far (launch.yaml; a simulation's scenarios, faults.csv and
+      // truth.csv): a run.mcap alone is the whole run (`fusion convert` gives the folder back).
+      std::vector<std::filesystem::path> files;
       for (const auto& e : std::filesystem::directory_iterator(dir_))
-        if (e.path().filename().string().rfind("scenario_", 0) == 0)
-          mcap_->attach(e.path().filename().string(), "application/yaml", readText(e.path()));
+        if (e.is_regular_file() && e.path().extension() != ".mcap") files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files)
+        mcap_->attach(f.filename().string(),
+                      f.extension() == ".csv" ? "text/csv" : "application/yaml", readText(f));
     }
     // Every topic a component of this file publishes: its type, QoS and publisher.
     std::map<std::string, const runtime::TopicBinding*> published;
@@ -428,7 +434,7 @@ class Recorder : public runtime::Component {
   std::vector<std::unique_ptr<time::StreamTime<Deferred>>> times_;
 
   static std::string readText(const std::filesystem::path& p) {
-    std::ifstream f(p);
+    std::ifstream f(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});
   }
 

@@ -76,6 +76,8 @@ TEST(Cli, BadCommandLinesAreRefusedWithTheOptionNamed) {
       {{"components", "--markdown"}, "--markdown requires TYPE"},
       {{"components", "no_such_type"}, "unknown component type 'no_such_type'"},
       {{"frobnicate"}, "unknown command 'frobnicate'"},
+      {{"mcap", "info", "/nonexistent.mcap"}, "FILE: File does not exist: /nonexistent.mcap"},
+      {{"convert", kDemo, "/tmp/x.mcap", "--compression", "brotli"}, "--compression"},
   };
   int i = 0;
   for (const auto& c : cases) {
@@ -117,6 +119,7 @@ TEST(Cli, EveryCommandsHelpListsItsOptions) {
       {"timing", {"LOG", "--imu", "--gnss"}},
       {"report", {"RUN_DIR", "--out"}},
       {"smooth", {"RUN_DIR"}},
+      {"convert", {"IN", "OUT", "--vehicle", "--compression", "--no-ros2-view", "--force"}},
   };
   for (const auto& [cmd, options] : commands) {
     const Outcome o = run({cmd, "--help"}, "help-" + cmd);
@@ -125,6 +128,9 @@ TEST(Cli, EveryCommandsHelpListsItsOptions) {
     for (const auto& opt : options)
       EXPECT_NE(o.log.find(opt), std::string::npos) << cmd << " " << opt << "\n" << o.log;
   }
+  const Outcome mi = run({"mcap", "info", "--help"}, "help-mcap");
+  EXPECT_EQ(mi.code, 0);
+  EXPECT_NE(mi.log.find("usage: fusion mcap info"), std::string::npos) << mi.log;
   const Outcome s = run({"security", "init", "--help"}, "help-security");
   EXPECT_EQ(s.code, 0);
   EXPECT_NE(s.log.find("usage: fusion security init"), std::string::npos) << s.log;

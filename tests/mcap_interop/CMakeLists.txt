@@ -6,3 +6,6 @@ set_tests_properties(mcap_record_foxglove PROPERTIES LABELS integration TIMEOUT 
 add_test(NAME mcap_replay_foxglove
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay.sh $<TARGET_FILE:fusion>)
 set_tests_properties(mcap_replay_foxglove PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME mcap_convert_foxglove
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/convert.sh $<TARGET_FILE:fusion>)
+set_tests_properties(mcap_convert_foxglove PROPERTIES LABELS integration TIMEOUT 300)

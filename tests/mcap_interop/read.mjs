@@ -137,7 +137,7 @@ return {
     };
 }
 
-if (import.meta.url === pathToFileURL(process.argv[1]).href) {
+if (process.argv[1] && import.meta.url === pathToFileURL(process.argv[1]).href) {
   const args = process.argv.slice(2);
   const li = args.indexOf("--limit");
   const out = await readMcap(args[0], {

@@ -102,6 +102,12 @@ size=$(stat -c %s "$work/bag.mcap")
 head -c $((size * 6 / 10)) "$work/bag.mcap" >"$work/cut.mcap"
 # shellcheck disable=SC2046
 bad cut 0 "the file is cut short" "$launch" $(sensors mcap "$work/cut.mcap" /imu/data /imu/mag /fix /fix_velocity)
+rc=0
+"$fusion" mcap info "$work/cut.mcap" >"$work/info_cut.log" 2>&1 || rc=$?
+[ "$rc" = 3 ] && grep -q "^problem: .*cut.mcap: byte [0-9]*: .*the file is cut short" "$work/info_cut.log" ||
+  { cat "$work/info_cut.log"; fail "mcap info of a cut file: exit $rc without its problem line"; }
+grep -q "^structure:   cut short (no footer)" "$work/info_cut.log" || fail "mcap info: no 'cut short'"
+echo "mcap info cut.mcap: exit 3, $(grep '^problem:' "$work/info_cut.log" | cut -c1-120)"
 cp "$work/bag.mcap" "$work/corrupt.mcap"
 printf 'XXXXXXXX' | dd of="$work/corrupt.mcap" bs=1 seek=$((size / 3)) conv=notrunc status=none
 # shellcheck disable=SC2046

@@ -76,5 +76,6 @@ Command addTiming(CLI::App& parent);
 Command addReport(CLI::App& parent);
 Command addSmooth(CLI::App& parent);
 Command addMcap(CLI::App& parent);
+Command addConvert(CLI::App& parent);
 
 }  // namespace fusion::cli

@@ -1,5 +1,6 @@
 #pragma once
-// The recorder's MCAP file (format: mcap or both): one <run>/run.mcap in MCAP's ros2 profile.
+// A run as an MCAP file in MCAP's ros2 profile: the recorder's run.mcap (format: mcap or both)
+// and `fusion convert`'s.
 // Every recorded topic is a channel named as ROS 2 names it (/demo/imu; a ROS 2 topic
 // rt/x/y -> /x/y) in its own wire type (the project's types with their IDL as ros2idl schema, the
 // ROS 2 standard ones as ros2msg), so the run replays from it losslessly. With ros2_view, the
@@ -26,7 +27,7 @@
 #include "fusion/runtime/wire_schema.hpp"
 #include "fusion/runtime/wire_types.hpp"
 
-namespace fusion::components::recorder {
+namespace fusion::components {
 
 /// rosbag2's offered_qos_profiles of a writer with these settings (its channel metadata).
 std::string offeredQosProfiles(const runtime::QosSettings& q);
@@ -86,4 +87,4 @@ std::function<void()> McapLog::sample(std::size_t topic, const T& m) {
   };
 }
 
-}  // namespace fusion::components::recorder
+}  // namespace fusion::components

@@ -1,12 +1,12 @@
-#include "recorder_mcap.hpp"
+#include "mcap_log.hpp"
 
 #include <algorithm>
 
-#include "../common/nav_state.hpp"
-#include "../common/ros2_convert.hpp"
 #include "fusion/runtime/wire_schema.hpp"
+#include "nav_state.hpp"
+#include "ros2_convert.hpp"
 
-namespace fusion::components::recorder {
+namespace fusion::components {
 
 std::string offeredQosProfiles(const runtime::QosSettings& q) {
   // rosbag2 (Humble) writes the rmw enums as numbers: history 1 keep last; reliability 1
@@ -143,4 +143,4 @@ void McapLog::metadata(const std::string& name, const mcap::KeyValues& values) {
   writer_.addMetadata({name, values});
 }
 
-}  // namespace fusion::components::recorder
+}  // namespace fusion::components

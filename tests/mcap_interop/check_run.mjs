@@ -7,22 +7,13 @@
 // channel must hold as many messages as its CSV has rows.
 //
 //   node check_run.mjs RUN_DIR      prints what it compared; exit 1 at the first difference
-import { readFileSync } from "node:fs";
+import { readCsv } from "./csv.mjs";
 import { readMcap } from "./read.mjs";
 
 const run = process.argv[2];
 const mcap = await readMcap(`${run}/run.mcap`, { all: true });
 
-function csv(name) {
-  const lines = readFileSync(`${run}/${name}`, "utf8").trim().split("\n");
-  const cols = lines[0].split(",");
-  return lines.slice(1).map((l) => {
-    const v = l.split(",");
-    const row = {};
-    cols.forEach((c, i) => (row[c] = c === "t_ns" ? BigInt(v[i]) : Number(v[i])));
-    return row;
-  });
-}
+const csv = (name) => readCsv(`${run}/${name}`);
 const channel = (topic) => {
   const c = mcap.channels.find((x) => x.topic === topic);
   if (!c) throw new Error(`run.mcap has no channel ${topic} (has ${mcap.channels.map((x) => x.topic)})`);

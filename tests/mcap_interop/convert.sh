@@ -14,12 +14,8 @@ work=$(mktemp -d /tmp/fusion-mcap-convert.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
-exec 9>/dev/null
-for d in $(seq 100 232); do
-  exec 9>"/tmp/fusion-test-domain-$d.lock"
-  if flock -n 9; then export FUSION_DOMAIN_ID=$d; break; fi
-done
-[ -n "${FUSION_DOMAIN_ID:-}" ] || fail "no free test domain"
+# shellcheck source=../support/test_domain.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/test_domain.sh"
 
 timeout 200 "$fusion" launch "$here/../../launch_configs/demo.yaml" --idle 2 --duration 180 \
   --set components.recorder.parameters.output_dir="$work" \

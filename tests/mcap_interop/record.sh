@@ -9,12 +9,8 @@ fusion=$1
 work=$(mktemp -d /tmp/fusion-mcap-record.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 
-exec 9>/dev/null
-for d in $(seq 100 232); do
-  exec 9>"/tmp/fusion-test-domain-$d.lock"
-  if flock -n 9; then export FUSION_DOMAIN_ID=$d; break; fi
-done
-[ -n "${FUSION_DOMAIN_ID:-}" ] || { echo "FAIL: no free test domain"; exit 1; }
+# shellcheck source=../support/test_domain.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/test_domain.sh"
 
 timeout 200 "$fusion" launch "$here/../../launch_configs/demo.yaml" --idle 2 --duration 180 \
   --set components.recorder.parameters.output_dir="$work" \

@@ -11,7 +11,8 @@
 //
 //   node write_bag.mjs RUN_DIR OUT.mcap [--compression zstd|lz4|none] [--no-chunks]
 //                      [--no-index] [--chunk-size BYTES]
-import { readFileSync, openSync, writeSync, closeSync } from "node:fs";
+import { openSync, writeSync, closeSync } from "node:fs";
+import { readCsv } from "./csv.mjs";
 import { McapWriter } from "@mcap/core";
 import { MessageWriter } from "@foxglove/rosmsg2-serialization";
 import rosmsgs from "@foxglove/rosmsg-msgs-common";
@@ -76,16 +77,7 @@ const qos =
   "  liveliness_lease_duration:\n    sec: 2147483647\n    nsec: 4294967295\n" +
   "  avoid_ros_namespace_conventions: false";
 
-function csv(name) {
-  const lines = readFileSync(`${run}/${name}`, "utf8").trim().split("\n");
-  const cols = lines[0].split(",");
-  return lines.slice(1).map((l) => {
-    const v = l.split(",");
-    const row = {};
-    cols.forEach((c, i) => (row[c] = c === "t_ns" ? BigInt(v[i]) : Number(v[i])));
-    return row;
-  });
-}
+const csv = (name) => readCsv(`${run}/${name}`);
 const header = (t, frame) => ({
   stamp: { sec: Number(t / 1000000000n), nanosec: Number(t % 1000000000n) },
   frame_id: frame,

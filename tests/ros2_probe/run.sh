@@ -22,12 +22,8 @@ work=$(mktemp -d /tmp/fusion-ros2-probe.XXXXXX)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
 rm -rf "$out" && mkdir -p "$out"
 
-exec 9>/dev/null
-for d in $(seq 100 232); do
-  exec 9>"/tmp/fusion-test-domain-$d.lock"
-  if flock -n 9; then export FUSION_DOMAIN_ID=$d; break; fi
-done
-[ -n "${FUSION_DOMAIN_ID:-}" ] || { echo "FAIL: no free test domain"; exit 1; }
+# shellcheck source=../support/test_domain.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/test_domain.sh"
 
 fail() { echo "FAIL: $*"; exit 1; }
 

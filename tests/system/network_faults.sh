@@ -61,12 +61,8 @@ done
 command -v nft >/dev/null || skip "nft (Debian package nftables) is not installed"
 ip netns exec "$(ns 3)" nft add table inet fusion_loss 2>/dev/null || skip "nftables refused in a namespace"
 
-exec 9>/dev/null
-for d in $(seq 100 232); do
-  exec 9>"/tmp/fusion-test-domain-$d.lock"
-  if flock -n 9; then export FUSION_DOMAIN_ID=$d; break; fi
-done
-[ -n "${FUSION_DOMAIN_ID:-}" ] || { echo "FAIL: no free test domain"; exit 1; }
+# shellcheck source=../support/test_domain.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/test_domain.sh"
 mkdir -p "$out"
 echo "hosts: $(ns 1)..$(ns 4) on 10.201.0.1-4 behind a bridge in $sw; domain $FUSION_DOMAIN_ID"
 

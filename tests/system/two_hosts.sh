@@ -57,12 +57,8 @@ ip -n "$ns_b" link set "$veth_b" up
 
 # A domain of our own (the same lock files the C++ tests use), so nothing else on this machine
 # can answer.
-exec 9>/dev/null
-for d in $(seq 100 232); do
-  exec 9>"/tmp/fusion-test-domain-$d.lock"
-  if flock -n 9; then export FUSION_DOMAIN_ID=$d; break; fi
-done
-[ -n "${FUSION_DOMAIN_ID:-}" ] || { echo "FAIL: no free test domain"; exit 1; }
+# shellcheck source=../support/test_domain.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../support/test_domain.sh"
 echo "hosts: A=$ns_a (10.200.0.1) B=$ns_b (10.200.0.2), domain $FUSION_DOMAIN_ID"
 
 sets=()

@@ -60,9 +60,6 @@ struct InspectTarget {
   Where resolve() const;
 };
 
-// Blocks SIGINT/SIGTERM, then waits for one up to `seconds`; true if a signal came.
-bool waitSignal(double seconds);
-
 Command addLaunch(CLI::App& parent);
 Command addCheck(CLI::App& parent);
 Command addComponents(CLI::App& parent);

@@ -64,7 +64,7 @@ int run(const Args& a) {
   });
   const auto t0 = std::chrono::steady_clock::now();
   for (;;) {
-    if (waitSignal(0.05)) break;
+    if (rt::waitTermination(0.05)) break;
     if (a.count > 0 && printed >= a.count) break;
     if (a.duration_s > 0 &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >=

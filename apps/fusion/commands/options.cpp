@@ -1,10 +1,7 @@
 // The options several commands share, and the one place the CLI reads the domain.
-#include <signal.h>
-
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <ctime>
 #include <functional>
 
 #include "command.hpp"
@@ -138,16 +135,6 @@ InspectTarget::Where InspectTarget::resolve() const {
   if (cfg.security.enabled)
     w.transport.security = rt::securityFiles(cfg.security.directory, "tools", "inspect");
   return w;
-}
-
-bool waitSignal(double seconds) {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  timespec ts{static_cast<time_t>(seconds),
-              static_cast<long>((seconds - static_cast<long>(seconds)) * 1e9)};
-  return sigtimedwait(&set, nullptr, &ts) > 0;
 }
 
 }  // namespace fusion::cli

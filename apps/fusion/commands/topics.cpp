@@ -40,7 +40,7 @@ int run(const Args& a) {
       (e.is_writer ? t.writers : t.readers) += e.alive ? 1 : -1;
       if (e.sharedMemory()) t.shared_memory += e.alive ? 1 : -1;
     });
-    waitSignal(a.duration_s);
+    rt::waitTermination(a.duration_s);
   }
   fmt::print("{:<40} {:<28} {:>7} {:>7} {:>7}\n", "topic", "type", "writers", "readers", "by shm");
   for (const auto& [name, t] : topics) {

@@ -136,6 +136,13 @@ void blockTerminationSignals() {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
+bool waitTermination(double seconds) {
+  const sigset_t set = terminationSet(false);
+  timespec ts{static_cast<time_t>(seconds),
+              static_cast<long>((seconds - static_cast<double>(static_cast<long>(seconds))) * 1e9)};
+  return sigtimedwait(&set, nullptr, &ts) > 0;
+}
+
 int runNode(const LaunchConfig& config, const std::string& node_name, double duration_s,
             double idle_s, bool rejoin) {
   blockTerminationSignals();

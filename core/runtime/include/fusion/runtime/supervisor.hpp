@@ -52,5 +52,7 @@ int supervise(const LaunchConfig& config, const LaunchOptions& options);
 /// Blocks SIGINT and SIGTERM in the calling thread (and the threads it creates later), so they
 /// can be awaited with sigtimedwait. Call first thing in main, before any DDS thread exists.
 void blockTerminationSignals();
+/// Waits up to `seconds` for SIGINT or SIGTERM (blocked beforehand); true if one came.
+bool waitTermination(double seconds);
 
 }  // namespace fusion::runtime

@@ -34,6 +34,14 @@ void StreamDriver::configureCommon(const std::string& stream) {
   frame_id_ = p.getString("frame_id");
   time_scale_ = p.getDouble("time_scale");
   time_offset_ns_ = std::llround(p.getDouble("time_offset_s") * 1e9);
+  if (source_ == "mcap") {
+    // An MCAP message is typed: its stamp, units, frames and datum are its type's. What maps a
+    // table's columns (a launch file switched from a CSV file to a bag keeps them) is said to
+    // have no effect, and the message's stamp is taken as it is, plus stamp_offset_s.
+    time_scale_ = 1.0;
+    time_offset_ns_ = std::llround(p.getDouble("stamp_offset_s") * 1e9);
+    warnTableParameters();
+  }
   if (source_ == "sim" && p.getString("scenario").empty())
     throw estimation::ConfigError(name() + ".parameters.scenario", "required with source sim", "");
   if (source_ != "sim" && !live_ && p.getString("file").empty())
@@ -177,6 +185,25 @@ void StreamDriver::stop() {
                                      std::to_string(counter("rejected")) +
                                      " rows rejected; see the warnings above)");
   }
+}
+
+void StreamDriver::warnTableParameters() const {
+  static const char* const table[] = {
+      "columns",       "units",  "time_unit", "time_scale", "time_offset_s",  "format",
+      "delimiter",     "header", "comment",   "altitude",   "geoid_height_m", "vertical_velocity",
+      "rtklib_quality"};
+  const runtime::ComponentSpec* spec =
+      runtime::ComponentRegistry::instance().find(launchConfig().components.at(name()).type);
+  if (!spec) return;
+  std::string unused;
+  for (const auto& ps : spec->params)
+    for (const char* t : table)
+      if (ps.name == t && params().all().count(t) && !(params().all().at(t) == ps.default_value))
+        unused += (unused.empty() ? "" : ", ") + ps.name;
+  if (!unused.empty())
+    log().warn("source mcap: ", unused,
+               " describe(s) a table file and have no effect on MCAP messages (their stamps, units "
+               "and datum are the messages' own; a clock correction is stamp_offset_s)");
 }
 
 std::unique_ptr<McapTopics> StreamDriver::openMcap(std::vector<McapTopics::Want> wants) {

@@ -178,7 +178,8 @@ class StreamDriver : public runtime::Component {
   // The other nodes' components heard from (their heartbeat topics, under mutex_): a driver
   // streams once every one of them is up, so that no reader of the vehicle misses the start.
   std::set<std::string> heard_, expected_;
-  void listenToVehicle();  // driver_vehicle.cpp, with the two below
+  void warnTableParameters() const;  // source mcap: the table parameters set, said unused
+  void listenToVehicle();            // driver_vehicle.cpp, with the two below
   void waitForVehicle();
   int64_t resumeTime();
   bool live_ = false;

@@ -156,7 +156,14 @@ std::vector<ParamSpec> commonParams(const std::string& stream,
       ParamSpec::Double("time_scale", 1.0)
           .range(0.5, 2.0)
           .doc("clock scale applied to the file's time (drift)"),
-      ParamSpec::Double("time_offset_s", 0.0).withUnit("s").doc("added to the file's time"),
+      ParamSpec::Double("time_offset_s", 0.0)
+          .withUnit("s")
+          .doc("added to the file's time (replay, raw) or to a ROS 2 message's stamp (ros2)"),
+      ParamSpec::Double("stamp_offset_s", 0.0)
+          .withUnit("s")
+          .doc("source mcap: added to every message's stamp (a clock offset, a latency measured "
+               "by `fusion timing`); an MCAP message carries its own time, so time_scale and "
+               "time_offset_s, which map a table's time column, do not apply to it"),
       ParamSpec::Double("speed", 1.0)
           .range(0, 1e6)
           .doc("replay speed: 1 = real time, N = N x, 0 = as fast as the pipeline takes it, "

@@ -94,6 +94,11 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     const auto& p = params();
     vel_tolerance_ns_ = std::llround(p.getDouble("velocity_tolerance_s") * 1e9);
     with_velocity_ = !p.getString("velocity_topic").empty();
+    // A NavSatFix's altitude is ellipsoidal and its velocity ENU by definition, a GnssFix's as
+    // the project defines them: the table's datum and conventions do not apply.
+    rows_.alt_offset_m = 0;
+    rows_.velocity_up = false;
+    rows_.rtklib_quality = false;
     auto src = openMcap(mcapWants(p));
     if (src->typeOf(0) == runtime::WireTraits<msg::GnssFix>::name) {
       if (with_velocity_)

@@ -75,6 +75,22 @@ for bag in bag bag_plain; do
   run "$bag" "$launch" $(sensors mcap "$work/$bag.mcap" /imu/data /imu/mag /fix /fix_velocity)
   same "$bag" local_mag master  # the two that fuse the magnetometer
 done
+# A launch file switched from a table to a bag keeps the table's mapping (a tick clock's scale
+# and offset, units, an MSL datum, RTKLIB's conventions): MCAP messages carry their own stamps,
+# units and datum, so it changes nothing, and the driver says so.
+table=(--set components.imu.parameters.time_scale=1.000291667
+       --set components.imu.parameters.time_offset_s=1752002999.6556078
+       --set "components.imu.parameters.units={gyro: deg/s, accel: g}"
+       --set components.imu.parameters.time_unit=ms
+       --set components.gnss.parameters.altitude=msl --set components.gnss.parameters.geoid_height_m=-17
+       --set components.gnss.parameters.vertical_velocity=up
+       --set components.gnss.parameters.rtklib_quality=true)
+# shellcheck disable=SC2046
+run bag_switched "$launch" $(sensors mcap "$work/bag.mcap" /imu/data /imu/mag /fix /fix_velocity) "${table[@]}"
+same bag_switched local_mag master
+grep -q "time_offset_s describe(s) a table file and have no effect" "$work/bag_switched.log" ||
+  fail "bag_switched: the table parameters were not said to have no effect"
+echo "bag_switched: $(grep -h -o 'source mcap: .*have no effect' "$work/bag_switched.log" | sort -u | head -2 | tr '\n' ';')"
 grep -h "problem:" "$work"/*.log && fail "a replay ended with a problem"
 
 # Bad files and bad topics: refused before the start, or read up to the damage and said.

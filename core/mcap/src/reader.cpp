@@ -239,6 +239,24 @@ bool Reader::openChunk(const std::string& body, uint64_t at) {
   return true;
 }
 
+bool Reader::message(const uint8_t* p, std::size_t n, uint64_t at, const char* what,
+                     MessageView* m) {
+  In msg{p, n};
+  try {
+    m->channel_id = msg.u<uint16_t>("the channel id");
+    m->sequence = msg.u<uint32_t>("the sequence");
+    m->log_time = msg.u<uint64_t>("the log time");
+    m->publish_time = msg.u<uint64_t>("the publish time");
+  } catch (const Truncated& e) {
+    issue(at, std::string(what) + " at byte " + std::to_string(at) + ": " + e.what() + ": skipped");
+    return false;
+  }
+  m->data = p + msg.at;
+  m->size = n - msg.at;
+  m->offset = at;
+  return true;
+}
+
 bool Reader::next(MessageView* m) {
   for (;;) {
     if (in_chunk_) {
@@ -263,25 +281,11 @@ bool Reader::next(MessageView* m) {
       }
       const std::size_t body = chunk_pos_ + kRecordHead;
       chunk_pos_ = body + len;
-      if (op == static_cast<uint8_t>(Opcode::kMessage)) {
-        In msg{p + body, len};
-        try {
-          m->channel_id = msg.u<uint16_t>("the channel id");
-          m->sequence = msg.u<uint32_t>("the sequence");
-          m->log_time = msg.u<uint64_t>("the log time");
-          m->publish_time = msg.u<uint64_t>("the publish time");
-        } catch (const Truncated& e) {
-          issue(chunk_at_, "a Message in the Chunk at byte " + std::to_string(chunk_at_) + ": " +
-                               e.what() + ": skipped");
-          continue;
-        }
-        m->data = p + body + msg.at;
-        m->size = len - msg.at;
-        m->offset = chunk_at_;
-      } else {
+      if (op != static_cast<uint8_t>(Opcode::kMessage)) {
         handle(op, chunk_.substr(body, len), chunk_at_);
         continue;
       }
+      if (!message(p + body, len, chunk_at_, "a Message in the Chunk", m)) continue;
     } else {
       if (done_) return false;
       uint8_t op = 0;
@@ -309,19 +313,9 @@ bool Reader::next(MessageView* m) {
         handle(op, record_, at);
         continue;
       }
-      In msg{reinterpret_cast<const uint8_t*>(record_.data()), record_.size()};
-      try {
-        m->channel_id = msg.u<uint16_t>("the channel id");
-        m->sequence = msg.u<uint32_t>("the sequence");
-        m->log_time = msg.u<uint64_t>("the log time");
-        m->publish_time = msg.u<uint64_t>("the publish time");
-      } catch (const Truncated& e) {
-        issue(at, "Message at byte " + std::to_string(at) + ": " + e.what() + ": skipped");
+      if (!message(reinterpret_cast<const uint8_t*>(record_.data()), record_.size(), at,
+                   "a Message", m))
         continue;
-      }
-      m->data = reinterpret_cast<const uint8_t*>(record_.data()) + msg.at;
-      m->size = record_.size() - msg.at;
-      m->offset = at;
     }
     if (!channels_.count(m->channel_id)) {
       if (!unknown_channels_[m->channel_id])

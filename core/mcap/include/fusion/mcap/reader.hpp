@@ -70,6 +70,8 @@ class Reader {
   bool readRecord(uint8_t* op, std::string* body, uint64_t* at);  // false at EOF or a cut
   void handle(uint8_t op, const std::string& body, uint64_t at);  // anything but a message
   bool openChunk(const std::string& body, uint64_t at);
+  // A Message record's fields into *m (its data pointing into p); false (an issue) when short.
+  bool message(const uint8_t* p, std::size_t n, uint64_t at, const char* what, MessageView* m);
   void issue(uint64_t at, const std::string& what);
   void finish();  // after Data End: the summary and footer
 

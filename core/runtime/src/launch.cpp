@@ -4,7 +4,6 @@
 #include "fusion/runtime/security.hpp"
 #include "fusion/runtime/wire_types.hpp"
 
-#include <arpa/inet.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
@@ -359,11 +358,6 @@ struct Ctx {
     return out;
   }
 };
-
-bool isIPv4(const std::string& s) {
-  in_addr a{};
-  return inet_pton(AF_INET, s.c_str(), &a) == 1;
-}
 
 void parseTransport(Ctx& c, const YAML::Node& n, const std::string& path, TransportConfig& t) {
   if (!c.map(n, path, {"shared_memory", "interfaces", "initial_peers", "discovery_server"})) return;

@@ -105,11 +105,6 @@ namespace {
 // the 1 kHz replay a quarter of its speed in allocations.
 constexpr uint32_t kLargeType = 256 * 1024;
 
-bool isIPv4(const std::string& s) {
-  in_addr a{};
-  return inet_pton(AF_INET, s.c_str(), &a) == 1;
-}
-
 Guid toGuid(const eprosima::fastrtps::rtps::GUID_t& g) {
   Guid out{};
   std::memcpy(out.data(), g.guidPrefix.value, 12);
@@ -523,6 +518,11 @@ int removeSharedMemoryLeftovers(std::chrono::seconds min_age) {
   }
   closedir(dir);
   return removed;
+}
+
+bool isIPv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
 
 Participant::Participant(int domain_id, const TransportConfig& transport, const std::string& name)

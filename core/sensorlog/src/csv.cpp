@@ -50,8 +50,7 @@ LogFormatError::LogFormatError(const std::string& file, long line, int column,
     : std::runtime_error(describe(file, line, column, column_name, message)),
       file_(file),
       line_(line),
-      column_(column),
-      column_name_(column_name) {}
+      column_(column) {}
 
 CsvReader::CsvReader(std::string path, std::vector<std::string> required,
                      std::vector<std::string> optional)

@@ -70,7 +70,6 @@ Trajectory::Trajectory(TrajectoryConfig config) : config_(std::move(config)) {
     if (s.transition_s < 0) s.transition_s = std::min(1.0, s.duration_s / 2);
     if (s.transition_s > s.duration_s) fail(i, s, "transition_s must not exceed duration_s");
     seg_start_s_.push_back(t);
-    seg_start_ns_.push_back(std::llround(t * 1e9));
     t += s.duration_s;
   }
   duration_ns_ = std::llround(t * 1e9);

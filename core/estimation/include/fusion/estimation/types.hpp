@@ -42,10 +42,4 @@ Status checkCovariance(const Eigen::MatrixBase<Derived>& m) {
   return llt.info() == Eigen::Success ? Status::kOk : Status::kNotPositiveDefinite;
 }
 
-/// Replaces m by (m + m')/2, removing the asymmetry that rounding adds.
-template <typename Derived>
-void symmetrize(Eigen::MatrixBase<Derived>& m) {
-  m = (0.5 * (m + m.transpose())).eval();
-}
-
 }  // namespace fusion::estimation

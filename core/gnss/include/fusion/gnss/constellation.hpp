@@ -47,7 +47,6 @@ class ConstellationSim {
                    int max_satellites = -1);
   /// The receiver clock at the last measure(): bias (m) and drift (m/s).
   double clockBias_m() const { return clock_(0); }
-  double clockDrift_mps() const { return clock_(1); }
 
  private:
   ConstellationConfig c_;

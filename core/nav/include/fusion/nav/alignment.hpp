@@ -85,8 +85,6 @@ class Alignment {
 
   /// Why not aligned yet, in a sentence naming the parameter to look at.
   std::string whyNot() const;
-  double longestStillRunS() const { return longest_run_s_; }
-  int64_t movingBlocks() const { return moving_blocks_; }
   int64_t stillBlocks() const { return still_blocks_; }
 
  private:

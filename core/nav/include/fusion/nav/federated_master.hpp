@@ -85,7 +85,6 @@ class FederatedMaster {
   /// this one's is not (what a caller's dead-process bound looks at).
   bool waitingFor(std::size_t local) const;
   /// The next grid time to decide (INT64_MIN before any local has been heard).
-  int64_t nextTime() const { return next_; }
 
   std::size_t size() const { return locals_.size(); }
   /// Grid times at which the local was fused, and the last one (INT64_MIN: never).

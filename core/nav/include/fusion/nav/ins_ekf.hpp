@@ -141,7 +141,6 @@ class InsEkf {
   const Vec<2>& receiverClock() const { return clk_; }
   const Mat<2, 2>& receiverClockCovariance() const { return P_cc_; }
   /// Cross-covariance of the 15 states with the clock's (15 x 2).
-  const Mat<N, 2>& receiverClockCrossCovariance() const { return P_xc_; }
   /// One scalar measurement on the 15 states and the receiver clock (a pseudorange or a range
   /// rate): innovation y = z - h(x), row h over the 15, h_clock over (bias, drift), variance r.
   /// Gated with 1 dof like the others; the reset rule counts these in a row of their own and, at

@@ -34,6 +34,9 @@ struct SecurityFiles {
   bool enabled() const { return !certificate.empty(); }
 };
 
+/// True for a dotted-quad IPv4 address (what a transport's interfaces and peers must be).
+bool isIPv4(const std::string& s);
+
 struct TransportConfig {
   bool shared_memory = true;
   std::vector<std::string> interfaces = {"127.0.0.1"};     // UDPv4 interface whitelist

@@ -25,13 +25,11 @@ class LogFormatError : public std::runtime_error {
   const std::string& file() const { return file_; }
   long line() const { return line_; }     // 1-based; the header is line 1
   int column() const { return column_; }  // 1-based; 0 for the whole line or file
-  const std::string& columnName() const { return column_name_; }
 
  private:
   std::string file_;
   long line_;
   int column_;
-  std::string column_name_;
 };
 
 struct Row {

@@ -74,7 +74,6 @@ class Trajectory {
   int64_t durationNs() const { return duration_ns_; }
   const TrajectoryConfig& config() const { return config_; }
   /// Start time of segment i in ns.
-  int64_t segmentStartNs(std::size_t i) const { return seg_start_ns_.at(i); }
 
  private:
   struct Commands {
@@ -91,7 +90,6 @@ class Trajectory {
   TruthState evaluate(int64_t t_ns, double t_s, const Kin& k) const;
 
   TrajectoryConfig config_;
-  std::vector<int64_t> seg_start_ns_;
   std::vector<double> seg_start_s_;
   int64_t duration_ns_ = 0;
   Kin kin_;

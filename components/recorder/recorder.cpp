@@ -65,8 +65,9 @@ class Recorder : public runtime::Component {
         << launchConfig().effective_yaml << "\n";
       if (!f) throw std::runtime_error("cannot write " + (dir_ / "launch.yaml").string());
     }
+    std::vector<std::filesystem::path> files = {dir_ / "launch.yaml"};  // what this run wrote
     if (const std::string w =
-            writeSimulationFiles(launchConfig(), dir_, p.getDouble("truth_rate_hz"));
+            writeSimulationFiles(launchConfig(), dir_, p.getDouble("truth_rate_hz"), &files);
         !w.empty())
       log().warn(w);
     const std::string format = p.getString("format");
@@ -80,11 +81,9 @@ class Recorder : public runtime::Component {
       mcap_->metadata("fusion_run", {{"vehicle", vehicle()},
                                      {"launch_file", launchConfig().file},
                                      {"run_folder", dir_.filename().string()}});
-      // The run's other files so far (launch.yaml; a simulation's scenarios, faults.csv and
-      // truth.csv): a run.mcap alone is the whole run (`fusion convert` gives the folder back).
-      std::vector<std::filesystem::path> files;
-      for (const auto& e : std::filesystem::directory_iterator(dir_))
-        if (e.is_regular_file() && e.path().extension() != ".mcap") files.push_back(e.path());
+      // The run's other files, those this run wrote (launch.yaml; a simulation's scenarios,
+      // faults.csv and truth.csv), not a reused folder's older ones: a run.mcap alone is the
+      // whole run (`fusion convert` gives the folder back).
       std::sort(files.begin(), files.end());
       for (const auto& f : files)
         mcap_->attach(f.filename().string(),

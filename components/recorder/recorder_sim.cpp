@@ -30,7 +30,8 @@ void writeTruth(const scenario::Scenario& sc, double rate_hz, const std::filesys
 // Every simulated component's scenario goes into the run folder, with its injected faults and
 // outages in faults.csv (t_ns, end_ns, sensor, kind, detail) and its truth in truth.csv.
 std::string writeSimulationFiles(const runtime::LaunchConfig& cfg, const std::filesystem::path& dir,
-                                 double truth_rate_hz) {
+                                 double truth_rate_hz,
+                                 std::vector<std::filesystem::path>* written) {
   std::vector<std::string> seen;
   std::vector<runlog::FaultRecord> faults;
   for (const auto& [inst, cc] : cfg.components) {
@@ -42,16 +43,21 @@ std::string writeSimulationFiles(const runtime::LaunchConfig& cfg, const std::fi
     seen.push_back(*path);
     std::filesystem::copy_file(*path, dir / ("scenario_" + inst + ".yaml"),
                                std::filesystem::copy_options::overwrite_existing);
+    written->push_back(dir / ("scenario_" + inst + ".yaml"));
     const scenario::Scenario sc = scenario::loadScenarioFile(*path);
     for (auto v :
          {sim::ImuSim(sc.trajectory, sc.imu).faults(), sim::MagSim(sc.trajectory, sc.mag).faults(),
           sim::GnssSim(sc.trajectory, sc.gnss).faults()})
       for (const auto& e : v)
         faults.push_back({e.start_ns, e.end_ns, e.sensor, e.kind, e.detail});
-    if (seen.size() == 1 && truth_rate_hz > 0) writeTruth(sc, truth_rate_hz, dir);
+    if (seen.size() == 1 && truth_rate_hz > 0) {
+      writeTruth(sc, truth_rate_hz, dir);
+      written->push_back(dir / "truth.csv");
+    }
   }
   if (seen.empty()) return "";
   runlog::writeFaults((dir / "faults.csv").string(), std::move(faults));
+  written->push_back(dir / "faults.csv");
   return seen.size() > 1 ? "several scenarios in one launch file: truth.csv is from " + seen[0]
                          : "";
 }

@@ -20,8 +20,9 @@ std::map<std::string, int64_t> recordPeriods(
     const runtime::Params& p, const runtime::LaunchConfig& cfg, const std::string& name,
     const std::map<std::string, const runtime::TopicBinding*>& published);
 /// A simulated run's files in `dir` (recorder_sim.cpp): each scenario as scenario_<instance>.yaml,
-/// faults.csv, and truth.csv at truth_rate_hz (0: none). Returns a warning, or "".
+/// faults.csv, and truth.csv at truth_rate_hz (0: none), each added to *written. Returns a
+/// warning, or "".
 std::string writeSimulationFiles(const runtime::LaunchConfig& cfg, const std::filesystem::path& dir,
-                                 double truth_rate_hz);
+                                 double truth_rate_hz, std::vector<std::filesystem::path>* written);
 
 }  // namespace fusion::components::recorder

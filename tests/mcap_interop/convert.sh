@@ -17,6 +17,9 @@ fail() { echo "FAIL: $*"; exit 1; }
 # shellcheck source=../support/test_domain.sh
 source "$(dirname "${BASH_SOURCE[0]}")/../support/test_domain.sh"
 
+# The run folder is reused, as a fixed run_name does: a file of an earlier run is not this run's.
+mkdir -p "$work/demo"
+printf 't_ns,x\n1,2\n' >"$work/demo/stale_from_an_earlier_run.csv"
 timeout 200 "$fusion" launch "$here/../../launch_configs/demo.yaml" --idle 2 --duration 180 \
   --set components.recorder.parameters.output_dir="$work" \
   --set components.recorder.parameters.format=both >"$work/launch.log" 2>&1 ||
@@ -45,6 +48,8 @@ for (const f of ['truth.csv', 'faults.csv', 'launch.yaml'])
 console.log('@mcap/core: ' + m.channels.length + ' channels, ' + m.indexed_count + ' messages by the index, attachments ' + names.join(' '));
 "
 
+"$fusion" mcap info "$run/run.mcap" | grep -q "attachment:  stale_from_an_earlier_run.csv" &&
+  fail "run.mcap holds a file of an earlier run of its folder"
 "$fusion" convert "$run/run.mcap" "$work/from_run" >"$work/from_run.log"
 n=0
 for f in imu.csv mag.csv gnss.csv nav_*.csv health_*.csv truth.csv faults.csv launch.yaml; do

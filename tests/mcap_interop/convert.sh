@@ -2,7 +2,8 @@
 # `fusion convert` both ways on the default vehicle's run (recorded as CSV and run.mcap):
 #   1. folder -> MCAP -> folder is the same folder, byte for byte (but run.mcap, not nested);
 #   2. the converted MCAP is read by Foxglove's @mcap/core (read.mjs: both readers, CRCs,
-#      schemas) with one channel per sensor and estimate file, as many messages as rows;
+#      schemas) with one channel per sensor and estimate file, as many messages as rows; and
+#      the same written with lz4 and uncompressed holds the same messages;
 #   3. run.mcap -> folder gives the run's own CSV files (sensors, estimates, health, truth,
 #      faults, launch.yaml), byte for byte: a run.mcap alone is the whole run.
 #
@@ -48,6 +49,21 @@ for (const f of ['truth.csv', 'faults.csv', 'launch.yaml'])
 console.log('@mcap/core: ' + m.channels.length + ' channels, ' + m.indexed_count + ' messages by the index, attachments ' + names.join(' '));
 "
 
+# The writer's other compressions, read by @mcap/core (its lz4 and zstd decompressors).
+for c in lz4 none; do
+  "$fusion" convert "$run" "$work/converted_$c.mcap" --compression "$c" >/dev/null
+done
+node --input-type=module -e "
+import { readMcap } from '$here/read.mjs';
+const counts = {};
+for (const c of ['', '_lz4', '_none']) {
+  const m = await readMcap('$work/converted' + c + '.mcap', { limit: 0 });
+  counts[c || 'zstd'] = [m.indexed_count, JSON.stringify(m.chunk_compressions)];
+}
+const n = Object.values(counts).map((x) => x[0]);
+if (n.some((x) => x !== n[0])) throw new Error('the compressions hold different messages: ' + JSON.stringify(counts));
+console.log('@mcap/core, every compression: ' + JSON.stringify(counts));
+"
 "$fusion" mcap info "$run/run.mcap" | grep -q "attachment:  stale_from_an_earlier_run.csv" &&
   fail "run.mcap holds a file of an earlier run of its folder"
 "$fusion" convert "$run/run.mcap" "$work/from_run" >"$work/from_run.log"

@@ -217,8 +217,7 @@ std::unique_ptr<McapTopics> StreamDriver::openMcap(std::vector<McapTopics::Want>
 std::unique_ptr<sensorlog::RowSource> StreamDriver::mcapRows(
     std::unique_ptr<McapTopics> topics, const std::vector<std::string>& fields,
     const std::map<std::string, std::string>& columns) {
-  return std::make_unique<McapRows>(std::move(topics), fields, columns, time_scale_,
-                                    time_offset_ns_);
+  return std::make_unique<McapRows>(std::move(topics), fields, columns, time_offset_ns_);
 }
 
 StreamDriver::~StreamDriver() {

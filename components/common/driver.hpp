@@ -136,9 +136,13 @@ class StreamDriver : public runtime::Component {
   /// time with rosAccepted once the rest of the sample passed its checks.
   bool rosSampleTime(const std_msgs::msg::Header& h, const std::string& topic, int64_t* t_ns);
   /// A ROS 2 stamp on the vehicle's time base (time_scale, time_offset_s), without checks.
+  /// Exact in integer ns (a Unix-time stamp is beyond a double's 2^53 ns): the scale is applied
+  /// as a correction, ns + ns (scale - 1).
   int64_t rosTimeNs(const builtin_interfaces::msg::Time& t) const {
-    return std::llround(static_cast<double>(runtime::rosStampNs(t)) * time_scale_) +
-           time_offset_ns_;
+    const int64_t ns = runtime::rosStampNs(t);
+    const int64_t drift =
+        time_scale_ == 1.0 ? 0 : std::llround(static_cast<double>(ns) * (time_scale_ - 1.0));
+    return ns + drift + time_offset_ns_;
   }
   void rosAccepted(int64_t t_ns) {
     have_last_ros_ = true;

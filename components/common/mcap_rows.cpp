@@ -29,9 +29,8 @@ bool rowOf(const void* s, int64_t* stamp, std::vector<double>* row) {
 }  // namespace
 
 McapRows::McapRows(std::unique_ptr<McapTopics> topics, const std::vector<std::string>& fields,
-                   const std::map<std::string, std::string>& columns, double time_scale,
-                   int64_t time_offset_ns)
-    : topics_(std::move(topics)), time_scale_(time_scale), time_offset_ns_(time_offset_ns) {
+                   const std::map<std::string, std::string>& columns, int64_t time_offset_ns)
+    : topics_(std::move(topics)), time_offset_ns_(time_offset_ns) {
   const auto& cols = columnsOf(topics_->typeOf(0));
   for (const auto& f : fields) {
     const auto it = std::find(cols.begin(), cols.end(), columns.at(f));
@@ -54,9 +53,7 @@ bool McapRows::next(int64_t& t_ns, std::vector<double>& values) {
     rowOf<msg::MagneticField>(m.sample, &stamp, &row);
   else
     rowOf<msg::GnssFix>(m.sample, &stamp, &row);
-  t_ns = time_scale_ == 1.0
-             ? stamp + time_offset_ns_
-             : std::llround(static_cast<double>(stamp) * time_scale_) + time_offset_ns_;
+  t_ns = stamp + time_offset_ns_;
   values.resize(index_.size());
   for (std::size_t i = 0; i < index_.size(); ++i)
     values[i] = index_[i] < 0 ? NAN : row[static_cast<std::size_t>(index_[i])];

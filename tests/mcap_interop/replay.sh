@@ -75,6 +75,25 @@ for bag in bag bag_plain; do
   run "$bag" "$launch" $(sensors mcap "$work/$bag.mcap" /imu/data /imu/mag /fix /fix_velocity)
   same "$bag" local_mag master  # the two that fuse the magnetometer
 done
+# A robot's clock: the same samples stamped in Unix time (1.75e18 ns, beyond a double's 2^53,
+# off any grid), as CSV and as a bag: the bag's stamps must reach the filters exact.
+mkdir -p "$work/unix"
+node -e '
+  const fs = require("fs");
+  for (const f of ["imu.csv", "mag.csv", "gnss.csv"]) {
+    const [head, ...rows] = fs.readFileSync(process.argv[1] + "/" + f, "utf8").trim().split("\n");
+    const out = rows.map((r) => { const i = r.indexOf(","); return (BigInt(r.slice(0, i)) + 1752002999123456789n) + r.slice(i); });
+    fs.writeFileSync(process.argv[2] + "/" + f, [head, ...out].join("\n") + "\n");
+  }' "$rec" "$work/unix"
+node "$here/write_bag.mjs" "$work/unix" "$work/unix_bag.mcap" --compression zstd >/dev/null
+# shellcheck disable=SC2046
+run unix_csv "$launch" $(sensors replay "$work/unix")
+# shellcheck disable=SC2046
+run unix_bag "$launch" $(sensors mcap "$work/unix_bag.mcap" /imu/data /imu/mag /fix /fix_velocity)
+cmp -s "$work/unix_csv/nav_local_gnss.csv" "$work/unix_bag/nav_local_gnss.csv" ||
+  fail "unix_bag: nav_local_gnss.csv differs from the CSV replay's (stamps in Unix time)"
+echo "unix_bag: stamps in Unix time, nav_local_gnss.csv byte-identical to the CSV replay's ($(wc -l <"$work/unix_bag/nav_local_gnss.csv") rows)"
+
 # A launch file switched from a table to a bag keeps the table's mapping (a tick clock's scale
 # and offset, units, an MSL datum, RTKLIB's conventions): MCAP messages carry their own stamps,
 # units and datum, so it changes nothing, and the driver says so.

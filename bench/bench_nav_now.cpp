@@ -5,11 +5,16 @@
 // latency = nav_now state received here - the IMU sample of the same stamp published by its
 // driver (DDS source timestamp: the driver's write() on this host's clock).
 //
-//   bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH]
+//   bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH] [--live-clients]
 //     S: measured data after the first nav_now state (default 30); R: IMU rate (default 1000).
+//     --live-clients: instead, the one-process vehicle without and with a live_view (0, 1 and
+//     5 clients subscribed to every channel, one of the 5 stalled: it never reads), each
+//     client a node process (tests/live_view/load_client.mjs, its npm packages installed), with
+//     the vehicle's CPU time (the launch and its node processes; the clients not counted).
 // Targets: p99 <= 2 ms in one process, <= 5 ms across three.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -160,6 +165,7 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log) {
 int main(int argc, char** argv) {
   double seconds = 30, rate = 1000;
   std::string fusion = FUSION_CLI;
+  bool live = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--seconds" && i + 1 < argc)
@@ -168,8 +174,12 @@ int main(int argc, char** argv) {
       rate = std::stod(argv[++i]);
     else if (a == "--fusion" && i + 1 < argc)
       fusion = argv[++i];
+    else if (a == "--live-clients")
+      live = true;
     else {
-      std::fprintf(stderr, "usage: bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH]\n");
+      std::fprintf(stderr,
+                   "usage: bench_nav_now [--seconds S] [--rate-hz R] [--fusion PATH] "
+                   "[--live-clients]\n");
       return 2;
     }
   }
@@ -196,9 +206,23 @@ int main(int argc, char** argv) {
       "nav_now latency: IMU %.0f Hz at real time, driver write -> nav_now state received "
       "(same stamp), %.0f s measured after the first state\n",
       rate, seconds);
-  std::printf("%-16s %8s %10s %10s %10s %10s %8s\n", "layout", "states", "median_ms", "p90_ms",
-              "p99_ms", "max_ms", "missed");
-  for (const int processes : {1, 3}) {
+  std::printf("%-22s %8s %10s %10s %10s %10s %8s %8s\n", "layout", "states", "median_ms", "p90_ms",
+              "p99_ms", "max_ms", "missed", "cpu_s");
+  // Runs: {processes, live view (-1: none), clients}.
+  struct Run {
+    int processes, clients;
+    bool live_view;
+    std::string name;
+  };
+  std::vector<Run> runs = {{1, 0, false, "1 process"}, {3, 0, false, "3 processes"}};
+  if (live)
+    runs = {{1, 0, false, "no live_view"},
+            {1, 0, true, "live_view, 0 clients"},
+            {1, 1, true, "live_view, 1 client"},
+            {1, 5, true, "5 clients, 1 stalled"}};
+  const int port = 21000 + domain;
+  for (const Run& run : runs) {
+    const int processes = run.processes;
     std::ostringstream y;
     y << "vehicle: navnow\n"
       << "qos:\n  imu: {history_depth: 5000}\n  sync: {history_depth: 10000}\n"
@@ -214,25 +238,39 @@ int main(int argc, char** argv) {
          "declination_deg: 2.8, alignment_s: 5}}\n"
       << "  master: {type: integration_filter, parameters: {locals: \"local_gnss,local_mag\", "
          "betas: [0.5, 0.5], mode: no_reset, rate_hz: 1}}\n"
-      << "  now: {type: nav_now}\n"
-      << "nodes:\n";
+      << "  now: {type: nav_now}\n";
+    if (run.live_view) y << "  live: {type: live_view, parameters: {port: " << port << "}}\n";
+    y << "nodes:\n";
     if (processes == 1)
-      y << "  all: {components: [imu, mag, gnss, sync, local_gnss, local_mag, master, now]}\n";
+      y << "  all: {components: [imu, mag, gnss, sync, local_gnss, local_mag, master, now"
+        << (run.live_view ? ", live" : "") << "]}\n";
     else
       y << "  sensors: {components: [imu, mag, gnss, sync]}\n"
         << "  filters: {components: [local_gnss, local_mag, master]}\n"
         << "  now: {components: [now]}\n";
-    const std::string file = (work / ("p" + std::to_string(processes) + ".yaml")).string();
+    const std::string tag = std::to_string(&run - runs.data());
+    const std::string file = (work / ("run" + tag + ".yaml")).string();
     std::ofstream(file) << y.str();
     Probe probe(domain, "navnow");
     const pid_t pid =
         spawn({fusion, "launch", file, "--duration", std::to_string(static_cast<int>(duration))},
-              (work / ("p" + std::to_string(processes) + ".log")).string());
+              (work / ("run" + tag + ".log")).string());
+    std::vector<pid_t> clients;
+    if (run.clients > 0) {
+      std::this_thread::sleep_for(std::chrono::seconds(3));  // the server is up
+      for (int c = 0; c < run.clients; ++c)
+        clients.push_back(
+            spawn({"/usr/bin/env", "node", src + "/tests/live_view/load_client.mjs",
+                   "ws://127.0.0.1:" + std::to_string(port),
+                   c == 0 && run.clients > 1 ? "stall" : "read"},
+                  (work / ("run" + tag + "-client" + std::to_string(c) + ".log")).string()));
+    }
     // Measure only after the first state (the output's warm-up: alignment, first fused one).
     bool measuring = false;
     std::size_t skip = 0;
     int status = 0;
-    while (waitpid(pid, &status, WNOHANG) == 0) {
+    struct rusage usage {};
+    while (wait4(pid, &status, WNOHANG, &usage) == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
       std::lock_guard<std::mutex> lock(probe.mutex);
       if (!measuring && !probe.latency_us.empty()) {
@@ -251,12 +289,19 @@ int main(int argc, char** argv) {
       return v.empty() ? NAN
                        : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))] * 1e-3;
     };
-    const std::string layout = processes == 1 ? "1 process" : "3 processes";
-    std::printf("%-16s %8zu %10.3f %10.3f %10.3f %10.3f %8ld\n", layout.c_str(), v.size(), q(0.5),
-                q(0.9), q(0.99), v.empty() ? NAN : v.back() * 1e-3, probe.unmatched);
+    for (const pid_t c : clients) {  // they end when the server closes; a stalled one may not
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      kill(c, SIGTERM);
+      int cs = 0;
+      waitpid(c, &cs, 0);
+    }
+    const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                       1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    std::printf("%-22s %8zu %10.3f %10.3f %10.3f %10.3f %8ld %8.2f\n", run.name.c_str(), v.size(),
+                q(0.5), q(0.9), q(0.99), v.empty() ? NAN : v.back() * 1e-3, probe.unmatched, cpu);
     if (!WIFEXITED(status) || v.empty())
       std::printf("  (launch ended abnormally or no state measured: see %s)\n",
-                  (work / ("p" + std::to_string(processes) + ".log")).c_str());
+                  (work / ("run" + tag + ".log")).c_str());
   }
   return 0;
 }

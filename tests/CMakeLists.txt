@@ -18,6 +18,7 @@ add_subdirectory(component)
 add_subdirectory(integration)
 add_subdirectory(ros2_probe)
 add_subdirectory(mcap_interop)
+add_subdirectory(live_view)
 add_subdirectory(system)
 
 # The libFuzzer harnesses (tests/fuzz): a clang build of its own under <build>/fuzz (instrumented,

@@ -4,7 +4,7 @@
 # drivers' source ros2, ros2_bridge), the sensor-log rows of the wire types (log_rows) and a run
 # as an MCAP file (mcap_log: the recorder, `fusion convert`).
 add_library(fusion_component_common STATIC nav_state.cpp imu_noise.cpp ros2_convert.cpp log_rows.cpp
-                                            mcap_log.cpp)
+                                            mcap_log.cpp ros2_view.cpp)
 target_link_libraries(fusion_component_common PUBLIC fusion::runtime fusion::nav fusion::runlog fusion::mcap)
 fusion_warnings(fusion_component_common)
 # fusion_component_driver: the stream driver base of imu, magnetometer and gnss (sources, pacing,

@@ -3,8 +3,7 @@
 #include <algorithm>
 
 #include "fusion/runtime/wire_schema.hpp"
-#include "nav_state.hpp"
-#include "ros2_convert.hpp"
+#include "ros2_view.hpp"
 
 namespace fusion::components {
 
@@ -54,20 +53,9 @@ std::size_t McapLog::addTopic(const std::string& dds_topic, const std::string& t
   Topic t;
   t.type = type_name;
   t.channel = channel(name, type_name, qos);
-  using runtime::WireTraits;
-  if (ros2_view_) {
-    if (type_name == WireTraits<msg::Imu>::name) {
-      t.view = {channel("/ros" + name, WireTraits<sensor_msgs::msg::Imu>::name, qos)};
-    } else if (type_name == WireTraits<msg::MagneticField>::name) {
-      t.view = {channel("/ros" + name, WireTraits<sensor_msgs::msg::MagneticField>::name, qos)};
-    } else if (type_name == WireTraits<msg::GnssFix>::name) {
-      t.view = {channel("/ros" + name, WireTraits<sensor_msgs::msg::NavSatFix>::name, qos),
-                channel("/ros" + name + "/velocity",
-                        WireTraits<geometry_msgs::msg::TwistWithCovarianceStamped>::name, qos)};
-    } else if (type_name == WireTraits<msg::NavState>::name) {
-      t.view = {channel("/ros" + name, WireTraits<sensor_msgs::msg::NavSatFix>::name, qos)};
-    }
-  }
+  if (ros2_view_)
+    for (const auto& v : ros2Views(type_name))
+      t.view.push_back(channel("/ros" + name + v.suffix, v.type_name, qos));
   topics_.push_back(t);
   return topics_.size() - 1;
 }
@@ -78,59 +66,24 @@ void McapLog::put(uint16_t ch, uint32_t seq, int64_t t_ns, const std::string& by
 }
 
 std::function<void()> McapLog::viewOf(const Topic& t, const void* m) {
-  using runtime::WireTraits;
-  const std::vector<uint16_t> ch = t.view;
-  // Each conversion's result is serialized now; the closure only writes.
-  std::vector<std::pair<uint16_t, std::string>> out;
-  int64_t stamp = 0;
-  uint32_t seq = 0;
-  if (t.type == WireTraits<msg::Imu>::name) {
-    const auto& s = *static_cast<const msg::Imu*>(m);
-    sensor_msgs::msg::Imu r;
-    ros2::toRos(s, "imu_link", &r);
-    stamp = s.header().stamp_ns();
-    seq = static_cast<uint32_t>(s.header().seq());
-    out.push_back({ch[0], runtime::serializeSample(WireTraits<sensor_msgs::msg::Imu>::name, &r)});
-  } else if (t.type == WireTraits<msg::MagneticField>::name) {
-    const auto& s = *static_cast<const msg::MagneticField*>(m);
-    sensor_msgs::msg::MagneticField r;
-    ros2::toRos(s, "imu_link", &r);
-    stamp = s.header().stamp_ns();
-    seq = static_cast<uint32_t>(s.header().seq());
-    out.push_back(
-        {ch[0], runtime::serializeSample(WireTraits<sensor_msgs::msg::MagneticField>::name, &r)});
-  } else if (t.type == WireTraits<msg::GnssFix>::name) {
-    const auto& s = *static_cast<const msg::GnssFix*>(m);
-    sensor_msgs::msg::NavSatFix r;
-    ros2::toRos(s, "gps", &r);
-    stamp = s.header().stamp_ns();
-    seq = static_cast<uint32_t>(s.header().seq());
-    out.push_back(
-        {ch[0], runtime::serializeSample(WireTraits<sensor_msgs::msg::NavSatFix>::name, &r)});
-    geometry_msgs::msg::TwistWithCovarianceStamped v;
-    if (ros2::velocityToRos(s, "gps", &v))
-      out.push_back(
-          {ch[1], runtime::serializeSample(
-                      WireTraits<geometry_msgs::msg::TwistWithCovarianceStamped>::name, &v)});
-  } else if (t.type == WireTraits<msg::NavState>::name) {
-    const auto& s = *static_cast<const msg::NavState*>(m);
-    NavEstimate e;
-    if (s.status() == 0 && readNavState(s, &e)) {
-      sensor_msgs::msg::NavSatFix r;
-      ros2::navSatFix(e.t_ns, e.s.pos, e.P.block<3, 3>(0, 0), "base_link", &r);
-      r.latitude(s.lat_deg());  // the estimate's own degrees, not their round trip in radians
-      r.longitude(s.lon_deg());
-      r.altitude(s.alt_m());
-      stamp = s.header().stamp_ns();
-      seq = static_cast<uint32_t>(s.header().seq());
-      out.push_back(
-          {ch[0], runtime::serializeSample(WireTraits<sensor_msgs::msg::NavSatFix>::name, &r)});
-    }
-  }
-  if (out.empty()) return nullptr;
-  return [this, out = std::move(out), stamp, seq] {
-    for (const auto& [c, bytes] : out)
-      put(c, seq, stamp, bytes);
+  // Each view is serialized now; the closure only writes.
+  std::vector<std::string> bytes = ros2ViewBytes(t.type, m);
+  const auto& h = runtime::WireTraits<msg::Imu>::name == t.type
+                      ? static_cast<const msg::Imu*>(m)->header()
+                  : runtime::WireTraits<msg::MagneticField>::name == t.type
+                      ? static_cast<const msg::MagneticField*>(m)->header()
+                  : runtime::WireTraits<msg::GnssFix>::name == t.type
+                      ? static_cast<const msg::GnssFix*>(m)->header()
+                      : static_cast<const msg::NavState*>(m)->header();
+  const int64_t stamp = h.stamp_ns();
+  const auto seq = static_cast<uint32_t>(h.seq());
+  bool any = false;
+  for (const auto& b : bytes)
+    any = any || !b.empty();
+  if (!any) return nullptr;
+  return [this, ch = t.view, bytes = std::move(bytes), stamp, seq] {
+    for (std::size_t i = 0; i < bytes.size() && i < ch.size(); ++i)
+      if (!bytes[i].empty()) put(ch[i], seq, stamp, bytes[i]);
   };
 }
 

@@ -1,9 +1,10 @@
 # Unit tests of core/: closed forms, properties, golden data, bad input.
+find_package(nlohmann_json 3 REQUIRED)
 function(fusion_unit_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE fusion::estimation fusion::nav fusion::time
                                         fusion::sensorlog fusion::runlog fusion::sensors fusion::sim
-                                        fusion::gnss fusion::ins fusion::mcap GTest::gtest_main)
+                                        fusion::gnss fusion::ins fusion::mcap fusion::live nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE FUSION_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   fusion_warnings(${name})
@@ -16,7 +17,7 @@ foreach(t test_estimate_fusion test_least_squares test_kalman test_kf_robot_gold
           test_calibration test_ins_timeline test_federated_master test_output_predictor
           test_alignment test_gnss test_tight_coupling test_ahrs test_sample_check
           test_gnss_timing test_motion_history test_runlog test_aiding_checks test_local_filter
-          test_ros_frames test_mcap)
+          test_ros_frames test_mcap test_live)
   fusion_unit_test(${t})
 endforeach()
 

@@ -708,3 +708,42 @@ TEST(LaunchValidation, CheckRefusesARecordedTopicThatLaunchWouldRefuse) {
             std::string::npos)
       << p[0];
 }
+
+// A live_view in a secured vehicle reads with its node's identity: that node may publish nothing
+// but heartbeats (its permissions then grant no write into the vehicle), else a located error
+// that says to give it a node of its own. Its node subscribes to every topic and heartbeat of
+// the file (the topic graph the permissions are made from).
+TEST(LaunchValidation, ASecuredLiveViewReadsWithAReadOnlyIdentity) {
+  unsetenv("FUSION_DOMAIN_ID");
+  const std::string secured =
+      replace(kValid, "vehicle: car\n", "vehicle: car\nsecurity:\n  directory: /nonexistent/sec\n");
+  const std::string with_view =
+      replace(replace(secured, "  r:\n", "  live: {type: live_view}\n  r:\n"), "components: [t]",
+              "components: [t, live]");
+  const auto p = problems(with_view);
+  ASSERT_EQ(p.size(), 1u) << (p.empty() ? "" : p[0]);
+  EXPECT_NE(p[0].find("components.live.type: in a launch file with security:, a live_view reads "
+                      "with a read-only identity, but its node 'a' also holds 't', which "
+                      "publishes car/imu: put the live_view in a node of its own"),
+            std::string::npos)
+      << p[0];
+  const std::string own = replace(replace(secured, "  r:\n", "  live: {type: live_view}\n  r:\n"),
+                                  "nodes:\n", "nodes:\n  view:\n    components: [live]\n");
+  const LaunchConfig cfg = loadLaunchString(own, "car.yaml");
+  const auto g = topicGraph(cfg);
+  EXPECT_EQ(g.at("view").publish, (std::set<std::string>{"car/live/heartbeat"}));
+  EXPECT_EQ(g.at("view").subscribe, (std::set<std::string>{"car/imu", "car/imu_relayed",
+                                                           "car/r/heartbeat", "car/t/heartbeat"}));
+  // Without security the view may share any node; a topic it cannot serve is refused.
+  EXPECT_TRUE(problems(replace(replace(kValid, "  r:\n", "  live: {type: live_view}\n  r:\n"),
+                               "components: [t]", "components: [t, live]"))
+                  .empty());
+  const auto q = problems(replace(replace(kValid, "  r:\n",
+                                          "  live: {type: live_view, parameters: {topics: "
+                                          "\"imu,nope\"}}\n  r:\n"),
+                                  "components: [t]", "components: [t, live]"));
+  ASSERT_EQ(q.size(), 1u);
+  EXPECT_NE(q[0].find("components.live.parameters.topics: 'nope' is not published"),
+            std::string::npos)
+      << q[0];
+}

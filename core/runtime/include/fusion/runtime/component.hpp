@@ -177,6 +177,14 @@ class Component {
         [cb = std::forward<F>(callback)](const void* p) { cb(*static_cast<const T*>(p)); });
   }
 
+  /// The same for a topic whose type is known only by name at run time (a viewer of every
+  /// topic): callback(const void*) gets a sample of that wire type (wire_schema.hpp
+  /// serializes it).
+  void subscribeTopicOfType(const std::string& topic, const std::string& type_name,
+                            const QosSettings& qos, std::function<void(const void*)> callback) {
+    makeTopicReader(topic, type_name.c_str(), qos, std::move(callback));
+  }
+
   /// A periodic callback on the component's strand, every period_s of runtime clock.
   TimerService::Id every(double period_s, std::function<void()> callback);
   void cancelTimer(TimerService::Id id);

@@ -16,11 +16,15 @@
 #include <cmath>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "../common/nav_state.hpp"
+#include "../common/ros2_convert.hpp"
 #include "../common/ros2_view.hpp"
 #include "fusion/estimation/consistency.hpp"
 #include "fusion/live/dashboard.hpp"
 #include "fusion/live/server.hpp"
+#include "fusion/nav/ros_frames.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
 #include "fusion/runtime/wire_schema.hpp"
@@ -62,9 +66,15 @@ class LiveView : public runtime::Component {
         log().warn("not serving ", w.topic, ": no schema for ", w.type);
         continue;
       }
-      if (p.getBool("ros2_view"))
+      if (p.getBool("ros2_view")) {
         for (const auto& v : ros2Views(w.type))
           st.views.push_back(add("/ros" + ros_name + v.suffix, v.type_name));
+        // An estimate also as Odometry in the local map frame (REP-105, ENU at the dashboard's
+        // origin; base_link FLU), which Foxglove's 3D panel draws with its covariance.
+        if (w.type == WireTraits<msg::NavState>::name)
+          st.odometry =
+              add("/ros" + ros_name + "/odometry", WireTraits<nav_msgs::msg::Odometry>::name);
+      }
       streams_.push_back(std::move(st));
       subscribeStream(w, streams_.size() - 1);
     }
@@ -132,6 +142,7 @@ class LiveView : public runtime::Component {
     std::string type;
     uint32_t channel = 0;
     std::vector<uint32_t> views;  // the ROS 2 view's channels (0: none)
+    uint32_t odometry = 0;        // an estimate's Odometry in the map frame (0: none)
   };
 
   void subscribeStream(const live_view::Watched& w, std::size_t k) {
@@ -161,6 +172,8 @@ class LiveView : public runtime::Component {
     } else if (s.type == WireTraits<msg::NavState>::name) {
       t = stampOf<msg::NavState>(m);
       onNav(*static_cast<const msg::NavState*>(m));
+      if (s.odometry && server_->wanted(s.odometry))
+        odometry(s.odometry, *static_cast<const msg::NavState*>(m));
     } else if (s.type == WireTraits<msg::FilterHealth>::name) {
       t = stampOf<msg::FilterHealth>(m);
       onHealth(*static_cast<const msg::FilterHealth*>(m));
@@ -208,6 +221,23 @@ class LiveView : public runtime::Component {
     e.resets = m.reset_counter();
     e.recentred = m.recentred_counter();
     dashboard_.estimate(e);
+  }
+
+  void odometry(uint32_t channel, const msg::NavState& m) {
+    NavEstimate e;
+    nav::wgs84::Geodetic origin;
+    if (!readNavState(m, &e) || !dashboard_.origin(&origin)) return;
+    if (!plane_ || plane_->origin().lat_rad != origin.lat_rad ||
+        plane_->origin().lon_rad != origin.lon_rad || plane_->origin().h_m != origin.h_m)
+      plane_.emplace(origin);
+    // No angular rate here (the IMU is not joined to the estimate): zero, marked not provided.
+    const nav::ros::Odometry o = nav::ros::toOdometry(*plane_, e.s, e.P, Eigen::Vector3d::Zero(),
+                                                      -Eigen::Matrix3d::Identity());
+    nav_msgs::msg::Odometry out;
+    ros2::toRos(o, e.t_ns, "map", "base_link", &out);
+    server_->publish(channel, static_cast<uint64_t>(std::max<int64_t>(e.t_ns, 0)),
+                     std::make_shared<const std::string>(runtime::serializeSample(
+                         WireTraits<nav_msgs::msg::Odometry>::name, &out)));
   }
 
   void onHealth(const msg::FilterHealth& m) {
@@ -331,6 +361,7 @@ class LiveView : public runtime::Component {
   }
 
   live::Dashboard dashboard_;
+  std::optional<nav::ros::LocalEnu> plane_;
   std::unique_ptr<live::Server> server_;
   std::vector<Stream> streams_;
   uint32_t dashboard_channel_ = 0, tracks_channel_ = 0, client_channel_ = 0;

@@ -76,5 +76,22 @@ for (const { msg } of got["/live/dashboard"] ?? []) {
 }
 if (dash === 0) fail("/live/dashboard: no master estimate shown");
 console.log(`/live/dashboard: ${dash} master positions equal to nav_master.csv's`);
+// The Odometry in the map frame (ENU at the dashboard's origin) is where the dashboard draws it.
+let odo = 0;
+for (const { msg } of got["/ros/demo/master/nav/odometry"] ?? []) {
+  const t = Number(BigInt(msg.header.stamp.sec) * 1000000000n + BigInt(msg.header.stamp.nanosec)) * 1e-9;
+  if (msg.header.frame_id !== "map" || msg.child_frame_id !== "base_link") fail("odometry frames " + msg.header.frame_id + " " + msg.child_frame_id);
+  for (const { msg: d } of got["/live/dashboard"] ?? []) {
+    const e = d.estimators.find((x) => x.name === "master" && x.t_s != null && Math.abs(x.t_s - t) < 1e-6);
+    if (!e) continue;
+    const p = msg.pose.pose.position;
+    if (Math.abs(p.x - e.e_m) > 1e-6 || Math.abs(p.y - e.n_m) > 1e-6 || Math.abs(p.z - e.u_m) > 1e-6)
+      fail(`odometry at ${t} s: (${p.x}, ${p.y}, ${p.z}) m, the dashboard (${e.e_m}, ${e.n_m}, ${e.u_m})`);
+    odo++;
+    break;
+  }
+}
+if (odo === 0) fail("no master Odometry matched to a dashboard position");
+console.log(`/ros/demo/master/nav/odometry: ${odo} poses at the dashboard's ENU positions (1 um)`);
 for (const { msg } of got["/demo/imu/heartbeat"]) if (msg.instance !== "imu") fail("heartbeat of " + msg.instance);
 console.log(`server: ${info.name}; ${checked} values compared, all equal`);

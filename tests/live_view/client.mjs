@@ -10,7 +10,8 @@ import { connect, decoderOf, fail, sleep } from "./lib.mjs";
 
 const [url, out, seconds, ...expected] = process.argv.slice(2);
 const subscribe = ["/demo/master/nav", "/demo/local_gnss/nav", "/demo/gnss", "/demo/imu",
-                   "/ros/demo/imu", "/ros/demo/master/nav", "/demo/imu/heartbeat", "/live/dashboard"];
+                   "/ros/demo/imu", "/ros/demo/master/nav", "/ros/demo/master/nav/odometry",
+                   "/demo/imu/heartbeat", "/live/dashboard"];
 const client = connect(url);
 let info = null, channels = null, times = 0, lastTime = -1n, afterUnsub = 0, unsubscribed = false;
 const decoders = new Map(), topicOf = new Map(), got = {};

@@ -77,6 +77,11 @@ class Dashboard {
   std::string stateJson(const std::string& server_json) const;
   /// Every path's kept points.
   std::string tracksJson() const;
+  /// The local frame's origin, once known.
+  bool origin(nav::wgs84::Geodetic* out) const {
+    if (has_origin_) *out = origin_;
+    return has_origin_;
+  }
   /// The kept warnings newer than `seq`.
   std::vector<Warning> warningsAfter(uint64_t seq) const;
   int64_t dataTimeNs() const { return data_time_ns_; }

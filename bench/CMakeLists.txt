@@ -50,3 +50,10 @@ fusion_warnings(bench_ahrs)
 add_executable(bench_ros2_hop bench_ros2_hop.cpp)
 target_link_libraries(bench_ros2_hop PRIVATE fusion::runtime fastrtps)
 fusion_warnings(bench_ros2_hop)
+
+# Receiver decoding throughput against RTKLIB's convbin (a harness that prints figures):
+#   build/bin/bench_receivers [--repeat N] [FILE]
+add_executable(bench_receivers bench_receivers.cpp)
+target_link_libraries(bench_receivers PRIVATE fusion::gnss)
+target_compile_definitions(bench_receivers PRIVATE FUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+fusion_warnings(bench_receivers)

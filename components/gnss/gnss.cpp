@@ -10,10 +10,13 @@
 // satellite. The schema is gnss_spec.cpp's, the conversions gnss_convert.cpp's.
 #include <cmath>
 #include <deque>
+#include <fstream>
 
 #include "../common/driver.hpp"
 #include "../common/ros2_convert.hpp"
 #include "../common/wire_eigen.hpp"
+#include "fusion/gnss/gps_lnav.hpp"
+#include "fusion/gnss/ubx.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/scenario/scenario.hpp"
 #include "gnss_driver.hpp"
@@ -39,6 +42,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       configureMcap();
     } else if (source() == "rinex") {
       configureRinex();
+    } else if (source() == "ubx") {
+      configureUbx();
     } else if (source() == "sim") {
       const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
@@ -66,7 +71,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     if (!streaming() && c.no_fix > 0 && c.fixes == 0 && !no_fix_reported_) {
       no_fix_reported_ = true;
       setProblem("no fix", std::string("gnss: the ") +
-                               (sky_ ? "simulated receiver" : "RINEX replay") +
+                               (sky_                ? "simulated receiver"
+                                : source() == "ubx" ? "u-blox replay"
+                                                    : "RINEX replay") +
                                " ended without a single fix (" + std::to_string(c.no_fix) +
                                " epochs without one; see the warnings above)");
     }
@@ -249,7 +256,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     out_.publish(msg_);
   }
 
-  bool raw_source() const { return source() == "rinex" || sky_.has_value(); }
+  bool raw_source() const { return source() == "rinex" || source() == "ubx" || sky_.has_value(); }
   void startRaw() {
     raw_ = advertise<msg::GnssRaw>("raw");
     raw_readers_expected_ = rawReadersExpected(launchConfig(), name());
@@ -262,6 +269,16 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     counter("raim_excluded") = c.raim_excluded;
     counter("raim_failed") = c.raim_failed;
     counter("raim_unavailable") = c.raim_unavailable;
+    if (ubx_) {
+      for (const auto& [k, v] : ubx_->counts()) {
+        if (k == "checksum" || k == "too_long" || k == "short_payload")
+          counter("ubx_rejected_" + k) = static_cast<int64_t>(v);
+        else if (k == "garbage_bytes")
+          counter("ubx_bytes_outside_frames") = static_cast<int64_t>(v);
+      }
+      counter("lnav_rejected_parity") = lnav_parity_failed_;
+      counter("ephemerides_received") = static_cast<int64_t>(ephemerides_);
+    }
   }
 
   void configureRinex() {
@@ -289,6 +306,138 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     log().info(rinexSummary(obs_, nav));
     rx_.configure(std::move(nav), r.spp, seed);
     startRaw();
+  }
+
+  // ---- source ubx: a u-blox log, decoded as it is read (core/gnss ubx.hpp) ----
+  void configureUbx() {
+    const auto& p = params();
+    const std::string path = p.getString("file");
+    ubx_file_.open(path, std::ios::binary);
+    if (!ubx_file_)
+      throw estimation::ConfigError(name() + ".parameters.file", "cannot be read", path);
+    gnss::RinexNav nav;
+    if (!p.getString("navigation_file").empty()) {
+      try {
+        nav = gnss::readRinexNav(p.getString("navigation_file"));
+      } catch (const gnss::RinexError& e) {
+        throw estimation::ConfigError(name() + ".parameters.navigation_file", e.what(),
+                                      p.getString("navigation_file"));
+      }
+    }
+    // The stream brings what a navigation file would: ephemerides, Klobuchar, leap seconds.
+    gnss::RinexNav checked = nav;
+    checked.klobuchar.valid = true;
+    if (!checked.leap_seconds) checked.leap_seconds = 0;
+    gnss::SppConfig spp;
+    const RinexSettings r = rinexSettings(p, checked, name());
+    spp = r.spp;
+    want_klobuchar_ = spp.ionosphere == gnss::IonosphereModel::kKlobuchar;
+    if (want_klobuchar_ && !nav.klobuchar.valid) {
+      spp.ionosphere = gnss::IonosphereModel::kNone;
+      log().info(
+          "ionosphere: none until the stream's Klobuchar coefficients arrive (GPS "
+          "subframe 4 page 18, sent every 12.5 min)");
+    }
+    leap_from_stream_ =
+        p.getString("time_base") != "gpst" && p.getInt("leap_seconds") < 0 && !nav.leap_seconds;
+    leap_ = leap_from_stream_ ? -1 : r.leap_seconds;
+    time_offset_ns_ = r.time_offset_ns;
+    ubx_.emplace();
+    if (p.getString("ephemerides") == "file") {
+      // Post-processing: every ephemeris (and the Klobuchar coefficients) of the file first.
+      gnss::ubx::Decoder scan;
+      std::vector<gnss::ubx::Message> msgs;
+      std::ifstream f(path, std::ios::binary);
+      char buf[65536];
+      while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+        msgs.clear();
+        scan.feed(reinterpret_cast<const uint8_t*>(buf), static_cast<std::size_t>(f.gcount()),
+                  &msgs);
+        for (const auto& m : msgs) {
+          if (const auto* e = std::get_if<gnss::ubx::RawEpoch>(&m)) ubx_week_ = e->time.week;
+          if (const auto* s = std::get_if<gnss::ubx::NavSubframe>(&m))
+            if (auto eph = lnavOf(*s)) nav.gps.push_back(*eph);
+        }
+      }
+      if (lnav_.klobuchar().valid && !nav.klobuchar.valid) nav.klobuchar = lnav_.klobuchar();
+      if (want_klobuchar_ && nav.klobuchar.valid)
+        spp.ionosphere = gnss::IonosphereModel::kKlobuchar;
+      log().info("ephemerides: the file's ", nav.gps.size(), " (ephemerides: file)");
+      from_file_ = true;
+      lnav_ = gnss::LnavAssembler();
+      ubx_week_ = 0;
+    }
+    rx_.configure(std::move(nav), spp, Eigen::Vector3d::Zero());
+    startRaw();
+  }
+
+  bool produceUbx(int64_t* available_ns) {
+    for (;;) {
+      while (ubx_next_ >= ubx_msgs_.size()) {
+        ubx_msgs_.clear();
+        ubx_next_ = 0;
+        char buf[65536];
+        ubx_file_.read(buf, sizeof buf);
+        const auto n = static_cast<std::size_t>(ubx_file_.gcount());
+        if (n == 0) return false;
+        ubx_->feed(reinterpret_cast<const uint8_t*>(buf), n, &ubx_msgs_);
+      }
+      const gnss::ubx::Message& m = ubx_msgs_[ubx_next_++];
+      if (const auto* s = std::get_if<gnss::ubx::NavSubframe>(&m)) {
+        onSubframe(*s);
+        continue;
+      }
+      const auto* e = std::get_if<gnss::ubx::RawEpoch>(&m);
+      if (!e || e->time.week <= 0) continue;
+      ubx_week_ = e->time.week;
+      if (leap_from_stream_ && (e->rec_stat & 1)) {
+        if (leap_ != e->leap_s)
+          log().info("leap seconds from the receiver: ", static_cast<int>(e->leap_s));
+        leap_ = e->leap_s;
+      }
+      if (leap_ < 0) {
+        ++counter("epochs_waiting_for_leap_seconds");
+        continue;
+      }
+      const gnss::ObsEpoch o = obs_builder_.epoch(*e);
+      const int64_t rx_ns = o.time.unixUtcNs(leap_) + time_offset_ns_;
+      if (droppedByOutage(rx_ns)) continue;
+      solveEpoch(o, rx_ns,
+                 params().getString("file") + " at byte " + std::to_string(ubx_->bytesFed()));
+      *available_ns = rx_ns;
+      return true;
+    }
+  }
+  // A GPS L1 C/A subframe, parity-checked, into the assembler: the ephemeris it completed.
+  std::optional<gnss::GpsEphemeris> lnavOf(const gnss::ubx::NavSubframe& s) {
+    if (s.gnss_id != 0 || s.words.size() != 10 || s.sv_id < 1 || s.sv_id > 32) return {};
+    gnss::LnavSubframe sf;
+    if (s.words_have_parity) {
+      if (s.sig_id != 0) return {};  // L2C, L5: CNAV, not decoded
+      std::array<uint32_t, 10> w;
+      std::copy(s.words.begin(), s.words.end(), w.begin());
+      int bad = 0;
+      if (!gnss::checkLnavParity(w, &sf, &bad)) {
+        if (++lnav_parity_failed_ <= 10)
+          log().warn("G", s.sv_id, " subframe refused: parity of word ", bad, " fails");
+        return {};
+      }
+    } else {
+      std::copy(s.words.begin(), s.words.end(), sf.begin());
+    }
+    return lnav_.add(s.sv_id, sf, ubx_week_);
+  }
+  void onSubframe(const gnss::ubx::NavSubframe& s) {
+    const auto eph = lnavOf(s);
+    if (from_file_) return;  // all of them are in already
+    if (eph) {
+      ++ephemerides_;
+      rx_.addEphemeris(*eph);
+    }
+    if (lnav_.klobucharChanged() && want_klobuchar_) {
+      rx_.setIonosphere(lnav_.klobuchar(), gnss::IonosphereModel::kKlobuchar);
+      log().info("ionosphere: the broadcast Klobuchar coefficients from now on");
+    }
   }
 
   void configureConstellation(const sim::GnssSimConfig& g) {
@@ -350,6 +499,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   bool produce(int64_t* available_ns) override {
     if (sky_) return produceConstellation(available_ns);
     if (mcap_) return produceMcap(available_ns);
+    if (ubx_) return produceUbx(available_ns);
     for (;;) {
       if (source() == "rinex") {
         if (next_epoch_ >= obs_.epochs.size()) return false;
@@ -448,6 +598,17 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   int leap_ = 0;
   int64_t time_offset_ns_ = 0;
   bool no_fix_reported_ = false;
+  // source ubx
+  std::ifstream ubx_file_;
+  std::optional<gnss::ubx::Decoder> ubx_;
+  std::vector<gnss::ubx::Message> ubx_msgs_;
+  std::size_t ubx_next_ = 0;
+  gnss::ubx::ObservationBuilder obs_builder_;
+  gnss::LnavAssembler lnav_;
+  int ubx_week_ = 0;
+  int64_t lnav_parity_failed_ = 0;
+  uint64_t ephemerides_ = 0;
+  bool want_klobuchar_ = false, leap_from_stream_ = false, from_file_ = false;
 };
 
 }  // namespace

@@ -83,6 +83,14 @@ class SppReceiver {
   const gnss::SppSolution& solution() const { return sol_; }
   msg::GnssRaw& raw() { return raw_; }  // published as it is (the publisher stamps its header)
   const gnss::RinexNav& navigation() const { return nav_; }
+  /// A broadcast ephemeris from the receiver's own stream (source ubx): used from the next
+  /// epoch on, as a receiver would.
+  void addEphemeris(const gnss::GpsEphemeris& e) { nav_.gps.push_back(e); }
+  /// The stream's Klobuchar coefficients, and the ionosphere model to use from now on.
+  void setIonosphere(const gnss::KlobucharCoefficients& k, gnss::IonosphereModel model) {
+    nav_.klobuchar = k;
+    spp_.ionosphere = model;
+  }
   Counts counts() const {
     return {fixes_.load(), no_fix_.load(), raim_excluded_.load(), raim_failed_.load(),
             raim_unavailable_.load()};

@@ -36,7 +36,7 @@ ComponentSpec describe() {
   ComponentSpec s;
   s.summary =
       "GNSS driver: simulated, replayed, RINEX, ROS 2 or MCAP fixes -> GnssFix with covariance";
-  s.params = commonParams("gnss", {"sim", "replay", "rinex", "ros2", "mcap"}, fields());
+  s.params = commonParams("gnss", {"sim", "replay", "rinex", "ubx", "ros2", "mcap"}, fields());
   s.subscribes_by_name = driverSubscriptions;
   s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
     auto problems = checkSource(cfg, instance);
@@ -115,7 +115,13 @@ ComponentSpec describe() {
             return "";
           })
           .doc("rinex: RINEX 2.xx/3.0x GPS (or mixed) navigation file with the broadcast "
-               "ephemerides"),
+               "ephemerides; ubx: optional, ephemerides beside those the stream brings"),
+      ParamSpec::String("ephemerides", "received")
+          .oneOf({"received", "file"})
+          .doc("ubx: each epoch solved with the ephemerides received before it, as the "
+               "receiver had them (received), or with every one the file holds, as a RINEX "
+               "navigation file made from it gives them (file: post-processing, rnx2rtkp's "
+               "view)"),
       ParamSpec::String("ionosphere", "klobuchar")
           .oneOf({"klobuchar", "dual_frequency", "none"})
           .doc("rinex: broadcast Klobuchar model on L1, or the ionosphere-free L1/L2 "
@@ -151,8 +157,8 @@ ComponentSpec describe() {
       ParamSpec::Int("leap_seconds", -1)
           .range(-1, 100)
           .withUnit("s")
-          .doc("rinex: GPST - UTC for the stamps on the common (UTC) time base; -1 = the "
-               "navigation file's LEAP SECONDS"),
+          .doc("rinex, ubx: GPST - UTC for the stamps on the common (UTC) time base; -1 = the "
+               "navigation file's LEAP SECONDS (ubx: the receiver's, RXM-RAWX leapS)"),
       ParamSpec::String("time_base", "utc")
           .oneOf({"utc", "gpst"})
           .doc("rinex: stamps in ns since 1970 on UTC (GPST minus the leap seconds) or on GPST"),

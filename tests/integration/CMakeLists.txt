@@ -39,6 +39,8 @@ fusion_integration_test(test_federated TIMEOUT 180 LOCK)
 fusion_integration_test(test_federated_mc TIMEOUT 1500 COST 20000 LIBS fusion::estimation)
 # The command line: typed options, bad ones refused with the option named (exit 2), help.
 fusion_integration_test(test_cli TIMEOUT 120)
+# The u-blox decoder against Debian's RTKLIB (convbin, run here) on real receiver logs.
+fusion_integration_test(test_receiver_rtklib TIMEOUT 120 LIBS fusion::gnss)
 # fusion calibrate / allan: calibration files the drivers read, bad manoeuvres refused.
 fusion_integration_test(test_calibrate_cli TIMEOUT 180 LIBS fusion::sensors)
 # fusion report: the plots of a recorded run exist and are images (needs gnuplot-nox).

@@ -1,0 +1,83 @@
+// Receiver decoding throughput (a harness that prints figures; never a timed test): the walk's
+// u-blox log (RXM-RAWX, RXM-SFRBX, NAV-PVT and NMEA between them) decoded by core/gnss's ubx
+// decoder with every subframe through the LNAV assembler and every raw epoch through the
+// observation builder, in 64 KiB reads, against Debian RTKLIB's `convbin` on the same file
+// (which also writes RINEX: its figure is the whole conversion), side by side in one run.
+//
+//   bench_receivers [--repeat N] [FILE]     (default: 50 passes over the walk's log)
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "fusion/gnss/gps_lnav.hpp"
+#include "fusion/gnss/ubx.hpp"
+
+namespace fg = fusion::gnss;
+
+int main(int argc, char** argv) {
+  int repeat = 50;
+  std::string file =
+      std::string(FUSION_SOURCE_DIR) + "/tests/data/gnss_imu_walk_rtklibexplorer/gnss_1730.ubx";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--repeat" && i + 1 < argc)
+      repeat = std::atoi(argv[++i]);
+    else
+      file = a;
+  }
+  std::ifstream f(file, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
+  if (bytes.empty()) {
+    std::fprintf(stderr, "cannot read %s\n", file.c_str());
+    return 2;
+  }
+  std::size_t epochs = 0, ephemerides = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < repeat; ++r) {
+    fg::ubx::Decoder d;
+    fg::ubx::ObservationBuilder obs;
+    fg::LnavAssembler lnav;
+    std::vector<fg::ubx::Message> out;
+    int week = 0;
+    for (std::size_t i = 0; i < bytes.size(); i += 65536) {
+      out.clear();
+      d.feed(bytes.data() + i, std::min<std::size_t>(65536, bytes.size() - i), &out);
+      for (const auto& m : out) {
+        if (const auto* e = std::get_if<fg::ubx::RawEpoch>(&m)) {
+          week = e->time.week;
+          epochs += obs.epoch(*e).sats.size() > 0;
+        } else if (const auto* s = std::get_if<fg::ubx::NavSubframe>(&m)) {
+          if (s->gnss_id != 0 || s->sig_id != 0 || s->words.size() != 10) continue;
+          std::array<uint32_t, 10> w;
+          std::copy(s->words.begin(), s->words.end(), w.begin());
+          fg::LnavSubframe sf;
+          if (fg::checkLnavParity(w, &sf, nullptr) && lnav.add(s->sv_id, sf, week)) ++ephemerides;
+        }
+      }
+    }
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double mb = static_cast<double>(bytes.size()) * repeat / 1e6;
+  std::printf("%s: %.2f MB, %d passes\n", file.c_str(), bytes.size() / 1e6, repeat);
+  std::printf("core/gnss ubx: %.3f s, %.1f MB/s (%zu epochs, %zu ephemerides per pass)\n", s,
+              mb / s, epochs / repeat, ephemerides / repeat);
+  const int conv = std::max(1, repeat / 10);
+  const std::string cmd =
+      "convbin -r ubx -od -os -o /tmp/bench_receivers.obs -n "
+      "/tmp/bench_receivers.nav " +
+      file + " >/dev/null 2>&1";
+  const auto c0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < conv; ++r)
+    if (std::system(cmd.c_str()) != 0) {
+      std::printf("convbin: not run (Debian package rtklib)\n");
+      return 0;
+    }
+  const double cs = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  std::printf("RTKLIB convbin (decode + RINEX): %.3f s for %d passes, %.1f MB/s\n", cs, conv,
+              static_cast<double>(bytes.size()) * conv / 1e6 / cs);
+  return 0;
+}

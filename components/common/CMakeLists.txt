@@ -10,7 +10,7 @@ fusion_warnings(fusion_component_common)
 # fusion_component_driver: the stream driver base of imu, magnetometer and gnss (sources, pacing,
 # progress, bad-input accounting; DRIVERS.md).
 add_library(fusion_component_driver STATIC driver.cpp driver_params.cpp driver_vehicle.cpp
-                                            mcap_topics.cpp mcap_rows.cpp)
+                                            mcap_topics.cpp mcap_rows.cpp byte_source.cpp)
 target_link_libraries(fusion_component_driver PUBLIC fusion_component_common fusion::runtime fusion::scenario fusion::sensorlog
                                                      fusion::time fusion::sensors fusion::nav fusion::mcap)
 fusion_warnings(fusion_component_driver)

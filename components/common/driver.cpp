@@ -44,7 +44,10 @@ void StreamDriver::configureCommon(const std::string& stream) {
   }
   if (source_ == "sim" && p.getString("scenario").empty())
     throw estimation::ConfigError(name() + ".parameters.scenario", "required with source sim", "");
-  if (source_ != "sim" && !live_ && p.getString("file").empty())
+  // A receiver's stream (gnss ubx, rtcm3, nmea) may come from a device or a TCP server instead
+  // (checkSource holds the rule: exactly one of the three).
+  const bool receiver = source_ == "ubx" || source_ == "rtcm3" || source_ == "nmea";
+  if (source_ != "sim" && !live_ && !receiver && p.getString("file").empty())
     throw estimation::ConfigError(name() + ".parameters.file", "required with source " + source_,
                                   "");
   every(0.25, [this] { copyCounters(); });
@@ -222,6 +225,11 @@ std::unique_ptr<sensorlog::RowSource> StreamDriver::mcapRows(
 
 StreamDriver::~StreamDriver() {
   stop();
+}
+
+bool StreamDriver::stopRequested() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stopping_;
 }
 
 void StreamDriver::run() {

@@ -72,9 +72,10 @@ class StreamDriver : public runtime::Component {
   void stop() override;
   /// Until the stream ended and its last samples were acknowledged (or the drain timed out).
   /// Source ros2 is an input: its end is its ROS 2 writers' (the runtime's input rules).
-  bool streaming() const override { return started_ && !finished_ && !live_; }
-  /// A replay or a simulation ends: the node may finish once it has (Node::complete).
-  bool finiteSource() const override { return !live_; }
+  bool streaming() const override { return started_ && !finished_ && !live_ && !live_device_; }
+  /// A replay or a simulation ends: the node may finish once it has (Node::complete). A device
+  /// or a TCP stream does not: it runs until the node is stopped.
+  bool finiteSource() const override { return !live_ && !live_device_; }
   bool settled() const override { return finished_ || live_; }
 
  protected:
@@ -154,6 +155,10 @@ class StreamDriver : public runtime::Component {
   /// Reads the next table row, rejecting malformed lines and non-finite values; false at end.
   bool nextRow(sensorlog::RowSource& t, int64_t& t_ns, std::vector<double>& values);
 
+  /// True once stop() was called: a produce() waiting on a live source returns false.
+  bool stopRequested();
+  /// Set in configure() by a driver whose produce() reads a live device or server.
+  bool live_device_ = false;
   /// R_bs from mounting_rpy_deg (sensor with respect to body).
   Eigen::Matrix3d mounting() const { return R_bs_; }
   const std::string& source() const { return source_; }

@@ -51,6 +51,23 @@ std::vector<std::pair<std::string, std::string>> checkSource(const runtime::Laun
   const std::string& source = p.getString("source");
   if (source == "sim" && p.getString("scenario").empty())
     return {{"parameters.scenario", "required with source sim"}};
+  // A receiver's stream (gnss ubx, rtcm3, nmea) comes from a file, a device or a TCP server.
+  const auto& all = p.all();
+  auto set = [&](const char* k) {
+    const auto it = all.find(k);
+    const auto* v = it == all.end() ? nullptr : std::get_if<std::string>(&it->second);
+    return v && !v->empty();
+  };
+  const bool receiver = source == "ubx" || source == "rtcm3" || source == "nmea";
+  if (receiver) {
+    const int n = set("file") + set("device") + set("tcp");
+    if (n != 1)
+      return {{"parameters.file", "source " + source +
+                                      " reads exactly one of file, device (a "
+                                      "serial port) and tcp (host:port); " +
+                                      std::to_string(n) + " are set"}};
+    return {};
+  }
   if (source != "sim" && source != "ros2" && p.getString("file").empty())
     return {{"parameters.file", "required with source " + source}};
   if (source == "mcap" && std::filesystem::is_directory(p.getString("file")))

@@ -10,13 +10,12 @@
 // satellite. The schema is gnss_spec.cpp's, the conversions gnss_convert.cpp's.
 #include <cmath>
 #include <deque>
-#include <fstream>
 
+#include "../common/byte_source.hpp"
 #include "../common/driver.hpp"
 #include "../common/ros2_convert.hpp"
 #include "../common/wire_eigen.hpp"
-#include "fusion/gnss/gps_lnav.hpp"
-#include "fusion/gnss/ubx.hpp"
+#include "fusion/gnss/receiver_stream.hpp"
 #include "fusion/nav/wgs84.hpp"
 #include "fusion/scenario/scenario.hpp"
 #include "gnss_driver.hpp"
@@ -42,8 +41,8 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
       configureMcap();
     } else if (source() == "rinex") {
       configureRinex();
-    } else if (source() == "ubx") {
-      configureUbx();
+    } else if (receiver_source()) {
+      configureReceiver();
     } else if (source() == "sim") {
       const scenario::Scenario sc = scenario::loadScenarioFile(p.getString("scenario"));
       sim_.emplace(sc.trajectory, sc.gnss);
@@ -256,7 +255,10 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     out_.publish(msg_);
   }
 
-  bool raw_source() const { return source() == "rinex" || source() == "ubx" || sky_.has_value(); }
+  // The sources whose epochs the driver solves (and publishes raw).
+  bool raw_source() const {
+    return source() == "rinex" || source() == "ubx" || source() == "rtcm3" || sky_.has_value();
+  }
   void startRaw() {
     raw_ = advertise<msg::GnssRaw>("raw");
     raw_readers_expected_ = rawReadersExpected(launchConfig(), name());
@@ -269,15 +271,18 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     counter("raim_excluded") = c.raim_excluded;
     counter("raim_failed") = c.raim_failed;
     counter("raim_unavailable") = c.raim_unavailable;
-    if (ubx_) {
-      for (const auto& [k, v] : ubx_->counts()) {
-        if (k == "checksum" || k == "too_long" || k == "short_payload")
-          counter("ubx_rejected_" + k) = static_cast<int64_t>(v);
+    if (stream_) {
+      for (const auto& [k, v] : stream_->counts()) {
+        if (k == "checksum" || k == "too_long" || k == "short_payload" || k == "crc" ||
+            k == "bad_field" || k == "no_checksum" || k == "short_message")
+          counter(source() + "_rejected_" + k) = static_cast<int64_t>(v);
         else if (k == "garbage_bytes")
-          counter("ubx_bytes_outside_frames") = static_cast<int64_t>(v);
+          counter(source() + "_bytes_outside_frames") = static_cast<int64_t>(v);
+        else if (k == "lnav_rejected_parity")
+          counter(k) = static_cast<int64_t>(v);
       }
-      counter("lnav_rejected_parity") = lnav_parity_failed_;
       counter("ephemerides_received") = static_cast<int64_t>(ephemerides_);
+      if (bytes_) counter("reconnects") = static_cast<int64_t>(bytes_->reconnects());
     }
   }
 
@@ -308,13 +313,57 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     startRaw();
   }
 
-  // ---- source ubx: a u-blox log, decoded as it is read (core/gnss ubx.hpp) ----
-  void configureUbx() {
+  // ---- sources ubx, rtcm3, nmea: a receiver's stream (core/gnss receiver_stream.hpp) from a
+  // file, a serial device or a TCP server (components/common byte_source.hpp) ----
+  bool receiver_source() const {
+    return source() == "ubx" || source() == "rtcm3" || source() == "nmea";
+  }
+  gnss::ReceiverProtocol protocol() const {
+    return source() == "ubx"     ? gnss::ReceiverProtocol::kUbx
+           : source() == "rtcm3" ? gnss::ReceiverProtocol::kRtcm3
+                                 : gnss::ReceiverProtocol::kNmea;
+  }
+  void configureReceiver() {
     const auto& p = params();
-    const std::string path = p.getString("file");
-    ubx_file_.open(path, std::ios::binary);
-    if (!ubx_file_)
-      throw estimation::ConfigError(name() + ".parameters.file", "cannot be read", path);
+    const std::string file = p.getString("file"), device = p.getString("device"),
+                      tcp = p.getString("tcp");
+    reference_week_ = referenceWeek(p.getString("approximate_date"));
+    stream_.emplace(protocol(), reference_week_);
+    auto log_source = [this](bool warning, const std::string& text) {
+      if (warning)
+        log().warn(text);
+      else
+        log().info(text);
+    };
+    try {
+      if (!device.empty())
+        bytes_ = openSerialSource(device, static_cast<int>(p.getInt("baud")), log_source);
+      else if (!tcp.empty())
+        bytes_ = openTcpSource(tcp, log_source);
+      else
+        bytes_ = openFileSource(file);
+    } catch (const std::exception& e) {
+      throw estimation::ConfigError(name() + ".parameters." +
+                                        (!device.empty() ? "device"
+                                         : !tcp.empty()  ? "tcp"
+                                                         : "file"),
+                                    e.what(),
+                                    !device.empty() ? device
+                                    : !tcp.empty()  ? tcp
+                                                    : file);
+    }
+    live_device_ = bytes_->live();
+    time_offset_ns_ = std::llround(p.getDouble("time_offset_s") * 1e9);
+    if (source() == "nmea") {
+      // The receiver's own fixes, on UTC; GPST needs the leap seconds said.
+      leap_ = p.getString("time_base") == "gpst" ? static_cast<int>(p.getInt("leap_seconds")) : 0;
+      if (p.getString("time_base") == "gpst" && leap_ < 0)
+        throw estimation::ConfigError(name() + ".parameters.leap_seconds",
+                                      "NMEA times are UTC: time_base gpst needs leap_seconds "
+                                      "(18 since 2017)",
+                                      std::to_string(leap_));
+      return;
+    }
     gnss::RinexNav nav;
     if (!p.getString("navigation_file").empty()) {
       try {
@@ -328,115 +377,114 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     gnss::RinexNav checked = nav;
     checked.klobuchar.valid = true;
     if (!checked.leap_seconds) checked.leap_seconds = 0;
-    gnss::SppConfig spp;
     const RinexSettings r = rinexSettings(p, checked, name());
-    spp = r.spp;
+    gnss::SppConfig spp = r.spp;
     want_klobuchar_ = spp.ionosphere == gnss::IonosphereModel::kKlobuchar;
+    leap_from_stream_ =
+        p.getString("time_base") != "gpst" && p.getInt("leap_seconds") < 0 && !nav.leap_seconds;
+    leap_ = leap_from_stream_ ? -1 : r.leap_seconds;
+    if (leap_from_stream_ && source() == "rtcm3") {  // RTCM 3 does not say them
+      leap_ = kLeapSecondsSince2017;
+      leap_from_stream_ = false;
+      log().info("leap seconds: ", leap_,
+                 " (RTCM 3 does not carry them; set leap_seconds for "
+                 "data before 2017)");
+    }
+    if (p.getString("ephemerides") == "file") {
+      if (bytes_->live())
+        throw estimation::ConfigError(name() + ".parameters.ephemerides",
+                                      "file needs a file: a live stream has no later ephemerides",
+                                      "file");
+      // Post-processing: every ephemeris (and the Klobuchar coefficients) of the file first.
+      gnss::ReceiverStream scan(protocol(), reference_week_);
+      std::vector<gnss::ReceiverEvent> ev;
+      auto f = openFileSource(file);
+      uint8_t buf[65536];
+      for (long n; (n = f->read(buf, sizeof buf, 0)) > 0;)
+        scan.feed(buf, static_cast<std::size_t>(n), &ev);
+      scan.finish(&ev);
+      for (const auto& e : ev) {
+        if (e.kind == gnss::ReceiverEvent::Kind::kEphemeris) nav.gps.push_back(e.ephemeris);
+        if (e.kind == gnss::ReceiverEvent::Kind::kKlobuchar && !nav.klobuchar.valid)
+          nav.klobuchar = e.klobuchar;
+      }
+      log().info("ephemerides: the file's ", nav.gps.size(), " (ephemerides: file)");
+      from_file_ = true;
+    }
     if (want_klobuchar_ && !nav.klobuchar.valid) {
       spp.ionosphere = gnss::IonosphereModel::kNone;
       log().info(
           "ionosphere: none until the stream's Klobuchar coefficients arrive (GPS "
           "subframe 4 page 18, sent every 12.5 min)");
     }
-    leap_from_stream_ =
-        p.getString("time_base") != "gpst" && p.getInt("leap_seconds") < 0 && !nav.leap_seconds;
-    leap_ = leap_from_stream_ ? -1 : r.leap_seconds;
-    time_offset_ns_ = r.time_offset_ns;
-    ubx_.emplace();
-    if (p.getString("ephemerides") == "file") {
-      // Post-processing: every ephemeris (and the Klobuchar coefficients) of the file first.
-      gnss::ubx::Decoder scan;
-      std::vector<gnss::ubx::Message> msgs;
-      std::ifstream f(path, std::ios::binary);
-      char buf[65536];
-      while (f.read(buf, sizeof buf) || f.gcount() > 0) {
-        msgs.clear();
-        scan.feed(reinterpret_cast<const uint8_t*>(buf), static_cast<std::size_t>(f.gcount()),
-                  &msgs);
-        for (const auto& m : msgs) {
-          if (const auto* e = std::get_if<gnss::ubx::RawEpoch>(&m)) ubx_week_ = e->time.week;
-          if (const auto* s = std::get_if<gnss::ubx::NavSubframe>(&m))
-            if (auto eph = lnavOf(*s)) nav.gps.push_back(*eph);
-        }
-      }
-      if (lnav_.klobuchar().valid && !nav.klobuchar.valid) nav.klobuchar = lnav_.klobuchar();
-      if (want_klobuchar_ && nav.klobuchar.valid)
-        spp.ionosphere = gnss::IonosphereModel::kKlobuchar;
-      log().info("ephemerides: the file's ", nav.gps.size(), " (ephemerides: file)");
-      from_file_ = true;
-      lnav_ = gnss::LnavAssembler();
-      ubx_week_ = 0;
-    }
     rx_.configure(std::move(nav), spp, Eigen::Vector3d::Zero());
     startRaw();
   }
+  static constexpr int kLeapSecondsSince2017 = 18;
+  // approximate_date "YYYY/MM/DD" -> its GPS week, 0 for "".
+  int referenceWeek(const std::string& date) const {
+    if (date.empty()) return 0;
+    int y = 0, m = 0, d = 0;
+    if (std::sscanf(date.c_str(), "%d/%d/%d", &y, &m, &d) != 3 || m < 1 || m > 12 || d < 1 ||
+        d > 31 || y < 1980)
+      throw estimation::ConfigError(name() + ".parameters.approximate_date", "expected YYYY/MM/DD",
+                                    date);
+    return gnss::GpsTime::fromCalendar(y, m, d, 0, 0, 0).week;
+  }
 
-  bool produceUbx(int64_t* available_ns) {
+  bool produceReceiver(int64_t* available_ns) {
     for (;;) {
-      while (ubx_next_ >= ubx_msgs_.size()) {
-        ubx_msgs_.clear();
-        ubx_next_ = 0;
-        char buf[65536];
-        ubx_file_.read(buf, sizeof buf);
-        const auto n = static_cast<std::size_t>(ubx_file_.gcount());
-        if (n == 0) return false;
-        ubx_->feed(reinterpret_cast<const uint8_t*>(buf), n, &ubx_msgs_);
+      while (next_event_ >= events_.size()) {
+        events_.clear();
+        next_event_ = 0;
+        uint8_t buf[65536];
+        const long n = bytes_->read(buf, sizeof buf, 200);
+        if (n < 0) {
+          stream_->finish(&events_);
+          if (events_.empty()) return false;
+          break;
+        }
+        if (n == 0) {
+          if (stopRequested()) return false;
+          continue;
+        }
+        stream_->feed(buf, static_cast<std::size_t>(n), &events_);
       }
-      const gnss::ubx::Message& m = ubx_msgs_[ubx_next_++];
-      if (const auto* s = std::get_if<gnss::ubx::NavSubframe>(&m)) {
-        onSubframe(*s);
-        continue;
+      const gnss::ReceiverEvent& e = events_[next_event_++];
+      switch (e.kind) {
+        case gnss::ReceiverEvent::Kind::kEphemeris:
+          ++ephemerides_;
+          if (!from_file_) rx_.addEphemeris(e.ephemeris);
+          continue;
+        case gnss::ReceiverEvent::Kind::kKlobuchar:
+          if (!from_file_ && want_klobuchar_) {
+            rx_.setIonosphere(e.klobuchar, gnss::IonosphereModel::kKlobuchar);
+            log().info("ionosphere: the broadcast Klobuchar coefficients from now on");
+          }
+          continue;
+        case gnss::ReceiverEvent::Kind::kFix: {
+          const int64_t t = e.fix.utc_ns + int64_t{leap_} * 1'000'000'000 + time_offset_ns_;
+          if (droppedByOutage(t)) continue;
+          fix_ = fixFromReceiver(e.fix, t, rows_);
+          *available_ns = t;
+          return true;
+        }
+        case gnss::ReceiverEvent::Kind::kEpoch: {
+          if (leap_from_stream_ && e.leap_seconds >= 0 && e.leap_seconds != leap_) {
+            log().info("leap seconds from the receiver: ", e.leap_seconds);
+            leap_ = e.leap_seconds;
+          }
+          if (leap_ < 0) {
+            ++counter("epochs_waiting_for_leap_seconds");
+            continue;
+          }
+          const int64_t rx_ns = e.epoch.time.unixUtcNs(leap_) + time_offset_ns_;
+          if (droppedByOutage(rx_ns)) continue;
+          solveEpoch(e.epoch, rx_ns, bytes_->where());
+          *available_ns = rx_ns;
+          return true;
+        }
       }
-      const auto* e = std::get_if<gnss::ubx::RawEpoch>(&m);
-      if (!e || e->time.week <= 0) continue;
-      ubx_week_ = e->time.week;
-      if (leap_from_stream_ && (e->rec_stat & 1)) {
-        if (leap_ != e->leap_s)
-          log().info("leap seconds from the receiver: ", static_cast<int>(e->leap_s));
-        leap_ = e->leap_s;
-      }
-      if (leap_ < 0) {
-        ++counter("epochs_waiting_for_leap_seconds");
-        continue;
-      }
-      const gnss::ObsEpoch o = obs_builder_.epoch(*e);
-      const int64_t rx_ns = o.time.unixUtcNs(leap_) + time_offset_ns_;
-      if (droppedByOutage(rx_ns)) continue;
-      solveEpoch(o, rx_ns,
-                 params().getString("file") + " at byte " + std::to_string(ubx_->bytesFed()));
-      *available_ns = rx_ns;
-      return true;
-    }
-  }
-  // A GPS L1 C/A subframe, parity-checked, into the assembler: the ephemeris it completed.
-  std::optional<gnss::GpsEphemeris> lnavOf(const gnss::ubx::NavSubframe& s) {
-    if (s.gnss_id != 0 || s.words.size() != 10 || s.sv_id < 1 || s.sv_id > 32) return {};
-    gnss::LnavSubframe sf;
-    if (s.words_have_parity) {
-      if (s.sig_id != 0) return {};  // L2C, L5: CNAV, not decoded
-      std::array<uint32_t, 10> w;
-      std::copy(s.words.begin(), s.words.end(), w.begin());
-      int bad = 0;
-      if (!gnss::checkLnavParity(w, &sf, &bad)) {
-        if (++lnav_parity_failed_ <= 10)
-          log().warn("G", s.sv_id, " subframe refused: parity of word ", bad, " fails");
-        return {};
-      }
-    } else {
-      std::copy(s.words.begin(), s.words.end(), sf.begin());
-    }
-    return lnav_.add(s.sv_id, sf, ubx_week_);
-  }
-  void onSubframe(const gnss::ubx::NavSubframe& s) {
-    const auto eph = lnavOf(s);
-    if (from_file_) return;  // all of them are in already
-    if (eph) {
-      ++ephemerides_;
-      rx_.addEphemeris(*eph);
-    }
-    if (lnav_.klobucharChanged() && want_klobuchar_) {
-      rx_.setIonosphere(lnav_.klobuchar(), gnss::IonosphereModel::kKlobuchar);
-      log().info("ionosphere: the broadcast Klobuchar coefficients from now on");
     }
   }
 
@@ -499,7 +547,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   bool produce(int64_t* available_ns) override {
     if (sky_) return produceConstellation(available_ns);
     if (mcap_) return produceMcap(available_ns);
-    if (ubx_) return produceUbx(available_ns);
+    if (stream_) return produceReceiver(available_ns);
     for (;;) {
       if (source() == "rinex") {
         if (next_epoch_ >= obs_.epochs.size()) return false;
@@ -598,15 +646,12 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   int leap_ = 0;
   int64_t time_offset_ns_ = 0;
   bool no_fix_reported_ = false;
-  // source ubx
-  std::ifstream ubx_file_;
-  std::optional<gnss::ubx::Decoder> ubx_;
-  std::vector<gnss::ubx::Message> ubx_msgs_;
-  std::size_t ubx_next_ = 0;
-  gnss::ubx::ObservationBuilder obs_builder_;
-  gnss::LnavAssembler lnav_;
-  int ubx_week_ = 0;
-  int64_t lnav_parity_failed_ = 0;
+  // sources ubx, rtcm3, nmea
+  std::unique_ptr<ByteSource> bytes_;
+  std::optional<gnss::ReceiverStream> stream_;
+  std::vector<gnss::ReceiverEvent> events_;
+  std::size_t next_event_ = 0;
+  int reference_week_ = 0;
   uint64_t ephemerides_ = 0;
   bool want_klobuchar_ = false, leap_from_stream_ = false, from_file_ = false;
 };

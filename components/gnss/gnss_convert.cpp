@@ -2,6 +2,7 @@
 // rows and receiver solutions into fixes, solutions into raw records, fixes into GnssFix.
 #include <array>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "fusion/estimation/status.hpp"
@@ -249,6 +250,30 @@ gnss::SppConfig constellationSpp(const sim::GnssSimConfig& g) {
   spp.range_rate_sigma_mps = k.range_rate_sigma_mps;
   spp.elevation_mask_rad = k.elevation_mask_rad;
   return spp;
+}
+
+Fix fixFromReceiver(const gnss::ReceiverFix& r, int64_t t_ns, const RowOptions& o) {
+  Fix f;
+  f.t_ns = t_ns;
+  f.lat_deg = r.lat_deg;
+  f.lon_deg = r.lon_deg;
+  f.alt_m = r.height_m;
+  const bool gst =
+      std::isfinite(r.sigma_lat_m) && std::isfinite(r.sigma_lon_m) && std::isfinite(r.sigma_alt_m);
+  const Eigen::Vector3d sd =
+      gst ? Eigen::Vector3d(r.sigma_lat_m, r.sigma_lon_m, r.sigma_alt_m) : o.pos_std_m;
+  f.pos_cov = sd.cwiseAbs2().asDiagonal();
+  if (std::isfinite(r.vel_n_mps) && std::isfinite(r.vel_e_mps)) {
+    f.vel_ned_mps = Eigen::Vector3d(r.vel_n_mps, r.vel_e_mps, 0.0);
+    f.vel_cov = Eigen::Vector3d(o.vel_std_mps[0] * o.vel_std_mps[0],
+                                o.vel_std_mps[1] * o.vel_std_mps[1], 100.0 * 100.0)
+                    .asDiagonal();
+  } else {
+    f.vel_ned_mps = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  f.fix_type = r.quality == 4 ? 3 : r.quality == 5 ? 2 : r.quality == 6 ? 4 : 1;
+  f.num_sats = r.num_sats;
+  return f;
 }
 
 void SppReceiver::configure(gnss::RinexNav nav, const gnss::SppConfig& spp,

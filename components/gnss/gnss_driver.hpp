@@ -10,6 +10,7 @@
 
 #include "../common/mcap_topics.hpp"
 #include "fusion/gnss/constellation.hpp"
+#include "fusion/gnss/receiver_stream.hpp"
 #include "fusion/gnss/rinex.hpp"
 #include "fusion/gnss/spp.hpp"
 #include "fusion/runtime/component.hpp"
@@ -58,6 +59,10 @@ std::string fixFromRow(const std::vector<double>& row, int64_t t_ns, const RowOp
 
 /// A simulated receiver's fix (diagonal covariances of its standard deviations, 12 satellites).
 Fix fixFromSim(const sim::GnssSample& s);
+/// An NMEA receiver's own fix (source nmea) at t_ns: GST's standard deviations when it sent
+/// them, else pos_std_m; a velocity from RMC's speed and course (horizontal, vel_std_mps; the
+/// vertical unknown: 0 with a 100 m/s sigma), else none. GGA quality 4 is fixed RTK, 5 float.
+Fix fixFromReceiver(const gnss::ReceiverFix& f, int64_t t_ns, const RowOptions& o);
 /// The receiver's single-point solution as a fix at the true reception time (the receiver's
 /// stamp rx_ns minus its clock bias). sol must be valid.
 Fix fixFromSolution(const gnss::SppSolution& sol, int64_t rx_ns);

@@ -36,7 +36,8 @@ ComponentSpec describe() {
   ComponentSpec s;
   s.summary =
       "GNSS driver: simulated, replayed, RINEX, ROS 2 or MCAP fixes -> GnssFix with covariance";
-  s.params = commonParams("gnss", {"sim", "replay", "rinex", "ubx", "ros2", "mcap"}, fields());
+  s.params = commonParams(
+      "gnss", {"sim", "replay", "rinex", "ubx", "rtcm3", "nmea", "ros2", "mcap"}, fields());
   s.subscribes_by_name = driverSubscriptions;
   s.check = [](const runtime::LaunchConfig& cfg, const std::string& instance) {
     auto problems = checkSource(cfg, instance);
@@ -116,9 +117,22 @@ ComponentSpec describe() {
           })
           .doc("rinex: RINEX 2.xx/3.0x GPS (or mixed) navigation file with the broadcast "
                "ephemerides; ubx: optional, ephemerides beside those the stream brings"),
+      ParamSpec::String("device", "")
+          .doc("ubx, rtcm3, nmea: a serial device to read live instead of `file` (a receiver on "
+               "USB or a UART, raw 8N1; reopened every second when it goes away)"),
+      ParamSpec::Int("baud", 115200)
+          .range(4800, 921600)
+          .doc("ubx, rtcm3, nmea: the serial device's baud rate (4800 .. 921600)"),
+      ParamSpec::String("tcp", "").doc(
+          "ubx, rtcm3, nmea: host:port of a TCP server to read live instead of `file` (a "
+          "receiver's port, RTKLIB str2str; reconnected every second when it goes away)"),
+      ParamSpec::String("approximate_date", "")
+          .doc("rtcm3: YYYY/MM/DD near the data, for the GPS week RTCM 3 leaves out (its MSMs "
+               "carry the time of week only); \"\" = the week of the first 1019 ephemeris, "
+               "else the era 2019-2038"),
       ParamSpec::String("ephemerides", "received")
           .oneOf({"received", "file"})
-          .doc("ubx: each epoch solved with the ephemerides received before it, as the "
+          .doc("ubx, rtcm3: each epoch solved with the ephemerides received before it, as the "
                "receiver had them (received), or with every one the file holds, as a RINEX "
                "navigation file made from it gives them (file: post-processing, rnx2rtkp's "
                "view)"),

@@ -4,6 +4,7 @@
 fusion_library(
   NAME gnss
   SOURCES src/gps_time.cpp src/rinex.cpp src/ephemeris.cpp src/atmosphere.cpp src/spp.cpp
-          src/ubx.cpp src/gps_lnav.cpp src/nmea.cpp
+          src/ubx.cpp src/gps_lnav.cpp src/nmea.cpp src/rtcm3.cpp
+          src/receiver_stream.cpp
           src/tight_coupling.cpp src/constellation.cpp
   PUBLIC_DEPS fusion::nav fusion::estimation Eigen3::Eigen)

@@ -18,7 +18,7 @@ secs=${1:-30}
 build=${FUZZ_BUILD_DIR:-$here/build-fuzz}
 jobs=${JOBS:-$(nproc)}
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(fuzz_launch fuzz_scenario fuzz_table fuzz_rinex fuzz_wire fuzz_mcap fuzz_ubx)
+[ ${#targets[@]} -eq 0 ] && targets=(fuzz_launch fuzz_scenario fuzz_table fuzz_rinex fuzz_wire fuzz_mcap fuzz_receivers)
 
 if ! command -v clang++ >/dev/null; then
   echo "SKIP: clang++ is not installed (Debian: clang, libfuzzer-14-dev)"

@@ -41,6 +41,8 @@ fusion_integration_test(test_federated_mc TIMEOUT 1500 COST 20000 LIBS fusion::e
 fusion_integration_test(test_cli TIMEOUT 120)
 # The u-blox decoder against Debian's RTKLIB (convbin, run here) on real receiver logs.
 fusion_integration_test(test_receiver_rtklib TIMEOUT 120 LIBS fusion::gnss)
+# A receiver on a serial port (a pseudo-terminal), unplugged and plugged in again.
+fusion_integration_test(test_receiver_live TIMEOUT 180 LIBS util)
 # fusion calibrate / allan: calibration files the drivers read, bad manoeuvres refused.
 fusion_integration_test(test_calibrate_cli TIMEOUT 180 LIBS fusion::sensors)
 # fusion report: the plots of a recorded run exist and are images (needs gnuplot-nox).

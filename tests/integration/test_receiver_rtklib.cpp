@@ -16,6 +16,7 @@
 
 #include "fusion/gnss/gps_lnav.hpp"
 #include "fusion/gnss/rinex.hpp"
+#include "fusion/gnss/rtcm3.hpp"
 #include "fusion/gnss/ubx.hpp"
 #include "launch_to_end.hpp"
 #include "test_domain.hpp"
@@ -38,13 +39,14 @@ std::string readText(const std::string& path) {
 
 // convbin on `input`: RINEX 3 observations (with Doppler and C/N0) and navigation, in a fresh
 // folder. Fails the test when RTKLIB is missing: the comparison is the point.
-fs::path convbin(const std::string& input, const std::string& name) {
+fs::path convbin(const std::string& input, const std::string& name,
+                 const std::string& format = "ubx", const std::string& extra = "") {
   const fs::path dir =
       fs::temp_directory_path() / ("fusion-convbin-" + name + "-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const std::string cmd = "convbin -r ubx -od -os -o " + (dir / "x.obs").string() + " -n " +
-                          (dir / "x.nav").string() + " " + input + " >" +
-                          (dir / "convbin.log").string() + " 2>&1";
+  const std::string cmd = "convbin -r " + format + " " + extra + " -od -os -o " +
+                          (dir / "x.obs").string() + " -n " + (dir / "x.nav").string() + " " +
+                          input + " >" + (dir / "convbin.log").string() + " 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0)
       << "convbin failed or is missing (Debian package rtklib): " << cmd;
   return dir;
@@ -449,5 +451,70 @@ TEST(ReceiverRtklib, WalkSinglePointFromUbxEqualsRnx2rtkp) {
   EXPECT_GT(live.size(), 0u);
   EXPECT_LT(live.size(), ours.size() / 4);
   EXPECT_GT(live.begin()->first, ours.begin()->first + 60);
+  fs::remove_all(dir);
+}
+
+// RTCM 3 (RTKLIB's own test stream from station GMSD, 2012): convbin writes only its BeiDou MSM7
+// observations (the GPS, GLONASS and QZSS MSM7 of this early stream carry the same epoch value
+// as the BeiDou ones, whose BDT is 14 s behind GPS time, and convbin writes none of them);
+// every value it printed equals the decoded one, and the 1019 GPS ephemerides its navigation
+// file's. The other systems' MSMs are decoded and counted.
+TEST(ReceiverRtklib, Rtcm3MsmObservationsAndEphemeridesEqualConvbin) {
+  const std::string file = kData + "/rtklib_rcvraw/GMSD7_20121014.rtcm3";
+  const fs::path dir = convbin(file, "rtcm3", "rtcm3", "-tr 2012/10/14 00:00:00");
+  rtcm3::Decoder d(1710);
+  std::vector<rtcm3::Message> msgs;
+  const auto bytes = readBytes(file);
+  for (std::size_t i = 0; i < bytes.size(); i += 1000)
+    d.feed(bytes.data() + i, std::min<std::size_t>(1000, bytes.size() - i), &msgs);
+  // (tow in 100 ns, satellite, code) -> value, BeiDou on GPS time (BDT + 14 s).
+  std::map<std::tuple<long long, std::string, std::string>, double> mine;
+  std::map<char, std::size_t> signals;
+  std::vector<GpsEphemeris> eph;
+  for (const auto& m : msgs) {
+    if (const auto* e = std::get_if<rtcm3::GpsEphemerisMessage>(&m)) eph.push_back(e->eph);
+    const auto* x = std::get_if<rtcm3::Msm>(&m);
+    if (!x) continue;
+    signals[x->system] += x->signals.size();
+    if (x->system != 'C') continue;
+    const double tow = std::fmod(x->epoch_ms * 1e-3 + 14.0, kSecondsPerWeek);
+    const long long t = std::llround(tow * 1e7);
+    for (const auto& g : x->signals) {
+      char sat[8];
+      std::snprintf(sat, sizeof sat, "C%02d", g.prn);
+      mine[{t, sat, "C" + g.code}] = g.pseudorange_m;
+      mine[{t, sat, "L" + g.code}] = g.phase_cycles;
+      // RTKLIB keeps a Doppler in single precision (its obs record's float): 2139.5625863 Hz
+      // is 2139.5625 there and prints 2139.562.
+      mine[{t, sat, "D" + g.code}] = static_cast<float>(g.doppler_hz);
+      mine[{t, sat, "S" + g.code}] = g.cn0_dbhz;
+    }
+  }
+  Obs rinex = readObs(readText((dir / "x.obs").string()));
+  std::size_t compared = 0;
+  for (const auto& [k, v] : rinex.values) {
+    const auto key =
+        std::make_tuple(std::llround(std::fmod(std::get<0>(k) * 1e-7, kSecondsPerWeek) * 1e7),
+                        std::get<1>(k), std::get<2>(k));
+    const auto it = mine.find(key);
+    ASSERT_NE(it, mine.end()) << std::get<1>(k) << " " << std::get<2>(k) << " at "
+                              << std::get<0>(k) * 1e-7;
+    // C/N0 in 1/16 dB-Hz, RTKLIB keeps 0.001: 44.3125 prints 44.313, the decoded 44.3125.
+    EXPECT_LE(std::abs(it->second - v), 0.0005 + 1e-9 + 1e-12 * std::abs(v))
+        << std::get<1>(k) << " " << std::get<2>(k) << ": decoded " << it->second << ", convbin "
+        << v;
+    ++compared;
+  }
+  std::cout << rinex.epochs << " epochs, " << compared
+            << " BeiDou values equal to convbin's; signals decoded: GPS " << signals['G']
+            << ", GLONASS " << signals['R'] << ", QZSS " << signals['J'] << ", BeiDou "
+            << signals['C'] << "\n";
+  EXPECT_EQ(rinex.epochs, 257u);
+  EXPECT_GT(compared, 10000u);
+  EXPECT_GT(signals['G'], 0u);
+  EXPECT_GT(signals['R'], 0u);
+  EXPECT_GT(signals['J'], 0u);
+  EXPECT_EQ(d.counts().count("crc"), 0u);
+  compareEphemerides(eph, parseRinexNav(readText((dir / "x.nav").string()), "x.nav"));
   fs::remove_all(dir);
 }

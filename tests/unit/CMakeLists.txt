@@ -17,7 +17,7 @@ foreach(t test_estimate_fusion test_least_squares test_kalman test_kf_robot_gold
           test_calibration test_ins_timeline test_federated_master test_output_predictor
           test_alignment test_gnss test_tight_coupling test_ahrs test_sample_check
           test_gnss_timing test_motion_history test_runlog test_aiding_checks test_local_filter
-          test_ros_frames test_mcap test_live test_ubx test_nmea)
+          test_ros_frames test_mcap test_live test_ubx test_nmea test_rtcm3)
   fusion_unit_test(${t})
 endforeach()
 

@@ -1,0 +1,122 @@
+// A receiver live on a serial port, as on a vehicle: a pseudo-terminal pair (openpty) stands for
+// the USB receiver, reached through a symlink as udev's /dev/serial/by-id names it. The walk's
+// u-blox log is written into it in pieces; halfway the receiver is unplugged (the master side
+// closed: the port disappears) and plugged in again (a new pseudo-terminal, the symlink moved,
+// as udev does). The gnss driver (source ubx, device:) warns, reopens it and goes on: its fixes
+// are the file replay's, every one of them, and it counts the reconnect.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "launch_to_end.hpp"
+#include "process.hpp"
+#include "read_file.hpp"
+#include "test_domain.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kUbx =
+    std::string(FUSION_SOURCE_DIR) + "/tests/data/gnss_imu_walk_rtklibexplorer/gnss_1730.ubx";
+
+std::vector<std::string> rows(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<std::string> out;
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line))
+    out.push_back(line);
+  return out;
+}
+
+// A pseudo-terminal whose slave is reached through `link`; raw, so no byte is translated.
+int plugIn(const fs::path& link) {
+  int master = -1, slave = -1;
+  char name[256];
+  EXPECT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
+  // Not inherited by the vehicle's processes: else they would hold the master open, and the
+  // unplug would not be one.
+  fcntl(master, F_SETFD, FD_CLOEXEC);
+  termios t{};
+  tcgetattr(slave, &t);
+  cfmakeraw(&t);
+  tcsetattr(slave, TCSANOW, &t);
+  close(slave);  // the driver opens it by name
+  fs::remove(link);
+  fs::create_symlink(name, link);
+  return master;
+}
+
+void writeAll(int fd, const uint8_t* p, std::size_t n) {
+  while (n > 0) {
+    const ssize_t k = write(fd, p, std::min<std::size_t>(n, 4096));
+    if (k <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    p += k;
+    n -= static_cast<std::size_t>(k);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+}  // namespace
+
+TEST(ReceiverLive, ASerialReceiverUnpluggedAndPluggedInAgainGivesTheFileReplaysFixes) {
+  setenv("FUSION_DOMAIN_ID", std::to_string(fusion::test::testDomain()).c_str(), 1);
+  const fs::path dir = fs::temp_directory_path() / ("fusion-live-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string launch = std::string(FUSION_TEST_LAUNCH_DIR) + "/walk_ubx_gnss.yaml";
+  // The reference: the same bytes from the file, ephemerides as received (the receiver's view).
+  fusion::test::launchToEnd(launch, (dir / "file").string(),
+                            {"components.gnss.parameters.ephemerides=received",
+                             "components.recorder.parameters.run_name=walk"});
+  const auto reference = rows((dir / "file" / "walk" / "gnss.csv").string());
+  ASSERT_GT(reference.size(), 50u);
+
+  std::ifstream f(kUbx, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
+  const fs::path port = dir / "gps";
+  int master = plugIn(port);
+  fusion::test::Process vehicle(
+      {FUSION_CLI, "launch", launch, "--duration", "60", "--set",
+       "components.gnss.parameters.file=\"\"", "--set",
+       "components.gnss.parameters.device=" + port.string(), "--set",
+       "components.gnss.parameters.ephemerides=received", "--set",
+       "components.recorder.parameters.output_dir=" + (dir / "live").string(), "--set",
+       "components.recorder.parameters.run_name=walk"},
+      (dir / "live.log").string());
+  ASSERT_TRUE(vehicle.waitForLog("streaming|started", std::chrono::seconds(20))) << vehicle.log();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const std::size_t half = bytes.size() / 2 + 123;  // mid-frame, on purpose
+  writeAll(master, bytes.data(), half);
+  std::this_thread::sleep_for(std::chrono::seconds(1));  // read before the unplug
+  close(master);                                         // unplugged
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  master = plugIn(port);  // plugged in again: a new port behind the same name
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // reopened (it tries every second)
+  writeAll(master, bytes.data() + half, bytes.size() - half);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  vehicle.signal(SIGTERM);  // a live source never ends by itself
+  const auto st = vehicle.wait(std::chrono::seconds(30));
+  close(master);
+  ASSERT_TRUE(st.has_value()) << vehicle.log();
+  const std::string log = vehicle.log();
+  EXPECT_NE(log.find(" lost ("), std::string::npos) << log;
+  EXPECT_NE(log.find("open again"), std::string::npos) << log;
+  // A live device ends when the vehicle is stopped, not as a replay cut short: exit 0.
+  EXPECT_TRUE(WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << log;
+  EXPECT_EQ(log.find("stopped before the end of its data"), std::string::npos) << log;
+  const auto live = rows((dir / "live" / "walk" / "gnss.csv").string());
+  EXPECT_EQ(live, reference) << "live " << live.size() << " fixes, file " << reference.size();
+  fs::remove_all(dir);
+}

@@ -1,12 +1,15 @@
-// A receiver live on a serial port, as on a vehicle: a pseudo-terminal pair (openpty) stands for
-// the USB receiver, reached through a symlink as udev's /dev/serial/by-id names it. The walk's
-// u-blox log is written into it in pieces; halfway the receiver is unplugged (the master side
-// closed: the port disappears) and plugged in again (a new pseudo-terminal, the symlink moved,
-// as udev does). The gnss driver (source ubx, device:) warns, reopens it and goes on: its fixes
-// are the file replay's, every one of them, and it counts the reconnect.
+// A receiver live on a serial port, as on a vehicle (and on TCP, below): a pseudo-terminal pair
+// (openpty) stands for the USB receiver, reached through a symlink as udev's /dev/serial/by-id
+// names it. The walk's u-blox log is written into it in pieces; halfway the receiver is unplugged
+// (the master side closed: the port disappears) and plugged in again (a new pseudo-terminal, the
+// symlink moved, as udev does). The gnss driver (source ubx, device:) warns, reopens it and goes
+// on: its fixes are the file replay's, every one of them, and it counts the reconnect.
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <pty.h>
+#include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -118,5 +121,68 @@ TEST(ReceiverLive, ASerialReceiverUnpluggedAndPluggedInAgainGivesTheFileReplaysF
   EXPECT_EQ(log.find("stopped before the end of its data"), std::string::npos) << log;
   const auto live = rows((dir / "live" / "walk" / "gnss.csv").string());
   EXPECT_EQ(live, reference) << "live " << live.size() << " fixes, file " << reference.size();
+  fs::remove_all(dir);
+}
+
+// The same stream from a TCP server on loopback (a receiver's port, str2str): the server goes
+// down halfway and comes back on the same port; the driver reconnects and gives the file
+// replay's fixes.
+TEST(ReceiverLive, ATcpReceiverThatGoesDownAndComesBackGivesTheFileReplaysFixes) {
+  setenv("FUSION_DOMAIN_ID", std::to_string(fusion::test::testDomain()).c_str(), 1);
+  const fs::path dir = fs::temp_directory_path() / ("fusion-tcp-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string launch = std::string(FUSION_TEST_LAUNCH_DIR) + "/walk_ubx_gnss.yaml";
+  fusion::test::launchToEnd(launch, (dir / "file").string(),
+                            {"components.gnss.parameters.ephemerides=received",
+                             "components.recorder.parameters.run_name=walk"});
+  const auto reference = rows((dir / "file" / "walk" / "gnss.csv").string());
+  std::ifstream f(kUbx, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
+  // A listening socket on 127.0.0.1, a port of the test's own domain.
+  const int port = 23000 + fusion::test::testDomain();
+  auto listenOn = [&] {
+    const int s = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const int one = 1;
+    setsockopt(s, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    EXPECT_EQ(listen(s, 1), 0);
+    return s;
+  };
+  int server = listenOn();
+  fusion::test::Process vehicle(
+      {FUSION_CLI, "launch", launch, "--duration", "60", "--set",
+       "components.gnss.parameters.file=\"\"", "--set",
+       "components.gnss.parameters.tcp=127.0.0.1:" + std::to_string(port), "--set",
+       "components.gnss.parameters.ephemerides=received", "--set",
+       "components.recorder.parameters.output_dir=" + (dir / "live").string(), "--set",
+       "components.recorder.parameters.run_name=walk"},
+      (dir / "live.log").string());
+  int client = accept4(server, nullptr, nullptr, SOCK_CLOEXEC);
+  ASSERT_GE(client, 0);
+  const std::size_t half = bytes.size() / 2 + 77;
+  writeAll(client, bytes.data(), half);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  close(client);  // the server goes down
+  close(server);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  server = listenOn();  // and comes back
+  client = accept4(server, nullptr, nullptr, SOCK_CLOEXEC);
+  ASSERT_GE(client, 0);
+  writeAll(client, bytes.data() + half, bytes.size() - half);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  vehicle.signal(SIGTERM);
+  const auto st = vehicle.wait(std::chrono::seconds(30));
+  close(client);
+  close(server);
+  ASSERT_TRUE(st.has_value()) << vehicle.log();
+  const std::string log = vehicle.log();
+  EXPECT_NE(log.find("tcp 127.0.0.1:" + std::to_string(port) + " lost"), std::string::npos) << log;
+  EXPECT_NE(log.find("open again"), std::string::npos) << log;
+  EXPECT_TRUE(WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << log;
+  EXPECT_EQ(rows((dir / "live" / "walk" / "gnss.csv").string()), reference);
   fs::remove_all(dir);
 }

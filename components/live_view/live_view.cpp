@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -27,6 +28,7 @@
 #include "fusion/nav/ros_frames.hpp"
 #include "fusion/runtime/component.hpp"
 #include "fusion/runtime/launch.hpp"
+#include "fusion/runtime/log.hpp"
 #include "fusion/runtime/wire_schema.hpp"
 #include "fusion/scenario/scenario.hpp"
 #include "fusion/sim/trajectory.hpp"
@@ -126,12 +128,21 @@ class LiveView : public runtime::Component {
     const std::string at = host + ":" + std::to_string(server_->port());
     log().info("live view: dashboard http://", at, "/", q, " , Foxglove ws://", at, q, " (",
                channel_count_, " channels)");
+    // Every warning of this process as it is logged (the other processes' reach the view as
+    // their components' heartbeat problems); handed to the strand by tick().
+    observer_ = runtime::addLogObserver(
+        [this](runtime::LogLevel, const std::string& tag, const std::string& text) {
+          std::lock_guard<std::mutex> lock(logged_mutex_);
+          if (logged_.size() < 1000) logged_.push_back({tag.substr(tag.rfind('/') + 1), text});
+        });
     if (p.getString("bind") != "127.0.0.1" && token.empty())
       log().warn("live view listens on ", p.getString("bind"),
                  " without a token: anyone who reaches this host can watch the vehicle");
   }
 
   void stop() override {
+    if (observer_) runtime::removeLogObserver(observer_);
+    observer_ = 0;
     if (!server_) return;
     report();
     server_->stop();
@@ -312,6 +323,15 @@ class LiveView : public runtime::Component {
       server_->time(stamp);
       last_time_ns_ = t;
     }
+    {
+      std::vector<std::pair<std::string, std::string>> logged;
+      {
+        std::lock_guard<std::mutex> lock(logged_mutex_);
+        logged.swap(logged_);
+      }
+      for (const auto& [source, text] : logged)
+        dashboard_.warning(t, source, text);
+    }
     // Warnings as they come, as status messages too (Foxglove shows them in its problems list).
     for (const auto& w : dashboard_.warningsAfter(warned_seq_)) {
       server_->status(live::StatusLevel::kWarning, w.source + ": " + w.text);
@@ -362,6 +382,9 @@ class LiveView : public runtime::Component {
 
   live::Dashboard dashboard_;
   std::optional<nav::ros::LocalEnu> plane_;
+  int observer_ = 0;
+  std::mutex logged_mutex_;
+  std::vector<std::pair<std::string, std::string>> logged_;  // (component, text)
   std::unique_ptr<live::Server> server_;
   std::vector<Stream> streams_;
   uint32_t dashboard_channel_ = 0, tracks_channel_ = 0, client_channel_ = 0;

@@ -118,6 +118,26 @@ for (let batch = 0; batch < 50; batch++) {
 console.log(`1,000 connections: ${opened} WebSocket handshakes dropped at once (${refused} refused as too many), 500 bare TCP connections dropped`);
 if (opened < 250) fail("most of the 500 handshakes failed");
 
+// A client that sends requests and reads none of the replies: closed once 256 replies wait
+// (its kernel buffers full first), and the server's warning reaches the dashboard as it is
+// logged (the process's log, not a heartbeat).
+const flood = (await open(url)).ws;
+flood._socket.pause();
+const floodClosed = new Promise((resolve) => flood.on("close", resolve));
+for (let i = 0; i < 200000; i++) flood.send("{oops");
+await Promise.race([floodClosed, sleep(20000)]);
+const watch = connect(url);
+let warned = null;
+watch.on("advertise", (list) => watch.subscribe(list.find((c) => c.topic === "/live/dashboard").id));
+watch.on("message", (m) => {
+  const st = JSON.parse(new TextDecoder().decode(m.data));
+  warned ??= st.warnings.find((w) => /read none of the 256 replies/.test(w.text));
+});
+for (let i = 0; i < 50 && !warned; i++) await sleep(100);
+watch.close();
+if (!warned) fail("the flooding client's close is not among the dashboard's warnings");
+console.log(`a client flooding requests without reading: closed, the dashboard shows "${warned.source}: ${warned.text}"`);
+
 // Still serving: a new client from Foxglove's own library gets data.
 await sleep(500);
 const fresh = connect(url);

@@ -263,6 +263,8 @@ TEST(LiveDashboard, EstimatorsMasterViewAidingAndWarnings) {
   EXPECT_EQ(s["warnings"][2]["text"], "problem 4");
   EXPECT_EQ(s["warnings"][2]["seq"], 5);
   EXPECT_EQ(d.warningsAfter(4).size(), 1u);
+  d.warning(0, "local_mag", "problem 4");  // the same, logged as well: once in the list
+  EXPECT_EQ(d.warningsAfter(4).size(), 1u);
   EXPECT_EQ(s["server"]["clients"], 1);
   // An inconsistent local is isolated, a dead one dead.
   m.detail = "used: local_mag; local_gnss: inconsistent (40.2 > 21.7)";

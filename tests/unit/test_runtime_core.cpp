@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "fusion/runtime/log.hpp"
 #include "fusion/runtime/clock.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
@@ -363,4 +364,23 @@ TEST(Participant, BadTransportSettingsAreRefusedWithTheReason) {
   t = {};
   t.discovery_server = "127.0.0.1";
   EXPECT_EQ(what(1, t), "discovery_server must be ip:port, got '127.0.0.1'");
+}
+
+// Log observers (the live view's feed of warnings): told warnings and errors, not info; what an
+// observer logs itself is not told again; removed, not told any more.
+TEST(Log, ObserversAreToldWarningsAndErrorsOnly) {
+  std::vector<std::string> seen;
+  fusion::runtime::Logger log("test/observer");
+  const int h = fusion::runtime::addLogObserver(
+      [&](fusion::runtime::LogLevel, const std::string& tag, const std::string& text) {
+        seen.push_back(tag + ": " + text);
+        log.warn("from the observer");  // printed, not told again
+      });
+  log.info("an info");
+  log.warn("a warning ", 3);
+  log.error("an error");
+  fusion::runtime::removeLogObserver(h);
+  log.warn("after removal");
+  EXPECT_EQ(seen, (std::vector<std::string>{"test/observer: a warning 3",
+                                            "test/observer: an error"}));
 }

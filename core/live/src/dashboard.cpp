@@ -175,6 +175,10 @@ void Dashboard::truth(int64_t t_ns, const nav::wgs84::Geodetic& p) {
 }
 
 void Dashboard::warning(int64_t t_ns, const std::string& source, const std::string& text) {
+  // A problem is logged and shown in the heartbeat too: once in the list.
+  const std::size_t from = warnings_.size() > 20 ? warnings_.size() - 20 : 0;
+  for (std::size_t i = from; i < warnings_.size(); ++i)
+    if (warnings_[i].source == source && warnings_[i].text == text) return;
   warnings_.push_back({++warning_seq_, t_ns, source, text});
   if (warnings_.size() > config_.max_warnings)
     warnings_.erase(

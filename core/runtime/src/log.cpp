@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
@@ -40,7 +41,31 @@ const char* levelName(LogLevel l) {
   return "?";
 }
 
+struct Observers {
+  std::mutex mutex;  // held while observers run: removal waits for a running one
+  std::map<int, LogObserver> list;
+  int next = 1;
+};
+Observers& observers() {
+  static Observers o;
+  return o;
+}
+thread_local bool in_observer = false;
+
 }  // namespace
+
+int addLogObserver(LogObserver observer) {
+  auto& o = observers();
+  std::lock_guard<std::mutex> lock(o.mutex);
+  o.list[o.next] = std::move(observer);
+  return o.next++;
+}
+
+void removeLogObserver(int handle) {
+  auto& o = observers();
+  std::lock_guard<std::mutex> lock(o.mutex);
+  o.list.erase(handle);
+}
 
 LogLevel parseLogLevel(const std::string& s) {
   if (s == "debug") return LogLevel::kDebug;
@@ -67,10 +92,19 @@ void Logger::write(LogLevel level, const std::string& message) const {
   gmtime_r(&t, &tm);
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%S", &tm);
-  std::lock_guard<std::mutex> lock(mutex);
-  std::fprintf(stderr, "%s.%03dZ %s [%s] %s\n", stamp, static_cast<int>(ms), levelName(level),
-               tag_.c_str(), message.c_str());
-  std::fflush(stderr);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    std::fprintf(stderr, "%s.%03dZ %s [%s] %s\n", stamp, static_cast<int>(ms), levelName(level),
+                 tag_.c_str(), message.c_str());
+    std::fflush(stderr);
+  }
+  if (level < LogLevel::kWarn || in_observer) return;
+  auto& o = observers();
+  std::lock_guard<std::mutex> lock(o.mutex);
+  in_observer = true;
+  for (const auto& [h, f] : o.list)
+    f(level, tag_, message);
+  in_observer = false;
 }
 
 }  // namespace fusion::runtime

@@ -3,6 +3,7 @@
 //   2026-12-14T01:02:03.456Z WARN  [sensors/imu0] gyro saturated (count 3)
 // Thread-safe; the level is process-wide (FUSION_LOG_LEVEL=debug|info|warn|error, or setLevel).
 
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -14,6 +15,16 @@ enum class LogLevel { kDebug = 0, kInfo, kWarn, kError };
 LogLevel parseLogLevel(const std::string& s);
 void setLogLevel(LogLevel level);
 LogLevel logLevel();
+
+/// Told every warning and error this process logs, as it is logged (the live view shows them):
+/// called on the logging thread after the line is written; keep it short and thread-safe. What
+/// an observer logs itself is not told again.
+using LogObserver =
+    std::function<void(LogLevel level, const std::string& tag, const std::string& message)>;
+/// Returns a handle for removeLogObserver.
+int addLogObserver(LogObserver observer);
+/// Once it returns, the observer is not called any more (nor running).
+void removeLogObserver(int handle);
 
 class Logger {
  public:

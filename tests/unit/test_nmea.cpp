@@ -83,6 +83,10 @@ TEST(Nmea, SentencesOfEveryTypeAndEveryRefusal) {
   s += withChecksum("GPGGA,123522.00,9507.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,");  // 95 N
   s += withChecksum("GPGGA,123523.00,48x7.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,");
   s += "$GP" + std::string(300, 'A') + "\r\n";
+  // Found by fuzz_receivers: a satellite count that does not fit an int (and a date in exponent
+  // form) are bad fields, not undefined behaviour.
+  s += withChecksum("GPGGA,123525.00,4807.038,N,01131.000,E,1,8.9e100,0.9,545.4,M,46.9,M,,");
+  s += withChecksum("GNRMC,123526.00,A,4807.038,N,01131.000,E,022.4,084.4,9e+300,003.1,W,A");
   s += withChecksum("GPZDA,123519.00,23,03,1994,00,00");
   s += withChecksum("GPGGA,123524.00,4807.038,S,01131.000,W,4,12,0.5,545.4,M,46.9,M,1.0,0001");
   for (std::size_t chunk : {std::size_t{1}, std::size_t{13}, s.size()}) {
@@ -115,7 +119,7 @@ TEST(Nmea, SentencesOfEveryTypeAndEveryRefusal) {
     EXPECT_DOUBLE_EQ(last.age_s, 1.0);
     EXPECT_EQ(d.counts().at("checksum"), 1u);
     EXPECT_EQ(d.counts().at("no_checksum"), 1u);
-    EXPECT_EQ(d.counts().at("bad_field"), 2u);
+    EXPECT_EQ(d.counts().at("bad_field"), 4u);
     EXPECT_EQ(d.counts().at("too_long"), 1u);
     EXPECT_EQ(d.counts().at("other_sentences"), 1u);
   }

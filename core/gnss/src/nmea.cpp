@@ -120,6 +120,9 @@ void Decoder::sentence(const std::string& s, std::vector<Sentence>* out) {
         !number(f[8], &g.hdop) || !number(f[9], &g.alt_msl_m) ||
         !number(f[11], &g.geoid_separation_m) || !number(f[13], &g.age_s))
       return bad();
+    // Small integers, or the field is not one (a huge value would not fit an int).
+    if (!(std::isnan(q) || (q >= 0 && q <= 9)) || !(std::isnan(n) || (n >= 0 && n <= 999)))
+      return bad();
     g.quality = std::isnan(q) ? 0 : static_cast<int>(q);
     g.num_sats = std::isnan(n) ? 0 : static_cast<int>(n);
     ++counts_["GGA"];
@@ -129,7 +132,8 @@ void Decoder::sentence(const std::string& s, std::vector<Sentence>* out) {
     double knots, date;
     if (!timeOfDay(f[1], &r.utc_s) || !angle(f[3], f[4], 90, &r.lat_deg) ||
         !angle(f[5], f[6], 180, &r.lon_deg) || !number(f[7], &knots) ||
-        !number(f[8], &r.course_deg) || !number(f[9], &date) || f[9].size() != 6)
+        !number(f[8], &r.course_deg) || !number(f[9], &date) || f[9].size() != 6 ||
+        f[9].find_first_not_of("0123456789") != std::string::npos)
       return bad();
     r.valid = f[2] == "A";
     r.speed_mps = knots * 1852.0 / 3600.0;

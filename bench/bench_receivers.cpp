@@ -1,7 +1,7 @@
 // Receiver decoding throughput (a harness that prints figures; never a timed test): the walk's
-// u-blox log (RXM-RAWX, RXM-SFRBX, NAV-PVT and NMEA between them) decoded by core/gnss's ubx
-// decoder with every subframe through the LNAV assembler and every raw epoch through the
-// observation builder, in 64 KiB reads, against Debian RTKLIB's `convbin` on the same file
+// u-blox log (RXM-RAWX, RXM-SFRBX, NAV-PVT and NMEA between them) through core/gnss's
+// receiver stream as the gnss driver reads it (the decoder, the LNAV parity check and assembler,
+// the observation builder), in 64 KiB reads, against Debian RTKLIB's `convbin` on the same file
 // (which also writes RINEX: its figure is the whole conversion), side by side in one run.
 //
 //   bench_receivers [--repeat N] [FILE]     (default: 50 passes over the walk's log)
@@ -13,8 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "fusion/gnss/gps_lnav.hpp"
-#include "fusion/gnss/ubx.hpp"
+#include "fusion/gnss/receiver_stream.hpp"
 
 namespace fg = fusion::gnss;
 
@@ -38,25 +37,14 @@ int main(int argc, char** argv) {
   std::size_t epochs = 0, ephemerides = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int r = 0; r < repeat; ++r) {
-    fg::ubx::Decoder d;
-    fg::ubx::ObservationBuilder obs;
-    fg::LnavAssembler lnav;
-    std::vector<fg::ubx::Message> out;
-    int week = 0;
+    fg::ReceiverStream rs(fg::ReceiverProtocol::kUbx, 0);
+    std::vector<fg::ReceiverEvent> ev;
     for (std::size_t i = 0; i < bytes.size(); i += 65536) {
-      out.clear();
-      d.feed(bytes.data() + i, std::min<std::size_t>(65536, bytes.size() - i), &out);
-      for (const auto& m : out) {
-        if (const auto* e = std::get_if<fg::ubx::RawEpoch>(&m)) {
-          week = e->time.week;
-          epochs += obs.epoch(*e).sats.size() > 0;
-        } else if (const auto* s = std::get_if<fg::ubx::NavSubframe>(&m)) {
-          if (s->gnss_id != 0 || s->sig_id != 0 || s->words.size() != 10) continue;
-          std::array<uint32_t, 10> w;
-          std::copy(s->words.begin(), s->words.end(), w.begin());
-          fg::LnavSubframe sf;
-          if (fg::checkLnavParity(w, &sf, nullptr) && lnav.add(s->sv_id, sf, week)) ++ephemerides;
-        }
+      ev.clear();
+      rs.feed(bytes.data() + i, std::min<std::size_t>(65536, bytes.size() - i), &ev);
+      for (const auto& e : ev) {
+        epochs += e.kind == fg::ReceiverEvent::Kind::kEpoch;
+        ephemerides += e.kind == fg::ReceiverEvent::Kind::kEphemeris;
       }
     }
   }

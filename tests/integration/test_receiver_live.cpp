@@ -72,32 +72,53 @@ void writeAll(int fd, const uint8_t* p, std::size_t n) {
   }
 }
 
+const std::string kLaunch = std::string(FUSION_TEST_LAUNCH_DIR) + "/walk_ubx_gnss.yaml";
+
+// The reference: the same bytes from the file, ephemerides as received (the receiver's view).
+std::vector<std::string> fileReplayFixes(const fs::path& dir) {
+  fusion::test::launchToEnd(kLaunch, (dir / "file").string(),
+                            {"components.gnss.parameters.ephemerides=received",
+                             "components.recorder.parameters.run_name=walk"});
+  return rows((dir / "file" / "walk" / "gnss.csv").string());
+}
+
+// The vehicle reading the walk's stream live from `input` (device=PATH or tcp=HOST:PORT).
+std::vector<std::string> liveArgs(const std::string& input, const fs::path& dir) {
+  return {FUSION_CLI,
+          "launch",
+          kLaunch,
+          "--duration",
+          "60",
+          "--set",
+          "components.gnss.parameters.file=\"\"",
+          "--set",
+          "components.gnss.parameters." + input,
+          "--set",
+          "components.gnss.parameters.ephemerides=received",
+          "--set",
+          "components.recorder.parameters.output_dir=" + (dir / "live").string(),
+          "--set",
+          "components.recorder.parameters.run_name=walk"};
+}
+
+std::vector<uint8_t> walkBytes() {
+  std::ifstream f(kUbx, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), {});
+}
+
 }  // namespace
 
 TEST(ReceiverLive, ASerialReceiverUnpluggedAndPluggedInAgainGivesTheFileReplaysFixes) {
   setenv("FUSION_DOMAIN_ID", std::to_string(fusion::test::testDomain()).c_str(), 1);
   const fs::path dir = fs::temp_directory_path() / ("fusion-live-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  const std::string launch = std::string(FUSION_TEST_LAUNCH_DIR) + "/walk_ubx_gnss.yaml";
-  // The reference: the same bytes from the file, ephemerides as received (the receiver's view).
-  fusion::test::launchToEnd(launch, (dir / "file").string(),
-                            {"components.gnss.parameters.ephemerides=received",
-                             "components.recorder.parameters.run_name=walk"});
-  const auto reference = rows((dir / "file" / "walk" / "gnss.csv").string());
+  const auto reference = fileReplayFixes(dir);
   ASSERT_GT(reference.size(), 50u);
-
-  std::ifstream f(kUbx, std::ios::binary);
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
+  const std::vector<uint8_t> bytes = walkBytes();
   const fs::path port = dir / "gps";
   int master = plugIn(port);
-  fusion::test::Process vehicle(
-      {FUSION_CLI, "launch", launch, "--duration", "60", "--set",
-       "components.gnss.parameters.file=\"\"", "--set",
-       "components.gnss.parameters.device=" + port.string(), "--set",
-       "components.gnss.parameters.ephemerides=received", "--set",
-       "components.recorder.parameters.output_dir=" + (dir / "live").string(), "--set",
-       "components.recorder.parameters.run_name=walk"},
-      (dir / "live.log").string());
+  fusion::test::Process vehicle(liveArgs("device=" + port.string(), dir),
+                                (dir / "live.log").string());
   ASSERT_TRUE(vehicle.waitForLog("streaming|started", std::chrono::seconds(20))) << vehicle.log();
   std::this_thread::sleep_for(std::chrono::seconds(2));
   const std::size_t half = bytes.size() / 2 + 123;  // mid-frame, on purpose
@@ -131,13 +152,8 @@ TEST(ReceiverLive, ATcpReceiverThatGoesDownAndComesBackGivesTheFileReplaysFixes)
   setenv("FUSION_DOMAIN_ID", std::to_string(fusion::test::testDomain()).c_str(), 1);
   const fs::path dir = fs::temp_directory_path() / ("fusion-tcp-" + std::to_string(getpid()));
   fs::create_directories(dir);
-  const std::string launch = std::string(FUSION_TEST_LAUNCH_DIR) + "/walk_ubx_gnss.yaml";
-  fusion::test::launchToEnd(launch, (dir / "file").string(),
-                            {"components.gnss.parameters.ephemerides=received",
-                             "components.recorder.parameters.run_name=walk"});
-  const auto reference = rows((dir / "file" / "walk" / "gnss.csv").string());
-  std::ifstream f(kUbx, std::ios::binary);
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), {});
+  const auto reference = fileReplayFixes(dir);
+  const std::vector<uint8_t> bytes = walkBytes();
   // A listening socket on 127.0.0.1, a port of the test's own domain.
   const int port = 23000 + fusion::test::testDomain();
   auto listenOn = [&] {
@@ -153,14 +169,8 @@ TEST(ReceiverLive, ATcpReceiverThatGoesDownAndComesBackGivesTheFileReplaysFixes)
     return s;
   };
   int server = listenOn();
-  fusion::test::Process vehicle(
-      {FUSION_CLI, "launch", launch, "--duration", "60", "--set",
-       "components.gnss.parameters.file=\"\"", "--set",
-       "components.gnss.parameters.tcp=127.0.0.1:" + std::to_string(port), "--set",
-       "components.gnss.parameters.ephemerides=received", "--set",
-       "components.recorder.parameters.output_dir=" + (dir / "live").string(), "--set",
-       "components.recorder.parameters.run_name=walk"},
-      (dir / "live.log").string());
+  fusion::test::Process vehicle(liveArgs("tcp=127.0.0.1:" + std::to_string(port), dir),
+                                (dir / "live.log").string());
   int client = accept4(server, nullptr, nullptr, SOCK_CLOEXEC);
   ASSERT_GE(client, 0);
   const std::size_t half = bytes.size() / 2 + 77;

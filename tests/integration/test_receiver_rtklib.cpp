@@ -14,7 +14,7 @@
 #include <map>
 #include <sstream>
 
-#include "fusion/gnss/gps_lnav.hpp"
+#include "fusion/gnss/receiver_stream.hpp"
 #include "fusion/gnss/rinex.hpp"
 #include "fusion/gnss/rtcm3.hpp"
 #include "fusion/gnss/ubx.hpp"
@@ -177,29 +177,16 @@ Compared compareObservations(const std::vector<ubx::Message>& msgs, const Obs& r
   return c;
 }
 
-std::vector<GpsEphemeris> assemble(const std::vector<ubx::Message>& msgs,
+// The ephemerides the driver would get from a u-blox log (core/gnss receiver_stream.hpp).
+std::vector<GpsEphemeris> assemble(const std::vector<uint8_t>& bytes,
                                    std::map<std::string, uint64_t>* counts) {
-  LnavAssembler a;
+  ReceiverStream rs(ReceiverProtocol::kUbx, 0);
+  std::vector<ReceiverEvent> ev;
+  rs.feed(bytes.data(), bytes.size(), &ev);
   std::vector<GpsEphemeris> out;
-  int week = 0;
-  for (const auto& m : msgs) {
-    if (const auto* e = std::get_if<ubx::RawEpoch>(&m)) week = e->time.week;
-    const auto* s = std::get_if<ubx::NavSubframe>(&m);
-    if (!s || s->gnss_id != 0 || s->words.size() != 10) continue;
-    LnavSubframe sf;
-    if (s->words_have_parity) {
-      if (s->sig_id != 0) continue;  // L2C and L5: CNAV, not decoded
-      std::array<uint32_t, 10> w;
-      std::copy(s->words.begin(), s->words.end(), w.begin());
-      if (!checkLnavParity(w, &sf, nullptr)) {
-        ++(*counts)["parity"];
-        continue;
-      }
-    } else {
-      std::copy(s->words.begin(), s->words.end(), sf.begin());
-    }
-    if (auto e = a.add(s->sv_id, sf, week)) out.push_back(*e);
-  }
+  for (const auto& e : ev)
+    if (e.kind == ReceiverEvent::Kind::kEphemeris) out.push_back(e.ephemeris);
+  *counts = rs.counts();
   return out;
 }
 
@@ -272,8 +259,8 @@ TEST(ReceiverRtklib, ModernUbloxObservationsAndEphemeridesEqualConvbin) {
   EXPECT_GT(c.values, 20000u);
   EXPECT_GE(rinex.types.size(), 3u);  // GPS, Galileo, SBAS
   std::map<std::string, uint64_t> counts;
-  const auto eph = assemble(msgs, &counts);
-  EXPECT_EQ(counts.count("parity"), 0u);
+  const auto eph = assemble(bytes, &counts);
+  EXPECT_EQ(counts.count("lnav_rejected_parity"), 0u);
   compareEphemerides(eph, parseRinexNav(readText((dir / "x.nav").string()), "x.nav"));
   fs::remove_all(dir);
 }
@@ -291,7 +278,7 @@ TEST(ReceiverRtklib, OlderUbloxObservationsAndEphemeridesEqualConvbin) {
   EXPECT_EQ(rinex.epochs, 237u);
   EXPECT_GT(c.values, 5000u);
   std::map<std::string, uint64_t> counts;
-  compareEphemerides(assemble(msgs, &counts),
+  compareEphemerides(assemble(bytes, &counts),
                      parseRinexNav(readText((dir / "x.nav").string()), "x.nav"));
   fs::remove_all(dir);
 }

@@ -10,8 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "fusion/runtime/log.hpp"
 #include "fusion/runtime/clock.hpp"
+#include "fusion/runtime/log.hpp"
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/strand.hpp"
@@ -381,6 +381,6 @@ TEST(Log, ObserversAreToldWarningsAndErrorsOnly) {
   log.error("an error");
   fusion::runtime::removeLogObserver(h);
   log.warn("after removal");
-  EXPECT_EQ(seen, (std::vector<std::string>{"test/observer: a warning 3",
-                                            "test/observer: an error"}));
+  EXPECT_EQ(seen,
+            (std::vector<std::string>{"test/observer: a warning 3", "test/observer: an error"}));
 }

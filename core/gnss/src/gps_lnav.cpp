@@ -38,15 +38,14 @@ double p2(int e) {
   return std::ldexp(1.0, e);
 }
 
-// URA index to metres: the nominal value of IS-GPS-200 20.3.3.3.1.3 (2^(1+N/2) for N <= 6, one
-// decimal; 2^(N-2) above), as RINEX files write the accuracy.
-double uraMetres(int i) {
+}  // namespace
+
+double gpsUraMetres(int i) {
+  // 2^(1+N/2) for N <= 6, one decimal; 2^(N-2) above.
   static const double kUra[] = {2.0,  2.8,   4.0,   5.7,   8.0,    11.3,   16.0,   32.0,
                                 64.0, 128.0, 256.0, 512.0, 1024.0, 2048.0, 4096.0, 8192.0};
   return i >= 0 && i < 16 ? kUra[i] : 8192.0;
 }
-
-}  // namespace
 
 int resolveGpsWeek(int week10, int reference) {
   if (reference <= 0) return week10 + 2048;
@@ -131,7 +130,7 @@ std::optional<GpsEphemeris> LnavAssembler::add(int prn, const LnavSubframe& s, i
   GpsEphemeris e;
   e.prn = prn;
   const int week = resolveGpsWeek(static_cast<int>(bitsU(a, 3, 1, 10)), receiver_week);
-  e.sv_accuracy_m = uraMetres(static_cast<int>(bitsU(a, 3, 13, 4)));
+  e.sv_accuracy_m = gpsUraMetres(static_cast<int>(bitsU(a, 3, 13, 4)));
   e.health = static_cast<int>(bitsU(a, 3, 17, 6));
   e.tgd_s = bitsS(a, 7, 17, 8) * p2(-31);
   e.iodc = iodc;

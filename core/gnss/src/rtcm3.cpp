@@ -183,9 +183,7 @@ void Decoder::message(const uint8_t* p, std::size_t n, std::vector<Message>* out
     GpsEphemeris& e = m.eph;
     e.prn = static_cast<int>(bitsU(p, 12, 6));
     m.week10 = static_cast<int>(bitsU(p, 18, 10));
-    static const double kUra[] = {2.0,  2.8,   4.0,   5.7,   8.0,    11.3,   16.0,   32.0,
-                                  64.0, 128.0, 256.0, 512.0, 1024.0, 2048.0, 4096.0, 8192.0};
-    e.sv_accuracy_m = kUra[bitsU(p, 28, 4)];
+    e.sv_accuracy_m = gpsUraMetres(static_cast<int>(bitsU(p, 28, 4)));
     e.idot_radps = bitsS(p, 34, 14) * p2(-43) * kGpsPi;
     e.iode = static_cast<double>(bitsU(p, 48, 8));
     const double toc = bitsU(p, 56, 16) * 16.0;

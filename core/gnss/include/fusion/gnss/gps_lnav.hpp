@@ -28,6 +28,10 @@ bool checkLnavParity(const std::array<uint32_t, 10>& words30, LnavSubframe* out,
 /// `week10`; without a reference (<= 0), the era of weeks 2048..3071 (2019-04-07 to 2038-11-20).
 int resolveGpsWeek(int week10, int reference);
 
+/// A URA index (4 bits, LNAV subframe 1 and RTCM 1019) as metres: the nominal value of
+/// IS-GPS-200 20.3.3.3.1.3, as RINEX files write the accuracy.
+double gpsUraMetres(int index);
+
 /// The subframe ID (1..5) of a subframe's HOW word, 0 if out of range.
 int lnavSubframeId(const LnavSubframe& s);
 

@@ -285,7 +285,7 @@ std::string allan(const std::string& log_dir, const std::string& out) {
 }
 
 std::string timing(const std::string& log_dir, const std::string& imu_file,
-                   const std::string& gnss_file, bool* ok) {
+                   const std::string& gnss_file, bool* ok, double min_speed_mps) {
   const fs::path dir(log_dir);
   std::vector<nav::TimingImuSample> imu;
   {
@@ -314,7 +314,8 @@ std::string timing(const std::string& log_dir, const std::string& imu_file,
                        Vec3(row.values[3], row.values[4], row.values[5])});
     }
   }
-  const nav::GnssTimingConfig config;
+  nav::GnssTimingConfig config;
+  config.min_speed_mps = min_speed_mps;
   const nav::GnssTimingResult t = nav::estimateGnssTiming(imu, fixes, config);
   std::ostringstream o;
   o << std::fixed;

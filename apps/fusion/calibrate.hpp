@@ -38,8 +38,9 @@ std::string allan(const std::string& log_dir, const std::string& out);
 /// `fusion timing LOG`: the GNSS receiver's velocity lag and the IMU's time offset against the
 /// receiver's positions (nav::estimateGnssTiming) from LOG/<imu_file> and LOG/<gnss_file> of a
 /// moving vehicle, with the launch-file settings that compensate them. *ok is false when either
-/// could not be determined (the summary says why).
+/// could not be determined (the summary says why). min_speed_mps: only fixes this fast give a
+/// course (3 m/s for a car; a walker needs about 0.8).
 std::string timing(const std::string& log_dir, const std::string& imu_file,
-                   const std::string& gnss_file, bool* ok);
+                   const std::string& gnss_file, bool* ok, double min_speed_mps = 3.0);
 
 }  // namespace fusion::app

@@ -80,12 +80,21 @@ std::string evaluateRun(const std::string& run_dir, double skip_s,
 
 /// A replayed run without truth: every estimator's horizontal position at the GNSS antenna
 /// against reference fixes (a recorded GNSS stream, e.g. RTK), the estimate interpolated at each
-/// reference fix's time: overall while the filter had GNSS, and the drift at the last withheld
-/// reference fix of every gap longer than 5 s in the fixes the filter was given (`gnss.csv` of
-/// the run). The antenna is the estimate plus C_nb * lever arm: `lever` (x, y, z in m, body
-/// frame) when given, else the estimator's lever_arm_m in the run's launch.yaml (an integration
-/// filter or nav_now: its first local's). Writes RUN_DIR/evaluation.txt too.
+/// reference fix's time: while the filter had GNSS, over all epochs, and for every gap longer
+/// than 5 s in the fixes the filter was given (`gnss.csv` of the run) the error at its last
+/// withheld reference fix, the RMS over it and the change from the error before it. The given
+/// fixes are scored the same way (first line). The antenna is the estimate plus C_nb * lever arm:
+/// `lever` (x, y, z in m, body frame) when given, else the estimator's lever_arm_m in the run's
+/// launch.yaml (an integration filter or nav_now: its first local's). Writes RUN_DIR/evaluation.txt
+/// too. min_reference_quality > 0 keeps only the reference fixes of that quality rank or better
+/// (fixQualityRank: 1 single, 2 float RTK, 3 fixed RTK), e.g. 3: the RTK-fixed epochs only.
 std::string evaluateAgainstFixes(const std::string& run_dir, const std::string& reference_csv,
                                  const std::string& used_csv,
-                                 const std::vector<double>* lever = nullptr);
+                                 const std::vector<double>* lever = nullptr,
+                                 int min_reference_quality = 0);
+/// A GnssFix fix_type's quality rank: 3 fixed RTK, 2 float RTK, 1 single, 0 none or dead
+/// reckoning (4: not a measurement).
+int fixQualityRank(int fix_type);
+/// "single", "float", "fixed" for the ranks 1..3, "any" otherwise.
+const char* fixQualityName(int rank);
 }  // namespace fusion::app

@@ -35,6 +35,13 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     out_ = advertise<msg::GnssFix>("out");
     rows_ = rowOptions(p);
     outages_ = Outages(p.getDoubleList("outages_s"), name());
+    limits_ = SatelliteLimits(p.getDoubleList("few_satellites_s"), name());
+    if (!p.getDoubleList("few_satellites_s").empty() && source() != "rinex" && source() != "ubx" &&
+        source() != "rtcm3")
+      throw estimation::ConfigError(name() + ".parameters.few_satellites_s",
+                                    "needs a receiver's raw epochs (source rinex, ubx or rtcm3; a "
+                                    "simulated sky has its scenario's few_satellites)",
+                                    source());
     if (live()) {
       configureRos();
     } else if (source() == "mcap") {
@@ -514,7 +521,14 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
 
   // One receiver epoch: the single-point solution (the fix, when valid) and the raw record.
   void solveEpoch(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where) {
-    const EpochTexts texts = rx_.solve(e, rx_ns, where);
+    bool changed = false;
+    const int keep = limits_.at(rx_ns, &changed);
+    if (changed)
+      log().info(keep < 0
+                     ? std::string("injected few satellites over: all of them again")
+                     : "injected few satellites: only the " + std::to_string(keep) + " highest",
+                 " from t = ", std::to_string(rx_ns * 1e-9), " s");
+    const EpochTexts texts = rx_.solve(e, rx_ns, where, keep);
     if (!texts.info.empty()) log().info(texts.info);
     if (!texts.warn.empty()) log().warn(texts.warn);
     if (rx_.solution().valid) fix_ = fixFromSolution(rx_.solution(), rx_ns);
@@ -625,6 +639,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   RowOptions rows_;
   std::string last_fault_;
   Outages outages_;
+  SatelliteLimits limits_;
   std::optional<sim::GnssSim> sim_;
   std::unique_ptr<sensorlog::RowSource> table_;
   // source mcap with NavSatFix: the file, the fixes paired and waiting, the one prepared

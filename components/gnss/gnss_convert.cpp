@@ -283,9 +283,12 @@ void SppReceiver::configure(gnss::RinexNav nav, const gnss::SppConfig& spp,
   seed_ = seed;
 }
 
-EpochTexts SppReceiver::solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where) {
+EpochTexts SppReceiver::solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where,
+                              int keep) {
   EpochTexts texts;
   sol_ = gnss::solveSpp(e, nav_, spp_, seed_);
+  if (keep >= 0)
+    sol_ = gnss::solveSpp(gnss::keepHighestSatellites(e, sol_, keep), nav_, spp_, seed_);
   fillRaw(raw_, sol_, e.time.week, e.time.tow_s, rx_ns, spp_.range_rate_sigma_mps);
   if (sol_.raim == gnss::RaimResult::kExcluded) {
     ++raim_excluded_;
@@ -330,6 +333,30 @@ bool Outages::dropped(int64_t t_ns, bool* changed) {
   *changed = out != in_;
   in_ = out;
   return out;
+}
+
+SatelliteLimits::SatelliteLimits(const std::vector<double>& v, const std::string& name) {
+  const std::string key = name + ".parameters.few_satellites_s";
+  if (v.size() % 3)
+    throw estimation::ConfigError(key, "needs start, duration, count triples",
+                                  std::to_string(v.size()) + " values");
+  for (std::size_t i = 0; i + 2 < v.size(); i += 3) {
+    if (v[i + 2] != std::floor(v[i + 2]) || v[i + 2] < 0 || v[i + 2] > 64)
+      throw estimation::ConfigError(key, "a count is a whole number of satellites (0 .. 64)",
+                                    std::to_string(v[i + 2]));
+    windows_.push_back({std::llround(v[i] * 1e9), std::llround((v[i] + v[i + 1]) * 1e9),
+                        static_cast<int>(v[i + 2])});
+  }
+}
+
+int SatelliteLimits::at(int64_t t_ns, bool* changed) {
+  if (first_ns_ < 0) first_ns_ = t_ns;
+  int n = -1;
+  for (const auto& w : windows_)
+    if (t_ns - first_ns_ >= w.start_ns && t_ns - first_ns_ < w.end_ns) n = w.count;
+  *changed = n != last_;
+  last_ = n;
+  return n;
 }
 
 void antennaEcef(const sim::TruthState& truth, const Eigen::Vector3d& lever, Eigen::Vector3d* r_e,

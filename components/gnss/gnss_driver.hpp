@@ -84,7 +84,9 @@ class SppReceiver {
   void configure(gnss::RinexNav nav, const gnss::SppConfig& spp, const Eigen::Vector3d& seed);
   /// The epoch e as stamped by the receiver at rx_ns (on the common time base); `where` names it
   /// in the texts. Each valid solution seeds the next.
-  EpochTexts solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where);
+  /// keep >= 0: only the `keep` highest satellites the full solution used are solved and
+  /// published raw (an injected window of few satellites).
+  EpochTexts solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std::string& where, int keep = -1);
   const gnss::SppSolution& solution() const { return sol_; }
   msg::GnssRaw& raw() { return raw_; }  // published as it is (the publisher stamps its header)
   const gnss::RinexNav& navigation() const { return nav_; }
@@ -125,6 +127,27 @@ class Outages {
   std::vector<std::pair<int64_t, int64_t>> spans_;  // [start, end) after the first epoch, ns
   int64_t first_ns_ = -1;
   bool in_ = false;
+};
+
+/// The injected windows of few satellites (few_satellites_s: start, duration, count triples in
+/// s after the first epoch).
+class SatelliteLimits {
+ public:
+  SatelliteLimits() = default;
+  /// Throws ConfigError (for instance `name`) unless the values are triples with a whole count.
+  SatelliteLimits(const std::vector<double>& start_duration_count, const std::string& name);
+  /// The count for the epoch at t_ns, or -1 (all satellites); *changed when that differs from
+  /// the epoch before.
+  int at(int64_t t_ns, bool* changed);
+
+ private:
+  struct Window {
+    int64_t start_ns, end_ns;
+    int count;
+  };
+  std::vector<Window> windows_;
+  int64_t first_ns_ = -1;
+  int last_ = -1;
 };
 
 /// The antenna's ECEF position and velocity for a true state and the lever arm (body frame).

@@ -93,8 +93,15 @@ ComponentSpec describe() {
                "most this; a fix waits for its velocity until a later velocity or fix arrives"),
       ParamSpec::DoubleList("outages_s", {})
           .range(0, 1e9)
-          .doc("replay, rinex, mcap: injected outages as start, duration pairs in s after the "
-               "first epoch"),
+          .doc("replay, rinex, ubx, rtcm3, nmea, mcap: injected outages as start, duration pairs "
+               "in s after the first epoch (every fix and raw epoch inside one is dropped)"),
+      ParamSpec::DoubleList("few_satellites_s", {})
+          .range(0, 1e9)
+          .doc("rinex, ubx, rtcm3: injected windows of few satellites as start, duration, count "
+               "triples (s after the first epoch, a whole count): each epoch inside one is solved "
+               "and published raw with only its `count` highest satellites (of those the full "
+               "solution used); with fewer than 4 there is no fix, the raw epoch still goes to a "
+               "tightly coupled filter"),
       ParamSpec::Double("max_altitude_m", 1e5)
           .range(1, 1e8)
           .withUnit("m")
@@ -138,36 +145,38 @@ ComponentSpec describe() {
                "view)"),
       ParamSpec::String("ionosphere", "klobuchar")
           .oneOf({"klobuchar", "dual_frequency", "none"})
-          .doc("rinex: broadcast Klobuchar model on L1, or the ionosphere-free L1/L2 "
+          .doc("rinex, ubx, rtcm3: broadcast Klobuchar model on L1, or the ionosphere-free L1/L2 "
                "combination (needs both pseudoranges)"),
       ParamSpec::String("troposphere", "saastamoinen")
           .oneOf({"saastamoinen", "none"})
-          .doc("rinex: troposphere model (Saastamoinen, standard atmosphere)"),
+          .doc("rinex, ubx, rtcm3: troposphere model (Saastamoinen, standard atmosphere)"),
       ParamSpec::Double("elevation_mask_deg", 15.0)
           .range(0, 90)
           .withUnit("deg")
-          .doc("rinex: satellites below are not used"),
+          .doc("rinex, ubx, rtcm3: satellites below are not used"),
       ParamSpec::Double("code_sigma_floor_m", 0.3)
           .range(1e-3, 100)
           .withUnit("m")
-          .doc("rinex: pseudorange noise, sigma(el)^2 = floor^2 + elevation_term^2 / sin(el)"),
+          .doc("rinex, ubx, rtcm3: pseudorange noise, sigma(el)^2 = floor^2 + elevation_term^2 / "
+               "sin(el)"),
       ParamSpec::Double("code_sigma_elevation_m", 0.3)
           .range(0, 100)
           .withUnit("m")
-          .doc("rinex: elevation term of the pseudorange noise"),
+          .doc("rinex, ubx, rtcm3: elevation term of the pseudorange noise"),
       ParamSpec::Double("range_rate_sigma_mps", 0.1)
           .range(1e-4, 100)
           .withUnit("m/s")
-          .doc("rinex: Doppler range-rate noise at zenith (scales with elevation as the "
-               "pseudorange's)"),
+          .doc(
+              "rinex, ubx, rtcm3: Doppler range-rate noise at zenith (scales with elevation as the "
+              "pseudorange's)"),
       ParamSpec::Bool("raim", true)
-          .doc("rinex: chi-square residual test with exclusion of one satellite"),
+          .doc("rinex, ubx, rtcm3: chi-square residual test with exclusion of one satellite"),
       ParamSpec::Double("raim_false_alarm_probability", 1e-3)
           .range(1e-9, 0.5)
-          .doc("rinex: per-epoch false-alarm probability of the residual test"),
+          .doc("rinex, ubx, rtcm3: per-epoch false-alarm probability of the residual test"),
       ParamSpec::Double("max_gdop", 30.0)
           .range(1, 1e6)
-          .doc("rinex: epochs with a larger GDOP give no fix"),
+          .doc("rinex, ubx, rtcm3: epochs with a larger GDOP give no fix"),
       ParamSpec::Int("leap_seconds", -1)
           .range(-1, 100)
           .withUnit("s")
@@ -175,7 +184,8 @@ ComponentSpec describe() {
                "navigation file's LEAP SECONDS (ubx: the receiver's, RXM-RAWX leapS)"),
       ParamSpec::String("time_base", "utc")
           .oneOf({"utc", "gpst"})
-          .doc("rinex: stamps in ns since 1970 on UTC (GPST minus the leap seconds) or on GPST"),
+          .doc("rinex, ubx, rtcm3: stamps in ns since 1970 on UTC (GPST minus the leap seconds) or "
+               "on GPST"),
   };
   s.params.insert(s.params.end(), more.begin(), more.end());
   s.topics = {

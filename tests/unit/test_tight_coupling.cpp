@@ -5,6 +5,7 @@
 // coupled one fuses the single-point fixes (position and Doppler velocity) made from them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -214,4 +215,51 @@ TEST(TightCoupling, IsConsistentOverTwentySeeds) {
   EXPECT_GE(fraction, 0.85);
   EXPECT_GE(grand, b.lower);
   EXPECT_LE(grand, b.upper);
+}
+
+// keepHighestSatellites (a real sky cut to a few satellites, the gnss driver's few_satellites_s)
+// keeps the same satellites as the simulated sky's own limit, which picks them by their true
+// elevation: over many epochs and skies, for 3 and 4 kept; a solution of the kept three has no
+// fix.
+TEST(TightCoupling, KeepHighestSatellitesKeepsThoseTheSimulatedSkyKeeps) {
+  int compared = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    fg::ConstellationConfig cc;
+    cc.seed = seed;
+    cc.phase_rad = 0.37 * static_cast<double>(seed);
+    fg::ConstellationSim sky(cc);
+    fg::SppConfig spp;
+    spp.ionosphere = fg::IonosphereModel::kNone;
+    spp.troposphere = fg::TroposphereModel::kNone;
+    spp.ura_in_weights = false;
+    spp.raim = false;  // every satellite of the full solution used
+    const Eigen::Vector3d r_e =
+        fn::wgs84::geodeticToEcef(fn::wgs84::fromDegrees(40.0 + seed, -105.0, 1600.0));
+    for (int k = 0; k < 20; ++k) {
+      const double t = 30.0 * k;
+      const fg::ObsEpoch all = sky.measure(t, r_e, Eigen::Vector3d::Zero(), -1);
+      const fg::SppSolution sol = fg::solveSpp(all, sky.navigation(), spp, r_e);
+      ASSERT_TRUE(sol.valid) << sol.problem;
+      for (int keep : {3, 4}) {
+        const fg::ObsEpoch expected = sky.measure(t, r_e, Eigen::Vector3d::Zero(), keep);
+        const fg::ObsEpoch kept = fg::keepHighestSatellites(all, sol, keep);
+        ASSERT_EQ(kept.sats.size(), static_cast<std::size_t>(keep));
+        std::vector<int> a, b;
+        for (const auto& s : kept.sats)
+          a.push_back(s.prn);
+        for (const auto& s : expected.sats)
+          b.push_back(s.prn);
+        std::sort(a.begin(), a.end());
+        std::sort(b.begin(), b.end());
+        EXPECT_EQ(a, b) << "seed " << seed << " t " << t << " keep " << keep;
+        ++compared;
+        if (keep == 3) {
+          const fg::SppSolution three = fg::solveSpp(kept, sky.navigation(), spp, r_e);
+          EXPECT_FALSE(three.valid);
+          EXPECT_EQ(three.satellites.size(), 3u);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 200);
 }

@@ -16,15 +16,18 @@ namespace {
 struct Args {
   std::string run_dir, truth, reference;
   double skip_s = 0;
-  std::string align, lever_arm;
+  std::string align, lever_arm, reference_quality = "any";
   bool body_align = false;
 };
 
 int run(const Args& a) {
   if (!a.reference.empty()) {
     const std::vector<double> lever = parseNumberList(a.lever_arm);
+    int quality = 0;
+    for (int q = 1; q <= 3; ++q)
+      if (a.reference_quality == fusion::app::fixQualityName(q)) quality = q;
     fmt::print("{}", fusion::app::evaluateAgainstFixes(a.run_dir, a.reference, "gnss.csv",
-                                                       lever.empty() ? nullptr : &lever));
+                                                       lever.empty() ? nullptr : &lever, quality));
     return 0;
   }
   fusion::app::TruthSource ts;
@@ -89,15 +92,25 @@ Command addEvaluate(CLI::App& parent) {
       "--reference", a->reference,
       "a replayed run without truth: the horizontal position of every estimator at the GNSS\n"
       "antenna against the fixes in RUN_DIR/F (e.g. the untouched RTK stream), the estimate\n"
-      "interpolated at each fix's time: overall while the filter had GNSS, and the drift at\n"
-      "the last withheld fix of every gap longer than 5 s in RUN_DIR/gnss.csv (the fixes the\n"
-      "filter was given, with the injected outages). The antenna: the estimator's lever_arm_m\n"
-      "in the run's launch.yaml (master, nav_now: their first local's), or --lever-arm");
+      "interpolated at each fix's time: while the filter had GNSS, over all epochs, and for\n"
+      "every gap longer than 5 s in RUN_DIR/gnss.csv (the fixes the filter was given, with the\n"
+      "injected outages) the error at its last withheld fix, its RMS over the gap and its\n"
+      "change from the error just before the gap (dead-reckoning drift, free of an error the\n"
+      "estimate shares with its fixes). The fixes of gnss.csv are scored too. The antenna: the\n"
+      "estimator's lever_arm_m in the run's launch.yaml (master, nav_now: their first local's;\n"
+      "a smoothed pass: its filter's), or --lever-arm");
   reference->type_name("F")->excludes(truth)->excludes(skip);
   app->add_option("--lever-arm", a->lever_arm,
                   "X,Y,Z: the GNSS antenna in the body frame (m), for every estimator")
       ->type_name("X,Y,Z")
       ->check(numberList(3, "X,Y,Z in m (body frame)"))
+      ->needs(reference);
+  app->add_option("--reference-quality", a->reference_quality,
+                  "score only against the reference fixes of this quality or better (their\n"
+                  "fix_type): fixed (RTK fixed only), float (RTK float or fixed), single, any\n"
+                  "(default)")
+      ->type_name("Q")
+      ->check(CLI::IsMember({"any", "single", "float", "fixed"}))
       ->needs(reference);
   app->footer(
       "Compares every nav_<estimator>.csv of a recorded simulated run with its truth.csv:\n"

@@ -12,6 +12,7 @@ namespace fusion::cli {
 Command addTiming(CLI::App& parent) {
   struct Args {
     std::string log_dir, imu = "imu.csv", gnss = "gnss.csv";
+    double min_speed_mps = 3.0;
   };
   auto a = std::make_shared<Args>();
   CLI::App* app = parent.add_subcommand(
@@ -21,6 +22,11 @@ Command addTiming(CLI::App& parent) {
       ->check(existingDirectory());
   app->add_option("--imu", a->imu, "the IMU file of LOG (default imu.csv)")->type_name("FILE");
   app->add_option("--gnss", a->gnss, "the GNSS file of LOG (default gnss.csv)")->type_name("FILE");
+  app->add_option("--min-speed", a->min_speed_mps,
+                  "only fixes at least this fast give a course and a velocity lag (default 3 m/s,\n"
+                  "a car; a walker: about 0.8)")
+      ->type_name("M/S")
+      ->check(CLI::Range(0.1, 100.0));
   app->footer(
       "Measures what the filter needs to know about time and no datasheet states\n"
       "(core/nav/gnss_timing.hpp):\n"
@@ -37,7 +43,8 @@ Command addTiming(CLI::App& parent) {
       "with the reason.");
   return {app, [a] {
             bool ok = false;
-            fmt::print("{}", fusion::app::timing(a->log_dir, a->imu, a->gnss, &ok));
+            fmt::print("{}",
+                       fusion::app::timing(a->log_dir, a->imu, a->gnss, &ok, a->min_speed_mps));
             return ok ? 0 : fusion::runtime::kExitProblems;
           }};
 }

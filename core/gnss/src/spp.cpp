@@ -1,5 +1,6 @@
 #include "fusion/gnss/spp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -419,6 +420,23 @@ SppSolution solveSpp(const ObsEpoch& epoch, const RinexNav& nav, const SppConfig
                      const Eigen::Vector3d& initial_ecef_m) {
   SppSolution out;
   Solver(epoch, nav, config, out).run(initial_ecef_m);
+  return out;
+}
+
+ObsEpoch keepHighestSatellites(const ObsEpoch& epoch, const SppSolution& sol, int count) {
+  std::vector<std::pair<double, int>> used;  // (elevation, prn), NaN elevations lowest
+  for (const auto& s : sol.satellites)
+    if (s.use == SatelliteUse::kUsed)
+      used.push_back({std::isfinite(s.elevation_rad) ? s.elevation_rad : -10.0, s.prn});
+  std::sort(used.begin(), used.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  if (static_cast<int>(used.size()) > count) used.resize(static_cast<std::size_t>(count));
+  ObsEpoch out = epoch;
+  out.sats.clear();
+  for (const auto& o : epoch.sats)
+    if (std::any_of(used.begin(), used.end(), [&](const auto& u) { return u.second == o.prn; }))
+      out.sats.push_back(o);
   return out;
 }
 

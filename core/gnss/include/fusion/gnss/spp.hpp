@@ -134,4 +134,10 @@ struct SppSolution {
 SppSolution solveSpp(const ObsEpoch& epoch, const RinexNav& nav, const SppConfig& config,
                      const Eigen::Vector3d& initial_ecef_m = Eigen::Vector3d::Zero());
 
+/// The epoch with only the `count` satellites of the highest elevation among those `sol` (a
+/// solution of the same epoch) used: a receiver's sky cut down to a few satellites on real
+/// data, as a simulated constellation's few_satellites window does. Satellites without an
+/// elevation in `sol` go last.
+ObsEpoch keepHighestSatellites(const ObsEpoch& epoch, const SppSolution& sol, int count);
+
 }  // namespace fusion::gnss

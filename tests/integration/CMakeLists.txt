@@ -78,3 +78,5 @@ fusion_integration_test(test_security TIMEOUT 300 LIBS fusion::runtime OpenSSL::
 fusion_integration_test(test_hostile_samples TIMEOUT 300 LIBS fusion::runtime)
 fusion_integration_test(test_stream_time TIMEOUT 400 LIBS fusion::runtime)
 fusion_integration_test(test_run_end TIMEOUT 600)
+# The walk's u-blox log loosely and tightly coupled on its real raw data, three conditions.
+fusion_integration_test(test_walk_tight TIMEOUT 300)

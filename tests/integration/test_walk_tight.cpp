@@ -98,7 +98,7 @@ TEST(WalkTight, OnRealRawDataTightCouplingIsNeverWorseThanLooseAndFarBetterOnFew
                 std::isfinite(c->loose.all_m) && std::isfinite(c->tight_smoothed.all_m))
         << c->evaluation;
     // The receiver clock's model holds (clock_frequency_psd_m2ps3 from its measured ramp): no
-    // good range is refused, in any condition (with the TCXO default, 216 with 3 satellites).
+    // good range is refused, in any condition.
     EXPECT_EQ(c->launch_log.find("gnss_raw_pseudorange_rejected"), std::string::npos)
         << c->launch_log;
   }
@@ -119,4 +119,17 @@ TEST(WalkTight, OnRealRawDataTightCouplingIsNeverWorseThanLooseAndFarBetterOnFew
   EXPECT_LT(few.tight.from_start_m, 0.5 * few.loose.from_start_m);
   EXPECT_LT(few.tight.from_start_m, 5.0);
   EXPECT_LT(few.tight_smoothed.all_m, few.tight.all_m);
+  // The same with the TCXO's clock model (0.04), too tight for this oscillator's ramp: the clock
+  // runs away in the windows and the fourth satellite is refused afterwards while the other three
+  // fit; it is re-acquired, with a warning naming it (measured: G27 once; tight 11.6 m, still
+  // below loose's 14.8 m; before the re-acquisition rule 23.5 m and 216 refused, no warning).
+  const Condition tcxo =
+      run("tcxo", {"components.gnss.parameters.few_satellites_s=[20, 30, 3, 56, 30, 3]",
+                   "components.tight.parameters.clock_frequency_psd_m2ps3=0.04"});
+  EXPECT_NE(tcxo.launch_log.find("refused in 10 epochs in a row while the others fit, "
+                                 "re-acquired"),
+            std::string::npos)
+      << tcxo.launch_log;
+  EXPECT_LT(tcxo.tight.all_m, tcxo.loose.all_m);
+  EXPECT_LT(tcxo.tight.all_m, 15.0);
 }

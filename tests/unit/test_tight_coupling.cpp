@@ -263,3 +263,66 @@ TEST(TightCoupling, KeepHighestSatellitesKeepsThoseTheSimulatedSkyKeeps) {
   }
   EXPECT_EQ(compared, 200);
 }
+
+// A satellite whose every pseudorange the gate refuses while the others fit (the reset rule
+// never fires: they pass) is re-acquired after refusals_to_reacquire epochs in a row when the
+// others cannot fix position and clock without it (4 satellites in all): the covariance scaled by
+// its NIS and the range fused, once, the satellite named. With 5 or more, the others outvote it:
+// it stays refused. Without the caller's refusal record it stays refused too.
+TEST(TightCoupling, ASatelliteRefusedEpochAfterEpochIsReacquiredOnlyWhenTheOthersNeedIt) {
+  struct Case {
+    int keep;  // satellites kept per epoch (-1: all)
+    bool record;
+    int reacquired_at;  // epoch, or -1
+  };
+  for (const Case c : {Case{4, true, 11}, Case{-1, true, -1}, Case{4, false, -1}}) {
+    SCOPED_TRACE("keep " + std::to_string(c.keep) + (c.record ? " with" : " without") +
+                 " the refusal record");
+    fg::ConstellationConfig cc;
+    cc.seed = 3;
+    cc.clock_drift_mps = 0;
+    cc.clock_noise = fn::ReceiverClockNoise{1e-6, 1e-9};
+    fg::ConstellationSim sky(cc);
+    fg::SppConfig spp;
+    spp.ionosphere = fg::IonosphereModel::kNone;
+    spp.troposphere = fg::TroposphereModel::kNone;
+    spp.ura_in_weights = false;
+    spp.raim = false;
+    const auto truth = fn::wgs84::fromDegrees(40.0, -105.0, 1600.0);
+    const Eigen::Vector3d r_e = fn::wgs84::geodeticToEcef(truth);
+    fn::InsEkfConfig fc;
+    fc.initial = {1.0, 0.1, 0.005, 0.02, 5e-4, 0.05};
+    fn::InsEkf f(fc);
+    f.initialize(fn::InsState{truth, Vec3::Zero(), Eigen::Quaterniond::Identity()}, Vec3::Zero(),
+                 Vec3::Zero());
+    fg::TightCouplingConfig tc;
+    tc.clock_noise = cc.clock_noise;
+    tc.use_range_rates = false;
+    fg::RangeRefusals refusals;
+    int bad_prn = 0, reacquired_at = -1, refused_before = 0;
+    for (int k = 0; k < 14; ++k) {
+      const fg::ObsEpoch all = sky.measure(1.0 * k, r_e, Eigen::Vector3d::Zero(), c.keep);
+      const fg::SppSolution sol = fg::solveSpp(all, sky.navigation(), spp, r_e);
+      ASSERT_TRUE(sol.valid) << sol.problem;
+      auto obs = fg::observationsFromSpp(sol, cc.range_rate_sigma_mps);
+      ASSERT_GE(obs.size(), c.keep < 0 ? 5u : 4u);
+      for (auto& o : obs)
+        o.pseudorange_variance_m2 = cc.code_sigma_m * cc.code_sigma_m;
+      if (k > 0) {  // from the second epoch on (the first starts the clock), one 40 m off
+        bad_prn = obs[0].prn;
+        obs[0].pseudorange_m += 40.0;
+      }
+      const auto r = fg::fuseRanges(f, obs, tc, c.record ? &refusals : nullptr);
+      if (k == 0) continue;
+      for (const auto& [prn, lambda] : r.reacquired) {
+        EXPECT_EQ(prn, bad_prn);
+        EXPECT_GT(lambda, 100.0);
+        EXPECT_EQ(reacquired_at, -1) << "re-acquired twice";
+        reacquired_at = k;
+      }
+      if (reacquired_at < 0) refused_before += r.pseudoranges_rejected;
+    }
+    EXPECT_EQ(reacquired_at, c.reacquired_at);
+    EXPECT_EQ(refused_before, c.reacquired_at < 0 ? 13 : tc.refusals_to_reacquire);
+  }
+}

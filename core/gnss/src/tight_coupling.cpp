@@ -109,7 +109,28 @@ std::vector<RangeObservation> observationsFromSpp(const SppSolution& s,
 }
 
 TightCouplingResult fuseRanges(nav::InsEkf& f, const std::vector<RangeObservation>& obs,
-                               const TightCouplingConfig& cfg) {
+                               const TightCouplingConfig& cfg, RangeRefusals* refusals) {
+  // The refusal streak of one satellite's kind of measurement: whether the next is re-acquired,
+  // and its bookkeeping after the update.
+  // Only while the others that fit cannot fix position and clock without it (fewer than 4): with
+  // 4 or more agreeing, the refused one is the likelier outlier and stays refused.
+  auto due = [&](std::map<int, int>* m, int prn, int fitting_others) {
+    return m && cfg.refusals_to_reacquire > 0 && (*m)[prn] >= cfg.refusals_to_reacquire &&
+           fitting_others < 4;
+  };
+  auto fitting = [&](std::map<int, int>* m, const std::vector<const RangeObservation*>& use,
+                     int prn) {
+    int n = 0;
+    for (const auto* o : use)
+      n += o->prn != prn && (!m || (*m)[o->prn] == 0);
+    return n;
+  };
+  auto after = [&](std::map<int, int>* m, int prn, const nav::MeasurementResult& r,
+                   TightCouplingResult& res) {
+    if (!m) return;
+    (*m)[prn] = r.accepted ? 0 : (*m)[prn] + 1;
+    if (r.faded > 0) res.reacquired.push_back({prn, r.faded});
+  };
   TightCouplingResult res;
   if (!f.initialized()) return res;
   // Satellites above the filter's mask with a usable pseudorange.
@@ -159,7 +180,10 @@ TightCouplingResult fuseRanges(nav::InsEkf& f, const std::vector<RangeObservatio
     const Geometry g = geometry(f, *o);
     const double y = o->pseudorange_m - (g.range_m + f.receiverClock()(0));
     Eigen::Vector2d hc(1.0, 0.0);
-    const auto r = f.updateWithReceiverClock(y, pseudorangeRow(g), hc, o->pseudorange_variance_m2);
+    std::map<int, int>* streak = refusals ? &refusals->pseudorange : nullptr;
+    const auto r = f.updateWithReceiverClock(y, pseudorangeRow(g), hc, o->pseudorange_variance_m2,
+                                             due(streak, o->prn, fitting(streak, use, o->prn)));
+    after(streak, o->prn, r, res);
     res.max_nis = std::max(res.max_nis, std::isfinite(r.nis) ? r.nis : 0.0);
     res.reset = res.reset || r.reset;
     if (r.accepted)
@@ -173,8 +197,10 @@ TightCouplingResult fuseRanges(nav::InsEkf& f, const std::vector<RangeObservatio
       const Geometry g = geometry(f, *o);
       const double y = o->range_rate_mps - (g.range_rate_m + f.receiverClock()(1));
       Eigen::Vector2d hc(0.0, 1.0);
-      const auto r =
-          f.updateWithReceiverClock(y, rangeRateRow(g), hc, o->range_rate_variance_m2ps2);
+      std::map<int, int>* streak = refusals ? &refusals->range_rate : nullptr;
+      const auto r = f.updateWithReceiverClock(y, rangeRateRow(g), hc, o->range_rate_variance_m2ps2,
+                                               due(streak, o->prn, fitting(streak, use, o->prn)));
+      after(streak, o->prn, r, res);
       res.max_nis = std::max(res.max_nis, std::isfinite(r.nis) ? r.nis : 0.0);
       res.reset = res.reset || r.reset;
       if (r.accepted)

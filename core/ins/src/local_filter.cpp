@@ -545,7 +545,8 @@ void LocalFilter::onGnssRaw(int64_t t, const RawEpoch& obs) {
   if (!ekf_.initialized() || !config_.use_gnss_raw) return;
   ++counter("gnss_raw_epochs");
   recordBegin(t);
-  const gnss::TightCouplingResult r = gnss::fuseRanges(ekf_, obs, config_.tight_coupling);
+  const gnss::TightCouplingResult r =
+      gnss::fuseRanges(ekf_, obs, config_.tight_coupling, &raw_refusals_);
   recordEnd(t, false);
   counter("gnss_raw_pseudorange_accepted") += r.pseudoranges_used;
   counter("gnss_raw_pseudorange_rejected") += r.pseudoranges_rejected;
@@ -571,6 +572,17 @@ void LocalFilter::onGnssRaw(int64_t t, const RawEpoch& obs) {
                    " s: re-centred on the measurement"));
   }
   if (r.pseudoranges_used > 0) aidingHeard(t, kGnssRaw);
+  for (const auto& [prn, lambda] : r.reacquired) {
+    const auto n = ++counter("gnss_raw_reacquired");
+    if (n <= 10 || n % 100 == 0)
+      host_.warn(
+          str("gnss_raw: G", prn, " refused in ", config_.tight_coupling.refusals_to_reacquire,
+              " epochs in a row while the others fit, re-acquired at t = ", seconds(t),
+              " s (covariance scaled by ", lambda,
+              "): the estimate had left its range (drift along what only it sees, or a "
+              "receiver clock model too tight: clock_frequency_psd_m2ps3)",
+              n == 10 ? "; further ones counted in gnss_raw_reacquired, every 100th logged" : ""));
+  }
   nav::MeasurementResult summary;
   summary.accepted = r.pseudoranges_used > 0;
   summary.nis = r.max_nis;

@@ -84,7 +84,7 @@ void InsEkf::setReceiverClock(double bias_m, double drift_mps, double bias_sigma
 }
 
 MeasurementResult InsEkf::updateWithReceiverClock(double y, const Vec<N>& h, const Vec<2>& hc,
-                                                  double r) {
+                                                  double r, bool reacquire) {
   MeasurementResult res;
   res.dof = 1;
   if (!initialized_ || !clock_on_) {
@@ -119,6 +119,13 @@ MeasurementResult InsEkf::updateWithReceiverClock(double y, const Vec<N>& h, con
   res.status = estimation::josephUpdate<J, 1>(dx, Pj, yv, H, R,
                                               force ? estimation::kNoGate : gate_[1], &rep);
   res.nis = rep.nis;
+  if (res.status == Status::kRejectedByGate && reacquire) {
+    const double lambda = std::max(1.0, rep.nis);
+    Pj *= lambda;
+    ++fadings_;
+    res.status = estimation::josephUpdate<J, 1>(dx, Pj, yv, H, R, estimation::kNoGate, &rep);
+    res.faded = lambda;
+  }
   if (res.status == Status::kRejectedByGate) {
     ++rejections_[kRange];
     return res;

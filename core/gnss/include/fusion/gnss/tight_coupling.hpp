@@ -13,6 +13,7 @@
 // clock's uncertainty is a receiver clock jump (receivers steer their clocks in millisecond
 // steps: 300 km): the clock re-starts there instead of every satellite being rejected.
 
+#include <map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -54,6 +55,17 @@ struct TightCouplingConfig {
   double initial_clock_bias_sigma_m = 30.0;  // beside the spread of the first residuals
   double initial_clock_drift_sigma_mps = 5.0;
   double clock_jump_sigmas = 10.0;  // a common offset beyond this many innovation sigmas
+  // A satellite whose pseudorange (or range rate) the gate refused in this many epochs in a row,
+  // while the reset rule never fires because the others pass: the estimate has left that range
+  // (it drifted along the direction only this satellite sees, e.g. after a spell with 3). Its
+  // next one is re-acquired (the whole covariance scaled by NIS >= 1, then fused) when fewer than
+  // 4 other satellites fit: with 4 or more agreeing, the refused one is the likelier outlier.
+  int refusals_to_reacquire = 10;
+};
+
+/// The refusals in a row per satellite (PRN), kept by the caller from epoch to epoch.
+struct RangeRefusals {
+  std::map<int, int> pseudorange, range_rate;
 };
 
 struct TightCouplingResult {
@@ -64,10 +76,14 @@ struct TightCouplingResult {
   bool clock_jump = false;     // a receiver clock jump re-started them
   bool reset = false;          // the reset rule re-centred the filter on a measurement
   double max_nis = 0;
+  // Satellites re-acquired in this epoch (refusals_to_reacquire), with the covariance scale.
+  std::vector<std::pair<int, double>> reacquired;
 };
 
-/// Fuses one epoch's observations into the filter (which must be initialized).
+/// Fuses one epoch's observations into the filter (which must be initialized). With `refusals`,
+/// a satellite refused in refusals_to_reacquire epochs in a row is re-acquired.
 TightCouplingResult fuseRanges(nav::InsEkf& filter, const std::vector<RangeObservation>& obs,
-                               const TightCouplingConfig& config);
+                               const TightCouplingConfig& config,
+                               RangeRefusals* refusals = nullptr);
 
 }  // namespace fusion::gnss

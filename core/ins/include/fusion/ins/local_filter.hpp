@@ -211,6 +211,7 @@ class LocalFilter {
   std::optional<nav::NavEstimate> rejoin_fused_;  // the newest fused estimate not used yet
   int late_logged_ = 0;
   uint64_t accepted_ = 0, rejected_ = 0;
+  gnss::RangeRefusals raw_refusals_;  // per satellite, for the tight coupling's re-acquisition
   uint32_t resets_ = 0, recentred_ = 0;
   struct Aiding {  // silent aiding: one monitor per sensor, in the order of the health message
     const char* name;

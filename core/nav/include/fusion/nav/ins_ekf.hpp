@@ -146,8 +146,10 @@ class InsEkf {
   /// Gated with 1 dof like the others; the reset rule counts these in a row of their own and, at
   /// its limit, gives position, velocity and the clock their initial uncertainty back before an
   /// ungated update. kNotInitialized without setReceiverClock.
+  /// reacquire: if the gate refuses it, the whole covariance (the clock's too) is scaled by
+  /// lambda = NIS (>= 1) and the measurement fused, as armReacquisition() does for a position.
   MeasurementResult updateWithReceiverClock(double y, const Vec<N>& h, const Vec<2>& h_clock,
-                                            double r);
+                                            double r, bool reacquire = false);
 
   /// Non-holonomic constraint of a ground vehicle: no lateral and no vertical velocity in the
   /// body frame (v_b,y = v_b,z = 0), each with standard deviation sigma_mps.

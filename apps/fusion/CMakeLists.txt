@@ -2,7 +2,8 @@
 # once, the help generated from the declarations). Its run-folder tools (evaluate, report,
 # smooth, calibrate) are the library fusion_tools, which returns structs: the CLI prints them,
 # the integration tests assert on them.
-add_library(fusion_tools STATIC evaluate.cpp calibrate.cpp report.cpp smooth.cpp convert.cpp)
+add_library(fusion_tools STATIC evaluate.cpp evaluate_local_reference.cpp evaluate_attitude.cpp
+            evaluate_fixes.cpp calibrate.cpp report.cpp smooth.cpp convert.cpp)
 target_include_directories(fusion_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fusion_tools PUBLIC fusion::runtime fusion::runlog fusion::sensorlog fusion::nav
                                           fusion::sensors fusion::estimation fusion::mcap

@@ -3,7 +3,7 @@
 # fusion::estimation (chi-square quantiles) and fusion::nav (WGS-84).
 fusion_library(
   NAME gnss
-  SOURCES src/gps_time.cpp src/rinex.cpp src/ephemeris.cpp src/atmosphere.cpp src/spp.cpp
+  SOURCES src/gps_time.cpp src/rinex_obs.cpp src/rinex_nav.cpp src/ephemeris.cpp src/atmosphere.cpp src/spp.cpp
           src/ubx.cpp src/gps_lnav.cpp src/nmea.cpp src/rtcm3.cpp
           src/receiver_stream.cpp
           src/tight_coupling.cpp src/constellation.cpp

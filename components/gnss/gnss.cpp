@@ -34,8 +34,9 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
     const auto& p = params();
     out_ = advertise<msg::GnssFix>("out");
     rows_ = rowOptions(p);
-    outages_ = Outages(p.getDoubleList("outages_s"), name());
-    limits_ = SatelliteLimits(p.getDoubleList("few_satellites_s"), name());
+    outages_ = EpochWindows(p.getDoubleList("outages_s"), 2, name() + ".parameters.outages_s");
+    limits_ = EpochWindows(p.getDoubleList("few_satellites_s"), 3,
+                           name() + ".parameters.few_satellites_s");
     if (!p.getDoubleList("few_satellites_s").empty() && source() != "rinex" && source() != "ubx" &&
         source() != "rtcm3")
       throw estimation::ConfigError(name() + ".parameters.few_satellites_s",
@@ -512,7 +513,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   // starts and ends.
   bool droppedByOutage(int64_t t_ns) {
     bool changed = false;
-    const bool out = outages_.dropped(t_ns, &changed);
+    const bool out = outages_.at(t_ns, &changed) >= 0;
     if (changed)
       log().info(out ? "injected outage: fixes dropped from t = " : "outage over at t = ",
                  std::to_string(t_ns * 1e-9), " s");
@@ -638,8 +639,7 @@ class GnssDriver : public PublishingDriver<msg::GnssFix> {
   Eigen::Matrix3d vel_cov_ = Eigen::Matrix3d::Identity();
   RowOptions rows_;
   std::string last_fault_;
-  Outages outages_;
-  SatelliteLimits limits_;
+  EpochWindows outages_, limits_;  // outages_s, few_satellites_s
   std::optional<sim::GnssSim> sim_;
   std::unique_ptr<sensorlog::RowSource> table_;
   // source mcap with NavSatFix: the file, the fixes paired and waiting, the one prepared

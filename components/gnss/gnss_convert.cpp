@@ -317,43 +317,27 @@ EpochTexts SppReceiver::solve(const gnss::ObsEpoch& e, int64_t rx_ns, const std:
   return texts;
 }
 
-Outages::Outages(const std::vector<double>& o, const std::string& name) {
-  if (o.size() % 2)
-    throw estimation::ConfigError(name + ".parameters.outages_s", "needs start, duration pairs",
-                                  std::to_string(o.size()) + " values");
-  for (std::size_t i = 0; i + 1 < o.size(); i += 2)
-    spans_.push_back({std::llround(o[i] * 1e9), std::llround((o[i] + o[i + 1]) * 1e9)});
-}
-
-bool Outages::dropped(int64_t t_ns, bool* changed) {
-  if (first_ns_ < 0) first_ns_ = t_ns;
-  bool out = false;
-  for (const auto& [a, b] : spans_)
-    out = out || (t_ns - first_ns_ >= a && t_ns - first_ns_ < b);
-  *changed = out != in_;
-  in_ = out;
-  return out;
-}
-
-SatelliteLimits::SatelliteLimits(const std::vector<double>& v, const std::string& name) {
-  const std::string key = name + ".parameters.few_satellites_s";
-  if (v.size() % 3)
-    throw estimation::ConfigError(key, "needs start, duration, count triples",
-                                  std::to_string(v.size()) + " values");
-  for (std::size_t i = 0; i + 2 < v.size(); i += 3) {
-    if (v[i + 2] != std::floor(v[i + 2]) || v[i + 2] < 0 || v[i + 2] > 64)
+EpochWindows::EpochWindows(const std::vector<double>& v, int group, const std::string& key) {
+  if (v.size() % static_cast<std::size_t>(group))
+    throw estimation::ConfigError(
+        key, group == 2 ? "needs start, duration pairs" : "needs start, duration, count triples",
+        std::to_string(v.size()) + " values");
+  for (std::size_t i = 0; i + static_cast<std::size_t>(group) - 1 < v.size();
+       i += static_cast<std::size_t>(group)) {
+    const double value = group == 3 ? v[i + 2] : 0.0;
+    if (value != std::floor(value) || value < 0 || value > 64)
       throw estimation::ConfigError(key, "a count is a whole number of satellites (0 .. 64)",
-                                    std::to_string(v[i + 2]));
-    windows_.push_back({std::llround(v[i] * 1e9), std::llround((v[i] + v[i + 1]) * 1e9),
-                        static_cast<int>(v[i + 2])});
+                                    std::to_string(value));
+    windows_.push_back(
+        {std::llround(v[i] * 1e9), std::llround((v[i] + v[i + 1]) * 1e9), static_cast<int>(value)});
   }
 }
 
-int SatelliteLimits::at(int64_t t_ns, bool* changed) {
+int EpochWindows::at(int64_t t_ns, bool* changed) {
   if (first_ns_ < 0) first_ns_ = t_ns;
   int n = -1;
   for (const auto& w : windows_)
-    if (t_ns - first_ns_ >= w.start_ns && t_ns - first_ns_ < w.end_ns) n = w.count;
+    if (t_ns - first_ns_ >= w.start_ns && t_ns - first_ns_ < w.end_ns) n = w.value;
   *changed = n != last_;
   last_ = n;
   return n;

@@ -113,37 +113,23 @@ class SppReceiver {
       raim_unavailable_{0};
 };
 
-/// The injected outages (outages_s: start, duration pairs in s after the first epoch).
-class Outages {
+/// Injected windows of a stream, in s after its first epoch, each with a value: outages_s
+/// (start, duration pairs: every epoch inside is dropped) and few_satellites_s (start, duration,
+/// count triples: each epoch inside keeps its `count` highest satellites).
+class EpochWindows {
  public:
-  Outages() = default;
-  /// Throws ConfigError (for instance `name`) for an odd number of values.
-  Outages(const std::vector<double>& start_duration_s, const std::string& name);
-  /// True when the epoch at t_ns falls in an outage; *changed when that differs from the epoch
-  /// before (an outage starts or ends).
-  bool dropped(int64_t t_ns, bool* changed);
-
- private:
-  std::vector<std::pair<int64_t, int64_t>> spans_;  // [start, end) after the first epoch, ns
-  int64_t first_ns_ = -1;
-  bool in_ = false;
-};
-
-/// The injected windows of few satellites (few_satellites_s: start, duration, count triples in
-/// s after the first epoch).
-class SatelliteLimits {
- public:
-  SatelliteLimits() = default;
-  /// Throws ConfigError (for instance `name`) unless the values are triples with a whole count.
-  SatelliteLimits(const std::vector<double>& start_duration_count, const std::string& name);
-  /// The count for the epoch at t_ns, or -1 (all satellites); *changed when that differs from
-  /// the epoch before.
+  EpochWindows() = default;
+  /// `values` in groups of 2 (start, duration; the value 0) or 3 (start, duration, a whole
+  /// value 0 .. 64). Throws ConfigError naming `key` for another count of numbers.
+  EpochWindows(const std::vector<double>& values, int group, const std::string& key);
+  /// The value of the window the epoch at t_ns falls in, -1 outside them all; *changed when
+  /// that differs from the epoch before (a window starts or ends).
   int at(int64_t t_ns, bool* changed);
 
  private:
   struct Window {
     int64_t start_ns, end_ns;
-    int count;
+    int value;
   };
   std::vector<Window> windows_;
   int64_t first_ns_ = -1;

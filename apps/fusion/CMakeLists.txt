@@ -3,7 +3,8 @@
 # smooth, calibrate) are the library fusion_tools, which returns structs: the CLI prints them,
 # the integration tests assert on them.
 add_library(fusion_tools STATIC evaluate.cpp evaluate_local_reference.cpp evaluate_attitude.cpp
-            evaluate_fixes.cpp calibrate.cpp report.cpp smooth.cpp convert.cpp)
+            evaluate_fixes.cpp calibrate.cpp allan.cpp timing.cpp parameter_file.cpp report.cpp
+            smooth.cpp convert.cpp)
 target_include_directories(fusion_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fusion_tools PUBLIC fusion::runtime fusion::runlog fusion::sensorlog fusion::nav
                                           fusion::sensors fusion::estimation fusion::mcap

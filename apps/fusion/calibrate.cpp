@@ -1,6 +1,6 @@
 #include "calibrate.hpp"
 
-#include "gnuplot.hpp"
+#include "parameter_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -69,19 +69,6 @@ std::string misMrad(const Mat3& S) {
      << S(1, 0) * 1e3 << ", " << S(1, 2) * 1e3 << ", " << S(2, 0) * 1e3 << ", " << S(2, 1) * 1e3
      << ']';
   return os.str();
-}
-
-std::string stamp() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
-void writeFile(const std::string& out, const std::string& text) {
-  std::ofstream f(out);
-  if (!f) throw std::runtime_error(out + ": cannot write");
-  f << text;
 }
 
 }  // namespace
@@ -188,179 +175,6 @@ std::string calibrate(const CalibrateOptions& o) {
   writeFile(o.out, y.str());
   summary << "written: " << o.out << '\n';
   return summary.str();
-}
-
-std::string allan(const std::string& log_dir, const std::string& out) {
-  const fs::path dir(log_dir);
-  CsvReader r((dir / "imu.csv").string(), {"gyro_x_radps", "gyro_y_radps", "gyro_z_radps",
-                                           "accel_x_mps2", "accel_y_mps2", "accel_z_mps2"});
-  std::vector<std::vector<double>> x(6);
-  Row row;
-  int64_t first = 0, last = 0;
-  while (r.next(row)) {
-    if (x[0].empty()) first = row.t_ns;
-    last = row.t_ns;
-    for (int i = 0; i < 6; ++i)
-      x[i].push_back(row.values[i]);
-  }
-  if (x[0].size() < 1000)
-    throw std::runtime_error(log_dir + "/imu.csv: " + std::to_string(x[0].size()) +
-                             " samples: an Allan analysis needs a static log of minutes to hours");
-  const double dt = static_cast<double>(last - first) * 1e-9 / static_cast<double>(x[0].size() - 1);
-  const char* names[6] = {"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"};
-  std::vector<std::vector<sensors::AllanPoint>> a(6);
-  sensors::NoiseParameters p[6];
-  for (int i = 0; i < 6; ++i) {
-    a[i] = sensors::allanDeviation(x[i], dt);
-    std::string why;
-    if (sensors::fitNoise(a[i], &p[i], &why) != estimation::Status::kOk)
-      throw std::runtime_error(std::string("allan ") + names[i] + ": " + why);
-  }
-  {
-    std::ofstream f(dir / "allan.csv");
-    f << "tau_s,gyro_x_radps,gyro_y_radps,gyro_z_radps,accel_x_mps2,accel_y_mps2,accel_z_mps2\n";
-    f << std::setprecision(8);
-    for (std::size_t k = 0; k < a[0].size(); ++k) {
-      f << a[0][k].tau_s;
-      for (int i = 0; i < 6; ++i)
-        f << ',' << a[i][k].adev;
-      f << '\n';
-    }
-  }
-  auto worst = [&](int from, auto get) {
-    double v = 0;
-    for (int i = from; i < from + 3; ++i)
-      v = std::max(v, get(p[i]));
-    return v;
-  };
-  const double ng = worst(0, [](auto& q) { return q.white_density; });
-  const double na = worst(3, [](auto& q) { return q.white_density; });
-  const double bg = worst(0, [](auto& q) { return q.instability_sigma; });
-  const double ba = worst(3, [](auto& q) { return q.instability_sigma; });
-  const double tau = std::max(worst(0, [](auto& q) { return q.instability_tau_s; }),
-                              worst(3, [](auto& q) { return q.instability_tau_s; }));
-  std::ostringstream y, s;
-  y << std::setprecision(6) << "# fusion allan " << log_dir << " (" << stamp()
-    << "): " << x[0].size() << " samples at " << 1 / dt << " Hz, "
-    << static_cast<double>(last - first) * 1e-9
-    << " s.\n# The ins_filter's IMU noise parameters (the largest axis of each sensor).\n"
-    << "gyro_noise_density_dps_rthz: " << ng / kDeg << '\n'
-    << "accel_noise_density_mps2_rthz: " << na << '\n'
-    << "gyro_bias_instability_dps: " << bg / kDeg << '\n'
-    << "accel_bias_instability_mps2: " << ba << '\n'
-    << "bias_tau_s: " << std::max(tau, 1.0) << '\n'
-    << "report:  # per axis: N, Gauss-Markov sigma and tau, B = min adev / 0.664 (datasheet)\n";
-  for (int i = 0; i < 6; ++i) {
-    const double k = i < 3 ? 1 / kDeg : 1.0;
-    y << "  " << names[i] << ": {N: " << p[i].white_density * k
-      << ", sigma: " << p[i].instability_sigma * k << ", tau_s: " << p[i].instability_tau_s
-      << ", B: " << p[i].bias_instability * k << ", tau_min_s: " << p[i].tau_at_min_s
-      << ", fit_error: " << p[i].rms_relative_error << "}\n";
-    s << names[i] << ": N " << p[i].white_density * k << (i < 3 ? " deg/s/rtHz" : " m/s^2/rtHz")
-      << ", bias instability " << p[i].instability_sigma * k << " (tau " << p[i].instability_tau_s
-      << " s), B " << p[i].bias_instability * k << '\n';
-  }
-  writeFile(out, y.str());
-  s << "Allan deviation: " << (dir / "allan.csv").string() << '\n';
-  // The log-log plot, when gnuplot is there (fusion report needs it too).
-  if (haveGnuplot()) {
-    const fs::path gp = dir / "allan.gp", png = dir / "allan.png";
-    std::ofstream g(gp);
-    g << gnuplotTerminal() << "set output '" << png.string()
-      << "'\nset logscale xy\nset grid xtics ytics mxtics mytics\n"
-      << "set datafile separator ','\nset key outside right\nset format y '%g'\n"
-      << "set xlabel 'cluster time tau (s)'\nset ylabel 'Allan deviation (rad/s, m/s^2)'\n"
-      << "set title 'Allan deviation of " << dir.string() << "/imu.csv'\nplot ";
-    for (int i = 0; i < 6; ++i)
-      g << (i ? ", " : "") << "'" << (dir / "allan.csv").string() << "' using 1:" << i + 2
-        << " skip 1 with linespoints pt 7 ps 0.4 title '" << names[i] << "'";
-    g << '\n';
-    g.close();
-    if (runGnuplot(gp, dir / "allan_gnuplot.log")) s << "plot: " << png.string() << '\n';
-  } else {
-    s << "(no plot: gnuplot is not installed; apt install gnuplot-nox)\n";
-  }
-  s << "written: " << out << '\n';
-  return s.str();
-}
-
-std::string timing(const std::string& log_dir, const std::string& imu_file,
-                   const std::string& gnss_file, bool* ok, double min_speed_mps) {
-  const fs::path dir(log_dir);
-  std::vector<nav::TimingImuSample> imu;
-  {
-    CsvReader r((dir / imu_file).string(), {"gyro_x_radps", "gyro_y_radps", "gyro_z_radps",
-                                            "accel_x_mps2", "accel_y_mps2", "accel_z_mps2"});
-    Row row;
-    while (r.next(row)) {
-      if (!imu.empty() && row.t_ns == imu.back().t_ns) continue;  // a repeated stamp
-      imu.push_back({row.t_ns, Vec3(row.values[0], row.values[1], row.values[2]),
-                     Vec3(row.values[3], row.values[4], row.values[5])});
-    }
-  }
-  std::vector<nav::TimingFix> fixes;
-  {
-    CsvReader r((dir / gnss_file).string(),
-                {"lat_deg", "lon_deg", "alt_m", "vel_n_mps", "vel_e_mps", "vel_d_mps"});
-    Row row;
-    nav::wgs84::Geodetic origin{};
-    while (r.next(row)) {
-      const nav::wgs84::Geodetic g =
-          nav::wgs84::fromDegrees(row.values[0], row.values[1], row.values[2]);
-      if (!std::isfinite(g.lat_rad) || !std::isfinite(g.lon_rad) || !std::isfinite(g.h_m)) continue;
-      if (!fixes.empty() && row.t_ns == fixes.back().t_ns) continue;
-      if (fixes.empty()) origin = g;
-      fixes.push_back({row.t_ns, nav::wgs84::geodeticToNed(g, origin),
-                       Vec3(row.values[3], row.values[4], row.values[5])});
-    }
-  }
-  nav::GnssTimingConfig config;
-  config.min_speed_mps = min_speed_mps;
-  const nav::GnssTimingResult t = nav::estimateGnssTiming(imu, fixes, config);
-  std::ostringstream o;
-  o << std::fixed;
-  o << "timing of " << log_dir << ": " << imu.size() << " IMU samples (" << imu_file << "), "
-    << fixes.size() << " fixes (" << gnss_file << "), shifts searched within +-"
-    << std::setprecision(2) << config.search_s << " s, fixes from " << std::setprecision(1)
-    << config.min_speed_mps << " m/s\n";
-  const nav::TimingFit& v = t.velocity_lag;
-  if (v.valid) {
-    o << std::setprecision(3) << "  GNSS velocity lags its positions by " << v.lag_s
-      << " s: the velocity against the positions' differences " << std::setprecision(3)
-      << v.rms_at_zero << " -> " << v.rms_at_lag << " m/s RMS over " << v.samples
-      << " differences\n    set in the ins_filter: gnss_velocity_delay_s: " << std::setprecision(3)
-      << std::max(0.0, v.lag_s)
-      << (v.lag_s < 0 ? "  (the velocity leads its positions: not compensated, check the "
-                        "receiver's stamps)"
-                      : "")
-      << "\n";
-  } else {
-    o << "  GNSS velocity lag: not determined: " << v.why << "\n";
-  }
-  const nav::TimingFit& m = t.imu_offset;
-  if (m.valid) {
-    const double deg = 180.0 / nav::kPi;
-    const bool none = std::abs(m.lag_s) < 0.5 * config.step_s;
-    o << std::setprecision(3) << "  IMU stamps are " << std::abs(m.lag_s) << " s "
-      << (none           ? "off (within the search step)"
-          : m.lag_s >= 0 ? "late"
-                         : "early")
-      << " against the GNSS positions: the course change against the gyro about the vertical "
-      << std::setprecision(3) << m.rms_at_zero * deg << " -> " << m.rms_at_lag * deg
-      << " deg RMS over " << m.samples << " differences (" << std::setprecision(0)
-      << t.turn_used_rad * deg << " deg of turns); gyro about the vertical: bias "
-      << std::setprecision(4) << t.gyro_vertical_bias_radps * deg << " deg/s, scale "
-      << std::setprecision(4) << t.gyro_vertical_scale << "\n";
-    if (none)
-      o << "    nothing to change\n";
-    else
-      o << "    add " << std::setprecision(3) << -m.lag_s
-        << " s to the imu driver's time_offset_s (or " << m.lag_s << " s to the gnss driver's)\n";
-  } else {
-    o << "  IMU offset: not determined: " << m.why << "\n";
-  }
-  *ok = v.valid && m.valid;
-  return o.str();
 }
 
 }  // namespace fusion::app

@@ -16,6 +16,7 @@ fusion_library(
           src/participant.cpp src/wire_types.cpp src/wire_print_ros2.cpp
           src/launch.cpp src/launch_yaml.cpp src/launch_fields.cpp src/launch_sections.cpp
           src/launch_components.cpp src/launch_nodes.cpp src/launch_graph.cpp src/node.cpp
+          src/component.cpp
           src/supervisor.cpp src/security.cpp src/thread_id_cache.cpp src/domain.cpp
           src/wire_schema.cpp ${CMAKE_CURRENT_BINARY_DIR}/fusion_msgs_idl.cpp
   PUBLIC_DEPS fusion::msgs

@@ -13,7 +13,8 @@ configure_file(src/fusion_msgs_idl.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/fusion_msg
 fusion_library(
   NAME runtime
   SOURCES src/log.cpp src/clock.cpp src/strand.cpp src/timer.cpp src/schema.cpp
-          src/participant.cpp src/wire_types.cpp src/wire_print_ros2.cpp
+          src/participant.cpp src/participant_transport.cpp src/participant_endpoints.cpp
+          src/wire_types.cpp src/wire_print_ros2.cpp
           src/launch.cpp src/launch_yaml.cpp src/launch_fields.cpp src/launch_sections.cpp
           src/launch_components.cpp src/launch_nodes.cpp src/launch_graph.cpp src/node.cpp
           src/component.cpp

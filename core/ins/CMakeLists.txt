@@ -4,5 +4,7 @@
 # no DDS, no YAML.
 fusion_library(
   NAME ins
-  SOURCES src/local_filter.cpp
+  SOURCES src/local_filter.cpp src/local_filter_alignment.cpp src/local_filter_rejoin.cpp
+          src/local_filter_master.cpp src/aid_gnss_fix.cpp src/aid_gnss_raw.cpp src/aid_magnetometer.cpp
+          src/aid_nhc.cpp
   PUBLIC_DEPS fusion::gnss fusion::nav fusion::estimation Eigen3::Eigen)

@@ -176,6 +176,7 @@ class LocalFilter {
   void logMagReference();
   void onGnss(int64_t t, const GnssFix& g);
   void onGnssRaw(int64_t t, const RawEpoch& obs);
+  void onNhc(int64_t t);  // the constraint at its grid time t
   void recordBegin(int64_t t);
   void recordEnd(int64_t t, bool output);
   void report(int64_t t, const std::string& what, const nav::MeasurementResult& r);

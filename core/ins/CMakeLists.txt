@@ -6,5 +6,5 @@ fusion_library(
   NAME ins
   SOURCES src/local_filter.cpp src/local_filter_alignment.cpp src/local_filter_rejoin.cpp
           src/local_filter_master.cpp src/aid_gnss_fix.cpp src/aid_gnss_raw.cpp src/aid_magnetometer.cpp
-          src/aid_nhc.cpp
+          src/aid_nhc.cpp src/filter_status.cpp
   PUBLIC_DEPS fusion::gnss fusion::nav fusion::estimation Eigen3::Eigen)

@@ -17,7 +17,7 @@ void LocalFilter::onGnss(int64_t t, const GnssFix& g) {
   for (int i = 0; i < 3; ++i)
     Rp(i, i) = std::max(Rp(i, i), pf * pf);
   if (!std::isfinite(pos.lat_rad) || !Rp.allFinite()) {
-    ++counter("gnss_rejected_invalid");
+    ++counter(FilterCount::kGnssRejectedInvalid);
     return;
   }
   Mat3 Rv = g.velocity_covariance_ned;
@@ -31,14 +31,14 @@ void LocalFilter::onGnss(int64_t t, const GnssFix& g) {
   if (!config_.use_gnss) return;
   // Frozen receiver: the very same position again while this filter says the vehicle moves.
   if (frozen_.frozen(g.lat_deg, g.lon_deg, g.alt_m, ekf_.state().v_n.norm())) {
-    ++counter("gnss_rejected_frozen");
+    ++counter(FilterCount::kGnssRejectedFrozen);
     ++rejected_;
     return;
   }
   recordBegin(t);  // position and velocity: one smoother record
   const auto rp = ekf_.updatePosition(pos, Rp);
   if (rp.accepted) aidingHeard(t, kGnss);
-  report(t, "gnss_pos", rp);
+  report(t, Aid::kGnssPosition, rp);
   Vec3 v = g.velocity_ned_mps;
   bool use_v = v.allFinite();
   if (use_v && config_.gnss_velocity_delay_ns > 0) {  // the velocity of t - delay, moved to t
@@ -46,10 +46,11 @@ void LocalFilter::onGnss(int64_t t, const GnssFix& g) {
     if (dv)
       v += *dv;
     else
-      ++counter("gnss_vel_skipped_delay_unknown");  // the filter started less than a delay ago
+      ++counter(
+          FilterCount::kGnssVelSkippedDelayUnknown);  // the filter started less than a delay ago
     use_v = dv.has_value();
   }
-  if (use_v) report(t, "gnss_vel", ekf_.updateVelocity(v, Rv));
+  if (use_v) report(t, Aid::kGnssVelocity, ekf_.updateVelocity(v, Rv));
   recordEnd(t, false);
 }
 

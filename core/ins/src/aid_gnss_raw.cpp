@@ -13,37 +13,37 @@ using namespace local_filter_text;  // NOLINT: the filter's message helpers
 // fixes: give the synchronizer the receiver's gnss stream too).
 void LocalFilter::onGnssRaw(int64_t t, const RawEpoch& obs) {
   if (!ekf_.initialized() || !config_.use_gnss_raw) return;
-  ++counter("gnss_raw_epochs");
+  ++counter(FilterCount::kGnssRawEpochs);
   recordBegin(t);
   const gnss::TightCouplingResult r =
       gnss::fuseRanges(ekf_, obs, config_.tight_coupling, &raw_refusals_);
   recordEnd(t, false);
-  counter("gnss_raw_pseudorange_accepted") += r.pseudoranges_used;
-  counter("gnss_raw_pseudorange_rejected") += r.pseudoranges_rejected;
-  counter("gnss_raw_range_rate_accepted") += r.range_rates_used;
-  counter("gnss_raw_range_rate_rejected") += r.range_rates_rejected;
-  counter("gnss_raw_below_mask") += r.below_mask;
+  counter(Aid::kGnssPseudorange, AidCount::kAccepted) += r.pseudoranges_used;
+  counter(Aid::kGnssPseudorange, AidCount::kRejected) += r.pseudoranges_rejected;
+  counter(Aid::kGnssRangeRate, AidCount::kAccepted) += r.range_rates_used;
+  counter(Aid::kGnssRangeRate, AidCount::kRejected) += r.range_rates_rejected;
+  counter(FilterCount::kGnssRawBelowMask) += r.below_mask;
   accepted_ += static_cast<uint64_t>(r.pseudoranges_used + r.range_rates_used);
   rejected_ += static_cast<uint64_t>(r.pseudoranges_rejected + r.range_rates_rejected);
   if (r.clock_started)
     host_.info(str("gnss_raw: receiver clock started at t = ", seconds(t), " s: bias ",
                    ekf_.receiverClock()(0), " m, drift ", ekf_.receiverClock()(1), " m/s"));
   if (r.clock_jump) {
-    ++counter("gnss_raw_clock_jumps");
+    ++counter(FilterCount::kGnssRawClockJumps);
     host_.warn(str("gnss_raw: receiver clock jump at t = ", seconds(t),
                    " s: every residual agreed on one offset; clock re-started at ",
                    ekf_.receiverClock()(0), " m"));
   }
   if (r.reset) {
     ++recentred_;
-    ++counter("gnss_raw_resets");
+    ++counter(FilterCount::kGnssRawResets);
     host_.warn(str("gnss_raw: ", config_.ekf.max_consecutive_rejections,
                    " rejections in a row at t = ", seconds(t),
                    " s: re-centred on the measurement"));
   }
   if (r.pseudoranges_used > 0) aidingHeard(t, kGnssRaw);
   for (const auto& [prn, lambda] : r.reacquired) {
-    const auto n = ++counter("gnss_raw_reacquired");
+    const auto n = ++counter(FilterCount::kGnssRawReacquired);
     if (n <= 10 || n % 100 == 0)
       host_.warn(
           str("gnss_raw: G", prn, " refused in ", config_.tight_coupling.refusals_to_reacquire,

@@ -13,7 +13,7 @@ using namespace local_filter_text;  // NOLINT: the filter's message helpers
 void LocalFilter::onMag(int64_t t, const Vec3& m_b) {
   const double norm = m_b.norm();
   if (!m_b.allFinite() || !field_test_.inBounds(norm)) {
-    ++counter("mag_rejected_disturbed");
+    ++counter(FilterCount::kMagRejectedDisturbed);
     return;
   }
   if (!ekf_.initialized()) {
@@ -25,7 +25,7 @@ void LocalFilter::onMag(int64_t t, const Vec3& m_b) {
   nav::CompassSolution cs;
   const double decl = config_.declination_rad;
   if (nav::headingFromTilt({e.roll, e.pitch}, m_b, decl, cs) != estimation::Status::kOk) {
-    ++counter("mag_rejected_disturbed");
+    ++counter(FilterCount::kMagRejectedDisturbed);
     return;
   }
   // Disturbance: the field's magnitude or inclination off the reference (learnt at alignment, or
@@ -35,7 +35,7 @@ void LocalFilter::onMag(int64_t t, const Vec3& m_b) {
       if (field_test_.hasReference()) logMagReference();
       return;
     case nav::MagneticVerdict::kDisturbed:
-      ++counter("mag_rejected_disturbed");
+      ++counter(FilterCount::kMagRejectedDisturbed);
       return;  // not heard: a lasting disturbance is reported like a silent sensor
     case nav::MagneticVerdict::kClean:
       break;
@@ -52,7 +52,7 @@ void LocalFilter::onMag(int64_t t, const Vec3& m_b) {
       ekf_.updateMagneticHeading(cs.heading_rad, config_.mag_heading_variance_rad2, field_n);
   recordEnd(t, false);
   if (r.accepted) aidingHeard(t, kMag);
-  report(t, "mag", r);
+  report(t, Aid::kMagnetometer, r);
 }
 
 void LocalFilter::logMagReference() {

@@ -9,7 +9,8 @@ using namespace local_filter_text;  // NOLINT: the filter's message helpers
 
 void LocalFilter::onNhc(int64_t t) {
   recordBegin(t);
-  report(t, "nhc", ekf_.updateNonHolonomic(config_.nhc_sigma_mps, config_.nhc_vertical_sigma_mps));
+  report(t, Aid::kNhc,
+         ekf_.updateNonHolonomic(config_.nhc_sigma_mps, config_.nhc_vertical_sigma_mps));
   recordEnd(t, false);
   next_nhc_ += config_.nhc_period_ns;
 }

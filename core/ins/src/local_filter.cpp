@@ -68,7 +68,7 @@ void LocalFilter::onMeasurement(const Sample& s) {
     return;
   }
   if (t < tl_.stateTime()) {  // the ordered stream cannot do this; a foreign publisher can
-    ++counter("measurement_rejected_late");
+    ++counter(FilterCount::kMeasurementRejectedLate);
     if (++late_logged_ <= 10)
       host_.warn(str(s.kind == Sample::Kind::kMag ? "mag" : "gnss", " sample at t = ", seconds(t),
                      " s is behind the filter's time ", seconds(tl_.stateTime()),
@@ -107,7 +107,7 @@ void LocalFilter::checkImuNoise(const Sample& s) {
   const char* unit_name[2] = {"deg/s/rtHz", "m/s^2/rtHz"};
   for (int i = 0; i < 2; ++i) {
     if (!v->mismatch[i]) continue;
-    ++counter("imu_noise_mismatch");
+    ++counter(FilterCount::kImuNoiseMismatch);
     host_.warn(str("the IMU's ", what[i], " noise: its samples' covariance says ",
                    v->implied_density[i] / unit[i], " ", unit_name[i], " at the measured ",
                    v->rate_hz, " Hz, this filter assumes ", mine[i] / unit[i], " (", v->ratio[i],
@@ -121,7 +121,7 @@ bool LocalFilter::onImu(const Sample& smp) {
   const int64_t t = smp.t_ns;
   const nav::InertialSample& s = smp.imu;
   if (!s.w_ib_b.allFinite() || !s.f_b.allFinite()) {
-    ++counter("imu_rejected");
+    ++counter(FilterCount::kImuRejected);
     return true;
   }
   checkImuNoise(smp);
@@ -136,19 +136,19 @@ bool LocalFilter::onImu(const Sample& smp) {
   if (t != tl_.imuTime()) {  // (equal: the sample the filter stopped in, resumed)
     const int64_t dt_ns = t - tl_.imuTime();
     if (dt_ns <= 0) {
-      ++counter("imu_rejected_backwards");
+      ++counter(FilterCount::kImuRejectedBackwards);
       return true;
     }
     const double dt = static_cast<double>(dt_ns) * 1e-9;
     const bool gap = dt > config_.max_imu_gap_s;
     if (gap) {
-      ++counter("imu_gaps");
+      ++counter(FilterCount::kImuGaps);
       host_.warn(str("IMU gap of ", dt, " s before t = ", seconds(t),
                      " s: bridged with the last sample, covariance opened for unmeasured motion"));
       status(tl_.stateTime(), 1, "imu gap of " + std::to_string(dt) + " s bridged");
       if (ekf_.addUnmeasuredMotion(dt, config_.imu_gap_accel_std_mps2,
                                    config_.imu_gap_rate_std_radps) != estimation::Status::kOk)
-        ++counter("predict_failed");
+        ++counter(FilterCount::kPredictFailed);
     }
     tl_.pushImu(t, s, gap);
   }
@@ -186,7 +186,7 @@ bool LocalFilter::advance(int64_t t_k) {
 
 void LocalFilter::propagateTo(int64_t t) {
   const Vec3 v0 = ekf_.state().v_n;
-  if (tl_.propagate(ekf_, t) != estimation::Status::kOk) ++counter("predict_failed");
+  if (tl_.propagate(ekf_, t) != estimation::Status::kOk) ++counter(FilterCount::kPredictFailed);
   if (config_.gnss_velocity_delay_ns > 0) motion_.add(t, ekf_.state().v_n - v0);  // propagation
 }
 
@@ -204,27 +204,28 @@ void LocalFilter::recordEnd(int64_t t, bool output) {
   host_.record(rec_);
 }
 
-void LocalFilter::report(int64_t t, const std::string& what, const nav::MeasurementResult& r) {
+void LocalFilter::report(int64_t t, Aid aid, const nav::MeasurementResult& r) {
+  const std::string what = aidName(aid);
   if (r.accepted)
     ++accepted_;
   else
     ++rejected_;
   if (r.faded > 0) {
-    ++counter(what + "_reacquired_faded");
+    ++counter(aid, AidCount::kReacquiredFaded);
     host_.info(str(what, " re-acquired at t = ", seconds(t),
                    " s: innovation beyond the dead-reckoned covariance, covariance scaled by ",
                    r.faded, " and the fix taken"));
   }
   if (r.reset) {
     ++recentred_;
-    ++counter(what + "_resets");
+    ++counter(aid, AidCount::kResets);
     host_.warn(str(what, ": ",
-                   what == "mag" ? config_.ekf.heading_rejections_to_reset
-                                 : config_.ekf.max_consecutive_rejections,
+                   aid == Aid::kMagnetometer ? config_.ekf.heading_rejections_to_reset
+                                             : config_.ekf.max_consecutive_rejections,
                    " rejections in a row at t = ", seconds(t),
                    " s: re-centred on the measurement"));
   }
-  ++counter(what + (r.accepted ? "_accepted" : "_rejected"));
+  ++counter(aid, r.accepted ? AidCount::kAccepted : AidCount::kRejected);
   status(t, r.accepted ? 0 : 1,
          what + (r.accepted ? "" : std::string(" rejected: ") + estimation::toString(r.status)),
          &r);
@@ -239,7 +240,7 @@ void LocalFilter::checkSilentAiding(int64_t t) {
     Aiding& a = aiding_[k];
     if (!used[k] || !a.monitor.check(t)) continue;
     if (k == kGnss) ekf_.armReacquisition();
-    ++counter(std::string(a.name) + "_silent");
+    ++host_.counter(std::string(a.name) + "_silent");  // gnss_silent, gnss_raw_silent, mag_silent
     const std::string m = std::string(a.name) + " silent: no usable sample since t = " +
                           seconds(a.monitor.lastHeardNs()) +
                           " s (none arrived, or all failed their checks); dead reckoning";
@@ -281,17 +282,18 @@ void LocalFilter::endOfRun() {
                          : "never aligned: " + align_.whyNot());
     return;
   }
-  auto unused = [&](bool used, const char* what) {
-    if (!used || counter(std::string(what) + "_accepted") > 0) return;
-    host_.setProblem(std::string(what) + " unused",
-                     std::string(what) + " aiding never used: " +
-                         std::to_string(counter(std::string(what) + "_rejected")) +
-                         " update(s) rejected, none accepted (none arrived, or all failed their "
-                         "checks)");
+  auto unused = [&](bool used, Aid aid) {
+    const std::string what = aidName(aid);
+    if (!used || counter(aid, AidCount::kAccepted) > 0) return;
+    host_.setProblem(
+        what + " unused",
+        what + " aiding never used: " + std::to_string(counter(aid, AidCount::kRejected)) +
+            " update(s) rejected, none accepted (none arrived, or all failed their "
+            "checks)");
   };
-  unused(config_.use_gnss, "gnss_pos");
-  unused(config_.use_gnss_raw, "gnss_raw_pseudorange");
-  unused(config_.use_mag, "mag");
+  unused(config_.use_gnss, Aid::kGnssPosition);
+  unused(config_.use_gnss_raw, Aid::kGnssPseudorange);
+  unused(config_.use_mag, Aid::kMagnetometer);
 }
 
 }  // namespace fusion::ins

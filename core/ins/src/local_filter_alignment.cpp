@@ -47,7 +47,7 @@ void LocalFilter::publishMarkersUpTo(int64_t t) {
   const int64_t period = config_.publish_period_ns;
   if (t - next_publish_ > kMaxMarkerHoleNs) {
     const int64_t skipped = (t - next_publish_) / period;
-    counter("markers_skipped_time_jump") += skipped;
+    counter(FilterCount::kMarkersSkippedTimeJump) += skipped;
     host_.warn(str("IMU stamps jumped ", seconds(t - next_publish_),
                    " s ahead before alignment (t = ", seconds(next_publish_), " -> ", seconds(t),
                    " s): no \"no estimate\" marker for the ", skipped,

@@ -22,7 +22,7 @@ bool LocalFilter::waitForMaster(int64_t t) {
       early_.erase(early_.begin());
       applyCommand(c);
     } else {
-      ++counter("master_command_missing");
+      ++counter(FilterCount::kMasterCommandMissing);
     }
     return false;
   }
@@ -37,7 +37,7 @@ void LocalFilter::command(const Command& c) {
     host_.info("the master's commands are back (t = " + seconds(t) + " s)");
   }
   if (config_.master_period_ns == 0) {
-    if (c.reset && ++counter("reset_refused_no_fusion_reset_master") <= 5)
+    if (c.reset && ++counter(FilterCount::kResetRefusedNoFusionResetMaster) <= 5)
       host_.warn(str("reset from ", c.source, " for t = ", seconds(t),
                      " s refused: no integration_filter in fusion_reset mode lists this filter in "
                      "the launch file"));
@@ -55,17 +55,17 @@ void LocalFilter::command(const Command& c) {
     early_[t] = c;
     if (early_.size() > kMaxEarlyCommands) {
       early_.erase(early_.begin());
-      ++counter("early_commands_dropped");
+      ++counter(FilterCount::kEarlyCommandsDropped);
     }
     if (awaiting_ != kNone) {  // a command for a later time: none is coming for awaiting_
-      ++counter("master_command_missing");
+      ++counter(FilterCount::kMasterCommandMissing);
       awaiting_ = kNone;
       drain();
     }
     return;
   }
   if (c.reset && awaiting_ == kNone && ekf_.initialized()) {
-    ++counter("reset_refused_not_at_its_time");
+    ++counter(FilterCount::kResetRefusedNotAtItsTime);
     if (++late_logged_ <= 10)
       host_.warn(str("reset for t = ", seconds(t), " s refused: the filter is at t = ",
                      seconds(tl_.stateTime()), " s (it did not wait for that time)"));
@@ -84,7 +84,7 @@ void LocalFilter::presumeMasterDead() {
 void LocalFilter::applyCommand(const Command& c) {
   if (!c.reset) return;
   if (!c.invalid.empty()) {
-    if (++counter("reset_rejected") <= 5)
+    if (++counter(FilterCount::kResetRejected) <= 5)
       host_.warn("fusion reset for t = " + seconds(c.t_ns) + " s refused: " + c.invalid +
                  " (counted as reset_rejected)");
     return;
@@ -95,9 +95,9 @@ void LocalFilter::applyCommand(const Command& c) {
   recordEnd(c.t_ns, false);
   if (st == estimation::Status::kOk) {
     ++resets_;
-    ++counter("fusion_resets");
+    ++counter(FilterCount::kFusionResets);
   } else {
-    ++counter("reset_rejected");
+    ++counter(FilterCount::kResetRejected);
   }
 }
 

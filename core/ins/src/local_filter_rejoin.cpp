@@ -43,7 +43,7 @@ void LocalFilter::tryRejoin() {
   if (!a) {
     // The first ones may be for times before this process's stream began: expected. More than a
     // few: the master lags this filter's stream by more than rejoin_window_s.
-    const int64_t n = ++counter("rejoin_fused_too_old");
+    const int64_t n = ++counter(FilterCount::kRejoinFusedTooOld);
     const std::string what =
         "rejoining: the master's fused estimate for t = " + seconds(e.t_ns) +
         " s is older than the sensor stream kept (from t = " + seconds(rejoin_buf_.front().t_ns) +
@@ -56,11 +56,11 @@ void LocalFilter::tryRejoin() {
   const int64_t t_b = b->t_ns;
   if (ekf_.reset(e.s, e.bg, e.ba, e.P / ekf_.beta()) != estimation::Status::kOk ||
       !tl_.startBetween(a->t_ns, a->imu, t_b, b->imu, e.t_ns)) {
-    ++counter("rejoin_refused");
+    ++counter(FilterCount::kRejoinRefused);
     rejoin_fused_.reset();
     return;
   }
-  ++counter("rejoined_from_master");
+  ++counter(FilterCount::kRejoinedFromMaster);
   host_.info(str("started from the master's fused state at t = ", seconds(e.t_ns),
                  " s (rejoining the running vehicle: x = x_f, P = P_f / beta), catching up to t = ",
                  seconds(rejoin_buf_.back().t_ns), " s"));

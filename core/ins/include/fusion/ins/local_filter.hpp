@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "fusion/gnss/tight_coupling.hpp"
+#include "fusion/ins/filter_status.hpp"
 #include "fusion/nav/aiding_checks.hpp"
 #include "fusion/nav/alignment.hpp"
 #include "fusion/nav/federated.hpp"
@@ -179,7 +180,7 @@ class LocalFilter {
   void onNhc(int64_t t);  // the constraint at its grid time t
   void recordBegin(int64_t t);
   void recordEnd(int64_t t, bool output);
-  void report(int64_t t, const std::string& what, const nav::MeasurementResult& r);
+  void report(int64_t t, Aid aid, const nav::MeasurementResult& r);
   void status(int64_t t, uint8_t status, const std::string& detail,
               const nav::MeasurementResult* r = nullptr) {
     host_.status(t, status, detail, r);
@@ -188,7 +189,8 @@ class LocalFilter {
   void aidingHeard(int64_t t, int k);
   void updateSilentAiding();
   void publish(int64_t t);
-  int64_t& counter(const std::string& n) { return host_.counter(n); }
+  int64_t& counter(FilterCount c) { return host_.counter(filterCountName(c)); }
+  int64_t& counter(Aid a, AidCount c) { return host_.counter(aidCountName(a, c)); }
 
   LocalFilterConfig config_;
   LocalFilterHost& host_;

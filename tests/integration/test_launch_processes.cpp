@@ -3,8 +3,10 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+
 #include <sys/file.h>
 #include <unistd.h>
+#include <filesystem>
 #include <mutex>
 #include <sstream>
 
@@ -138,6 +140,25 @@ TEST_F(LaunchProcesses, KilledNodeIsReportedAndTheRestShutDown) {
 // A node stopped by a SIGTERM that fusion launch did not send (an operator's kill, another
 // program) is not a normal end: the node stops cleanly but says so, and the launch stops the
 // others and exits 1, instead of logging "finished" and exiting 0.
+// A replay run without --idle keeps running after its data (by design: a live source would go
+// on), but says so once, with how to end by itself, instead of sitting there without a word.
+TEST_F(LaunchProcesses, AReplayWithoutIdleSaysWhenItsDataIsThrough) {
+  const std::string out = "/tmp/fusion-test-through-run-" + std::to_string(getpid());
+  Process launch({kFusion, "launch", std::string(FUSION_TEST_LAUNCH_DIR) + "/walk_ubx_gnss.yaml",
+                  "--duration", "12", "--set", "components.recorder.parameters.output_dir=" + out},
+                 logPath("through"));
+  const auto status = launch.wait(60s);
+  ASSERT_TRUE(status.has_value()) << launch.log();
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << launch.log();
+  const std::string log = launch.log();
+  const std::string said = "the data is through (every source of this node ended";
+  const auto at = log.find(said);
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_NE(log.find("give --idle 2 to end by itself", at), std::string::npos) << log;
+  EXPECT_EQ(log.find(said, at + 1), std::string::npos) << "said more than once:\n" << log;
+  std::filesystem::remove_all(out);
+}
+
 TEST_F(LaunchProcesses, ANodeStoppedFromOutsideFailsTheLaunch) {
   Collector<msg::Imu> relayed(probe(), "testcar/imu_relayed");
   Process launch({kFusion, "launch", kTwoNodes, "--duration", "60"}, logPath("outside"));

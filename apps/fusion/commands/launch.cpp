@@ -77,7 +77,8 @@ Command addLaunch(CLI::App& parent) {
                   "acknowledged every sample the node wrote). A node whose drivers have all\n"
                   "ended, whose inputs from other nodes have no writer any more and whose work\n"
                   "is all done finishes at once (after 0.2 s) instead of after S. Use with\n"
-                  "--duration as the upper bound. Default 0: off")
+                  "--duration as the upper bound. Default 0: off (a node whose data is\n"
+                  "through then says so once, after 5 s, and runs on until stopped)")
       ->type_name("S")
       ->check(nonNegative());
   app->footer(

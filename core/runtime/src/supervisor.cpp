@@ -178,6 +178,7 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   auto last_change = t0;
   bool ack_wait_started = false;
   std::optional<Steady::time_point> complete_since;  // Node::complete() without a break
+  bool through_said = false;                         // without --idle: the data's end said once
   auto ack_wait_t0 = t0;
   // Ends that are not the end of the data: printed as problem lines, exit kExitProblems.
   std::vector<std::string> run_problems;
@@ -282,6 +283,21 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
                    " s): that reader, in a process that is behind or gone, may miss them");
           break;
         }
+      }
+    } else if (!through_said) {
+      // Without --idle the node runs until it is stopped (or --duration ends it), also once a
+      // replay's data is through: said once, with how to end by itself, so that a finished run
+      // does not sit there without a word.
+      if (!node.complete() || node.streaming()) {
+        complete_since.reset();
+      } else if (!complete_since) {
+        complete_since = Steady::now();
+      } else if (elapsed(*complete_since) >= kWaitWarnS) {
+        through_said = true;
+        log.warn(
+            "the data is through (every source of this node ended, its work is done), but "
+            "without --idle the launch runs on until it is stopped (Ctrl-C) or its --duration "
+            "ends: give --idle 2 to end by itself when the data is through");
       }
     }
     double wait = idle_s > 0 ? 0.05 : 0.2;

@@ -326,3 +326,46 @@ TEST(TightCoupling, ASatelliteRefusedEpochAfterEpochIsReacquiredOnlyWhenTheOther
     EXPECT_EQ(refused_before, c.reacquired_at < 0 ? 13 : tc.refusals_to_reacquire);
   }
 }
+
+// "In a row" is epoch after epoch: a refused satellite that drops out of one epoch starts its
+// count again, so 9 refusals, a missing epoch and 9 more re-acquire nothing; 10 in a row do.
+TEST(TightCoupling, AMissingEpochRestartsASatellitesRefusalCount) {
+  fg::ConstellationConfig cc;
+  cc.seed = 3;
+  cc.clock_drift_mps = 0;
+  cc.clock_noise = fn::ReceiverClockNoise{1e-6, 1e-9};
+  fg::ConstellationSim sky(cc);
+  fg::SppConfig spp;
+  spp.ionosphere = fg::IonosphereModel::kNone;
+  spp.troposphere = fg::TroposphereModel::kNone;
+  spp.ura_in_weights = false;
+  spp.raim = false;
+  const auto truth = fn::wgs84::fromDegrees(40.0, -105.0, 1600.0);
+  const Eigen::Vector3d r_e = fn::wgs84::geodeticToEcef(truth);
+  fn::InsEkfConfig fc;
+  fc.initial = {1.0, 0.1, 0.005, 0.02, 5e-4, 0.05};
+  fn::InsEkf f(fc);
+  f.initialize(fn::InsState{truth, Vec3::Zero(), Eigen::Quaterniond::Identity()}, Vec3::Zero(),
+               Vec3::Zero());
+  fg::TightCouplingConfig tc;
+  tc.clock_noise = cc.clock_noise;
+  tc.use_range_rates = false;
+  fg::RangeRefusals refusals;
+  int reacquired_at = -1;
+  for (int k = 0; k < 31; ++k) {
+    const fg::ObsEpoch e = sky.measure(1.0 * k, r_e, Eigen::Vector3d::Zero(), 4);
+    const fg::SppSolution sol = fg::solveSpp(e, sky.navigation(), spp, r_e);
+    ASSERT_TRUE(sol.valid) << sol.problem;
+    auto obs = fg::observationsFromSpp(sol, cc.range_rate_sigma_mps);
+    ASSERT_EQ(obs.size(), 4u);
+    for (auto& o : obs)
+      o.pseudorange_variance_m2 = cc.code_sigma_m * cc.code_sigma_m;
+    if (k > 0) obs[0].pseudorange_m += 40.0;  // epochs 1..9 and 11..: one satellite 40 m off
+    if (k == 10) obs.erase(obs.begin());      // epoch 10: that satellite missing
+    const auto r = fg::fuseRanges(f, obs, tc, &refusals);
+    if (!r.reacquired.empty() && reacquired_at < 0) reacquired_at = k;
+  }
+  // Refused at 1..9 (9 in a row), missing at 10, refused at 11..20 (10 in a row): re-acquired
+  // at 21, not at 11.
+  EXPECT_EQ(reacquired_at, 21);
+}

@@ -145,6 +145,20 @@ TightCouplingResult fuseRanges(nav::InsEkf& f, const std::vector<RangeObservatio
     }
     use.push_back(&o);
   }
+  // "In a row" means epoch after epoch: a satellite missing from this epoch (or its range rate)
+  // starts its count again when it comes back.
+  if (refusals) {
+    auto prune = [&](std::map<int, int>& m, bool rate) {
+      for (auto it = m.begin(); it != m.end();) {
+        const bool here = std::any_of(use.begin(), use.end(), [&](const RangeObservation* o) {
+          return o->prn == it->first && (!rate || std::isfinite(o->range_rate_mps));
+        });
+        it = here ? std::next(it) : m.erase(it);
+      }
+    };
+    prune(refusals->pseudorange, false);
+    prune(refusals->range_rate, true);
+  }
   if (use.empty()) return res;
   // The clock: started from the residuals against the INS, or re-started on a common jump.
   {

@@ -4,8 +4,10 @@
 # magnetometer 50 Hz. A harness that prints figures, never a test (shared, noisy machines):
 #
 #   bench/bench_vehicle.sh [--build DIR] [--seconds S] [--domain D] [--fast-only] [--replay-only]
+#                          [--before DIR] [--runs N]
 #
-# --fast-only runs cases 3 and 4 alone (a few minutes less); --replay-only case 4 alone.
+# --fast-only runs cases 3 and 4 alone (a few minutes less); --replay-only case 4 alone;
+# --before DIR (a build of an earlier commit) runs case 5 alone, N times (default 3).
 #
 #   1. one process at real time: the steady-state CPU share of one core of the simulated sensors,
 #      the synchronizer, the filters (two locals, master, centralized, nav_now) and the
@@ -26,6 +28,11 @@
 #      the peak memory of the largest process (GNU time, when installed), and whether every
 #      output file of the four-process run is byte-identical to the one-process run's (the
 #      health files without their CPU column).
+#   5. (--before) the 1 kHz vehicle replayed as fast as possible in one process (demo.yaml) and in
+#      four (demo_nodes.yaml), by this build and by the one before, alternately, N runs each: the
+#      whole wall time from start to exit, x real time, CPU, and whether every output file is
+#      byte-identical to the one-process run of the build before (health files without their CPU
+#      column).
 # CPU is user + system time of the launch and every node process it waited for (bash `times`
 # of the children). S (--seconds, default 60) is the length of the long real-time runs.
 # Each case also prints the estimators' own callback CPU (`fusion evaluate`, cpu_ms/s).
@@ -38,6 +45,8 @@ build=$here/build
 seconds=60
 fast_only=0
 replay_only=0
+before=""
+runs=3
 domain=${FUSION_DOMAIN_ID:-91}
 while [ $# -gt 0 ]; do
   case $1 in
@@ -46,6 +55,8 @@ while [ $# -gt 0 ]; do
     --domain) domain=$2; shift 2 ;;
     --fast-only) fast_only=1; shift ;;
     --replay-only) replay_only=1; fast_only=1; shift ;;
+    --before) before=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
     -h|--help) sed -n 2,26p "$0"; exit 0 ;;
     *) echo "bench_vehicle: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
@@ -118,6 +129,42 @@ part() {  # the components of node `vehicle`, the others in node `parked` (no sp
     --set components.mag.parameters.match_timeout_s=0 \
     --set components.gnss.parameters.match_timeout_s=0
 }
+if [ -n "$before" ]; then
+  [ -x "$before/bin/fusion" ] || { echo "bench_vehicle: $before/bin/fusion not found" >&2; exit 2; }
+  # same FILE BUILD NAME: the 1 kHz replay of FILE by BUILD -> "wall cpu", the run in $work/NAME
+  same() {
+    local differ="" n=0
+    for f in "$work/$1/run"/*.csv; do
+      local b
+      b=$(basename "$f")
+      if [[ $b == health_* ]]; then
+        cmp -s <(awk -F, '{NF--; print}' OFS=, "$f") <(awk -F, '{NF--; print}' OFS=, "$work/$2/run/$b") || differ+=" $b"
+      else
+        cmp -s "$f" "$work/$2/run/$b" || differ+=" $b"
+      fi
+      n=$((n + 1))
+    done
+    [ -z "$differ" ] && echo "identical ($n files)" || echo "DIFFERENT:$differ"
+  }
+  echo "5. the 1 kHz vehicle, replay as fast as possible, the whole launch; $runs runs of each, alternately"
+  printf "   %-34s %8s %12s %8s  %s\n" "" "wall [s]" "x real time" "CPU [s]" "output vs the build before, one process"
+  for i in $(seq 1 "$runs"); do
+    for b in before now; do
+      dir=$([ $b = before ] && echo "$before" || echo "$build")
+      # Each build with its own launch files (the source tree it was configured from).
+      src=$(sed -n 's/^CMAKE_HOME_DIRECTORY:INTERNAL=//p' "$dir/CMakeCache.txt")
+      for layout in demo demo_nodes; do
+        name=$b-$layout-$i
+        read -r wall cpu < <(fusion="$dir/bin/fusion" run "$name" "$src/launch_configs/$layout.yaml" 0 600)
+        verdict=$(same before-demo-1 "$name")
+        printf "   %-34s %8.2f %11.0fx %8.2f  %s\n" "$b, $( [ $layout = demo ] && echo 1 || echo 4 ) process(es), run $i" \
+          "$wall" "$(calc "$data_s / $wall")" "$cpu" "$verdict"
+      done
+    done
+  done
+  exit 0
+fi
+
 if [ "$fast_only" = 0 ]; then
 echo "1. one process at real time (steady state, from runs of 5 s and $((5 + seconds)) s)"
 # shellcheck disable=SC2046

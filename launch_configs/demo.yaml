@@ -32,5 +32,9 @@ components:
   # nav_now publishes at the IMU's 100 Hz: recorded (and scored) at 10 Hz, 4 MB instead of 42.
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo,
              record_period_s: {now/nav: 0.1}}}
+# One process: its executor's two threads run the three filters, the master and nav_now on two
+# cores (each component on one at a time); the recorder runs on the node's background thread.
 nodes:
-  vehicle: {components: [imu, mag, gnss, sync, local_gnss, local_mag, master, centralized, now, recorder]}
+  vehicle: {threads: 2,
+            components: [imu, mag, gnss, sync, local_gnss, local_mag, master, centralized, now,
+                         recorder]}

@@ -23,6 +23,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <thread>
 
 #include "../common/log_rows.hpp"
 #include "../common/mcap_log.hpp"
@@ -47,6 +48,9 @@ using namespace logrows;   // NOLINT: the sensor-log rows
 class Recorder : public runtime::Component {
  public:
   static ComponentSpec describe() { return recorder::describe(); }
+  ~Recorder() override {
+    if (truth_.joinable()) truth_.join();  // a node whose start failed never called stop()
+  }
 
   void configure() override {
     const auto& p = params();
@@ -66,10 +70,22 @@ class Recorder : public runtime::Component {
       if (!f) throw std::runtime_error("cannot write " + (dir_ / "launch.yaml").string());
     }
     std::vector<std::filesystem::path> files = {dir_ / "launch.yaml"};  // what this run wrote
-    if (const std::string w =
-            writeSimulationFiles(launchConfig(), dir_, p.getDouble("truth_rate_hz"), &files);
+    std::function<void()> truth;
+    if (const std::string w = writeSimulationFiles(launchConfig(), dir_,
+                                                   p.getDouble("truth_rate_hz"), &files, &truth);
         !w.empty())
       log().warn(w);
+    // truth.csv is written beside the run, on a thread of its own (it simulates the IMU stream
+    // once more): the run does not wait for it to start; stop() waits for it.
+    if (truth)
+      truth_ = std::thread([this, job = std::move(truth)] {
+        try {
+          job();
+        } catch (const std::exception& e) {
+          truth_error_ = e.what();
+        }
+      });
+    recorded_ = &counter("recorded");
     const std::string format = p.getString("format");
     csv_ = format != "mcap";
     if (format != "csv") {
@@ -130,6 +146,13 @@ class Recorder : public runtime::Component {
     }
     report();
     flush();
+    if (truth_.joinable()) {
+      truth_.join();
+      if (!truth_error_.empty())
+        setProblem("truth", "truth.csv is incomplete: " + truth_error_);
+      else if (mcap_)
+        mcap_->attach("truth.csv", "text/csv", readText(dir_ / "truth.csv"));
+    }
     if (mcap_) {
       try {
         const auto st = mcap_->close();
@@ -355,7 +378,7 @@ class Recorder : public runtime::Component {
   void write(CsvWriter& w, int64_t t, const std::vector<double>& v) {
     try {
       w.write(t, v);
-      ++counter("recorded");
+      ++*recorded_;
     } catch (const std::invalid_argument& e) {  // time going backwards on an unsynchronized topic
       ++counter("dropped_out_of_order");
       if (++warned_ <= 10) log().warn("not recorded: ", e.what());
@@ -450,6 +473,9 @@ class Recorder : public runtime::Component {
   std::map<std::string, int32_t> lost_;  // topic -> samples lost on the way
   bool ran_ = false;
   int streams_ = 0, warned_ = 0;
+  std::thread truth_;  // writes truth.csv (configure starts it, stop joins it)
+  std::string truth_error_;
+  int64_t* recorded_ = nullptr;  // the counter "recorded" (looked up once, not per row)
 };
 
 }  // namespace

@@ -30,8 +30,8 @@ void writeTruth(const scenario::Scenario& sc, double rate_hz, const std::filesys
 // Every simulated component's scenario goes into the run folder, with its injected faults and
 // outages in faults.csv (t_ns, end_ns, sensor, kind, detail) and its truth in truth.csv.
 std::string writeSimulationFiles(const runtime::LaunchConfig& cfg, const std::filesystem::path& dir,
-                                 double truth_rate_hz,
-                                 std::vector<std::filesystem::path>* written) {
+                                 double truth_rate_hz, std::vector<std::filesystem::path>* written,
+                                 std::function<void()>* truth) {
   std::vector<std::string> seen;
   std::vector<runlog::FaultRecord> faults;
   for (const auto& [inst, cc] : cfg.components) {
@@ -50,10 +50,8 @@ std::string writeSimulationFiles(const runtime::LaunchConfig& cfg, const std::fi
           sim::GnssSim(sc.trajectory, sc.gnss).faults()})
       for (const auto& e : v)
         faults.push_back({e.start_ns, e.end_ns, e.sensor, e.kind, e.detail});
-    if (seen.size() == 1 && truth_rate_hz > 0) {
-      writeTruth(sc, truth_rate_hz, dir);
-      written->push_back(dir / "truth.csv");
-    }
+    if (seen.size() == 1 && truth_rate_hz > 0)
+      *truth = [sc, truth_rate_hz, dir] { writeTruth(sc, truth_rate_hz, dir); };
   }
   if (seen.empty()) return "";
   runlog::writeFaults((dir / "faults.csv").string(), std::move(faults));

@@ -127,6 +127,7 @@ ComponentSpec describe() {
       }
     return problems;
   };
+  s.background = true;  // records only: beside the estimators, woken every few ms
   return s;
 }
 

@@ -95,6 +95,7 @@ class Synchronizer : public runtime::Component {
   // source; the aligner's (waiting for an interpolation partner) only by data or at stop().
   bool settled() const override { return settled_.load(std::memory_order_relaxed); }
   void stop() override {
+    if (ran_) send();  // a burst's batch cut short by the stop
     report();
     if (!ran_) return;
     // A lossless source lost samples: the run's output depended on timing.
@@ -179,17 +180,22 @@ class Synchronizer : public runtime::Component {
                      ? "far future (more than max_future_s ahead of the other streams)"
                      : "backwards (its clock jumped back)");
     }
-    release();
+    // More input queued behind this sample (a burst: a replay, or samples that arrived
+    // together): what it releases waits for the burst's end, one message instead of one per
+    // sample. The last input of a burst sends, so nothing waits longer than its burst.
+    release(/*hold=*/callbacksQueued() > 0);
   }
 
   // What one release gives goes out together: in batches of at most batch_max samples, one
-  // message each (a message that crosses processes costs its readers a wake-up).
-  void release() {
+  // message each (a message that crosses processes costs its readers a wake-up); held, the
+  // samples stay in the batch until a release that is not (or the batch is full).
+  void release(bool hold = false) {
     for (auto& item : merger_->release(clock().now_ns()))
       for (auto& a : aligner_->push(item.t_ns, item.source, std::move(item.value)))
         emit(a);
-    send();
-    settled_.store(merger_->pending() == 0 && merger_->heldJumps() == 0, std::memory_order_relaxed);
+    if (!hold) send();
+    settled_.store(merger_->pending() == 0 && merger_->heldJumps() == 0 && batch_.samples().empty(),
+                   std::memory_order_relaxed);
   }
 
   void emit(time::Aligner<msg::SyncedSample>::Sample& a) {
@@ -214,9 +220,8 @@ class Synchronizer : public runtime::Component {
 
   void send() {
     if (batch_.samples().empty()) return;
-    const auto n = batch_.samples().size();
     batch_.header().stamp_ns(batch_.samples().back().header().stamp_ns());
-    out_.publish(batch_, static_cast<int>(n));
+    out_.publish(batch_);
     ++counter("batches");
     batch_.samples().clear();
   }

@@ -107,14 +107,14 @@ ComponentSpec describe() {
       ParamSpec::Int("batch_max", 128)
           .range(1, 4096)
           .doc("most samples in one output message: the samples one release of the merger "
-               "gives (the sources' data up to the slowest one's newest sample) go out in one "
-               "message, or in several of this size. 1: a message per sample (each costs a "
-               "reader in another process a wake-up)"),
+               "gives (the sources' data up to the slowest one's newest sample), and those of "
+               "the inputs queued behind it (a burst), go out in one message, or in several of "
+               "this size. 1: a message per sample (each costs a reader a wake-up, or a task)"),
       ParamSpec::String("flow_control", "auto")
           .oneOf({"auto", "true", "false"})
           .doc("output back-pressure: wait for the consumers' acknowledgments every 500 "
-               "samples, or every half the output topic's history depth in messages if that "
-               "comes first (replay as fast as possible, lossless, without overrunning a slow "
+               "messages, or every half the output topic's history depth if that is fewer "
+               "(replay as fast as possible, lossless, without overrunning a slow "
                "consumer in any process); auto: when a source is lossless (a data-paced "
                "replay, see `lossless`)"),
   };

@@ -56,6 +56,9 @@ fusion_integration_test(test_nav_now TIMEOUT 300)
 # ReaderFlow on a real domain: a reliable reader pauses losslessly, a best-effort one drops and
 # counts.
 fusion_integration_test(test_reader_flow TIMEOUT 60 LIBS fusion::runtime)
+# In-process delivery: readers of the writer's own participant are handed each sample without
+# DDS, readers elsewhere get it through DDS, each exactly once; late readers get the history.
+fusion_integration_test(test_in_process TIMEOUT 60 LIBS fusion::runtime)
 # The locators a participant announces: shared memory beside loopback UDP when it is on, UDP only
 # when it is off.
 fusion_integration_test(test_transport TIMEOUT 60 LIBS fusion::runtime)

@@ -1,6 +1,8 @@
 // How a reader's samples flow on when its component cannot take them (ReaderFlow,
 // participant.hpp), on a real DDS domain: a reliable reader pauses and loses nothing, in order; a
 // best-effort one drops what it cannot take, each drop counted, and never holds its writer back.
+// The writers are on a second participant (another process's, as Fast DDS sees it): a writer of
+// the reader's own participant hands it its samples directly, without DDS (participant.hpp).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -22,6 +24,10 @@ namespace {
 
 Participant& participant() {
   static Participant p(fusion::test::testDomain(), TransportConfig{}, "test-reader-flow");
+  return p;
+}
+Participant& elsewhere() {  // the writers' participant
+  static Participant p(fusion::test::testDomain(), TransportConfig{}, "test-reader-flow-writer");
   return p;
 }
 
@@ -61,7 +67,7 @@ TEST(ReaderFlow, AReliableReaderPausesWhenRefusedAndResumesWithEverySampleInOrde
   auto reader = participant().createReader(
       "flow_reliable", WireTraits<msg::Imu>::name, qos, [&](SampleHandle s) { got.add(s); }, {},
       ReaderFlow{[&] { return open.load(); }, [&] { ++pauses; }, {}});
-  auto writer = participant().createWriter("flow_reliable", WireTraits<msg::Imu>::name, qos);
+  auto writer = elsewhere().createWriter("flow_reliable", WireTraits<msg::Imu>::name, qos);
   ASSERT_TRUE(waitUntil([&] { return writer->matchedReaders() == 1; }));
 
   constexpr int kN = 60;  // below the depth: the paused reader's history holds them all
@@ -99,7 +105,7 @@ TEST(ReaderFlow, ABestEffortReaderDropsAndCountsWhatItCannotTakeAndNeverPauses) 
   auto reader = participant().createReader(
       "flow_best_effort", WireTraits<msg::Imu>::name, qos, [&](SampleHandle s) { got.add(s); }, {},
       ReaderFlow{[&] { return open.load(); }, [&] { ++pauses; }, [&] { ++dropped; }});
-  auto writer = participant().createWriter("flow_best_effort", WireTraits<msg::Imu>::name, qos);
+  auto writer = elsewhere().createWriter("flow_best_effort", WireTraits<msg::Imu>::name, qos);
   ASSERT_TRUE(waitUntil([&] { return writer->matchedReaders() == 1; }));
 
   // Refused: every sample is taken and dropped, one count each (more than the history depth:

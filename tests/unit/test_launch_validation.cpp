@@ -126,7 +126,7 @@ TEST(LaunchValidation, TableOfBrokenFiles) {
         "car.yaml:6:5: components.t.paramters: unknown key (allowed: type, parameters, topics, "
         "heartbeat_period_s, queue_limit)",
         "car.yaml:15:5: nodes.b.host: unknown key (allowed: components, respawn, max_respawns, "
-        "transport)"}},
+        "threads, transport)"}},
       {"wrong types and ranges",
        replace(replace(kValid, "vehicle: car\n", "vehicle: Car-1\ndomain: abc\nlog_level: loud\n"),
                "      rate_hz: 20\n",

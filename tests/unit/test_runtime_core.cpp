@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 #include <time.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -15,6 +17,7 @@
 #include "fusion/runtime/participant.hpp"
 #include "fusion/runtime/schema.hpp"
 #include "fusion/runtime/strand.hpp"
+#include "fusion/runtime/task.hpp"
 #include "fusion/runtime/timer.hpp"
 
 using namespace fusion::runtime;
@@ -259,6 +262,97 @@ TEST(WorkerStrand, EachStrandIsChargedTheCpuTimeOfItsOwnTasks) {
   EXPECT_LT(idle.cpuSeconds(), busy.cpuSeconds() / 5);
   busy.close();
   idle.close();
+}
+
+// A task holds small callables inline and large ones on the heap; either way it runs once per
+// call, moves without copying what it captured, and destroys that exactly once.
+TEST(Task, SmallAndLargeCallablesRunMoveAndAreDestroyedOnce) {
+  struct Counted {
+    int* alive;
+    explicit Counted(int* a) : alive(a) { ++*alive; }
+    Counted(Counted&& o) noexcept : alive(o.alive) { ++*alive; }
+    Counted(const Counted&) = delete;
+    ~Counted() { --*alive; }
+  };
+  int alive = 0, calls = 0;
+  {
+    auto token = std::make_shared<Counted>(&alive);
+    Task small([token, &calls] { ++calls; });
+    std::array<char, 200> big_payload{};
+    big_payload[0] = 1;
+    Task big([c = Counted(&alive), big_payload, &calls] { calls += big_payload[0]; });
+    token.reset();
+    EXPECT_EQ(alive, 2);  // the shared one held by `small`, the one inside `big`
+    Task moved_small = std::move(small);
+    Task moved_big = std::move(big);
+    EXPECT_FALSE(small);
+    EXPECT_FALSE(big);
+    EXPECT_EQ(alive, 2) << "a move copied or lost a capture";
+    moved_small();
+    moved_big();
+    moved_big();
+    EXPECT_EQ(calls, 3);
+    moved_big = nullptr;
+    EXPECT_EQ(alive, 1);
+  }
+  EXPECT_EQ(alive, 0) << "a capture outlived its task";
+}
+
+// An executor of two threads runs two strands at once (a task of one waits for a task of the
+// other, which only a second thread can run), and never one strand's tasks two at a time.
+TEST(WorkerStrand, AnExecutorOfTwoThreadsRunsTwoStrandsAtOnceEachOneAtATime) {
+  Executor executor("pool", 2);
+  ASSERT_EQ(executor.threads(), 2);
+  Strand a({}, StrandOptions{false, 0, "a", &executor});
+  Strand b({}, StrandOptions{false, 0, "b", &executor});
+  std::atomic<bool> b_ran{false}, a_saw_b{false};
+  std::atomic<int> inside_b{0}, overlaps{0};
+  a.post([&] {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!b_ran.load() && std::chrono::steady_clock::now() < end)
+      std::this_thread::yield();
+    a_saw_b = b_ran.load();
+  });
+  // A backlog (more ready than awake) wakes the second thread: post b's tasks after a runs.
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (int i = 0; i < 200; ++i)
+    b.post([&] {
+      if (inside_b.fetch_add(1) != 0) ++overlaps;
+      b_ran = true;
+      inside_b.fetch_sub(1);
+    });
+  a.sync();
+  b.sync();
+  EXPECT_TRUE(a_saw_b.load()) << "the second thread never ran b while a's task waited";
+  EXPECT_EQ(overlaps.load(), 0) << "two of b's tasks ran at once";
+  a.close();
+  b.close();
+}
+
+// A background executor (poll_ns) is not woken by each post, yet runs every task in order
+// within its poll period, and at once when a queue is half full.
+TEST(WorkerStrand, ABackgroundExecutorRunsEveryTaskInOrderWithinItsPoll) {
+  Executor executor("background", 1, 2'000'000);
+  Strand sink({}, StrandOptions{false, 100, "sink", &executor});
+  std::vector<int> got;
+  for (int round = 0; round < 3; ++round) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < 10; ++i)
+      sink.post([&got, v = round * 10 + i] { got.push_back(v); });
+    sink.sync();
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(2));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // it sleeps until woken now
+  }
+  for (int i = 0; i < 3000; ++i) {  // past half the limit, again and again
+    BackpressureScope scope;
+    sink.post([&got, i] { got.push_back(30 + i); });
+  }
+  sink.sync();
+  ASSERT_EQ(got.size(), 3030u);
+  for (int i = 0; i < 3030; ++i)
+    ASSERT_EQ(got[static_cast<std::size_t>(i)], i);
+  EXPECT_EQ(sink.stalls(), 0);
+  sink.close();
 }
 
 TEST(TimerService, SampleClockTicksOnAWorkerStrandHaveRunWhenPollReturns) {

@@ -67,6 +67,10 @@ void Component::setHealth(HealthStatus s, std::string m) {
 int64_t& Component::counter(const std::string& n) {
   return host_->counter(n);
 }
+std::size_t Component::callbacksQueued() const {
+  return host_->callbacksQueued();
+}
+
 double Component::cpuSeconds() const {
   return host_->cpuSeconds();
 }

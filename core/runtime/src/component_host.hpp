@@ -372,6 +372,7 @@ class ComponentHost {
   }
   int64_t& counter(const std::string& name) { return counters_[name]; }
   double cpuSeconds() const { return strand_.cpuSeconds(); }
+  std::size_t callbacksQueued() const { return strand_.queued(); }
   void setHealth(HealthStatus s, std::string m) {
     status_ = s;
     message_ = std::move(m);

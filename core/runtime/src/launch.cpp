@@ -157,7 +157,8 @@ std::string LaunchConfig::describe() const {
   }
   for (const auto& n : nodes) {
     os << "node " << n.name
-       << (n.respawn ? " (respawn, max " + std::to_string(n.max_respawns) + ")" : "");
+       << (n.respawn ? " (respawn, max " + std::to_string(n.max_respawns) + ")" : "")
+       << (n.threads > 1 ? " threads " + std::to_string(n.threads) : "");
     if (!(n.transport.interfaces == transport.interfaces &&
           n.transport.initial_peers == transport.initial_peers &&
           n.transport.shared_memory == transport.shared_memory &&

@@ -1,4 +1,4 @@
-// The launch file's nodes (processes): their components, respawn and transport; every
+// The launch file's nodes (processes): their components, respawn, threads and transport; every
 // component placed in exactly one.
 #include "launch_detail.hpp"
 
@@ -19,7 +19,8 @@ void parseNodes(Ctx& c, YAML::Node& root, LaunchConfig& cfg) {
         continue;
       }
       const YAML::Node n = kv.second;
-      if (!c.map(n, path, {"components", "respawn", "max_respawns", "transport"})) continue;
+      if (!c.map(n, path, {"components", "respawn", "max_respawns", "threads", "transport"}))
+        continue;
       NodeConfig nc;
       nc.name = nname;
       nc.transport = cfg.transport;
@@ -50,6 +51,10 @@ void parseNodes(Ctx& c, YAML::Node& root, LaunchConfig& cfg) {
           if (c.inRange(n["max_respawns"], path + ".max_respawns", static_cast<double>(*v), 0, 1000,
                         ""))
             nc.max_respawns = static_cast<int>(*v);
+      if (n["threads"])
+        if (auto v = c.integer(n["threads"], path + ".threads"))
+          if (c.inRange(n["threads"], path + ".threads", static_cast<double>(*v), 1, 64, ""))
+            nc.threads = static_cast<int>(*v);
       if (n["transport"]) parseTransport(c, n["transport"], path + ".transport", nc.transport);
       cfg.nodes.push_back(std::move(nc));
     }

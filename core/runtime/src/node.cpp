@@ -12,6 +12,11 @@
 
 namespace fusion::runtime {
 
+namespace {
+// How long the background thread naps between looks at its sinks' queues (strand.hpp).
+constexpr int64_t kBackgroundPollNs = 2'000'000;
+}  // namespace
+
 Node::Node(LaunchConfig config, std::string node_name, NodeOptions options)
     : config_(std::move(config)),
       name_(std::move(node_name)),
@@ -38,12 +43,22 @@ void Node::start() {
   participant_ =
       std::make_unique<Participant>(config_.domain, nc.transport, config_.vehicle + "/" + name_);
   timers_ = std::make_unique<TimerService>(*clock_);
-  executor_ = std::make_unique<Executor>(config_.vehicle + "/" + name_);
+  executor_ = std::make_unique<Executor>(config_.vehicle + "/" + name_, nc.threads);
   started_ = true;
   for (const auto& instance : nc.components) {
-    hosts_.push_back(std::make_unique<ComponentHost>(config_.components.at(instance), config_,
-                                                     name_, *participant_, *timers_, *executor_,
-                                                     *clock_, activity_, rejoin_));
+    // A sink runs on the node's background thread, which naps kBackgroundPollNs between
+    // looks: the estimators' thread never runs it, and it is not woken once per sample.
+    const ComponentConfig& cc = config_.components.at(instance);
+    const ComponentSpec* spec = ComponentRegistry::instance().find(cc.type);
+    Executor* ex = executor_.get();
+    if (spec && spec->background) {
+      if (!background_)
+        background_ = std::make_unique<Executor>(config_.vehicle + "/" + name_ + "/background", 1,
+                                                 kBackgroundPollNs);
+      ex = background_.get();
+    }
+    hosts_.push_back(std::make_unique<ComponentHost>(cc, config_, name_, *participant_, *timers_,
+                                                     *ex, *clock_, activity_, rejoin_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();
@@ -123,6 +138,7 @@ void Node::stop() {
   stopComponents();
   hosts_.clear();  // readers, writers and components go before the participant
   ros_discovery_.reset();
+  background_.reset();
   executor_.reset();
   timers_.reset();
   participant_.reset();
@@ -139,6 +155,7 @@ void Node::abandon() {
     (void)h.release();
   hosts_.clear();
   (void)executor_.release();
+  (void)background_.release();
   (void)timers_.release();
   (void)ros_discovery_.release();
   (void)participant_.release();
@@ -173,14 +190,17 @@ Node::Inputs Node::inputs() const {
   return in;
 }
 
-void Node::closeFinished() {
+int Node::closeFinished() {
+  int n = 0;
   for (auto& h : hosts_)
     if (h->finished()) {
       h->log().info(
           "its inputs ended and its work is done: its writers are closed, its end "
           "travels on");
       h->closeWriters();
+      ++n;
     }
+  return n;
 }
 
 bool Node::hasFiniteSourceStreaming() const {

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <deque>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -86,6 +87,29 @@ void applyCommon(Q& q, const QosSettings& s) {
     q.liveliness().announcement_period = toDuration(s.liveliness_lease_ns / 3);
 }
 
+// A reader of this participant as its writers see it (in-process delivery,
+// participant_endpoints.cpp): `deliver` hands it a sample without a serialized payload. `direct` is
+// false for a reader that must take every sample through DDS (transient local, or with a deadline
+// to be fed).
+struct LocalReader {
+  std::mutex mutex;  // held while delivering; the reader closes it before it goes
+  bool open = true;
+  bool direct = true;  // set before it is registered, constant afterwards
+  std::function<void(SampleHandle)> deliver;
+  void operator()(const SampleHandle& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (open) deliver(s);
+  }
+};
+
+// Samples within one process need no serialization, no DDS history and no take: a writer hands
+// each reader of its own participant a copy (one for all of them, shared and const) and writes to
+// DDS only when a reader elsewhere (another process, or one that must take through DDS) is
+// matched. Not with a deadline: DDS counts it by its own writes and takes.
+inline bool directInProcess(const QosSettings& q) {
+  return q.deadline_ns == 0;
+}
+
 }  // namespace participant_detail
 
 struct Participant::Impl : public fdds::DomainParticipantListener {
@@ -126,6 +150,22 @@ struct Participant::Impl : public fdds::DomainParticipantListener {
     auto it = types.find(type_name);
     return it == types.end() ? 0 : it->second->m_typeSize;
   }
+
+  // In-process delivery (participant_detail::LocalReader): this participant's readers by GUID,
+  // and the writers that deliver to them directly (whose DDS samples those readers leave).
+  std::mutex local_mutex;
+  std::map<Guid, std::shared_ptr<participant_detail::LocalReader>> local_readers;
+  std::set<std::pair<Guid, Guid>> direct_pairs;  // (writer, reader) delivered in-process
+  std::shared_ptr<participant_detail::LocalReader> localReader(const Guid& g) {
+    std::lock_guard<std::mutex> lock(local_mutex);
+    auto it = local_readers.find(g);
+    return it == local_readers.end() ? nullptr : it->second;
+  }
+  bool deliversDirectly(const Guid& writer, const Guid& reader) {
+    std::lock_guard<std::mutex> lock(local_mutex);
+    return direct_pairs.count({writer, reader}) > 0;
+  }
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;  // this participant's (set once, at creation)
 
   std::function<void(const std::string&)> dropped;  // guarded by discovery_mutex
   std::atomic<int> dropped_count{0};

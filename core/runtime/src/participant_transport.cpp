@@ -190,6 +190,7 @@ Participant::Participant(int domain_id, const TransportConfig& transport, const 
                               transport.security.certificate + ", " +
                               transport.security.permissions + ")"
                         : " (check the transport addresses)"));
+  impl_->prefix = impl_->participant->guid().guidPrefix;
   impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!impl_->publisher || !impl_->subscriber) {

@@ -21,7 +21,9 @@ constexpr auto kStallLimit = std::chrono::seconds(10);
 // Tasks an executor runs of one strand before it turns to the next ready one: enough to keep
 // the thread on one component's code a while, few enough that a latency-critical component
 // (nav_now) beside a busy one waits at most a few tasks.
-constexpr int kBatch = 16;
+constexpr std::size_t kBatch = 16;
+// A background executor's (sinks, woken every few ms): what came meanwhile, in one go.
+constexpr std::size_t kBackgroundBatch = 512;
 
 int64_t threadCpuNs() {
   timespec ts{};
@@ -33,8 +35,13 @@ int64_t threadCpuNs() {
 
 // ---- Executor ----
 
-Executor::Executor(std::string name) : name_(std::move(name)) {
-  thread_ = std::thread([this] { run(); });
+Executor::Executor(std::string name, int threads, int64_t poll_ns)
+    : poll_ns_(std::max<int64_t>(0, poll_ns)), name_(std::move(name)) {
+  const int n = std::max(1, threads);
+  std::lock_guard<std::mutex> lock(mutex_);
+  awake_ = n;  // each counts itself out when it first waits
+  for (int i = 0; i < n; ++i)
+    threads_.emplace_back([this] { run(); });
 }
 
 Executor::~Executor() {
@@ -44,14 +51,25 @@ Executor::~Executor() {
     ready_.clear();
   }
   wake_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  for (auto& t : threads_)
+    if (t.joinable()) t.join();
 }
 
 void Executor::schedule(Strand* s) {
+  bool wake;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return;
     ready_.push_back(s);
+    wake = poll_ns_ > 0 ? deep_ > 0 : awake_ == 0 || backlog();
+  }
+  if (wake) wake_.notify_one();
+}
+
+void Executor::nudge() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (sleeping_ == 0) return;
   }
   wake_.notify_one();
 }
@@ -59,8 +77,9 @@ void Executor::schedule(Strand* s) {
 void Executor::unschedule(Strand* s) {
   std::unique_lock<std::mutex> lock(mutex_);
   ready_.erase(std::remove(ready_.begin(), ready_.end(), s), ready_.end());
-  if (tl_executor == this) return;  // from one of its own tasks: s is not the running one
-  idle_.wait(lock, [&] { return current_ != s; });
+  if (tl_executor == this && tl_running == s) return;  // from its own task: it is running
+  idle_.wait(lock,
+             [&] { return std::find(running_.begin(), running_.end(), s) == running_.end(); });
 }
 
 void Executor::run() {
@@ -70,22 +89,39 @@ void Executor::run() {
   // few instructions between batches are added to it).
   int64_t cpu_last = threadCpuNs();
   std::unique_lock<std::mutex> lock(mutex_);
+  bool napped = false;  // the last nap found nothing: sleep until woken
   for (;;) {
-    wake_.wait(lock, [this] { return stopping_ || !ready_.empty(); });
+    while (!stopping_ && ready_.empty()) {
+      --awake_;
+      ++sleeping_;
+      if (poll_ns_ > 0 && !napped) {
+        wake_.wait_for(lock, std::chrono::nanoseconds(poll_ns_));
+        napped = ready_.empty();
+      } else {
+        ++deep_;
+        wake_.wait(lock);
+        --deep_;
+        napped = false;
+      }
+      --sleeping_;
+      ++awake_;
+    }
     if (stopping_) break;
     Strand* s = ready_.front();
     ready_.pop_front();
-    current_ = s;
+    running_.push_back(s);
+    if (backlog()) wake_.notify_one();  // more ready than the others awake will take
     lock.unlock();
     const bool more = s->runBatch();
     const int64_t cpu = threadCpuNs();
     s->cpu_ns_.fetch_add(cpu - cpu_last, std::memory_order_relaxed);
     cpu_last = cpu;
     lock.lock();
-    current_ = nullptr;
+    running_.erase(std::find(running_.begin(), running_.end(), s));
     if (more) ready_.push_back(s);
     idle_.notify_all();
   }
+  --awake_;
 }
 
 // ---- Strand ----
@@ -119,9 +155,11 @@ bool Strand::post(Task task) {
   ++posted_;
   const bool schedule = !held_ && !scheduled_;
   if (schedule) scheduled_ = true;
-  if (limit_ > 0 && queue_.size() >= limit_) noteFull();
+  if (limit_ > 0 && pending() >= limit_) noteFull();
+  const bool half = limit_ > 0 && pending() == limit_ / 2;
   lock.unlock();
   if (schedule) executor_->schedule(this);
+  if (half && executor_->poll_ns_ > 0) executor_->nudge();
   return true;
 }
 
@@ -132,28 +170,47 @@ void Strand::fail(const char* what) {
 }
 
 bool Strand::runBatch() {
+  // A batch is taken from the queue at once (one lock, not one per task: the lock is what a
+  // poster on another thread contends for) and run unlocked; close() drops what is left of it.
+  const std::size_t max = executor_->poll_ns_ > 0 ? kBackgroundBatch : kBatch;
   std::unique_lock<std::mutex> lock(mutex_);
   running_ = true;
   Strand* outer = tl_running;
   tl_running = this;
-  for (int n = 0; n < kBatch && !queue_.empty() && !closed_ && !held_; ++n) {
-    Task t = std::move(queue_.front());
-    queue_.pop_front();
+  if (!queue_.empty() && !closed_ && !held_) {
+    const std::size_t k = std::min(max, queue_.size());
+    batch_.clear();
+    for (std::size_t i = 0; i < k; ++i) {
+      batch_.push_back(std::move(queue_.front()));
+      queue_.pop_front();
+    }
+    in_batch_.store(k, std::memory_order_relaxed);  // still the queue's: pending() counts them
     lock.unlock();
-    runGuarded(t);
-    t = nullptr;  // what the task holds (a sample) goes now, not with the next one
+    std::size_t ran = 0;
+    for (auto& t : batch_) {
+      if (closing_.load(std::memory_order_relaxed)) break;
+      in_batch_.store(k - ran - 1, std::memory_order_relaxed);
+      runGuarded(t);
+      t = nullptr;  // what the task holds (a sample) goes now, not with the next one
+      ++ran;
+      // A publisher waiting for room is woken once, when there is room (not after every task:
+      // a futex wake per task was a tenth of a fast replay's CPU).
+      if (room_waiters_.load(std::memory_order_relaxed) > 0) {
+        std::lock_guard<std::mutex> l(mutex_);
+        if (room_waiters_ > 0 && pending() <= limit_ / 2) progress_.notify_all();
+      }
+    }
+    batch_.clear();
+    in_batch_.store(0, std::memory_order_relaxed);
     lock.lock();
-    ++done_;
-    // A publisher waiting for room is woken once, when there is room (not after every task: a
-    // futex wake per task was a tenth of a fast replay's CPU).
-    if (room_waiters_ > 0 && queue_.size() <= limit_ / 2) progress_.notify_all();
+    done_ += ran;
   }
   tl_running = outer;
   running_ = false;
   const bool more = !queue_.empty() && !closed_ && !held_;
   scheduled_ = more;
   idle_.notify_all();
-  if (waiters_ > 0 || (room_waiters_ > 0 && queue_.size() <= limit_ / 2)) progress_.notify_all();
+  if (waiters_ > 0 || (room_waiters_ > 0 && pending() <= limit_ / 2)) progress_.notify_all();
   return more;
 }
 
@@ -191,7 +248,7 @@ void Strand::sync() {
 bool Strand::admit() {
   if (limit_ == 0) return true;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (queue_.size() < limit_ || closed_) return true;
+  if (pending() < limit_ || closed_) return true;
   if (tl_scope_depth == 0) return false;  // a receive thread, or the resume task: pause
   noteFull();
   return true;
@@ -200,6 +257,11 @@ bool Strand::admit() {
 bool Strand::busy() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return running_ || (!queue_.empty() && !held_);
+}
+
+std::size_t Strand::queued() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return pending();
 }
 
 long Strand::failures() const {
@@ -213,14 +275,14 @@ void Strand::waitForRoom() {
   Executor* mine = tl_executor;
   Strand* self = tl_running;
   std::unique_lock<std::mutex> lock(mutex_);
-  if (closed_ || held_ || queue_.size() < limit_) return;
+  if (closed_ || held_ || pending() < limit_) return;
   ++room_waiters_;
-  if (mine) mine->waiting_for_room_ = true;
+  if (mine) ++mine->waiting_for_room_;
   uint64_t seen = done_;
   auto last_progress = std::chrono::steady_clock::now();
-  while (!closed_ && queue_.size() > limit_ / 2) {
-    if (executor_->waiting_for_room_.load()) break;  // its thread waits for room too: a cycle
-    if (self && self->closing_.load()) break;        // our own component is stopping
+  while (!closed_ && pending() > limit_ / 2) {
+    if (executor_->waiting_for_room_.load() > 0) break;  // its thread waits for room: a cycle
+    if (self && self->closing_.load()) break;            // our own component is stopping
     progress_.wait_for(lock, std::chrono::milliseconds(20));
     const auto now = std::chrono::steady_clock::now();
     if (done_ != seen) {
@@ -229,14 +291,14 @@ void Strand::waitForRoom() {
     } else if (now - last_progress >= kStallLimit) {
       ++stalls_;
       Logger("runtime").warn(
-          "the input queue of '", name_, "' (", queue_.size(),
+          "the input queue of '", name_, "' (", pending(),
           " tasks) has not moved for 10 s: its publisher stops waiting for room and goes on "
           "(the queue may now grow; is that component stuck in a callback?)");
       break;
     }
   }
   --room_waiters_;
-  if (mine) mine->waiting_for_room_ = false;
+  if (mine) --mine->waiting_for_room_;
 }
 
 BackpressureScope::BackpressureScope() {

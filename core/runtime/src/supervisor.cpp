@@ -29,7 +29,11 @@ using Steady = std::chrono::steady_clock;
 constexpr double kIdleAckWaitS = 60;
 // How long a node stays complete (Node::complete) before it finishes: a few polls, so that a
 // state read in passing between two tasks does not end it.
-constexpr double kCompleteGraceS = 0.2;
+constexpr double kCompleteGraceS = 0.1;
+// The node's poll period, and the shorter one while its end travels (a component closed its
+// writers within the last kEndingS, or the node is complete): each component of the chain
+// sees its inputs end one poll after the one before it.
+constexpr double kPollS = 0.05, kEndingPollS = 0.01, kEndingS = 1.0;
 // How long a node's stop may take before the node exits without a clean stop.
 constexpr int kStopWatchdogS = 20;
 // How long an input whose writer vanished (its participant dropped) may stay without one
@@ -178,7 +182,8 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
   auto last_change = t0;
   bool ack_wait_started = false;
   std::optional<Steady::time_point> complete_since;  // Node::complete() without a break
-  bool through_said = false;                         // without --idle: the data's end said once
+  Steady::time_point ending_until{};  // poll fast until then: a component closed, the end travels
+  bool through_said = false;          // without --idle: the data's end said once
   auto ack_wait_t0 = t0;
   // Ends that are not the end of the data: printed as problem lines, exit kExitProblems.
   std::vector<std::string> run_problems;
@@ -233,7 +238,8 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
       // The data is through (Node::complete: sources and outside inputs ended, all work done,
       // every component settled) and has stayed so for the grace: no need to wait the idle
       // time out.
-      node.closeFinished();
+      if (node.closeFinished() > 0)
+        ending_until = Steady::now() + std::chrono::milliseconds(static_cast<int>(kEndingS * 1000));
       if (changed || !node.complete())
         complete_since.reset();
       else if (!complete_since)
@@ -300,7 +306,8 @@ int runNode(const LaunchConfig& config, const std::string& node_name, double dur
             "ends: give --idle 2 to end by itself when the data is through");
       }
     }
-    double wait = idle_s > 0 ? 0.05 : 0.2;
+    double wait =
+        idle_s > 0 ? (complete_since || Steady::now() < ending_until ? kEndingPollS : kPollS) : 0.2;
     if (duration_s > 0) {
       const double left = duration_s - elapsed(t0);
       if (left <= 0) break;

@@ -18,6 +18,7 @@ using fdds_type = eprosima::fastdds::dds::TopicDataType;
 struct Entry {
   std::function<fdds_type*()> make;
   std::function<std::shared_ptr<void>()> sample;
+  SampleCopier copy;
   std::function<std::string(const void*)> print;
   HeaderAccessor header;
 };
@@ -191,12 +192,17 @@ HeaderView headerOf(const tf2_msgs::msg::TFMessage& m) {
   return m.transforms().empty() ? HeaderView{0, nullptr} : view(m.transforms()[0].header());
 }
 
+template <class T>
+std::shared_ptr<void> copyOf(const void* p) {
+  return std::make_shared<T>(*static_cast<const T*>(p));
+}
+
 template <class T, class PubSub>
 Entry entry() {
   return Entry{
       [] { return new GuardedType<PubSub>(); },
       [] { return std::shared_ptr<void>(new T(), [](void* p) { delete static_cast<T*>(p); }); },
-      [](const void* p) { return print(*static_cast<const T*>(p)); },
+      &copyOf<T>, [](const void* p) { return print(*static_cast<const T*>(p)); },
       [](const void* p) { return headerOf(*static_cast<const T*>(p)); }};
 }
 template <class T, class PubSub>
@@ -310,6 +316,10 @@ eprosima::fastdds::dds::TopicDataType* makeTypeSupport(const std::string& type_n
 
 std::shared_ptr<void> makeSample(const std::string& type_name) {
   return find(type_name).sample();
+}
+
+SampleCopier sampleCopier(const std::string& type_name) {
+  return find(type_name).copy;
 }
 
 bool takeUndecodable() {

@@ -141,21 +141,51 @@ bool CsvReader::next(Row& row) {
   return true;
 }
 
+namespace {
+
+// Appends the shortest text that parses back to exactly v.
+void appendDouble(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";
+  } else if (std::isinf(v)) {
+    out += v > 0 ? "inf" : "-inf";
+  } else {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, r.ptr);
+  }
+}
+
+// Rows gather in the writer's buffer and go to the file in blocks of about this size (one
+// write(2) each, where the stream's own 8 KiB buffer took one per few rows).
+constexpr std::size_t kBlock = 256 * 1024;
+
+}  // namespace
+
 std::string formatDouble(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  std::string s;
+  appendDouble(s, v);
+  return s;
 }
 
 CsvWriter::CsvWriter(std::string path, std::vector<std::string> columns)
     : path_(std::move(path)), out_(path_, std::ios::trunc), columns_(columns.size()) {
   if (!out_) throw std::runtime_error(path_ + ": cannot create: " + std::strerror(errno));
-  out_ << "t_ns";
+  buffer_.reserve(kBlock + 4096);
+  buffer_ = "t_ns";
   for (const auto& c : columns)
-    out_ << ',' << c;
-  out_ << '\n';
+    buffer_ += ',' + c;
+  buffer_ += '\n';
+}
+
+CsvWriter::~CsvWriter() {
+  flush();
+}
+
+void CsvWriter::flush() {
+  out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+  buffer_.clear();
+  out_.flush();
 }
 
 void CsvWriter::write(int64_t t_ns, const std::vector<double>& values) {
@@ -167,14 +197,19 @@ void CsvWriter::write(int64_t t_ns, const std::vector<double>& values) {
                                 " after " + std::to_string(prev_t_) + ")");
   prev_t_ = t_ns;
   have_prev_ = true;
-  buffer_ = std::to_string(t_ns);
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, t_ns);
+  buffer_.append(buf, r.ptr);
   for (double v : values) {
     buffer_ += ',';
-    buffer_ += formatDouble(v);
+    appendDouble(buffer_, v);
   }
   buffer_ += '\n';
-  out_ << buffer_;
   ++rows_;
+  if (buffer_.size() >= kBlock) {
+    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.clear();
+  }
 }
 
 }  // namespace fusion::sensorlog

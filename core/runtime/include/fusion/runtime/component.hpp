@@ -48,10 +48,9 @@ class Publisher {
  public:
   Publisher() = default;
   /// Sets the header's seq (per publisher, from 0) and source (the component's instance name),
-  /// then writes. The sample time header.stamp_ns is the caller's: sample time, not now.
-  /// `samples`: how many samples the message carries (a batch), for flow control. A ROS 2
+  /// then writes. The sample time header.stamp_ns is the caller's: sample time, not now. A ROS 2
   /// message goes as it is (its header has neither field).
-  bool publish(T& sample, int samples = 1) {
+  bool publish(T& sample) {
     if constexpr (WireTraits<T>::fusion_header) {
       sample.header().seq(seq_++);
       sample.header().source(*source_);
@@ -62,23 +61,22 @@ class Publisher {
       BackpressureScope scope;
       ok = writer_->write(&sample);
     }
-    if (flow_every_ > 0) {
-      since_wait_ += std::max(1, samples);
-      if (since_wait_ >= flow_every_ || ++messages_since_wait_ >= flow_messages_) {
-        since_wait_ = messages_since_wait_ = 0;
-        if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;
-      }
+    if (flow_every_ > 0 && ++since_wait_ >= flow_every_) {
+      since_wait_ = 0;
+      if (!writer_->waitForAcknowledgments(flow_timeout_ns_)) ++flow_timeouts_;
     }
     return ok;
   }
-  /// Lossless mode: after every `every` samples (kFlowWindow when `every` <= 0, the default),
-  /// or every half the topic's history depth in messages if that comes first (so that no
-  /// message a reader has not received is ever overwritten), wait up to timeout_ns until every
-  /// matched reader acknowledged them. Blocks the caller, and so pushes back on whoever feeds
-  /// it: for replay as fast as the pipeline takes it.
+  /// Lossless mode: after every `every` messages (kFlowWindow when `every` <= 0, the default),
+  /// or every half the topic's history depth if that is fewer (so that no message a reader has
+  /// not received is ever overwritten), wait up to timeout_ns until every matched reader
+  /// acknowledged them. Blocks the caller, and so pushes back on whoever feeds it: for replay as
+  /// fast as the pipeline takes it. Messages, not the samples a batch carries: what fills a
+  /// reader's history and its component's queue is messages (a synchronizer's batch of 128
+  /// samples counted as 128 waited every 4 messages: 43x real time at 1 kHz in four processes).
   void flowControl(int every = 0, int64_t timeout_ns = 2'000'000'000) {
-    flow_messages_ = std::max(1, writer_->historyDepth() / 2);
-    flow_every_ = every <= 0 ? kFlowWindow : every;
+    flow_every_ =
+        std::min(every <= 0 ? kFlowWindow : every, std::max(1, writer_->historyDepth() / 2));
     flow_timeout_ns_ = timeout_ns;
   }
   /// Each wait costs a round trip across processes: the fewer the faster. But a consumer in
@@ -111,7 +109,7 @@ class Publisher {
   std::shared_ptr<TopicWriter> writer_;
   const std::string* source_ = nullptr;
   uint64_t seq_ = 0;
-  int flow_every_ = 0, since_wait_ = 0, flow_messages_ = 1, messages_since_wait_ = 0;
+  int flow_every_ = 0, since_wait_ = 0;
   int64_t flow_timeout_ns_ = 0;
   uint64_t flow_timeouts_ = 0;
 };
@@ -197,6 +195,10 @@ class Component {
   /// accounted per batch of tasks by the node's executor, so it costs no system call per
   /// callback. Up to date when read from a callback, except for the batch that is running.
   double cpuSeconds() const;
+  /// Callbacks queued behind the one running now (samples, events, timer ticks): a component
+  /// that gathers its output can send it when its input burst is worked off (none queued),
+  /// one message for the burst instead of one per input, without adding latency.
+  std::size_t callbacksQueued() const;
   /// A lasting problem of this component, under a key (a filter that has not aligned, a local
   /// never fused, an output that stays empty): logged as a warning when it starts or its text
   /// changes, again every minute of wall time while it lasts, and shown in the heartbeat. One

@@ -97,6 +97,11 @@ struct NodeConfig {
   std::vector<std::string> components;
   bool respawn = false;
   int max_respawns = 3;
+  /// Threads of the node's executor (strand.hpp): its components' callbacks run on up to this
+  /// many cores, each component on one at a time. More than one pays where several components
+  /// of the node have work at once (filters fed one batch) and cores are free; beside busy
+  /// drivers on a small computer, waking a second thread costs more than it gives.
+  int threads = 1;
   TransportConfig transport;
 };
 

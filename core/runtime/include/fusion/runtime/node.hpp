@@ -65,7 +65,8 @@ class Node {
   bool hasFiniteSourceStreaming() const;
   /// Closes the writers of each component whose inputs ended and whose work is done (its end
   /// travels on before its node's; see Host::finished). Called by the node's supervisor.
-  void closeFinished();
+  /// Returns how many it closed now.
+  int closeFinished();
   /// True when the node's data is through: every finite source (Component::finiteSource) has
   /// ended, no data input from outside the node (another node, a program outside the launch
   /// file; heartbeats and commands do not count) has a writer any more, nothing streams, every
@@ -104,7 +105,8 @@ class Node {
   std::unique_ptr<Participant> participant_;
   std::unique_ptr<TopicWriter> ros_discovery_;  // ros_discovery_info (announceRos2Nodes)
   std::unique_ptr<TimerService> timers_;
-  std::unique_ptr<Executor> executor_;  // runs every component's strand (strand.hpp)
+  std::unique_ptr<Executor> executor_;    // runs every component's strand (strand.hpp)
+  std::unique_ptr<Executor> background_;  // the sinks' (ComponentSpec::background), if any
   std::vector<std::unique_ptr<ComponentHost>> hosts_;
   bool started_ = false;
   std::atomic<int64_t> activity_{0};

@@ -4,12 +4,12 @@
 // Exceptions thrown by a task are caught, counted and reported through the error handler; they
 // never escape into the thread that runs them.
 //
-// An Executor's thread runs the tasks. A node has one executor for all its components' strands;
-// a strand given none gets a thread of its own. A post only enqueues, so no component code ever
-// runs on a Fast DDS thread (a listener, or inside another component's write() for in-process
-// delivery), nor re-enters a task that posts to its own strand. That is the runtime's one rule
-// against the stalls of lossless replay across processes: a thread that waits for
-// acknowledgments or for room is never one that DDS needs to take them in. Samples that one
+// An Executor's threads run the tasks. A node has one executor for all its components' strands
+// (its `threads`, launch.hpp); a strand given none gets a thread of its own. A post only enqueues,
+// so no component code ever runs on a Fast DDS thread (a listener, or inside another component's
+// write() for in-process delivery), nor re-enters a task that posts to its own strand. That is the
+// runtime's one rule against the stalls of lossless replay across processes: a thread that waits
+// for acknowledgments or for room is never one that DDS needs to take them in. Samples that one
 // component of a node publishes to another are run by the same thread, without a hand-off.
 // (Until 2026-12-22 a strand could also run inline, on the posting thread; only unit tests used
 // it, so there is one way now.)
@@ -34,33 +34,55 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
+
+#include "fusion/runtime/task.hpp"
 
 namespace fusion::runtime {
 
 class Strand;
 
-/// One thread that runs the tasks of many strands, a few at a time each, in turn.
+/// Threads that run the tasks of many strands, a few at a time each, in turn; a strand on one
+/// thread at a time. Another thread is woken only when more strands are ready than awake threads
+/// are free to take them (a backlog): a node that keeps up with its data runs mostly on one
+/// thread, and a replay as fast as the pipeline goes uses the cores it has.
 class Executor {
  public:
-  explicit Executor(std::string name = "executor");
-  /// Joins the thread. Close every strand it runs first.
+  /// poll_ns > 0: a thread that runs out of work naps that long before it looks again, and only
+  /// after a nap found nothing does it sleep until woken; a strand that becomes ready does not
+  /// wake a napping thread (unless its queue is half full). Under a steady stream that is one
+  /// wake-up per nap instead of one per sample, at the price of up to poll_ns of latency: for
+  /// components that only consume (ComponentSpec::background).
+  explicit Executor(std::string name = "executor", int threads = 1, int64_t poll_ns = 0);
+  /// Joins the threads. Close every strand it runs first.
   ~Executor();
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
+  int threads() const { return static_cast<int>(threads_.size()); }
 
  private:
   friend class Strand;
   void schedule(Strand* s);
   void unschedule(Strand* s);  // removes it, and waits while it runs
+  void nudge();                // a strand's queue is half full: wake a napping thread
   void run();
+  // Under mutex_: more strands ready than awake threads free to take them (a thread inside a
+  // batch may stay there long: a long task must not hold a ready strand back).
+  bool backlog() const {
+    return sleeping_ > 0 &&
+           static_cast<int>(ready_.size()) > awake_ - static_cast<int>(running_.size());
+  }
   std::mutex mutex_;
   std::condition_variable wake_, idle_;
   std::deque<Strand*> ready_;
-  Strand* current_ = nullptr;
+  std::vector<Strand*> running_;  // the strands its threads run now
+  int awake_ = 0, sleeping_ = 0;  // its threads: taking or running a batch / waiting for work
+  int deep_ = 0;                  // sleeping until woken (not napping)
+  const int64_t poll_ns_;
   bool stopping_ = false;
-  std::atomic<bool> waiting_for_room_{false};  // its thread waits for room in another strand
+  std::atomic<int> waiting_for_room_{0};  // its threads that wait for room in another strand
   std::string name_;
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
 
 struct StrandOptions {
@@ -77,7 +99,7 @@ struct StrandOptions {
 
 class Strand {
  public:
-  using Task = std::function<void()>;
+  using Task = runtime::Task;  // task.hpp: move-only, small callables without an allocation
   using ErrorHandler = std::function<void(const char* what)>;
 
   /// A strand on a thread of its own.
@@ -105,6 +127,8 @@ class Strand {
   bool admit();
   /// Tasks queued or running (the strand still has work).
   bool busy() const;
+  /// Tasks queued behind the one running (0 outside a task: the whole queue).
+  std::size_t queued() const;
   /// Tasks that threw.
   long failures() const;
   /// Backpressure waits given up because the strand made no progress for 10 s.
@@ -132,6 +156,10 @@ class Strand {
   std::condition_variable idle_;      // the running task returned
   std::condition_variable progress_;  // a task ran (waiters for room or sync)
   std::deque<Task> queue_;
+  std::vector<Task> batch_;               // the batch being run (runBatch), unlocked
+  std::atomic<std::size_t> in_batch_{0};  // of it, the tasks behind the one running
+  // Tasks queued or in the batch, not yet run: what the queue limit bounds. Under mutex_.
+  std::size_t pending() const { return queue_.size() + in_batch_.load(std::memory_order_relaxed); }
   bool running_ = false;
   bool held_;  // held and not released yet
   bool closed_ = false;
@@ -141,9 +169,9 @@ class Strand {
   Executor* executor_ = nullptr;  // own_executor_'s or the one given
   const std::size_t limit_;
   const std::string name_;
-  bool scheduled_ = false;  // in the executor's ready list, or running there
-  int waiters_ = 0;         // threads in sync(), waiting on progress_
-  int room_waiters_ = 0;    // threads in waitForRoom(), waiting on progress_
+  bool scheduled_ = false;            // in the executor's ready list, or running there
+  int waiters_ = 0;                   // threads in sync(), waiting on progress_
+  std::atomic<int> room_waiters_{0};  // threads in waitForRoom() (changed under mutex_)
   uint64_t posted_ = 0, done_ = 0;
   std::atomic<bool> closing_{false};
   std::atomic<long> stalls_{0};

@@ -69,10 +69,15 @@ class CsvWriter {
   /// Creates (truncates) the file and writes the header `t_ns,<columns...>`. Throws
   /// std::runtime_error naming the file when it cannot be created.
   CsvWriter(std::string path, std::vector<std::string> columns);
+  /// Writes what is buffered.
+  ~CsvWriter();
+  CsvWriter(CsvWriter&&) = default;
+  CsvWriter& operator=(CsvWriter&&) = default;
   /// One row; values.size() must equal the number of columns (std::invalid_argument otherwise).
-  /// Time must not go backwards (std::invalid_argument naming the file and both times).
+  /// Time must not go backwards (std::invalid_argument naming the file and both times). Rows are
+  /// buffered (256 KiB): flush() puts them in the file.
   void write(int64_t t_ns, const std::vector<double>& values);
-  void flush() { out_.flush(); }
+  void flush();
   long rows() const { return rows_; }
 
  private:

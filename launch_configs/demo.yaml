@@ -33,7 +33,7 @@ components:
   recorder: {type: recorder, parameters: {output_dir: ../runs, run_name: demo,
              record_period_s: {now/nav: 0.1}}}
 # One process: its executor's two threads run the three filters, the master and nav_now on two
-# cores (each component on one at a time); the recorder runs on the node's background thread.
+# cores (each component on one at a time).
 nodes:
   vehicle: {threads: 2,
             components: [imu, mag, gnss, sync, local_gnss, local_mag, master, centralized, now,

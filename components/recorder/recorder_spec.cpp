@@ -127,10 +127,6 @@ ComponentSpec describe() {
       }
     return problems;
   };
-  // Not on the node's background thread (ComponentSpec::background): there, in the four-process
-  // replay, its readers of the other processes' health topics fell behind (their writers do not
-  // wait) and lost rows, 2 runs of 2; on the node's executor 0 of 5 (2026-12-25).
-  s.background = false;
   return s;
 }
 

@@ -329,32 +329,6 @@ TEST(WorkerStrand, AnExecutorOfTwoThreadsRunsTwoStrandsAtOnceEachOneAtATime) {
   b.close();
 }
 
-// A background executor (poll_ns) is not woken by each post, yet runs every task in order
-// within its poll period, and at once when a queue is half full.
-TEST(WorkerStrand, ABackgroundExecutorRunsEveryTaskInOrderWithinItsPoll) {
-  Executor executor("background", 1, 2'000'000);
-  Strand sink({}, StrandOptions{false, 100, "sink", &executor});
-  std::vector<int> got;
-  for (int round = 0; round < 3; ++round) {
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < 10; ++i)
-      sink.post([&got, v = round * 10 + i] { got.push_back(v); });
-    sink.sync();
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(2));
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // it sleeps until woken now
-  }
-  for (int i = 0; i < 3000; ++i) {  // past half the limit, again and again
-    BackpressureScope scope;
-    sink.post([&got, i] { got.push_back(30 + i); });
-  }
-  sink.sync();
-  ASSERT_EQ(got.size(), 3030u);
-  for (int i = 0; i < 3030; ++i)
-    ASSERT_EQ(got[static_cast<std::size_t>(i)], i);
-  EXPECT_EQ(sink.stalls(), 0);
-  sink.close();
-}
-
 TEST(TimerService, SampleClockTicksOnAWorkerStrandHaveRunWhenPollReturns) {
   ManualClock clock(0);
   TimerService timers(clock);

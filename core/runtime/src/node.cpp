@@ -12,11 +12,6 @@
 
 namespace fusion::runtime {
 
-namespace {
-// How long the background thread naps between looks at its sinks' queues (strand.hpp).
-constexpr int64_t kBackgroundPollNs = 2'000'000;
-}  // namespace
-
 Node::Node(LaunchConfig config, std::string node_name, NodeOptions options)
     : config_(std::move(config)),
       name_(std::move(node_name)),
@@ -46,19 +41,9 @@ void Node::start() {
   executor_ = std::make_unique<Executor>(config_.vehicle + "/" + name_, nc.threads);
   started_ = true;
   for (const auto& instance : nc.components) {
-    // A sink runs on the node's background thread, which naps kBackgroundPollNs between
-    // looks: the estimators' thread never runs it, and it is not woken once per sample.
     const ComponentConfig& cc = config_.components.at(instance);
-    const ComponentSpec* spec = ComponentRegistry::instance().find(cc.type);
-    Executor* ex = executor_.get();
-    if (spec && spec->background) {
-      if (!background_)
-        background_ = std::make_unique<Executor>(config_.vehicle + "/" + name_ + "/background", 1,
-                                                 kBackgroundPollNs);
-      ex = background_.get();
-    }
     hosts_.push_back(std::make_unique<ComponentHost>(cc, config_, name_, *participant_, *timers_,
-                                                     *ex, *clock_, activity_, rejoin_));
+                                                     *executor_, *clock_, activity_, rejoin_));
     ComponentHost& h = *hosts_.back();
     try {
       h.create();
@@ -138,7 +123,6 @@ void Node::stop() {
   stopComponents();
   hosts_.clear();  // readers, writers and components go before the participant
   ros_discovery_.reset();
-  background_.reset();
   executor_.reset();
   timers_.reset();
   participant_.reset();
@@ -155,7 +139,6 @@ void Node::abandon() {
     (void)h.release();
   hosts_.clear();
   (void)executor_.release();
-  (void)background_.release();
   (void)timers_.release();
   (void)ros_discovery_.release();
   (void)participant_.release();

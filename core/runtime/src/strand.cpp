@@ -22,8 +22,6 @@ constexpr auto kStallLimit = std::chrono::seconds(10);
 // the thread on one component's code a while, few enough that a latency-critical component
 // (nav_now) beside a busy one waits at most a few tasks.
 constexpr std::size_t kBatch = 16;
-// A background executor's (sinks, woken every few ms): what came meanwhile, in one go.
-constexpr std::size_t kBackgroundBatch = 512;
 
 int64_t threadCpuNs() {
   timespec ts{};
@@ -35,8 +33,7 @@ int64_t threadCpuNs() {
 
 // ---- Executor ----
 
-Executor::Executor(std::string name, int threads, int64_t poll_ns)
-    : poll_ns_(std::max<int64_t>(0, poll_ns)), name_(std::move(name)) {
+Executor::Executor(std::string name, int threads) : name_(std::move(name)) {
   const int n = std::max(1, threads);
   std::lock_guard<std::mutex> lock(mutex_);
   awake_ = n;  // each counts itself out when it first waits
@@ -61,17 +58,9 @@ void Executor::schedule(Strand* s) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) return;
     ready_.push_back(s);
-    wake = poll_ns_ > 0 ? deep_ > 0 : awake_ == 0 || backlog();
+    wake = awake_ == 0 || backlog();
   }
   if (wake) wake_.notify_one();
-}
-
-void Executor::nudge() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (sleeping_ == 0) return;
-  }
-  wake_.notify_one();
 }
 
 void Executor::unschedule(Strand* s) {
@@ -89,20 +78,11 @@ void Executor::run() {
   // few instructions between batches are added to it).
   int64_t cpu_last = threadCpuNs();
   std::unique_lock<std::mutex> lock(mutex_);
-  bool napped = false;  // the last nap found nothing: sleep until woken
   for (;;) {
     while (!stopping_ && ready_.empty()) {
       --awake_;
       ++sleeping_;
-      if (poll_ns_ > 0 && !napped) {
-        wake_.wait_for(lock, std::chrono::nanoseconds(poll_ns_));
-        napped = ready_.empty();
-      } else {
-        ++deep_;
-        wake_.wait(lock);
-        --deep_;
-        napped = false;
-      }
+      wake_.wait(lock);
       --sleeping_;
       ++awake_;
     }
@@ -156,10 +136,8 @@ bool Strand::post(Task task) {
   const bool schedule = !held_ && !scheduled_;
   if (schedule) scheduled_ = true;
   if (limit_ > 0 && pending() >= limit_) noteFull();
-  const bool half = limit_ > 0 && pending() == limit_ / 2;
   lock.unlock();
   if (schedule) executor_->schedule(this);
-  if (half && executor_->poll_ns_ > 0) executor_->nudge();
   return true;
 }
 
@@ -172,13 +150,12 @@ void Strand::fail(const char* what) {
 bool Strand::runBatch() {
   // A batch is taken from the queue at once (one lock, not one per task: the lock is what a
   // poster on another thread contends for) and run unlocked; close() drops what is left of it.
-  const std::size_t max = executor_->poll_ns_ > 0 ? kBackgroundBatch : kBatch;
   std::unique_lock<std::mutex> lock(mutex_);
   running_ = true;
   Strand* outer = tl_running;
   tl_running = this;
   if (!queue_.empty() && !closed_ && !held_) {
-    const std::size_t k = std::min(max, queue_.size());
+    const std::size_t k = std::min(kBatch, queue_.size());
     batch_.clear();
     for (std::size_t i = 0; i < k; ++i) {
       batch_.push_back(std::move(queue_.front()));

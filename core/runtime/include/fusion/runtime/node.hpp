@@ -105,8 +105,7 @@ class Node {
   std::unique_ptr<Participant> participant_;
   std::unique_ptr<TopicWriter> ros_discovery_;  // ros_discovery_info (announceRos2Nodes)
   std::unique_ptr<TimerService> timers_;
-  std::unique_ptr<Executor> executor_;    // runs every component's strand (strand.hpp)
-  std::unique_ptr<Executor> background_;  // the sinks' (ComponentSpec::background), if any
+  std::unique_ptr<Executor> executor_;  // runs every component's strand (strand.hpp)
   std::vector<std::unique_ptr<ComponentHost>> hosts_;
   bool started_ = false;
   std::atomic<int64_t> activity_{0};

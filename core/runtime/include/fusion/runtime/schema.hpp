@@ -123,11 +123,6 @@ struct ComponentSpec {
   /// subscribeTopic to a topic outside the list (the permissions would not grant it).
   std::function<std::vector<std::string>(const struct LaunchConfig&, const std::string& instance)>
       subscribes_by_name;
-  /// A sink (it records, shows or forwards what it reads, and publishes no data of the vehicle):
-  /// it runs on its node's background thread (node.cpp), woken every few milliseconds to work
-  /// off what came meanwhile, or at once when its queue is half full: never once per sample,
-  /// and beside the estimators instead of between them.
-  bool background = false;
 
   const ParamSpec* findParam(const std::string& name) const;
   const TopicSpec* findTopic(const std::string& role) const;

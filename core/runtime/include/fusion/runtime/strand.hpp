@@ -48,12 +48,7 @@ class Strand;
 /// thread, and a replay as fast as the pipeline goes uses the cores it has.
 class Executor {
  public:
-  /// poll_ns > 0: a thread that runs out of work naps that long before it looks again, and only
-  /// after a nap found nothing does it sleep until woken; a strand that becomes ready does not
-  /// wake a napping thread (unless its queue is half full). Under a steady stream that is one
-  /// wake-up per nap instead of one per sample, at the price of up to poll_ns of latency: for
-  /// components that only consume (ComponentSpec::background).
-  explicit Executor(std::string name = "executor", int threads = 1, int64_t poll_ns = 0);
+  explicit Executor(std::string name = "executor", int threads = 1);
   /// Joins the threads. Close every strand it runs first.
   ~Executor();
   Executor(const Executor&) = delete;
@@ -64,7 +59,6 @@ class Executor {
   friend class Strand;
   void schedule(Strand* s);
   void unschedule(Strand* s);  // removes it, and waits while it runs
-  void nudge();                // a strand's queue is half full: wake a napping thread
   void run();
   // Under mutex_: more strands ready than awake threads free to take them (a thread inside a
   // batch may stay there long: a long task must not hold a ready strand back).
@@ -77,8 +71,6 @@ class Executor {
   std::deque<Strand*> ready_;
   std::vector<Strand*> running_;  // the strands its threads run now
   int awake_ = 0, sleeping_ = 0;  // its threads: taking or running a batch / waiting for work
-  int deep_ = 0;                  // sleeping until woken (not napping)
-  const int64_t poll_ns_;
   bool stopping_ = false;
   std::atomic<int> waiting_for_room_{0};  // its threads that wait for room in another strand
   std::string name_;

@@ -9,16 +9,58 @@ namespace fusion::nav {
 namespace {
 
 constexpr double kRateLowPassS = 0.25;  // the rate low-pass of the stillness test
+// The window over which the tilt corrections are matched (covariance matching, updateImu), in
+// tilt time constants: long enough for the error's own excursions, short enough that a gyro's
+// random walk does not count as tilt error (tumble, hand-held motions of 2-16 s: NEES 1.0-1.4).
+constexpr double kTiltWindowTimeConstants = 2.5;
+constexpr double kTiltAttackTimeConstants = 0.25;
 
 // q (x) exp(v): a body-frame rotation by the rotation vector v, to third order in |v|, then
-// normalized (|v| is at most a few hundredths of a radian per sample in normal use).
+// normalized (|v| is at most a few hundredths of a radian per sample in normal use). Written out
+// in scalars: the product's squared norm is 1 to within |v|^4 / 100 or so, and one Newton step,
+// n <- n (3 - |n|^2) / 2, brings it to 1 within rounding without a square root or a division;
+// a larger step (a gap, a violent turn) takes the exact normalization.
 Quat rotateBody(const Quat& q, const Vec3& v) {
   const double n2 = v.squaredNorm();
-  const double s = 0.5 * (1.0 - n2 / 24.0);
-  const Quat d(1.0 - n2 / 8.0, s * v.x(), s * v.y(), s * v.z());
-  Quat r = q * d;
-  r.normalize();
-  return r;
+  const double dw = 1.0 - n2 * 0.125;
+  const double s = 0.5 - n2 * (0.5 / 24.0);
+  const double dx = s * v.x(), dy = s * v.y(), dz = s * v.z();
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  double rw = w * dw - x * dx - y * dy - z * dz;
+  double rx = w * dx + x * dw + y * dz - z * dy;
+  double ry = w * dy - x * dz + y * dw + z * dx;
+  double rz = w * dz + x * dy - y * dx + z * dw;
+  const double m2 = rw * rw + rx * rx + ry * ry + rz * rz;
+  const double f = std::abs(m2 - 1.0) < 1e-6 ? 1.5 - 0.5 * m2 : 1.0 / std::sqrt(m2);
+  return Quat(rw * f, rx * f, ry * f, rz * f);
+}
+
+// (cos h, 0, 0, sin h) (x) q: q turned about the navigation down axis by a = 2 h, normalized (as
+// rotateBody: series and a Newton step for small angles).
+Quat turnAboutDown(const Quat& q, double a) {
+  const double h = 0.5 * a;
+  double c, s;
+  if (std::abs(a) < 0.1) {
+    c = 1 - 0.5 * h * h;
+    s = h * (1 - h * h * (1.0 / 6));
+  } else {
+    c = std::cos(h);
+    s = std::sin(h);
+  }
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  const double rw = c * w - s * z, rx = c * x - s * y, ry = c * y + s * x, rz = c * z + s * w;
+  const double m2 = rw * rw + rx * rx + ry * ry + rz * rz;
+  const double f = std::abs(m2 - 1.0) < 1e-6 ? 1.5 - 0.5 * m2 : 1.0 / std::sqrt(m2);
+  return Quat(rw * f, rx * f, ry * f, rz * f);
+}
+
+// The first two components of R_nb v (north and east of a body-frame vector).
+void rotateToNavXY(const Quat& q, const Vec3& v, double& north, double& east) {
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  north = (1.0 - 2.0 * (y * y + z * z)) * v.x() + 2.0 * (x * y - w * z) * v.y() +
+          2.0 * (x * z + w * y) * v.z();
+  east = 2.0 * (x * y + w * z) * v.x() + (1.0 - 2.0 * (x * x + z * z)) * v.y() +
+         2.0 * (y * z - w * x) * v.z();
 }
 
 // The body's up direction, R_bn (0, 0, -1): minus the third row of R_nb.
@@ -46,6 +88,21 @@ Ahrs::Ahrs(const AhrsConfig& c) : cfg_(c) {
   stationary_rate_ = cfg_.stationary_rate_dps * kDegToRad;
   cos_still_turn_ =
       std::cos(std::min(kPi, stationary_rate_ * std::max(1.0, cfg_.stationary_time_s)));
+  // Rates (1 / time constant) for the per-sample gains: a multiplication each, not a division.
+  const double tt = cfg_.tilt_time_constant_s, th = cfg_.heading_time_constant_s,
+               tb = cfg_.bias_time_constant_s;
+  tilt_tc2_ = tt * tt;
+  heading_tc2_ = th * th;
+  tilt_rate_ = 1.0 / tt;
+  heading_rate_ = 1.0 / th;
+  stationary_bias_rate_ = 1.0 / cfg_.stationary_bias_time_constant_s;
+  tilt_window_rate_ = 1.0 / (kTiltWindowTimeConstants * tt);
+  tilt_attack_rate_ = 1.0 / (kTiltAttackTimeConstants * tt);
+  bias_decay_rate_ = 2.0 / tb;
+  tilt_integral_rate_ = 1.0 / (tt * tb);
+  heading_integral_rate_ = 1.0 / (th * tb);
+  cos_declination_ = std::cos(cfg_.declination_rad);
+  sin_declination_ = std::sin(cfg_.declination_rad);
   MagneticDisturbanceConfig field;
   field.magnitude_tolerance_fraction = 0.01 * cfg_.field_magnitude_tolerance_percent;
   field.inclination_tolerance_rad = cfg_.field_inclination_tolerance_deg * kDegToRad;
@@ -68,6 +125,10 @@ void Ahrs::reset() {
   m_anchor_valid_ = bias_from_rest_ = false;
   w_sum_ = Vec3::Zero();
   w_n_ = 0;
+  tilt_corrections_n_ = tilt_corrections_mean_n_ = tilt_corrections_mean2_n_ =
+      Eigen::Vector2d::Zero();
+  tilt_matched_var_ = 0;
+  published_pb_ = -1;
   if (cfg_.field_reference_uT > 0) {
     state_.field_uT = cfg_.field_reference_uT;
     setReference(cfg_.field_reference_uT, cfg_.inclination_reference_deg * kDegToRad);
@@ -98,24 +159,18 @@ void Ahrs::initializeTilt(const Vec3& f, double) {
   }
 }
 
-// The window over which the tilt corrections are matched (covariance matching, updateImu), in
-// tilt time constants: long enough for the error's own excursions, short enough that a gyro's
-// random walk does not count as tilt error (tumble, hand-held motions of 2-16 s: NEES 1.0-1.4).
-constexpr double kTiltWindowTimeConstants = 2.5;
-constexpr double kTiltAttackTimeConstants = 0.25;
-
-void Ahrs::grow(double dt, double since_tilt, double since_heading) {
+inline void Ahrs::grow(double dt, double since_tilt, double since_heading) {
   p_tilt_ += (q_arw_ + 2.0 * pb_tilt_ * since_tilt) * dt;
   p_heading_ += (q_arw_ + 2.0 * pb_heading_ * since_heading) * dt;
 }
 
-void Ahrs::publishVariances() {
-  const double tt = cfg_.tilt_time_constant_s, th = cfg_.heading_time_constant_s;
+inline void Ahrs::publishVariances() {
   // The model's variance (white noise, gyro bias), or what the corrections show when larger.
-  state_.tilt_variance_rad2 = std::max(p_tilt_ + pb_tilt_ * tt * tt, tilt_matched_var_);
+  state_.tilt_variance_rad2 = std::max(p_tilt_ + pb_tilt_ * tilt_tc2_, tilt_matched_var_);
   state_.heading_variance_rad2 =
-      p_heading_ + pb_heading_ * th * th + tan2_inclination_ * state_.tilt_variance_rad2;
-  state_.gyro_bias_std_radps = std::sqrt(std::max(pb_tilt_, pb_heading_));
+      p_heading_ + pb_heading_ * heading_tc2_ + tan2_inclination_ * state_.tilt_variance_rad2;
+  const double pb = std::max(pb_tilt_, pb_heading_);  // at its floor in a steady state
+  if (pb != published_pb_) state_.gyro_bias_std_radps = std::sqrt(published_pb_ = pb);
 }
 
 double Ahrs::headingMeasurementVariance(double b_horizontal) const {
@@ -145,7 +200,7 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
   // motion is not), be a plausible bias, and |f| be near g; with a magnetometer, the field must
   // also keep its direction in the body (updateMag), which a slow steady turn does not.
   Vec3& b = state_.gyro_bias_radps;
-  w_lp_ += (w_raw - w_lp_) * std::min(1.0, dt / kRateLowPassS);
+  w_lp_ += (w_raw - w_lp_) * std::min(1.0, dt * (1.0 / kRateLowPassS));
   if (magnitude_ok && w_lp_.cwiseAbs().maxCoeff() <= max_bias_ &&
       (still_since_ns_ < 0 ||
        (w_lp_ - w_anchor_).squaredNorm() < stationary_rate_ * stationary_rate_)) {
@@ -163,7 +218,7 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
       b = w_sum_ / w_n_;
       bias_from_rest_ = true;
     } else if (state_.stationary) {
-      b += (w_lp_ - b) * std::min(1.0, dt / cfg_.stationary_bias_time_constant_s);
+      b += (w_lp_ - b) * std::min(1.0, dt * stationary_bias_rate_);
     }
     if (state_.stationary) pb_tilt_ = pb_heading_ = pb_floor_;
   } else {
@@ -177,11 +232,10 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
   Vec3 v = (w_raw - b) * dt;  // the body rotation of this sample
   AhrsEvent ev = AhrsEvent::kUsed;
   const Vec3 up = upBody(state_.q_nb);
-  const Vec3 u = f / fn;
+  const Vec3 u = f * (1.0 / fn);
   const Vec3 c = u.cross(up);  // |c| = sin(angle); turning by c brings up onto u
   const double cosang = u.dot(up);
-  const double s =
-      p_tilt_ + pb_tilt_ * cfg_.tilt_time_constant_s * cfg_.tilt_time_constant_s + r_tilt_;
+  const double s = p_tilt_ + pb_tilt_ * tilt_tc2_ + r_tilt_;
   // angle > max(accel_rejection_deg, 3 sqrt(s)), without trigonometry in the usual case.
   const double cos_gate = 9.0 * s > accel_gate_ * accel_gate_
                               ? std::cos(std::min(3.0 * std::sqrt(s), kPi))
@@ -197,17 +251,20 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
     ev = AhrsEvent::kAccelAngle;
   } else {
     if (recovering) ev = AhrsEvent::kAccelRecovered;
-    const double sn = c.norm();
+    const double sn2 = c.squaredNorm();
     // The error as a rotation vector (|e| = the angle); c itself for small angles.
-    const Vec3 e = sn > 0.1 ? c * (std::atan2(sn, cosang) / sn) : c;
+    Vec3 e = c;
+    if (sn2 > 0.01) {
+      const double sn = std::sqrt(sn2);
+      e *= std::atan2(sn, cosang) / sn;
+    }
     if (recovering) {
       // The innovation shows how far off the tilt is: take it as the variance, so the gain
       // brings the tilt back in a few samples; recovering until a sample is inside the gate.
       p_tilt_ = std::max(p_tilt_, e.squaredNorm());
       tilt_recovering_ = cosang < cos_gate;
     }
-    const double k =
-        std::min(1.0, std::max(dt / cfg_.tilt_time_constant_s, p_tilt_ / (p_tilt_ + r_tilt_)));
+    const double k = std::min(1.0, std::max(dt * tilt_rate_, p_tilt_ / (p_tilt_ + r_tilt_)));
     v += k * e;
     p_tilt_ = (1 - k) * (1 - k) * p_tilt_ + k * k * r_tilt_;
     // Covariance matching. The white-noise model says how well the accelerometer's noise
@@ -219,24 +276,24 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
     // squared length, averaged over the same window. The published variance is the larger of the
     // two.
     if (!recovering) {
-      const Vec3 step_n = state_.q_nb * (k * e);
-      tilt_corrections_n_ += Vec3(step_n.x(), step_n.y(), 0);
-      const double a = std::min(1.0, dt / (kTiltWindowTimeConstants * cfg_.tilt_time_constant_s));
+      double step_north, step_east;
+      rotateToNavXY(state_.q_nb, k * e, step_north, step_east);
+      tilt_corrections_n_ += Eigen::Vector2d(step_north, step_east);
+      const double a = std::min(1.0, dt * tilt_window_rate_);
       tilt_corrections_mean_n_ += (tilt_corrections_n_ - tilt_corrections_mean_n_) * a;
       tilt_corrections_mean2_n_ += (tilt_corrections_mean_n_ - tilt_corrections_mean2_n_) * a;
-      const Vec3 trend = 2 * tilt_corrections_mean_n_ - tilt_corrections_mean2_n_;
+      const Eigen::Vector2d trend = 2 * tilt_corrections_mean_n_ - tilt_corrections_mean2_n_;
       // Quick to grow (a shake begins), slow to forget: the sigma is late by a fraction of a
       // time constant, not by the whole window.
       const double d2 = 0.5 * (tilt_corrections_n_ - trend).squaredNorm();
-      const double grow =
-          std::min(1.0, dt / (kTiltAttackTimeConstants * cfg_.tilt_time_constant_s));
+      const double grow = std::min(1.0, dt * tilt_attack_rate_);
       tilt_matched_var_ += (d2 - tilt_matched_var_) * (d2 > tilt_matched_var_ ? grow : a);
     }
-    pb_tilt_ += (pb_floor_ - pb_tilt_) * std::min(1.0, 2 * dt / cfg_.bias_time_constant_s);
+    pb_tilt_ += (pb_floor_ - pb_tilt_) * std::min(1.0, dt * bias_decay_rate_);
     last_tilt_fix_ns_ = t;
     accel_rejected_since_ns_ = -1;
     // Integral: the bias that the corrections keep undoing (not a recovery's offset).
-    if (!recovering) b -= e * (dt / (cfg_.tilt_time_constant_s * cfg_.bias_time_constant_s));
+    if (!recovering) b -= e * (dt * tilt_integral_rate_);
   }
   if (ev == AhrsEvent::kAccelMagnitude || ev == AhrsEvent::kAccelAngle) {
     if (accel_rejected_since_ns_ < 0) accel_rejected_since_ns_ = t;
@@ -261,24 +318,21 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
     if (!m_anchor_valid_) {
       m_anchor_ = m_b / norm;
       m_anchor_valid_ = true;
-    } else if (m_anchor_.dot(m_b / norm) < cos_still_turn_) {
+    } else if (m_anchor_.dot(m_b) < cos_still_turn_ * norm) {
       still_since_ns_ = -1;
       state_.stationary = false;
     }
   }
   const double incl = std::atan2(m.z(), bh);
-  const double nu = wrapAngle(std::atan2(m.y(), m.x()) - cfg_.declination_rad);
+  // The azimuth of the field less the declination: that of the field turned by -declination.
+  const double nu = std::atan2(cos_declination_ * m.y() - sin_declination_ * m.x(),
+                               cos_declination_ * m.x() + sin_declination_ * m.y());
   const double r = headingMeasurementVariance(bh);
   const double dt_mag =
       last_mag_ns_ > 0 ? std::clamp(static_cast<double>(t - last_mag_ns_) * 1e-9, 0.0, 1.0) : 0.0;
   last_mag_ns_ = t;
   // Turns the attitude about the navigation down axis by a (the heading grows by a).
-  auto turn = [this](double a) {
-    const double h = 0.5 * a;
-    const Quat qz = std::abs(a) < 0.1 ? Quat(1 - 0.5 * h * h, 0, 0, h * (1 - h * h / 6))
-                                      : Quat(std::cos(h), 0, 0, std::sin(h));
-    state_.q_nb = (qz * state_.q_nb).normalized();
-  };
+  auto turn = [this](double a) { state_.q_nb = turnAboutDown(state_.q_nb, a); };
   if (!have_heading_) {
     turn(-nu);
     p_heading_ = r;
@@ -299,9 +353,8 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
       mag_innovation_since_ns_ = -1;
       return AhrsEvent::kFieldDisturbed;
     }
-    const double th = cfg_.heading_time_constant_s;
-    const double s = p_heading_ + pb_heading_ * th * th + r;
-    if (std::abs(nu) > std::max(mag_gate_, 3.0 * std::sqrt(s))) {
+    const double s = p_heading_ + pb_heading_ * heading_tc2_ + r;
+    if (nu * nu > std::max(mag_gate_ * mag_gate_, 9.0 * s)) {  // |nu| > max(gate, 3 sigma)
       if (mag_innovation_since_ns_ < 0) mag_innovation_since_ns_ = t;
       if (static_cast<double>(t - mag_innovation_since_ns_) * 1e-9 < cfg_.mag_recovery_s)
         return AhrsEvent::kMagInnovation;
@@ -313,18 +366,15 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
     }
   }
   mag_innovation_since_ns_ = -1;
-  const double k =
-      std::min(1.0, std::max(dt_mag / cfg_.heading_time_constant_s, p_heading_ / (p_heading_ + r)));
+  const double k = std::min(1.0, std::max(dt_mag * heading_rate_, p_heading_ / (p_heading_ + r)));
   turn(-k * nu);
   p_heading_ = (1 - k) * (1 - k) * p_heading_ + k * k * r;
   if (ev == AhrsEvent::kUsed)
-    pb_heading_ +=
-        (pb_floor_ - pb_heading_) * std::min(1.0, 2 * dt_mag / cfg_.bias_time_constant_s);
+    pb_heading_ += (pb_floor_ - pb_heading_) * std::min(1.0, dt_mag * bias_decay_rate_);
   last_heading_fix_ns_ = t;
   // Integral on the heading axis: the rotation -nu about down, in body axes, is nu * up_b.
   Vec3& b = state_.gyro_bias_radps;
-  b -= upBody(state_.q_nb) *
-       (nu * dt_mag / (cfg_.heading_time_constant_s * cfg_.bias_time_constant_s));
+  b -= upBody(state_.q_nb) * (nu * dt_mag * heading_integral_rate_);
   for (int i = 0; i < 3; ++i)
     b[i] = clampBias(b[i], max_bias_);
   return ev;

@@ -148,15 +148,22 @@ class Ahrs {
   double q_arw_ = 0, pb_floor_ = 0, r_tilt_ = 0, accel_gate_ = 0, cos_accel_gate_ = 1,
          tan2_inclination_ = 0, cos_still_turn_ = 1, mag_gate_ = 0, max_bias_ = 0,
          stationary_rate_ = 0;
+  double tilt_tc2_ = 0, heading_tc2_ = 0;  // squared time constants
+  double tilt_rate_ = 0, heading_rate_ = 0, stationary_bias_rate_ = 0, tilt_window_rate_ = 0,
+         tilt_attack_rate_ = 0, bias_decay_rate_ = 0, tilt_integral_rate_ = 0,
+         heading_integral_rate_ = 0;  // 1 / s: per-sample gains are dt times these
+  double cos_declination_ = 1, sin_declination_ = 0;
   // Filter state.
   double p_tilt_ = 0, p_heading_ = 0;  // white-noise and hold-drift parts
   // The tilt corrections, summed in the navigation frame (north, east), their mean over the last
   // kTiltWindowTimeConstants, and the variance of the one about the other: how far the tilt really
   // moves under the accelerometer's pull (covariance matching; Ahrs::updateImu).
-  Vec3 tilt_corrections_n_ = Vec3::Zero(), tilt_corrections_mean_n_ = Vec3::Zero(),
-       tilt_corrections_mean2_n_ = Vec3::Zero();
+  Eigen::Vector2d tilt_corrections_n_ = Eigen::Vector2d::Zero(),
+                  tilt_corrections_mean_n_ = Eigen::Vector2d::Zero(),
+                  tilt_corrections_mean2_n_ = Eigen::Vector2d::Zero();
   double tilt_matched_var_ = 0;
   double pb_tilt_ = 0, pb_heading_ = 0;  // residual gyro bias variance, (rad/s)^2
+  double published_pb_ = -1;             // the larger of them, as state_.gyro_bias_std_radps
   int64_t last_imu_ns_ = 0, last_mag_ns_ = 0, last_tilt_fix_ns_ = 0, last_heading_fix_ns_ = 0;
   int64_t accel_rejected_since_ns_ = -1, mag_innovation_since_ns_ = -1, still_since_ns_ = -1;
   bool tilt_recovering_ = false;

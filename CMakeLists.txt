@@ -39,7 +39,8 @@ if(FUSION_FUZZ)
     message(FATAL_ERROR "FUSION_FUZZ needs clang (libFuzzer): configure with "
                         "-DCMAKE_CXX_COMPILER=clang++ (tests/fuzz/run.sh does)")
   endif()
-  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+  add_compile_options(-O1 -gline-tables-only -fno-omit-frame-pointer
+                      -fsanitize=fuzzer-no-link,address,undefined
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -32,7 +32,10 @@ include(cmake/FusionMarch.cmake)
 fusion_resolve_march()
 
 # libFuzzer harnesses (tests/fuzz, run by tests/fuzz/run.sh): every project target instrumented
-# for coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer. Needs clang.
+# for coverage and built with AddressSanitizer and UndefinedBehaviorSanitizer, except the
+# libraries of FUSION_FUZZ_PLAIN (estimators, simulation, the live-view server: no input of a
+# harness is parsed there), compiled plain at -O1 (they took half the instrumented build's time:
+# ins_ekf.cpp 39 s instrumented, 17 s plain). Needs clang.
 option(FUSION_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
 if(FUSION_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -43,6 +46,7 @@ if(FUSION_FUZZ)
                       -fsanitize=fuzzer-no-link,address,undefined
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  set(FUSION_FUZZ_PLAIN estimation nav ins sim live runlog)
 endif()
 
 include(GNUInstallDirs)

@@ -1,5 +1,6 @@
 # libFuzzer harnesses (clang only): configured by tests/fuzz/run.sh with -DFUSION_FUZZ=ON, which
-# instruments every project target (fuzzer coverage, AddressSanitizer, UndefinedBehaviorSanitizer).
+# instruments every project target but FUSION_FUZZ_PLAIN's (fuzzer coverage, AddressSanitizer,
+# UndefinedBehaviorSanitizer).
 get_property(fusion_components GLOBAL PROPERTY FUSION_COMPONENTS)
 function(fusion_fuzzer name)
   cmake_parse_arguments(F "" "" "LIBS" ${ARGN})

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The libFuzzer harnesses of tests/fuzz: builds them with clang (coverage instrumentation,
-# AddressSanitizer, UndefinedBehaviorSanitizer; every project target instrumented) and runs each
+# AddressSanitizer, UndefinedBehaviorSanitizer; every project target but FUSION_FUZZ_PLAIN's) and runs each
 # for a bounded time from its committed corpus (tests/fuzz/corpus/<name>/, read only: new inputs
 # go to the build folder). A crash, a sanitizer report, an uncaught exception, a run past 10 s on
 # one input or past 2 GB is a finding: its input is kept under <build>/findings/<target>/ and the

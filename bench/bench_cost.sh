@@ -110,6 +110,18 @@ fit() {
            printf "%.6f %.6f %.3f\n", a, b, w}'
 }
 
+# row X RATE FIT NAME SCENARIO [options...]: runs NAME, prints its row (X, CPU per s of data, per
+# IMU sample at RATE, wall, x real time) and adds "X CPU" to the file FIT
+row() {
+  local x=$1 rate=$2 fitfile=$3 name=$4 scen=$5 w c ms
+  shift 5
+  read -r w c < <(best "$name" "$scen" "$@")
+  ms=$(calc "1000 * $c / $data_s")
+  printf "   %8s %16.1f %15.1f us %10.2f %11.0fx\n" "$x" "$ms" "$(calc "1e6 * $c / ($data_s * $rate)")" \
+    "$w" "$(calc "$data_s / $w")"
+  echo "$x $ms" >> "$fitfile"
+}
+
 printf "bench_cost: the default vehicle (demo.yaml, one process, %s s of data, replay as fast as possible), %d cores, %s; best of %d runs\n" \
   "$data_s" "$(nproc)" "$(date -u +%FT%TZ)" "$runs"
 
@@ -118,12 +130,7 @@ printf "   %8s %16s %18s %10s %12s\n" "IMU [Hz]" "CPU [ms/s data]" "CPU per IMU 
 : > "$work/fit_rate"
 last=""
 for r in $rates; do
-  scen=$(scenario "$r")
-  read -r w c < <(best "rate-$r" "$scen")
-  ms=$(calc "1000 * $c / $data_s")
-  printf "   %8s %16.1f %15.1f us %10.2f %11.0fx\n" "$r" "$ms" "$(calc "1e6 * $c / ($data_s * $r)")" "$w" \
-    "$(calc "$data_s / $w")"
-  echo "$r $ms" >> "$work/fit_rate"
+  row "$r" "$r" "$work/fit_rate" "rate-$r" "$(scenario "$r")"
   last=rate-$r
 done
 read -r a b worst < <(fit < "$work/fit_rate")
@@ -159,11 +166,7 @@ for n in $locals; do
   sets+=(--set "components.master.parameters.locals=$list"
          --set "components.master.parameters.betas=[$betas]"
          --set "nodes.vehicle.components=[imu,mag,gnss,sync,$list,master,centralized,now,recorder]")
-  read -r w c < <(best "locals-$n" "$scen" "${sets[@]}")
-  ms=$(calc "1000 * $c / $data_s")
-  printf "   %8s %16.1f %15.1f us %10.2f %11.0fx\n" "$n" "$ms" "$(calc "1e6 * $c / ($data_s * $locals_rate)")" "$w" \
-    "$(calc "$data_s / $w")"
-  echo "$n $ms" >> "$work/fit_locals"
+  row "$n" "$locals_rate" "$work/fit_locals" "locals-$n" "$scen" "${sets[@]}"
   last=locals-$n
 done
 read -r a b worst < <(fit < "$work/fit_locals")

@@ -30,6 +30,48 @@ MagneticDisturbanceConfig filterLike() {  // the ins_filter's defaults
   return c;
 }
 
+// The test from the field's down and horizontal components (no arc tangent once the reference is
+// known) gives the verdict of the angle test, for any field and reference, the bounds past +-90 deg
+// included; while learning it learns the same reference.
+TEST(MagneticDisturbance, TheComponentTestAgreesWithTheAngleTest) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int disturbed = 0, clean = 0;
+  for (const double ref_deg : {64.0, -64.0, 0.0, 88.0, -89.5, 89.9}) {
+    for (const double tol_deg : {3.0, 5.0, 30.0}) {
+      MagneticDisturbanceConfig c = filterLike();
+      c.inclination_tolerance_rad = tol_deg * kDeg;
+      if (tol_deg == 30) c.magnitude_tolerance_fraction = std::numeric_limits<double>::infinity();
+      MagneticDisturbance by_angle(c), by_components(c);
+      by_angle.setReference(48, ref_deg * kDeg);
+      by_components.setReference(48, ref_deg * kDeg);
+      for (int k = 0; k < 2000; ++k) {
+        const double down = 60 * u(rng), horizontal = 60 * std::abs(u(rng)) * (k % 50 ? 1 : 0);
+        // Mostly the reference's magnitude, so that the inclination decides.
+        const double field = k % 7 ? 48.0 : std::hypot(down, horizontal);
+        const double incl = std::atan2(down, horizontal);
+        // Not within rounding of a bound, where either answer is right.
+        if (std::abs(std::abs(incl - ref_deg * kDeg) - tol_deg * kDeg) < 1e-9) continue;
+        const MagneticVerdict a = by_angle.test(k, field, incl);
+        ASSERT_EQ(by_components.test(k, field, down, horizontal), a)
+            << "down " << down << " horizontal " << horizontal << " reference " << ref_deg
+            << " deg, tolerance " << tol_deg << " deg";
+        (a == MagneticVerdict::kDisturbed ? disturbed : clean)++;
+      }
+    }
+  }
+  EXPECT_GT(disturbed, 1000);  // both verdicts well represented
+  EXPECT_GT(clean, 1000);
+  MagneticDisturbance learn_a(filterLike()), learn_c(filterLike());
+  for (int k = 0; k < 50; ++k) {
+    const double down = 43 + 0.1 * (k % 3), horizontal = 21 - 0.1 * (k % 2);
+    EXPECT_EQ(learn_c.test(k, 48, down, horizontal), MagneticVerdict::kLearning);
+    learn_a.test(k, 48, std::atan2(down, horizontal));
+  }
+  ASSERT_TRUE(learn_c.hasReference());
+  EXPECT_EQ(learn_c.referenceInclinationRad(), learn_a.referenceInclinationRad());
+}
+
 TEST(MagneticDisturbance, BoundsAreInclusiveAndAbsolute) {
   const MagneticDisturbance d(filterLike());
   EXPECT_TRUE(d.inBounds(20));

@@ -17,21 +17,22 @@ constexpr double kTiltAttackTimeConstants = 0.25;
 
 // q (x) exp(v): a body-frame rotation by the rotation vector v, to third order in |v|, then
 // normalized (|v| is at most a few hundredths of a radian per sample in normal use). Written out
-// in scalars: the product's squared norm is 1 to within |v|^4 / 100 or so, and one Newton step,
-// n <- n (3 - |n|^2) / 2, brings it to 1 within rounding without a square root or a division;
-// a larger step (a gap, a violent turn) takes the exact normalization.
+// in scalars. The product's squared norm is |q|^2 |d|^2 (exactly, in exact arithmetic), known
+// before the product is, and 1 to within |v|^4 / 100 or so: one Newton step, n <- n (3 - |n|^2) /
+// 2, brings it to 1 within rounding without a square root or a division. A larger step (a gap, a
+// violent turn) takes the exact normalization.
 Quat rotateBody(const Quat& q, const Vec3& v) {
   const double n2 = v.squaredNorm();
   const double dw = 1.0 - n2 * 0.125;
   const double s = 0.5 - n2 * (0.5 / 24.0);
   const double dx = s * v.x(), dy = s * v.y(), dz = s * v.z();
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
-  double rw = w * dw - x * dx - y * dy - z * dz;
-  double rx = w * dx + x * dw + y * dz - z * dy;
-  double ry = w * dy - x * dz + y * dw + z * dx;
-  double rz = w * dz + x * dy - y * dx + z * dw;
-  const double m2 = rw * rw + rx * rx + ry * ry + rz * rz;
+  const double m2 = ((w * w + x * x) + (y * y + z * z)) * (dw * dw + s * s * n2);
   const double f = std::abs(m2 - 1.0) < 1e-6 ? 1.5 - 0.5 * m2 : 1.0 / std::sqrt(m2);
+  const double rw = w * dw - x * dx - y * dy - z * dz;
+  const double rx = w * dx + x * dw + y * dz - z * dy;
+  const double ry = w * dy - x * dz + y * dw + z * dx;
+  const double rz = w * dz + x * dy - y * dx + z * dw;
   return Quat(rw * f, rx * f, ry * f, rz * f);
 }
 
@@ -323,7 +324,6 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
       state_.stationary = false;
     }
   }
-  const double incl = std::atan2(m.z(), bh);
   // The azimuth of the field less the declination: that of the field turned by -declination.
   const double nu = std::atan2(cos_declination_ * m.y() - sin_declination_ * m.x(),
                                cos_declination_ * m.x() + sin_declination_ * m.y());
@@ -341,7 +341,7 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
     last_heading_fix_ns_ = t;
   }
   AhrsEvent ev = AhrsEvent::kUsed;
-  const MagneticVerdict verdict = field_test_.test(t, norm, incl);
+  const MagneticVerdict verdict = field_test_.test(t, norm, m.z(), bh);
   if (verdict == MagneticVerdict::kLearning) {
     if (field_test_.hasReference())  // learnt with this sample
       setReference(field_test_.referenceField(), field_test_.referenceInclinationRad());

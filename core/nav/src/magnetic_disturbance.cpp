@@ -8,6 +8,23 @@ void MagneticDisturbance::setReference(double field, double inclination_rad) {
   field_ = field;
   inclination_ = inclination_rad;
   have_reference_ = true;
+  constexpr double kHalfPi = 1.5707963267948966;
+  const double tol = cfg_.inclination_tolerance_rad;
+  const double low = inclination_rad - tol, high = inclination_rad + tol;
+  test_low_ = std::isfinite(tol) && low > -kHalfPi;
+  test_high_ = std::isfinite(tol) && high < kHalfPi;
+  tan_low_ = test_low_ ? std::tan(low) : 0;
+  tan_high_ = test_high_ ? std::tan(high) : 0;
+}
+
+MagneticVerdict MagneticDisturbance::test(int64_t t_ns, double field, double down,
+                                          double horizontal) {
+  if (!have_reference_) return test(t_ns, field, std::atan2(down, horizontal));
+  const bool magnitude = std::isfinite(cfg_.magnitude_tolerance_fraction) &&
+                         std::abs(field - field_) > cfg_.magnitude_tolerance_fraction * field_;
+  const bool inclination =
+      (test_high_ && down > tan_high_ * horizontal) || (test_low_ && down < tan_low_ * horizontal);
+  return magnitude || inclination ? MagneticVerdict::kDisturbed : MagneticVerdict::kClean;
 }
 
 void MagneticDisturbance::reset() {

@@ -44,6 +44,10 @@ class MagneticDisturbance {
 
   /// One sample's magnitude and inclination (down positive), at t_ns.
   MagneticVerdict test(int64_t t_ns, double field, double inclination_rad);
+  /// The same with the inclination as the field's down and horizontal components (horizontal
+  /// >= 0): the inclination's arc tangent is taken only while learning, the test compares
+  /// tangents.
+  MagneticVerdict test(int64_t t_ns, double field, double down, double horizontal);
 
   /// Forgets the reference and the learning (a restart).
   void reset();
@@ -55,6 +59,10 @@ class MagneticDisturbance {
   bool have_reference_ = false;
   double field_ = 0, inclination_ = 0;
   double sum_field_ = 0, sum_inclination_ = 0;
+  // The inclination's bounds as tangents (down > tan_high_ horizontal: too steep), each only when
+  // inside (-90, 90) deg.
+  double tan_low_ = 0, tan_high_ = 0;
+  bool test_low_ = false, test_high_ = false;
   int n_ = 0;
   int64_t learn_start_ns_ = -1;
 };

@@ -36,6 +36,13 @@ Quat rotateBody(const Quat& q, const Vec3& v) {
   return Quat(rw * f, rx * f, ry * f, rz * f);
 }
 
+// min(1, max(a, p / (p + r))): the time constant's gain a, or the Kalman gain when larger. The
+// comparison is made without the division (p (1 - a) > a r), so that in the steady state, where
+// the time constant rules, no division lies on the variance's path from sample to sample.
+double gain(double a, double p, double r) {
+  return std::min(1.0, p * (1 - a) > a * r ? p / (p + r) : a);
+}
+
 // (cos h, 0, 0, sin h) (x) q: q turned about the navigation down axis by a = 2 h, normalized (as
 // rotateBody: series and a Newton step for small angles).
 Quat turnAboutDown(const Quat& q, double a) {
@@ -49,8 +56,8 @@ Quat turnAboutDown(const Quat& q, double a) {
     s = std::sin(h);
   }
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  const double m2 = ((w * w + x * x) + (y * y + z * z)) * (c * c + s * s);  // |product|^2
   const double rw = c * w - s * z, rx = c * x - s * y, ry = c * y + s * x, rz = c * z + s * w;
-  const double m2 = rw * rw + rx * rx + ry * ry + rz * rz;
   const double f = std::abs(m2 - 1.0) < 1e-6 ? 1.5 - 0.5 * m2 : 1.0 / std::sqrt(m2);
   return Quat(rw * f, rx * f, ry * f, rz * f);
 }
@@ -265,7 +272,7 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
       p_tilt_ = std::max(p_tilt_, e.squaredNorm());
       tilt_recovering_ = cosang < cos_gate;
     }
-    const double k = std::min(1.0, std::max(dt * tilt_rate_, p_tilt_ / (p_tilt_ + r_tilt_)));
+    const double k = gain(dt * tilt_rate_, p_tilt_, r_tilt_);
     v += k * e;
     p_tilt_ = (1 - k) * (1 - k) * p_tilt_ + k * k * r_tilt_;
     // Covariance matching. The white-noise model says how well the accelerometer's noise
@@ -366,7 +373,7 @@ AhrsEvent Ahrs::updateMag(int64_t t, const Vec3& m_b) {
     }
   }
   mag_innovation_since_ns_ = -1;
-  const double k = std::min(1.0, std::max(dt_mag * heading_rate_, p_heading_ / (p_heading_ + r)));
+  const double k = gain(dt_mag * heading_rate_, p_heading_, r);
   turn(-k * nu);
   p_heading_ = (1 - k) * (1 - k) * p_heading_ + k * k * r;
   if (ev == AhrsEvent::kUsed)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -290,6 +291,37 @@ TEST(Ahrs, SixAxisModeHoldsTheHeadingOnTheGyros) {
 }
 
 // Non-finite samples are refused and change nothing.
+// The gyro integration alone (every accelerometer sample refused by its magnitude): the attitude
+// stays a unit quaternion to rounding, sample after sample, and follows a constant rate's exact
+// rotation, both for steps under 0.03 rad (normalized by a series, no square root) and above.
+TEST(Ahrs, TheGyroIntegrationStaysUnitAndFollowsTheExactRotation) {
+  for (const double rate : {0.5, 4.0}) {  // rad/s: steps of 0.005 and 0.04 rad at 100 Hz
+    fn::AhrsConfig c;
+    c.use_magnetometer = false;
+    fn::Ahrs ahrs(c);
+    ahrs.updateImu(0, Vec3::Zero(), Vec3(0, 0, -kG));  // the tilt: level
+    const Quat q0 = ahrs.state().q_nb;
+    const Vec3 w = rate * Vec3(0.6, -0.48, 0.64);  // |w| = rate
+    double worst_norm = 0;
+    const int n = 100'000;  // 1000 s
+    for (int k = 1; k <= n; ++k) {
+      ASSERT_EQ(ahrs.updateImu(k * 10'000'000LL, w, Vec3(0, 0, -2 * kG)),
+                fn::AhrsEvent::kAccelMagnitude);
+      worst_norm = std::max(worst_norm, std::abs(ahrs.state().q_nb.norm() - 1));
+    }
+    const double angle = rate * n * 0.01;
+    const Quat exact = q0 * Quat(Eigen::AngleAxisd(angle, w.normalized()));
+    const double err = ahrs.state().q_nb.angularDistance(exact);
+    std::printf(
+        "gyro integration at %.1f rad/s: |q| - 1 at most %.1e, after %.0f rad of turn "
+        "%.2e rad off the exact rotation\n",
+        rate, worst_norm, angle, err);
+    EXPECT_LT(worst_norm, 1e-14);
+    // The steps are exp(v) to third order: about 2e-10 rad of error per 0.04-rad step.
+    EXPECT_LT(err, rate < 1 ? 1e-8 : 1e-4);
+  }
+}
+
 TEST(Ahrs, RefusesNonFiniteSamples) {
   fn::Ahrs ahrs;
   for (int k = 0; k < 50; ++k)

@@ -17,22 +17,28 @@ constexpr double kTiltAttackTimeConstants = 0.25;
 
 // q (x) exp(v): a body-frame rotation by the rotation vector v, to third order in |v|, then
 // normalized (|v| is at most a few hundredths of a radian per sample in normal use). Written out
-// in scalars. The product's squared norm is |q|^2 |d|^2 (exactly, in exact arithmetic), known
-// before the product is, and 1 to within |v|^4 / 100 or so: one Newton step, n <- n (3 - |n|^2) /
-// 2, brings it to 1 within rounding without a square root or a division. A larger step (a gap, a
-// violent turn) takes the exact normalization.
+// in scalars, as dw q + s (q (x) (0, v)) with d = (dw, s v): the products with v do not wait for
+// dw and s. The normalization needs no product's norm: |d| is a function of |v|^2 alone, 1 /
+// |d| = 1 + |v|^4 / 384 - |v|^6 / 4608 to within 1e-17 below |v| = 0.03 rad, and 1 / |q| is one
+// Newton step from |q|^2, which is 1 within rounding. A larger step (a gap, a violent turn)
+// takes the exact normalization.
 Quat rotateBody(const Quat& q, const Vec3& v) {
   const double n2 = v.squaredNorm();
   const double dw = 1.0 - n2 * 0.125;
   const double s = 0.5 - n2 * (0.5 / 24.0);
-  const double dx = s * v.x(), dy = s * v.y(), dz = s * v.z();
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
-  const double m2 = ((w * w + x * x) + (y * y + z * z)) * (dw * dw + s * s * n2);
-  const double f = std::abs(m2 - 1.0) < 1e-6 ? 1.5 - 0.5 * m2 : 1.0 / std::sqrt(m2);
-  const double rw = w * dw - x * dx - y * dy - z * dz;
-  const double rx = w * dx + x * dw + y * dz - z * dy;
-  const double ry = w * dy - x * dz + y * dw + z * dx;
-  const double rz = w * dz + x * dy - y * dx + z * dw;
+  const double pw = -(x * v.x() + y * v.y() + z * v.z());  // q (x) (0, v)
+  const double px = w * v.x() + y * v.z() - z * v.y();
+  const double py = w * v.y() - x * v.z() + z * v.x();
+  const double pz = w * v.z() + x * v.y() - y * v.x();
+  const double rw = dw * w + s * pw, rx = dw * x + s * px, ry = dw * y + s * py,
+               rz = dw * z + s * pz;
+  const double qq = (w * w + x * x) + (y * y + z * z);
+  double f;
+  if (n2 < 1e-3 && std::abs(qq - 1.0) < 1e-6)
+    f = (1.5 - 0.5 * qq) * (1.0 + n2 * n2 * (1.0 / 384 - n2 * (1.0 / 4608)));
+  else
+    f = 1.0 / std::sqrt(rw * rw + rx * rx + ry * ry + rz * rz);
   return Quat(rw * f, rx * f, ry * f, rz * f);
 }
 

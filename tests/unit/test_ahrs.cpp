@@ -183,8 +183,8 @@ TEST(Ahrs, TheResponseDoesNotDependOnTheSampleRate) {
     mo.gyro_noise = mo.accel_noise = mo.mag_noise = 0;
     fn::AhrsConfig c;
     c.field_reference_uT = 50;
-    c.inclination_reference_deg = 65;
-    c.mag_rejection_deg = 30;  // let a 20 deg step in
+    c.inclination_reference_rad = 65 * kDeg;
+    c.mag_rejection_rad = 30 * kDeg;  // let a 20 deg step in
     fn::Ahrs ahrs(c);
     // At 10 s the magnetic north seems to turn by 20 deg (a declination step the gyro cannot
     // see, magnitude and inclination unchanged): the heading follows with the heading time
@@ -229,7 +229,7 @@ TEST(Ahrs, HoldsTheHeadingThroughAMagneticDisturbance) {
 }
 
 // A clean field (magnitude and inclination right) that keeps disagreeing with the gyro heading
-// by more than mag_rejection_deg: after mag_recovery_s the heading is reset to it.
+// by more than mag_rejection_rad: after mag_recovery_s the heading is reset to it.
 TEST(Ahrs, RecoversFromAGyroHeadingThatDriftedAway) {
   Motion mo;
   mo.field_n = [](double t) {

@@ -90,16 +90,16 @@ double clampBias(double b, double m) {
 }  // namespace
 
 Ahrs::Ahrs(const AhrsConfig& c) : cfg_(c) {
-  const double rthz = cfg_.gyro_noise_dps_per_rthz * kDegToRad;
+  const double rthz = cfg_.gyro_noise_radps_per_rthz;
   q_arw_ = rthz * rthz;
-  const double b = cfg_.gyro_bias_std_dps * kDegToRad;
+  const double b = cfg_.gyro_bias_std_radps;
   pb_floor_ = b * b;
   r_tilt_ = std::pow(cfg_.accel_noise_mps2 / cfg_.gravity_mps2, 2);
-  accel_gate_ = cfg_.accel_rejection_deg * kDegToRad;
+  accel_gate_ = cfg_.accel_rejection_rad;
   cos_accel_gate_ = std::cos(std::min(accel_gate_, kPi));
-  mag_gate_ = cfg_.mag_rejection_deg * kDegToRad;
-  max_bias_ = cfg_.max_bias_dps * kDegToRad;
-  stationary_rate_ = cfg_.stationary_rate_dps * kDegToRad;
+  mag_gate_ = cfg_.mag_rejection_rad;
+  max_bias_ = cfg_.max_bias_radps;
+  stationary_rate_ = cfg_.stationary_rate_radps;
   cos_still_turn_ =
       std::cos(std::min(kPi, stationary_rate_ * std::max(1.0, cfg_.stationary_time_s)));
   // Rates (1 / time constant) for the per-sample gains: a multiplication each, not a division.
@@ -118,8 +118,8 @@ Ahrs::Ahrs(const AhrsConfig& c) : cfg_(c) {
   cos_declination_ = std::cos(cfg_.declination_rad);
   sin_declination_ = std::sin(cfg_.declination_rad);
   MagneticDisturbanceConfig field;
-  field.magnitude_tolerance_fraction = 0.01 * cfg_.field_magnitude_tolerance_percent;
-  field.inclination_tolerance_rad = cfg_.field_inclination_tolerance_deg * kDegToRad;
+  field.magnitude_tolerance_fraction = cfg_.field_magnitude_tolerance_fraction;
+  field.inclination_tolerance_rad = cfg_.field_inclination_tolerance_rad;
   field.learn_samples = 0;
   field.learn_duration_s = cfg_.field_learning_s;
   field_test_ = MagneticDisturbance(field);
@@ -129,7 +129,7 @@ Ahrs::Ahrs(const AhrsConfig& c) : cfg_(c) {
 void Ahrs::reset() {
   state_ = AhrsState{};
   p_tilt_ = p_heading_ = 0;
-  pb_tilt_ = pb_heading_ = std::pow(cfg_.gyro_bias_initial_std_dps * kDegToRad, 2);
+  pb_tilt_ = pb_heading_ = std::pow(cfg_.gyro_bias_initial_std_radps, 2);
   last_imu_ns_ = last_mag_ns_ = last_tilt_fix_ns_ = last_heading_fix_ns_ = 0;
   accel_rejected_since_ns_ = mag_innovation_since_ns_ = still_since_ns_ = -1;
   have_imu_ = have_tilt_ = have_heading_ = tilt_recovering_ = false;
@@ -145,7 +145,7 @@ void Ahrs::reset() {
   published_pb_ = -1;
   if (cfg_.field_reference_uT > 0) {
     state_.field_uT = cfg_.field_reference_uT;
-    setReference(cfg_.field_reference_uT, cfg_.inclination_reference_deg * kDegToRad);
+    setReference(cfg_.field_reference_uT, cfg_.inclination_reference_rad);
   }
 }
 
@@ -210,7 +210,7 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
   }
 
   // Gyro bias at rest. Stillness does not assume a known bias: the low-passed rate must stay
-  // within stationary_rate_dps of its value when the still run began (a bias is constant, a
+  // within stationary_rate_radps of its value when the still run began (a bias is constant, a
   // motion is not), be a plausible bias, and |f| be near g; with a magnetometer, the field must
   // also keep its direction in the body (updateMag), which a slow steady turn does not.
   Vec3& b = state_.gyro_bias_radps;
@@ -250,7 +250,7 @@ AhrsEvent Ahrs::updateImu(int64_t t, const Vec3& w_raw, const Vec3& f) {
   const Vec3 c = u.cross(up);  // |c| = sin(angle); turning by c brings up onto u
   const double cosang = u.dot(up);
   const double s = p_tilt_ + pb_tilt_ * tilt_tc2_ + r_tilt_;
-  // angle > max(accel_rejection_deg, 3 sqrt(s)), without trigonometry in the usual case.
+  // angle > max(accel_rejection_rad, 3 sqrt(s)), without trigonometry in the usual case.
   const double cos_gate = 9.0 * s > accel_gate_ * accel_gate_
                               ? std::cos(std::min(3.0 * std::sqrt(s), kPi))
                               : cos_accel_gate_;

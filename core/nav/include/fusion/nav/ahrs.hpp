@@ -22,7 +22,7 @@
 //   between corrections P grows by gyro_noise^2 dt + 2 Pb t dt (t: time since the last
 //   correction): a random walk plus a residual bias's drift (sigma = sigma_b t over a hold of t).
 //   The Kalman floor of the gain uses P alone. (2) Pb, the residual gyro bias variance: it
-//   starts at gyro_bias_initial_std_dps^2, decays towards gyro_bias_std_dps^2 with
+//   starts at gyro_bias_initial_std_radps^2, decays towards gyro_bias_std_radps^2 with
 //   bias_time_constant_s while corrections are used, and is at that floor at rest. A filter with
 //   time constant tau lags a bias error b by b tau, so the published variance is
 //   P + Pb tau^2 (this lag dominates on a moving body whose bias is not yet learnt); the heading
@@ -31,12 +31,13 @@
 // - Gyro bias: an integral of the corrections (b -= e / (tau tau_b), so the bias converges in
 //   about bias_time_constant_s), and at rest: the first time the mean rate of the still run, later
 //   a low-pass of the raw rate with stationary_bias_time_constant_s. At rest means, for
-//   stationary_time_s: the rate (low-passed over 0.25 s) within stationary_rate_dps of where it was
-//   when the run began and below max_bias_dps, |f| near g, and the body-frame field direction
-//   turned by less than stationary_rate_dps * stationary_time_s (so a slow steady turn is not taken
-//   for a bias; in 6-axis mode a steady turn slower than max_bias_dps about the vertical can be).
+//   stationary_time_s: the rate (low-passed over 0.25 s) within stationary_rate_radps of where it
+//   was when the run began and below max_bias_radps, |f| near g, and the body-frame field direction
+//   turned by less than stationary_rate_radps * stationary_time_s (so a slow steady turn is not
+//   taken for a bias; in 6-axis mode a steady turn slower than max_bias_radps about the vertical
+//   can be).
 // - Acceleration rejection: a sample whose | |f| - g | exceeds accel_magnitude_tolerance_mps2 or
-//   whose angle to the predicted up exceeds max(accel_rejection_deg, 3 sqrt(P_t + R_t)) is not
+//   whose angle to the predicted up exceeds max(accel_rejection_rad, 3 sqrt(P_t + R_t)) is not
 //   used. After accel_recovery_s of continuous rejection, samples with | |f| - g | below
 //   accel_recovery_tolerance_mps2 are used again whatever their angle, with the squared angle
 //   as the tilt variance (so a gain near 1), until one is inside the gate: a tilt that drifted
@@ -44,11 +45,11 @@
 //   horizontal acceleration a changes |f| by about a^2 / 2g: the default 0.2 m/s^2 keeps one
 //   above 2 m/s^2 out for as long as it lasts; below 1.7 m/s^2 it is inside the 10-deg gate.)
 // - Magnetic rejection: the field is *disturbed* when its magnitude is off the reference by more
-//   than field_magnitude_tolerance_percent or its inclination by more than
-//   field_inclination_tolerance_deg; the heading is then held on the gyros for as long as it
-//   lasts (P_h grows). The reference is given (field_reference_uT, inclination_reference_deg) or
+//   than field_magnitude_tolerance_fraction or its inclination by more than
+//   field_inclination_tolerance_rad; the heading is then held on the gyros for as long as it
+//   lasts (P_h grows). The reference is given (field_reference_uT, inclination_reference_rad) or
 //   learnt as the mean over the first field_learning_s of magnetometer samples after the start.
-//   A clean field whose innovation exceeds max(mag_rejection_deg, 3 sqrt(P_h + R_h)) is not
+//   A clean field whose innovation exceeds max(mag_rejection_rad, 3 sqrt(P_h + R_h)) is not
 //   used either; if that lasts mag_recovery_s (the gyro heading drifted, the field is fine), the
 //   heading is reset to the magnetometer's.
 //
@@ -61,35 +62,35 @@
 
 namespace fusion::nav {
 
-struct AhrsConfig {
+struct AhrsConfig {  // SI throughout (the component's parameters keep degrees and convert)
   double tilt_time_constant_s = 2.0;     // accelerometer correction, steady state
   double heading_time_constant_s = 4.0;  // magnetometer correction, steady state
   double bias_time_constant_s = 20.0;    // gyro bias from the corrections
   double declination_rad = 0;            // east positive: true = magnetic + declination
   bool use_magnetometer = true;          // false: 6-axis (heading from the gyros only)
   double gravity_mps2 = 9.80665;
-  double accel_rejection_deg = 10;              // angle between measured and predicted up
+  double accel_rejection_rad = 10 * kDegToRad;  // angle between measured and predicted up
   double accel_magnitude_tolerance_mps2 = 1.0;  // | |f| - g |
   double accel_recovery_s = 5;
   double accel_recovery_tolerance_mps2 = 0.2;  // | |f| - g | for a sample to end a rejection
-  double mag_rejection_deg = 10;               // heading innovation of a clean field
+  double mag_rejection_rad = 10 * kDegToRad;   // heading innovation of a clean field
   double mag_recovery_s = 5;
   double field_reference_uT = 0;         // 0: learnt over field_learning_s
-  double inclination_reference_deg = 0;  // used when field_reference_uT > 0
+  double inclination_reference_rad = 0;  // used when field_reference_uT > 0
   double field_learning_s = 2;
-  double field_magnitude_tolerance_percent = 10;
-  double field_inclination_tolerance_deg = 5;
-  double stationary_rate_dps = 2;  // |w - b| below this (and |f| near g): at rest
-  double stationary_time_s = 2;    // at rest this long: the bias follows the raw rate
+  double field_magnitude_tolerance_fraction = 0.1;  // of the reference's magnitude
+  double field_inclination_tolerance_rad = 5 * kDegToRad;
+  double stationary_rate_radps = 2 * kDegToRad;  // |w - b| below this (and |f| near g): at rest
+  double stationary_time_s = 2;                  // at rest this long: the bias follows the rate
   double stationary_bias_time_constant_s = 4;
-  double max_bias_dps = 10;  // the bias estimate is clipped to this per axis
+  double max_bias_radps = 10 * kDegToRad;  // the bias estimate is clipped to this per axis
   // Noise, for the variances and the Kalman-gain floor:
-  double gyro_noise_dps_per_rthz = 0.01;   // angle random walk, deg/s/sqrt(Hz)
-  double gyro_bias_initial_std_dps = 0.5;  // the bias's uncertainty before any estimation
-  double gyro_bias_std_dps = 0.05;         // its floor: bias instability after estimation
-  double accel_noise_mps2 = 0.05;          // per sample, incl. vibration
-  double mag_noise_uT = 0.5;               // per sample
-  double initial_heading_rad = 0;          // 6-axis mode's heading at the start
+  double gyro_noise_radps_per_rthz = 0.01 * kDegToRad;   // angle random walk, rad/s/sqrt(Hz)
+  double gyro_bias_initial_std_radps = 0.5 * kDegToRad;  // before any estimation
+  double gyro_bias_std_radps = 0.05 * kDegToRad;         // its floor: bias instability
+  double accel_noise_mps2 = 0.05;                        // per sample, incl. vibration
+  double mag_noise_uT = 0.5;                             // per sample
+  double initial_heading_rad = 0;                        // 6-axis mode's heading at the start
 };
 
 /// Why a sample was not used (or how it was used), for counters.

@@ -17,6 +17,9 @@ function(fusion_integration_test name)
                              FUSION_TEST_LAUNCH_DIR="${PROJECT_SOURCE_DIR}/tests/launch")
   add_dependencies(${name} fusion)
   fusion_warnings(${name})
+  # These programs drive `fusion` processes and read their output: compiled at -O1 (a third less
+  # compile time than -O3, CI's build), the code they test is in the libraries and `fusion`.
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   set(props LABELS integration TIMEOUT ${T_TIMEOUT})
   if(T_COST)
     list(APPEND props COST ${T_COST})

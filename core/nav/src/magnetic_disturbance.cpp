@@ -2,17 +2,18 @@
 
 #include <cmath>
 
+#include "fusion/nav/rotation.hpp"
+
 namespace fusion::nav {
 
 void MagneticDisturbance::setReference(double field, double inclination_rad) {
   field_ = field;
   inclination_ = inclination_rad;
   have_reference_ = true;
-  constexpr double kHalfPi = 1.5707963267948966;
   const double tol = cfg_.inclination_tolerance_rad;
   const double low = inclination_rad - tol, high = inclination_rad + tol;
-  test_low_ = std::isfinite(tol) && low > -kHalfPi;
-  test_high_ = std::isfinite(tol) && high < kHalfPi;
+  test_low_ = std::isfinite(tol) && low > -kPi / 2;
+  test_high_ = std::isfinite(tol) && high < kPi / 2;
   tan_low_ = test_low_ ? std::tan(low) : 0;
   tan_high_ = test_high_ ? std::tan(high) : 0;
 }
@@ -20,11 +21,14 @@ void MagneticDisturbance::setReference(double field, double inclination_rad) {
 MagneticVerdict MagneticDisturbance::test(int64_t t_ns, double field, double down,
                                           double horizontal) {
   if (!have_reference_) return test(t_ns, field, std::atan2(down, horizontal));
-  const bool magnitude = std::isfinite(cfg_.magnitude_tolerance_fraction) &&
-                         std::abs(field - field_) > cfg_.magnitude_tolerance_fraction * field_;
   const bool inclination =
       (test_high_ && down > tan_high_ * horizontal) || (test_low_ && down < tan_low_ * horizontal);
-  return magnitude || inclination ? MagneticVerdict::kDisturbed : MagneticVerdict::kClean;
+  return magnitudeOff(field) || inclination ? MagneticVerdict::kDisturbed : MagneticVerdict::kClean;
+}
+
+bool MagneticDisturbance::magnitudeOff(double field) const {
+  return std::isfinite(cfg_.magnitude_tolerance_fraction) &&
+         std::abs(field - field_) > cfg_.magnitude_tolerance_fraction * field_;
 }
 
 void MagneticDisturbance::reset() {
@@ -46,12 +50,10 @@ MagneticVerdict MagneticDisturbance::test(int64_t t_ns, double field, double inc
     if (done) setReference(sum_field_ / n_, sum_inclination_ / n_);
     return MagneticVerdict::kLearning;
   }
-  const bool magnitude = std::isfinite(cfg_.magnitude_tolerance_fraction) &&
-                         std::abs(field - field_) > cfg_.magnitude_tolerance_fraction * field_;
   const bool inclination =
       std::isfinite(cfg_.inclination_tolerance_rad) &&
       std::abs(inclination_rad - inclination_) > cfg_.inclination_tolerance_rad;
-  if (magnitude || inclination) return MagneticVerdict::kDisturbed;
+  if (magnitudeOff(field) || inclination) return MagneticVerdict::kDisturbed;
   return MagneticVerdict::kClean;
 }
 

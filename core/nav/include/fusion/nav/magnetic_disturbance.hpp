@@ -55,6 +55,7 @@ class MagneticDisturbance {
   const MagneticDisturbanceConfig& config() const { return cfg_; }
 
  private:
+  bool magnitudeOff(double field) const;  // off the reference by more than its tolerance
   MagneticDisturbanceConfig cfg_;
   bool have_reference_ = false;
   double field_ = 0, inclination_ = 0;
